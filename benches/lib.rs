@@ -1,0 +1,1 @@
+//! Criterion benchmarks of trunk-kinematics live in this crate's bench targets.

@@ -1,0 +1,105 @@
+//! The one error type of the crate.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in `trunk-kinematics`.
+///
+/// Every variant names the offending argument (and link, where there is one) so that a caller,
+/// or the Python binding that maps these to `ValueError`, can tell the user exactly what to fix.
+/// An unreachable goal is *not* an error: solvers report it as a status.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A robot needs at least one link.
+    #[error("a robot needs at least one link")]
+    NoLinks,
+    /// A link's kinematic line is not a finite vector of positive length.
+    #[error("link {link}: {what}")]
+    InvalidLink {
+        /// Link index, 1-based as in the paper.
+        link: usize,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// An argument has the wrong number of rows (for example angles for another robot).
+    #[error("{name}: expected {expected} rows (one per link), got {got}")]
+    WrongLength {
+        /// Argument name.
+        name: &'static str,
+        /// Rows expected.
+        expected: usize,
+        /// Rows given.
+        got: usize,
+    },
+    /// An input number is NaN or infinite.
+    #[error("{name}: value at row {row}, column {col} is not finite ({value})")]
+    NotFinite {
+        /// Argument name.
+        name: &'static str,
+        /// Row index (0-based).
+        row: usize,
+        /// Column index (0-based).
+        col: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A desired projection does not have the length of the link's kinematic line (paper eq. 11).
+    #[error(
+        "projections: link {link} has kinematic line length {expected}, but its desired projection has length {got} (relative difference above {tolerance:e})"
+    )]
+    ProjectionLength {
+        /// Link index, 1-based.
+        link: usize,
+        /// Length of the link's kinematic line.
+        expected: f64,
+        /// Length of the desired projection.
+        got: f64,
+        /// The relative tolerance that was exceeded.
+        tolerance: f64,
+    },
+    /// An activation order is not a permutation of `x`, `y`, `z`.
+    #[error("activation order {0:?} is not a permutation of \"xyz\"")]
+    InvalidOrder(String),
+    /// A joint limit is malformed (lower above upper, negative cone, not finite).
+    #[error("link {link}: {what}")]
+    InvalidLimit {
+        /// Link index, 1-based.
+        link: usize,
+        /// What is wrong with it.
+        what: String,
+    },
+    /// Enumerating every branch combination would exceed the caller's bound.
+    #[error("more than {limit} branch combinations; raise the limit or use a policy")]
+    TooManyBranches {
+        /// The bound that was exceeded.
+        limit: usize,
+    },
+    /// Any other invalid argument.
+    #[error("{name}: {what}")]
+    InvalidArgument {
+        /// Argument name.
+        name: &'static str,
+        /// What is wrong with it.
+        what: String,
+    },
+}
+
+/// Result alias of the crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Check that every number of a row-major `(rows, 3)` table is finite.
+pub(crate) fn check_finite_rows(name: &'static str, rows: &[[f64; 3]]) -> Result<()> {
+    for (row, r) in rows.iter().enumerate() {
+        for (col, &value) in r.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(Error::NotFinite {
+                    name,
+                    row,
+                    col,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,541 @@
+//! The paper's geometric inverse-kinematics step (section 4, eqs. 4-29, step II).
+//!
+//! From the current activation angles and the desired global projections `T_1^0 .. T_n^0`,
+//! each link, base first, gets correction angles `(fx, fy)` about its parent's x and y axes and
+//! an axis sequence S:
+//!
+//! * S = 1 ([`Sequence::XY`]): `C = Ry(fy) Rx(fx)` (paper eq. 4),
+//! * S = 2 ([`Sequence::YX`]): `C = Rx(fx) Ry(fy)` (paper eq. 7).
+//!
+//! A direct action updates `R_i^{i-1} <- C R_i^{i-1}` so that `C T_F = T_D` (eqs. 28-29); an
+//! inverse action updates `R_i^{i-1} <- R_i^{i-1} C^T` so that the link's kinematic line
+//! points along `T_D` (eqs. 15-26). Both reduce to one problem, "turn vector `a` onto vector `b`
+//! of the same length with `C_S`", solved in [`solve_pair`] with two roots per sequence.
+//!
+//! # Which sequence, which root
+//! Every candidate is available through [`Robot::correct_all`]. [`Robot::correct`] picks one
+//! per link, base first, with a [`Policy`]. All policies follow the paper's rule for the
+//! sequence: S = 1 whenever eq. 6 has a root, S = 2 only when it has none (eq. 9, where
+//! the paper proves S = 2 always has one). The one exception is [`Policy::Limits`], which takes an
+//! S = 2 root when no S = 1 root fits the joint limits.
+
+use crate::error::{Error, Result};
+use crate::robot::{Action, Robot, Vec3};
+use crate::rotation::{Mat3, rot_x, rot_y, unwrap_near};
+
+/// Relative tolerance on `|T_i^0| = |T_i^pr|` (paper eq. 11); above it is an error.
+pub const LENGTH_TOLERANCE: f64 = 1e-9;
+
+/// Default bound on the number of branch combinations [`Robot::correct_all`] returns (4^6,
+/// every combination of the paper's six-link robot).
+pub const DEFAULT_MAX_BRANCHES: usize = 4096;
+
+/// Axis sequence of a correction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Sequence {
+    /// S = 1: x first, then y: `C = Ry(fy) Rx(fx)`.
+    XY,
+    /// S = 2: y first, then x: `C = Rx(fx) Ry(fy)`.
+    YX,
+}
+
+impl Sequence {
+    /// The paper's index S: 1 or 2.
+    pub fn index(self) -> u8 {
+        match self {
+            Sequence::XY => 1,
+            Sequence::YX => 2,
+        }
+    }
+}
+
+/// One link's correction: angles about the parent's x and y axes and their sequence.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Correction {
+    /// Correction about x (radians).
+    pub fx: f64,
+    /// Correction about y (radians).
+    pub fy: f64,
+    /// Axis sequence S.
+    pub sequence: Sequence,
+}
+
+impl Correction {
+    /// The correction rotation `C`.
+    pub fn matrix(&self) -> Mat3 {
+        match self.sequence {
+            Sequence::XY => rot_y(self.fy) * rot_x(self.fx),
+            Sequence::YX => rot_x(self.fx) * rot_y(self.fy),
+        }
+    }
+}
+
+/// How [`Robot::correct`] picks one candidate per link (see the module docs for the sequence
+/// rule that all of them share).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Policy {
+    /// The root whose correction `C` has the smallest rotation angle.
+    #[default]
+    Smallest,
+    /// The root whose new activation angles are nearest (sum of squared differences, angles
+    /// compared modulo 2 pi) to the current ones: the choice for smooth trajectories.
+    Nearest,
+    /// A root whose new activation angles fit the link's angle limits (smallest rotation among
+    /// those, S = 1 preferred); when none fits, the smallest root and
+    /// [`Step::within_limits`] `= false`. Links without limits behave as `Smallest`.
+    Limits,
+}
+
+impl std::str::FromStr for Policy {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "smallest" => Ok(Policy::Smallest),
+            "nearest" => Ok(Policy::Nearest),
+            "limits" => Ok(Policy::Limits),
+            _ => Err(Error::InvalidArgument {
+                name: "policy",
+                what: format!("expected \"smallest\", \"nearest\" or \"limits\", got {s:?}"),
+            }),
+        }
+    }
+}
+
+/// The result of one geometric step: the paper's n x 3 correction table and the new joint state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// One correction per link (the paper's result matrix: fx, fy, S).
+    pub corrections: Vec<Correction>,
+    /// Local rotations `R_i^{i-1}` after the correction.
+    pub local: Vec<Mat3>,
+    /// Activation angles after the correction, in the robot's activation sequence (inverse
+    /// actions decompose the transpose), each shifted by whole turns to the representative
+    /// nearest to the previous angles (or inside the limits under [`Policy::Limits`]).
+    pub angles: Vec<[f64; 3]>,
+    /// Whether every link's new angles lie within its angle limits and every bend within its
+    /// bend limit (always `true` for a robot without limits).
+    pub within_limits: bool,
+}
+
+/// Up to two roots of one sequence for "turn `a` onto `b`", `|a| = |b|`.
+#[derive(Debug, Clone, Copy)]
+struct Roots {
+    count: usize,
+    angles: [(f64, f64); 2],
+}
+
+/// Angle that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
+#[inline]
+fn turn(u: (f64, f64), v: (f64, f64)) -> f64 {
+    (u.0 * v.1 - u.1 * v.0).atan2(u.0 * v.0 + u.1 * v.1)
+}
+
+/// The out-of-plane coordinate `h^2` after the first rotation, from whichever of its two
+/// expressions has the smaller terms (and so the smaller rounding error), and that error scale.
+#[inline]
+fn h_squared(keep: [f64; 3], other: [f64; 3]) -> (f64, f64) {
+    // keep: terms of `p^2 + q^2 - r^2` on the side of `a`; other: the same on the side of `b`.
+    let scale_a = keep[0] * keep[0] + keep[1] * keep[1] + keep[2] * keep[2];
+    let scale_b = other[0] * other[0] + other[1] * other[1] + other[2] * other[2];
+    if scale_a <= scale_b {
+        (
+            keep[0] * keep[0] + keep[1] * keep[1] - keep[2] * keep[2],
+            scale_a,
+        )
+    } else {
+        (
+            other[0] * other[0] + other[1] * other[1] - other[2] * other[2],
+            scale_b,
+        )
+    }
+}
+
+/// Solve `C_S(fx, fy) a = b` for both roots of sequence `seq` (`|a| = |b|` assumed).
+///
+/// For S = 1 the x rotation must bring the y component of `a` to `b_y` (paper eq. 6); it exists
+/// iff `a_y^2 + a_z^2 >= b_y^2` (the negation of eq. 9). Its two roots put the z component at
+/// `+-h`, `h^2 = a_y^2 + a_z^2 - b_y^2`; the y rotation then turns `(a_x, h)` onto `(b_x, b_z)`.
+/// S = 2 exchanges the roles of x and y (eqs. 7-8, 12). Tangent cases (`h = 0`) give one root;
+/// `a` along the first axis with `b` on it gives the root 0 (eq. 6 has no unique angle).
+fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence) -> Roots {
+    let (ax, ay, az) = (a.x, a.y, a.z);
+    let (bx, by, bz) = (b.x, b.y, b.z);
+    let (h2, scale) = match seq {
+        Sequence::XY => h_squared([ay, az, by], [bx, bz, ax]),
+        Sequence::YX => h_squared([az, ax, bx], [by, bz, ay]),
+    };
+    let mut roots = Roots {
+        count: 0,
+        angles: [(0.0, 0.0); 2],
+    };
+    // Rounding in h2 is a few ulps of `scale`; below that the sequence has no root.
+    if h2 < -16.0 * f64::EPSILON * scale {
+        return roots;
+    }
+    let h = h2.max(0.0).sqrt();
+    let signs: &[f64] = if h > 0.0 { &[1.0, -1.0] } else { &[1.0] };
+    for &sign in signs {
+        let h = sign * h;
+        roots.angles[roots.count] = match seq {
+            Sequence::XY => {
+                let fx = turn((ay, az), (by, h));
+                let fy = turn((h, ax), (bz, bx));
+                (fx, fy)
+            }
+            Sequence::YX => {
+                let fy = turn((az, ax), (h, bx));
+                let fx = turn((ay, h), (by, bz));
+                (fx, fy)
+            }
+        };
+        roots.count += 1;
+    }
+    roots
+}
+
+/// One candidate correction of one link, with what it does to the joint.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    correction: Correction,
+    local: Mat3,
+}
+
+/// Up to four candidates (two sequences, two roots each), S = 1 first.
+#[derive(Debug, Clone, Copy)]
+struct Candidates {
+    count: usize,
+    items: [Option<Candidate>; 4],
+    /// Number of S = 1 candidates (they come first).
+    s1: usize,
+}
+
+impl Candidates {
+    fn iter(&self) -> impl Iterator<Item = &Candidate> {
+        self.items[..self.count].iter().flatten()
+    }
+}
+
+impl Robot {
+    /// Every candidate correction of link `i` (0-based) whose parent frame is `parent`.
+    fn link_candidates(
+        &self,
+        i: usize,
+        parent: &Mat3,
+        old: &Mat3,
+        target: &Vec3,
+    ) -> Result<Candidates> {
+        let link = &self.links()[i];
+        let line = link.line();
+        let length = link.length();
+        let got = target.norm();
+        if !((got - length).abs() <= LENGTH_TOLERANCE * length) {
+            return Err(Error::ProjectionLength {
+                link: i + 1,
+                expected: length,
+                got,
+                tolerance: LENGTH_TOLERANCE,
+            });
+        }
+        // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding.
+        let desired = parent.transpose() * target * (length / got);
+        let (a, b) = match link.action() {
+            // C T_F = T_D with T_F = R T^pr (eq. 28).
+            Action::Direct => (old * line, desired),
+            // R C^T T^pr || T_D  <=>  C (R^T T_D) = T^pr.
+            Action::Inverse => (old.transpose() * desired, *line),
+        };
+        let mut out = Candidates {
+            count: 0,
+            items: [None; 4],
+            s1: 0,
+        };
+        for seq in [Sequence::XY, Sequence::YX] {
+            let roots = solve_pair(&a, &b, seq);
+            for &(fx, fy) in &roots.angles[..roots.count] {
+                let correction = Correction { fx, fy, sequence: seq };
+                let c = correction.matrix();
+                let local = match link.action() {
+                    Action::Direct => c * old,
+                    Action::Inverse => old * c.transpose(),
+                };
+                out.items[out.count] = Some(Candidate { correction, local });
+                out.count += 1;
+            }
+            if seq == Sequence::XY {
+                out.s1 = out.count;
+            }
+        }
+        debug_assert!(out.count > 0, "the paper proves one sequence always exists");
+        Ok(out)
+    }
+
+    /// New activation angles of link `i` for local rotation `local`: the representative
+    /// nearest to `previous`, or inside the limits when `limits` is asked for and there are
+    /// limits (then `None` if no representative fits).
+    fn angles_for(
+        &self,
+        i: usize,
+        local: &Mat3,
+        previous: &[f64; 3],
+        limits: bool,
+    ) -> Option<[f64; 3]> {
+        let order = self.order();
+        let m = match self.links()[i].action() {
+            Action::Direct => *local,
+            Action::Inverse => local.transpose(),
+        };
+        let near = order.decompose_near(&m, previous);
+        let Some(lims) = self.links()[i].angle_limits().filter(|_| limits) else {
+            return Some(near);
+        };
+        let alternate = order.alternate(&near);
+        [near, alternate]
+            .into_iter()
+            .filter_map(|t| fit_limits(&t, lims, previous))
+            .min_by(|x, y| sq_dist(x, previous).total_cmp(&sq_dist(y, previous)))
+    }
+
+    /// Bend angle between the directions of link i-1 and link i is within the link's limit.
+    fn bend_ok(&self, i: usize, parent_dir: &Vec3, projection: &Vec3) -> bool {
+        match self.links()[i].bend_limit() {
+            None => true,
+            Some(limit) => {
+                let cos = parent_dir.dot(projection) / (parent_dir.norm() * projection.norm());
+                cos.clamp(-1.0, 1.0).acos() <= limit + 1e-12
+            }
+        }
+    }
+
+    /// One geometric IK step (paper step II): from the current activation `angles` to the
+    /// desired global `projections` (`T_i^0`, one per link), picking one branch per link with
+    /// `policy`.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Action, Link, Policy, Robot};
+    /// // Paper Table 2, row 1: link 1 inverse, link 2 direct, from the zero configuration.
+    /// let r1 = 300f64.sqrt();
+    /// let r2 = 675f64.sqrt();
+    /// let robot = Robot::new(vec![
+    ///     Link::straight(r1).with_action(Action::Inverse),
+    ///     Link::straight(r2),
+    /// ]).unwrap();
+    /// let step = robot
+    ///     .correct(&[[0.0; 3]; 2], &[[10.0, 10.0, 10.0], [15.0, 15.0, 15.0]], Policy::Smallest)
+    ///     .unwrap();
+    /// assert!((step.corrections[0].fx - 0.785).abs() < 1e-3);
+    /// assert!((step.corrections[0].fy + 0.616).abs() < 1e-3);
+    /// let pose = robot.fk(&step.angles).unwrap();
+    /// assert!((pose.end() - nalgebra::Vector3::new(25.0, 25.0, 25.0)).norm() < 1e-12);
+    /// ```
+    pub fn correct(
+        &self,
+        angles: &[[f64; 3]],
+        projections: &[[f64; 3]],
+        policy: Policy,
+    ) -> Result<Step> {
+        self.check_rows("angles", angles)?;
+        self.check_rows("projections", projections)?;
+        let n = self.len();
+        let mut step = Step {
+            corrections: Vec::with_capacity(n),
+            local: Vec::with_capacity(n),
+            angles: Vec::with_capacity(n),
+            within_limits: true,
+        };
+        let mut parent = Mat3::identity();
+        let mut parent_dir = Vec3::z();
+        for i in 0..n {
+            let old = self.local_rotation(i, &angles[i]);
+            let target = Vec3::from(projections[i]);
+            let cands = self.link_candidates(i, &parent, &old, &target)?;
+            let (chosen, t, fits) = self.choose(i, &cands, &angles[i], policy);
+            step.within_limits &= fits && self.bend_ok(i, &parent_dir, &target);
+            step.corrections.push(chosen.correction);
+            step.local.push(chosen.local);
+            step.angles.push(t);
+            parent = self.child_frame(i, &parent, &chosen.local);
+            parent_dir = target;
+        }
+        Ok(step)
+    }
+
+    fn child_frame(&self, i: usize, parent: &Mat3, local: &Mat3) -> Mat3 {
+        let turned = parent * local;
+        match self.links()[i].end_face() {
+            Some(e) => turned * e,
+            None => turned,
+        }
+    }
+
+    /// Pick one candidate by policy; returns it, its angles, and whether they fit the limits.
+    fn choose(
+        &self,
+        i: usize,
+        cands: &Candidates,
+        previous: &[f64; 3],
+        policy: Policy,
+    ) -> (Candidate, [f64; 3], bool) {
+        // The paper's rule: S = 1 candidates when there are any, else S = 2.
+        let preferred = if cands.s1 > 0 { 0..cands.s1 } else { 0..cands.count };
+        let smallest = |range: std::ops::Range<usize>| -> Option<Candidate> {
+            cands.items[range]
+                .iter()
+                .flatten()
+                .max_by(|x, y| x.correction.matrix().trace().total_cmp(&y.correction.matrix().trace()))
+                .copied()
+        };
+        match policy {
+            Policy::Smallest => {
+                let c = smallest(preferred).expect("at least one candidate");
+                (c, self.angles_for(i, &c.local, previous, false).unwrap_or(*previous), true)
+            }
+            Policy::Nearest => {
+                let best = cands.items[preferred]
+                    .iter()
+                    .flatten()
+                    .map(|c| {
+                        let t = self.angles_for(i, &c.local, previous, false).unwrap_or(*previous);
+                        (*c, t, sq_dist(&t, previous))
+                    })
+                    .min_by(|x, y| x.2.total_cmp(&y.2))
+                    .expect("at least one candidate");
+                (best.0, best.1, true)
+            }
+            Policy::Limits => {
+                if self.links()[i].angle_limits().is_none() {
+                    return self.choose(i, cands, previous, Policy::Smallest);
+                }
+                // Every candidate that fits, S = 1 first, then the smallest rotation.
+                let fitting = cands.iter().filter_map(|c| {
+                    self.angles_for(i, &c.local, previous, true).map(|t| (*c, t))
+                });
+                let best = fitting.min_by(|x, y| {
+                    let key = |c: &Candidate| (c.correction.sequence.index(), -c.correction.matrix().trace());
+                    let (kx, ky) = (key(&x.0), key(&y.0));
+                    kx.0.cmp(&ky.0).then(kx.1.total_cmp(&ky.1))
+                });
+                match best {
+                    Some((c, t)) => (c, t, true),
+                    None => {
+                        let (c, t, _) = self.choose(i, cands, previous, Policy::Smallest);
+                        (c, t, false)
+                    }
+                }
+            }
+        }
+    }
+
+    /// Every branch combination of the geometric step ([`correct_all_bounded`] with
+    /// [`DEFAULT_MAX_BRANCHES`]).
+    ///
+    /// [`correct_all_bounded`]: Robot::correct_all_bounded
+    pub fn correct_all(&self, angles: &[[f64; 3]], projections: &[[f64; 3]]) -> Result<Vec<Step>> {
+        self.correct_all_bounded(angles, projections, DEFAULT_MAX_BRANCHES)
+    }
+
+    /// Every branch combination of the geometric step: per link every existing root of both
+    /// sequences, in the order (S = 1 roots, S = 2 roots), depth first from the base. A link has
+    /// at most four candidates, so there are at most `4^n` steps; more than `max_branches` is
+    /// [`Error::TooManyBranches`] (nothing is returned half-way).
+    pub fn correct_all_bounded(
+        &self,
+        angles: &[[f64; 3]],
+        projections: &[[f64; 3]],
+        max_branches: usize,
+    ) -> Result<Vec<Step>> {
+        self.check_rows("angles", angles)?;
+        self.check_rows("projections", projections)?;
+        let mut out = Vec::new();
+        let mut partial = Step {
+            corrections: Vec::new(),
+            local: Vec::new(),
+            angles: Vec::new(),
+            within_limits: true,
+        };
+        self.branch(
+            0,
+            &Mat3::identity(),
+            &Vec3::z(),
+            angles,
+            projections,
+            &mut partial,
+            &mut out,
+            max_branches,
+        )?;
+        Ok(out)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn branch(
+        &self,
+        i: usize,
+        parent: &Mat3,
+        parent_dir: &Vec3,
+        angles: &[[f64; 3]],
+        projections: &[[f64; 3]],
+        partial: &mut Step,
+        out: &mut Vec<Step>,
+        max_branches: usize,
+    ) -> Result<()> {
+        if i == self.len() {
+            if out.len() == max_branches {
+                return Err(Error::TooManyBranches { limit: max_branches });
+            }
+            out.push(partial.clone());
+            return Ok(());
+        }
+        let old = self.local_rotation(i, &angles[i]);
+        let target = Vec3::from(projections[i]);
+        let cands = self.link_candidates(i, parent, &old, &target)?;
+        let bend = self.bend_ok(i, parent_dir, &target);
+        for c in cands.iter() {
+            let t = self.angles_for(i, &c.local, &angles[i], true);
+            let fits = t.is_some();
+            let t = t.unwrap_or_else(|| self.angles_for(i, &c.local, &angles[i], false).unwrap_or(angles[i]));
+            let saved = partial.within_limits;
+            partial.within_limits &= fits && bend;
+            partial.corrections.push(c.correction);
+            partial.local.push(c.local);
+            partial.angles.push(t);
+            let frame = self.child_frame(i, parent, &c.local);
+            let result = self.branch(i + 1, &frame, &target, angles, projections, partial, out, max_branches);
+            partial.corrections.pop();
+            partial.local.pop();
+            partial.angles.pop();
+            partial.within_limits = saved;
+            result?;
+        }
+        Ok(())
+    }
+}
+
+fn sq_dist(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - b[k]).powi(2)).sum()
+}
+
+/// The angles `t` (each shifted by whole turns) inside `limits`, nearest to `reference`, if any.
+fn fit_limits(t: &[f64; 3], limits: &[[f64; 2]; 3], reference: &[f64; 3]) -> Option<[f64; 3]> {
+    use std::f64::consts::TAU;
+    let mut out = [0.0; 3];
+    for k in 0..3 {
+        let [lo, hi] = limits[k];
+        let near = unwrap_near(t[k], reference[k]);
+        // Candidates: the one nearest the reference, else the nearest turn into [lo, hi].
+        let fits = |v: f64| v >= lo - 1e-12 && v <= hi + 1e-12;
+        out[k] = if fits(near) {
+            near
+        } else {
+            let up = near + TAU * ((lo - near) / TAU).ceil();
+            let down = near - TAU * ((near - hi) / TAU).ceil();
+            match (fits(up), fits(down)) {
+                (true, true) => {
+                    if (up - reference[k]).abs() <= (down - reference[k]).abs() { up } else { down }
+                }
+                (true, false) => up,
+                (false, true) => down,
+                (false, false) => return None,
+            }
+        };
+    }
+    Some(out)
+}

@@ -1,0 +1,19 @@
+#![doc = include_str!("../../../README.md")]
+#![warn(missing_docs)]
+//!
+//! # Crate layout
+//! One concept per module: [`rotation`] (elementary rotations, activation sequences, Euler
+//! decomposition), [`robot`] (links, actions, limits), [`fk`] (forward kinematics),
+//! [`geometric`] (the paper's geometric IK step), [`error`] (the one error type).
+
+pub mod error;
+pub mod fk;
+pub mod geometric;
+pub mod robot;
+pub mod rotation;
+
+pub use error::{Error, Result};
+pub use fk::Pose;
+pub use geometric::{Correction, Policy, Sequence, Step};
+pub use robot::{Action, Link, Robot, Vec3};
+pub use rotation::{ActivationOrder, Axis, Mat3};

@@ -1,0 +1,329 @@
+//! The robot: a validated chain of links joined by spherical actuators.
+
+use nalgebra::Vector3;
+
+use crate::error::{Error, Result};
+use crate::rotation::{ActivationOrder, Mat3};
+
+/// 3-vector of `f64`.
+pub type Vec3 = Vector3<f64>;
+
+/// Which way a spherical actuator drives its link (paper section 4, Fig. 6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Action {
+    /// The tube of link i-1 drives the ball of link i: `R_i^{i-1} = A(t_i)`.
+    #[default]
+    Direct,
+    /// The tube at the start of link i drives against the ball of link i-1, so the link turns
+    /// the opposite way: `R_i^{i-1} = A(t_i)^T`.
+    Inverse,
+}
+
+impl Action {
+    /// `"direct"` or `"inverse"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Action::Direct => "direct",
+            Action::Inverse => "inverse",
+        }
+    }
+}
+
+impl std::str::FromStr for Action {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "direct" => Ok(Action::Direct),
+            "inverse" => Ok(Action::Inverse),
+            _ => Err(Error::InvalidArgument {
+                name: "actions",
+                what: format!("expected \"direct\" or \"inverse\", got {s:?}"),
+            }),
+        }
+    }
+}
+
+/// One link: its kinematic line, actuator action, optional end-face rotation and limits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    line: Vec3,
+    /// The length given to [`Link::straight`], kept to reject negative lengths.
+    straight: Option<f64>,
+    end_face: Option<Mat3>,
+    action: Action,
+    bend_limit: Option<f64>,
+    angle_limits: Option<[[f64; 2]; 3]>,
+}
+
+impl Link {
+    /// A straight link of length `length` along its local z axis, direct action.
+    pub fn straight(length: f64) -> Link {
+        Link {
+            straight: Some(length),
+            ..Link::curved(Vec3::new(0.0, 0.0, length))
+        }
+    }
+
+    /// A curved link whose kinematic line (chord) is the fixed vector `line` in its own frame.
+    pub fn curved(line: Vec3) -> Link {
+        Link {
+            line,
+            straight: None,
+            end_face: None,
+            action: Action::Direct,
+            bend_limit: None,
+            angle_limits: None,
+        }
+    }
+
+    /// The same link with another actuator action.
+    pub fn with_action(mut self, action: Action) -> Link {
+        self.action = action;
+        self
+    }
+
+    /// The same link with a tilted end face: the fixed rotation `E_i` in
+    /// `M_i^{i-1} = [R E | R T^pr]`. Must be a rotation matrix.
+    pub fn with_end_face(mut self, end_face: Mat3) -> Link {
+        self.end_face = Some(end_face);
+        self
+    }
+
+    /// The same link with a bend limit: the largest angle (radians, in `[0, pi]`) between the
+    /// direction of link i-1 (the base z axis for link 1) and the direction of this link.
+    pub fn with_bend_limit(mut self, limit: f64) -> Link {
+        self.bend_limit = Some(limit);
+        self
+    }
+
+    /// The same link with bounds `[lower, upper]` on each activation angle `(tx, ty, tz)`.
+    pub fn with_angle_limits(mut self, limits: [[f64; 2]; 3]) -> Link {
+        self.angle_limits = Some(limits);
+        self
+    }
+
+    /// Kinematic line `T_i^pr` in the link's own frame.
+    pub fn line(&self) -> &Vec3 {
+        &self.line
+    }
+
+    /// Length `r_i` of the kinematic line.
+    pub fn length(&self) -> f64 {
+        self.line.norm()
+    }
+
+    /// End-face rotation `E_i`, if the link has one.
+    pub fn end_face(&self) -> Option<&Mat3> {
+        self.end_face.as_ref()
+    }
+
+    /// Actuator action.
+    pub fn action(&self) -> Action {
+        self.action
+    }
+
+    /// Bend limit, if any.
+    pub fn bend_limit(&self) -> Option<f64> {
+        self.bend_limit
+    }
+
+    /// Activation-angle limits `[[lo, hi]; 3]`, if any.
+    pub fn angle_limits(&self) -> Option<&[[f64; 2]; 3]> {
+        self.angle_limits.as_ref()
+    }
+
+    fn validate(&self, link: usize) -> Result<()> {
+        let bad = |what: String| Error::InvalidLink { link, what };
+        if !self.line.iter().all(|v| v.is_finite()) {
+            return Err(bad(format!(
+                "kinematic line {:?} is not finite",
+                self.line.as_slice()
+            )));
+        }
+        if let Some(r) = self.straight {
+            if !(r > 0.0) {
+                return Err(bad(format!("length must be positive, got {r}")));
+            }
+        }
+        let length = self.length();
+        if !(length > 0.0 && length.is_finite()) {
+            return Err(bad(format!(
+                "kinematic line must have a positive length, got {length}"
+            )));
+        }
+        if let Some(e) = &self.end_face {
+            let orthogonal = (e.transpose() * e - Mat3::identity()).abs().max() < 1e-9;
+            if !e.iter().all(|v| v.is_finite()) || !orthogonal || e.determinant() < 0.0 {
+                return Err(bad("end face is not a rotation matrix".into()));
+            }
+        }
+        let limit = |what: String| Error::InvalidLimit { link, what };
+        if let Some(b) = self.bend_limit {
+            if !(0.0..=std::f64::consts::PI).contains(&b) {
+                return Err(limit(format!("bend limit must be in [0, pi], got {b}")));
+            }
+        }
+        if let Some(lims) = &self.angle_limits {
+            for (axis, [lo, hi]) in ['x', 'y', 'z'].iter().zip(lims) {
+                if lo.is_nan() || hi.is_nan() || lo > hi {
+                    return Err(limit(format!(
+                        "angle limits of t{axis} must satisfy lower <= upper, got [{lo}, {hi}]"
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A trunk-like robot: links 1..n joined by spherical actuators, validated on construction.
+///
+/// ```
+/// use trunk_kinematics::{Action, Link, Robot};
+/// let robot = Robot::new(vec![
+///     Link::straight(10.0).with_action(Action::Inverse),
+///     Link::straight(15.0),
+/// ]).unwrap();
+/// assert_eq!(robot.len(), 2);
+/// assert_eq!(robot.total_length(), 25.0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    links: Vec<Link>,
+    order: ActivationOrder,
+}
+
+impl Robot {
+    /// A robot with the default x-y-z activation sequence.
+    pub fn new(links: Vec<Link>) -> Result<Robot> {
+        Robot::with_order(links, ActivationOrder::default())
+    }
+
+    /// A robot with the given activation sequence (shared by every actuator).
+    pub fn with_order(links: Vec<Link>, order: ActivationOrder) -> Result<Robot> {
+        if links.is_empty() {
+            return Err(Error::NoLinks);
+        }
+        for (i, link) in links.iter().enumerate() {
+            link.validate(i + 1)?;
+        }
+        Ok(Robot { links, order })
+    }
+
+    /// Straight links of the given lengths, all with the same action.
+    pub fn straight(lengths: &[f64], action: Action) -> Result<Robot> {
+        Robot::new(
+            lengths
+                .iter()
+                .map(|&r| Link::straight(r).with_action(action))
+                .collect(),
+        )
+    }
+
+    /// The paper's six-link robot (Table 1) with equal straight links of length `length`.
+    /// Use [`Robot::table1_angles`] for its tightened position.
+    pub fn paper_six_link(length: f64) -> Result<Robot> {
+        Robot::straight(&[length; 6], Action::Direct)
+    }
+
+    /// The tightened position of paper Table 1 (radians): x-angles 77, -154, 154, -154, 154,
+    /// -154 degrees, all other angles zero.
+    pub fn table1_angles() -> [[f64; 3]; 6] {
+        let deg = [77.0f64, -154.0, 154.0, -154.0, 154.0, -154.0];
+        deg.map(|d| [d.to_radians(), 0.0, 0.0])
+    }
+
+    /// Number of links `n`.
+    pub fn len(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Always `false`: a robot has at least one link.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The links, base first.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// The activation sequence.
+    pub fn order(&self) -> ActivationOrder {
+        self.order
+    }
+
+    /// Sum of the link lengths (the reach of the straight chain).
+    pub fn total_length(&self) -> f64 {
+        self.links.iter().map(Link::length).sum()
+    }
+
+    /// Local rotation `R_i^{i-1}` of link `i` (0-based index) for activation angles `t`.
+    #[inline]
+    pub fn local_rotation(&self, index: usize, t: &[f64; 3]) -> Mat3 {
+        let a = self.order.matrix(t);
+        match self.links[index].action {
+            Action::Direct => a,
+            Action::Inverse => a.transpose(),
+        }
+    }
+
+    /// Activation angles of link `i` (0-based) that give the local rotation `r`
+    /// (inverse actions decompose the transpose).
+    pub fn activation_angles(&self, index: usize, r: &Mat3) -> [f64; 3] {
+        match self.links[index].action {
+            Action::Direct => self.order.decompose(r),
+            Action::Inverse => self.order.decompose(&r.transpose()),
+        }
+    }
+
+    /// Check that `rows` has one finite row per link.
+    pub(crate) fn check_rows(&self, name: &'static str, rows: &[[f64; 3]]) -> Result<()> {
+        if rows.len() != self.len() {
+            return Err(Error::WrongLength {
+                name,
+                expected: self.len(),
+                got: rows.len(),
+            });
+        }
+        crate::error::check_finite_rows(name, rows)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn construction_validates() {
+        assert_eq!(Robot::new(vec![]), Err(Error::NoLinks));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let err = Robot::straight(&[1.0, bad], Action::Direct).unwrap_err();
+            assert!(matches!(err, Error::InvalidLink { link: 2, .. }), "{err}");
+        }
+        let err = Robot::new(vec![Link::curved(Vec3::new(1.0, f64::NAN, 0.0))]).unwrap_err();
+        assert!(err.to_string().contains("link 1"), "{err}");
+        let err = Robot::new(vec![Link::straight(1.0).with_bend_limit(-0.1)]).unwrap_err();
+        assert!(matches!(err, Error::InvalidLimit { link: 1, .. }));
+        let lims = [[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]];
+        let err = Robot::new(vec![Link::straight(1.0).with_angle_limits(lims)]).unwrap_err();
+        assert!(err.to_string().contains("lower <= upper"), "{err}");
+        let skew = Mat3::new(1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert!(Robot::new(vec![Link::straight(1.0).with_end_face(skew)]).is_err());
+    }
+
+    #[test]
+    fn inverse_action_is_transpose() {
+        let t = [0.3, -0.7, 1.9];
+        let robot = Robot::new(vec![
+            Link::straight(1.0),
+            Link::straight(1.0).with_action(Action::Inverse),
+        ])
+        .unwrap();
+        let d = robot.local_rotation(0, &t);
+        let i = robot.local_rotation(1, &t);
+        assert!((d.transpose() - i).abs().max() < 1e-15);
+        let back = robot.activation_angles(1, &i);
+        assert!((robot.local_rotation(1, &back) - i).abs().max() < 1e-14);
+    }
+}

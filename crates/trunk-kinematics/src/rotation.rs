@@ -1,0 +1,351 @@
+//! Elementary rotations, activation sequences and their inverse (Euler decomposition).
+//!
+//! Conventions (see `shared/design/kinematics.md`): rotations are right-handed and active,
+//! `Rx(a) = [[1,0,0],[0,c,-s],[0,s,c]]` and so on. A spherical actuator with activation angles
+//! `(tx, ty, tz)` and activation sequence `a-b-c` has the orientation
+//! `A = R_c(t_c) R_b(t_b) R_a(t_a)` (the first axis is applied first); the default sequence
+//! x-y-z gives the paper's eq. 1, `A = Rz(tz) Ry(ty) Rx(tx)`.
+
+use std::f64::consts::{PI, TAU};
+use std::fmt;
+use std::str::FromStr;
+
+use nalgebra::Matrix3;
+
+use crate::error::{Error, Result};
+
+/// 3x3 matrix of `f64`, the rotation type used throughout the crate.
+pub type Mat3 = Matrix3<f64>;
+
+/// A coordinate axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// The x axis.
+    X = 0,
+    /// The y axis.
+    Y = 1,
+    /// The z axis.
+    Z = 2,
+}
+
+impl Axis {
+    /// Index 0, 1 or 2.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Lower-case letter of the axis.
+    pub fn letter(self) -> char {
+        ['x', 'y', 'z'][self.index()]
+    }
+}
+
+/// `Rx(a)`: right-handed rotation about x.
+pub fn rot_x(a: f64) -> Mat3 {
+    let (s, c) = a.sin_cos();
+    Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
+}
+
+/// `Ry(a)`: right-handed rotation about y.
+pub fn rot_y(a: f64) -> Mat3 {
+    let (s, c) = a.sin_cos();
+    Mat3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+}
+
+/// `Rz(a)`: right-handed rotation about z.
+pub fn rot_z(a: f64) -> Mat3 {
+    let (s, c) = a.sin_cos();
+    Mat3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// Right-handed rotation about a coordinate axis.
+pub fn rot(axis: Axis, a: f64) -> Mat3 {
+    match axis {
+        Axis::X => rot_x(a),
+        Axis::Y => rot_y(a),
+        Axis::Z => rot_z(a),
+    }
+}
+
+/// The paper's eq. 1 in closed form: `Rz(tz) Ry(ty) Rx(tx)`.
+#[inline]
+pub fn rpy(tx: f64, ty: f64, tz: f64) -> Mat3 {
+    let (s1, c1) = tx.sin_cos();
+    let (s2, c2) = ty.sin_cos();
+    let (s3, c3) = tz.sin_cos();
+    Mat3::new(
+        c3 * c2,
+        c3 * s2 * s1 - s3 * c1,
+        c3 * s2 * c1 + s3 * s1,
+        s3 * c2,
+        s3 * s2 * s1 + c3 * c1,
+        s3 * s2 * c1 - c3 * s1,
+        -s2,
+        c2 * s1,
+        c2 * c1,
+    )
+}
+
+/// Decompose `m = Rz(tz) Ry(ty) Rx(tx)` into `(tx, ty, tz)`, `ty` in `[-pi/2, pi/2]`.
+///
+/// `tx` comes from the last row; `tz` and `ty` are then solved from `m Rx(tx)^T`, which makes
+/// the result reproduce `m` to rounding for every `tx`, including at gimbal lock
+/// (`cos ty = 0`), where `tx` is free and `tx_hint` is used for it.
+pub fn rpy_decompose_hint(m: &Mat3, tx_hint: f64) -> [f64; 3] {
+    let cy = m[(2, 1)].hypot(m[(2, 2)]);
+    let tx = if cy > 4.0 * f64::EPSILON {
+        m[(2, 1)].atan2(m[(2, 2)])
+    } else {
+        tx_hint
+    };
+    let (s1, c1) = tx.sin_cos();
+    let ty = (-m[(2, 0)]).atan2(c1 * m[(2, 2)] + s1 * m[(2, 1)]);
+    let tz = (s1 * m[(0, 2)] - c1 * m[(0, 1)]).atan2(c1 * m[(1, 1)] - s1 * m[(1, 2)]);
+    [tx, ty, tz]
+}
+
+/// [`rpy_decompose_hint`] with `tx = 0` at gimbal lock.
+pub fn rpy_decompose(m: &Mat3) -> [f64; 3] {
+    rpy_decompose_hint(m, 0.0)
+}
+
+/// The order in which an actuator applies its three activation angles.
+///
+/// Angles are always stored per axis as `(tx, ty, tz)`; the order only decides how they
+/// compose. The default is the paper's x-y-z.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ActivationOrder {
+    axes: [Axis; 3],
+}
+
+impl Default for ActivationOrder {
+    fn default() -> Self {
+        ActivationOrder::XYZ
+    }
+}
+
+impl ActivationOrder {
+    /// The paper's x-y-z sequence: `A = Rz(tz) Ry(ty) Rx(tx)`.
+    pub const XYZ: ActivationOrder = ActivationOrder {
+        axes: [Axis::X, Axis::Y, Axis::Z],
+    };
+
+    /// An order from its three axes, first applied first; they must all differ.
+    pub fn new(axes: [Axis; 3]) -> Result<Self> {
+        if axes[0] == axes[1] || axes[1] == axes[2] || axes[0] == axes[2] {
+            let s: String = axes.iter().map(|a| a.letter()).collect();
+            return Err(Error::InvalidOrder(s));
+        }
+        Ok(ActivationOrder { axes })
+    }
+
+    /// The axes, first applied first.
+    pub fn axes(&self) -> [Axis; 3] {
+        self.axes
+    }
+
+    /// Whether this is the default x-y-z order (which has a closed-form fast path).
+    pub fn is_xyz(&self) -> bool {
+        *self == ActivationOrder::XYZ
+    }
+
+    /// `true` for the cyclic orders xyz, yzx, zxy.
+    fn is_even(&self) -> bool {
+        (self.axes[1].index() + 3 - self.axes[0].index()) % 3 == 1
+    }
+
+    /// The activation matrix `A = R_c(t_c) R_b(t_b) R_a(t_a)` for angles `(tx, ty, tz)`.
+    #[inline]
+    pub fn matrix(&self, t: &[f64; 3]) -> Mat3 {
+        if self.is_xyz() {
+            return rpy(t[0], t[1], t[2]);
+        }
+        let [a, b, c] = self.axes;
+        rot(c, t[c.index()]) * rot(b, t[b.index()]) * rot(a, t[a.index()])
+    }
+
+    /// Signed permutation `Q` (a proper rotation) with `Q R_a(t) Q^T = R_x(sign t)` and so on
+    /// for b -> y and c -> z; `sign` is -1 for odd orders.
+    fn relabel(&self) -> (Mat3, f64) {
+        let sign = if self.is_even() { 1.0 } else { -1.0 };
+        let mut q = Mat3::zeros();
+        for (target, axis) in self.axes.iter().enumerate() {
+            q[(target, axis.index())] = sign;
+        }
+        (q, sign)
+    }
+
+    /// Activation angles `(tx, ty, tz)` with `matrix(angles) == m`, the middle angle in
+    /// `[-pi/2, pi/2]`, the others in `(-pi, pi]`; at gimbal lock the first angle is 0.
+    pub fn decompose(&self, m: &Mat3) -> [f64; 3] {
+        self.decompose_hint(m, 0.0)
+    }
+
+    /// Like [`decompose`](Self::decompose), with `first` used for the (free) first angle of the
+    /// order at gimbal lock.
+    fn decompose_hint(&self, m: &Mat3, first: f64) -> [f64; 3] {
+        if self.is_xyz() {
+            return rpy_decompose_hint(m, first);
+        }
+        let (q, sign) = self.relabel();
+        let d = rpy_decompose_hint(&(q * m * q.transpose()), sign * first);
+        let mut t = [0.0; 3];
+        for (k, axis) in self.axes.iter().enumerate() {
+            t[axis.index()] = sign * d[k];
+        }
+        t
+    }
+
+    /// The activation angles of `m` nearest to `reference`: of the two Euler solutions, each
+    /// angle shifted by whole turns towards `reference`, the one at the smaller squared
+    /// distance. Keeps trajectories continuous through `|t_mid| = pi/2` and across `+-pi`.
+    pub fn decompose_near(&self, m: &Mat3, reference: &[f64; 3]) -> [f64; 3] {
+        let first = reference[self.axes[0].index()];
+        let principal = self.decompose_hint(m, first);
+        let alternate = self.alternate(&principal);
+        let near = |t: [f64; 3]| -> ([f64; 3], f64) {
+            let mut out = t;
+            let mut d2 = 0.0;
+            for k in 0..3 {
+                out[k] = unwrap_near(t[k], reference[k]);
+                d2 += (out[k] - reference[k]).powi(2);
+            }
+            (out, d2)
+        };
+        let (a, da) = near(principal);
+        let (b, db) = near(alternate);
+        if db < da { b } else { a }
+    }
+
+    /// The second Euler solution of the same rotation: `(a+pi, pi-b, c+pi)` along the order
+    /// (first, middle and last angle), wrapped to `(-pi, pi]`.
+    pub fn alternate(&self, t: &[f64; 3]) -> [f64; 3] {
+        let [a, b, c] = self.axes;
+        let mut out = *t;
+        out[a.index()] = wrap(t[a.index()] + PI);
+        out[b.index()] = wrap(PI - t[b.index()]);
+        out[c.index()] = wrap(t[c.index()] + PI);
+        out
+    }
+}
+
+impl FromStr for ActivationOrder {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self> {
+        let lower = s.to_ascii_lowercase();
+        let mut axes = [Axis::X; 3];
+        let chars: Vec<char> = lower.chars().collect();
+        if chars.len() != 3 {
+            return Err(Error::InvalidOrder(s.to_string()));
+        }
+        for (slot, ch) in axes.iter_mut().zip(chars) {
+            *slot = match ch {
+                'x' => Axis::X,
+                'y' => Axis::Y,
+                'z' => Axis::Z,
+                _ => return Err(Error::InvalidOrder(s.to_string())),
+            };
+        }
+        ActivationOrder::new(axes).map_err(|_| Error::InvalidOrder(s.to_string()))
+    }
+}
+
+impl fmt::Display for ActivationOrder {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for a in self.axes {
+            write!(f, "{}", a.letter())?;
+        }
+        Ok(())
+    }
+}
+
+/// Wrap an angle to `(-pi, pi]`.
+pub fn wrap(a: f64) -> f64 {
+    let w = a - TAU * (a / TAU).round();
+    if w <= -PI { w + TAU } else { w }
+}
+
+/// `a + 2 pi k` for the integer `k` that brings it nearest to `reference`.
+pub fn unwrap_near(a: f64, reference: f64) -> f64 {
+    a + TAU * ((reference - a) / TAU).round()
+}
+
+/// Rotation angle in `[0, pi]` of a rotation matrix (from its trace, clamped).
+pub fn rotation_angle(m: &Mat3) -> f64 {
+    ((m.trace() - 1.0) * 0.5).clamp(-1.0, 1.0).acos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ORDERS: [&str; 6] = ["xyz", "xzy", "yxz", "yzx", "zxy", "zyx"];
+
+    fn close(a: &Mat3, b: &Mat3, tol: f64) -> bool {
+        (a - b).abs().max() < tol
+    }
+
+    #[test]
+    fn rpy_closed_form_is_product() {
+        let (tx, ty, tz) = (0.3, -1.1, 2.5);
+        assert!(close(&rpy(tx, ty, tz), &(rot_z(tz) * rot_y(ty) * rot_x(tx)), 1e-15));
+    }
+
+    #[test]
+    fn elementary_rotations_match_definition() {
+        let a: f64 = 0.7;
+        let (s, c) = a.sin_cos();
+        assert_eq!(rot_x(a), Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c));
+        assert_eq!(rot_y(a), Mat3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c));
+        assert_eq!(rot_z(a), Mat3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn every_order_decomposes_and_recomposes() {
+        for name in ORDERS {
+            let order: ActivationOrder = name.parse().unwrap();
+            let [a, b, c] = order.axes();
+            for t in [[0.3, -0.4, 1.2], [2.9, 1.0, -3.0], [-1.0, 0.2, 0.1]] {
+                let m = order.matrix(&t);
+                let by_hand = rot(c, t[c.index()]) * rot(b, t[b.index()]) * rot(a, t[a.index()]);
+                assert!(close(&m, &by_hand, 1e-15));
+                let d = order.decompose(&m);
+                assert!(close(&order.matrix(&d), &m, 1e-14), "{name} {t:?} -> {d:?}");
+                let alt = order.alternate(&d);
+                assert!(close(&order.matrix(&alt), &m, 1e-14), "{name} alt");
+            }
+        }
+    }
+
+    #[test]
+    fn gimbal_lock_reproduces_rotation() {
+        for name in ORDERS {
+            let order: ActivationOrder = name.parse().unwrap();
+            let mid = order.axes()[1].index();
+            for sign in [1.0, -1.0] {
+                let mut t = [0.4, 0.4, 0.4];
+                t[mid] = sign * std::f64::consts::FRAC_PI_2;
+                let m = order.matrix(&t);
+                let d = order.decompose(&m);
+                assert!(close(&order.matrix(&d), &m, 1e-14), "{name} {d:?}");
+                assert!(d.iter().all(|v| v.is_finite()));
+            }
+        }
+    }
+
+    #[test]
+    fn parse_rejects_bad_orders() {
+        for bad in ["xxy", "xy", "abc", "xyzx", ""] {
+            assert!(bad.parse::<ActivationOrder>().is_err(), "{bad}");
+        }
+        assert_eq!("ZyX".parse::<ActivationOrder>().unwrap().to_string(), "zyx");
+    }
+
+    #[test]
+    fn wrap_and_unwrap() {
+        assert!((wrap(3.0 * PI) - PI).abs() < 1e-15);
+        assert!((wrap(-PI) - PI).abs() < 1e-15);
+        assert!((unwrap_near(0.1, 6.3) - (0.1 + TAU)).abs() < 1e-15);
+    }
+}
