@@ -1,1 +1,22 @@
+//! Python bindings of `trunk-kinematics`: conversion ([`convert`]), error mapping
+//! ([`errors`]) and the classes ([`robot`]). No mathematics lives here.
 
+use pyo3::prelude::*;
+
+mod convert;
+mod errors;
+mod robot;
+
+/// The compiled core of the `trunk_kinematics` package.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "TrunkKinematicsError",
+        m.py().get_type::<errors::TrunkKinematicsError>(),
+    )?;
+    m.add_class::<robot::PyRobot>()?;
+    m.add_class::<robot::PyPose>()?;
+    m.add_class::<robot::PyStep>()?;
+    Ok(())
+}

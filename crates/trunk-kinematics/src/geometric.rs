@@ -228,7 +228,8 @@ impl Robot {
         let line = link.line();
         let length = link.length();
         let got = target.norm();
-        if !((got - length).abs() <= LENGTH_TOLERANCE * length) {
+        let within = (got - length).abs() <= LENGTH_TOLERANCE * length;
+        if !within {
             return Err(Error::ProjectionLength {
                 link: i + 1,
                 expected: length,
@@ -252,7 +253,11 @@ impl Robot {
         for seq in [Sequence::XY, Sequence::YX] {
             let roots = solve_pair(&a, &b, seq);
             for &(fx, fy) in &roots.angles[..roots.count] {
-                let correction = Correction { fx, fy, sequence: seq };
+                let correction = Correction {
+                    fx,
+                    fy,
+                    sequence: seq,
+                };
                 let c = correction.matrix();
                 let local = match link.action() {
                     Action::Direct => c * old,
@@ -376,25 +381,41 @@ impl Robot {
         policy: Policy,
     ) -> (Candidate, [f64; 3], bool) {
         // The paper's rule: S = 1 candidates when there are any, else S = 2.
-        let preferred = if cands.s1 > 0 { 0..cands.s1 } else { 0..cands.count };
+        let preferred = if cands.s1 > 0 {
+            0..cands.s1
+        } else {
+            0..cands.count
+        };
         let smallest = |range: std::ops::Range<usize>| -> Option<Candidate> {
             cands.items[range]
                 .iter()
                 .flatten()
-                .max_by(|x, y| x.correction.matrix().trace().total_cmp(&y.correction.matrix().trace()))
+                .max_by(|x, y| {
+                    x.correction
+                        .matrix()
+                        .trace()
+                        .total_cmp(&y.correction.matrix().trace())
+                })
                 .copied()
         };
         match policy {
             Policy::Smallest => {
                 let c = smallest(preferred).expect("at least one candidate");
-                (c, self.angles_for(i, &c.local, previous, false).unwrap_or(*previous), true)
+                (
+                    c,
+                    self.angles_for(i, &c.local, previous, false)
+                        .unwrap_or(*previous),
+                    true,
+                )
             }
             Policy::Nearest => {
                 let best = cands.items[preferred]
                     .iter()
                     .flatten()
                     .map(|c| {
-                        let t = self.angles_for(i, &c.local, previous, false).unwrap_or(*previous);
+                        let t = self
+                            .angles_for(i, &c.local, previous, false)
+                            .unwrap_or(*previous);
                         (*c, t, sq_dist(&t, previous))
                     })
                     .min_by(|x, y| x.2.total_cmp(&y.2))
@@ -407,10 +428,16 @@ impl Robot {
                 }
                 // Every candidate that fits, S = 1 first, then the smallest rotation.
                 let fitting = cands.iter().filter_map(|c| {
-                    self.angles_for(i, &c.local, previous, true).map(|t| (*c, t))
+                    self.angles_for(i, &c.local, previous, true)
+                        .map(|t| (*c, t))
                 });
                 let best = fitting.min_by(|x, y| {
-                    let key = |c: &Candidate| (c.correction.sequence.index(), -c.correction.matrix().trace());
+                    let key = |c: &Candidate| {
+                        (
+                            c.correction.sequence.index(),
+                            -c.correction.matrix().trace(),
+                        )
+                    };
                     let (kx, ky) = (key(&x.0), key(&y.0));
                     kx.0.cmp(&ky.0).then(kx.1.total_cmp(&ky.1))
                 });
@@ -479,7 +506,9 @@ impl Robot {
     ) -> Result<()> {
         if i == self.len() {
             if out.len() == max_branches {
-                return Err(Error::TooManyBranches { limit: max_branches });
+                return Err(Error::TooManyBranches {
+                    limit: max_branches,
+                });
             }
             out.push(partial.clone());
             return Ok(());
@@ -491,14 +520,26 @@ impl Robot {
         for c in cands.iter() {
             let t = self.angles_for(i, &c.local, &angles[i], true);
             let fits = t.is_some();
-            let t = t.unwrap_or_else(|| self.angles_for(i, &c.local, &angles[i], false).unwrap_or(angles[i]));
+            let t = t.unwrap_or_else(|| {
+                self.angles_for(i, &c.local, &angles[i], false)
+                    .unwrap_or(angles[i])
+            });
             let saved = partial.within_limits;
             partial.within_limits &= fits && bend;
             partial.corrections.push(c.correction);
             partial.local.push(c.local);
             partial.angles.push(t);
             let frame = self.child_frame(i, parent, &c.local);
-            let result = self.branch(i + 1, &frame, &target, angles, projections, partial, out, max_branches);
+            let result = self.branch(
+                i + 1,
+                &frame,
+                &target,
+                angles,
+                projections,
+                partial,
+                out,
+                max_branches,
+            );
             partial.corrections.pop();
             partial.local.pop();
             partial.angles.pop();
@@ -529,7 +570,11 @@ fn fit_limits(t: &[f64; 3], limits: &[[f64; 2]; 3], reference: &[f64; 3]) -> Opt
             let down = near - TAU * ((near - hi) / TAU).ceil();
             match (fits(up), fits(down)) {
                 (true, true) => {
-                    if (up - reference[k]).abs() <= (down - reference[k]).abs() { up } else { down }
+                    if (up - reference[k]).abs() <= (down - reference[k]).abs() {
+                        up
+                    } else {
+                        down
+                    }
                 }
                 (true, false) => up,
                 (false, true) => down,

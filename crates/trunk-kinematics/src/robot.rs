@@ -140,10 +140,8 @@ impl Link {
                 self.line.as_slice()
             )));
         }
-        if let Some(r) = self.straight {
-            if !(r > 0.0) {
-                return Err(bad(format!("length must be positive, got {r}")));
-            }
+        if let Some(r) = self.straight.filter(|r| r.is_nan() || *r <= 0.0) {
+            return Err(bad(format!("length must be positive, got {r}")));
         }
         let length = self.length();
         if !(length > 0.0 && length.is_finite()) {
@@ -158,10 +156,11 @@ impl Link {
             }
         }
         let limit = |what: String| Error::InvalidLimit { link, what };
-        if let Some(b) = self.bend_limit {
-            if !(0.0..=std::f64::consts::PI).contains(&b) {
-                return Err(limit(format!("bend limit must be in [0, pi], got {b}")));
-            }
+        if let Some(b) = self
+            .bend_limit
+            .filter(|b| !(0.0..=std::f64::consts::PI).contains(b))
+        {
+            return Err(limit(format!("bend limit must be in [0, pi], got {b}")));
         }
         if let Some(lims) = &self.angle_limits {
             for (axis, [lo, hi]) in ['x', 'y', 'z'].iter().zip(lims) {

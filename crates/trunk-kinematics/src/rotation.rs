@@ -289,7 +289,11 @@ mod tests {
     #[test]
     fn rpy_closed_form_is_product() {
         let (tx, ty, tz) = (0.3, -1.1, 2.5);
-        assert!(close(&rpy(tx, ty, tz), &(rot_z(tz) * rot_y(ty) * rot_x(tx)), 1e-15));
+        assert!(close(
+            &rpy(tx, ty, tz),
+            &(rot_z(tz) * rot_y(ty) * rot_x(tx)),
+            1e-15
+        ));
     }
 
     #[test]

@@ -87,10 +87,16 @@ pub fn arb_angles(n: usize) -> impl Strategy<Value = Vec<[f64; 3]>> {
 }
 
 /// A random robot of 1..=max_links links with two sets of random angles.
-pub fn arb_problem(max_links: usize) -> impl Strategy<Value = (Robot, Vec<[f64; 3]>, Vec<[f64; 3]>)> {
-    (prop::collection::vec(arb_link(), 1..=max_links), arb_order()).prop_flat_map(|(links, order)| {
-        let n = links.len();
-        let robot = Robot::with_order(links, order).unwrap();
-        (Just(robot), arb_angles(n), arb_angles(n))
-    })
+pub fn arb_problem(
+    max_links: usize,
+) -> impl Strategy<Value = (Robot, Vec<[f64; 3]>, Vec<[f64; 3]>)> {
+    (
+        prop::collection::vec(arb_link(), 1..=max_links),
+        arb_order(),
+    )
+        .prop_flat_map(|(links, order)| {
+            let n = links.len();
+            let robot = Robot::with_order(links, order).unwrap();
+            (Just(robot), arb_angles(n), arb_angles(n))
+        })
 }

@@ -79,14 +79,20 @@ fn curved_link_uses_its_vector() {
     assert!((pose.positions[1] - v).norm() < 1e-15);
     assert!((pose.positions[2] - (v + Vector3::new(0.0, 0.0, 2.0))).norm() < 1e-15);
     // A quarter turn about z rotates the chord: (1, -2, 3) -> (2, 1, 3).
-    let pose = robot.fk(&[[0.0, 0.0, std::f64::consts::FRAC_PI_2], [0.0; 3]]).unwrap();
+    let pose = robot
+        .fk(&[[0.0, 0.0, std::f64::consts::FRAC_PI_2], [0.0; 3]])
+        .unwrap();
     assert!((pose.positions[1] - Vector3::new(2.0, 1.0, 3.0)).norm() < 1e-14);
 }
 
 #[test]
 fn tilted_end_face_turns_the_children() {
     let face = common::rotation([std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
-    let robot = Robot::new(vec![Link::straight(1.0).with_end_face(face), Link::straight(1.0)]).unwrap();
+    let robot = Robot::new(vec![
+        Link::straight(1.0).with_end_face(face),
+        Link::straight(1.0),
+    ])
+    .unwrap();
     let pose = robot.fk(&[[0.0; 3]; 2]).unwrap();
     // Rx(pi/2) sends z to -y: the second link points along -y.
     assert!((pose.positions[2] - Vector3::new(0.0, -1.0, 1.0)).norm() < 1e-15);
@@ -106,7 +112,10 @@ fn table1_pose_two_ways() {
         assert!(pose.positions.iter().all(|p| p.x.abs() < 1e-15));
         // Link 1 at 77 degrees about x: p_1 = r (0, -sin 77, cos 77).
         let a = 77f64.to_radians();
-        assert!((pose.positions[1] - Vector3::new(0.0, -a.sin(), a.cos()) * length).norm() < 1e-14 * length);
+        assert!(
+            (pose.positions[1] - Vector3::new(0.0, -a.sin(), a.cos()) * length).norm()
+                < 1e-14 * length
+        );
     }
 }
 

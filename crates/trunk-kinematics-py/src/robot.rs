@@ -1,0 +1,388 @@
+//! `trunk_kinematics.Robot` and its result types: conversion in, core call, conversion out.
+
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyString;
+use trunk_kinematics::{Action, ActivationOrder, Link, Policy, Pose, Robot, Step, Vec3};
+
+use crate::convert::{
+    check_finite, check_shape, f64_array, flat_matrices, flat_vectors, rows3, values, vector,
+};
+use crate::errors::{detached, guard, to_py};
+
+/// A numpy array of `shape` owning `v` (no copy).
+pub fn array<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+    ArrayD::from_shape_vec(IxDyn(shape), v)
+        .expect("shape matches the data")
+        .into_pyarray(py)
+}
+
+fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> {
+    let parse = |s: &str| s.parse::<Action>().map_err(to_py);
+    if let Ok(s) = actions.cast::<PyString>() {
+        let a = parse(&s.to_str()?)?;
+        return Ok(vec![a; n]);
+    }
+    let list: Vec<String> = actions
+        .extract()
+        .map_err(|_| PyValueError::new_err("actions: expected a str or a sequence of str"))?;
+    if list.len() != n {
+        return Err(PyValueError::new_err(format!(
+            "actions: expected {n} entries (one per link), got {}",
+            list.len()
+        )));
+    }
+    list.iter().map(|s| parse(s)).collect()
+}
+
+/// A trunk-like robot: links joined by spherical piezo actuators.
+///
+/// Robot(lengths=None, actions="direct", order="xyz", *, lines=None, bend_limits=None,
+///       angle_limits=None)
+///
+/// Give either ``lengths`` (n,) for straight links along their local z axis, or ``lines``
+/// (n, 3) for the kinematic-line vectors of curved links. ``actions`` is "direct" or "inverse",
+/// or one of those per link. ``order`` is the activation sequence (a permutation of "xyz").
+/// ``bend_limits`` (n,): largest angle in radians between the directions of link i-1 and link i
+/// (link 0 is the base z axis). ``angle_limits`` (n, 3, 2): lower/upper activation angles.
+/// Invalid input raises ``ValueError`` naming the argument and link.
+#[pyclass(name = "Robot", module = "trunk_kinematics", frozen, subclass)]
+pub struct PyRobot {
+    pub inner: Robot,
+}
+
+#[pymethods]
+impl PyRobot {
+    #[new]
+    #[pyo3(signature = (lengths=None, actions=None, order="xyz", *, lines=None, bend_limits=None, angle_limits=None))]
+    fn new(
+        lengths: Option<&Bound<'_, PyAny>>,
+        actions: Option<&Bound<'_, PyAny>>,
+        order: &str,
+        lines: Option<&Bound<'_, PyAny>>,
+        bend_limits: Option<&Bound<'_, PyAny>>,
+        angle_limits: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let mut links: Vec<Link> = match (lengths, lines) {
+            (Some(l), None) => vector(l, "lengths", None)?
+                .into_iter()
+                .map(Link::straight)
+                .collect(),
+            (None, Some(v)) => rows3(v, "lines", None)?
+                .into_iter()
+                .map(|r| Link::curved(Vec3::from(r)))
+                .collect(),
+            _ => {
+                return Err(PyValueError::new_err(
+                    "give exactly one of lengths or lines",
+                ));
+            }
+        };
+        let n = links.len();
+        if n == 0 {
+            return Err(to_py(trunk_kinematics::Error::NoLinks));
+        }
+        let acts = match actions {
+            Some(a) => parse_actions(a, n)?,
+            None => vec![Action::Direct; n],
+        };
+        if let Some(b) = bend_limits {
+            let b = vector(b, "bend_limits", Some(n))?;
+            links = links
+                .into_iter()
+                .zip(b)
+                .map(|(l, b)| l.with_bend_limit(b))
+                .collect();
+        }
+        if let Some(a) = angle_limits {
+            let array = f64_array(a, "angle_limits")?;
+            check_shape(&array, "angle_limits", &[Some(n), Some(3), Some(2)])?;
+            let v = values(&array);
+            check_finite(&v, array.shape(), "angle_limits")?;
+            links = links
+                .into_iter()
+                .zip(v.chunks_exact(6))
+                .map(|(l, c)| l.with_angle_limits([[c[0], c[1]], [c[2], c[3]], [c[4], c[5]]]))
+                .collect();
+        }
+        let links = links
+            .into_iter()
+            .zip(acts)
+            .map(|(l, a)| l.with_action(a))
+            .collect();
+        let order: ActivationOrder = order.parse().map_err(to_py)?;
+        Ok(PyRobot {
+            inner: Robot::with_order(links, order).map_err(to_py)?,
+        })
+    }
+
+    /// The paper's six-link robot of Table 1 (straight direct links of equal ``length``).
+    #[staticmethod]
+    #[pyo3(signature = (length=1.0))]
+    fn paper_six_link(length: f64) -> PyResult<Self> {
+        Ok(PyRobot {
+            inner: Robot::paper_six_link(length).map_err(to_py)?,
+        })
+    }
+
+    /// The tightened position of paper Table 1, (6, 3) radians.
+    #[staticmethod]
+    fn table1_angles(py: Python<'_>) -> Bound<'_, PyArrayDyn<f64>> {
+        let a = Robot::table1_angles();
+        array(py, a.iter().flatten().copied().collect(), &[6, 3])
+    }
+
+    /// Number of links n.
+    #[getter]
+    fn n(&self) -> usize {
+        self.inner.len()
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+
+    /// Link lengths, (n,).
+    #[getter]
+    fn lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let v: Vec<f64> = self.inner.links().iter().map(Link::length).collect();
+        let n = v.len();
+        array(py, v, &[n])
+    }
+
+    /// Kinematic-line vectors T_i^pr, (n, 3).
+    #[getter]
+    fn lines<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let v: Vec<Vec3> = self.inner.links().iter().map(|l| *l.line()).collect();
+        array(py, flat_vectors(&v), &[v.len(), 3])
+    }
+
+    /// Actuator actions, one "direct" or "inverse" per link.
+    #[getter]
+    fn actions(&self) -> Vec<&'static str> {
+        self.inner
+            .links()
+            .iter()
+            .map(|l| l.action().name())
+            .collect()
+    }
+
+    /// Activation sequence, e.g. "xyz".
+    #[getter]
+    fn order(&self) -> String {
+        self.inner.order().to_string()
+    }
+
+    /// Sum of the link lengths.
+    #[getter]
+    fn total_length(&self) -> f64 {
+        self.inner.total_length()
+    }
+
+    fn __repr__(&self) -> String {
+        let lengths: Vec<String> = self
+            .inner
+            .links()
+            .iter()
+            .map(|l| format!("{}", l.length()))
+            .collect();
+        format!(
+            "Robot(n={}, lengths=[{}], actions={:?}, order={:?})",
+            self.inner.len(),
+            lengths.join(", "),
+            self.actions(),
+            self.order()
+        )
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyRobot>()
+            .is_ok_and(|o| o.get().inner == self.inner)
+    }
+
+    /// Forward kinematics for activation angles (n, 3) in radians: (tx, ty, tz) per joint.
+    fn fk(&self, angles: &Bound<'_, PyAny>) -> PyResult<PyPose> {
+        let angles = rows3(angles, "angles", Some(self.inner.len()))?;
+        let pose = guard(|| self.inner.fk(&angles))?;
+        Ok(PyPose { inner: pose })
+    }
+
+    /// Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3).
+    fn fk_batch<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.inner.len();
+        let array_in = f64_array(angles, "angles")?;
+        check_shape(&array_in, "angles", &[None, Some(n), Some(3)])?;
+        let b = array_in.shape()[0];
+        let v = values(&array_in);
+        check_finite(&v, array_in.shape(), "angles")?;
+        let flat: &[f64] = &v;
+        let robot = &self.inner;
+        let out = detached(py, || {
+            let mut out = vec![0.0; b * (n + 1) * 3];
+            let (rows, _) = flat.as_chunks::<3>();
+            let mut points = vec![Vec3::zeros(); n + 1];
+            for (k, chunk) in out.chunks_exact_mut((n + 1) * 3).enumerate() {
+                robot.positions_into(&rows[k * n..(k + 1) * n], &mut points)?;
+                for (dst, p) in chunk.chunks_exact_mut(3).zip(&points) {
+                    dst.copy_from_slice(p.as_slice());
+                }
+            }
+            Ok(out)
+        })?;
+        Ok(array(py, out, &[b, n + 1, 3]))
+    }
+
+    /// One geometric IK step (paper section 4): from activation ``angles`` (n, 3) to the desired
+    /// global ``projections`` (n, 3), one branch per link chosen by ``policy``:
+    /// "smallest" (default; smallest correction rotation), "nearest" (new angles nearest the
+    /// current ones) or "limits" (inside the angle limits; ``within_limits`` says if none fit).
+    #[pyo3(signature = (angles, projections, policy="smallest"))]
+    fn correct(
+        &self,
+        angles: &Bound<'_, PyAny>,
+        projections: &Bound<'_, PyAny>,
+        policy: &str,
+    ) -> PyResult<PyStep> {
+        let n = self.inner.len();
+        let angles = rows3(angles, "angles", Some(n))?;
+        let projections = rows3(projections, "projections", Some(n))?;
+        let policy: Policy = policy.parse().map_err(to_py)?;
+        let step = guard(|| self.inner.correct(&angles, &projections, policy))?;
+        Ok(PyStep { inner: step })
+    }
+
+    /// Every branch combination of the geometric step (at most 4**n, refused with ValueError
+    /// above ``max_branches``).
+    #[pyo3(signature = (angles, projections, max_branches=4096))]
+    fn correct_all(
+        &self,
+        py: Python<'_>,
+        angles: &Bound<'_, PyAny>,
+        projections: &Bound<'_, PyAny>,
+        max_branches: usize,
+    ) -> PyResult<Vec<PyStep>> {
+        let n = self.inner.len();
+        let angles = rows3(angles, "angles", Some(n))?;
+        let projections = rows3(projections, "projections", Some(n))?;
+        let robot = &self.inner;
+        let steps = detached(py, || {
+            robot.correct_all_bounded(&angles, &projections, max_branches)
+        })?;
+        Ok(steps.into_iter().map(|s| PyStep { inner: s }).collect())
+    }
+}
+
+/// The result of forward kinematics.
+#[pyclass(name = "Pose", module = "trunk_kinematics", frozen)]
+pub struct PyPose {
+    inner: Pose,
+}
+
+#[pymethods]
+impl PyPose {
+    /// Link ends p_0 .. p_n, (n+1, 3); p_0 = 0.
+    #[getter]
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let p = &self.inner.positions;
+        array(py, flat_vectors(p), &[p.len(), 3])
+    }
+
+    /// Global projections T_i^0 = p_i - p_{i-1}, (n, 3).
+    #[getter]
+    fn projections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let p = &self.inner.projections;
+        array(py, flat_vectors(p), &[p.len(), 3])
+    }
+
+    /// Global orientations R_i^0, (n, 3, 3).
+    #[getter]
+    fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let r = &self.inner.rotations;
+        array(py, flat_matrices(r), &[r.len(), 3, 3])
+    }
+
+    /// Local rotations R_i^{i-1}, (n, 3, 3).
+    #[getter]
+    fn local_rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let r = &self.inner.local;
+        array(py, flat_matrices(r), &[r.len(), 3, 3])
+    }
+
+    /// The end effector p_n, (3,).
+    #[getter]
+    fn end<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        array(py, self.inner.end().as_slice().to_vec(), &[3])
+    }
+
+    fn __repr__(&self) -> String {
+        let e = self.inner.end();
+        format!(
+            "Pose(n={}, end=[{}, {}, {}])",
+            self.inner.local.len(),
+            e.x,
+            e.y,
+            e.z
+        )
+    }
+}
+
+/// The result of one geometric IK step.
+#[pyclass(name = "Step", module = "trunk_kinematics", frozen)]
+pub struct PyStep {
+    inner: Step,
+}
+
+#[pymethods]
+impl PyStep {
+    /// The paper's correction table, (n, 3): fx, fy (radians) and S (1.0 or 2.0).
+    #[getter]
+    fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let c = &self.inner.corrections;
+        let v = c
+            .iter()
+            .flat_map(|c| [c.fx, c.fy, f64::from(c.sequence.index())])
+            .collect();
+        array(py, v, &[c.len(), 3])
+    }
+
+    /// Activation angles after the correction, (n, 3).
+    #[getter]
+    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let a = &self.inner.angles;
+        array(py, a.iter().flatten().copied().collect(), &[a.len(), 3])
+    }
+
+    /// Local rotations R_i^{i-1} after the correction, (n, 3, 3).
+    #[getter]
+    fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let r = &self.inner.local;
+        array(py, flat_matrices(r), &[r.len(), 3, 3])
+    }
+
+    /// Whether the new angles and bends are inside the robot's limits.
+    #[getter]
+    fn within_limits(&self) -> bool {
+        self.inner.within_limits
+    }
+
+    fn __repr__(&self) -> String {
+        let rows: Vec<String> = self
+            .inner
+            .corrections
+            .iter()
+            .map(|c| format!("({:.6}, {:.6}, S={})", c.fx, c.fy, c.sequence.index()))
+            .collect();
+        format!(
+            "Step(corrections=[{}], within_limits={})",
+            rows.join(", "),
+            self.inner.within_limits
+        )
+    }
+}

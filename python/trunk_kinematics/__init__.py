@@ -1,0 +1,13 @@
+"""Kinematics of trunk-like robots with spherical piezo actuators.
+
+The classes come from the compiled core (``trunk_kinematics._core``); see ``Robot``.
+
+>>> import numpy as np, trunk_kinematics as tk
+>>> robot = tk.Robot(lengths=[10.0, 15.0], actions=["inverse", "direct"])
+>>> robot.fk(np.zeros((2, 3))).end.tolist()
+[0.0, 0.0, 25.0]
+"""
+
+from trunk_kinematics._core import Pose, Robot, Step, TrunkKinematicsError, __version__
+
+__all__ = ["Pose", "Robot", "Step", "TrunkKinematicsError", "__version__"]
