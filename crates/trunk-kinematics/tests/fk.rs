@@ -31,9 +31,9 @@ proptest! {
         let robot = Robot::straight(&[r], Action::Direct).unwrap();
         let pose = robot.fk(&[t]).unwrap();
         let (rot, p) = eq2(t, r);
-        for i in 0..3 {
-            for j in 0..3 {
-                prop_assert!((pose.rotations[0][(i, j)] - rot[i][j]).abs() < 1e-14);
+        for (i, row) in rot.iter().enumerate() {
+            for (j, want) in row.iter().enumerate() {
+                prop_assert!((pose.rotations[0][(i, j)] - want).abs() < 1e-14);
             }
             prop_assert!((pose.positions[1][i] - p[i]).abs() < 1e-13 * r);
         }
