@@ -1,1 +1,29 @@
-fn main() {}
+//! Forward kinematics: full pose into a reusable workspace, and the end effector only.
+//!
+//! History (median, 2-core dev machine, `cargo bench -p trunk-kinematics-benches --bench fk`):
+//! - (first run; figures below filled in by the run that added this bench)
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use trunk_kinematics::Pose;
+use trunk_kinematics_benches::{SIZES, angles, robot};
+
+fn bench_fk(c: &mut Criterion) {
+    let mut group = c.benchmark_group("fk");
+    for n in SIZES {
+        let robot = robot(n);
+        let a = angles(n, 1);
+        let mut pose = Pose::with_links(n);
+        group.bench_with_input(BenchmarkId::new("fk_into", n), &n, |b, _| {
+            b.iter(|| robot.fk_into(black_box(&a), &mut pose).unwrap())
+        });
+        group.bench_with_input(BenchmarkId::new("end_effector", n), &n, |b, _| {
+            b.iter(|| robot.end_effector(black_box(&a)).unwrap())
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_fk);
+criterion_main!(benches);

@@ -1,9 +1,13 @@
 """Type stubs of the compiled core (checked with ``mypy.stubtest``)."""
 
 from collections.abc import Sequence
+from typing import final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import disjoint_base
+
+__all__ = ["Pose", "Robot", "Step", "TrunkKinematicsError", "__version__"]
 
 __version__: str
 
@@ -12,6 +16,7 @@ class TrunkKinematicsError(RuntimeError): ...
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
 
+@final
 class Pose:
     @property
     def positions(self) -> _Array: ...
@@ -24,6 +29,7 @@ class Pose:
     @property
     def end(self) -> _Array: ...
 
+@final
 class Step:
     @property
     def corrections(self) -> _Array: ...
@@ -34,6 +40,7 @@ class Step:
     @property
     def within_limits(self) -> bool: ...
 
+@disjoint_base
 class Robot:
     def __new__(
         cls,
@@ -64,7 +71,9 @@ class Robot:
     def total_length(self) -> float: ...
     def fk(self, angles: _ArrayLike) -> Pose: ...
     def fk_batch(self, angles: _ArrayLike) -> _Array: ...
-    def correct(self, angles: _ArrayLike, projections: _ArrayLike, policy: str = "smallest") -> Step: ...
+    def correct(
+        self, angles: _ArrayLike, projections: _ArrayLike, policy: str = "smallest"
+    ) -> Step: ...
     def correct_all(
         self, angles: _ArrayLike, projections: _ArrayLike, max_branches: int = 4096
     ) -> list[Step]: ...

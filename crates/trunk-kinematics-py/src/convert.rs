@@ -64,9 +64,10 @@ pub fn check_shape(
 
 /// The array's numbers in row-major (C) order, copied only if it is not contiguous.
 pub fn values<'a>(array: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a, [f64]> {
+    // `as_slice` also accepts Fortran order, whose memory order is not the logical one.
     match array.as_slice() {
-        Ok(slice) => std::borrow::Cow::Borrowed(slice),
-        Err(_) => std::borrow::Cow::Owned(array.as_array().iter().copied().collect()),
+        Ok(slice) if array.is_c_contiguous() => std::borrow::Cow::Borrowed(slice),
+        _ => std::borrow::Cow::Owned(array.as_array().iter().copied().collect()),
     }
 }
 

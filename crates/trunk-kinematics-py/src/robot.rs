@@ -22,7 +22,7 @@ pub fn array<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> Bound<'py, P
 fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> {
     let parse = |s: &str| s.parse::<Action>().map_err(to_py);
     if let Ok(s) = actions.cast::<PyString>() {
-        let a = parse(&s.to_str()?)?;
+        let a = parse(s.to_str()?)?;
         return Ok(vec![a; n]);
     }
     let list: Vec<String> = actions
