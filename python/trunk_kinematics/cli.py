@@ -13,7 +13,7 @@ from trunk_kinematics import Robot
 
 def _table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
     cells = [[str(h) for h in header]] + [
-        [f"{v:.4f}" if isinstance(v, float) else str(v) for v in row] for row in rows
+        [f"{v + 0.0:.4f}" if isinstance(v, float) else str(v) for v in row] for row in rows
     ]
     widths = [max(len(r[k]) for r in cells) for k in range(len(header))]
     lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
