@@ -11,9 +11,14 @@ import numpy as np
 from trunk_kinematics import Robot
 
 
+def _num(v: float) -> str:
+    text = f"{v:.4f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
 def _table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
     cells = [[str(h) for h in header]] + [
-        [f"{v + 0.0:.4f}" if isinstance(v, float) else str(v) for v in row] for row in rows
+        [_num(v) if isinstance(v, float) else str(v) for v in row] for row in rows
     ]
     widths = [max(len(r[k]) for r in cells) for k in range(len(header))]
     lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
@@ -47,6 +52,15 @@ def demo(_args: argparse.Namespace) -> int:
     reached = two.fk(step.angles).projections
     print(f"\nFK of the new angles: {np.array2string(reached, precision=6)}")
     print(f"largest projection error: {np.abs(reached - desired).max():.2e}")
+    branches = two.correct_all(np.zeros((2, 3)), desired)
+    paper = np.array([[0.785, -0.616], [3.142, 3.142]])
+    for k, b in enumerate(branches):
+        d = np.mod(b.corrections[:, :2] - paper + np.pi, 2 * np.pi) - np.pi
+        if np.abs(d).max() < 1e-3 and (b.corrections[:, 2] == 1).all():
+            print(f"the paper's printed branch (link 2: fx = fy = pi) is branch {k + 1} of")
+            print(f"{len(branches)} (correct_all); its FK error is also at rounding level:")
+            err = np.abs(two.fk(b.angles).projections - desired).max()
+            print(f"  corrections {np.array2string(b.corrections, precision=3)}, error {err:.2e}")
     return 0
 
 
