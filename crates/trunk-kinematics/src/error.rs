@@ -82,6 +82,55 @@ pub enum Error {
         /// What is wrong with it.
         what: String,
     },
+    /// A robot file could not be read or written.
+    #[error("{path}: {message}")]
+    Io {
+        /// The file.
+        path: String,
+        /// What the operating system said.
+        message: String,
+    },
+    /// A robot file's name does not end in a known extension (`.toml` or `.json`).
+    #[error("{path}: unknown robot file format {extension:?} (expected a .toml or .json file)")]
+    UnknownFormat {
+        /// The file.
+        path: String,
+        /// Its extension (empty when it has none).
+        extension: String,
+    },
+    /// A robot description does not parse or does not follow the schema (see
+    /// [`crate::format`]). The message carries the line and column, or the field, at fault.
+    #[error("{}: invalid {format} robot description: {message}", source_name(path))]
+    Parse {
+        /// The file, or `None` for a description given as a string.
+        path: Option<String>,
+        /// `"TOML"` or `"JSON"`.
+        format: &'static str,
+        /// What is wrong, and where.
+        message: String,
+    },
+    /// A robot description parses, but describes an invalid robot (the error of
+    /// [`Robot::with_order`](crate::Robot::with_order), with the file it came from).
+    #[error("{}: {source}", source_name(path))]
+    InvalidRobot {
+        /// The file, or `None` for a description given as a string.
+        path: Option<String>,
+        /// The validation error.
+        source: Box<Error>,
+    },
+    /// A robot cannot be written in the requested format.
+    #[error("cannot write this robot as {format}: {what}")]
+    Unrepresentable {
+        /// `"TOML"` or `"JSON"`.
+        format: &'static str,
+        /// Why not.
+        what: String,
+    },
+}
+
+/// How errors name where a robot description came from.
+fn source_name(path: &Option<String>) -> &str {
+    path.as_deref().unwrap_or("<string>")
 }
 
 /// Result alias of the crate.

@@ -122,6 +122,13 @@ impl Link {
         self.action
     }
 
+    /// Whether the link was made by [`Link::straight`] (its length is then kept as given, and
+    /// a non-positive one is rejected as such). A curved link whose chord happens to lie on z
+    /// is not straight in this sense.
+    pub fn is_straight(&self) -> bool {
+        self.straight.is_some()
+    }
+
     /// Bend limit, if any.
     pub fn bend_limit(&self) -> Option<f64> {
         self.bend_limit
@@ -190,6 +197,8 @@ impl Link {
 pub struct Robot {
     links: Vec<Link>,
     order: ActivationOrder,
+    name: Option<String>,
+    units: Option<String>,
 }
 
 impl Robot {
@@ -206,7 +215,35 @@ impl Robot {
         for (i, link) in links.iter().enumerate() {
             link.validate(i + 1)?;
         }
-        Ok(Robot { links, order })
+        Ok(Robot {
+            links,
+            order,
+            name: None,
+            units: None,
+        })
+    }
+
+    /// The same robot with a name (metadata only, written to and read from robot files).
+    pub fn with_name(mut self, name: impl Into<String>) -> Robot {
+        self.name = Some(name.into());
+        self
+    }
+
+    /// The same robot with a unit of length for its link lengths (metadata only: nothing is
+    /// converted; `"m"` is the convention when none is given).
+    pub fn with_units(mut self, units: impl Into<String>) -> Robot {
+        self.units = Some(units.into());
+        self
+    }
+
+    /// The robot's name, if it has one.
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// The unit of length of the link lengths, if one was given (`"m"` by convention otherwise).
+    pub fn units(&self) -> Option<&str> {
+        self.units.as_deref()
     }
 
     /// Straight links of the given lengths, all with the same action.
@@ -309,6 +346,18 @@ mod tests {
         assert!(err.to_string().contains("lower <= upper"), "{err}");
         let skew = Mat3::new(1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
         assert!(Robot::new(vec![Link::straight(1.0).with_end_face(skew)]).is_err());
+    }
+
+    #[test]
+    fn metadata_is_kept_and_compared() {
+        let plain = Robot::paper_six_link(1.0).unwrap();
+        assert_eq!((plain.name(), plain.units()), (None, None));
+        let named = plain.clone().with_name("six").with_units("mm");
+        assert_eq!((named.name(), named.units()), (Some("six"), Some("mm")));
+        assert_ne!(plain, named);
+        assert_eq!(named, plain.with_name("six").with_units("mm"));
+        assert!(Link::straight(1.0).is_straight());
+        assert!(!Link::curved(Vec3::new(0.0, 0.0, 1.0)).is_straight());
     }
 
     #[test]
