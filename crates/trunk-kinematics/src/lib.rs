@@ -4,10 +4,13 @@
 //! # Crate layout
 //! One concept per module: [`rotation`] (elementary rotations, activation sequences, Euler
 //! decomposition), [`robot`] (links, actions, limits), [`fk`] (forward kinematics),
-//! [`geometric`] (the paper's geometric IK step), [`error`] (the one error type).
+//! [`geometric`] (the paper's geometric IK step), [`error`] (the one error type),
+//! [`format`] (robot description files in TOML and JSON, feature `serde`, on by default).
 
 pub mod error;
 pub mod fk;
+#[cfg(feature = "serde")]
+pub mod format;
 pub mod geometric;
 pub mod robot;
 pub mod rotation;

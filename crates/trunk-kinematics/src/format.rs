@@ -1,0 +1,340 @@
+//! Robot description files: one schema, written as TOML or JSON (feature `serde`, on by default).
+//!
+//! A file describes one [`Robot`]. Parsing only maps the file onto [`Link`]s and an
+//! [`ActivationOrder`]; every check of the robot itself is the one of [`Robot::with_order`], so a
+//! file either yields a valid robot or an error, never a half-built robot. Writing a robot and
+//! reading it back gives an identical robot (`==`).
+//!
+//! # Schema
+//!
+//! Top level (unknown keys are errors):
+//!
+//! | key | type | default | meaning |
+//! |---|---|---|---|
+//! | `name` | string | none | the robot's name ([`Robot::name`]) |
+//! | `units` | string | none (`"m"` by convention) | unit of length of the link lengths, informational only ([`Robot::units`]) |
+//! | `order` | string | `"xyz"` | activation sequence, a permutation of `x`, `y`, `z` ([`ActivationOrder`]) |
+//! | `links` | array of tables | required | the links, base first; at least one |
+//!
+//! Each link (unknown keys are errors):
+//!
+//! | key | type | default | meaning |
+//! |---|---|---|---|
+//! | `length` | number > 0 | | a straight link along its local z axis ([`Link::straight`]) |
+//! | `line` | `[x, y, z]` | | the chord of a curved link in its own frame ([`Link::curved`]) |
+//! | `action` | `"direct"` or `"inverse"` | `"direct"` | the actuator's [`Action`] |
+//! | `end_face_rpy` | `[tx, ty, tz]` radians | none | tilted end face `E = Rz(tz) Ry(ty) Rx(tx)` |
+//! | `end_face` | 3x3 array of rows | none | tilted end face as a rotation matrix, row by row |
+//! | `bend_limit` | number, radians in `[0, pi]` | none | [`Link::with_bend_limit`] |
+//! | `angle_limits` | `[[lo, hi], [lo, hi], [lo, hi]]` radians | none | bounds on `(tx, ty, tz)` ([`Link::with_angle_limits`]) |
+//!
+//! Exactly one of `length` and `line` must be given, and at most one of `end_face_rpy` and
+//! `end_face`. An `end_face` matrix must be a rotation to about `1e-9`. Writing always uses
+//! `end_face` (the matrix form, which is exact), `length` for links made by
+//! [`Link::straight`] and `line` for the others.
+//!
+//! ```
+//! use trunk_kinematics::{Action, Robot};
+//! let robot = Robot::from_toml_str(r#"
+//!     name = "two-link"
+//!     [[links]]
+//!     length = 10.0
+//!     action = "inverse"
+//!     [[links]]
+//!     line = [0.0, 3.0, 4.0]
+//!     end_face_rpy = [0.5, 0.0, 0.0]
+//! "#).unwrap();
+//! assert_eq!(robot.name(), Some("two-link"));
+//! assert_eq!(robot.links()[0].action(), Action::Inverse);
+//! assert_eq!(robot.links()[1].length(), 5.0);
+//! let again = Robot::from_json_str(&robot.to_json_string().unwrap()).unwrap();
+//! assert_eq!(again, robot);
+//! ```
+//!
+//! Errors: [`Error::Parse`] for anything the schema rejects (with the line and column and the
+//! field, or for a link of the wrong shape, the link), [`Error::InvalidRobot`] for a robot that [`Robot::with_order`] rejects (with the link),
+//! [`Error::Io`] and [`Error::UnknownFormat`] for files. All of them name the file.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::robot::{Action, Link, Robot, Vec3};
+use crate::rotation::{ActivationOrder, Mat3, rpy};
+
+/// The file formats, chosen by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Toml,
+    Json,
+}
+
+impl Format {
+    fn name(self) -> &'static str {
+        match self {
+            Format::Toml => "TOML",
+            Format::Json => "JSON",
+        }
+    }
+
+    fn of_path(path: &Path) -> Result<Format> {
+        let extension = path
+            .extension()
+            .map(|e| e.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        match extension.to_ascii_lowercase().as_str() {
+            "toml" => Ok(Format::Toml),
+            "json" => Ok(Format::Json),
+            _ => Err(Error::UnknownFormat {
+                path: path.display().to_string(),
+                extension,
+            }),
+        }
+    }
+}
+
+/// The top level of a robot file.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotFile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    name: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    units: Option<String>,
+    #[serde(default)]
+    order: OrderField,
+    links: Vec<RawLink>,
+}
+
+/// The `order` key: parsed while deserializing, so a bad order is reported with its line.
+#[derive(Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+struct OrderField(ActivationOrder);
+
+impl TryFrom<String> for OrderField {
+    type Error = Error;
+    fn try_from(s: String) -> Result<Self> {
+        s.parse().map(OrderField)
+    }
+}
+
+impl From<OrderField> for String {
+    fn from(order: OrderField) -> String {
+        order.0.to_string()
+    }
+}
+
+/// The `action` key (mirrors [`Action`], with the file's spelling).
+#[derive(Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+enum ActionField {
+    #[default]
+    Direct,
+    Inverse,
+}
+
+/// One entry of `links` as written in the file.
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLink {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    line: Option<[f64; 3]>,
+    #[serde(default)]
+    action: ActionField,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    end_face_rpy: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    end_face: Option<[[f64; 3]; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    bend_limit: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    angle_limits: Option<[[f64; 2]; 3]>,
+}
+
+impl RawLink {
+    /// The (unvalidated) link this entry describes, or what is wrong with its shape.
+    fn to_link(&self) -> Result<Link, &'static str> {
+        let mut link = match (self.length, self.line) {
+            (Some(length), None) => Link::straight(length),
+            (None, Some(line)) => Link::curved(Vec3::from(line)),
+            (None, None) => {
+                return Err(
+                    "needs `length` (straight link) or `line` (curved link), found neither",
+                );
+            }
+            (Some(_), Some(_)) => {
+                return Err("takes `length` (straight link) or `line` (curved link), not both");
+            }
+        };
+        link = link.with_action(match self.action {
+            ActionField::Direct => Action::Direct,
+            ActionField::Inverse => Action::Inverse,
+        });
+        match (self.end_face_rpy, self.end_face) {
+            (Some(_), Some(_)) => return Err("takes `end_face_rpy` or `end_face`, not both"),
+            (Some([tx, ty, tz]), None) => link = link.with_end_face(rpy(tx, ty, tz)),
+            (None, Some(rows)) => link = link.with_end_face(Mat3::from_fn(|i, j| rows[i][j])),
+            (None, None) => {}
+        }
+        if let Some(limit) = self.bend_limit {
+            link = link.with_bend_limit(limit);
+        }
+        if let Some(limits) = self.angle_limits {
+            link = link.with_angle_limits(limits);
+        }
+        Ok(link)
+    }
+
+    fn of(link: &Link) -> RawLink {
+        let straight = link.is_straight();
+        RawLink {
+            length: straight.then(|| link.line().z),
+            line: (!straight).then(|| (*link.line()).into()),
+            action: match link.action() {
+                Action::Direct => ActionField::Direct,
+                Action::Inverse => ActionField::Inverse,
+            },
+            end_face_rpy: None,
+            end_face: link
+                .end_face()
+                .map(|e| std::array::from_fn(|i| std::array::from_fn(|j| e[(i, j)]))),
+            bend_limit: link.bend_limit(),
+            angle_limits: link.angle_limits().copied(),
+        }
+    }
+}
+
+impl RobotFile {
+    fn of(robot: &Robot) -> RobotFile {
+        RobotFile {
+            name: robot.name().map(str::to_owned),
+            units: robot.units().map(str::to_owned),
+            order: OrderField(robot.order()),
+            links: robot.links().iter().map(RawLink::of).collect(),
+        }
+    }
+
+    /// Build the robot; every check of the robot itself happens here, in [`Robot::with_order`].
+    fn into_robot(self, format: Format, path: Option<&Path>) -> Result<Robot> {
+        let path = path.map(|p| p.display().to_string());
+        let links = self
+            .links
+            .iter()
+            .enumerate()
+            .map(|(i, raw)| {
+                raw.to_link().map_err(|what| Error::Parse {
+                    path: path.clone(),
+                    format: format.name(),
+                    message: format!("link {}: {what}", i + 1),
+                })
+            })
+            .collect::<Result<Vec<Link>>>()?;
+        let mut robot =
+            Robot::with_order(links, self.order.0).map_err(|e| Error::InvalidRobot {
+                path,
+                source: Box::new(e),
+            })?;
+        if let Some(name) = self.name {
+            robot = robot.with_name(name);
+        }
+        if let Some(units) = self.units {
+            robot = robot.with_units(units);
+        }
+        Ok(robot)
+    }
+}
+
+fn parse(text: &str, format: Format, path: Option<&Path>) -> Result<Robot> {
+    let parsed: Result<RobotFile, String> = match format {
+        Format::Toml => toml::from_str(text).map_err(|e| e.to_string()),
+        Format::Json => serde_json::from_str(text).map_err(|e| e.to_string()),
+    };
+    parsed
+        .map_err(|message| Error::Parse {
+            path: path.map(|p| p.display().to_string()),
+            format: format.name(),
+            message: message.trim_end().to_string(),
+        })?
+        .into_robot(format, path)
+}
+
+fn write(robot: &Robot, format: Format) -> Result<String> {
+    let file = RobotFile::of(robot);
+    let unrepresentable = |what: String| Error::Unrepresentable {
+        format: format.name(),
+        what,
+    };
+    match format {
+        Format::Toml => toml::to_string(&file)
+            .map(|body| format!("# trunk-kinematics robot description\n{body}"))
+            .map_err(|e| unrepresentable(e.to_string())),
+        Format::Json => {
+            // JSON has no infinities (serde_json would silently write `null`); only angle limits
+            // can hold one in a valid robot.
+            for (i, link) in robot.links().iter().enumerate() {
+                if let Some(limits) = link.angle_limits()
+                    && limits.iter().flatten().any(|v| !v.is_finite())
+                {
+                    return Err(unrepresentable(format!(
+                        "link {}: angle_limits {limits:?} are not finite, which JSON cannot hold (use TOML)",
+                        i + 1
+                    )));
+                }
+            }
+            serde_json::to_string_pretty(&file)
+                .map(|body| body + "\n")
+                .map_err(|e| unrepresentable(e.to_string()))
+        }
+    }
+}
+
+impl Robot {
+    /// Parse a robot description in TOML (schema in [`crate::format`]).
+    pub fn from_toml_str(text: &str) -> Result<Robot> {
+        parse(text, Format::Toml, None)
+    }
+
+    /// Parse a robot description in JSON (schema in [`crate::format`]).
+    pub fn from_json_str(text: &str) -> Result<Robot> {
+        parse(text, Format::Json, None)
+    }
+
+    /// The robot as a TOML description; [`Robot::from_toml_str`] gives it back identically.
+    pub fn to_toml_string(&self) -> Result<String> {
+        write(self, Format::Toml)
+    }
+
+    /// The robot as a JSON description; [`Robot::from_json_str`] gives it back identically.
+    /// Fails with [`Error::Unrepresentable`] for infinite angle limits, which JSON cannot hold.
+    pub fn to_json_string(&self) -> Result<String> {
+        write(self, Format::Json)
+    }
+
+    /// Read a robot file, TOML or JSON by its extension (`.toml` or `.json`, any case).
+    ///
+    /// Errors name the file: [`Error::UnknownFormat`], [`Error::Io`], [`Error::Parse`] (with
+    /// line and column) and [`Error::InvalidRobot`] (with the link).
+    pub fn load(path: impl AsRef<Path>) -> Result<Robot> {
+        let path = path.as_ref();
+        let format = Format::of_path(path)?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: format!("cannot read robot file: {e}"),
+        })?;
+        parse(&text, format, Some(path))
+    }
+
+    /// Write the robot to a file, TOML or JSON by its extension (`.toml` or `.json`, any case);
+    /// [`Robot::load`] gives it back identically. The file is replaced if it exists.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        let text = write(self, Format::of_path(path)?)?;
+        std::fs::write(path, text).map_err(|e| Error::Io {
+            path: path.display().to_string(),
+            message: format!("cannot write robot file: {e}"),
+        })
+    }
+}

@@ -1,0 +1,408 @@
+//! Robot description files: exact round trips, the example files, and every kind of bad file.
+#![cfg(feature = "serde")]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::*;
+use proptest::prelude::*;
+use trunk_kinematics::{Action, Error, Link, Mat3, Robot, Vec3};
+
+/// A fresh path in the system's temporary directory (no file is created).
+fn temp_path(file_name: &str) -> PathBuf {
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "trunk-kinematics-format-{}-{}",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(file_name)
+}
+
+fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../robots")
+        .join(name)
+}
+
+/// A link with random limits on top of [`arb_link`].
+fn arb_limited_link() -> impl Strategy<Value = Link> {
+    (
+        arb_link(),
+        prop::option::of(0.0f64..=std::f64::consts::PI),
+        prop::option::of(prop::array::uniform3((-4.0f64..0.0, 0.0f64..4.0))),
+    )
+        .prop_map(|(mut link, bend, limits)| {
+            if let Some(b) = bend {
+                link = link.with_bend_limit(b);
+            }
+            if let Some(l) = limits {
+                link = link.with_angle_limits(l.map(|(lo, hi)| [lo, hi]));
+            }
+            link
+        })
+}
+
+/// A random robot with limits, an order and (maybe) a name and units that need quoting.
+fn arb_robot() -> impl Strategy<Value = Robot> {
+    (
+        prop::collection::vec(arb_limited_link(), 1..=8),
+        arb_order(),
+        prop::option::of("[a-zA-Z0-9 _\"'\\\\#\\[\\]{}=\u{e9}\u{3bb}\n-]{0,16}"),
+        prop::option::of(prop::sample::select(vec!["m", "mm", "cm", ""])),
+    )
+        .prop_map(|(links, order, name, units)| {
+            let mut robot = Robot::with_order(links, order).unwrap();
+            if let Some(name) = name {
+                robot = robot.with_name(name);
+            }
+            if let Some(units) = units {
+                robot = robot.with_units(units);
+            }
+            robot
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    #[test]
+    fn strings_round_trip_exactly(robot in arb_robot()) {
+        let toml = robot.to_toml_string().unwrap();
+        prop_assert_eq!(&Robot::from_toml_str(&toml).unwrap(), &robot, "{}", toml);
+        let json = robot.to_json_string().unwrap();
+        prop_assert_eq!(&Robot::from_json_str(&json).unwrap(), &robot, "{}", json);
+    }
+
+    #[test]
+    fn files_round_trip_exactly(robot in arb_robot(), ext in prop::sample::select(vec!["toml", "json", "TOML"])) {
+        let path = temp_path(&format!("robot.{ext}"));
+        robot.save(&path).unwrap();
+        prop_assert_eq!(Robot::load(&path).unwrap(), robot);
+        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+    }
+}
+
+#[test]
+fn round_trip_keeps_straight_and_curved_apart() {
+    // A curved link along z is not a straight link: both must come back as they were.
+    let robot = Robot::new(vec![
+        Link::straight(2.0),
+        Link::curved(Vec3::new(0.0, 0.0, 2.0)),
+        Link::curved(Vec3::new(0.1, -0.2, 0.3)).with_end_face(rotation([0.1, 1.2, -2.9])),
+    ])
+    .unwrap();
+    let toml = robot.to_toml_string().unwrap();
+    assert_eq!(toml.matches("length = ").count(), 1, "{toml}");
+    assert_eq!(toml.matches("line = ").count(), 2, "{toml}");
+    assert!(toml.contains("end_face = "), "{toml}");
+    assert_eq!(Robot::from_toml_str(&toml).unwrap(), robot);
+    assert_eq!(
+        Robot::from_json_str(&robot.to_json_string().unwrap()).unwrap(),
+        robot
+    );
+}
+
+#[test]
+fn infinite_limits_round_trip_in_toml_and_are_refused_by_json() {
+    let lims = [[f64::NEG_INFINITY, 1.0], [-1.0, f64::INFINITY], [0.0, 0.0]];
+    let robot = Robot::new(vec![
+        Link::straight(1.0),
+        Link::straight(1.0).with_angle_limits(lims),
+    ])
+    .unwrap();
+    let toml = robot.to_toml_string().unwrap();
+    assert_eq!(Robot::from_toml_str(&toml).unwrap(), robot, "{toml}");
+    let err = robot.to_json_string().unwrap_err();
+    assert!(
+        matches!(err, Error::Unrepresentable { format: "JSON", .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("link 2"), "{err}");
+    let path = temp_path("robot.json");
+    assert!(robot.save(&path).is_err());
+    assert!(
+        !path.exists(),
+        "nothing is written for a robot JSON cannot hold"
+    );
+}
+
+#[test]
+fn defaults_and_end_face_forms() {
+    let robot = Robot::from_toml_str(
+        r#"
+        [[links]]
+        length = 3
+        [[links]]
+        line = [1, 2, 2]
+        end_face_rpy = [0.3, -0.4, 1.1]
+        bend_limit = 1.5
+        angle_limits = [[-1, 1], [-2, 2], [-3, 3]]
+        "#,
+    )
+    .unwrap();
+    assert_eq!((robot.name(), robot.units()), (None, None));
+    assert!(robot.order().is_xyz());
+    let [a, b] = robot.links() else { panic!() };
+    assert_eq!(a, &Link::straight(3.0));
+    assert_eq!(b.action(), Action::Direct);
+    assert_eq!(b.length(), 3.0);
+    let e = b.end_face().unwrap();
+    let expected = rotation([0.3, -0.4, 1.1]);
+    assert!((e - expected).abs().max() < 1e-15, "{e} vs {expected}");
+    assert_eq!(b.bend_limit(), Some(1.5));
+    assert_eq!(
+        b.angle_limits(),
+        Some(&[[-1.0, 1.0], [-2.0, 2.0], [-3.0, 3.0]])
+    );
+
+    // The matrix form is read row by row.
+    let m = rotation([0.0, 0.0, 0.5]);
+    let json = format!(
+        r#"{{"order": "zyx", "links": [{{"line": [0, 1, 0], "action": "inverse",
+             "end_face": [[{}, {}, {}], [{}, {}, {}], [{}, {}, {}]]}}]}}"#,
+        m[(0, 0)],
+        m[(0, 1)],
+        m[(0, 2)],
+        m[(1, 0)],
+        m[(1, 1)],
+        m[(1, 2)],
+        m[(2, 0)],
+        m[(2, 1)],
+        m[(2, 2)]
+    );
+    let robot = Robot::from_json_str(&json).unwrap();
+    assert_eq!(robot.order().to_string(), "zyx");
+    assert_eq!(robot.links()[0].action(), Action::Inverse);
+    assert_eq!(robot.links()[0].end_face(), Some(&m));
+}
+
+#[test]
+fn example_files() {
+    let table1 = Robot::load(example("table1.toml")).unwrap();
+    assert_eq!(
+        table1,
+        Robot::paper_six_link(1.0)
+            .unwrap()
+            .with_name("paper-table1")
+            .with_units("m")
+    );
+    assert_eq!(Robot::load(example("table1.json")).unwrap(), table1);
+
+    let table2 = Robot::load(example("table2.toml")).unwrap();
+    assert_eq!(
+        table2,
+        Robot::new(vec![
+            Link::straight(300f64.sqrt()).with_action(Action::Inverse),
+            Link::straight(675f64.sqrt()),
+        ])
+        .unwrap()
+        .with_name("paper-table2")
+        .with_units("m")
+    );
+    // Row 1 of Table 2: at zero angles both links stand on z, their lengths those of the
+    // desired projections (10,10,10) and (15,15,15).
+    let end = table2.fk(&[[0.0; 3]; 2]).unwrap().end();
+    assert!((end - Vec3::new(0.0, 0.0, 300f64.sqrt() + 675f64.sqrt())).norm() < 1e-12);
+}
+
+/// Parse `text` as TOML (or JSON) from a file, and return the error and its message.
+fn load_error(file_name: &str, text: &str) -> (Error, String) {
+    let path = temp_path(file_name);
+    std::fs::write(&path, text).unwrap();
+    let err = Robot::load(&path).unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains(&path.display().to_string()),
+        "the error names the file: {message}"
+    );
+    std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
+    (err, message)
+}
+
+fn assert_contains(message: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(message.contains(part), "{part:?} not in: {message}");
+    }
+}
+
+const TWO_LINKS_TOML: &str = "name = \"bad\"\n\n[[links]]\nlength = 1.0\n\n[[links]]\n";
+
+#[test]
+fn link_needs_exactly_one_of_length_and_line() {
+    let (err, msg) = load_error("r.toml", &format!("{TWO_LINKS_TOML}action = \"direct\"\n"));
+    assert!(
+        matches!(err, Error::Parse { format: "TOML", .. }),
+        "{err:?}"
+    );
+    assert_contains(&msg, &["link 2:", "`length`", "`line`", "neither"]);
+
+    let (_, msg) = load_error(
+        "r.toml",
+        &format!("{TWO_LINKS_TOML}length = 1.0\nline = [0, 0, 1]\n"),
+    );
+    assert_contains(&msg, &["link 2:", "not both"]);
+
+    let json = r#"{"links": [{"length": 1.0},
+        {"action": "inverse"}]}"#;
+    let (err, msg) = load_error("r.json", json);
+    assert!(
+        matches!(err, Error::Parse { format: "JSON", .. }),
+        "{err:?}"
+    );
+    assert_contains(&msg, &["link 2:", "neither"]);
+}
+
+#[test]
+fn unknown_field_is_named_with_its_line() {
+    let (_, msg) = load_error("r.toml", &format!("{TWO_LINKS_TOML}lenght = 1.0\n"));
+    assert_contains(&msg, &["line 7", "unknown field `lenght`"]);
+    let (_, msg) = load_error("r.toml", "colour = \"red\"\n[[links]]\nlength = 1.0\n");
+    assert_contains(&msg, &["line 1", "unknown field `colour`"]);
+    let (_, msg) = load_error("r.json", "{\"links\": [{\"length\": 1.0,\n \"mass\": 2}]}");
+    assert_contains(&msg, &["line 2", "unknown field `mass`"]);
+}
+
+#[test]
+fn wrong_type_is_named_with_its_line() {
+    let (_, msg) = load_error("r.toml", &format!("{TWO_LINKS_TOML}length = \"ten\"\n"));
+    assert_contains(&msg, &["line 7", "invalid type", "ten"]);
+    let (_, msg) = load_error("r.toml", &format!("{TWO_LINKS_TOML}line = [1, 2]\n"));
+    assert_contains(&msg, &["line 7", "invalid length 2"]);
+    let (_, msg) = load_error("r.json", "{\"links\": [{\"length\": 1.0}],\n\"name\": 7}");
+    assert_contains(&msg, &["line 2", "invalid type"]);
+    let (_, msg) = load_error("r.toml", "links = 3\n");
+    assert_contains(&msg, &["line 1", "invalid type"]);
+}
+
+#[test]
+fn bad_action_and_order_are_named_with_their_line() {
+    let (_, msg) = load_error(
+        "r.toml",
+        &format!("{TWO_LINKS_TOML}length = 1.0\naction = \"sideways\"\n"),
+    );
+    assert_contains(&msg, &["line 8", "sideways", "`direct`", "`inverse`"]);
+    let (_, msg) = load_error(
+        "r.json",
+        "{\"order\": \"xxy\",\n \"links\": [{\"length\": 1}]}",
+    );
+    assert_contains(&msg, &["line 1", "\"xxy\"", "permutation"]);
+}
+
+#[test]
+fn invalid_robots_name_the_file_and_the_link() {
+    let (err, msg) = load_error("r.toml", &format!("{TWO_LINKS_TOML}length = -2.0\n"));
+    let Error::InvalidRobot { source, .. } = &err else {
+        panic!("{err:?}")
+    };
+    assert!(
+        matches!(**source, Error::InvalidLink { link: 2, .. }),
+        "{source:?}"
+    );
+    assert_contains(&msg, &["link 2", "length must be positive", "-2"]);
+
+    let (_, msg) = load_error("r.json", r#"{"links": []}"#);
+    assert_contains(&msg, &["at least one link"]);
+    let (_, msg) = load_error("r.toml", "[[links]]\nlength = 1\nbend_limit = 4.0\n");
+    assert_contains(&msg, &["link 1", "bend limit"]);
+    let (_, msg) = load_error(
+        "r.toml",
+        "[[links]]\nlength = 1\nend_face = [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n",
+    );
+    assert_contains(&msg, &["link 1", "end face is not a rotation"]);
+    let (_, msg) = load_error(
+        "r.toml",
+        "[[links]]\nlength = 1\nend_face = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nend_face_rpy = [0, 0, 0]\n",
+    );
+    assert_contains(
+        &msg,
+        &["link 1:", "`end_face_rpy` or `end_face`", "not both"],
+    );
+    let (_, msg) = load_error("r.toml", "[[links]]\nline = [0, 0, 0]\n");
+    assert_contains(&msg, &["link 1", "positive length"]);
+}
+
+#[test]
+fn syntax_errors_carry_line_and_column() {
+    let (_, msg) = load_error("r.toml", "[[links]]\nlength = = 1\n");
+    assert_contains(&msg, &["line 2, column"]);
+    let (_, msg) = load_error("r.json", "{\"links\": [\n{\"length\": 1,}]}");
+    assert_contains(&msg, &["line 2 column"]);
+    let (_, msg) = load_error("r.toml", "");
+    assert_contains(&msg, &["missing field `links`"]);
+}
+
+#[test]
+fn string_errors_say_where_they_came_from() {
+    let err = Robot::from_toml_str("[[links]]\nlength = -1\n").unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "<string>: link 1: length must be positive, got -1"
+    );
+    let err = Robot::from_json_str("{").unwrap_err();
+    assert!(matches!(
+        err,
+        Error::Parse {
+            path: None,
+            format: "JSON",
+            ..
+        }
+    ));
+    assert!(
+        err.to_string()
+            .starts_with("<string>: invalid JSON robot description"),
+        "{err}"
+    );
+}
+
+#[test]
+fn unreadable_path_and_unknown_extension() {
+    let missing = temp_path("missing.toml");
+    let err = Robot::load(&missing).unwrap_err();
+    assert!(matches!(err, Error::Io { .. }), "{err:?}");
+    assert_contains(
+        &err.to_string(),
+        &[&missing.display().to_string(), "cannot read"],
+    );
+
+    // A directory cannot be written as a file.
+    let dir = temp_path("robot.toml");
+    std::fs::create_dir_all(&dir).unwrap();
+    let robot = Robot::paper_six_link(1.0).unwrap();
+    let err = robot.save(&dir).unwrap_err();
+    assert!(matches!(err, Error::Io { .. }), "{err:?}");
+    assert_contains(&err.to_string(), &["robot.toml", "cannot write"]);
+
+    for (name, ext) in [
+        ("robot.yaml", "\"yaml\""),
+        ("robot", "\"\""),
+        ("robot.toml.bak", "\"bak\""),
+    ] {
+        let err = Robot::load(name).unwrap_err();
+        assert!(matches!(err, Error::UnknownFormat { .. }), "{err:?}");
+        assert_contains(&err.to_string(), &[name, ext, ".toml", ".json"]);
+        let path = temp_path(name);
+        let err = robot.save(&path).unwrap_err();
+        assert!(matches!(err, Error::UnknownFormat { .. }), "{err:?}");
+        assert!(!path.exists());
+    }
+}
+
+#[test]
+fn non_utf8_file_is_an_io_error() {
+    let path = temp_path("robot.toml");
+    std::fs::write(&path, [0xff, 0xfe, 0x00]).unwrap();
+    let err = Robot::load(&path).unwrap_err();
+    assert!(matches!(err, Error::Io { .. }), "{err:?}");
+}
+
+#[test]
+fn matrix_end_face_is_written_exactly() {
+    let face: Mat3 = rotation([2.0, 1.0, -0.5]);
+    let robot = Robot::new(vec![Link::straight(1.0).with_end_face(face)]).unwrap();
+    let back = Robot::from_toml_str(&robot.to_toml_string().unwrap()).unwrap();
+    assert_eq!(back.links()[0].end_face(), Some(&face));
+}
