@@ -5,7 +5,8 @@
 //! One concept per module: [`rotation`] (elementary rotations, activation sequences, Euler
 //! decomposition), [`robot`] (links, actions, limits), [`fk`] (forward kinematics),
 //! [`geometric`] (the paper's geometric IK step), [`error`] (the one error type),
-//! [`format`] (robot description files in TOML and JSON, feature `serde`, on by default).
+//! [`format`](mod@format) (robot description files in TOML and JSON, feature `serde`, on by default),
+//! [`urdf`] (export to URDF).
 
 pub mod error;
 pub mod fk;
@@ -14,6 +15,7 @@ pub mod format;
 pub mod geometric;
 pub mod robot;
 pub mod rotation;
+pub mod urdf;
 
 pub use error::{Error, Result};
 pub use fk::Pose;

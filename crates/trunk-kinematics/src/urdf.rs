@@ -1,0 +1,252 @@
+//! Export to URDF, for viewers, simulators and ROS tooling.
+//!
+//! URDF has no spherical joint, so every actuator becomes a chain of three revolute joints
+//! joined by massless intermediate links. Joint `j{i}_{x|y|z}` (i from 1) carries the activation
+//! angle `t_x`, `t_y` or `t_z` of actuator i **unchanged**: give each URDF joint the angle of the
+//! same name and the URDF chain has the pose of [`Robot::fk`].
+//!
+//! URDF composes a child frame as `parent * origin * Rot(axis, q)`, so the joint nearest the
+//! parent is the leftmost factor. With activation order `a-b-c`:
+//!
+//! - direct action, `R_i^{i-1} = A = R_c(t_c) R_b(t_b) R_a(t_a)`: joints `j{i}_c`, `j{i}_b`,
+//!   `j{i}_a` from parent to child, axes `+c`, `+b`, `+a`;
+//! - inverse action, `R_i^{i-1} = A^T = R_a(-t_a) R_b(-t_b) R_c(-t_c)`: joints `j{i}_a`, `j{i}_b`,
+//!   `j{i}_c`, axes `-a`, `-b`, `-c` (so that the angle itself stays unchanged).
+//!
+//! Links and frames:
+//!
+//! - `base` is frame 0;
+//! - `link{i}_{axis}` is the massless link after joint `j{i}_{axis}`, for the first two joints
+//!   of actuator i;
+//! - `link{i}` is link i, its frame the rotation `R_i^0` at the link's start `p_{i-1}`; its
+//!   visual is a cylinder along the kinematic line `T_i^pr` of radius 5 % of its length;
+//! - the next actuator's first joint (or the fixed joint `tip_joint` to the end-effector link
+//!   `tip` after the last link) has the origin `xyz = T_i^pr`, `rpy` = the end face `E_i`
+//!   (URDF's `rpy` is `Rz(yaw) Ry(pitch) Rx(roll)`, the decomposition of
+//!   [`rpy_decompose`]), which is `M_i^{i-1} = [R E | R T^pr]`.
+//!
+//! Joint limits are the link's `angle_limits` (an infinite bound is replaced by one 4 pi from
+//! the other bound, or by `+-2 pi`), otherwise `[-2 pi, 2 pi]`. Masses and inertias are
+//! placeholders (unit mass for a link, `1e-6` for the intermediate links): the model is
+//! kinematic. Numbers are written in full precision, so the URDF's forward kinematics agree with
+//! [`Robot::fk`] to rounding.
+
+use std::f64::consts::{PI, TAU};
+use std::fmt::Write;
+
+use nalgebra::Rotation3;
+
+use crate::robot::{Action, Robot, Vec3};
+use crate::rotation::{Mat3, rot_x, rpy_decompose};
+
+/// A number in full precision (shortest representation that reads back exactly).
+fn num(x: f64) -> String {
+    // `+ 0.0` writes -0.0 as 0.0.
+    format!("{:?}", x + 0.0)
+}
+
+fn vec3(v: &Vec3) -> String {
+    format!("{} {} {}", num(v.x), num(v.y), num(v.z))
+}
+
+/// `rpy="roll pitch yaw"` of a rotation, `R = Rz(yaw) Ry(pitch) Rx(roll)`.
+fn rpy_attr(m: &Mat3) -> String {
+    let [r, p, y] = rpy_decompose(m);
+    format!("{} {} {}", num(r), num(p), num(y))
+}
+
+fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// Finite `[lower, upper]` for a revolute joint from a (validated, possibly infinite) limit.
+fn finite_limits(limits: Option<[f64; 2]>) -> [f64; 2] {
+    match limits {
+        None => [-TAU, TAU],
+        Some([lo, hi]) => match (lo.is_finite(), hi.is_finite()) {
+            (true, true) => [lo, hi],
+            (true, false) => [lo, lo + 2.0 * TAU],
+            (false, true) => [hi - 2.0 * TAU, hi],
+            (false, false) => [-TAU, TAU],
+        },
+    }
+}
+
+/// The rotation that turns the z axis onto `u` (a unit vector).
+fn z_onto(u: &Vec3) -> Mat3 {
+    Rotation3::rotation_between(&Vec3::z(), u)
+        .map(|r| *r.matrix())
+        .unwrap_or_else(|| rot_x(PI))
+}
+
+fn inertial(out: &mut String, mass: f64, xyz: &Vec3, rpy: &str, diag: [f64; 3]) {
+    let [ixx, iyy, izz] = diag.map(num);
+    let _ = writeln!(
+        out,
+        "    <inertial>\n      <origin xyz=\"{}\" rpy=\"{rpy}\"/>\n      <mass value=\"{}\"/>\n      \
+         <inertia ixx=\"{ixx}\" ixy=\"0.0\" ixz=\"0.0\" iyy=\"{iyy}\" iyz=\"0.0\" izz=\"{izz}\"/>\n    </inertial>",
+        vec3(xyz),
+        num(mass),
+    );
+}
+
+fn massless_link(out: &mut String, name: &str) {
+    let _ = writeln!(out, "  <link name=\"{name}\">");
+    inertial(out, 1e-6, &Vec3::zeros(), "0 0 0", [1e-9; 3]);
+    out.push_str("  </link>\n");
+}
+
+impl Robot {
+    /// The robot as a URDF document named `name` (see [`crate::urdf`] for the mapping).
+    ///
+    /// ```
+    /// use trunk_kinematics::Robot;
+    /// let urdf = Robot::paper_six_link(1.0).unwrap().to_urdf("six");
+    /// assert!(urdf.contains(r#"<robot name="six">"#));
+    /// assert!(urdf.contains(r#"<joint name="j6_z" type="revolute">"#));
+    /// ```
+    pub fn to_urdf(&self, name: &str) -> String {
+        let mut out = String::new();
+        out.push_str("<?xml version=\"1.0\"?>\n");
+        out.push_str(
+            "<!-- Generated by trunk-kinematics. Joint j{i}_{x|y|z} takes the activation angle \
+             t_{x|y|z} of actuator i unchanged; link{i} is link i, tip the end effector. -->\n",
+        );
+        let _ = writeln!(out, "<robot name=\"{}\">", escape(name));
+        out.push_str("  <link name=\"base\"/>\n");
+
+        let mut parent = "base".to_string();
+        // Origin of the next joint: the previous link's kinematic line and end face.
+        let mut origin = (Vec3::zeros(), Mat3::identity());
+        let axes = self.order().axes();
+        for (index, link) in self.links().iter().enumerate() {
+            let i = index + 1;
+            let (chain, sign) = match link.action() {
+                Action::Direct => ([axes[2], axes[1], axes[0]], 1.0),
+                Action::Inverse => (axes, -1.0),
+            };
+            for (k, axis) in chain.into_iter().enumerate() {
+                let letter = axis.letter();
+                let child = if k < 2 {
+                    format!("link{i}_{letter}")
+                } else {
+                    format!("link{i}")
+                };
+                let mut direction = Vec3::zeros();
+                direction[axis.index()] = sign;
+                let limits = link.angle_limits().map(|l| l[axis.index()]);
+                let [lower, upper] = finite_limits(limits);
+                let (xyz, rpy) = if k == 0 {
+                    (vec3(&origin.0), rpy_attr(&origin.1))
+                } else {
+                    ("0 0 0".to_string(), "0 0 0".to_string())
+                };
+                let _ = writeln!(
+                    out,
+                    "  <joint name=\"j{i}_{letter}\" type=\"revolute\">\n    <parent link=\"{parent}\"/>\n    \
+                     <child link=\"{child}\"/>\n    <origin xyz=\"{xyz}\" rpy=\"{rpy}\"/>\n    \
+                     <axis xyz=\"{}\"/>\n    <limit lower=\"{}\" upper=\"{}\" effort=\"1.0\" velocity=\"1.0\"/>\n  </joint>",
+                    vec3(&direction),
+                    num(lower),
+                    num(upper),
+                );
+                if k < 2 {
+                    massless_link(&mut out, &child);
+                }
+                parent = child;
+            }
+            link_body(&mut out, i, link.line());
+            origin = (
+                *link.line(),
+                link.end_face().copied().unwrap_or_else(Mat3::identity),
+            );
+        }
+        let _ = writeln!(
+            out,
+            "  <joint name=\"tip_joint\" type=\"fixed\">\n    <parent link=\"{parent}\"/>\n    \
+             <child link=\"tip\"/>\n    <origin xyz=\"{}\" rpy=\"{}\"/>\n  </joint>",
+            vec3(&origin.0),
+            rpy_attr(&origin.1),
+        );
+        massless_link(&mut out, "tip");
+        out.push_str("</robot>\n");
+        out
+    }
+}
+
+/// `link{i}`: a cylinder along the kinematic line, with a placeholder unit mass.
+fn link_body(out: &mut String, i: usize, line: &Vec3) {
+    let length = line.norm();
+    let radius = 0.05 * length;
+    let center = line * 0.5;
+    let rpy = rpy_attr(&z_onto(&(line / length)));
+    let _ = writeln!(out, "  <link name=\"link{i}\">");
+    let _ = writeln!(
+        out,
+        "    <visual>\n      <origin xyz=\"{}\" rpy=\"{rpy}\"/>\n      <geometry>\n        \
+         <cylinder radius=\"{}\" length=\"{}\"/>\n      </geometry>\n    </visual>",
+        vec3(&center),
+        num(radius),
+        num(length),
+    );
+    let across = (3.0 * radius * radius + length * length) / 12.0;
+    inertial(
+        out,
+        1.0,
+        &center,
+        &rpy,
+        [across, across, radius * radius / 2.0],
+    );
+    out.push_str("  </link>\n");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn z_onto_turns_z_onto_the_direction() {
+        for u in [
+            Vec3::z(),
+            -Vec3::z(),
+            Vec3::x(),
+            Vec3::new(1.0, -2.0, 0.5).normalize(),
+        ] {
+            assert!((z_onto(&u) * Vec3::z() - u).norm() < 1e-15, "{u}");
+        }
+    }
+
+    #[test]
+    fn infinite_limits_become_finite() {
+        assert_eq!(finite_limits(None), [-TAU, TAU]);
+        assert_eq!(finite_limits(Some([-1.0, 2.0])), [-1.0, 2.0]);
+        assert_eq!(
+            finite_limits(Some([f64::NEG_INFINITY, -20.0])),
+            [-20.0 - 2.0 * TAU, -20.0]
+        );
+        assert_eq!(
+            finite_limits(Some([1.0, f64::INFINITY])),
+            [1.0, 1.0 + 2.0 * TAU]
+        );
+        assert_eq!(
+            finite_limits(Some([f64::NEG_INFINITY, f64::INFINITY])),
+            [-TAU, TAU]
+        );
+    }
+
+    #[test]
+    fn escape_covers_xml_specials() {
+        assert_eq!(escape("a<&\"'>b"), "a&lt;&amp;&quot;&apos;&gt;b");
+    }
+}
