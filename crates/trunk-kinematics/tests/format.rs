@@ -10,8 +10,33 @@ use common::*;
 use proptest::prelude::*;
 use trunk_kinematics::{Action, Error, Link, Mat3, Robot, Vec3};
 
-/// A fresh path in the system's temporary directory (no file is created).
-fn temp_path(file_name: &str) -> PathBuf {
+/// A fresh path in a new directory under the system's temporary directory (no file is
+/// created); the directory is removed when this is dropped.
+struct TempPath {
+    dir: PathBuf,
+    path: PathBuf,
+}
+
+impl std::ops::Deref for TempPath {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl AsRef<Path> for TempPath {
+    fn as_ref(&self) -> &Path {
+        &self.path
+    }
+}
+
+impl Drop for TempPath {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn temp_path(file_name: &str) -> TempPath {
     static COUNTER: AtomicUsize = AtomicUsize::new(0);
     let dir = std::env::temp_dir().join(format!(
         "trunk-kinematics-format-{}-{}",
@@ -19,7 +44,8 @@ fn temp_path(file_name: &str) -> PathBuf {
         COUNTER.fetch_add(1, Ordering::Relaxed)
     ));
     std::fs::create_dir_all(&dir).unwrap();
-    dir.join(file_name)
+    let path = dir.join(file_name);
+    TempPath { dir, path }
 }
 
 fn example(name: &str) -> PathBuf {
@@ -82,7 +108,6 @@ proptest! {
         let path = temp_path(&format!("robot.{ext}"));
         robot.save(&path).unwrap();
         prop_assert_eq!(Robot::load(&path).unwrap(), robot);
-        std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
     }
 }
 
@@ -219,7 +244,6 @@ fn load_error(file_name: &str, text: &str) -> (Error, String) {
         message.contains(&path.display().to_string()),
         "the error names the file: {message}"
     );
-    std::fs::remove_dir_all(path.parent().unwrap()).unwrap();
     (err, message)
 }
 
