@@ -1,10 +1,12 @@
 //! Python bindings of `trunk-kinematics`: conversion ([`convert`]), error mapping
-//! ([`errors`]) and the classes ([`robot`]). No mathematics lives here.
+//! ([`errors`]), one file per concept: [`robot`] (construction, forward kinematics),
+//! [`geometric`] (the geometric step). Each adds its own `#[pymethods]` block to `Robot`. No mathematics lives here.
 
 use pyo3::prelude::*;
 
 mod convert;
 mod errors;
+mod geometric;
 mod robot;
 
 /// The compiled core of the `trunk_kinematics` package.
@@ -17,6 +19,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     )?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<robot::PyPose>()?;
-    m.add_class::<robot::PyStep>()?;
+    m.add_class::<geometric::PyStep>()?;
     Ok(())
 }

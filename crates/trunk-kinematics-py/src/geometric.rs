@@ -1,0 +1,105 @@
+//! The paper's geometric step from Python: `Robot.correct`, `Robot.correct_all` and `Step`.
+
+use numpy::PyArrayDyn;
+use pyo3::prelude::*;
+use trunk_kinematics::{Policy, Step};
+
+use crate::convert::{flat_matrices, rows3};
+use crate::errors::{detached, guard, to_py};
+use crate::robot::{PyRobot, array};
+
+#[pymethods]
+impl PyRobot {
+    /// One geometric IK step (paper section 4): from activation ``angles`` (n, 3) to the desired
+    /// global ``projections`` (n, 3), one branch per link chosen by ``policy``:
+    /// "smallest" (default; smallest correction rotation), "nearest" (new angles nearest the
+    /// current ones) or "limits" (inside the angle limits; ``within_limits`` says if none fit).
+    #[pyo3(signature = (angles, projections, policy="smallest"))]
+    fn correct(
+        &self,
+        angles: &Bound<'_, PyAny>,
+        projections: &Bound<'_, PyAny>,
+        policy: &str,
+    ) -> PyResult<PyStep> {
+        let n = self.inner.len();
+        let angles = rows3(angles, "angles", Some(n))?;
+        let projections = rows3(projections, "projections", Some(n))?;
+        let policy: Policy = policy.parse().map_err(to_py)?;
+        let step = guard(|| self.inner.correct(&angles, &projections, policy))?;
+        Ok(PyStep { inner: step })
+    }
+
+    /// Every branch combination of the geometric step (at most 4**n, refused with ValueError
+    /// above ``max_branches``).
+    #[pyo3(signature = (angles, projections, max_branches=4096))]
+    fn correct_all(
+        &self,
+        py: Python<'_>,
+        angles: &Bound<'_, PyAny>,
+        projections: &Bound<'_, PyAny>,
+        max_branches: usize,
+    ) -> PyResult<Vec<PyStep>> {
+        let n = self.inner.len();
+        let angles = rows3(angles, "angles", Some(n))?;
+        let projections = rows3(projections, "projections", Some(n))?;
+        let robot = &self.inner;
+        let steps = detached(py, || {
+            robot.correct_all_bounded(&angles, &projections, max_branches)
+        })?;
+        Ok(steps.into_iter().map(|s| PyStep { inner: s }).collect())
+    }
+}
+
+/// The result of one geometric IK step.
+#[pyclass(name = "Step", module = "trunk_kinematics", frozen)]
+pub struct PyStep {
+    inner: Step,
+}
+
+#[pymethods]
+impl PyStep {
+    /// The paper's correction table, (n, 3): fx, fy (radians) and S (1.0 or 2.0).
+    #[getter]
+    fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let c = &self.inner.corrections;
+        let v = c
+            .iter()
+            .flat_map(|c| [c.fx, c.fy, f64::from(c.sequence.index())])
+            .collect();
+        array(py, v, &[c.len(), 3])
+    }
+
+    /// Activation angles after the correction, (n, 3).
+    #[getter]
+    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let a = &self.inner.angles;
+        array(py, a.iter().flatten().copied().collect(), &[a.len(), 3])
+    }
+
+    /// Local rotations R_i^{i-1} after the correction, (n, 3, 3).
+    #[getter]
+    fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let r = &self.inner.local;
+        array(py, flat_matrices(r), &[r.len(), 3, 3])
+    }
+
+    /// Whether the new angles and bends are inside the robot's limits.
+    #[getter]
+    fn within_limits(&self) -> bool {
+        self.inner.within_limits
+    }
+
+    fn __repr__(&self) -> String {
+        let rows: Vec<String> = self
+            .inner
+            .corrections
+            .iter()
+            .map(|c| format!("({:.6}, {:.6}, S={})", c.fx, c.fy, c.sequence.index()))
+            .collect();
+        format!(
+            "Step(corrections=[{}], within_limits={})",
+            rows.join(", "),
+            self.inner.within_limits
+        )
+    }
+}
