@@ -210,7 +210,8 @@ impl PyRobot {
         Ok(PyPose { inner: pose })
     }
 
-    /// Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3).
+    /// Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3), in parallel
+    /// with the GIL released (results identical whatever the number of threads).
     fn fk_batch<'py>(
         &self,
         py: Python<'py>,
@@ -222,19 +223,12 @@ impl PyRobot {
         let b = array_in.shape()[0];
         let v = values(&array_in);
         check_finite(&v, array_in.shape(), "angles")?;
-        let flat: &[f64] = &v;
+        let (rows, _) = v.as_chunks::<3>();
         let robot = &self.inner;
         let out = detached(py, || {
-            let mut out = vec![0.0; b * (n + 1) * 3];
-            let (rows, _) = flat.as_chunks::<3>();
-            let mut points = vec![Vec3::zeros(); n + 1];
-            for (k, chunk) in out.chunks_exact_mut((n + 1) * 3).enumerate() {
-                robot.positions_into(&rows[k * n..(k + 1) * n], &mut points)?;
-                for (dst, p) in chunk.chunks_exact_mut(3).zip(&points) {
-                    dst.copy_from_slice(p.as_slice());
-                }
-            }
-            Ok(out)
+            let mut points = vec![Vec3::zeros(); b * (n + 1)];
+            robot.par_fk_batch(rows, &mut points)?;
+            Ok(flat_vectors(&points))
         })?;
         Ok(array(py, out, &[b, n + 1, 3]))
     }

@@ -6,8 +6,10 @@
 //! decomposition), [`robot`] (links, actions, limits), [`fk`] (forward kinematics),
 //! [`geometric`] (the paper's geometric IK step), [`error`] (the one error type),
 //! [`format`](mod@format) (robot description files in TOML and JSON, feature `serde`, on by default),
-//! [`urdf`] (export to URDF).
+//! [`urdf`] (export to URDF), [`batch`] (many configurations at once, in parallel with the
+//! `rayon` feature, on by default).
 
+pub mod batch;
 pub mod error;
 pub mod fk;
 #[cfg(feature = "serde")]
