@@ -15,7 +15,7 @@ const CHUNK: usize = 1024;
 impl Robot {
     fn check_batch(&self, angles: &[[f64; 3]], out: &[Vec3]) -> Result<usize> {
         let n = self.len();
-        if angles.len() % n != 0 {
+        if !angles.len().is_multiple_of(n) {
             return Err(Error::InvalidArgument {
                 name: "angles",
                 what: format!(
