@@ -89,6 +89,9 @@ pub enum Error {
         path: String,
         /// What the operating system said.
         message: String,
+        /// The kind of failure (for example [`std::io::ErrorKind::NotFound`]), so that callers
+        /// such as the Python binding can tell a missing file from other failures.
+        kind: std::io::ErrorKind,
     },
     /// A robot file's name does not end in a known extension (`.toml` or `.json`).
     #[error("{path}: unknown robot file format {extension:?} (expected a .toml or .json file)")]

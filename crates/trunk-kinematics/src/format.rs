@@ -323,6 +323,7 @@ impl Robot {
         let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
             path: path.display().to_string(),
             message: format!("cannot read robot file: {e}"),
+            kind: e.kind(),
         })?;
         parse(&text, format, Some(path))
     }
@@ -335,6 +336,7 @@ impl Robot {
         std::fs::write(path, text).map_err(|e| Error::Io {
             path: path.display().to_string(),
             message: format!("cannot write robot file: {e}"),
+            kind: e.kind(),
         })
     }
 }

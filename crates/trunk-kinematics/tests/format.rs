@@ -386,7 +386,16 @@ fn string_errors_say_where_they_came_from() {
 fn unreadable_path_and_unknown_extension() {
     let missing = temp_path("missing.toml");
     let err = Robot::load(&missing).unwrap_err();
-    assert!(matches!(err, Error::Io { .. }), "{err:?}");
+    assert!(
+        matches!(
+            err,
+            Error::Io {
+                kind: std::io::ErrorKind::NotFound,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
     assert_contains(
         &err.to_string(),
         &[&missing.display().to_string(), "cannot read"],
