@@ -1,10 +1,21 @@
-//! The one exception policy of the binding: core errors are bad input (`ValueError`); a Rust
-//! panic is caught and becomes `TrunkKinematicsError`, never an abort.
+//! The one exception policy of the binding, applied here and nowhere else:
+//!
+//! - a file that cannot be read or written (core [`Error::Io`]) raises `OSError`, as the
+//!   subclass Python itself would use for that failure: `FileNotFoundError` for a missing file,
+//!   `PermissionError`, `IsADirectoryError`, ... (pyo3's mapping of [`std::io::ErrorKind`]);
+//! - every other core error is a problem with the input and raises `ValueError`, with the
+//!   core's message naming the argument (and link, or file with line and column);
+//! - a Rust panic is caught and becomes `TrunkKinematicsError` (a `RuntimeError`: a bug),
+//!   never an abort.
+//!
+//! Validation done in the binding itself (shapes, dtypes, argument types) raises `ValueError`
+//! too, from [`crate::convert`] and the helpers of each binding file.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use trunk_kinematics::Error;
 
 pyo3::create_exception!(
     trunk_kinematics,
@@ -13,9 +24,13 @@ pyo3::create_exception!(
     "An internal failure of trunk-kinematics (a bug: please report it). Bad input raises ValueError instead."
 );
 
-/// Map a core error to a Python exception. Every core error is a problem with the input.
-pub fn to_py(err: trunk_kinematics::Error) -> PyErr {
-    PyValueError::new_err(err.to_string())
+/// Map a core error to a Python exception: `OSError` (or the subclass for its kind) for
+/// [`Error::Io`], `ValueError` for everything else.
+pub fn to_py(err: Error) -> PyErr {
+    match &err {
+        Error::Io { kind, .. } => PyErr::from(std::io::Error::new(*kind, err.to_string())),
+        _ => PyValueError::new_err(err.to_string()),
+    }
 }
 
 fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
@@ -27,7 +42,7 @@ fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
 }
 
 /// Run core code with the GIL held, mapping errors and catching panics.
-pub fn guard<T>(f: impl FnOnce() -> Result<T, trunk_kinematics::Error>) -> PyResult<T> {
+pub fn guard<T>(f: impl FnOnce() -> Result<T, Error>) -> PyResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(result) => result.map_err(to_py),
         Err(payload) => Err(TrunkKinematicsError::new_err(format!(
@@ -41,7 +56,7 @@ pub fn guard<T>(f: impl FnOnce() -> Result<T, trunk_kinematics::Error>) -> PyRes
 /// and catching panics.
 pub fn detached<T: Send>(
     py: Python<'_>,
-    f: impl FnOnce() -> Result<T, trunk_kinematics::Error> + Send,
+    f: impl FnOnce() -> Result<T, Error> + Send,
 ) -> PyResult<T> {
     py.detach(|| catch_unwind(AssertUnwindSafe(f)))
         .map_err(|payload| {

@@ -1,11 +1,13 @@
 //! Python bindings of `trunk-kinematics`: conversion ([`convert`]), error mapping
 //! ([`errors`]), one file per concept: [`robot`] (construction, forward kinematics),
-//! [`geometric`] (the geometric step). Each adds its own `#[pymethods]` block to `Robot`. No mathematics lives here.
+//! [`geometric`] (the geometric step), [`files`] (robot files, URDF, pickling). Each adds its
+//! own `#[pymethods]` block to `Robot`. No mathematics lives here.
 
 use pyo3::prelude::*;
 
 mod convert;
 mod errors;
+mod files;
 mod geometric;
 mod robot;
 

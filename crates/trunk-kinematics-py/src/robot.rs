@@ -11,6 +11,7 @@ use crate::convert::{
     check_finite, check_shape, f64_array, flat_matrices, flat_vectors, rows3, values, vector,
 };
 use crate::errors::{detached, guard, to_py};
+use crate::files::text;
 
 /// A numpy array of `shape` owning `v` (no copy).
 pub fn array<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
@@ -40,13 +41,14 @@ fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> 
 /// A trunk-like robot: links joined by spherical piezo actuators.
 ///
 /// Robot(lengths=None, actions="direct", order="xyz", *, lines=None, bend_limits=None,
-///       angle_limits=None)
+///       angle_limits=None, name=None, units=None)
 ///
 /// Give either ``lengths`` (n,) for straight links along their local z axis, or ``lines``
 /// (n, 3) for the kinematic-line vectors of curved links. ``actions`` is "direct" or "inverse",
 /// or one of those per link. ``order`` is the activation sequence (a permutation of "xyz").
 /// ``bend_limits`` (n,): largest angle in radians between the directions of link i-1 and link i
 /// (link 0 is the base z axis). ``angle_limits`` (n, 3, 2): lower/upper activation angles.
+/// ``name`` and ``units`` (the unit of length, e.g. "m") are metadata kept in robot files.
 /// Invalid input raises ``ValueError`` naming the argument and link.
 #[pyclass(name = "Robot", module = "trunk_kinematics", frozen, subclass)]
 pub struct PyRobot {
@@ -56,7 +58,8 @@ pub struct PyRobot {
 #[pymethods]
 impl PyRobot {
     #[new]
-    #[pyo3(signature = (lengths=None, actions=None, order="xyz", *, lines=None, bend_limits=None, angle_limits=None))]
+    #[pyo3(signature = (lengths=None, actions=None, order="xyz", *, lines=None, bend_limits=None, angle_limits=None, name=None, units=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         lengths: Option<&Bound<'_, PyAny>>,
         actions: Option<&Bound<'_, PyAny>>,
@@ -64,6 +67,8 @@ impl PyRobot {
         lines: Option<&Bound<'_, PyAny>>,
         bend_limits: Option<&Bound<'_, PyAny>>,
         angle_limits: Option<&Bound<'_, PyAny>>,
+        name: Option<&Bound<'_, PyAny>>,
+        units: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut links: Vec<Link> = match (lengths, lines) {
             (Some(l), None) => vector(l, "lengths", None)?
@@ -113,9 +118,14 @@ impl PyRobot {
             .map(|(l, a)| l.with_action(a))
             .collect();
         let order: ActivationOrder = order.parse().map_err(to_py)?;
-        Ok(PyRobot {
-            inner: Robot::with_order(links, order).map_err(to_py)?,
-        })
+        let mut robot = Robot::with_order(links, order).map_err(to_py)?;
+        if let Some(name) = name {
+            robot = robot.with_name(text(name, "name")?);
+        }
+        if let Some(units) = units {
+            robot = robot.with_units(text(units, "units")?);
+        }
+        Ok(PyRobot { inner: robot })
     }
 
     /// The paper's six-link robot of Table 1 (straight direct links of equal ``length``).

@@ -1,0 +1,133 @@
+//! Robot files, URDF and pickling from Python: `Robot.load`, `Robot.from_toml`,
+//! `Robot.from_json`, `save`, `to_toml`, `to_json`, `to_urdf`, the `name` and `units`
+//! metadata, and `__reduce__`. The schema is the core's (`trunk_kinematics::format`,
+//! docs/robot-format.md); errors follow the one policy of [`crate::errors`]: a file that cannot
+//! be read or written raises `OSError` (`FileNotFoundError` when it is missing), everything
+//! else about the input raises `ValueError`.
+
+use std::path::PathBuf;
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyString, PyTuple};
+use trunk_kinematics::Robot;
+
+use crate::errors::guard;
+use crate::robot::PyRobot;
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map_or_else(|_| "?".into(), |n| n.to_string())
+}
+
+/// A `str` argument, or a `ValueError` naming it.
+pub(crate) fn text(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    obj.cast::<PyString>()
+        .map_err(|_| {
+            PyValueError::new_err(format!("{name}: expected a str, got {}", type_name(obj)))
+        })?
+        .to_str()
+        .map(str::to_owned)
+}
+
+/// A path argument (`str` or `os.PathLike`), or a `ValueError` naming it.
+fn path(obj: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
+    let path: PathBuf = obj.extract().map_err(|_| {
+        PyValueError::new_err(format!(
+            "path: expected a str or os.PathLike, got {}",
+            type_name(obj)
+        ))
+    })?;
+    if path.as_os_str().is_empty() {
+        return Err(PyValueError::new_err("path: must not be empty"));
+    }
+    Ok(path)
+}
+
+fn wrap(inner: Robot) -> PyRobot {
+    PyRobot { inner }
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Read a robot file, TOML or JSON by its extension (``.toml`` or ``.json``).
+    ///
+    /// ``path`` is a str or os.PathLike. A file that cannot be read raises ``OSError``
+    /// (``FileNotFoundError`` when it does not exist); an unknown extension, a description that
+    /// does not follow the schema (with line and column) or an invalid robot raises
+    /// ``ValueError`` naming the file.
+    #[staticmethod]
+    fn load(path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let path = self::path(path)?;
+        guard(|| Robot::load(&path)).map(wrap)
+    }
+
+    /// Write the robot to a file, TOML or JSON by its extension (``.toml`` or ``.json``);
+    /// ``Robot.load`` gives it back identically. An existing file is replaced.
+    fn save(&self, path: &Bound<'_, PyAny>) -> PyResult<()> {
+        let path = self::path(path)?;
+        guard(|| self.inner.save(&path))
+    }
+
+    /// Parse a robot description in TOML (schema in docs/robot-format.md).
+    #[staticmethod]
+    fn from_toml(text: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let text = self::text(text, "text")?;
+        guard(|| Robot::from_toml_str(&text)).map(wrap)
+    }
+
+    /// Parse a robot description in JSON (schema in docs/robot-format.md).
+    #[staticmethod]
+    fn from_json(text: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let text = self::text(text, "text")?;
+        guard(|| Robot::from_json_str(&text)).map(wrap)
+    }
+
+    /// The robot as a TOML description; ``Robot.from_toml`` gives it back identically.
+    fn to_toml(&self) -> PyResult<String> {
+        guard(|| self.inner.to_toml_string())
+    }
+
+    /// The robot as a JSON description; ``Robot.from_json`` gives it back identically.
+    /// Infinite angle limits cannot be written as JSON (``ValueError``; use TOML).
+    fn to_json(&self) -> PyResult<String> {
+        guard(|| self.inner.to_json_string())
+    }
+
+    /// The robot as a URDF document whose ``<robot>`` is named ``name``. Joint
+    /// ``j{i}_{x|y|z}`` (i from 1) takes the activation angle t_x, t_y or t_z of actuator i
+    /// unchanged; ``link{i}`` is link i and ``tip`` the end effector.
+    #[pyo3(signature = (name=None), text_signature = "($self, name='trunk')")]
+    fn to_urdf(&self, name: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+        let name = match name {
+            Some(name) => self::text(name, "name")?,
+            None => "trunk".to_string(),
+        };
+        if name.trim().is_empty() {
+            return Err(PyValueError::new_err("name: must not be empty"));
+        }
+        guard(|| Ok(self.inner.to_urdf(&name)))
+    }
+
+    /// The robot's name (metadata from the constructor or a robot file), or None.
+    #[getter]
+    fn name(&self) -> Option<&str> {
+        self.inner.name()
+    }
+
+    /// The unit of length of the link lengths (informational, e.g. "m"), or None.
+    #[getter]
+    fn units(&self) -> Option<&str> {
+        self.inner.units()
+    }
+
+    /// Pickling (and ``copy``): the robot as its TOML description, which is exact and holds
+    /// every robot (JSON cannot hold infinite limits). Unpickling gives a ``Robot``.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let text = guard(|| slf.get().inner.to_toml_string())?;
+        let from_toml = py.get_type::<PyRobot>().getattr("from_toml")?;
+        PyTuple::new(py, [from_toml, PyTuple::new(py, [text])?.into_any()])
+    }
+}
