@@ -1,6 +1,7 @@
 """Kinematics of trunk-like robots with spherical piezo actuators.
 
 The classes come from the compiled core (``trunk_kinematics._core``); see ``Robot``.
+``plot`` and ``animate`` draw a robot with matplotlib (``pip install trunk-kinematics[plot]``).
 
 >>> import numpy as np, trunk_kinematics as tk
 >>> robot = tk.Robot(lengths=[10.0, 15.0], actions=["inverse", "direct"])
@@ -9,5 +10,6 @@ The classes come from the compiled core (``trunk_kinematics._core``); see ``Robo
 """
 
 from trunk_kinematics._core import Pose, Robot, Step, TrunkKinematicsError, __version__
+from trunk_kinematics.plot import animate, plot
 
-__all__ = ["Pose", "Robot", "Step", "TrunkKinematicsError", "__version__"]
+__all__ = ["Pose", "Robot", "Step", "TrunkKinematicsError", "__version__", "animate", "plot"]

@@ -1,0 +1,252 @@
+"""3-D pictures and animations of a robot (matplotlib, an optional extra).
+
+``pip install trunk-kinematics[plot]`` brings matplotlib and pillow; they are imported only when
+a function here is called, so the rest of the package works without them.
+
+Links are drawn as segments between their ends ``p_0 .. p_n`` (the kinematic lines, so a curved
+link is drawn as its chord), joints as markers, the base frame as three short axes (x red,
+y green, z blue), an optional goal as a star and optional obstacles, rows ``(x, y, z, radius)``,
+as spheres. The three axes always have equal scales.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from trunk_kinematics._core import Robot
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+# mpl_toolkits.mplot3d has no type information: its axes and lines are handled as Any.
+Axes3D = Any
+Line3D = Any
+
+__all__ = ["animate", "plot"]
+
+_INSTALL = "plotting needs matplotlib and pillow: pip install trunk-kinematics[plot]"
+_Array = npt.NDArray[np.float64]
+
+
+def _require_matplotlib() -> Any:
+    """``matplotlib.pyplot``, or an ImportError that says how to install it."""
+    try:
+        import matplotlib.pyplot as plt
+    except ImportError as err:
+        raise ImportError(f"{_INSTALL} ({err})") from err
+    return plt
+
+
+def _robot(robot: object) -> Robot:
+    if not isinstance(robot, Robot):
+        raise ValueError(f"robot: expected a trunk_kinematics.Robot, got {type(robot).__name__}")
+    return robot
+
+
+def _finite(value: object, name: str, shape: tuple[int | None, ...], what: str) -> _Array:
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{name}: cannot be read as a numeric array ({err})") from err
+    ok = array.ndim == len(shape) and all(
+        want is None or got == want for got, want in zip(array.shape, shape, strict=False)
+    )
+    if not ok:
+        raise ValueError(f"{name}: expected shape {what}, got {array.shape}")
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name}: values must be finite")
+    return array
+
+
+def _goal(goal: object) -> _Array | None:
+    return None if goal is None else _finite(goal, "goal", (3,), "(3,)")
+
+
+def _obstacles(obstacles: object) -> _Array:
+    if obstacles is None:
+        return np.zeros((0, 4))
+    array = _finite(obstacles, "obstacles", (None, 4), "(k, 4): x, y, z, radius")
+    if (array[:, 3] <= 0.0).any():
+        raise ValueError("obstacles: every radius (column 3) must be positive")
+    return array
+
+
+def _axes(ax: object) -> Axes3D:
+    if getattr(ax, "name", None) != "3d":
+        raise ValueError(
+            "ax: expected 3-D matplotlib Axes (e.g. fig.add_subplot(projection='3d')), "
+            f"got {type(ax).__name__}"
+        )
+    return ax
+
+
+def _frame_length(robot: Robot) -> float:
+    return 0.2 * robot.total_length
+
+
+def _extent(robot: Robot, points: _Array, goal: _Array | None, obstacles: _Array) -> _Array:
+    """(2, 3) lower and upper corners of everything drawn."""
+    boxes = [points.reshape(-1, 3), np.zeros((1, 3)), np.eye(3) * _frame_length(robot)]
+    if goal is not None:
+        boxes.append(goal[None, :])
+    if len(obstacles):
+        r = obstacles[:, 3:4]
+        boxes += [obstacles[:, :3] - r, obstacles[:, :3] + r]
+    everything = np.concatenate(boxes)
+    return np.stack([everything.min(axis=0), everything.max(axis=0)])
+
+
+def _set_equal(ax: Axes3D, extent: _Array) -> None:
+    """Cubic limits around ``extent`` with equal scales on the three axes."""
+    center = extent.mean(axis=0)
+    half = float((extent[1] - extent[0]).max()) / 2.0 * 1.05
+    if not half > 0.0:
+        half = 1.0
+    ax.set_xlim(center[0] - half, center[0] + half)
+    ax.set_ylim(center[1] - half, center[1] + half)
+    ax.set_zlim(center[2] - half, center[2] + half)
+    ax.set_box_aspect((1.0, 1.0, 1.0))
+
+
+def _scene(
+    ax: Axes3D, robot: Robot, goal: _Array | None, obstacles: _Array
+) -> tuple[Line3D, Line3D, Line3D]:
+    """Draw what does not move; return the (empty) artists of links, joints and end effector."""
+    length = _frame_length(robot)
+    for k, color in enumerate(["tab:red", "tab:green", "tab:blue"]):
+        tip = np.zeros(3)
+        tip[k] = length
+        ax.plot([0.0, tip[0]], [0.0, tip[1]], [0.0, tip[2]], color=color, linewidth=1.5)
+    u, v = np.meshgrid(np.linspace(0.0, 2.0 * np.pi, 24), np.linspace(0.0, np.pi, 12))
+    for x, y, z, r in obstacles:
+        ax.plot_surface(
+            x + r * np.cos(u) * np.sin(v),
+            y + r * np.sin(u) * np.sin(v),
+            z + r * np.cos(v),
+            color="tab:gray",
+            alpha=0.35,
+            linewidth=0.0,
+        )
+    if goal is not None:
+        ax.plot(
+            [goal[0]],
+            [goal[1]],
+            [goal[2]],
+            linestyle="",
+            marker="*",
+            markersize=14,
+            color="tab:orange",
+        )
+    (links,) = ax.plot([], [], [], color="#2c3e50", linewidth=3.0, solid_capstyle="round")
+    (joints,) = ax.plot([], [], [], linestyle="", marker="o", markersize=6, color="black")
+    (end,) = ax.plot([], [], [], linestyle="", marker="D", markersize=7, color="tab:purple")
+    unit = f" ({robot.units})" if robot.units else ""
+    ax.set_xlabel(f"x{unit}")
+    ax.set_ylabel(f"y{unit}")
+    ax.set_zlabel(f"z{unit}")
+    return links, joints, end
+
+
+def _pose(artists: tuple[Line3D, Line3D, Line3D], positions: _Array) -> None:
+    links, joints, end = artists
+    links.set_data_3d(positions[:, 0], positions[:, 1], positions[:, 2])
+    joints.set_data_3d(positions[:-1, 0], positions[:-1, 1], positions[:-1, 2])
+    end.set_data_3d(positions[-1:, 0], positions[-1:, 1], positions[-1:, 2])
+
+
+def plot(
+    robot: Robot,
+    angles: npt.ArrayLike,
+    ax: Axes | None = None,
+    goal: npt.ArrayLike | None = None,
+    obstacles: npt.ArrayLike | None = None,
+) -> Axes:
+    """Draw ``robot`` at activation ``angles`` (n, 3) on 3-D axes and return them.
+
+    ``ax``: 3-D matplotlib Axes to draw on (a new figure when None). ``goal``: a point (3,)
+    drawn as a star. ``obstacles``: (k, 4) rows ``(x, y, z, radius)`` drawn as spheres. The
+    limits contain everything drawn, with equal scales. Bad input raises ``ValueError``;
+    a missing matplotlib raises ``ImportError``.
+    """
+    robot = _robot(robot)
+    positions = robot.fk(angles).positions
+    goal_array = _goal(goal)
+    obstacle_array = _obstacles(obstacles)
+    if ax is None:
+        plt = _require_matplotlib()
+        ax = plt.figure(figsize=(6.0, 6.0)).add_subplot(projection="3d")
+    else:
+        _require_matplotlib()
+        ax = _axes(ax)
+    artists = _scene(ax, robot, goal_array, obstacle_array)
+    _pose(artists, positions)
+    _set_equal(ax, _extent(robot, positions, goal_array, obstacle_array))
+    drawn: Axes = ax
+    return drawn
+
+
+def animate(
+    robot: Robot,
+    trajectory: npt.ArrayLike,
+    path: str | Path,
+    fps: float = 20,
+    *,
+    goal: npt.ArrayLike | None = None,
+    obstacles: npt.ArrayLike | None = None,
+) -> Path:
+    """Write an animation of ``robot`` along ``trajectory`` (T, n, 3) to ``path``; return it.
+
+    A ``.gif`` path is written with pillow; an ``.mp4`` path needs ffmpeg on the PATH. One frame
+    per row of the trajectory at ``fps`` frames per second, with fixed limits that contain the
+    whole motion (and ``goal`` and ``obstacles``, as in ``plot``). Bad input raises
+    ``ValueError``.
+    """
+    robot = _robot(robot)
+    n = robot.n
+    angles = _finite(trajectory, "trajectory", (None, n, 3), f"(T, {n}, 3)")
+    if len(angles) == 0:
+        raise ValueError("trajectory: needs at least one frame")
+    if isinstance(fps, bool) or not isinstance(fps, int | float) or not math.isfinite(fps):
+        raise ValueError(f"fps: expected a positive number, got {fps!r}")
+    if fps <= 0:
+        raise ValueError(f"fps: expected a positive number, got {fps!r}")
+    if not isinstance(path, str | Path) or str(path) == "":
+        raise ValueError(f"path: expected a non-empty str or pathlib.Path, got {path!r}")
+    out = Path(path)
+    suffix = out.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"path: {out}: expected a .gif or .mp4 file name")
+    goal_array = _goal(goal)
+    obstacle_array = _obstacles(obstacles)
+    plt = _require_matplotlib()
+    from matplotlib import animation
+
+    if suffix == ".mp4" and not animation.writers.is_available("ffmpeg"):
+        raise ValueError(f"path: {out}: writing .mp4 needs ffmpeg, which was not found; use .gif")
+    positions = robot.fk_batch(angles)
+    fig = plt.figure(figsize=(5.0, 5.0))
+    try:
+        ax: Axes3D = fig.add_subplot(projection="3d")
+        artists = _scene(ax, robot, goal_array, obstacle_array)
+        _set_equal(ax, _extent(robot, positions, goal_array, obstacle_array))
+
+        def frame(k: int) -> tuple[Line3D, Line3D, Line3D]:
+            _pose(artists, positions[k])
+            return artists
+
+        movie = animation.FuncAnimation(fig, frame, frames=len(positions), blit=False)
+        rate: Any = fps  # matplotlib's stubs say int; any positive rate works
+        writer: animation.AbstractMovieWriter = (
+            animation.PillowWriter(fps=rate)
+            if suffix == ".gif"
+            else animation.FFMpegWriter(fps=rate)
+        )
+        movie.save(str(out), writer=writer)
+    finally:
+        plt.close(fig)
+    return out
