@@ -59,7 +59,7 @@ def test_plot_draws_links_joints_goal_and_obstacles() -> None:
     angles = np.full((2, 3), 0.4)
     goal = np.array([3.0, -2.0, 1.0])
     obstacles = np.array([[-2.0, 0.0, 1.0, 0.5], [0.0, 2.0, 4.0, 1.0]])
-    ax = tk.plot(robot, angles, goal=goal, obstacles=obstacles)
+    ax: Any = tk.plot(robot, angles, goal=goal, obstacles=obstacles)
     positions = robot.fk(angles).positions
     assert contains(ax, positions)
     assert contains(ax, goal[None, :])
