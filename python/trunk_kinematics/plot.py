@@ -86,7 +86,7 @@ def _axes(ax: object) -> Axes3D:
 
 
 def _frame_length(robot: Robot) -> float:
-    return 0.2 * robot.total_length
+    return 0.15 * robot.total_length
 
 
 def _extent(robot: Robot, points: _Array, goal: _Array | None, obstacles: _Array) -> _Array:
