@@ -4,16 +4,24 @@
 //! # Crate layout
 //! One concept per module: [`rotation`] (elementary rotations, activation sequences, Euler
 //! decomposition), [`robot`] (links, actions, limits), [`fk`] (forward kinematics),
-//! [`geometric`] (the paper's geometric IK step), [`error`] (the one error type).
+//! [`geometric`] (the paper's geometric IK step), [`backbone`] (step I: the geometric
+//! backbone solver), [`jacobian`] (the analytic end-effector Jacobian), [`baselines`] (the
+//! Jacobian methods the paper argues against), [`solve`] (the full IK entry point
+//! [`Robot::solve`], its options and honest status), [`error`] (the one error type).
 
+pub mod backbone;
+pub mod baselines;
 pub mod error;
 pub mod fk;
 pub mod geometric;
+pub mod jacobian;
 pub mod robot;
 pub mod rotation;
+pub mod solve;
 
 pub use error::{Error, Result};
 pub use fk::Pose;
 pub use geometric::{Correction, Policy, Sequence, Step};
 pub use robot::{Action, Link, Robot, Vec3};
 pub use rotation::{ActivationOrder, Axis, Mat3};
+pub use solve::{Method, Solution, SolveOptions, Sphere, Status};

@@ -1,0 +1,439 @@
+//! Paper step I: the geometric backbone solver.
+//!
+//! From an end-effector goal, find link-end points `p_1 .. p_n` with exact link lengths
+//! `|p_i - p_{i-1}| = r_i` (`r_i` the length of the kinematic line, the chord of a curved
+//! link) that reach the goal, starting from the points of the start configuration. Then one
+//! geometric step ([`Robot::correct`], paper step II) turns the projections `p_i - p_{i-1}`
+//! into exact joint angles, with [`Policy::Nearest`] to stay close to the start (or
+//! [`Policy::Limits`] when any link has angle limits).
+//!
+//! # Method
+//! FABRIK (forward and backward reaching inverse kinematics, Aristidou & Lasenby 2011):
+//!
+//! * *forward reaching* puts `p_n` on the goal and walks to the base, re-placing each
+//!   `p_{i-1}` at distance `r_i` from `p_i` along the line to its old position;
+//! * *backward reaching* puts `p_0` back on the origin and walks out again.
+//!
+//! Constraints are applied inside the passes:
+//!
+//! * **bend limits** (a cone per joint around the direction of the previous link, the base z
+//!   axis for link 1): each new link direction is projected onto its cone; the last backward
+//!   pass projects against the final predecessor, so the returned points honour every cone;
+//! * **spherical obstacles**: a segment that enters a sphere is turned about its fixed end, by
+//!   the smallest angle, until it is tangent to the sphere (plus a tiny margin) — the segment is
+//!   pushed out along the segment-sphere normal;
+//! * **goal direction**: `p_{n-1} = goal - r_n direction` is fixed in the forward pass and the
+//!   last link is laid along `direction` in the backward pass, so the chain `1 .. n-1` reaches
+//!   for the shifted goal.
+//!
+//! Improvements over plain FABRIK:
+//!
+//! * **exact closure**: after every iteration the last two free links are re-solved in
+//!   closed form (a triangle: the circle of points at distance `r_{m-1}` from `p_{m-2}` and `r_m`
+//!   from the target, the point of it nearest the current one). When that is feasible and keeps
+//!   the constraints, the chain reaches the goal to rounding at once, instead of converging
+//!   linearly (slowly near full extension);
+//! * **straight-out start** for goals at or beyond full reach: every link aimed at the goal
+//!   (the nearest reachable configuration when unconstrained, the exact answer at full reach);
+//! * **collinear start**: a chain lying on the line from the base through the goal (for
+//!   example the all-zero start with a goal on the z axis) can never leave that line under
+//!   FABRIK; it is bent by a small deterministic zig-zag first;
+//! * the best configuration seen is kept, and iteration stops once it stalls.
+//!
+//! The solver allocates its workspace once per solve and nothing per iteration.
+
+use crate::error::Result;
+use crate::geometric::Policy;
+use crate::robot::{Robot, Vec3};
+use crate::solve::{Problem, Solution, Sphere};
+
+/// Iterations without improvement after which the backbone solver gives up.
+const STALL_LIMIT: usize = 12;
+
+/// A unit vector perpendicular to the unit vector `a` (deterministic).
+#[inline]
+fn perpendicular(a: &Vec3) -> Vec3 {
+    let helper = if a.x.abs() < 0.9 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
+    a.cross(&helper).normalize()
+}
+
+/// `v / |v|`, or `fallback` when `v` is (numerically) zero.
+#[inline]
+fn unit_or(v: Vec3, fallback: &Vec3) -> Vec3 {
+    let n = v.norm();
+    if n > 1e-300 { v / n } else { *fallback }
+}
+
+/// The unit vector at angle `acos(cos)` from the unit `axis`, in the half-plane of `u`.
+#[inline]
+fn at_angle(u: &Vec3, axis: &Vec3, cos: f64, sin: f64) -> Vec3 {
+    let w = u - axis * u.dot(axis);
+    let wn = w.norm();
+    let w = if wn > 1e-12 {
+        w / wn
+    } else {
+        perpendicular(axis)
+    };
+    axis * cos + w * sin
+}
+
+/// Cone constraint `(cos, sin)` of a bend limit, shrunk by a hair so that rounding in the
+/// geometric step cannot push a bend over its limit.
+#[derive(Debug, Clone, Copy)]
+struct Cone {
+    cos: f64,
+    sin: f64,
+}
+
+impl Cone {
+    fn new(limit: f64) -> Cone {
+        let limit = (limit - 1e-11).max(0.0);
+        Cone {
+            cos: limit.cos(),
+            sin: limit.sin(),
+        }
+    }
+
+    /// Project the unit `u` onto the cone of half-angle `limit` around the unit `axis`.
+    #[inline]
+    fn project(&self, u: Vec3, axis: &Vec3) -> Vec3 {
+        if u.dot(axis) >= self.cos {
+            u
+        } else {
+            at_angle(&u, axis, self.cos, self.sin)
+        }
+    }
+
+    #[inline]
+    fn holds(&self, u: &Vec3, axis: &Vec3) -> bool {
+        u.dot(axis) >= self.cos - 1e-12
+    }
+}
+
+/// Turn the segment from the fixed point `a` along the unit `u` (length `r`) out of every
+/// sphere it enters, by the smallest angle about `a`; returns the new direction.
+#[inline]
+fn push_out(a: &Vec3, mut u: Vec3, r: f64, spheres: &[Sphere], margin: f64) -> Vec3 {
+    for s in spheres {
+        if s.radius <= 0.0 {
+            continue;
+        }
+        let big = s.radius + margin;
+        let w = s.centre - a;
+        let d2 = w.norm_squared();
+        if d2 <= big * big {
+            continue; // the fixed end is inside: only the other pass can help
+        }
+        let t = w.dot(&u).clamp(0.0, r);
+        if (a + u * t - s.centre).norm_squared() >= big * big {
+            continue;
+        }
+        let d = d2.sqrt();
+        let axis = w / d;
+        let tangent2 = d2 - big * big;
+        // Largest cos of the angle to the centre that keeps the segment outside.
+        let cos = if r * r >= tangent2 {
+            tangent2.sqrt() / d
+        } else {
+            (r * r + tangent2) / (2.0 * r * d)
+        };
+        let cos = cos.clamp(-1.0, 1.0);
+        let sin = (1.0 - cos * cos).max(0.0).sqrt();
+        u = at_angle(&u, &axis, cos, sin);
+    }
+    u
+}
+
+/// Preallocated state of one backbone solve.
+struct Backbone<'a> {
+    lengths: Vec<f64>,
+    /// Cone of joint i (0-based link index), if the link has a bend limit.
+    cones: Vec<Option<Cone>>,
+    /// Current points `p_0 .. p_n`.
+    p: Vec<Vec3>,
+    /// Best points seen.
+    best: Vec<Vec3>,
+    goal: Vec3,
+    direction: Option<Vec3>,
+    obstacles: &'a [Sphere],
+    margin: f64,
+}
+
+impl Backbone<'_> {
+    fn n(&self) -> usize {
+        self.lengths.len()
+    }
+
+    /// Index of the last point the free chain must bring onto `target()`.
+    fn m(&self) -> usize {
+        if self.direction.is_some() {
+            self.n() - 1
+        } else {
+            self.n()
+        }
+    }
+
+    /// The point `p_m` must reach: the goal, or `goal - r_n direction`.
+    fn target(&self) -> Vec3 {
+        match &self.direction {
+            Some(d) => self.goal - d * self.lengths[self.n() - 1],
+            None => self.goal,
+        }
+    }
+
+    /// Error of the current points, measured like [`Robot::solve`] measures angles.
+    fn error(&self) -> f64 {
+        let n = self.n();
+        let mut e = (self.p[n] - self.goal).norm();
+        if let Some(d) = &self.direction {
+            let r = self.lengths[n - 1];
+            e += r * ((self.p[n] - self.p[n - 1]) / r - d).norm();
+        }
+        e
+    }
+
+    /// Place `p_i = p_{i-1} + r_i u` for the wanted unit direction `u` of link i (1-based),
+    /// after the cone and obstacle constraints; returns the direction used.
+    #[inline]
+    fn place_out(&mut self, i: usize, u: Vec3, prev: &Vec3) -> Vec3 {
+        let r = self.lengths[i - 1];
+        let mut u = u;
+        if let Some(c) = &self.cones[i - 1] {
+            u = c.project(u, prev);
+        }
+        if !self.obstacles.is_empty() {
+            u = push_out(&self.p[i - 1], u, r, self.obstacles, self.margin);
+            if let Some(c) = &self.cones[i - 1] {
+                u = c.project(u, prev);
+            }
+        }
+        self.p[i] = self.p[i - 1] + u * r;
+        u
+    }
+
+    /// Backward reaching: from the base out, each link towards its old end (or `aim`).
+    fn backward(&mut self, aim: Option<&Vec3>) {
+        let n = self.n();
+        self.p[0] = Vec3::zeros();
+        let mut prev = Vec3::z();
+        for i in 1..=n {
+            let wanted = match (&self.direction, aim) {
+                (Some(d), _) if i == n => *d,
+                (_, Some(g)) => unit_or(g - self.p[i - 1], &prev),
+                _ => unit_or(self.p[i] - self.p[i - 1], &prev),
+            };
+            prev = self.place_out(i, wanted, &prev);
+        }
+    }
+
+    /// Forward reaching: the end on the goal, then towards the base.
+    fn forward(&mut self) {
+        let n = self.n();
+        let m = self.m();
+        self.p[n] = self.goal;
+        let mut next: Option<Vec3> = self.direction;
+        if let Some(d) = &self.direction {
+            self.p[n - 1] = self.goal - d * self.lengths[n - 1];
+        }
+        for i in (1..=m).rev() {
+            // Direction of link i, from p_{i-1} to p_i.
+            let fallback = next.unwrap_or_else(Vec3::z);
+            let mut u = unit_or(self.p[i] - self.p[i - 1], &fallback);
+            if let (Some(nd), Some(c)) = (&next, self.cones.get(i).copied().flatten()) {
+                // Joint i+1 bends between link i and link i+1.
+                u = c.project(u, nd);
+            }
+            let r = self.lengths[i - 1];
+            if !self.obstacles.is_empty() {
+                u = -push_out(&self.p[i], -u, r, self.obstacles, self.margin);
+            }
+            self.p[i - 1] = self.p[i] - u * r;
+            next = Some(u);
+        }
+    }
+
+    /// Whether link i (1-based) of the current points keeps its cone and clears the obstacles.
+    fn link_ok(&self, i: usize) -> bool {
+        let r = self.lengths[i - 1];
+        let u = (self.p[i] - self.p[i - 1]) / r;
+        let cone_ok = match &self.cones[i - 1] {
+            None => true,
+            Some(c) => {
+                let prev = if i == 1 {
+                    Vec3::z()
+                } else {
+                    (self.p[i - 1] - self.p[i - 2]) / self.lengths[i - 2]
+                };
+                c.holds(&u, &prev)
+            }
+        };
+        cone_ok
+            && self.obstacles.iter().all(|s| {
+                s.radius <= 0.0 || s.segment_distance(&self.p[i - 1], &self.p[i]) >= s.radius
+            })
+    }
+
+    /// Exact closure of the last two free links (see the module docs); keeps the change only
+    /// if it is feasible, honours the constraints and lowers the error. Returns the new error.
+    fn close(&mut self, err: f64) -> f64 {
+        let n = self.n();
+        let m = self.m();
+        if m < 2 {
+            return err;
+        }
+        let t = self.target();
+        let a = self.p[m - 2];
+        let (r1, r2) = (self.lengths[m - 2], self.lengths[m - 1]);
+        let to = t - a;
+        let d = to.norm();
+        if !(d > 0.0 && d <= r1 + r2 && d >= (r1 - r2).abs()) {
+            return err;
+        }
+        let e = to / d;
+        let x = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
+        let h = (r1 * r1 - x * x).max(0.0).sqrt();
+        let v = self.p[m - 1] - a;
+        let side = unit_or(v - e * v.dot(&e), &perpendicular(&e));
+        let saved = [self.p[m - 1], self.p[m], self.p[n]];
+        let joint = a + unit_or(e * x + side * h, &e) * r1;
+        self.p[m - 1] = joint;
+        self.p[m] = joint + unit_or(t - joint, &e) * r2;
+        if let Some(dir) = &self.direction {
+            self.p[n] = self.p[n - 1] + dir * self.lengths[n - 1];
+        }
+        let ok = (m - 1..=n).all(|i| self.link_ok(i));
+        let new = self.error();
+        if ok && new < err {
+            new
+        } else {
+            self.p[m - 1] = saved[0];
+            self.p[m] = saved[1];
+            self.p[n] = saved[2];
+            err
+        }
+    }
+
+    /// Bend a chain that lies on the line from the base through the goal (zig-zag of 1% of
+    /// each link perpendicular to it), which FABRIK could never leave.
+    fn unbend_collinear(&mut self, scale: f64) {
+        let n = self.n();
+        let axis = unit_or(self.goal, &unit_or(self.p[n], &Vec3::z()));
+        let off = |q: &Vec3| (q - axis * q.dot(&axis)).norm();
+        let collinear =
+            off(&self.goal) <= 1e-9 * scale && self.p.iter().all(|q| off(q) <= 1e-9 * scale);
+        if !collinear {
+            return;
+        }
+        let side = perpendicular(&axis);
+        for i in 1..n {
+            let sign = if i % 2 == 1 { 1.0 } else { -1.0 };
+            self.p[i] += side * (sign * 0.01 * self.lengths[i - 1]);
+        }
+    }
+}
+
+impl Robot {
+    /// The geometric method of [`Robot::solve`]: backbone points, then one geometric step.
+    pub(crate) fn solve_backbone(&self, problem: &Problem<'_>) -> Result<Solution> {
+        let n = self.len();
+        let total = self.total_length();
+        let mut ws = Backbone {
+            lengths: self.links().iter().map(|l| l.length()).collect(),
+            cones: self
+                .links()
+                .iter()
+                .map(|l| l.bend_limit().map(Cone::new))
+                .collect(),
+            p: vec![Vec3::zeros(); n + 1],
+            best: vec![Vec3::zeros(); n + 1],
+            goal: problem.goal,
+            direction: problem.direction,
+            obstacles: problem.obstacles,
+            margin: 1e-10 * total,
+        };
+        self.positions_into(problem.start, &mut ws.p)?;
+        let constrained = ws.cones.iter().any(Option::is_some) || !ws.obstacles.is_empty();
+        // Stop a little inside the tolerance: the geometric step and FK add rounding.
+        let inner_tol = 0.1 * problem.tol;
+        let mut iterations = 0;
+        let far = problem.direction.is_none() && problem.goal.norm() >= total - 0.5 * problem.tol;
+        if far {
+            ws.backward(Some(&problem.goal));
+        } else {
+            ws.unbend_collinear(total);
+        }
+        let mut err = ws.error();
+        ws.best.copy_from_slice(&ws.p);
+        let mut best = err;
+        if !far || constrained {
+            let mut stall = 0;
+            while iterations < problem.max_iter && best > inner_tol && stall < STALL_LIMIT {
+                ws.forward();
+                ws.backward(None);
+                iterations += 1;
+                err = ws.error();
+                if err > inner_tol {
+                    err = ws.close(err);
+                }
+                if err < best * (1.0 - 1e-6) {
+                    stall = 0;
+                } else {
+                    stall += 1;
+                }
+                if err < best {
+                    best = err;
+                    ws.best.copy_from_slice(&ws.p);
+                }
+            }
+        }
+        let projections: Vec<[f64; 3]> = ws.best.windows(2).map(|w| (w[1] - w[0]).into()).collect();
+        let policy = if self.links().iter().any(|l| l.angle_limits().is_some()) {
+            Policy::Limits
+        } else {
+            Policy::Nearest
+        };
+        let step = self.correct(problem.start, &projections, policy)?;
+        Ok(self.finish(problem, step.angles, step.corrections, iterations))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cone_projection_lands_on_the_boundary() {
+        let c = Cone::new(0.3);
+        let axis = Vec3::z();
+        let u = Vec3::new(1.0, 0.0, 0.0);
+        let p = c.project(u, &axis);
+        assert!((p.dot(&axis).acos() - 0.3).abs() < 1e-9);
+        assert!(p.y.abs() < 1e-15 && p.x > 0.0);
+        let inside = Vec3::new(0.1, 0.0, 1.0).normalize();
+        assert_eq!(c.project(inside, &axis), inside);
+        // Opposite direction: any boundary direction, still on the cone.
+        let p = c.project(-axis, &axis);
+        assert!((p.dot(&axis).acos() - 0.3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn push_out_clears_the_sphere() {
+        let s = [Sphere::new(Vec3::new(0.0, 0.0, 2.0), 0.5)];
+        let a = Vec3::zeros();
+        let u0 = Vec3::new(0.01, 0.0, 1.0).normalize();
+        assert_eq!(
+            push_out(&a, u0, 1.0, &s, 1e-12),
+            u0,
+            "too short to reach it"
+        );
+        for r in [1.7, 3.0] {
+            let u = push_out(&a, u0, r, &s, 1e-12);
+            let d = s[0].segment_distance(&a, &(a + u * r));
+            assert!((0.5..0.5 + 1e-6).contains(&d), "r {r}: {d}");
+        }
+    }
+}

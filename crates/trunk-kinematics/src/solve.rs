@@ -1,0 +1,385 @@
+//! Full inverse kinematics: from an end-effector goal to joint angles.
+//!
+//! [`Robot::solve`] is the one entry point. It validates its inputs, runs the chosen
+//! [`Method`] — the geometric backbone solver of [`crate::backbone`] (paper step I followed by
+//! one geometric step II) or one of the Jacobian baselines of [`crate::baselines`] — and then
+//! decides the [`Status`] by *measuring* forward kinematics of the returned angles against the
+//! goal, never by trusting the method's own bookkeeping:
+//!
+//! * `error = |FK(angles).end - goal|`, plus `r_n |u_n - direction|` when a goal direction is
+//!   given (`u_n` the unit direction of the last link's kinematic line, `r_n` its length, so
+//!   that both terms are lengths and one tolerance applies);
+//! * [`Status::Blocked`] if any link segment `p_{i-1} p_i` enters an obstacle (segment–sphere
+//!   distance below the radius), whatever the error;
+//! * else [`Status::Converged`] iff `error <= tol`;
+//! * else [`Status::Unreachable`] iff the goal is provably out of reach by more than `tol`:
+//!   farther than the total length, or closer than the chain's inner radius
+//!   `max(0, 2 r_max - sum r)` (with a direction, the same bounds for `goal - r_n direction`
+//!   and the first `n - 1` links); bend limits and obstacles are not part of this proof;
+//! * else [`Status::MaxIter`].
+//!
+//! Solving is a pure function of its inputs: no randomness, no global state.
+
+use crate::error::{Error, Result};
+use crate::geometric::Correction;
+use crate::robot::{Robot, Vec3};
+
+/// Default relative tolerance: `tol = DEFAULT_RELATIVE_TOL * total_length`.
+pub const DEFAULT_RELATIVE_TOL: f64 = 1e-9;
+
+/// Default iteration cap.
+pub const DEFAULT_MAX_ITER: usize = 200;
+
+/// A spherical obstacle that no link segment may enter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sphere {
+    /// Centre of the sphere (base frame).
+    pub centre: Vec3,
+    /// Radius (non-negative).
+    pub radius: f64,
+}
+
+impl Sphere {
+    /// A sphere with the given centre and radius.
+    pub fn new(centre: Vec3, radius: f64) -> Sphere {
+        Sphere { centre, radius }
+    }
+
+    /// Distance from the centre to the segment `a b`.
+    pub fn segment_distance(&self, a: &Vec3, b: &Vec3) -> f64 {
+        let ab = b - a;
+        let len2 = ab.norm_squared();
+        let t = if len2 > 0.0 {
+            ((self.centre - a).dot(&ab) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (a + ab * t - self.centre).norm()
+    }
+
+    /// Whether the segment `a b` enters the sphere (distance strictly below the radius).
+    pub fn intersects_segment(&self, a: &Vec3, b: &Vec3) -> bool {
+        self.segment_distance(a, b) < self.radius
+    }
+}
+
+/// Which inverse-kinematics method [`Robot::solve`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Method {
+    /// The geometric backbone solver (FABRIK-style, [`crate::backbone`]) plus one geometric step.
+    #[default]
+    Geometric,
+    /// Resolved motion: Newton steps with the Jacobian pseudo-inverse ([`crate::baselines`]).
+    ResolvedMotion,
+    /// Damped least squares with a Levenberg–Marquardt adaptive damping ([`crate::baselines`]).
+    DampedLeastSquares,
+}
+
+impl Method {
+    /// `"geometric"`, `"rm"` or `"dls"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Method::Geometric => "geometric",
+            Method::ResolvedMotion => "rm",
+            Method::DampedLeastSquares => "dls",
+        }
+    }
+}
+
+impl std::str::FromStr for Method {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "geometric" => Ok(Method::Geometric),
+            "rm" => Ok(Method::ResolvedMotion),
+            "dls" => Ok(Method::DampedLeastSquares),
+            _ => Err(Error::InvalidArgument {
+                name: "method",
+                what: format!("expected \"geometric\", \"rm\" or \"dls\", got {s:?}"),
+            }),
+        }
+    }
+}
+
+/// How a solve ended, decided by measurement (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Status {
+    /// FK of the returned angles is within `tol` of the goal and no obstacle is entered.
+    Converged,
+    /// The goal is provably out of reach; the result is the nearest configuration found.
+    Unreachable,
+    /// Neither converged nor provably unreachable within the iteration cap.
+    MaxIter,
+    /// The returned configuration enters an obstacle.
+    Blocked,
+}
+
+impl Status {
+    /// `"converged"`, `"unreachable"`, `"max_iter"` or `"blocked"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Converged => "converged",
+            Status::Unreachable => "unreachable",
+            Status::MaxIter => "max_iter",
+            Status::Blocked => "blocked",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Options of [`Robot::solve`]; `SolveOptions::default()` is the geometric method with the
+/// default tolerance and iteration cap, no direction and no obstacles.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SolveOptions {
+    /// Absolute tolerance on the error (a length); default `1e-9 * total_length`.
+    pub tol: Option<f64>,
+    /// Iteration cap; default [`DEFAULT_MAX_ITER`].
+    pub max_iter: Option<usize>,
+    /// Optional goal direction of the last link's kinematic line (any non-zero length).
+    pub direction: Option<Vec3>,
+    /// Spherical obstacles no link segment may enter.
+    pub obstacles: Vec<Sphere>,
+    /// The method.
+    pub method: Method,
+}
+
+/// The result of [`Robot::solve`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// Activation angles `(tx, ty, tz)` per joint.
+    pub angles: Vec<[f64; 3]>,
+    /// The paper's correction table (fx, fy, S per link) from the start angles to `angles`
+    /// (geometric method); empty for the baselines, which do not produce one.
+    pub corrections: Vec<Correction>,
+    /// Measured error (a length, see the module docs); for an unreachable goal the remaining
+    /// distance.
+    pub error: f64,
+    /// Iterations used (backbone passes, or Jacobian steps including rejected ones).
+    pub iterations: usize,
+    /// How the solve ended.
+    pub status: Status,
+    /// Whether the returned angles lie within every link's angle limits and every bend within
+    /// its bend limit, checked independently on the result (`true` without limits).
+    pub within_limits: bool,
+}
+
+/// Validated inputs of one solve.
+#[derive(Debug, Clone)]
+pub(crate) struct Problem<'a> {
+    pub goal: Vec3,
+    pub start: &'a [[f64; 3]],
+    pub tol: f64,
+    pub max_iter: usize,
+    /// Unit goal direction.
+    pub direction: Option<Vec3>,
+    pub obstacles: &'a [Sphere],
+}
+
+/// Distance from `d` (a distance from the chain's base) to the interval of distances a chain
+/// with these lengths can reach, `[max(0, 2 r_max - sum), sum]`.
+pub(crate) fn shell_distance(lengths: impl Iterator<Item = f64>, d: f64) -> f64 {
+    let (sum, max) = lengths.fold((0.0f64, 0.0f64), |(s, m), r| (s + r, m.max(r)));
+    let inner = (2.0 * max - sum).max(0.0);
+    if d > sum {
+        d - sum
+    } else if d < inner {
+        inner - d
+    } else {
+        0.0
+    }
+}
+
+impl Robot {
+    /// Inverse kinematics: joint angles that put the end effector `p_n` on `goal` (and the last
+    /// link along `options.direction`, if given), starting from the activation angles `start`.
+    ///
+    /// Input errors (non-finite goal or start, wrong start length, non-positive tolerance, zero
+    /// direction, negative obstacle radius) are `Err`; an unreachable goal is not an error but a
+    /// [`Status`]. See the [module docs](crate::solve) for how the status is measured.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Status, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goal = Vec3::new(1.5, -2.0, 3.0);
+    /// let sol = robot.solve(&goal, &[[0.0; 3]; 6], &SolveOptions::default()).unwrap();
+    /// assert_eq!(sol.status, Status::Converged);
+    /// let end = robot.end_effector(&sol.angles).unwrap();
+    /// assert!((end - goal).norm() <= 1e-9 * robot.total_length());
+    /// ```
+    pub fn solve(
+        &self,
+        goal: &Vec3,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<Solution> {
+        let problem = self.validate_problem(goal, start, options)?;
+        match options.method {
+            Method::Geometric => self.solve_backbone(&problem),
+            Method::ResolvedMotion | Method::DampedLeastSquares => {
+                self.solve_baseline(&problem, options.method)
+            }
+        }
+    }
+
+    fn validate_problem<'a>(
+        &self,
+        goal: &Vec3,
+        start: &'a [[f64; 3]],
+        options: &'a SolveOptions,
+    ) -> Result<Problem<'a>> {
+        crate::error::check_finite_rows("goal", &[[goal.x, goal.y, goal.z]])?;
+        self.check_rows("start", start)?;
+        let tol = match options.tol {
+            None => DEFAULT_RELATIVE_TOL * self.total_length(),
+            Some(t) if t > 0.0 && t.is_finite() => t,
+            Some(t) => {
+                return Err(Error::InvalidArgument {
+                    name: "tol",
+                    what: format!("must be positive and finite, got {t}"),
+                });
+            }
+        };
+        let direction = match options.direction {
+            None => None,
+            Some(d) => {
+                crate::error::check_finite_rows("direction", &[[d.x, d.y, d.z]])?;
+                let norm = d.norm();
+                if !(norm > 0.0 && norm.is_finite()) {
+                    return Err(Error::InvalidArgument {
+                        name: "direction",
+                        what: format!("must have a positive length, got {norm}"),
+                    });
+                }
+                Some(d / norm)
+            }
+        };
+        for (k, s) in options.obstacles.iter().enumerate() {
+            let c = s.centre;
+            crate::error::check_finite_rows("obstacles", &[[c.x, c.y, c.z]])?;
+            if !(s.radius >= 0.0 && s.radius.is_finite()) {
+                return Err(Error::InvalidArgument {
+                    name: "obstacles",
+                    what: format!(
+                        "obstacle {k}: radius must be non-negative and finite, got {}",
+                        s.radius
+                    ),
+                });
+            }
+        }
+        Ok(Problem {
+            goal: *goal,
+            start,
+            tol,
+            max_iter: options.max_iter.unwrap_or(DEFAULT_MAX_ITER),
+            direction,
+            obstacles: &options.obstacles,
+        })
+    }
+
+    /// Measure the returned angles and decide the status (shared by every method).
+    pub(crate) fn finish(
+        &self,
+        problem: &Problem<'_>,
+        angles: Vec<[f64; 3]>,
+        corrections: Vec<Correction>,
+        iterations: usize,
+    ) -> Solution {
+        let n = self.len();
+        let mut blocked = false;
+        let mut within_limits = true;
+        let mut last = Vec3::z();
+        let mut prev_dir = Vec3::z();
+        let mut prev_p = Vec3::zeros();
+        let end = self.walk(&angles, |i, _, _, projection, p| {
+            let link = &self.links()[i];
+            if let Some(limit) = link.bend_limit() {
+                let cos = prev_dir.dot(projection) / (prev_dir.norm() * projection.norm());
+                within_limits &= cos.clamp(-1.0, 1.0).acos() <= limit + 1e-9;
+            }
+            if let Some(lims) = link.angle_limits() {
+                for (t, [lo, hi]) in angles[i].iter().zip(lims) {
+                    within_limits &= *t >= lo - 1e-9 && *t <= hi + 1e-9;
+                }
+            }
+            blocked |= problem
+                .obstacles
+                .iter()
+                .any(|s| s.intersects_segment(&prev_p, p));
+            prev_dir = *projection;
+            prev_p = *p;
+            last = *projection;
+        });
+        let mut error = (end - problem.goal).norm();
+        let r_n = self.links()[n - 1].length();
+        if let Some(dir) = &problem.direction {
+            error += r_n * (last / last.norm() - dir).norm();
+        }
+        let gap = match &problem.direction {
+            None => shell_distance(self.links().iter().map(|l| l.length()), problem.goal.norm()),
+            Some(dir) => {
+                let sub = problem.goal - dir * r_n;
+                shell_distance(self.links()[..n - 1].iter().map(|l| l.length()), sub.norm())
+            }
+        };
+        let status = if blocked {
+            Status::Blocked
+        } else if error <= problem.tol {
+            Status::Converged
+        } else if gap > problem.tol {
+            Status::Unreachable
+        } else {
+            Status::MaxIter
+        };
+        Solution {
+            angles,
+            corrections,
+            error,
+            iterations,
+            status,
+            within_limits,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shell() {
+        let l = [1.0, 1.0, 3.0];
+        assert_eq!(shell_distance(l.iter().copied(), 6.0), 1.0);
+        assert_eq!(shell_distance(l.iter().copied(), 0.5), 0.5);
+        assert_eq!(shell_distance(l.iter().copied(), 2.0), 0.0);
+        assert_eq!(shell_distance(std::iter::empty(), 2.0), 2.0);
+    }
+
+    #[test]
+    fn sphere_segment() {
+        let s = Sphere::new(Vec3::new(0.0, 1.0, 0.5), 0.5);
+        let a = Vec3::zeros();
+        let b = Vec3::z();
+        assert!((s.segment_distance(&a, &b) - 1.0).abs() < 1e-15);
+        assert!(!s.intersects_segment(&a, &b));
+        let s = Sphere::new(Vec3::new(0.0, 0.2, 2.0), 0.5);
+        assert!((s.segment_distance(&a, &b) - (1.0f64 + 0.04).sqrt()).abs() < 1e-15);
+    }
+
+    #[test]
+    fn names() {
+        for m in [
+            Method::Geometric,
+            Method::ResolvedMotion,
+            Method::DampedLeastSquares,
+        ] {
+            assert_eq!(m.as_str().parse::<Method>().unwrap(), m);
+        }
+        assert_eq!(Status::MaxIter.as_str(), "max_iter");
+    }
+}
