@@ -28,11 +28,14 @@
 //!
 //! Improvements over plain FABRIK:
 //!
-//! * **exact closure**: after every iteration the last two free links are re-solved in
-//!   closed form (a triangle: the circle of points at distance `r_{m-1}` from `p_{m-2}` and `r_m`
-//!   from the target, the point of it nearest the current one). When that is feasible and keeps
-//!   the constraints, the chain reaches the goal to rounding at once, instead of converging
-//!   linearly (slowly near full extension);
+//! * **exact closure**: after every iteration one pair of consecutive links `k, k+1` is
+//!   re-solved in closed form so that the end lands on the target: `p_{k+1}` moves by the
+//!   remaining error `delta`, `p_k` goes to the point nearest its old one on the circle at
+//!   distance `r_k` from `p_{k-1}` and `r_{k+1}` from the new `p_{k+1}`, and the links after the
+//!   pair are translated by `delta` (their directions, and so their bends, unchanged). Pairs are
+//!   tried from the end towards the base until one is feasible and keeps the constraints. The
+//!   chain then reaches the goal to rounding at once, instead of converging linearly (slowly
+//!   near full extension, and with bend limits);
 //! * **straight-out start** for goals at or beyond full reach: every link aimed at the goal
 //!   (the nearest reachable configuration when unconstrained, the exact answer at full reach);
 //! * **collinear start**: a chain lying on the line from the base through the goal (for
@@ -277,43 +280,66 @@ impl Backbone<'_> {
             })
     }
 
-    /// Exact closure of the last two free links (see the module docs); keeps the change only
-    /// if it is feasible, honours the constraints and lowers the error. Returns the new error.
+    /// Exact closure (see the module docs): move the end of the free chain onto its target by
+    /// re-solving one pair of consecutive links in closed form and translating everything after
+    /// the pair. Pairs are tried from the end towards the base; the first that is feasible,
+    /// keeps the constraints and lowers the error is kept. Returns the new error.
     fn close(&mut self, err: f64) -> f64 {
-        let n = self.n();
         let m = self.m();
         if m < 2 {
             return err;
         }
-        let t = self.target();
-        let a = self.p[m - 2];
-        let (r1, r2) = (self.lengths[m - 2], self.lengths[m - 1]);
+        let delta = self.target() - self.p[m];
+        for k in (1..m).rev() {
+            if let Some(new) = self.close_pair(k, &delta, err) {
+                return new;
+            }
+        }
+        err
+    }
+
+    /// Links `k, k+1` (1-based) from the fixed `p_{k-1}` to `p_{k+1} + delta`: the circle of
+    /// points at distance `r_k` from `p_{k-1}` and `r_{k+1}` from the new end, its point nearest
+    /// the current `p_k`; links after the pair keep their directions (they are translated), so
+    /// only the bends at joints `k .. k+2` change.
+    fn close_pair(&mut self, k: usize, delta: &Vec3, err: f64) -> Option<f64> {
+        let n = self.n();
+        let a = self.p[k - 1];
+        let (r1, r2) = (self.lengths[k - 1], self.lengths[k]);
+        let t = self.p[k + 1] + delta;
         let to = t - a;
         let d = to.norm();
         if !(d > 0.0 && d <= r1 + r2 && d >= (r1 - r2).abs()) {
-            return err;
+            return None;
         }
         let e = to / d;
         let x = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
         let h = (r1 * r1 - x * x).max(0.0).sqrt();
-        let v = self.p[m - 1] - a;
+        let v = self.p[k] - a;
         let side = unit_or(v - e * v.dot(&e), &perpendicular(&e));
-        let saved = [self.p[m - 1], self.p[m], self.p[n]];
+        let saved = (self.p[k], self.p[k + 1]);
         let joint = a + unit_or(e * x + side * h, &e) * r1;
-        self.p[m - 1] = joint;
-        self.p[m] = joint + unit_or(t - joint, &e) * r2;
-        if let Some(dir) = &self.direction {
-            self.p[n] = self.p[n - 1] + dir * self.lengths[n - 1];
+        self.p[k] = joint;
+        self.p[k + 1] = joint + unit_or(t - joint, &e) * r2;
+        let shift = self.p[k + 1] - saved.1;
+        for q in &mut self.p[k + 2..] {
+            *q += shift;
         }
-        let ok = (m - 1..=n).all(|i| self.link_ok(i));
+        let last = if self.obstacles.is_empty() {
+            (k + 2).min(n)
+        } else {
+            n
+        };
+        let ok = (k..=last).all(|i| self.link_ok(i));
         let new = self.error();
         if ok && new < err {
-            new
+            Some(new)
         } else {
-            self.p[m - 1] = saved[0];
-            self.p[m] = saved[1];
-            self.p[n] = saved[2];
-            err
+            for q in &mut self.p[k + 2..] {
+                *q -= shift;
+            }
+            (self.p[k], self.p[k + 1]) = saved;
+            None
         }
     }
 

@@ -15,7 +15,8 @@
 //! * else [`Status::Unreachable`] iff the goal is provably out of reach by more than `tol`:
 //!   farther than the total length, or closer than the chain's inner radius
 //!   `max(0, 2 r_max - sum r)` (with a direction, the same bounds for `goal - r_n direction`
-//!   and the first `n - 1` links); bend limits and obstacles are not part of this proof;
+//!   and the first `n - 1` links), or inside an obstacle by more than `tol`; bend limits and
+//!   obstacles between base and goal are not part of this proof;
 //! * else [`Status::MaxIter`].
 //!
 //! Solving is a pure function of its inputs: no randomness, no global state.
@@ -327,6 +328,14 @@ impl Robot {
                 shell_distance(self.links()[..n - 1].iter().map(|l| l.length()), sub.norm())
             }
         };
+        // The end cannot enter an obstacle either: a goal inside one is missed by at least
+        // its depth.
+        let depth = problem
+            .obstacles
+            .iter()
+            .map(|s| s.radius - (problem.goal - s.centre).norm())
+            .fold(0.0f64, f64::max);
+        let gap = gap.max(depth);
         let status = if blocked {
             Status::Blocked
         } else if error <= problem.tol {
