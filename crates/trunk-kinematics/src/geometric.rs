@@ -122,12 +122,40 @@ pub struct Step {
 struct Roots {
     count: usize,
     angles: [(f64, f64); 2],
+    /// The correction matrices of the roots, built from the sines and cosines directly.
+    matrices: [Mat3; 2],
 }
 
 /// Angle that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
 #[inline]
-fn turn(u: (f64, f64), v: (f64, f64)) -> f64 {
-    (u.0 * v.1 - u.1 * v.0).atan2(u.0 * v.0 + u.1 * v.1)
+fn turn(u: (f64, f64), v: (f64, f64)) -> Turn {
+    let (s, c) = (u.0 * v.1 - u.1 * v.0, u.0 * v.0 + u.1 * v.1);
+    let h = s.hypot(c);
+    Turn {
+        angle: s.atan2(c),
+        sin: if h > 0.0 { s / h } else { 0.0 },
+        cos: if h > 0.0 { c / h } else { 1.0 },
+    }
+}
+
+/// An angle with its sine and cosine (so that the correction matrix needs no more trig).
+#[derive(Debug, Clone, Copy)]
+struct Turn {
+    angle: f64,
+    sin: f64,
+    cos: f64,
+}
+
+/// `Rx(a)` from a [`Turn`].
+#[inline]
+fn rx(t: Turn) -> Mat3 {
+    Mat3::new(1.0, 0.0, 0.0, 0.0, t.cos, -t.sin, 0.0, t.sin, t.cos)
+}
+
+/// `Ry(a)` from a [`Turn`].
+#[inline]
+fn ry(t: Turn) -> Mat3 {
+    Mat3::new(t.cos, 0.0, t.sin, 0.0, 1.0, 0.0, -t.sin, 0.0, t.cos)
 }
 
 /// The out-of-plane coordinate `h^2` after the first rotation, from whichever of its two
@@ -167,6 +195,7 @@ fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence) -> Roots {
     let mut roots = Roots {
         count: 0,
         angles: [(0.0, 0.0); 2],
+        matrices: [Mat3::identity(); 2],
     };
     // Rounding in h2 is a few ulps of `scale`; below that the sequence has no root.
     if h2 < -16.0 * f64::EPSILON * scale {
@@ -176,18 +205,20 @@ fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence) -> Roots {
     let signs: &[f64] = if h > 0.0 { &[1.0, -1.0] } else { &[1.0] };
     for &sign in signs {
         let h = sign * h;
-        roots.angles[roots.count] = match seq {
+        let (fx, fy, m) = match seq {
             Sequence::XY => {
                 let fx = turn((ay, az), (by, h));
                 let fy = turn((h, ax), (bz, bx));
-                (fx, fy)
+                (fx, fy, ry(fy) * rx(fx))
             }
             Sequence::YX => {
                 let fy = turn((az, ax), (h, bx));
                 let fx = turn((ay, h), (by, bz));
-                (fx, fy)
+                (fx, fy, rx(fx) * ry(fy))
             }
         };
+        roots.angles[roots.count] = (fx.angle, fy.angle);
+        roots.matrices[roots.count] = m;
         roots.count += 1;
     }
     roots
@@ -197,6 +228,8 @@ fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence) -> Roots {
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
     correction: Correction,
+    /// `correction.matrix()`, computed once.
+    matrix: Mat3,
     local: Mat3,
 }
 
@@ -216,13 +249,16 @@ impl Candidates {
 }
 
 impl Robot {
-    /// Every candidate correction of link `i` (0-based) whose parent frame is `parent`.
+    /// Every candidate correction of link `i` (0-based) whose parent frame is `parent`; with
+    /// `all = false` the S = 2 roots only when S = 1 has none (all that `Smallest` and `Nearest`
+    /// ever look at, and half the work).
     fn link_candidates(
         &self,
         i: usize,
         parent: &Mat3,
         old: &Mat3,
         target: &Vec3,
+        all: bool,
     ) -> Result<Candidates> {
         let link = &self.links()[i];
         let line = link.line();
@@ -251,19 +287,25 @@ impl Robot {
             s1: 0,
         };
         for seq in [Sequence::XY, Sequence::YX] {
+            if seq == Sequence::YX && !all && out.count > 0 {
+                break;
+            }
             let roots = solve_pair(&a, &b, seq);
-            for &(fx, fy) in &roots.angles[..roots.count] {
+            for (&(fx, fy), c) in roots.angles[..roots.count].iter().zip(roots.matrices) {
                 let correction = Correction {
                     fx,
                     fy,
                     sequence: seq,
                 };
-                let c = correction.matrix();
                 let local = match link.action() {
                     Action::Direct => c * old,
                     Action::Inverse => old * c.transpose(),
                 };
-                out.items[out.count] = Some(Candidate { correction, local });
+                out.items[out.count] = Some(Candidate {
+                    correction,
+                    matrix: c,
+                    local,
+                });
                 out.count += 1;
             }
             if seq == Sequence::XY {
@@ -352,7 +394,8 @@ impl Robot {
         for i in 0..n {
             let old = self.local_rotation(i, &angles[i]);
             let target = Vec3::from(projections[i]);
-            let cands = self.link_candidates(i, &parent, &old, &target)?;
+            let cands =
+                self.link_candidates(i, &parent, &old, &target, policy == Policy::Limits)?;
             let (chosen, t, fits) = self.choose(i, &cands, &angles[i], policy);
             step.within_limits &= fits && self.bend_ok(i, &parent_dir, &target);
             step.corrections.push(chosen.correction);
@@ -390,12 +433,7 @@ impl Robot {
             cands.items[range]
                 .iter()
                 .flatten()
-                .max_by(|x, y| {
-                    x.correction
-                        .matrix()
-                        .trace()
-                        .total_cmp(&y.correction.matrix().trace())
-                })
+                .max_by(|x, y| x.matrix.trace().total_cmp(&y.matrix.trace()))
                 .copied()
         };
         match policy {
@@ -432,12 +470,7 @@ impl Robot {
                         .map(|t| (*c, t))
                 });
                 let best = fitting.min_by(|x, y| {
-                    let key = |c: &Candidate| {
-                        (
-                            c.correction.sequence.index(),
-                            -c.correction.matrix().trace(),
-                        )
-                    };
+                    let key = |c: &Candidate| (c.correction.sequence.index(), -c.matrix.trace());
                     let (kx, ky) = (key(&x.0), key(&y.0));
                     kx.0.cmp(&ky.0).then(kx.1.total_cmp(&ky.1))
                 });
@@ -515,7 +548,7 @@ impl Robot {
         }
         let old = self.local_rotation(i, &angles[i]);
         let target = Vec3::from(projections[i]);
-        let cands = self.link_candidates(i, parent, &old, &target)?;
+        let cands = self.link_candidates(i, parent, &old, &target, true)?;
         let bend = self.bend_ok(i, parent_dir, &target);
         for c in cands.iter() {
             let t = self.angles_for(i, &c.local, &angles[i], true);
