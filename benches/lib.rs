@@ -1,1 +1,70 @@
-//! Criterion benchmarks of trunk-kinematics live in this crate's bench targets.
+//! Criterion benchmarks of trunk-kinematics live in this crate's bench targets; the
+//! `experiment` binary compares the IK methods. This library holds what they share: a seeded
+//! generator and the benchmark problems, so that every figure is reproducible.
+
+use trunk_kinematics::{Action, Robot, Vec3};
+
+/// SplitMix64: a tiny, fast, seeded generator (no dependency, identical on every platform).
+#[derive(Debug, Clone)]
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[lo, hi)`.
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+
+    /// `n` rows of activation angles uniform in `[-pi, pi)`.
+    pub fn angles(&mut self, n: usize) -> Vec<[f64; 3]> {
+        use std::f64::consts::PI;
+        (0..n)
+            .map(|_| [0; 3].map(|_| self.uniform(-PI, PI)))
+            .collect()
+    }
+}
+
+/// The benchmark robot: `n` straight links of length 1, link 1 with an inverse action (as in
+/// the paper's Fig. 6), the others direct.
+pub fn robot(n: usize) -> Robot {
+    let mut actions = vec![Action::Direct; n];
+    actions[0] = Action::Inverse;
+    let links = actions
+        .into_iter()
+        .map(|a| trunk_kinematics::Link::straight(1.0).with_action(a))
+        .collect();
+    Robot::new(links).expect("valid robot")
+}
+
+/// One benchmark problem: a reachable goal (FK of random angles) and a random start.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    /// The goal for `p_n`.
+    pub goal: Vec3,
+    /// A random start configuration.
+    pub start: Vec<[f64; 3]>,
+}
+
+/// `count` problems for `robot`, from `seed`.
+pub fn problems(robot: &Robot, count: usize, seed: u64) -> Vec<Problem> {
+    let mut rng = Rng(seed);
+    (0..count)
+        .map(|_| {
+            let goal = robot
+                .end_effector(&rng.angles(robot.len()))
+                .expect("valid angles");
+            Problem {
+                goal,
+                start: rng.angles(robot.len()),
+            }
+        })
+        .collect()
+}
