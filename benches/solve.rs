@@ -3,9 +3,14 @@
 //!
 //! Run: `cargo bench -p trunk-kinematics-benches --bench solve`.
 //!
-//! Measured figures (median time per solve; 2-core shared machine, see docs/experiment.md):
+//! Measured figures (criterion point estimate per solve, release, fat LTO; 2-core machine shared
+//! with other builds, load average about 3, so inflated — see docs/experiment.md):
 //!
-//! FIGURES
+//! | method    | n = 6   | n = 24  | n = 100  |
+//! |-----------|---------|---------|----------|
+//! | geometric | 9.6 us  | 55.6 us | 201.7 us |
+//! | rm        | 35.9 us | 62.3 us | 347.7 us |
+//! | dls       | 21.6 us | 78.0 us | 282.9 us |
 
 use std::hint::black_box;
 
