@@ -10,7 +10,8 @@
 //! [`Robot::solve`], its options and honest status), [`error`] (the one error type),
 //! [`format`](mod@format) (robot description files in TOML and JSON, feature `serde`, on by default),
 //! [`urdf`] (export to URDF), [`batch`] (many configurations at once, in parallel with the
-//! `rayon` feature, on by default).
+//! `rayon` feature, on by default), [`trajectory`] (warm-started trajectories and parallel
+//! batches of goals).
 
 pub mod backbone;
 pub mod baselines;
@@ -24,6 +25,7 @@ pub mod jacobian;
 pub mod robot;
 pub mod rotation;
 pub mod solve;
+pub mod trajectory;
 pub mod urdf;
 
 pub use error::{Error, Result};
@@ -32,3 +34,4 @@ pub use geometric::{Correction, Policy, Sequence, Step};
 pub use robot::{Action, Link, Robot, Vec3};
 pub use rotation::{ActivationOrder, Axis, Mat3};
 pub use solve::{Method, Solution, SolveOptions, Sphere, Status};
+pub use trajectory::{STATUS_NAMES, Trajectory, TrajectoryOut, status_code};

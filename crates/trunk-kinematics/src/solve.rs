@@ -228,6 +228,17 @@ impl Robot {
         }
     }
 
+    /// Validate the inputs of [`solve`](Robot::solve) without solving (batch APIs check once,
+    /// before any work).
+    pub(crate) fn solve_validate(
+        &self,
+        goal: &Vec3,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<()> {
+        self.validate_problem(goal, start, options).map(|_| ())
+    }
+
     fn validate_problem<'a>(
         &self,
         goal: &Vec3,
