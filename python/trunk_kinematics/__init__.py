@@ -9,7 +9,27 @@ The classes come from the compiled core (``trunk_kinematics._core``); see ``Robo
 [0.0, 0.0, 25.0]
 """
 
-from trunk_kinematics._core import Pose, Robot, Step, TrunkKinematicsError, __version__
+from trunk_kinematics._core import (
+    STATUS_NAMES,
+    Pose,
+    Robot,
+    Solution,
+    Step,
+    Trajectory,
+    TrunkKinematicsError,
+    __version__,
+)
 from trunk_kinematics.plot import animate, plot
 
-__all__ = ["Pose", "Robot", "Step", "TrunkKinematicsError", "__version__", "animate", "plot"]
+__all__ = [
+    "STATUS_NAMES",
+    "Pose",
+    "Robot",
+    "Solution",
+    "Step",
+    "Trajectory",
+    "TrunkKinematicsError",
+    "__version__",
+    "animate",
+    "plot",
+]

@@ -8,11 +8,53 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import disjoint_base
 
-__all__ = ["Pose", "Robot", "Step", "TrunkKinematicsError", "__version__"]
+__all__ = [
+    "STATUS_NAMES",
+    "Pose",
+    "Robot",
+    "Solution",
+    "Step",
+    "Trajectory",
+    "TrunkKinematicsError",
+    "__version__",
+]
 
 __version__: str
 
 class TrunkKinematicsError(RuntimeError): ...
+
+STATUS_NAMES: list[str]
+
+@final
+class Solution:
+    @property
+    def angles(self) -> _Array: ...
+    @property
+    def corrections(self) -> _Array: ...
+    @property
+    def error(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def status(self) -> str: ...
+    @property
+    def within_limits(self) -> bool: ...
+
+@final
+class Trajectory:
+    @property
+    def angles(self) -> _Array: ...
+    @property
+    def corrections(self) -> _Array: ...
+    @property
+    def error(self) -> _Array: ...
+    @property
+    def iterations(self) -> npt.NDArray[np.uint32]: ...
+    @property
+    def status(self) -> npt.NDArray[np.uint8]: ...
+    @property
+    def status_names(self) -> list[str]: ...
+    def __len__(self) -> int: ...
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
@@ -95,3 +137,37 @@ class Robot:
     def correct_all(
         self, angles: _ArrayLike, projections: _ArrayLike, max_branches: int = 4096
     ) -> list[Step]: ...
+    def solve(
+        self,
+        goal: _ArrayLike,
+        angles0: _ArrayLike,
+        method: str = "geometric",
+        direction: _ArrayLike | None = None,
+        obstacles: _ArrayLike | None = None,
+        tol: float | None = None,
+        max_iter: int | None = None,
+    ) -> Solution: ...
+    def solve_trajectory(
+        self,
+        goals: _ArrayLike,
+        angles0: _ArrayLike,
+        directions: _ArrayLike | None = None,
+        *,
+        method: str = "geometric",
+        obstacles: _ArrayLike | None = None,
+        tol: float | None = None,
+        max_iter: int | None = None,
+        progress: bool = False,
+    ) -> Trajectory: ...
+    def solve_batch(
+        self,
+        goals: _ArrayLike,
+        angles0: _ArrayLike,
+        directions: _ArrayLike | None = None,
+        *,
+        method: str = "geometric",
+        obstacles: _ArrayLike | None = None,
+        tol: float | None = None,
+        max_iter: int | None = None,
+        progress: bool = False,
+    ) -> Trajectory: ...

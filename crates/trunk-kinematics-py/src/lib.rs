@@ -1,6 +1,7 @@
 //! Python bindings of `trunk-kinematics`: conversion ([`convert`]), error mapping
 //! ([`errors`]), one file per concept: [`robot`] (construction, forward kinematics),
-//! [`geometric`] (the geometric step), [`files`] (robot files, URDF, pickling). Each adds its
+//! [`geometric`] (the geometric step), [`files`] (robot files, URDF, pickling),
+//! [`solve`] (end-effector IK, trajectories, parallel batches). Each adds its
 //! own `#[pymethods]` block to `Robot`. No mathematics lives here.
 
 use pyo3::prelude::*;
@@ -10,6 +11,7 @@ mod errors;
 mod files;
 mod geometric;
 mod robot;
+mod solve;
 
 /// The compiled core of the `trunk_kinematics` package.
 #[pymodule]
@@ -22,5 +24,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<robot::PyPose>()?;
     m.add_class::<geometric::PyStep>()?;
+    m.add_class::<solve::PySolution>()?;
+    m.add_class::<solve::PyTrajectory>()?;
+    m.add("STATUS_NAMES", trunk_kinematics::STATUS_NAMES.to_vec())?;
     Ok(())
 }

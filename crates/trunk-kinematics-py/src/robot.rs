@@ -14,7 +14,11 @@ use crate::errors::{detached, guard, to_py};
 use crate::files::text;
 
 /// A numpy array of `shape` owning `v` (no copy).
-pub fn array<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> Bound<'py, PyArrayDyn<f64>> {
+pub fn array<'py, T: numpy::Element>(
+    py: Python<'py>,
+    v: Vec<T>,
+    shape: &[usize],
+) -> Bound<'py, PyArrayDyn<T>> {
     ArrayD::from_shape_vec(IxDyn(shape), v)
         .expect("shape matches the data")
         .into_pyarray(py)

@@ -1,0 +1,389 @@
+//! End-effector IK from Python: `Robot.solve` (one goal), `Robot.solve_trajectory`
+//! (warm-started steps) and `Robot.solve_batch` (independent problems or trajectories, in
+//! parallel). Inputs are validated whole before anything is computed; the work runs with the
+//! GIL released, in chunks between which Ctrl-C is honoured and an optional progress bar
+//! (tqdm) advances.
+
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyImportError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use trunk_kinematics::{
+    Method, STATUS_NAMES, Solution, SolveOptions, Sphere, Trajectory, TrajectoryOut, Vec3,
+};
+
+use crate::convert::{check_finite, check_shape, f64_array, rows3, values};
+use crate::errors::{detached, guard};
+use crate::robot::{PyRobot, array};
+
+/// Steps (trajectory) or problems (batch) between two checks for Ctrl-C and progress updates.
+const CHUNK: usize = 8192;
+
+fn parse_method(method: &str) -> PyResult<Method> {
+    method.parse::<Method>().map_err(crate::errors::to_py)
+}
+
+/// Build [`SolveOptions`] from the keyword arguments shared by every solve entry point.
+fn options(
+    method: &str,
+    direction: Option<&Bound<'_, PyAny>>,
+    obstacles: Option<&Bound<'_, PyAny>>,
+    tol: Option<f64>,
+    max_iter: Option<usize>,
+) -> PyResult<SolveOptions> {
+    let direction = match direction {
+        Some(d) => Some(Vec3::from(rows3_one(d, "direction")?)),
+        None => None,
+    };
+    let obstacles = match obstacles {
+        None => Vec::new(),
+        Some(o) => {
+            let array = f64_array(o, "obstacles")?;
+            check_shape(&array, "obstacles", &[None, Some(4)])?;
+            let v = values(&array);
+            check_finite(&v, array.shape(), "obstacles")?;
+            v.chunks_exact(4)
+                .map(|c| Sphere::new(Vec3::new(c[0], c[1], c[2]), c[3]))
+                .collect()
+        }
+    };
+    Ok(SolveOptions {
+        tol,
+        max_iter,
+        direction,
+        obstacles,
+        method: parse_method(method)?,
+    })
+}
+
+/// One finite 3-vector.
+fn rows3_one(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
+    let array = f64_array(obj, name)?;
+    check_shape(&array, name, &[Some(3)])?;
+    let v = values(&array);
+    check_finite(&v, array.shape(), name)?;
+    Ok([v[0], v[1], v[2]])
+}
+
+/// Goals (or directions) of shape `(lead..., 3)` as points, with their leading shape.
+fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<Vec3>, Vec<usize>)> {
+    let array = f64_array(obj, name)?;
+    let shape = array.shape().to_vec();
+    if !ndim.contains(&shape.len()) || shape.last() != Some(&3) {
+        let want = if ndim.contains(&3) {
+            "(B, 3) or (B, T, 3)"
+        } else {
+            "(T, 3)"
+        };
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected shape {want}, got {shape:?}"
+        )));
+    }
+    let v = values(&array);
+    check_finite(&v, &shape, name)?;
+    let pts = v
+        .chunks_exact(3)
+        .map(|c| Vec3::new(c[0], c[1], c[2]))
+        .collect();
+    Ok((pts, shape[..shape.len() - 1].to_vec()))
+}
+
+/// An optional tqdm progress bar over `total` units.
+fn progress_bar<'py>(
+    py: Python<'py>,
+    progress: bool,
+    total: usize,
+    unit: &str,
+) -> PyResult<Option<Bound<'py, PyAny>>> {
+    if !progress {
+        return Ok(None);
+    }
+    let tqdm = py.import("tqdm").map_err(|_| {
+        PyImportError::new_err(
+            "progress=True needs tqdm: pip install tqdm (or trunk-kinematics[progress])",
+        )
+    })?;
+    let kwargs = PyDict::new(py);
+    kwargs.set_item("total", total)?;
+    kwargs.set_item("unit", unit)?;
+    kwargs.set_item("unit_scale", true)?;
+    Ok(Some(tqdm.getattr("tqdm")?.call((), Some(&kwargs))?))
+}
+
+/// The result of `Robot.solve`.
+#[pyclass(name = "Solution", module = "trunk_kinematics", frozen)]
+pub struct PySolution {
+    inner: Solution,
+}
+
+#[pymethods]
+impl PySolution {
+    /// Activation angles, (n, 3).
+    #[getter]
+    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let a = &self.inner.angles;
+        array(py, a.iter().flatten().copied().collect(), &[a.len(), 3])
+    }
+
+    /// The paper's correction table from the start angles, (n, 3): fx, fy, S; NaN for the
+    /// Jacobian baselines, which produce none.
+    #[getter]
+    fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let n = self.inner.angles.len();
+        let c = &self.inner.corrections;
+        let v = if c.len() == n {
+            c.iter()
+                .flat_map(|c| [c.fx, c.fy, f64::from(c.sequence.index())])
+                .collect()
+        } else {
+            vec![f64::NAN; n * 3]
+        };
+        array(py, v, &[n, 3])
+    }
+
+    /// Measured error (a length): end-effector distance to the goal, plus the direction error.
+    #[getter]
+    fn error(&self) -> f64 {
+        self.inner.error
+    }
+
+    /// Iterations used.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.iterations
+    }
+
+    /// "converged", "unreachable", "max_iter" or "blocked".
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.inner.status.as_str()
+    }
+
+    /// Whether the angles and bends lie within the robot's limits.
+    #[getter]
+    fn within_limits(&self) -> bool {
+        self.inner.within_limits
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Solution(status={:?}, error={:e}, iterations={})",
+            self.inner.status.as_str(),
+            self.inner.error,
+            self.inner.iterations
+        )
+    }
+}
+
+/// The result of `Robot.solve_trajectory` / `Robot.solve_batch`: arrays, created once.
+///
+/// ``angles`` (..., n, 3), ``corrections`` (..., n, 3) (fx, fy, S from the previous step; NaN
+/// for the Jacobian baselines), ``error`` (...,), ``iterations`` (...,) uint32 and ``status``
+/// (...,) uint8 with codes 0 converged, 1 unreachable, 2 max_iter, 3 blocked
+/// (``STATUS_NAMES``); ``...`` is (T,), (B,) or (B, T).
+#[pyclass(name = "Trajectory", module = "trunk_kinematics", frozen)]
+pub struct PyTrajectory {
+    #[pyo3(get)]
+    angles: Py<PyArrayDyn<f64>>,
+    #[pyo3(get)]
+    corrections: Py<PyArrayDyn<f64>>,
+    #[pyo3(get)]
+    error: Py<PyArrayDyn<f64>>,
+    #[pyo3(get)]
+    iterations: Py<PyArrayDyn<u32>>,
+    #[pyo3(get)]
+    status: Py<PyArrayDyn<u8>>,
+}
+
+#[pymethods]
+impl PyTrajectory {
+    /// The status names, by code.
+    #[getter]
+    fn status_names(&self) -> Vec<&'static str> {
+        STATUS_NAMES.to_vec()
+    }
+
+    fn __len__(&self, py: Python<'_>) -> usize {
+        self.error.bind(py).shape().first().copied().unwrap_or(0)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!("Trajectory(shape={:?})", self.error.bind(py).shape())
+    }
+}
+
+impl PyTrajectory {
+    fn new(py: Python<'_>, t: Trajectory, lead: &[usize], n: usize) -> PyTrajectory {
+        let rows: Vec<usize> = lead.iter().copied().chain([n, 3]).collect();
+        // `into_flattened` reuses the allocation: a million steps cost their arrays once.
+        let flat = |v: Vec<[f64; 3]>| v.into_flattened();
+        PyTrajectory {
+            angles: array(py, flat(t.angles), &rows).unbind(),
+            corrections: array(py, flat(t.corrections), &rows).unbind(),
+            error: array(py, t.error, lead).unbind(),
+            iterations: array(py, t.iterations, lead).unbind(),
+            status: array(py, t.status, lead).unbind(),
+        }
+    }
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Inverse kinematics for an end-effector ``goal`` (3,) from activation angles ``angles0``
+    /// (n, 3). ``method``: "geometric" (backbone + one geometric step, default), "rm"
+    /// (pseudo-inverse resolved motion) or "dls" (damped least squares). ``direction`` (3,):
+    /// the last link's kinematic line must point that way. ``obstacles`` (k, 4): spheres
+    /// (centre xyz, radius) no link may enter. ``tol`` defaults to 1e-9 of the total length.
+    /// An unreachable goal is a status, not an exception.
+    #[pyo3(signature = (goal, angles0, method="geometric", direction=None, obstacles=None, tol=None, max_iter=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
+        &self,
+        goal: &Bound<'_, PyAny>,
+        angles0: &Bound<'_, PyAny>,
+        method: &str,
+        direction: Option<&Bound<'_, PyAny>>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        tol: Option<f64>,
+        max_iter: Option<usize>,
+    ) -> PyResult<PySolution> {
+        let goal = Vec3::from(rows3_one(goal, "goal")?);
+        let start = rows3(angles0, "angles0", Some(self.inner.len()))?;
+        let opts = options(method, direction, obstacles, tol, max_iter)?;
+        let sol = guard(|| self.inner.solve(&goal, &start, &opts))?;
+        Ok(PySolution { inner: sol })
+    }
+
+    /// Solve a trajectory of ``goals`` (T, 3), each step warm-started from the previous
+    /// solution (the first from ``angles0``); ``directions`` (T, 3) optional. Returns a
+    /// ``Trajectory`` of arrays. A step that fails is reported in ``status`` and the next
+    /// starts from the configuration it returned. ``progress=True`` shows a tqdm bar; Ctrl-C
+    /// interrupts between chunks with ``KeyboardInterrupt``.
+    #[pyo3(signature = (goals, angles0, directions=None, *, method="geometric", obstacles=None, tol=None, max_iter=None, progress=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve_trajectory(
+        &self,
+        py: Python<'_>,
+        goals: &Bound<'_, PyAny>,
+        angles0: &Bound<'_, PyAny>,
+        directions: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        tol: Option<f64>,
+        max_iter: Option<usize>,
+        progress: bool,
+    ) -> PyResult<PyTrajectory> {
+        let n = self.inner.len();
+        let (goals, lead) = points(goals, "goals", &[2])?;
+        let dirs = directions
+            .map(|d| points(d, "directions", &[2]))
+            .transpose()?;
+        if let Some((d, _)) = &dirs
+            && d.len() != goals.len()
+        {
+            return Err(PyValueError::new_err(format!(
+                "directions: expected {} rows (one per goal), got {}",
+                goals.len(),
+                d.len()
+            )));
+        }
+        let start = rows3(angles0, "angles0", Some(n))?;
+        let opts = options(method, None, obstacles, tol, max_iter)?;
+        let steps = goals.len();
+        let mut out = Trajectory::zeros(steps, n);
+        let bar = progress_bar(py, progress, steps, "step")?;
+        let mut previous = start;
+        for lo in (0..steps).step_by(CHUNK) {
+            let hi = (lo + CHUNK).min(steps);
+            let robot = &self.inner;
+            let (goals, dirs) = (&goals[lo..hi], dirs.as_ref().map(|(d, _)| &d[lo..hi]));
+            let part = TrajectoryOut {
+                angles: &mut out.angles[lo * n..hi * n],
+                corrections: &mut out.corrections[lo * n..hi * n],
+                error: &mut out.error[lo..hi],
+                iterations: &mut out.iterations[lo..hi],
+                status: &mut out.status[lo..hi],
+            };
+            let from = &previous;
+            detached(py, || {
+                robot.solve_trajectory_into(goals, dirs, from, &opts, part)
+            })?;
+            previous = out.angles[(hi - 1) * n..hi * n].to_vec();
+            py.check_signals()?;
+            if let Some(bar) = &bar {
+                bar.call_method1("update", (hi - lo,))?;
+            }
+        }
+        if let Some(bar) = &bar {
+            bar.call_method0("close")?;
+        }
+        Ok(PyTrajectory::new(py, out, &lead, n))
+    }
+
+    /// Solve independent problems in parallel (GIL released, results identical whatever the
+    /// number of threads): ``goals`` (B, 3) are B problems from ``angles0``; (B, T, 3) are B
+    /// trajectories of T warm-started steps, each from ``angles0``. ``directions`` has the
+    /// shape of ``goals``. Returns a ``Trajectory`` of arrays with leading shape (B,) or (B, T).
+    #[pyo3(signature = (goals, angles0, directions=None, *, method="geometric", obstacles=None, tol=None, max_iter=None, progress=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn solve_batch(
+        &self,
+        py: Python<'_>,
+        goals: &Bound<'_, PyAny>,
+        angles0: &Bound<'_, PyAny>,
+        directions: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        tol: Option<f64>,
+        max_iter: Option<usize>,
+        progress: bool,
+    ) -> PyResult<PyTrajectory> {
+        let n = self.inner.len();
+        let (goals, lead) = points(goals, "goals", &[2, 3])?;
+        let dirs = match directions {
+            Some(d) => {
+                let (d, dl) = points(d, "directions", &[2, 3])?;
+                if dl != lead {
+                    return Err(PyValueError::new_err(format!(
+                        "directions: expected the shape of goals {:?}, got {:?}",
+                        [lead.clone(), vec![3]].concat(),
+                        [dl, vec![3]].concat()
+                    )));
+                }
+                Some(d)
+            }
+            None => None,
+        };
+        let start = rows3(angles0, "angles0", Some(n))?;
+        let opts = options(method, None, obstacles, tol, max_iter)?;
+        let steps = if lead.len() == 2 { lead[1] } else { 1 };
+        let problems = goals.len() / steps.max(1);
+        let mut out = Trajectory::zeros(goals.len(), n);
+        let bar = progress_bar(py, progress, problems, "problem")?;
+        let per_chunk = (CHUNK / steps.max(1)).max(1);
+        if steps > 0 {
+            for lo in (0..problems).step_by(per_chunk) {
+                let hi = (lo + per_chunk).min(problems);
+                let (a, b) = (lo * steps, hi * steps);
+                let robot = &self.inner;
+                let (goals, dirs) = (&goals[a..b], dirs.as_ref().map(|d| &d[a..b]));
+                let part = detached(py, || {
+                    robot.solve_trajectories(goals, steps, dirs, &start, &opts)
+                })?;
+                out.angles[a * n..b * n].copy_from_slice(&part.angles);
+                out.corrections[a * n..b * n].copy_from_slice(&part.corrections);
+                out.error[a..b].copy_from_slice(&part.error);
+                out.iterations[a..b].copy_from_slice(&part.iterations);
+                out.status[a..b].copy_from_slice(&part.status);
+                py.check_signals()?;
+                if let Some(bar) = &bar {
+                    bar.call_method1("update", (hi - lo,))?;
+                }
+            }
+        }
+        if let Some(bar) = &bar {
+            bar.call_method0("close")?;
+        }
+        Ok(PyTrajectory::new(py, out, &lead, n))
+    }
+}

@@ -1,0 +1,218 @@
+"""Trajectories and batches from numpy: equal to step-by-step calls, continuous, parallel and
+deterministic, interruptible, with progress, and scaled out with dask."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import trunk_kinematics as tk
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def helix(n: int, steps: int) -> np.ndarray:
+    s = np.linspace(0, 1, steps)
+    a = 4 * np.pi * s
+    return np.stack([0.35 * n * np.cos(a), 0.35 * n * np.sin(a), n * (0.45 + 0.2 * s)], axis=1)
+
+
+def robot(n: int = 6) -> tk.Robot:
+    return tk.Robot(lengths=np.ones(n), actions=["inverse"] + ["direct"] * (n - 1))
+
+
+def test_trajectory_equals_step_by_step_solves() -> None:
+    r = robot()
+    goals = helix(6, 300)
+    traj = r.solve_trajectory(goals, np.zeros((6, 3)))
+    assert traj.angles.shape == (300, 6, 3) and traj.corrections.shape == (300, 6, 3)
+    assert traj.error.shape == traj.iterations.shape == traj.status.shape == (300,)
+    assert traj.status.dtype == np.uint8 and traj.iterations.dtype == np.uint32
+    prev = np.zeros((6, 3))
+    for k, goal in enumerate(goals):
+        sol = r.solve(goal, prev)
+        np.testing.assert_array_equal(traj.angles[k], sol.angles)
+        np.testing.assert_array_equal(traj.corrections[k], sol.corrections)
+        assert traj.error[k] == sol.error
+        assert tk.STATUS_NAMES[traj.status[k]] == sol.status
+        prev = sol.angles
+    assert traj.status_names == ["converged", "unreachable", "max_iter", "blocked"]
+
+
+def test_failed_steps_are_reported_and_do_not_abort() -> None:
+    r = robot()
+    goals = helix(6, 50)
+    goals[20] = [0.0, 0.0, 100.0]  # out of reach
+    traj = r.solve_trajectory(goals, np.zeros((6, 3)))
+    assert tk.STATUS_NAMES[traj.status[20]] == "unreachable"
+    assert (np.delete(traj.status, 20) == 0).all()
+    # The step after the failure starts from the configuration the failed step returned.
+    sol = r.solve(goals[21], traj.angles[20])
+    np.testing.assert_array_equal(traj.angles[21], sol.angles)
+
+
+def test_continuity_on_a_smooth_path() -> None:
+    r = robot()
+    traj = r.solve_trajectory(helix(6, 3000), np.zeros((6, 3)))
+    assert (traj.status == 0).all()
+    step = np.abs(np.diff(traj.angles, axis=0)).max()
+    assert step < 0.5, f"largest per-step joint change {step} rad (a flip would be ~pi)"
+
+
+def test_batch_equals_loop_and_trajectories_equal_solve_trajectory() -> None:
+    r = robot()
+    goals = helix(6, 400)
+    a0 = np.full((6, 3), 0.05)
+    batch = r.solve_batch(goals, a0)
+    for k in range(0, 400, 23):
+        np.testing.assert_array_equal(batch.angles[k], r.solve(goals[k], a0).angles)
+    trajs = r.solve_batch(goals.reshape(4, 100, 3), a0)
+    assert trajs.angles.shape == (4, 100, 6, 3) and trajs.status.shape == (4, 100)
+    for b in range(4):
+        one = r.solve_trajectory(goals[b * 100 : (b + 1) * 100], a0)
+        np.testing.assert_array_equal(trajs.angles[b], one.angles)
+
+
+def test_float32_and_noncontiguous_goals() -> None:
+    r = robot()
+    goals = helix(6, 64)
+    expected = r.solve_batch(goals.astype(np.float32).astype(np.float64), np.zeros((6, 3)))
+    got = r.solve_batch(goals.astype(np.float32), np.zeros((6, 3)))
+    np.testing.assert_array_equal(got.angles, expected.angles)
+    wide = np.repeat(goals, 2, axis=0)[::2]
+    np.testing.assert_array_equal(
+        r.solve_batch(wide, np.zeros((6, 3))).angles, r.solve_batch(goals, np.zeros((6, 3))).angles
+    )
+
+
+THREADS_SCRIPT = """
+import sys, numpy as np, trunk_kinematics as tk
+r = tk.Robot(lengths=np.ones(6), actions=["inverse"] + ["direct"] * 5)
+rng = np.random.default_rng(0)
+goals = r.fk_batch(rng.uniform(-3, 3, (3000, 6, 3)))[:, -1]
+b = r.solve_batch(goals, np.zeros((6, 3)))
+f = r.fk_batch(rng.uniform(-3, 3, (5000, 6, 3)))
+np.save(sys.argv[1], np.concatenate([b.angles.ravel(), b.error, f.ravel()]))
+"""
+
+
+def test_identical_results_with_one_and_two_threads(tmp_path: Path) -> None:
+    outs = []
+    for threads in ("1", "2"):
+        path = tmp_path / f"t{threads}.npy"
+        env = dict(os.environ, RAYON_NUM_THREADS=threads)
+        subprocess.run(
+            [sys.executable, "-c", THREADS_SCRIPT, str(path)],
+            env=env,
+            check=True,
+            capture_output=True,
+        )
+        outs.append(np.load(path))
+    assert outs[0].tobytes() == outs[1].tobytes()
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda r: r.solve_trajectory(np.zeros((5, 2)), np.zeros((6, 3))), "goals"),
+        (lambda r: r.solve_trajectory(np.zeros((2, 5, 3)), np.zeros((6, 3))), "goals"),
+        (lambda r: r.solve_trajectory(np.zeros((5, 3)), np.zeros((5, 3))), "angles0"),
+        (
+            lambda r: r.solve_trajectory(np.zeros((5, 3)), np.zeros((6, 3)), np.zeros((4, 3))),
+            "directions",
+        ),
+        (lambda r: r.solve_trajectory(np.zeros((5, 3)), np.zeros((6, 3)), method="x"), "method"),
+        (lambda r: r.solve_batch(np.zeros((5, 3, 3, 3)), np.zeros((6, 3))), "goals"),
+        (
+            lambda r: r.solve_batch(np.zeros((5, 3)), np.zeros((6, 3)), np.zeros((5, 2, 3))),
+            "directions",
+        ),
+        (lambda r: r.solve_batch(np.array([["a", "b", "c"]]), np.zeros((6, 3))), "numeric"),
+        (lambda r: r.solve_batch(np.zeros((5, 3)), np.zeros((6, 3)), tol=-1.0), "tol"),
+    ],
+)
+def test_bad_input_raises_value_error(call: object, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        call(robot())  # type: ignore[operator]
+
+
+def test_nan_goal_is_rejected_before_anything_is_computed(monkeypatch: pytest.MonkeyPatch) -> None:
+    import tqdm
+
+    created: list[object] = []
+    real = tqdm.tqdm
+
+    def spy(*args: object, **kwargs: object) -> object:
+        created.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(tqdm, "tqdm", spy)
+    goals = helix(6, 20000)
+    goals[-1, 2] = np.nan
+    for fn in (robot().solve_trajectory, robot().solve_batch):
+        with pytest.raises(ValueError, match=r"goals: value at index \[19999, 2\] is not finite"):
+            fn(goals, np.zeros((6, 3)), progress=True)
+    assert created == [], "validation happens before any work starts"
+
+
+def test_progress_bar(capsys: pytest.CaptureFixture[str]) -> None:
+    r = robot()
+    traj = r.solve_trajectory(helix(6, 20000), np.zeros((6, 3)), progress=True)
+    assert (traj.status == 0).all()
+    err = capsys.readouterr().err
+    assert "20.0k/20.0k" in err or "20000/20000" in err
+
+
+INTERRUPT_SCRIPT = """
+import numpy as np, sys, time, trunk_kinematics as tk
+r = tk.Robot(lengths=np.ones(24), actions="direct")
+s = np.linspace(0, 1, 5_000_000)
+g = np.stack([6 * np.cos(40 * s), 6 * np.sin(40 * s), 12 + 2 * s], 1)
+print("ready", flush=True)
+try:
+    r.solve_trajectory(g, np.zeros((24, 3)))
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(3)
+print("finished", flush=True)
+"""
+
+
+def test_ctrl_c_interrupts_promptly() -> None:
+    proc = subprocess.Popen(
+        [sys.executable, "-c", INTERRUPT_SCRIPT], stdout=subprocess.PIPE, text=True
+    )
+    assert proc.stdout is not None
+    assert proc.stdout.readline().strip() == "ready"
+    time.sleep(1.0)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    code = proc.wait(timeout=60)
+    waited = time.monotonic() - sent
+    assert proc.stdout.read().strip() == "interrupted"
+    assert code == 3
+    # The full run takes minutes; the interrupt lands at the next chunk boundary.
+    assert waited < 20, waited
+
+
+def test_dask_example_matches_the_direct_call() -> None:
+    pytest.importorskip("dask.array")
+    sys.path.insert(0, str(ROOT / "examples"))
+    from dask_batch import solve_with_dask
+
+    r = robot()
+    rng = np.random.default_rng(5)
+    goals = r.fk_batch(rng.uniform(-3, 3, (5000, 6, 3)))[:, -1]
+    a0 = np.zeros((6, 3))
+    direct = r.solve_batch(goals, a0).angles
+    np.testing.assert_array_equal(solve_with_dask(r, goals, a0, chunk=700), direct)
+    np.testing.assert_array_equal(
+        solve_with_dask(r, goals, a0, chunk=1000, scheduler="synchronous"), direct
+    )
