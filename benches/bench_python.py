@@ -37,9 +37,16 @@ def robot(n: int) -> tk.Robot:
     return tk.Robot(lengths=np.ones(n), actions=actions)
 
 
+def helix(n: int, steps: int) -> np.ndarray:
+    """The smooth helix of the trajectory benchmarks (57 % to 74 % of the reach)."""
+    s = np.linspace(0, 1, steps)
+    a = 4 * np.pi * s
+    return np.stack([0.35 * n * np.cos(a), 0.35 * n * np.sin(a), n * (0.45 + 0.2 * s)], axis=1)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="fewer repetitions")
+    parser.add_argument("--quick", action="store_true", help="fewer repetitions and goals")
     args = parser.parse_args()
     repeat = 5 if args.quick else 15
     rng = np.random.default_rng(0)
@@ -47,16 +54,31 @@ def main() -> None:
     for n in (6, 24, 100):
         r = robot(n)
         a = rng.uniform(-1.5, 1.5, size=(n, 3))
-        single = median_seconds(lambda r=r, a=a: r.fk(a), repeat, 2000)
-        single_end = median_seconds(lambda r=r, a=a: r.fk(a).end, repeat, 2000)
-        batch = 200_000 if n <= 24 else 50_000
+        fk_call = median_seconds(lambda r=r, a=a: r.fk(a), repeat, 2000)
+        fk_end = median_seconds(lambda r=r, a=a: r.fk(a).end, repeat, 2000)
+        batch = (200_000 if n <= 24 else 50_000) // (10 if args.quick else 1)
         angles = rng.uniform(-1.5, 1.5, size=(batch, n, 3))
-        t_batch = median_seconds(lambda r=r, x=angles: r.fk_batch(x), max(3, repeat // 3), 1)
-        rows.append((n, single * 1e9, single_end * 1e9, batch / t_batch))
-    print("| n | `fk` call (ns) | `fk(...).end` (ns) | `fk_batch` configurations/s |")
-    print("|---:|---:|---:|---:|")
-    for n, s, e, b in rows:
-        print(f"| {n} | {s:.0f} | {e:.0f} | {b / 1e6:.2f} M |")
+        t_fk = median_seconds(lambda r=r, x=angles: r.fk_batch(x), max(3, repeat // 3), 1)
+        goal = r.fk(rng.uniform(-np.pi, np.pi, (n, 3))).end
+        start = rng.uniform(-np.pi, np.pi, (n, 3))
+        solve_call = median_seconds(lambda r=r, g=goal, s=start: r.solve(g, s), repeat, 200)
+        steps = {6: 100_000, 24: 20_000, 100: 5_000}[n] // (10 if args.quick else 1)
+        path = helix(n, steps)
+        zeros = np.zeros((n, 3))
+        t_traj = median_seconds(lambda r=r, p=path, z=zeros: r.solve_trajectory(p, z), 3, 1)
+        goals = r.fk_batch(rng.uniform(-np.pi, np.pi, (steps, n, 3)))[:, -1]
+        t_batch = median_seconds(lambda r=r, g=goals, z=zeros: r.solve_batch(g, z), 3, 1)
+        rows.append((n, fk_call, fk_end, batch / t_fk, solve_call, steps / t_traj, steps / t_batch))
+    print(
+        "| n | `fk` call | `fk(...).end` | `fk_batch` | `solve` call "
+        "| `solve_trajectory` (helix) | `solve_batch` (random goals) |"
+    )
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    for n, fc, fe, fb, sc, tr, sb in rows:
+        print(
+            f"| {n} | {fc * 1e9:.0f} ns | {fe * 1e9:.0f} ns | {fb / 1e6:.2f} M/s "
+            f"| {sc * 1e6:.1f} us | {tr / 1e3:.0f} k steps/s | {sb / 1e3:.0f} k/s |"
+        )
 
 
 if __name__ == "__main__":

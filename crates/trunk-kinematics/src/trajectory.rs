@@ -10,6 +10,19 @@
 //! trajectories run in parallel with the `rayon` feature, with results bit-identical to the
 //! sequential ones whatever the number of threads (each problem is a pure function of its
 //! inputs).
+//!
+//! # Continuity, and where the paper's correction is ill-conditioned
+//! The backbone moves little from step to step and the geometric step picks, per link, the root
+//! nearest the previous angles (unwrapped, so no joint flips by 2 pi and no jump to the mirrored
+//! root while the chosen root exists): on a smooth path well inside the workspace consecutive
+//! configurations stay on one branch (tested: largest per-step joint rotation 0.03 rad for six
+//! links, 0.2 rad for 24, on a helix at 57-74 % of the reach). The paper's correction turns a
+//! link only about its parent's x and y axes, so moving a link *around* its parent's axis needs
+//! a roll whose size grows like `1 / cos(bend)`, and the roll of one link becomes a move around
+//! the axis for the next. Near bends of 90 degrees (the correction's singularity: both axis
+//! sequences lose rank there) and along paths that swing the distal links around, activation
+//! angles can therefore change by much more than the goal; the link *directions* stay
+//! continuous. Bend limits well below 90 degrees keep the chain away from the singularity.
 
 use crate::error::{Error, Result};
 use crate::robot::{Robot, Vec3};
