@@ -61,7 +61,27 @@ pub struct TrajectoryOut<'a> {
     pub status: &'a mut [u8],
 }
 
-impl TrajectoryOut<'_> {
+impl<'a> TrajectoryOut<'a> {
+    /// Consecutive pieces of `steps` steps each (the last may be shorter).
+    fn split(self, steps: usize, n: usize) -> Vec<TrajectoryOut<'a>> {
+        self.angles
+            .chunks_mut(steps * n)
+            .zip(self.corrections.chunks_mut(steps * n))
+            .zip(self.error.chunks_mut(steps))
+            .zip(self.iterations.chunks_mut(steps))
+            .zip(self.status.chunks_mut(steps))
+            .map(
+                |((((angles, corrections), error), iterations), status)| TrajectoryOut {
+                    angles,
+                    corrections,
+                    error,
+                    iterations,
+                    status,
+                },
+            )
+            .collect()
+    }
+
     fn check(&self, steps: usize, n: usize) -> Result<()> {
         let sizes = [
             ("angles", self.angles.len(), steps * n),
@@ -246,91 +266,30 @@ impl Robot {
         if let Some(first) = goals.first() {
             self.solve_validate(first, start, options)?;
         }
-        // Groups of whole trajectories per task: about GROUP_STEPS steps each.
+        // Groups of whole trajectories per task, about GROUP_STEPS steps each; each group
+        // knows its index, so the split (not the scheduling) fixes which goals it solves.
         let group = GROUP_STEPS.div_ceil(steps).max(1);
-        let run = |g: usize, out: TrajectoryOut<'_>| -> Result<()> {
-            let TrajectoryOut {
-                angles,
-                corrections,
-                error,
-                iterations,
-                status,
-            } = out;
-            let parts = angles
-                .chunks_mut(steps * n)
-                .zip(corrections.chunks_mut(steps * n))
-                .zip(error.chunks_mut(steps))
-                .zip(iterations.chunks_mut(steps))
-                .zip(status.chunks_mut(steps));
-            for (j, ((((angles, corrections), error), iterations), status)) in parts.enumerate() {
-                let b = g * group + j;
-                let range = b * steps..(b + 1) * steps;
+        let run = |(g, out): (usize, TrajectoryOut<'_>)| -> Result<()> {
+            for (j, part) in out.split(steps, n).into_iter().enumerate() {
+                let range = (g * group + j) * steps..(g * group + j + 1) * steps;
                 let dirs = directions.map(|d| &d[range.clone()]);
-                let out = TrajectoryOut {
-                    angles,
-                    corrections,
-                    error,
-                    iterations,
-                    status,
-                };
-                self.solve_trajectory_into(&goals[range], dirs, start, options, out)?;
+                self.solve_trajectory_into(&goals[range], dirs, start, options, part)?;
             }
             Ok(())
         };
-        let Trajectory {
-            angles,
-            corrections,
-            error,
-            iterations,
-            status,
-        } = &mut out;
-        let (rows, points) = (group * steps * n, group * steps);
+        let groups: Vec<(usize, TrajectoryOut<'_>)> = out
+            .as_out()
+            .split(group * steps, n)
+            .into_iter()
+            .enumerate()
+            .collect();
         #[cfg(feature = "rayon")]
         {
             use rayon::prelude::*;
-            angles
-                .par_chunks_mut(rows)
-                .zip(corrections.par_chunks_mut(rows))
-                .zip(error.par_chunks_mut(points))
-                .zip(iterations.par_chunks_mut(points))
-                .zip(status.par_chunks_mut(points))
-                .enumerate()
-                .try_for_each(
-                    |(g, ((((angles, corrections), error), iterations), status))| {
-                        run(
-                            g,
-                            TrajectoryOut {
-                                angles,
-                                corrections,
-                                error,
-                                iterations,
-                                status,
-                            },
-                        )
-                    },
-                )?;
+            groups.into_par_iter().try_for_each(run)?;
         }
         #[cfg(not(feature = "rayon"))]
-        {
-            let parts = angles
-                .chunks_mut(rows)
-                .zip(corrections.chunks_mut(rows))
-                .zip(error.chunks_mut(points))
-                .zip(iterations.chunks_mut(points))
-                .zip(status.chunks_mut(points));
-            for (g, ((((angles, corrections), error), iterations), status)) in parts.enumerate() {
-                run(
-                    g,
-                    TrajectoryOut {
-                        angles,
-                        corrections,
-                        error,
-                        iterations,
-                        status,
-                    },
-                )?;
-            }
-        }
+        groups.into_iter().try_for_each(run)?;
         Ok(out)
     }
 
