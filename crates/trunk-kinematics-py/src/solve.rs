@@ -88,26 +88,69 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
     Ok((pts, shape[..shape.len() - 1].to_vec()))
 }
 
-/// An optional tqdm progress bar over `total` units.
-fn progress_bar<'py>(
-    py: Python<'py>,
-    progress: bool,
-    total: usize,
-    unit: &str,
-) -> PyResult<Option<Bound<'py, PyAny>>> {
-    if !progress {
-        return Ok(None);
+/// An optional tqdm progress bar, advanced once per chunk.
+struct Progress<'py>(Option<Bound<'py, PyAny>>);
+
+impl<'py> Progress<'py> {
+    fn new(py: Python<'py>, enabled: bool, total: usize, unit: &str) -> PyResult<Self> {
+        if !enabled {
+            return Ok(Progress(None));
+        }
+        let tqdm = py.import("tqdm").map_err(|_| {
+            PyImportError::new_err(
+                "progress=True needs tqdm: pip install tqdm (or trunk-kinematics[progress])",
+            )
+        })?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("total", total)?;
+        kwargs.set_item("unit", unit)?;
+        kwargs.set_item("unit_scale", true)?;
+        Ok(Progress(Some(
+            tqdm.getattr("tqdm")?.call((), Some(&kwargs))?,
+        )))
     }
-    let tqdm = py.import("tqdm").map_err(|_| {
-        PyImportError::new_err(
-            "progress=True needs tqdm: pip install tqdm (or trunk-kinematics[progress])",
-        )
-    })?;
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("total", total)?;
-    kwargs.set_item("unit", unit)?;
-    kwargs.set_item("unit_scale", true)?;
-    Ok(Some(tqdm.getattr("tqdm")?.call((), Some(&kwargs))?))
+
+    /// After a chunk of `done` units: honour Ctrl-C, then advance the bar.
+    fn advance(&self, py: Python<'py>, done: usize) -> PyResult<()> {
+        py.check_signals()?;
+        if let Some(bar) = &self.0 {
+            bar.call_method1("update", (done,))?;
+        }
+        Ok(())
+    }
+
+    fn close(self) -> PyResult<()> {
+        if let Some(bar) = self.0 {
+            bar.call_method0("close")?;
+        }
+        Ok(())
+    }
+}
+
+/// Goals `(lead..., 3)` and optional directions of the same shape, validated whole.
+type Goals = (Vec<Vec3>, Option<Vec<Vec3>>, Vec<usize>);
+
+fn goals_and_directions(
+    goals: &Bound<'_, PyAny>,
+    directions: Option<&Bound<'_, PyAny>>,
+    ndim: &[usize],
+) -> PyResult<Goals> {
+    let (goals, lead) = points(goals, "goals", ndim)?;
+    let dirs = match directions {
+        None => None,
+        Some(d) => {
+            let (d, dl) = points(d, "directions", ndim)?;
+            if dl != lead {
+                return Err(PyValueError::new_err(format!(
+                    "directions: expected the shape of goals {:?}, got {:?}",
+                    [lead.clone(), vec![3]].concat(),
+                    [dl, vec![3]].concat()
+                )));
+            }
+            Some(d)
+        }
+    };
+    Ok((goals, dirs, lead))
 }
 
 /// The result of `Robot.solve`.
@@ -274,29 +317,17 @@ impl PyRobot {
         progress: bool,
     ) -> PyResult<PyTrajectory> {
         let n = self.inner.len();
-        let (goals, lead) = points(goals, "goals", &[2])?;
-        let dirs = directions
-            .map(|d| points(d, "directions", &[2]))
-            .transpose()?;
-        if let Some((d, _)) = &dirs
-            && d.len() != goals.len()
-        {
-            return Err(PyValueError::new_err(format!(
-                "directions: expected {} rows (one per goal), got {}",
-                goals.len(),
-                d.len()
-            )));
-        }
+        let (goals, dirs, lead) = goals_and_directions(goals, directions, &[2])?;
         let start = rows3(angles0, "angles0", Some(n))?;
         let opts = options(method, None, obstacles, tol, max_iter)?;
         let steps = goals.len();
         let mut out = Trajectory::zeros(steps, n);
-        let bar = progress_bar(py, progress, steps, "step")?;
+        let bar = Progress::new(py, progress, steps, "step")?;
         let mut previous = start;
         for lo in (0..steps).step_by(CHUNK) {
             let hi = (lo + CHUNK).min(steps);
             let robot = &self.inner;
-            let (goals, dirs) = (&goals[lo..hi], dirs.as_ref().map(|(d, _)| &d[lo..hi]));
+            let (goals, dirs) = (&goals[lo..hi], dirs.as_ref().map(|d| &d[lo..hi]));
             let part = TrajectoryOut {
                 angles: &mut out.angles[lo * n..hi * n],
                 corrections: &mut out.corrections[lo * n..hi * n],
@@ -309,14 +340,9 @@ impl PyRobot {
                 robot.solve_trajectory_into(goals, dirs, from, &opts, part)
             })?;
             previous = out.angles[(hi - 1) * n..hi * n].to_vec();
-            py.check_signals()?;
-            if let Some(bar) = &bar {
-                bar.call_method1("update", (hi - lo,))?;
-            }
+            bar.advance(py, hi - lo)?;
         }
-        if let Some(bar) = &bar {
-            bar.call_method0("close")?;
-        }
+        bar.close()?;
         Ok(PyTrajectory::new(py, out, &lead, n))
     }
 
@@ -339,27 +365,13 @@ impl PyRobot {
         progress: bool,
     ) -> PyResult<PyTrajectory> {
         let n = self.inner.len();
-        let (goals, lead) = points(goals, "goals", &[2, 3])?;
-        let dirs = match directions {
-            Some(d) => {
-                let (d, dl) = points(d, "directions", &[2, 3])?;
-                if dl != lead {
-                    return Err(PyValueError::new_err(format!(
-                        "directions: expected the shape of goals {:?}, got {:?}",
-                        [lead.clone(), vec![3]].concat(),
-                        [dl, vec![3]].concat()
-                    )));
-                }
-                Some(d)
-            }
-            None => None,
-        };
+        let (goals, dirs, lead) = goals_and_directions(goals, directions, &[2, 3])?;
         let start = rows3(angles0, "angles0", Some(n))?;
         let opts = options(method, None, obstacles, tol, max_iter)?;
         let steps = if lead.len() == 2 { lead[1] } else { 1 };
         let problems = goals.len() / steps.max(1);
         let mut out = Trajectory::zeros(goals.len(), n);
-        let bar = progress_bar(py, progress, problems, "problem")?;
+        let bar = Progress::new(py, progress, problems, "problem")?;
         let per_chunk = (CHUNK / steps.max(1)).max(1);
         if steps > 0 {
             for lo in (0..problems).step_by(per_chunk) {
@@ -375,15 +387,10 @@ impl PyRobot {
                 out.error[a..b].copy_from_slice(&part.error);
                 out.iterations[a..b].copy_from_slice(&part.iterations);
                 out.status[a..b].copy_from_slice(&part.status);
-                py.check_signals()?;
-                if let Some(bar) = &bar {
-                    bar.call_method1("update", (hi - lo,))?;
-                }
+                bar.advance(py, hi - lo)?;
             }
         }
-        if let Some(bar) = &bar {
-            bar.call_method0("close")?;
-        }
+        bar.close()?;
         Ok(PyTrajectory::new(py, out, &lead, n))
     }
 }
