@@ -11,7 +11,7 @@
 //! [`format`](mod@format) (robot description files in TOML and JSON, feature `serde`, on by default),
 //! [`urdf`] (export to URDF), [`batch`] (many configurations at once, in parallel with the
 //! `rayon` feature, on by default), [`trajectory`] (warm-started trajectories and parallel
-//! batches of goals).
+//! batches of goals), [`workspace`] (sampled workspace and reachability of goal sets).
 
 pub mod backbone;
 pub mod baselines;
@@ -27,6 +27,7 @@ pub mod rotation;
 pub mod solve;
 pub mod trajectory;
 pub mod urdf;
+pub mod workspace;
 
 pub use error::{Error, Result};
 pub use fk::Pose;
@@ -35,3 +36,4 @@ pub use robot::{Action, Link, Robot, Vec3};
 pub use rotation::{ActivationOrder, Axis, Mat3};
 pub use solve::{Method, Solution, SolveOptions, Sphere, Status};
 pub use trajectory::{STATUS_NAMES, Trajectory, TrajectoryOut, status_code};
+pub use workspace::Workspace;

@@ -1,0 +1,553 @@
+//! Workspace analysis: where the end effector (and every link end) can go, by sampling, and
+//! whether given goals are reachable.
+//!
+//! # Sampling
+//! [`Robot::workspace`] draws `samples` random configurations and runs forward kinematics on
+//! them. Each activation angle is uniform in its link's `angle_limits` when the link has them
+//! (an unbounded side is cut `2 pi` from the other, which covers every rotation), else uniform
+//! in `[-pi, pi)`. Bend limits are honoured by **per-link resampling**: walking from the base,
+//! a link whose bend (the angle between its kinematic line and the previous link's, the base z
+//! axis for link 1, measured as in [`Solution::within_limits`](crate::Solution)) exceeds its
+//! limit gets fresh angles, until one fits. For straight links without end faces the bend
+//! depends only on the link's own angles, so this is exactly uniform sampling restricted to
+//! the configurations within every bend limit (rejection of whole configurations, without
+//! its cost); for curved links and end faces the bend also depends on the parent, and each
+//! link is uniform among the angles that fit given its parents. A link that finds no fitting
+//! angles in [`MAX_DRAWS`] draws is an error (a limit too tight to sample by rejection: give
+//! the link angle limits that fit it).
+//!
+//! # Determinism
+//! Samples are generated in chunks of [`CHUNK`] consecutive samples; chunk `k` has its own
+//! SplitMix64 generator (Steele, Lea and Flood 2014) seeded with the `k`-th output of a
+//! SplitMix64 seeded with `seed`. The split is fixed by the sample index, not by scheduling, so
+//! a seed gives bit-identical samples sequentially and with any number of rayon threads
+//! (feature `rayon`), and the first `m` samples of a larger run equal a run of `m` samples.
+
+use crate::error::{Error, Result};
+use crate::robot::{Robot, Vec3};
+use crate::solve::{SolveOptions, Status};
+
+/// Samples per generator chunk (and per parallel task). Part of the sampling definition:
+/// changing it changes the samples of a seed.
+pub const CHUNK: usize = 1024;
+
+/// Draws per link and sample before a bend limit counts as too tight to sample.
+pub const MAX_DRAWS: usize = 10_000;
+
+/// Largest number of points (samples times points per sample) one workspace call returns:
+/// 2.4 GB of coordinates.
+pub const MAX_POINTS: usize = 100_000_000;
+
+const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// The SplitMix64 output function.
+#[inline]
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// SplitMix64: a tiny, fast, well-tested generator (passes BigCrush), enough for sampling.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// The generator of chunk `k` for `seed`.
+    fn for_chunk(seed: u64, k: usize) -> SplitMix64 {
+        SplitMix64(mix(seed.wrapping_add(GOLDEN.wrapping_mul(k as u64 + 1))))
+    }
+
+    #[inline]
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(GOLDEN);
+        mix(self.0)
+    }
+
+    /// Uniform in `[0, 1)` with 53 random bits.
+    #[inline]
+    fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// Sampled workspace of [`Robot::workspace`] / [`Robot::workspace_links`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Workspace {
+    /// End effector `p_n` of each sample, `samples` points.
+    pub ends: Vec<Vec3>,
+    /// Link ends `p_0 .. p_n` of each sample, `samples * (n + 1)` points (sample `k` at
+    /// `links[k * (n + 1)..]`); `None` from [`Robot::workspace`].
+    pub links: Option<Vec<Vec3>>,
+}
+
+/// One chunk's share of the output buffers.
+struct Piece<'a> {
+    k: usize,
+    count: usize,
+    angles: Option<&'a mut [[f64; 3]]>,
+    links: Option<&'a mut [Vec3]>,
+    ends: Option<&'a mut [Vec3]>,
+}
+
+/// `buf` cut into `chunks` pieces of `size` (the last shorter), or `chunks` times `None`.
+fn pieces<T>(buf: Option<&mut [T]>, size: usize, chunks: usize) -> Vec<Option<&mut [T]>> {
+    match buf {
+        Some(b) => b.chunks_mut(size).map(Some).collect(),
+        None => (0..chunks).map(|_| None).collect(),
+    }
+}
+
+/// Sampling range `[lo, hi)` of each activation angle of each link.
+fn ranges(robot: &Robot) -> Vec<[[f64; 2]; 3]> {
+    use std::f64::consts::{PI, TAU};
+    robot
+        .links()
+        .iter()
+        .map(|link| match link.angle_limits() {
+            None => [[-PI, PI]; 3],
+            Some(lims) => lims.map(|[lo, hi]| match (lo.is_finite(), hi.is_finite()) {
+                (true, true) => [lo, hi],
+                (true, false) => [lo, lo + TAU],
+                (false, true) => [hi - TAU, hi],
+                (false, false) => [-PI, PI],
+            }),
+        })
+        .collect()
+}
+
+impl Robot {
+    fn check_samples(&self, samples: usize, per_sample: usize) -> Result<()> {
+        if samples == 0 {
+            return Err(Error::InvalidArgument {
+                name: "samples",
+                what: "must be positive, got 0".into(),
+            });
+        }
+        if samples.saturating_mul(per_sample) > MAX_POINTS {
+            return Err(Error::InvalidArgument {
+                name: "samples",
+                what: format!(
+                    "{samples} samples of {per_sample} points each exceed the limit of \
+                     {MAX_POINTS} points"
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Samples of chunk `piece.k` into its buffers.
+    fn sample_chunk(&self, ranges: &[[[f64; 2]; 3]], seed: u64, piece: Piece<'_>) -> Result<()> {
+        let n = self.len();
+        let Piece {
+            k,
+            count,
+            mut angles,
+            mut links,
+            mut ends,
+        } = piece;
+        let mut rng = SplitMix64::for_chunk(seed, k);
+        for s in 0..count {
+            let mut frame = crate::rotation::Mat3::identity();
+            let mut prev_dir = Vec3::z();
+            let mut p = Vec3::zeros();
+            if let Some(pts) = links.as_deref_mut() {
+                pts[s * (n + 1)] = p;
+            }
+            for (i, link) in self.links().iter().enumerate() {
+                let mut draws = 0;
+                let (t, turned, projection) = loop {
+                    let t = ranges[i].map(|[lo, hi]| lo + (hi - lo) * rng.next_f64());
+                    let turned = frame * self.local_rotation(i, &t);
+                    let projection = turned * link.line();
+                    draws += 1;
+                    let fits = link.bend_limit().is_none_or(|limit| {
+                        let cos = prev_dir.dot(&projection) / (prev_dir.norm() * projection.norm());
+                        cos.clamp(-1.0, 1.0).acos() <= limit
+                    });
+                    if fits {
+                        break (t, turned, projection);
+                    }
+                    if draws == MAX_DRAWS {
+                        return Err(Error::InvalidLimit {
+                            link: i + 1,
+                            what: format!(
+                                "bend limit {} is too tight to sample: none of {MAX_DRAWS} \
+                                 random activations fits it (give the link angle limits \
+                                 within it)",
+                                link.bend_limit().unwrap_or(0.0)
+                            ),
+                        });
+                    }
+                };
+                p += projection;
+                prev_dir = projection;
+                frame = match link.end_face() {
+                    Some(e) => turned * e,
+                    None => turned,
+                };
+                if let Some(a) = angles.as_deref_mut() {
+                    a[s * n + i] = t;
+                }
+                if let Some(pts) = links.as_deref_mut() {
+                    pts[s * (n + 1) + i + 1] = p;
+                }
+            }
+            if let Some(e) = ends.as_deref_mut() {
+                e[s] = p;
+            }
+        }
+        Ok(())
+    }
+
+    /// Sample into whichever buffers are given (each sized for `samples`), chunk by chunk, in
+    /// parallel with the `rayon` feature.
+    fn sample_into(
+        &self,
+        samples: usize,
+        seed: u64,
+        angles: Option<&mut [[f64; 3]]>,
+        links: Option<&mut [Vec3]>,
+        ends: Option<&mut [Vec3]>,
+    ) -> Result<()> {
+        let n = self.len();
+        let ranges = ranges(self);
+        let chunks = samples.div_ceil(CHUNK);
+        let mut angles = pieces(angles, CHUNK * n, chunks);
+        let mut links = pieces(links, CHUNK * (n + 1), chunks);
+        let mut ends = pieces(ends, CHUNK, chunks);
+        let tasks: Vec<Piece<'_>> = (0..chunks)
+            .rev()
+            .map(|k| Piece {
+                k,
+                count: CHUNK.min(samples - k * CHUNK),
+                angles: angles.pop().flatten(),
+                links: links.pop().flatten(),
+                ends: ends.pop().flatten(),
+            })
+            .collect();
+        let run = |piece: Piece<'_>| self.sample_chunk(&ranges, seed, piece);
+        #[cfg(feature = "rayon")]
+        {
+            use rayon::prelude::*;
+            tasks.into_par_iter().try_for_each(run)
+        }
+        #[cfg(not(feature = "rayon"))]
+        tasks.into_iter().try_for_each(run)
+    }
+
+    /// The activation angles of [`workspace`](Robot::workspace)'s samples for `seed`:
+    /// `samples * n` rows (sample `k` at `k * n..`). See the [module docs](crate::workspace)
+    /// for the distribution and the determinism. `samples` must be positive and the
+    /// `samples * n` rows at most [`MAX_POINTS`].
+    ///
+    /// ```
+    /// use trunk_kinematics::Robot;
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let angles = robot.workspace_angles(100, 7).unwrap();
+    /// assert_eq!(angles.len(), 100 * 6);
+    /// assert_eq!(angles, robot.workspace_angles(100, 7).unwrap());
+    /// ```
+    pub fn workspace_angles(&self, samples: usize, seed: u64) -> Result<Vec<[f64; 3]>> {
+        self.check_samples(samples, self.len())?;
+        let mut angles = vec![[0.0; 3]; samples * self.len()];
+        self.sample_into(samples, seed, Some(&mut angles), None, None)?;
+        Ok(angles)
+    }
+
+    /// Sample the workspace: the end effector of `samples` random configurations within the
+    /// joint limits (see the [module docs](crate::workspace)), deterministic for a `seed`
+    /// whatever the number of threads. `samples` must be in `1..=MAX_POINTS`.
+    ///
+    /// ```
+    /// use trunk_kinematics::Robot;
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let ws = robot.workspace(1000, 0).unwrap();
+    /// assert_eq!(ws.ends.len(), 1000);
+    /// assert!(ws.ends.iter().all(|p| p.norm() <= robot.total_length() + 1e-12));
+    /// assert_eq!(ws, robot.workspace(1000, 0).unwrap());
+    /// ```
+    pub fn workspace(&self, samples: usize, seed: u64) -> Result<Workspace> {
+        self.check_samples(samples, 1)?;
+        let mut ends = vec![Vec3::zeros(); samples];
+        self.sample_into(samples, seed, None, None, Some(&mut ends))?;
+        Ok(Workspace { ends, links: None })
+    }
+
+    /// [`workspace`](Robot::workspace) with every link end `p_0 .. p_n` of every sample as
+    /// well (`samples * (n + 1)` points, at most [`MAX_POINTS`]); the same samples for the
+    /// same seed.
+    pub fn workspace_links(&self, samples: usize, seed: u64) -> Result<Workspace> {
+        let n = self.len();
+        self.check_samples(samples, n + 1)?;
+        let mut ends = vec![Vec3::zeros(); samples];
+        let mut links = vec![Vec3::zeros(); samples * (n + 1)];
+        self.sample_into(samples, seed, None, Some(&mut links), Some(&mut ends))?;
+        Ok(Workspace {
+            ends,
+            links: Some(links),
+        })
+    }
+
+    /// The neutral start of [`reachable`](Robot::reachable): every activation angle zero, or
+    /// the nearest bound of its angle limits when zero lies outside them.
+    pub fn neutral_angles(&self) -> Vec<[f64; 3]> {
+        self.links()
+            .iter()
+            .map(|link| match link.angle_limits() {
+                None => [0.0; 3],
+                Some(lims) => lims.map(|[lo, hi]| 0.0f64.clamp(lo, hi)),
+            })
+            .collect()
+    }
+
+    /// Reachability of a goal set: each goal solved independently (in parallel with the
+    /// `rayon` feature, through [`solve_batch`](Robot::solve_batch)) from the
+    /// [neutral start](Robot::neutral_angles) with `options`; `true` iff the status is
+    /// [`Status::Converged`].
+    ///
+    /// `true` is a certificate: forward kinematics of the returned angles is within the
+    /// tolerance of the goal and no obstacle is entered (bend limits are honoured by the
+    /// geometric method; `within_limits` of the solution is not part of the verdict). `false`
+    /// means the solver did not reach the goal: provably out of reach, blocked by an
+    /// obstacle, or not found within the iteration cap (rare for reachable goals without
+    /// bend limits or obstacles). Input errors are those of [`Robot::solve`].
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goals = [Vec3::new(1.5, -2.0, 3.0), Vec3::new(0.0, 0.0, 7.0)];
+    /// let ok = robot.reachable(&goals, &SolveOptions::default()).unwrap();
+    /// assert_eq!(ok, vec![true, false]);
+    /// ```
+    pub fn reachable(&self, goals: &[Vec3], options: &SolveOptions) -> Result<Vec<bool>> {
+        let start = self.neutral_angles();
+        let out = self.solve_batch(goals, None, &start, options)?;
+        let converged = crate::trajectory::status_code(Status::Converged);
+        Ok(out.status.iter().map(|&s| s == converged).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Action, Link};
+
+    fn limited() -> Robot {
+        Robot::new(vec![
+            Link::straight(1.0).with_angle_limits([[-0.5, 0.5], [0.0, 0.3], [-1.0, 1.0]]),
+            Link::straight(0.7).with_bend_limit(0.6),
+            Link::straight(1.2)
+                .with_action(Action::Inverse)
+                .with_bend_limit(1.0)
+                .with_angle_limits([[f64::NEG_INFINITY, 0.2], [-2.0, 2.0], [-0.1, 0.1]]),
+            Link::curved(Vec3::new(0.3, 0.0, 0.8)).with_bend_limit(1.2),
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn generator_is_splitmix64() {
+        // First outputs of SplitMix64 seeded with 1234567 (reference values of the algorithm).
+        let mut g = SplitMix64(1234567);
+        let want = [
+            6457827717110365317u64,
+            3203168211198807973,
+            9817491932198370423,
+        ];
+        for w in want {
+            assert_eq!(g.next_u64(), w);
+        }
+        let mut g = SplitMix64::for_chunk(3, 0);
+        for _ in 0..1000 {
+            let u = g.next_f64();
+            assert!((0.0..1.0).contains(&u));
+        }
+    }
+
+    #[test]
+    fn deterministic_whatever_the_thread_count() {
+        let robot = limited();
+        let samples = 3 * CHUNK + 17;
+        let reference = robot.workspace_links(samples, 42).unwrap();
+        assert_ne!(reference, robot.workspace_links(samples, 43).unwrap());
+        #[cfg(feature = "rayon")]
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            assert_eq!(
+                pool.install(|| robot.workspace_links(samples, 42)).unwrap(),
+                reference
+            );
+            let angles = robot.workspace_angles(samples, 42).unwrap();
+            assert_eq!(
+                pool.install(|| robot.workspace_angles(samples, 42))
+                    .unwrap(),
+                angles
+            );
+        }
+        // A shorter run is a prefix of a longer one.
+        let short = robot.workspace(100, 42).unwrap();
+        assert_eq!(short.ends, reference.ends[..100]);
+        assert_eq!(short.links, None);
+    }
+
+    #[test]
+    fn points_are_fk_of_the_sampled_angles() {
+        let robot = limited();
+        let samples = CHUNK + 5;
+        let angles = robot.workspace_angles(samples, 9).unwrap();
+        let ws = robot.workspace_links(samples, 9).unwrap();
+        let links = ws.links.unwrap();
+        let n = robot.len();
+        let mut fk = vec![Vec3::zeros(); samples * (n + 1)];
+        robot.fk_batch(&angles, &mut fk).unwrap();
+        assert_eq!(links, fk); // the same chain product, bit for bit
+        for (k, end) in ws.ends.iter().enumerate() {
+            assert_eq!(*end, links[k * (n + 1) + n]);
+        }
+    }
+
+    #[test]
+    fn samples_respect_limits_and_reach() {
+        let robot = limited();
+        let n = robot.len();
+        let samples = 5000;
+        let angles = robot.workspace_angles(samples, 1).unwrap();
+        let ws = robot.workspace(samples, 1).unwrap();
+        let reach = robot.total_length();
+        for (config, end) in angles.chunks_exact(n).zip(&ws.ends) {
+            assert!(end.norm() <= reach * (1.0 + 1e-12));
+            // finish() re-checks angle and bend limits independently.
+            let problem = crate::solve::Problem {
+                goal: *end,
+                start: config,
+                tol: 1e-9,
+                max_iter: 1,
+                direction: None,
+                obstacles: &[],
+            };
+            let sol = robot.finish(&problem, config.to_vec(), vec![], 0);
+            assert!(sol.within_limits, "{config:?}");
+            assert_eq!(sol.status, Status::Converged);
+        }
+        // The limits are not just respected but used: angles spread over their ranges.
+        let tx1: Vec<f64> = angles.chunks_exact(n).map(|c| c[0][0]).collect();
+        let (lo, hi) = tx1
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &t| (a.min(t), b.max(t)));
+        assert!(lo < -0.49 && hi > 0.49 && lo >= -0.5 && hi < 0.5);
+        // An unbounded lower side is cut 2 pi below the upper one.
+        assert!(
+            angles
+                .chunks_exact(n)
+                .all(|c| (0.2 - 2.0 * std::f64::consts::PI..0.2).contains(&c[2][0]))
+        );
+    }
+
+    #[test]
+    fn unlimited_angles_are_uniform_in_minus_pi_pi() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let angles = robot.workspace_angles(4000, 5).unwrap();
+        let all: Vec<f64> = angles.iter().flatten().copied().collect();
+        let pi = std::f64::consts::PI;
+        assert!(all.iter().all(|t| (-pi..pi).contains(t)));
+        let mean = all.iter().sum::<f64>() / all.len() as f64;
+        let var = all.iter().map(|t| t * t).sum::<f64>() / all.len() as f64;
+        assert!(mean.abs() < 0.05, "{mean}");
+        assert!((var - pi * pi / 3.0).abs() < 0.1, "{var}");
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let err = robot.workspace(0, 0).unwrap_err();
+        assert!(
+            err.to_string().contains("samples: must be positive"),
+            "{err}"
+        );
+        let err = robot.workspace_links(MAX_POINTS / 7 + 1, 0).unwrap_err();
+        assert!(err.to_string().contains("exceed the limit"), "{err}");
+        assert!(robot.workspace_angles(usize::MAX, 0).is_err());
+        let tight = Robot::new(vec![
+            Link::straight(1.0),
+            Link::straight(1.0).with_bend_limit(0.0),
+        ])
+        .unwrap();
+        let err = tight.workspace(10, 0).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("link 2: bend limit 0 is too tight"),
+            "{err}"
+        );
+        // The same limit with angle limits that fit it samples fine.
+        let fitted = Robot::new(vec![
+            Link::straight(1.0),
+            Link::straight(1.0).with_bend_limit(0.0).with_angle_limits([
+                [0.0, 0.0],
+                [0.0, 0.0],
+                [-1.0, 1.0],
+            ]),
+        ])
+        .unwrap();
+        assert_eq!(fitted.workspace(10, 0).unwrap().ends.len(), 10);
+    }
+
+    #[test]
+    fn reachable_agrees_with_solve() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let goals: Vec<Vec3> = (0..40)
+            .map(|k| {
+                let s = k as f64 * 0.37;
+                Vec3::new(s.cos() * 0.2 * k as f64, s.sin(), 0.15 * k as f64)
+            })
+            .collect();
+        let options = SolveOptions::default();
+        let ok = robot.reachable(&goals, &options).unwrap();
+        let start = robot.neutral_angles();
+        for (goal, ok) in goals.iter().zip(&ok) {
+            let sol = robot.solve(goal, &start, &options).unwrap();
+            assert_eq!(*ok, sol.status == Status::Converged, "{goal}");
+            if goal.norm() > 6.0 + 1e-6 {
+                assert!(!ok);
+            }
+        }
+        assert!(ok.iter().any(|&b| b) && ok.iter().any(|&b| !b));
+        assert_eq!(robot.reachable(&[], &options).unwrap(), Vec::<bool>::new());
+        assert!(
+            robot
+                .reachable(&[Vec3::new(f64::NAN, 0.0, 0.0)], &options)
+                .is_err()
+        );
+        let bad = SolveOptions {
+            tol: Some(-1.0),
+            ..SolveOptions::default()
+        };
+        assert!(robot.reachable(&goals, &bad).is_err());
+        // Sampled ends are reachable (they are FK of configurations).
+        let ws = robot.workspace(50, 3).unwrap();
+        assert!(
+            robot
+                .reachable(&ws.ends, &options)
+                .unwrap()
+                .iter()
+                .all(|&b| b)
+        );
+    }
+
+    #[test]
+    fn neutral_start_lies_within_the_angle_limits() {
+        let robot = limited();
+        let neutral = robot.neutral_angles();
+        assert_eq!(neutral[0], [0.0, 0.0, 0.0]);
+        assert_eq!(neutral[2], [0.0, 0.0, 0.0]);
+        let shifted = Robot::new(vec![Link::straight(1.0).with_angle_limits([
+            [0.2, 0.5],
+            [-0.5, -0.1],
+            [0.0, 0.0],
+        ])])
+        .unwrap();
+        assert_eq!(shifted.neutral_angles(), vec![[0.2, -0.1, 0.0]]);
+    }
+}
