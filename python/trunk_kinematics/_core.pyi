@@ -147,6 +147,15 @@ class Robot:
         tol: float | None = None,
         max_iter: int | None = None,
     ) -> Solution: ...
+    def workspace(self, samples: int, seed: int | None = None, links: bool = False) -> _Array: ...
+    def reachable(
+        self,
+        goals: _ArrayLike,
+        *,
+        tol: float | None = None,
+        max_iter: int | None = None,
+        obstacles: _ArrayLike | None = None,
+    ) -> npt.NDArray[np.bool_]: ...
     def solve_trajectory(
         self,
         goals: _ArrayLike,

@@ -1,7 +1,8 @@
 //! Python bindings of `trunk-kinematics`: conversion ([`convert`]), error mapping
 //! ([`errors`]), one file per concept: [`robot`] (construction, forward kinematics),
 //! [`geometric`] (the geometric step), [`files`] (robot files, URDF, pickling),
-//! [`solve`] (end-effector IK, trajectories, parallel batches). Each adds its
+//! [`solve`] (end-effector IK, trajectories, parallel batches), [`workspace`] (sampled
+//! workspace, reachability of goal sets). Each adds its
 //! own `#[pymethods]` block to `Robot`. No mathematics lives here.
 
 use pyo3::prelude::*;
@@ -12,6 +13,7 @@ mod files;
 mod geometric;
 mod robot;
 mod solve;
+mod workspace;
 
 /// The compiled core of the `trunk_kinematics` package.
 #[pymodule]

@@ -24,7 +24,7 @@ fn parse_method(method: &str) -> PyResult<Method> {
 }
 
 /// Build [`SolveOptions`] from the keyword arguments shared by every solve entry point.
-fn options(
+pub(crate) fn options(
     method: &str,
     direction: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,

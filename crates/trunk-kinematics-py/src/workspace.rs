@@ -1,0 +1,100 @@
+//! Workspace analysis from Python: `Robot.workspace` (sampled end effectors or link ends) and
+//! `Robot.reachable` (which goals of a set the solver reaches). Both release the GIL.
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyBool;
+use trunk_kinematics::Vec3;
+use trunk_kinematics::workspace::MAX_POINTS;
+
+use crate::convert::rows3;
+use crate::errors::detached;
+use crate::robot::{PyRobot, array};
+use crate::solve::options;
+
+/// A non-negative integer argument (not a bool), as `u64`, with a `ValueError` otherwise.
+fn integer(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<u64> {
+    let bad = || {
+        let shown = obj
+            .repr()
+            .map(|r| r.to_string())
+            .unwrap_or_else(|_| "?".into());
+        PyValueError::new_err(format!("{name}: expected {what}, got {shown}"))
+    };
+    if obj.is_instance_of::<PyBool>() {
+        return Err(bad());
+    }
+    let index = obj.call_method0("__index__").map_err(|_| bad())?;
+    index.extract::<u64>().map_err(|_| bad())
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Sample the workspace: ``samples`` random configurations within the joint limits (each
+    /// angle uniform in its ``angle_limits``, else in [-pi, pi); a link whose bend exceeds its
+    /// bend limit is resampled), through forward kinematics. Returns the end effectors
+    /// (samples, 3), or with ``links=True`` every link end (samples, n+1, 3). Deterministic for
+    /// a ``seed`` (``None`` means 0) whatever the number of threads; GIL released.
+    #[pyo3(signature = (samples, seed=None, links=false))]
+    fn workspace<'py>(
+        &self,
+        py: Python<'py>,
+        samples: &Bound<'py, PyAny>,
+        seed: Option<&Bound<'py, PyAny>>,
+        links: bool,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let what = format!("a positive integer of at most {MAX_POINTS}");
+        let count = integer(samples, "samples", &what)?;
+        if count == 0 || count > MAX_POINTS as u64 {
+            return Err(PyValueError::new_err(format!(
+                "samples: expected {what}, got {count}"
+            )));
+        }
+        let count = count as usize;
+        let seed = match seed {
+            None => 0,
+            Some(s) => integer(s, "seed", "an integer in [0, 2**64) or None")?,
+        };
+        let robot = &self.inner;
+        let n = robot.len();
+        if links {
+            let ws = detached(py, || robot.workspace_links(count, seed))?;
+            let flat = ws.links.unwrap_or_default();
+            let flat: Vec<f64> = flat.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+            Ok(array(py, flat, &[count, n + 1, 3]).into_any())
+        } else {
+            let ws = detached(py, || robot.workspace(count, seed))?;
+            let flat: Vec<f64> = ws.ends.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+            Ok(array(py, flat, &[count, 3]).into_any())
+        }
+    }
+
+    /// Which ``goals`` (k, 3) the geometric solver reaches: each solved independently, in
+    /// parallel, from the neutral start (zero angles, clamped into any angle limits); ``True``
+    /// iff the status is "converged" (FK of the solution within ``tol`` of the goal, no
+    /// obstacle entered). ``False``: out of reach, blocked, or not found within ``max_iter``.
+    /// ``obstacles`` (m, 4): spheres (centre xyz, radius). Returns a bool array (k,).
+    #[pyo3(signature = (goals, *, tol=None, max_iter=None, obstacles=None))]
+    fn reachable<'py>(
+        &self,
+        py: Python<'py>,
+        goals: &Bound<'py, PyAny>,
+        tol: Option<f64>,
+        max_iter: Option<&Bound<'py, PyAny>>,
+        obstacles: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let goals: Vec<Vec3> = rows3(goals, "goals", None)?
+            .into_iter()
+            .map(Vec3::from)
+            .collect();
+        let max_iter = match max_iter {
+            None => None,
+            Some(m) => Some(integer(m, "max_iter", "a non-negative integer or None")? as usize),
+        };
+        let opts = options("geometric", None, obstacles, tol, max_iter)?;
+        let robot = &self.inner;
+        let ok = detached(py, || robot.reachable(&goals, &opts))?;
+        let k = ok.len();
+        Ok(array(py, ok, &[k]).into_any())
+    }
+}
