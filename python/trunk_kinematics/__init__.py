@@ -1,7 +1,8 @@
 """Kinematics of trunk-like robots with spherical piezo actuators.
 
 The classes come from the compiled core (``trunk_kinematics._core``); see ``Robot``.
-``plot`` and ``animate`` draw a robot with matplotlib (``pip install trunk-kinematics[plot]``).
+``plot``, ``animate`` and ``plot_workspace`` draw a robot or its workspace with matplotlib
+(``pip install trunk-kinematics[plot]``).
 
 >>> import numpy as np, trunk_kinematics as tk
 >>> robot = tk.Robot(lengths=[10.0, 15.0], actions=["inverse", "direct"])
@@ -19,7 +20,7 @@ from trunk_kinematics._core import (
     TrunkKinematicsError,
     __version__,
 )
-from trunk_kinematics.plot import animate, plot
+from trunk_kinematics.plot import animate, plot, plot_workspace
 
 __all__ = [
     "STATUS_NAMES",
@@ -32,4 +33,5 @@ __all__ = [
     "__version__",
     "animate",
     "plot",
+    "plot_workspace",
 ]

@@ -7,6 +7,9 @@ Links are drawn as segments between their ends ``p_0 .. p_n`` (the kinematic lin
 link is drawn as its chord), joints as markers, the base frame as three short axes (x red,
 y green, z blue), an optional goal as a star and optional obstacles, rows ``(x, y, z, radius)``,
 as spheres. The three axes always have equal scales.
+
+``plot_workspace`` draws a sampled workspace (``Robot.workspace``): a 3-D point cloud of end
+effectors, or a 2-D density histogram of the samples in a slab around a coordinate plane.
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ if TYPE_CHECKING:
 Axes3D = Any
 Line3D = Any
 
-__all__ = ["animate", "plot"]
+__all__ = ["animate", "plot", "plot_workspace"]
 
 _INSTALL = "plotting needs matplotlib and pillow: pip install trunk-kinematics[plot]"
 _Array = npt.NDArray[np.float64]
@@ -250,3 +253,94 @@ def animate(
     finally:
         plt.close(fig)
     return out
+
+
+_PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
+
+
+def _positive_int(value: object, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value <= 0:
+        raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+    return int(value)
+
+
+def plot_workspace(
+    robot: Robot,
+    samples: int = 20000,
+    seed: int | None = None,
+    ax: Axes | None = None,
+    kind: str = "cloud",
+    plane: str = "xz",
+    *,
+    thickness: float | None = None,
+    offset: float = 0.0,
+    bins: int = 80,
+) -> Axes:
+    """Draw the workspace of ``robot`` sampled by ``robot.workspace(samples, seed)``.
+
+    ``kind="cloud"``: the sampled end effectors as a 3-D point cloud with the base frame, equal
+    scales (``ax`` 3-D Axes, or None for a new figure). ``kind="slice"``: a 2-D density
+    histogram (``bins`` per side, a colour bar of sample counts) of the end effectors within
+    ``thickness / 2`` of the ``plane`` ("xy", "xz" or "yz") shifted by ``offset`` along its
+    normal; ``thickness`` defaults to 5 % of the total length (``ax`` 2-D Axes, or None). Returns
+    the Axes. Bad input raises ``ValueError``; a missing matplotlib raises ``ImportError``.
+    """
+    robot = _robot(robot)
+    samples = _positive_int(samples, "samples")
+    bins = _positive_int(bins, "bins")
+    if kind not in ("cloud", "slice"):
+        raise ValueError(f'kind: expected "cloud" or "slice", got {kind!r}')
+    if plane not in _PLANES:
+        raise ValueError(f'plane: expected "xy", "xz" or "yz", got {plane!r}')
+    width = 0.05 * robot.total_length if thickness is None else thickness
+    if isinstance(width, bool) or not isinstance(width, int | float) or not width > 0:
+        raise ValueError(f"thickness: expected a positive number, got {thickness!r}")
+    if not math.isfinite(width):
+        raise ValueError(f"thickness: expected a positive number, got {thickness!r}")
+    if isinstance(offset, bool) or not isinstance(offset, int | float):
+        raise ValueError(f"offset: expected a finite number, got {offset!r}")
+    if not math.isfinite(offset):
+        raise ValueError(f"offset: expected a finite number, got {offset!r}")
+    if ax is not None and (getattr(ax, "name", None) == "3d") != (kind == "cloud"):
+        want = "3-D" if kind == "cloud" else "2-D"
+        raise ValueError(f"ax: kind={kind!r} draws on {want} Axes, got {type(ax).__name__}")
+    ends = robot.workspace(samples, seed)
+    plt = _require_matplotlib()
+    if kind == "cloud":
+        if ax is None:
+            ax = plt.figure(figsize=(6.0, 6.0)).add_subplot(projection="3d")
+        cloud: Axes3D = ax
+        _scene(cloud, robot, None, np.zeros((0, 4)))
+        size = 1.0 if samples > 5000 else 4.0
+        cloud.scatter(ends[:, 0], ends[:, 1], ends[:, 2], s=size, alpha=0.3, c="tab:blue")
+        _set_equal(cloud, _extent(robot, ends, None, np.zeros((0, 4))))
+        cloud.set_title(f"workspace: {samples} sampled end effectors")
+        drawn: Axes = cloud
+        return drawn
+    u, v, normal = _PLANES[plane]
+    inside = np.abs(ends[:, normal] - offset) <= width / 2.0
+    if not inside.any():
+        raise ValueError(
+            f"no sample within {width:g} of the {plane} plane at {offset:g}: raise samples or "
+            "thickness"
+        )
+    if ax is None:
+        ax = plt.figure(figsize=(6.0, 5.0)).add_subplot()
+    flat: Any = ax
+    reach = robot.total_length
+    edges = np.linspace(-reach, reach, bins + 1)
+    *_, image = flat.hist2d(
+        ends[inside, u], ends[inside, v], bins=[edges, edges], cmin=1, cmap="viridis"
+    )
+    flat.figure.colorbar(image, ax=flat, label="samples")
+    flat.plot([0.0], [0.0], marker="+", color="tab:red", markersize=10, linestyle="")
+    flat.set_aspect("equal")
+    unit = f" ({robot.units})" if robot.units else ""
+    flat.set_xlabel(f"{plane[0]}{unit}")
+    flat.set_ylabel(f"{plane[1]}{unit}")
+    axis = "xyz"[normal]
+    flat.set_title(
+        f"workspace slice |{axis} - {offset:g}| <= {width / 2:g}: {inside.sum()} samples"
+    )
+    drawn = flat
+    return drawn
