@@ -86,7 +86,7 @@ def test_demo_rejects_a_bad_output(capsys: pytest.CaptureFixture[str]) -> None:
     assert_one_error_line(capsys, "no/such/dir/demo.png")
 
 
-@pytest.mark.parametrize("command", ["demo", "export-urdf", "fk"])
+@pytest.mark.parametrize("command", ["demo", "export-urdf", "fk", "solve", "trajectory"])
 def test_every_command_has_help(command: str, capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as exc:
         main([command, "--help"])
@@ -227,3 +227,194 @@ def test_fk_rejects_bad_angle_files(
     assert main(["fk", "--robot", str(TABLE1), "--angles", str(path)]) == 2
     assert_one_error_line(capsys, *parts)
     assert capsys.readouterr().out == ""
+
+
+# --- solve and trajectory ----------------------------------------------------------------
+
+
+def helix(k: int) -> np.ndarray:
+    s = np.linspace(0.0, 1.0, k)[:, None]
+    return np.hstack([2.1 * np.cos(2 * np.pi * s), 2.1 * np.sin(2 * np.pi * s), 2.7 + s])
+
+
+def read_solution_csv(text: str, n: int, steps: bool) -> tuple[list[str], np.ndarray]:
+    lines = text.strip().splitlines()
+    header = lines[0].split(",")
+    first = ["step"] if steps else []
+    assert header[: len(first) + 6] == [
+        *first,
+        *["goal_x", "goal_y", "goal_z", "status", "error", "iterations"],
+    ]
+    assert header[-1] == f"t{n}_z" and len(header) == len(first) + 6 + 3 * n
+    cells = [line.split(",") for line in lines[1:]]
+    k = len(first)
+    status = [row[k + 3] for row in cells]
+    numbers = np.array([[float(v) for j, v in enumerate(row) if j != k + 3] for row in cells])
+    return status, numbers
+
+
+@pytest.mark.parametrize("layout", ["npy", "one_npy", "csv", "csv_header"])
+def test_solve_reads_goals_and_matches_solve_batch(
+    layout: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot = tk.Robot.load(TABLE1)
+    goals = np.vstack([helix(5), [[0.0, 0.0, 10.0]]])  # the last one is out of reach
+    if layout == "one_npy":
+        goals = goals[:1]
+    path = tmp_path / ("goals.csv" if layout.startswith("csv") else "goals.npy")
+    if layout.startswith("csv"):
+        header = "x,y,z\n" if layout == "csv_header" else "# goals\n"
+        path.write_text(header + table1_csv_text(goals) + "\n")
+    else:
+        np.save(path, goals[0] if layout == "one_npy" else goals)
+    assert main(["solve", "--robot", str(TABLE1), "--goals", str(path)]) == 0
+    status, numbers = read_solution_csv(capsys.readouterr().out, 6, steps=False)
+    want = robot.solve_batch(goals, np.zeros((6, 3)))
+    assert status == [tk.STATUS_NAMES[c] for c in want.status]
+    np.testing.assert_array_equal(numbers[:, :3], goals)
+    np.testing.assert_array_equal(numbers[:, 3], want.error)
+    np.testing.assert_array_equal(numbers[:, 4], want.iterations)
+    np.testing.assert_array_equal(numbers[:, 5:], want.angles.reshape(len(goals), -1))
+    if layout != "one_npy":
+        assert status[-1] == "unreachable" and status[0] == "converged"
+
+
+def test_solve_options_and_npz_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    robot = tk.Robot.load(TABLE1)
+    goals = helix(4)
+    np.save(tmp_path / "g.npy", goals)
+    start = np.full((6, 3), 0.1)
+    np.save(tmp_path / "start.npy", start)
+    argv = ["solve", "--robot", str(TABLE1), "--goals", "g.npy", "--start", "start.npy"]
+    argv += ["--method", "dls", "--tol", "1e-6", "--max-iter", "50", "-o", "out.npz"]
+    assert main(argv) == 0
+    assert capsys.readouterr().out == "4 goals: 4 converged; written to out.npz\n"
+    want = robot.solve_batch(goals, start, method="dls", tol=1e-6, max_iter=50)
+    with np.load(tmp_path / "out.npz") as out:
+        np.testing.assert_array_equal(out["goals"], goals)
+        np.testing.assert_array_equal(out["angles"], want.angles)
+        np.testing.assert_array_equal(out["status"], want.status)
+        np.testing.assert_array_equal(out["error"], want.error)
+        assert out["status_names"].tolist() == tk.STATUS_NAMES
+    assert main([*argv[:-1], "out.csv"]) == 0
+    status, numbers = read_solution_csv((tmp_path / "out.csv").read_text(), 6, steps=False)
+    np.testing.assert_array_equal(numbers[:, 5:], want.angles.reshape(4, -1))
+
+
+def test_trajectory_matches_solve_trajectory(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot = tk.Robot.load(TABLE1)
+    goals = helix(50)
+    np.save(tmp_path / "g.npy", goals)
+    start = tk.Robot.table1_angles()
+    (tmp_path / "start.csv").write_text(table1_csv_text(start[None]) + "\n")
+    argv = ["trajectory", "--robot", str(TABLE1), "--goals", "g.npy", "--start", "start.csv"]
+    assert main(argv) == 0
+    status, numbers = read_solution_csv(capsys.readouterr().out, 6, steps=True)
+    want = robot.solve_trajectory(goals, start)
+    np.testing.assert_array_equal(numbers[:, 0], np.arange(50))
+    assert status == [tk.STATUS_NAMES[c] for c in want.status]
+    np.testing.assert_array_equal(numbers[:, 6:], want.angles.reshape(50, -1))
+    assert main([*argv, "-o", "t.npz", "--progress"]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == "50 goals: 50 converged; written to t.npz\n"
+    with np.load(tmp_path / "t.npz") as out:
+        np.testing.assert_array_equal(out["angles"], want.angles)
+        np.testing.assert_array_equal(out["corrections"], want.corrections)
+
+
+def test_trajectory_progress_without_tqdm_is_a_note(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    np.save(tmp_path / "g.npy", helix(3))
+    argv = ["trajectory", "--robot", str(TABLE1), "--goals", "g.npy", "--progress"]
+    assert main([*argv, "-o", "t.csv"]) == 0
+    assert capsys.readouterr().err == "note: --progress needs tqdm: pip install tqdm\n"
+    assert (tmp_path / "t.csv").read_text().count("\n") == 4
+
+
+@pytest.mark.parametrize("command", ["solve", "trajectory"])
+def test_solve_commands_have_help(command: str, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main([command, "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert f"usage: trunk-kinematics {command}" in out and "--goals" in out and "--method" in out
+
+
+@pytest.mark.parametrize("command", ["solve", "trajectory"])
+@pytest.mark.parametrize(
+    ("extra", "files", "parts"),
+    [
+        ([], {}, ["the following arguments are required: --goals"]),
+        (["--goals", "none.npy"], {}, ["none.npy"]),
+        (["--goals", "g.txt"], {"g.txt": "1,2,3"}, ["--goals: g.txt: expected a .npy or .csv"]),
+        (["--goals", "g.csv"], {"g.csv": "1,2\n"}, ["goals of shape (1, 2)"]),
+        (["--goals", "g.csv"], {"g.csv": "1,2,nan\n"}, ["goal 1 is not finite"]),
+        (["--goals", "g.csv"], {"g.csv": "# none\n"}, ["no rows of goals"]),
+        (["--goals", "g.npy"], {"g.npy": np.zeros((2, 2, 3))}, ["goals of shape (2, 2, 3)"]),
+        (["--goals", "g.csv", "--method", "newton"], {"g.csv": "1,2,3\n"}, ["invalid choice"]),
+        (["--goals", "g.csv", "--tol", "-1"], {"g.csv": "1,2,3\n"}, ["tol: must be positive"]),
+        (["--goals", "g.csv", "--tol", "x"], {"g.csv": "1,2,3\n"}, ["--tol: invalid float"]),
+        (["--goals", "g.csv", "--max-iter", "-3"], {"g.csv": "1,2,3\n"}, ["non-negative"]),
+        (["--goals", "g.csv", "-o", "out.json"], {"g.csv": "1,2,3\n"}, [".csv or .npz"]),
+        (["--goals", "g.csv", "--start", "s.csv"], {"g.csv": "1,2,3\n"}, ["s.csv"]),
+        (
+            ["--goals", "g.csv", "--start", "s.npy"],
+            {"g.csv": "1,2,3\n", "s.npy": np.zeros((2, 6, 3))},
+            ["--start needs one configuration, got 2"],
+        ),
+        (
+            ["--goals", "g.csv", "--start", "s.npy"],
+            {"g.csv": "1,2,3\n", "s.npy": np.zeros((5, 3))},
+            ["do not fit a robot of 6 links"],
+        ),
+    ],
+)
+def test_solve_commands_reject_bad_input(
+    command: str,
+    extra: list[str],
+    files: dict[str, object],
+    parts: list[str],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    for name, content in files.items():
+        if isinstance(content, np.ndarray):
+            np.save(tmp_path / name, content)
+        else:
+            (tmp_path / name).write_text(str(content))
+    try:
+        code = main([command, "--robot", str(TABLE1), *extra])
+    except SystemExit as exc:  # usage errors, from argparse
+        code = exc.code  # type: ignore[assignment]
+    assert code == 2
+    assert_one_error_line(capsys, *parts)
+    assert capsys.readouterr().out == ""
+
+
+# --- the demo's IK and trajectory ------------------------------------------------------------
+
+
+def test_demo_solves_a_goal_and_a_trajectory(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["demo"]) == 0
+    out = capsys.readouterr().out
+    assert "End-effector IK for the Table 1 robot: goal (1.5, -2, 3)" in out
+    assert "status converged, error" in out
+    assert "Goal trajectory for the Table 1 robot: 200 goals" in out
+    assert "200 steps: 200 converged" in out
+    robot = tk.Robot.paper_six_link(1.0)
+    sol = robot.solve([1.5, -2.0, 3.0], tk.Robot.table1_angles())
+    assert f"iterations {sol.iterations}" in out
+    assert "-0.0000" not in out
+
+
+def test_demo_animate_writes_a_gif(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    pytest.importorskip("matplotlib", reason="matplotlib not installed")
+    pytest.importorskip("PIL", reason="pillow not installed")
+    assert main(["demo", "--animate", "--output", "pic.png"]) == 0
+    assert is_png(tmp_path / "pic.png")
+    assert (tmp_path / "pic.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+    assert "animation of the trajectory: pic.gif" in capsys.readouterr().out

@@ -1,23 +1,25 @@
 """The ``trunk-kinematics`` command line.
 
 ``demo`` (the paper's robots, and a picture ``demo.png``), ``export-urdf`` (a robot file as
-URDF) and ``fk`` (forward kinematics of angles from a .npy or .csv file). Bad input exits with
+URDF), ``fk`` (forward kinematics of angles from a .npy or .csv file), ``solve`` (independent
+end-effector goals) and ``trajectory`` (a warm-started goal trajectory). Bad input exits with
 code 2 and one line ``trunk-kinematics: error: ...`` on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 import numpy.typing as npt
 
-from trunk_kinematics import Robot, plot
+from trunk_kinematics import STATUS_NAMES, Robot, Trajectory, animate, plot
 
 PROG = "trunk-kinematics"
 
@@ -38,8 +40,10 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[object]]) -> str:
 
 
 def demo(args: argparse.Namespace) -> int:
-    """Forward kinematics of the paper's six-link robot (Table 1), then one geometric step;
-    the robot's picture goes to ``args.output``."""
+    """Forward kinematics of the paper's six-link robot (Table 1), one geometric step (Table 2),
+    an end-effector goal and a goal trajectory for the Table 1 robot; the robot at the end of
+    the trajectory, with the goal path, goes to ``args.output`` (and an animation of the
+    trajectory next to it with ``args.animate``)."""
     robot = Robot.paper_six_link(1.0)
     angles = Robot.table1_angles()
     pose = robot.fk(angles)
@@ -73,24 +77,108 @@ def demo(args: argparse.Namespace) -> int:
             print(f"{len(branches)} (correct_all); its FK error is also at rounding level:")
             err = np.abs(two.fk(b.angles).projections - desired).max()
             print(f"  corrections {np.array2string(b.corrections, precision=3)}, error {err:.2e}")
-    _demo_picture(robot, angles, Path(args.output))
+    output = Path(args.output)
+    if output.suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise ValueError(f"--output: {output}: expected a .png, .svg or .pdf file name")
+    _demo_goal(robot, angles)
+    goals, motion = _demo_trajectory(robot, angles)
+    _demo_picture(robot, motion, goals, output, args.animate)
     return 0
 
 
-def _demo_picture(robot: Robot, angles: npt.NDArray[np.float64], output: Path) -> None:
-    """The Table 1 robot drawn with ``trunk_kinematics.plot``, or a note without matplotlib."""
+DEMO_GOAL = (1.5, -2.0, 3.0)
+DEMO_STEPS = 200
+
+
+def _demo_goal(robot: Robot, angles: npt.NDArray[np.float64]) -> None:
+    """One end-effector goal for the Table 1 robot, from the tightened position."""
+    sol = robot.solve(DEMO_GOAL, angles)
+    goal = ", ".join(f"{v:g}" for v in DEMO_GOAL)
+    print(f"\nEnd-effector IK for the Table 1 robot: goal ({goal}) from the tightened position")
+    print("(geometric method: backbone, then one geometric step)\n")
+    print(f"status {sol.status}, error {sol.error:.1e}, iterations {sol.iterations}")
+    c = sol.corrections
+    rows = [
+        (i + 1, *np.degrees(sol.angles[i]).tolist(), int(c[i, 2]), float(c[i, 0]), float(c[i, 1]))
+        for i in range(robot.n)
+    ]
+    print(_table(["joint", "tx (deg)", "ty (deg)", "tz (deg)", "S", "fx (rad)", "fy (rad)"], rows))
+    end = robot.fk(sol.angles).end
+    print(f"\nFK of the solution: {np.array2string(end, precision=6)}")
+
+
+def demo_goals(robot: Robot, angles: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The demo's goal path: a widening helix of ``DEMO_STEPS`` goals, one and a half turns up
+    to radius 1.4 and 3.5 higher, starting at the end effector of ``angles``."""
+    start = robot.fk(angles).end
+    s = np.linspace(0.0, 1.0, DEMO_STEPS)
+    radius = 1.4 * s
+    turn = 3.0 * np.pi * s
+    return np.stack(
+        [start[0] + radius * np.cos(turn), start[1] + radius * np.sin(turn), start[2] + 3.5 * s],
+        axis=1,
+    )
+
+
+def _demo_trajectory(
+    robot: Robot, angles: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """A goal trajectory for the Table 1 robot, warm-started from the tightened position."""
+    goals = demo_goals(robot, angles)
+    traj = robot.solve_trajectory(goals, angles)
+    motion = np.concatenate([angles[None], traj.angles])
+    change = np.abs(np.diff(motion, axis=0)).max(axis=(1, 2))
+    print(
+        f"\nGoal trajectory for the Table 1 robot: {DEMO_STEPS} goals on a widening helix from "
+        "the tightened\nposition, each step warm-started from the previous solution:\n"
+    )
+    rows = []
+    for k in [0, 1, 50, 100, 150, DEMO_STEPS - 1]:
+        goal = ", ".join(_num(float(v)) for v in goals[k])
+        status = STATUS_NAMES[traj.status[k]]
+        rows.append((k, f"({goal})", status, f"{traj.error[k]:.1e}", float(change[k])))
+    print(_table(["step", "goal", "status", "error", "max |dt| (rad)"], rows))
+    counts = np.bincount(traj.status, minlength=len(STATUS_NAMES))
+    summary = ", ".join(f"{c} {n}" for c, n in zip(counts, STATUS_NAMES, strict=True) if c)
+    biggest = f"largest joint change in one step {change.max():.3f} rad"
+    print(f"\n{DEMO_STEPS} steps: {summary}; {biggest}")
+    print("(activation angles move fastest where bends cross 90 degrees, the correction's")
+    print("singularity: the tightened position starts at bends of 154 degrees)")
+    return goals, traj.angles
+
+
+def _demo_picture(
+    robot: Robot,
+    motion: npt.NDArray[np.float64],
+    goals: npt.NDArray[np.float64],
+    output: Path,
+    animation: bool,
+) -> None:
+    """The Table 1 robot at the end of the trajectory with the goal path (``tk.plot``), and
+    optionally an animation of the trajectory; a note instead without matplotlib."""
     try:
         from matplotlib.figure import Figure
     except ImportError:
         print(f"\nnote: {output} not written: pip install trunk-kinematics[plot] for pictures")
         return
-    if output.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ValueError(f"--output: {output}: expected a .png, .svg or .pdf file name")
     figure = Figure(figsize=(6.0, 6.0), dpi=100)
-    ax = plot(robot, angles, ax=figure.add_subplot(projection="3d"))
-    ax.set_title("The paper's six-link robot, tightened position (Table 1)")
+    ax = plot(robot, motion[-1], ax=figure.add_subplot(projection="3d"), goal=goals[-1])
+    path: Any = ax
+    path.plot(goals[:, 0], goals[:, 1], goals[:, 2], color="tab:orange", linewidth=1.0)
+    extent = np.concatenate([goals, robot.fk(motion[-1]).positions, np.zeros((1, 3))])
+    low, high = extent.min(axis=0), extent.max(axis=0)
+    center, half = (low + high) / 2.0, float((high - low).max()) / 2.0 * 1.05
+    path.set_xlim(center[0] - half, center[0] + half)
+    path.set_ylim(center[1] - half, center[1] + half)
+    path.set_zlim(center[2] - half, center[2] + half)
+    ax.set_title("The paper's six-link robot (Table 1) after a helix of goals")
     figure.savefig(output)
-    print(f"\npicture of the Table 1 robot: {output}")
+    print(f"\npicture of the Table 1 robot: {output} (end of the trajectory, with the goal path)")
+    if animation:
+        movie = output.with_suffix(".gif")
+        frames = motion[:: max(1, len(motion) // 60)]
+        animate(robot, frames, movie, fps=20, goal=goals[-1])
+        print(f"animation of the trajectory: {movie}")
 
 
 def export_urdf(args: argparse.Namespace) -> int:
@@ -105,7 +193,7 @@ def export_urdf(args: argparse.Namespace) -> int:
     return 0
 
 
-def _read_csv(path: Path) -> npt.NDArray[np.float64]:
+def _read_csv(path: Path, what: str = "angles") -> npt.NDArray[np.float64]:
     """Rows of numbers separated by commas; blank lines, ``#`` comments and one header skipped."""
     try:
         content = path.read_text(encoding="utf-8")
@@ -129,31 +217,36 @@ def _read_csv(path: Path) -> npt.NDArray[np.float64]:
                 f"{path}, line {number}: {len(rows[-1])} columns, the first row has {len(rows[0])}"
             )
     if not rows:
-        raise ValueError(f"{path}: no rows of angles")
+        raise ValueError(f"{path}: no rows of {what}")
     return np.array(rows, dtype=np.float64)
 
 
-def read_angles(path: Path, n: int) -> npt.NDArray[np.float64]:
+def _read_numbers(path: Path, option: str, what: str) -> npt.NDArray[np.float64]:
+    """The numbers of a .csv (rows, see ``_read_csv``) or .npy file, as float64."""
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        return _read_csv(path, f"{what}s")
+    if suffix != ".npy":
+        raise ValueError(f"{option}: {path}: expected a .npy or .csv file")
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such {what} file")
+    try:
+        loaded = np.load(path, allow_pickle=False)
+    except Exception as err:
+        raise ValueError(f"{path}: not a numpy .npy file ({err})") from None
+    if loaded.dtype.kind not in "iuf":
+        raise ValueError(f"{path}: expected numbers, got dtype {loaded.dtype}")
+    values: npt.NDArray[np.float64] = loaded.astype(np.float64)
+    return values
+
+
+def read_angles(path: Path, n: int, option: str = "--angles") -> npt.NDArray[np.float64]:
     """Angles for a robot of ``n`` links from a .npy or .csv file, as a batch (B, n, 3).
 
     A .npy file holds (n, 3), (B, n, 3) or (B, 3n); a .csv file one configuration per row, the
     3n numbers ``t1_x, t1_y, t1_z, t2_x, ...``.
     """
-    suffix = path.suffix.lower()
-    if suffix == ".csv":
-        values = _read_csv(path)
-    elif suffix == ".npy":
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: no such angle file")
-        try:
-            loaded = np.load(path, allow_pickle=False)
-        except Exception as err:
-            raise ValueError(f"{path}: not a numpy .npy file ({err})") from None
-        if loaded.dtype.kind not in "iuf":
-            raise ValueError(f"{path}: expected numbers, got dtype {loaded.dtype}")
-        values = loaded.astype(np.float64)
-    else:
-        raise ValueError(f"--angles: {path}: expected a .npy or .csv file")
+    values = _read_numbers(path, option, "angle")
     if values.shape == (n, 3):
         values = values[None]
     elif values.ndim == 2 and values.shape[1] == 3 * n:
@@ -166,6 +259,119 @@ def read_angles(path: Path, n: int) -> npt.NDArray[np.float64]:
     return values
 
 
+def read_goals(path: Path) -> npt.NDArray[np.float64]:
+    """End-effector goals (k, 3) from a .npy of shape (k, 3) or (3,), or a .csv with one goal
+    ``x, y, z`` per row."""
+    values = _read_numbers(path, "--goals", "goal")
+    if values.shape == (3,):
+        values = values[None]
+    if values.ndim != 2 or values.shape[1] != 3 or len(values) == 0:
+        raise ValueError(f"{path}: goals of shape {values.shape}: expected (k, 3), x, y, z per row")
+    if not np.isfinite(values).all():
+        row = int(np.argwhere(~np.isfinite(values))[0, 0])
+        raise ValueError(f"{path}: goal {row + 1} is not finite: {values[row].tolist()}")
+    return values
+
+
+def read_start(path: str | None, robot: Robot) -> npt.NDArray[np.float64]:
+    """The start angles (n, 3) of ``--start`` (one configuration), or zeros."""
+    if path is None:
+        return np.zeros((robot.n, 3))
+    start = read_angles(Path(path), robot.n, "--start")
+    if len(start) != 1:
+        raise ValueError(f"{path}: --start needs one configuration, got {len(start)}")
+    first: npt.NDArray[np.float64] = start[0]
+    return first
+
+
+def _output(value: str | None) -> Path | None:
+    output = None if value is None else Path(value)
+    if output is not None and output.suffix.lower() not in (".csv", ".npz"):
+        raise ValueError(f"-o: {output}: expected a .csv or .npz file name")
+    return output
+
+
+def _write_solutions(
+    output: Path | None,
+    robot: Robot,
+    goals: npt.NDArray[np.float64],
+    result: Trajectory,
+    steps: bool,
+) -> None:
+    """CSV rows ``[step,] goal_x, goal_y, goal_z, status, error, iterations, t1_x, ...`` (to
+    standard output or ``output``), or the arrays to a .npz."""
+    if output is not None and output.suffix.lower() == ".npz":
+        np.savez(
+            output,
+            goals=goals,
+            angles=result.angles,
+            corrections=result.corrections,
+            error=result.error,
+            iterations=result.iterations,
+            status=result.status,
+            status_names=np.array(STATUS_NAMES),
+        )
+        return
+    angle_names = [f"t{i + 1}_{a}" for i in range(robot.n) for a in "xyz"]
+    header = ["goal_x", "goal_y", "goal_z", "status", "error", "iterations", *angle_names]
+    lines = [",".join((["step"] if steps else []) + header)]
+    angles = result.angles.reshape(len(goals), -1)
+    for k, goal in enumerate(goals):
+        cells = [repr(float(v)) for v in goal]
+        cells += [STATUS_NAMES[result.status[k]], repr(float(result.error[k]))]
+        cells += [str(int(result.iterations[k]))] + [repr(float(v)) for v in angles[k]]
+        lines.append(",".join(([str(k)] if steps else []) + cells))
+    text = "\n".join(lines) + "\n"
+    if output is None:
+        sys.stdout.write(text)
+    else:
+        output.write_text(text, encoding="utf-8")
+
+
+def _summary(result: Trajectory) -> str:
+    counts = np.bincount(result.status, minlength=len(STATUS_NAMES))
+    parts = [f"{c} {name}" for c, name in zip(counts, STATUS_NAMES, strict=True) if c]
+    return f"{len(result.status)} goals: " + ", ".join(parts)
+
+
+def _solve_setup(
+    args: argparse.Namespace,
+) -> tuple[Path | None, Robot, npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    output = _output(args.output)
+    robot = Robot.load(args.robot)
+    goals = read_goals(Path(args.goals))
+    start = read_start(args.start, robot)
+    return output, robot, goals, start
+
+
+def solve(args: argparse.Namespace) -> int:
+    """Solve every goal of ``args.goals`` independently from the start angles (solve_batch)."""
+    output, robot, goals, start = _solve_setup(args)
+    result = robot.solve_batch(
+        goals, start, method=args.method, tol=args.tol, max_iter=args.max_iter
+    )
+    _write_solutions(output, robot, goals, result, steps=False)
+    if output is not None:
+        print(f"{_summary(result)}; written to {output}")
+    return 0
+
+
+def trajectory(args: argparse.Namespace) -> int:
+    """Solve the goals of ``args.goals`` as one trajectory, each step warm-started from the
+    previous one (solve_trajectory); ``--progress`` shows a tqdm bar when tqdm is installed."""
+    output, robot, goals, start = _solve_setup(args)
+    progress = bool(args.progress) and importlib.util.find_spec("tqdm") is not None
+    if args.progress and not progress:
+        print("note: --progress needs tqdm: pip install tqdm", file=sys.stderr)
+    result = robot.solve_trajectory(
+        goals, start, method=args.method, tol=args.tol, max_iter=args.max_iter, progress=progress
+    )
+    _write_solutions(output, robot, goals, result, steps=True)
+    if output is not None:
+        print(f"{_summary(result)}; written to {output}")
+    return 0
+
+
 def fk(args: argparse.Namespace) -> int:
     """Forward kinematics of every configuration in ``args.angles``.
 
@@ -173,9 +379,7 @@ def fk(args: argparse.Namespace) -> int:
     ``p0_x, p0_y, p0_z, ..., pn_z``. ``-o OUT.npz``: arrays ``angles`` (B, n, 3),
     ``positions`` (B, n+1, 3) and ``end`` (B, 3).
     """
-    output = None if args.output is None else Path(args.output)
-    if output is not None and output.suffix.lower() not in (".csv", ".npz"):
-        raise ValueError(f"-o: {output}: expected a .csv or .npz file name")
+    output = _output(args.output)
     robot = Robot.load(args.robot)
     angles = read_angles(Path(args.angles), robot.n)
     positions = robot.fk_batch(angles)
@@ -191,6 +395,17 @@ def fk(args: argparse.Namespace) -> int:
     else:
         output.write_text(text, encoding="utf-8")
     return 0
+
+
+def _count(text: str) -> int:
+    """A non-negative integer option value."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
 
 
 class _Parser(argparse.ArgumentParser):
@@ -219,10 +434,16 @@ def main(argv: Sequence[str] | None = None) -> int:
         "demo",
         help="run the demonstration on the paper's robots",
         description="Forward kinematics of the paper's six-link robot (Table 1), the geometric "
-        "step of Table 2, and a picture of the Table 1 robot (needs matplotlib).",
+        "step of Table 2, an end-effector goal and a goal trajectory for the Table 1 robot, and "
+        "a picture of the robot with the goal path (needs matplotlib).",
     )
     p.add_argument(
         "--output", default="demo.png", metavar="PNG", help="picture file (default: demo.png)"
+    )
+    p.add_argument(
+        "--animate",
+        action="store_true",
+        help="also write an animation of the trajectory (demo.gif, next to --output)",
     )
     p.set_defaults(func=demo)
 
@@ -251,6 +472,63 @@ def main(argv: Sequence[str] | None = None) -> int:
         "-o", "--output", metavar="OUT", help="OUT.csv or OUT.npz (default: CSV on standard output)"
     )
     p.set_defaults(func=fk)
+
+    for name, func, short, text in [
+        (
+            "solve",
+            solve,
+            "solve end-effector goals from a file, independently",
+            "Solve every end-effector goal of a file independently (in parallel) from the start "
+            "angles.",
+        ),
+        (
+            "trajectory",
+            trajectory,
+            "solve a goal trajectory from a file, warm-started",
+            "Solve the goals of a file as one trajectory, each step warm-started from the "
+            "previous solution (the first from the start angles).",
+        ),
+    ]:
+        p = commands.add_parser(
+            name,
+            help=short,
+            description=f"{text} Goals: a .npy of shape (k, 3) or a .csv with x, y, z per row. "
+            "Writes CSV rows "
+            + ("step, " if name == "trajectory" else "")
+            + "goal_x, goal_y, goal_z, status, error, iterations, t1_x, ..., tn_z (standard "
+            "output or -o OUT.csv), or arrays goals, angles, corrections, error, iterations, "
+            "status (codes into status_names) to -o OUT.npz.",
+        )
+        p.add_argument("--robot", required=True, metavar="FILE", help="robot file, .toml or .json")
+        p.add_argument("--goals", required=True, metavar="FILE", help="goals, .npy or .csv")
+        p.add_argument(
+            "--start",
+            metavar="FILE",
+            help="start angles, one configuration in .npy or .csv (default: zeros)",
+        )
+        p.add_argument(
+            "--method",
+            choices=["geometric", "rm", "dls"],
+            default="geometric",
+            help="solver (default: geometric)",
+        )
+        p.add_argument(
+            "--tol", type=float, metavar="T", help="tolerance, a length (default: 1e-9 of reach)"
+        )
+        p.add_argument(
+            "--max-iter", type=_count, metavar="N", help="iteration cap per goal (default: 1000)"
+        )
+        p.add_argument(
+            "-o",
+            "--output",
+            metavar="OUT",
+            help="OUT.csv or OUT.npz (default: CSV on standard output)",
+        )
+        if name == "trajectory":
+            p.add_argument(
+                "--progress", action="store_true", help="show a progress bar (needs tqdm)"
+            )
+        p.set_defaults(func=func)
 
     args = parser.parse_args(argv)
     try:
