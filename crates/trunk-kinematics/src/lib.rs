@@ -17,6 +17,7 @@ pub mod backbone;
 pub mod baselines;
 pub mod batch;
 pub mod error;
+mod fastmath;
 pub mod fk;
 #[cfg(feature = "serde")]
 pub mod format;

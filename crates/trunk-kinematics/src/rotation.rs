@@ -13,6 +13,7 @@ use std::str::FromStr;
 use nalgebra::Matrix3;
 
 use crate::error::{Error, Result};
+use crate::fastmath::{self, sin_cos_n};
 
 /// 3x3 matrix of `f64`, the rotation type used throughout the crate.
 pub type Mat3 = Matrix3<f64>;
@@ -70,9 +71,9 @@ pub fn rot(axis: Axis, a: f64) -> Mat3 {
 /// The paper's eq. 1 in closed form: `Rz(tz) Ry(ty) Rx(tx)`.
 #[inline]
 pub fn rpy(tx: f64, ty: f64, tz: f64) -> Mat3 {
-    let (s1, c1) = tx.sin_cos();
-    let (s2, c2) = ty.sin_cos();
-    let (s3, c3) = tz.sin_cos();
+    // All three sines and cosines at once (to about an ulp of `f64::sin_cos`); the fourth lane
+    // pads the batch to two SIMD pairs.
+    let ([s1, s2, s3, _], [c1, c2, c3, _]) = sin_cos_n([tx, ty, tz, 0.0]);
     Mat3::new(
         c3 * c2,
         c3 * s2 * s1 - s3 * c1,
@@ -92,13 +93,15 @@ pub fn rpy(tx: f64, ty: f64, tz: f64) -> Mat3 {
 /// the result reproduce `m` to rounding for every `tx`, including at gimbal lock
 /// (`cos ty = 0`), where `tx` is free and `tx_hint` is used for it.
 pub fn rpy_decompose_hint(m: &Mat3, tx_hint: f64) -> [f64; 3] {
-    let cy = m[(2, 1)].hypot(m[(2, 2)]);
-    let tx = if cy > 4.0 * f64::EPSILON {
-        m[(2, 1)].atan2(m[(2, 2)])
+    let (m21, m22) = (m[(2, 1)], m[(2, 2)]);
+    let cy = fastmath::hypot(m21, m22);
+    // (sin tx, cos tx) straight from the row (to rounding the same as from tx).
+    let (tx, s1, c1) = if cy > 4.0 * f64::EPSILON {
+        (m21.atan2(m22), m21 / cy, m22 / cy)
     } else {
-        tx_hint
+        let (s1, c1) = fastmath::sin_cos(tx_hint);
+        (tx_hint, s1, c1)
     };
-    let (s1, c1) = tx.sin_cos();
     let ty = (-m[(2, 0)]).atan2(c1 * m[(2, 2)] + s1 * m[(2, 1)]);
     let tz = (s1 * m[(0, 2)] - c1 * m[(0, 1)]).atan2(c1 * m[(1, 1)] - s1 * m[(1, 2)]);
     [tx, ty, tz]
@@ -160,6 +163,13 @@ impl ActivationOrder {
         if self.is_xyz() {
             return rpy(t[0], t[1], t[2]);
         }
+        self.matrix_general(t)
+    }
+
+    /// [`matrix`](Self::matrix) for any order, kept out of line so that the x-y-z fast path
+    /// stays small enough to inline into the FK loop.
+    #[inline(never)]
+    fn matrix_general(&self, t: &[f64; 3]) -> Mat3 {
         let [a, b, c] = self.axes;
         rot(c, t[c.index()]) * rot(b, t[b.index()]) * rot(a, t[a.index()])
     }
@@ -262,13 +272,13 @@ impl fmt::Display for ActivationOrder {
 
 /// Wrap an angle to `(-pi, pi]`.
 pub fn wrap(a: f64) -> f64 {
-    let w = a - TAU * (a / TAU).round();
+    let w = a - TAU * fastmath::round(a / TAU);
     if w <= -PI { w + TAU } else { w }
 }
 
 /// `a + 2 pi k` for the integer `k` that brings it nearest to `reference`.
 pub fn unwrap_near(a: f64, reference: f64) -> f64 {
-    a + TAU * ((reference - a) / TAU).round()
+    a + TAU * fastmath::round((reference - a) / TAU)
 }
 
 /// Rotation angle in `[0, pi]` of a rotation matrix (from its trace, clamped).

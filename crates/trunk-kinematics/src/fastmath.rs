@@ -1,0 +1,328 @@
+//! Sine and cosine together, branch-free, for the hot paths (FK, the geometric step).
+//!
+//! `f64::sin_cos` compiles to one call of the C library's `sincos`, which dispatches on the size
+//! of the argument and so cannot be vectorised. [`sin_cos_n`] evaluates several angles at once
+//! with the same arithmetic in every lane, which the compiler turns into SIMD code on the
+//! baseline target (SSE2 on x86-64, NEON on aarch64) without any target-feature flags.
+//!
+//! The method is the one of FreeBSD's / musl's `sin` and `cos` (also the `libm` crate's
+//! `sincos`): Cody–Waite reduction by `pi/2` in two rounds (good to 118 bits, the "medium"
+//! case of `__rem_pio2`, exact for `|x| < 2^20 pi/2`), then the `__kernel_sin` and
+//! `__kernel_cos` polynomials on `[-pi/4, pi/4]` with the reduction's tail. Both kernels are
+//! accurate to below one ulp, so the results agree with the C library to about one ulp
+//! (`tests` checks a maximum absolute difference of `1.2e-16` from `f64::sin_cos`, one ulp of
+//! values in `[0.5, 1)`). Arguments
+//! with `|x| >= LIMIT`, infinities and NaN go to `f64::sin_cos`.
+
+/// Largest `|x|` handled by the fast path (the reduction is exact up to `2^20 pi/2 ~ 1.6e6`).
+const LIMIT: f64 = 1.0e6;
+
+// The constants of FreeBSD's __rem_pio2 / __kernel_sin / __kernel_cos, as bit patterns (the
+// decimal values are checked against them in the tests).
+const TO_INT: f64 = 6755399441055744.0; // 1.5 * 2^52
+const INV_PIO2: f64 = f64::from_bits(0x3FE4_5F30_6DC9_C883); // 2 / pi
+const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000); // first 33 bits of pi / 2
+const PIO2_2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000); // next 33 bits
+const PIO2_2T: f64 = f64::from_bits(0x3BA3_198A_2E03_7073); // pi / 2 - PIO2_1 - PIO2_2
+
+// __kernel_sin
+const S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549);
+const S2: f64 = f64::from_bits(0x3F81_1111_1110_F8A6);
+const S3: f64 = f64::from_bits(0xBF2A_01A0_19C1_61D5);
+const S4: f64 = f64::from_bits(0x3EC7_1DE3_57B1_FE7D);
+const S5: f64 = f64::from_bits(0xBE5A_E5E6_8A2B_9CEB);
+const S6: f64 = f64::from_bits(0x3DE5_D93A_5ACF_D57C);
+
+// __kernel_cos
+const C1: f64 = f64::from_bits(0x3FA5_5555_5555_554C);
+const C2: f64 = f64::from_bits(0xBF56_C16C_16C1_5177);
+const C3: f64 = f64::from_bits(0x3EFA_01A0_19CB_1590);
+const C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD);
+const C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4);
+const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
+
+/// `(sin x, cos x)` for `|x| < LIMIT`, no branches (the result is garbage outside).
+#[inline(always)]
+fn kernel(x: f64) -> (f64, f64) {
+    // n = rint(x / (pi/2)); its low bits are the low bits of `t`'s mantissa.
+    let t = x * INV_PIO2 + TO_INT;
+    let q = t.to_bits();
+    let n = t - TO_INT;
+    // y0 + y1 = x - n pi/2 (two Cody–Waite rounds; n * PIO2_1 and n * PIO2_2 are exact).
+    let r1 = x - n * PIO2_1;
+    let w = n * PIO2_2;
+    let r = r1 - w;
+    let w = n * PIO2_2T - ((r1 - r) - w);
+    let y0 = r - w;
+    let y1 = (r - y0) - w;
+
+    // __kernel_sin(y0, y1, 1)
+    let z = y0 * y0;
+    let zz = z * z;
+    let v = z * y0;
+    let p = S2 + z * (S3 + z * S4) + z * zz * (S5 + z * S6);
+    let s = y0 - ((z * (0.5 * y1 - v * p) - y1) - v * S1);
+    // __kernel_cos(y0, y1)
+    let p = z * (C1 + z * (C2 + z * C3)) + zz * zz * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let one_minus = 1.0 - hz;
+    let c = one_minus + (((1.0 - one_minus) - hz) + (z * p - y0 * y1));
+
+    // Quadrant n mod 4: (s, c), (c, -s), (-s, -c), (-c, s).
+    let swap = (q & 1).wrapping_neg();
+    let (sb, cb) = (s.to_bits(), c.to_bits());
+    let sin = (sb & !swap) | (cb & swap);
+    let cos = (cb & !swap) | (sb & swap);
+    let sin_sign = (q & 2) << 62;
+    let cos_sign = (q.wrapping_add(1) & 2) << 62;
+    (
+        f64::from_bits(sin ^ sin_sign),
+        f64::from_bits(cos ^ cos_sign),
+    )
+}
+
+/// `(sin x, cos x)`, agreeing with `x.sin_cos()` to about one ulp.
+#[inline]
+pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() < LIMIT {
+        kernel(x)
+    } else {
+        x.sin_cos()
+    }
+}
+
+/// Sines and cosines of `N` angles at once (vectorised), each as [`sin_cos`].
+#[inline]
+pub(crate) fn sin_cos_n<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    for k in 0..N {
+        (s[k], c[k]) = kernel(x[k]);
+    }
+    // Rare: huge, infinite or NaN arguments take the library path.
+    let fast = |v: &f64| v.abs() < LIMIT;
+    if !x.iter().all(fast) {
+        for k in 0..N {
+            if !fast(&x[k]) {
+                (s[k], c[k]) = x[k].sin_cos();
+            }
+        }
+    }
+    (s, c)
+}
+
+/// `sqrt(a^2 + b^2)` without the cost of `f64::hypot` (a library call), which it falls back to
+/// only when the squares could lose precision to underflow or overflow. Within a rounding of
+/// `a.hypot(b)`.
+#[inline]
+pub(crate) fn hypot(a: f64, b: f64) -> f64 {
+    let h2 = a * a + b * b;
+    if h2 > 1e-290 && h2 < 1e290 {
+        h2.sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
+/// `x.round()` (half away from zero), which on baseline x86-64 is a library call; this is the
+/// same function, bit for bit, from an integer truncation.
+#[inline]
+pub(crate) fn round(x: f64) -> f64 {
+    // 2^52: from there on every f64 is an integer (and NaN and infinities fail the test).
+    if x.abs() < 4503599627370496.0 {
+        let t = x as i64 as f64;
+        let r = if (x - t).abs() >= 0.5 {
+            t + 1.0f64.copysign(x)
+        } else {
+            t
+        };
+        r.copysign(x)
+    } else {
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+    /// SplitMix64, so that the test needs no dependency and is the same everywhere.
+    fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
+    }
+
+    fn max_diff(xs: impl Iterator<Item = f64>) -> f64 {
+        let mut worst = 0.0f64;
+        for x in xs {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!(
+                s.is_nan() == s0.is_nan() && c.is_nan() == c0.is_nan(),
+                "{x}"
+            );
+            if s0.is_nan() {
+                continue;
+            }
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+            // Never outside [-1, 1], and the identity to rounding.
+            assert!(s.abs() <= 1.0 && c.abs() <= 1.0, "{x}");
+            assert!((s * s + c * c - 1.0).abs() < 5e-16, "{x}");
+        }
+        worst
+    }
+
+    #[test]
+    fn agrees_with_std_to_an_ulp() {
+        let mut state = 7;
+        let ranges = [(-PI, PI), (-10.0, 10.0), (-1e3, 1e3), (-LIMIT, LIMIT)];
+        for (lo, hi) in ranges {
+            let worst = max_diff((0..200_000).map(|_| uniform(&mut state, lo, hi)));
+            assert!(worst <= 1.2e-16, "[{lo}, {hi}]: {worst:e}");
+        }
+        // Tiny arguments: sin x = x to rounding, also relative to the value.
+        for k in 0..1100 {
+            let x = 2f64.powi(-k);
+            for x in [x, -x] {
+                let (s, c) = sin_cos(x);
+                let (s0, c0) = x.sin_cos();
+                assert!(
+                    (s - s0).abs() <= 1.2e-16 * s0.abs(),
+                    "{x:e}: {s:e} vs {s0:e}"
+                );
+                assert!((c - c0).abs() <= 1.2e-16, "{x:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn quadrant_boundaries_and_multiples_of_pi() {
+        let mut xs = vec![0.0, -0.0, FRAC_PI_4, -FRAC_PI_4];
+        for k in -64..=64 {
+            let b = k as f64 * FRAC_PI_2;
+            for x in [b, b + FRAC_PI_4, b - FRAC_PI_4] {
+                xs.extend([x, x.next_up(), x.next_down()]);
+            }
+        }
+        assert!(max_diff(xs.iter().copied()) <= 1.2e-16);
+        // Near a zero of sin or cos the result is accurate relative to the (tiny) value.
+        for k in 1..64 {
+            let x = k as f64 * PI;
+            let (s, _) = sin_cos(x);
+            let (s0, _) = x.sin_cos();
+            assert!(
+                (s - s0).abs() <= 1e-15 * s0.abs(),
+                "{k} pi: {s:e} vs {s0:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn special_and_huge_arguments_take_the_library_path() {
+        for x in [
+            LIMIT,
+            -LIMIT,
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!(
+                s.to_bits() == s0.to_bits() && c.to_bits() == c0.to_bits(),
+                "{x}"
+            );
+        }
+    }
+
+    #[test]
+    fn batch_matches_scalar() {
+        let x = [0.3, -2.0, f64::NAN, 1e7, 7.0, f64::INFINITY, -1e-300, 3.0];
+        let (s, c) = sin_cos_n(x);
+        for k in 0..x.len() {
+            let (s1, c1) = sin_cos(x[k]);
+            assert!(s[k].to_bits() == s1.to_bits() || (s[k].is_nan() && s1.is_nan()));
+            assert!(c[k].to_bits() == c1.to_bits() || (c[k].is_nan() && c1.is_nan()));
+        }
+    }
+
+    #[test]
+    fn round_is_std_round_bit_for_bit() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+        ];
+        xs.extend([
+            4503599627370495.5,
+            -4503599627370495.5,
+            4503599627370496.0,
+            1e300,
+        ]);
+        xs.extend([f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, -1e-310]);
+        let mut state = 3;
+        for _ in 0..100_000 {
+            let x = uniform(&mut state, -20.0, 20.0);
+            xs.extend([x, (x * 2.0).round() / 2.0, x * 1e12]);
+        }
+        for x in xs {
+            assert_eq!(round(x).to_bits(), x.round().to_bits(), "{x}");
+        }
+        assert!(round(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn hypot_agrees_with_std() {
+        let mut state = 5;
+        for scale in [1e-200, 1e-150, 1e-10, 1.0, 1e10, 1e150, 1e200] {
+            for _ in 0..20_000 {
+                let (a, b) = (
+                    uniform(&mut state, -scale, scale),
+                    uniform(&mut state, -scale, scale),
+                );
+                let (h, h0) = (hypot(a, b), a.hypot(b));
+                assert!(
+                    (h - h0).abs() <= 2.3e-16 * h0,
+                    "{a:e} {b:e}: {h:e} vs {h0:e}"
+                );
+            }
+        }
+        assert_eq!(hypot(0.0, 0.0), 0.0);
+        assert_eq!(hypot(f64::INFINITY, f64::NAN), f64::INFINITY);
+    }
+
+    #[test]
+    #[allow(clippy::excessive_precision, clippy::approx_constant)]
+    fn constants_are_the_published_ones() {
+        assert_eq!(INV_PIO2, 6.36619772367581382433e-01);
+        assert_eq!(PIO2_1, 1.57079632673412561417e+00);
+        assert_eq!(PIO2_2, 6.07710050630396597660e-11);
+        assert_eq!(PIO2_2T, 2.02226624879595063154e-21);
+        assert_eq!(S1, -1.66666666666666324348e-01);
+        assert_eq!(S2, 8.33333333332248946124e-03);
+        assert_eq!(S3, -1.98412698298579493134e-04);
+        assert_eq!(S4, 2.75573137070700676789e-06);
+        assert_eq!(S5, -2.50507602534068634195e-08);
+        assert_eq!(S6, 1.58969099521155010221e-10);
+        assert_eq!(C1, 4.16666666666666019037e-02);
+        assert_eq!(C2, -1.38888888888741095749e-03);
+        assert_eq!(C3, 2.48015872894767294178e-05);
+        assert_eq!(C4, -2.75573143513906633035e-07);
+        assert_eq!(C5, 2.08757232129817482790e-09);
+        assert_eq!(C6, -1.13596475577881948265e-11);
+        assert_eq!(INV_PIO2, std::f64::consts::FRAC_2_PI);
+        assert_eq!(PIO2_1 + (PIO2_2 + PIO2_2T), std::f64::consts::FRAC_PI_2);
+    }
+}
