@@ -20,6 +20,7 @@
 //! S = 2 root when no S = 1 root fits the joint limits.
 
 use crate::error::{Error, Result};
+use crate::fastmath;
 use crate::robot::{Action, Robot, Vec3};
 use crate::rotation::{Mat3, rot_x, rot_y, unwrap_near};
 
@@ -117,33 +118,43 @@ pub struct Step {
     pub within_limits: bool,
 }
 
-/// Up to two roots of one sequence for "turn `a` onto `b`", `|a| = |b|`.
-#[derive(Debug, Clone, Copy)]
-struct Roots {
-    count: usize,
-    angles: [(f64, f64); 2],
-    /// The correction matrices of the roots, built from the sines and cosines directly.
-    matrices: [Mat3; 2],
-}
-
-/// Angle that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
+/// The rotation that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
 #[inline]
 fn turn(u: (f64, f64), v: (f64, f64)) -> Turn {
     let (s, c) = (u.0 * v.1 - u.1 * v.0, u.0 * v.0 + u.1 * v.1);
-    let h = s.hypot(c);
+    let h = fastmath::hypot(s, c);
     Turn {
-        angle: s.atan2(c),
+        s,
+        c,
         sin: if h > 0.0 { s / h } else { 0.0 },
         cos: if h > 0.0 { c / h } else { 1.0 },
     }
 }
 
-/// An angle with its sine and cosine (so that the correction matrix needs no more trig).
+/// A rotation angle as its (unnormalised) sine and cosine `s, c` and their normalised values,
+/// so that the correction matrix needs no trig and the angle itself, `atan2(s, c)`, is only
+/// computed for the candidate that is output.
 #[derive(Debug, Clone, Copy)]
 struct Turn {
-    angle: f64,
+    s: f64,
+    c: f64,
     sin: f64,
     cos: f64,
+}
+
+impl Turn {
+    const ZERO: Turn = Turn {
+        s: 0.0,
+        c: 1.0,
+        sin: 0.0,
+        cos: 1.0,
+    };
+
+    /// The angle, in `[-pi, pi]`.
+    #[inline]
+    fn angle(&self) -> f64 {
+        self.s.atan2(self.c)
+    }
 }
 
 /// `Rx(a)` from a [`Turn`].
@@ -185,21 +196,19 @@ fn h_squared(keep: [f64; 3], other: [f64; 3]) -> (f64, f64) {
 /// `+-h`, `h^2 = a_y^2 + a_z^2 - b_y^2`; the y rotation then turns `(a_x, h)` onto `(b_x, b_z)`.
 /// S = 2 exchanges the roles of x and y (eqs. 7-8, 12). Tangent cases (`h = 0`) give one root;
 /// `a` along the first axis with `b` on it gives the root 0 (eq. 6 has no unique angle).
-fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence) -> Roots {
+/// Each root is handed to `root(fx, fy, C)`, with the correction matrix `C` built from the
+/// sines and cosines directly.
+#[inline]
+fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence, mut root: impl FnMut(Turn, Turn, Mat3)) {
     let (ax, ay, az) = (a.x, a.y, a.z);
     let (bx, by, bz) = (b.x, b.y, b.z);
     let (h2, scale) = match seq {
         Sequence::XY => h_squared([ay, az, by], [bx, bz, ax]),
         Sequence::YX => h_squared([az, ax, bx], [by, bz, ay]),
     };
-    let mut roots = Roots {
-        count: 0,
-        angles: [(0.0, 0.0); 2],
-        matrices: [Mat3::identity(); 2],
-    };
     // Rounding in h2 is a few ulps of `scale`; below that the sequence has no root.
     if h2 < -16.0 * f64::EPSILON * scale {
-        return roots;
+        return;
     }
     let h = h2.max(0.0).sqrt();
     let signs: &[f64] = if h > 0.0 { &[1.0, -1.0] } else { &[1.0] };
@@ -217,41 +226,66 @@ fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence) -> Roots {
                 (fx, fy, rx(fx) * ry(fy))
             }
         };
-        roots.angles[roots.count] = (fx.angle, fy.angle);
-        roots.matrices[roots.count] = m;
-        roots.count += 1;
+        root(fx, fy, m);
     }
-    roots
 }
 
 /// One candidate correction of one link, with what it does to the joint.
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
-    correction: Correction,
-    /// `correction.matrix()`, computed once.
+    fx: Turn,
+    fy: Turn,
+    sequence: Sequence,
+    /// The correction matrix `C` (what `Correction::matrix` gives, to rounding).
     matrix: Mat3,
+    /// The new local rotation `R_i^{i-1}` after the correction.
     local: Mat3,
+}
+
+impl Candidate {
+    const EMPTY: Candidate = Candidate {
+        fx: Turn::ZERO,
+        fy: Turn::ZERO,
+        sequence: Sequence::XY,
+        matrix: Mat3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        local: Mat3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+    };
+
+    /// The correction as output (the only place its angles are computed).
+    fn correction(&self) -> Correction {
+        Correction {
+            fx: self.fx.angle(),
+            fy: self.fy.angle(),
+            sequence: self.sequence,
+        }
+    }
 }
 
 /// Up to four candidates (two sequences, two roots each), S = 1 first.
 #[derive(Debug, Clone, Copy)]
 struct Candidates {
     count: usize,
-    items: [Option<Candidate>; 4],
+    items: [Candidate; 4],
     /// Number of S = 1 candidates (they come first).
     s1: usize,
 }
 
 impl Candidates {
+    const EMPTY: Candidates = Candidates {
+        count: 0,
+        items: [Candidate::EMPTY; 4],
+        s1: 0,
+    };
+
     fn iter(&self) -> impl Iterator<Item = &Candidate> {
-        self.items[..self.count].iter().flatten()
+        self.items[..self.count].iter()
     }
 }
 
 impl Robot {
     /// Every candidate correction of link `i` (0-based) whose parent frame is `parent`; with
     /// `all = false` the S = 2 roots only when S = 1 has none (all that `Smallest` and `Nearest`
-    /// ever look at, and half the work).
+    /// ever look at, and half the work). Written into `out` (no copies of the candidates).
     fn link_candidates(
         &self,
         i: usize,
@@ -259,7 +293,8 @@ impl Robot {
         old: &Mat3,
         target: &Vec3,
         all: bool,
-    ) -> Result<Candidates> {
+        out: &mut Candidates,
+    ) -> Result<()> {
         let link = &self.links()[i];
         let line = link.line();
         let length = link.length();
@@ -281,39 +316,32 @@ impl Robot {
             // R C^T T^pr || T_D  <=>  C (R^T T_D) = T^pr.
             Action::Inverse => (old.transpose() * desired, *line),
         };
-        let mut out = Candidates {
-            count: 0,
-            items: [None; 4],
-            s1: 0,
-        };
+        out.count = 0;
+        out.s1 = 0;
         for seq in [Sequence::XY, Sequence::YX] {
             if seq == Sequence::YX && !all && out.count > 0 {
                 break;
             }
-            let roots = solve_pair(&a, &b, seq);
-            for (&(fx, fy), c) in roots.angles[..roots.count].iter().zip(roots.matrices) {
-                let correction = Correction {
-                    fx,
-                    fy,
-                    sequence: seq,
-                };
+            solve_pair(&a, &b, seq, |fx, fy, c| {
                 let local = match link.action() {
                     Action::Direct => c * old,
                     Action::Inverse => old * c.transpose(),
                 };
-                out.items[out.count] = Some(Candidate {
-                    correction,
+                out.items[out.count] = Candidate {
+                    fx,
+                    fy,
+                    sequence: seq,
                     matrix: c,
                     local,
-                });
+                };
                 out.count += 1;
-            }
+            });
             if seq == Sequence::XY {
                 out.s1 = out.count;
             }
         }
         debug_assert!(out.count > 0, "the paper proves one sequence always exists");
-        Ok(out)
+        Ok(())
     }
 
     /// New activation angles of link `i` for local rotation `local`: the representative
@@ -391,14 +419,16 @@ impl Robot {
         };
         let mut parent = Mat3::identity();
         let mut parent_dir = Vec3::z();
+        let mut cands = Candidates::EMPTY;
         for i in 0..n {
             let old = self.local_rotation(i, &angles[i]);
             let target = Vec3::from(projections[i]);
-            let cands =
-                self.link_candidates(i, &parent, &old, &target, policy == Policy::Limits)?;
-            let (chosen, t, fits) = self.choose(i, &cands, &angles[i], policy);
+            let limits = policy == Policy::Limits;
+            self.link_candidates(i, &parent, &old, &target, limits, &mut cands)?;
+            let (k, t, fits) = self.choose(i, &cands, &angles[i], policy);
+            let chosen = &cands.items[k];
             step.within_limits &= fits && self.bend_ok(i, &parent_dir, &target);
-            step.corrections.push(chosen.correction);
+            step.corrections.push(chosen.correction());
             step.local.push(chosen.local);
             step.angles.push(t);
             parent = self.child_frame(i, &parent, &chosen.local);
@@ -415,46 +445,39 @@ impl Robot {
         }
     }
 
-    /// Pick one candidate by policy; returns it, its angles, and whether they fit the limits.
+    /// Pick one candidate by policy; returns its index, its angles, and whether they fit the
+    /// limits.
     fn choose(
         &self,
         i: usize,
         cands: &Candidates,
         previous: &[f64; 3],
         policy: Policy,
-    ) -> (Candidate, [f64; 3], bool) {
+    ) -> (usize, [f64; 3], bool) {
         // The paper's rule: S = 1 candidates when there are any, else S = 2.
         let preferred = if cands.s1 > 0 {
             0..cands.s1
         } else {
             0..cands.count
         };
-        let smallest = |range: std::ops::Range<usize>| -> Option<Candidate> {
-            cands.items[range]
-                .iter()
-                .flatten()
-                .max_by(|x, y| x.matrix.trace().total_cmp(&y.matrix.trace()))
-                .copied()
-        };
+        let trace = |k: &usize| cands.items[*k].matrix.trace();
         match policy {
             Policy::Smallest => {
-                let c = smallest(preferred).expect("at least one candidate");
-                (
-                    c,
-                    self.angles_for(i, &c.local, previous, false)
-                        .unwrap_or(*previous),
-                    true,
-                )
+                let k = preferred
+                    .max_by(|x, y| trace(x).total_cmp(&trace(y)))
+                    .expect("at least one candidate");
+                let t = self
+                    .angles_for(i, &cands.items[k].local, previous, false)
+                    .unwrap_or(*previous);
+                (k, t, true)
             }
             Policy::Nearest => {
-                let best = cands.items[preferred]
-                    .iter()
-                    .flatten()
-                    .map(|c| {
+                let best = preferred
+                    .map(|k| {
                         let t = self
-                            .angles_for(i, &c.local, previous, false)
+                            .angles_for(i, &cands.items[k].local, previous, false)
                             .unwrap_or(*previous);
-                        (*c, t, sq_dist(&t, previous))
+                        (k, t, sq_dist(&t, previous))
                     })
                     .min_by(|x, y| x.2.total_cmp(&y.2))
                     .expect("at least one candidate");
@@ -465,20 +488,20 @@ impl Robot {
                     return self.choose(i, cands, previous, Policy::Smallest);
                 }
                 // Every candidate that fits, S = 1 first, then the smallest rotation.
-                let fitting = cands.iter().filter_map(|c| {
-                    self.angles_for(i, &c.local, previous, true)
-                        .map(|t| (*c, t))
+                let fitting = (0..cands.count).filter_map(|k| {
+                    self.angles_for(i, &cands.items[k].local, previous, true)
+                        .map(|t| (k, t))
                 });
                 let best = fitting.min_by(|x, y| {
-                    let key = |c: &Candidate| (c.correction.sequence.index(), -c.matrix.trace());
+                    let key = |k: &usize| (cands.items[*k].sequence.index(), -trace(k));
                     let (kx, ky) = (key(&x.0), key(&y.0));
                     kx.0.cmp(&ky.0).then(kx.1.total_cmp(&ky.1))
                 });
                 match best {
-                    Some((c, t)) => (c, t, true),
+                    Some((k, t)) => (k, t, true),
                     None => {
-                        let (c, t, _) = self.choose(i, cands, previous, Policy::Smallest);
-                        (c, t, false)
+                        let (k, t, _) = self.choose(i, cands, previous, Policy::Smallest);
+                        (k, t, false)
                     }
                 }
             }
@@ -548,7 +571,8 @@ impl Robot {
         }
         let old = self.local_rotation(i, &angles[i]);
         let target = Vec3::from(projections[i]);
-        let cands = self.link_candidates(i, parent, &old, &target, true)?;
+        let mut cands = Candidates::EMPTY;
+        self.link_candidates(i, parent, &old, &target, true, &mut cands)?;
         let bend = self.bend_ok(i, parent_dir, &target);
         for c in cands.iter() {
             let t = self.angles_for(i, &c.local, &angles[i], true);
@@ -559,7 +583,7 @@ impl Robot {
             });
             let saved = partial.within_limits;
             partial.within_limits &= fits && bend;
-            partial.corrections.push(c.correction);
+            partial.corrections.push(c.correction());
             partial.local.push(c.local);
             partial.angles.push(t);
             let frame = self.child_frame(i, parent, &c.local);
