@@ -5,8 +5,9 @@
 //! projection is `T_i^0 = p_i - p_{i-1}`, the end effector is `p_n`.
 
 use crate::error::Result;
-use crate::robot::{Robot, Vec3};
-use crate::rotation::Mat3;
+use crate::fastmath::sin_cos_n;
+use crate::robot::{Action, Robot, Vec3};
+use crate::rotation::{Mat3, rpy_from};
 
 /// The full result of forward kinematics. Reuse one with [`Robot::fk_into`] to avoid
 /// allocating on a hot path.
@@ -81,8 +82,8 @@ impl Robot {
     ) -> Vec3 {
         let mut frame = Mat3::identity();
         let mut p = Vec3::zeros();
-        for (i, (link, t)) in self.links().iter().zip(angles).enumerate() {
-            let r = self.local_rotation(i, t);
+        let mut step = |i: usize, r: Mat3| {
+            let link = &self.links()[i];
             let turned = frame * r;
             let projection = turned * link.line();
             p += projection;
@@ -91,6 +92,35 @@ impl Robot {
                 None => turned,
             };
             visit(i, &r, &frame, &projection, &p);
+        };
+        let n = self.len().min(angles.len());
+        if self.order().is_xyz() {
+            // The sines and cosines of CHUNK links at a time, in one vectorised batch.
+            const CHUNK: usize = 2;
+            for start in (0..n).step_by(CHUNK) {
+                let m = CHUNK.min(n - start);
+                let mut x = [0.0; 3 * CHUNK];
+                for (k, t) in angles[start..start + m].iter().enumerate() {
+                    x[3 * k..3 * k + 3].copy_from_slice(t);
+                }
+                let (s, c) = sin_cos_n(x);
+                for k in 0..m {
+                    let i = start + k;
+                    let a = rpy_from(
+                        [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
+                        [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
+                    );
+                    let r = match self.links()[i].action() {
+                        Action::Direct => a,
+                        Action::Inverse => a.transpose(),
+                    };
+                    step(i, r);
+                }
+            }
+        } else {
+            for (i, t) in angles[..n].iter().enumerate() {
+                step(i, self.local_rotation(i, t));
+            }
         }
         p
     }

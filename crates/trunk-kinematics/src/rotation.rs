@@ -74,6 +74,12 @@ pub fn rpy(tx: f64, ty: f64, tz: f64) -> Mat3 {
     // All three sines and cosines at once (to about an ulp of `f64::sin_cos`); the fourth lane
     // pads the batch to two SIMD pairs.
     let ([s1, s2, s3, _], [c1, c2, c3, _]) = sin_cos_n([tx, ty, tz, 0.0]);
+    rpy_from([s1, s2, s3], [c1, c2, c3])
+}
+
+/// [`rpy`] from the sines and cosines of `(tx, ty, tz)`.
+#[inline]
+pub(crate) fn rpy_from([s1, s2, s3]: [f64; 3], [c1, c2, c3]: [f64; 3]) -> Mat3 {
     Mat3::new(
         c3 * c2,
         c3 * s2 * s1 - s3 * c1,
