@@ -2,6 +2,14 @@
 //!
 //! History (median, 2-core dev machine, `cargo bench -p trunk-kinematics-benches --bench correct`):
 //! - (first run; figures below filled in by the run that added this bench)
+//! - 2026-12-13, branch `perf` (vectorised sin_cos, atan2 only for the output candidate, sqrt for
+//!   hypot, exact fast round, no candidate copies)
+//!   (2-core machine shared with another developer's builds: `before` ran at load average
+//!   ~2.5, `after` at ~5, so the time medians are not comparable one to one; the callgrind
+//!   instruction counts per call, a plain loop over the same inputs, are exact):
+//!   smallest/6 4.52 -> 2.85 us (22893 -> 15844 instructions), /24 17.94 -> 15.37 us,
+//!   /100 72.46 -> 47.49 us; nearest/6 5.99 -> 4.91 us (31528 -> 21754 instructions),
+//!   /24 26.15 -> 29.68 us, /100 98.73 -> 96.41 us; correct_all/2 6.57 -> 8.40 us.
 
 use std::hint::black_box;
 

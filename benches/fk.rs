@@ -2,6 +2,14 @@
 //!
 //! History (median, 2-core dev machine, `cargo bench -p trunk-kinematics-benches --bench fk`):
 //! - (first run; figures below filled in by the run that added this bench)
+//! - 2026-12-13, branch `perf` (vectorised sin_cos, two links per batch)
+//!   (2-core machine shared with another developer's builds: `before` ran at load average
+//!   ~2.5, `after` at ~5, so the time medians are not comparable one to one; the callgrind
+//!   instruction counts per call, a plain loop over the same inputs, are exact):
+//!   fk_into/6 837.7 ns -> 572.5 ns (4045 -> 2748 instructions), /24 2.51 -> 2.24 us,
+//!   /100 10.53 -> 9.36 us; end_effector/6 529.3 -> 532.5 ns (3695 -> 2486 instructions;
+//!   min of 5 interleaved runs at equal load 523 -> 343 ns), /24 2.25 -> 2.28 us,
+//!   /100 9.11 -> 8.38 us.
 
 use std::hint::black_box;
 

@@ -11,6 +11,15 @@
 //! | geometric | 9.6 us  | 55.6 us | 201.7 us |
 //! | rm        | 35.9 us | 62.3 us | 347.7 us |
 //! | dls       | 21.6 us | 78.0 us | 282.9 us |
+//!
+//! History (criterion medians, `--warm-up-time 1 --measurement-time 3`):
+//! - 2026-12-13, branch `perf` (faster FK and geometric step)
+//!   (2-core machine shared with another developer's builds: `before` ran at load average
+//!   ~2.5, `after` at ~5, so the time medians are not comparable one to one; the callgrind
+//!   instruction counts per call, a plain loop over the same inputs, are exact):
+//!   geometric/6 7.37 -> 7.25 us (43035 -> 30599 instructions per solve; min of 5 interleaved
+//!   runs at equal load 14.8 -> 7.2 us), /24 52.97 -> 50.54 us, /100 372.2 -> 145.7 us;
+//!   rm/6 30.07 -> 18.18 us; dls/6 21.06 -> 16.06 us.
 
 use std::hint::black_box;
 
