@@ -43,6 +43,23 @@ pub enum Error {
         /// The offending value.
         value: f64,
     },
+    /// An input number is finite but too large in magnitude for the computation to stay exact
+    /// (squared distances would overflow): above [`MAX_MAGNITUDE`].
+    #[error(
+        "{name}: value at row {row}, column {col} is too large ({value:e}; magnitudes above {limit:e} are not supported)"
+    )]
+    OutOfRange {
+        /// Argument name.
+        name: &'static str,
+        /// Row index (0-based).
+        row: usize,
+        /// Column index (0-based).
+        col: usize,
+        /// The offending value.
+        value: f64,
+        /// The largest accepted magnitude.
+        limit: f64,
+    },
     /// A desired projection does not have the length of the link's kinematic line (paper eq. 11).
     #[error(
         "projections: link {link} has kinematic line length {expected}, but its desired projection has length {got} (relative difference above {tolerance:e})"
@@ -138,6 +155,46 @@ fn source_name(path: &Option<String>) -> &str {
 
 /// Result alias of the crate.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Largest magnitude of a length or coordinate the crate accepts (link lengths, goals, obstacle
+/// centres and radii): `1e150`, so that squared distances (up to about `1e300`) stay finite.
+/// Link lengths must also be at least [`MIN_LENGTH`].
+pub const MAX_MAGNITUDE: f64 = 1e150;
+
+/// Smallest link length the crate accepts: `1e-150`, so that squared lengths stay normal
+/// (not subnormal) numbers.
+pub const MIN_LENGTH: f64 = 1e-150;
+
+/// Check that every number of a row-major `(rows, 3)` table is finite and at most
+/// [`MAX_MAGNITUDE`] in magnitude (coordinates: goals, obstacle centres).
+pub(crate) fn check_coordinate_rows(name: &'static str, rows: &[[f64; 3]]) -> Result<()> {
+    check_finite_rows(name, rows)?;
+    for (row, r) in rows.iter().enumerate() {
+        for (col, &value) in r.iter().enumerate() {
+            if value.abs() > MAX_MAGNITUDE {
+                return Err(Error::OutOfRange {
+                    name,
+                    row,
+                    col,
+                    value,
+                    limit: MAX_MAGNITUDE,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The Euclidean norm of `v` without overflow or underflow in the squares (scaled by the
+/// largest component); `inf` or NaN only for such inputs.
+pub(crate) fn robust_norm(v: &nalgebra::Vector3<f64>) -> f64 {
+    let m = v.amax();
+    if m > 0.0 && m.is_finite() {
+        m * (v / m).norm()
+    } else {
+        m + v.norm()
+    }
+}
 
 /// Check that every number of a row-major `(rows, 3)` table is finite.
 pub(crate) fn check_finite_rows(name: &'static str, rows: &[[f64; 3]]) -> Result<()> {

@@ -619,7 +619,11 @@ fn fit_limits(t: &[f64; 3], limits: &[[f64; 2]; 3], reference: &[f64; 3]) -> Opt
         let [lo, hi] = limits[k];
         let near = unwrap_near(t[k], reference[k]);
         // Candidates: the one nearest the reference, else the nearest turn into [lo, hi].
-        let fits = |v: f64| v >= lo - 1e-12 && v <= hi + 1e-12;
+        // Only angles that stay exact representatives of the rotation count (no infinities
+        // from infinite limits, nothing beyond MAX_UNWRAPPED_ANGLE).
+        let fits = |v: f64| {
+            v.abs() <= crate::rotation::MAX_UNWRAPPED_ANGLE && v >= lo - 1e-12 && v <= hi + 1e-12
+        };
         out[k] = if fits(near) {
             near
         } else {

@@ -30,7 +30,7 @@ pub mod trajectory;
 pub mod urdf;
 pub mod workspace;
 
-pub use error::{Error, Result};
+pub use error::{Error, MAX_MAGNITUDE, MIN_LENGTH, Result};
 pub use fk::Pose;
 pub use geometric::{Correction, Policy, Sequence, Step};
 pub use robot::{Action, Link, Robot, Vec3};

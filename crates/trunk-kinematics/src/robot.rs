@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, MAX_MAGNITUDE, MIN_LENGTH, Result};
 use crate::rotation::{ActivationOrder, Mat3};
 
 /// 3-vector of `f64`.
@@ -150,10 +150,15 @@ impl Link {
         if let Some(r) = self.straight.filter(|r| r.is_nan() || *r <= 0.0) {
             return Err(bad(format!("length must be positive, got {r}")));
         }
-        let length = self.length();
+        let length = crate::error::robust_norm(&self.line);
         if !(length > 0.0 && length.is_finite()) {
             return Err(bad(format!(
                 "kinematic line must have a positive length, got {length}"
+            )));
+        }
+        if !(MIN_LENGTH..=MAX_MAGNITUDE).contains(&length) {
+            return Err(bad(format!(
+                "length must be between {MIN_LENGTH:e} and {MAX_MAGNITUDE:e}, got {length:e}"
             )));
         }
         if let Some(e) = &self.end_face {
@@ -174,6 +179,12 @@ impl Link {
                 if lo.is_nan() || hi.is_nan() || lo > hi {
                     return Err(limit(format!(
                         "angle limits of t{axis} must satisfy lower <= upper, got [{lo}, {hi}]"
+                    )));
+                }
+                // [inf, inf] and [-inf, -inf] hold no angle at all.
+                if *lo == f64::INFINITY || *hi == f64::NEG_INFINITY {
+                    return Err(limit(format!(
+                        "angle limits of t{axis} must contain a finite angle, got [{lo}, {hi}]"
                     )));
                 }
             }

@@ -217,6 +217,12 @@ impl ActivationOrder {
     /// distance. Keeps trajectories continuous through `|t_mid| = pi/2` and across `+-pi`.
     pub fn decompose_near(&self, m: &Mat3, reference: &[f64; 3]) -> [f64; 3] {
         let first = reference[self.axes[0].index()];
+        // The free angle at gimbal lock: the reference's, unless that is too large to keep.
+        let first = if first.abs() <= MAX_UNWRAPPED_ANGLE {
+            first
+        } else {
+            wrap(first)
+        };
         let principal = self.decompose_hint(m, first);
         let alternate = self.alternate(&principal);
         let near = |t: [f64; 3]| -> ([f64; 3], f64) {
@@ -282,9 +288,18 @@ pub fn wrap(a: f64) -> f64 {
     if w <= -PI { w + TAU } else { w }
 }
 
-/// `a + 2 pi k` for the integer `k` that brings it nearest to `reference`.
+/// Largest magnitude (radians, about 160,000 turns) to which [`unwrap_near`] shifts an angle
+/// by whole turns: beyond it `a + 2 pi k` is no longer the same rotation as `a` to 1e-10
+/// (`2 pi` is not exact in `f64`, and the spacing of `f64` near `1e6` is about 1e-10).
+pub const MAX_UNWRAPPED_ANGLE: f64 = 1e6;
+
+/// `a + 2 pi k` for the integer `k` that brings it nearest to `reference`, among the
+/// representatives no larger than [`MAX_UNWRAPPED_ANGLE`] in magnitude (an `a` already
+/// beyond it is returned unchanged).
 pub fn unwrap_near(a: f64, reference: f64) -> f64 {
-    a + TAU * fastmath::round((reference - a) / TAU)
+    let turns = fastmath::round((reference - a) / TAU);
+    let max_turns = ((MAX_UNWRAPPED_ANGLE - a.abs()) / TAU).floor().max(0.0);
+    a + TAU * turns.clamp(-max_turns, max_turns)
 }
 
 /// Rotation angle in `[0, pi]` of a rotation matrix (from its trace, clamped).

@@ -247,7 +247,7 @@ impl Robot {
         start: &'a [[f64; 3]],
         options: &'a SolveOptions,
     ) -> Result<Problem<'a>> {
-        crate::error::check_finite_rows("goal", &[[goal.x, goal.y, goal.z]])?;
+        crate::error::check_coordinate_rows("goal", &[[goal.x, goal.y, goal.z]])?;
         self.check_rows("start", start)?;
         let tol = match options.tol {
             None => DEFAULT_RELATIVE_TOL * self.total_length(),
@@ -263,24 +263,26 @@ impl Robot {
             None => None,
             Some(d) => {
                 crate::error::check_finite_rows("direction", &[[d.x, d.y, d.z]])?;
-                let norm = d.norm();
-                if !(norm > 0.0 && norm.is_finite()) {
+                // Scaled first, so that huge and tiny directions normalize exactly too.
+                let scale = d.amax();
+                if scale == 0.0 {
                     return Err(Error::InvalidArgument {
                         name: "direction",
-                        what: format!("must have a positive length, got {norm}"),
+                        what: "must have a positive length, got 0".into(),
                     });
                 }
-                Some(d / norm)
+                Some((d / scale).normalize())
             }
         };
         for (k, s) in options.obstacles.iter().enumerate() {
             let c = s.centre;
-            crate::error::check_finite_rows("obstacles", &[[c.x, c.y, c.z]])?;
-            if !(s.radius >= 0.0 && s.radius.is_finite()) {
+            crate::error::check_coordinate_rows("obstacles", &[[c.x, c.y, c.z]])?;
+            if !(s.radius >= 0.0 && s.radius <= crate::error::MAX_MAGNITUDE) {
                 return Err(Error::InvalidArgument {
                     name: "obstacles",
                     what: format!(
-                        "obstacle {k}: radius must be non-negative and finite, got {}",
+                        "obstacle {k}: radius must be in [0, {:e}], got {}",
+                        crate::error::MAX_MAGNITUDE,
                         s.radius
                     ),
                 });
@@ -329,7 +331,7 @@ impl Robot {
             prev_p = *p;
             last = *projection;
         });
-        let mut error = (end - problem.goal).norm();
+        let mut error = crate::error::robust_norm(&(end - problem.goal));
         let r_n = self.links()[n - 1].length();
         if let Some(dir) = &problem.direction {
             error += r_n * (last / last.norm() - dir).norm();

@@ -199,7 +199,7 @@ impl Robot {
         self.check_directions(goals, directions)?;
         out.check(goals.len(), n)?;
         let as_rows = |v: &[Vec3]| -> Vec<[f64; 3]> { v.iter().map(|g| [g.x, g.y, g.z]).collect() };
-        crate::error::check_finite_rows("goals", &as_rows(goals))?;
+        crate::error::check_coordinate_rows("goals", &as_rows(goals))?;
         if let Some(d) = directions {
             crate::error::check_finite_rows("directions", &as_rows(d))?;
         }
@@ -258,7 +258,7 @@ impl Robot {
         // once and nothing is half-computed.
         self.check_rows("start", start)?;
         let rows: Vec<[f64; 3]> = goals.iter().map(|g| [g.x, g.y, g.z]).collect();
-        crate::error::check_finite_rows("goals", &rows)?;
+        crate::error::check_coordinate_rows("goals", &rows)?;
         if let Some(d) = directions {
             let rows: Vec<[f64; 3]> = d.iter().map(|g| [g.x, g.y, g.z]).collect();
             crate::error::check_finite_rows("directions", &rows)?;

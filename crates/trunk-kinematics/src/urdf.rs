@@ -55,6 +55,13 @@ fn rpy_attr(m: &Mat3) -> String {
     format!("{} {} {}", num(r), num(p), num(y))
 }
 
+/// Whether XML 1.0 forbids the character (control characters other than tab, line feed and
+/// carriage return, and U+FFFE, U+FFFF).
+fn is_xml_forbidden(c: char) -> bool {
+    (c < ' ' && !matches!(c, '\t' | '\n' | '\r')) || matches!(c, '\u{FFFE}' | '\u{FFFF}')
+}
+
+/// `s` as XML attribute text: specials escaped, characters XML cannot hold replaced by U+FFFD.
 fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
@@ -64,6 +71,10 @@ fn escape(s: &str) -> String {
             '>' => out.push_str("&gt;"),
             '"' => out.push_str("&quot;"),
             '\'' => out.push_str("&apos;"),
+            // Kept through attribute-value normalization, which turns them into spaces.
+            '\t' | '\n' | '\r' => out.push_str(&format!("&#{};", u32::from(c))),
+            // Characters XML 1.0 does not allow at all, not even as references.
+            c if is_xml_forbidden(c) => out.push(char::REPLACEMENT_CHARACTER),
             _ => out.push(c),
         }
     }
@@ -108,7 +119,9 @@ fn massless_link(out: &mut String, name: &str) {
 }
 
 impl Robot {
-    /// The robot as a URDF document named `name` (see [`crate::urdf`] for the mapping).
+    /// The robot as a URDF document named `name` (see [`crate::urdf`] for the mapping). The
+    /// name is escaped; characters XML cannot hold (control characters other than tab and
+    /// line breaks) become U+FFFD, so that the document is always well-formed.
     ///
     /// ```
     /// use trunk_kinematics::Robot;
@@ -248,5 +261,10 @@ mod tests {
     #[test]
     fn escape_covers_xml_specials() {
         assert_eq!(escape("a<&\"'>b"), "a&lt;&amp;&quot;&apos;&gt;b");
+        assert_eq!(
+            escape("a\u{0}b\u{1f}\u{FFFF}"),
+            "a\u{FFFD}b\u{FFFD}\u{FFFD}"
+        );
+        assert_eq!(escape("a\tb\n"), "a&#9;b&#10;");
     }
 }
