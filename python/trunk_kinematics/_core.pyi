@@ -1,4 +1,10 @@
-"""Type stubs of the compiled core (checked with ``mypy.stubtest``)."""
+"""Type stubs of the compiled core (checked with ``mypy.stubtest``).
+
+Exceptions (one policy for every function and method): ``ValueError`` for any bad input
+(shape, dtype, NaN or infinity, magnitudes beyond 1e150, wrong argument types or values);
+``OSError`` for a robot file that cannot be read or written; ``TypeError`` only for a wrong
+keyword or number of arguments; ``TrunkKinematicsError`` for an internal failure (a bug).
+"""
 
 import os
 from collections.abc import Callable, Sequence
@@ -21,7 +27,10 @@ __all__ = [
 
 __version__: str
 
-class TrunkKinematicsError(RuntimeError): ...
+class TrunkKinematicsError(RuntimeError):
+    """An internal failure (a bug). Bad input raises ``ValueError``; unreadable or unwritable
+    robot files raise ``OSError``; only a wrong keyword or number of arguments raises
+    ``TypeError``."""
 
 STATUS_NAMES: list[str]
 

@@ -118,3 +118,70 @@ pub fn flat_matrices(m: &[trunk_kinematics::Mat3]) -> Vec<f64> {
         .flat_map(|r| (0..9).map(move |k| r[(k / 3, k % 3)]))
         .collect()
 }
+
+/// The Python type name of `obj`, for messages.
+pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map_or_else(|_| "?".into(), |n| n.to_string())
+}
+
+/// A number argument (anything with `__float__`; not a str or bytes, and not a bool), or a
+/// `ValueError` naming it: Python would raise `TypeError` here, but the binding's one policy
+/// is `ValueError` for every bad argument value or type.
+pub fn float_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let bad = || value_error(format!("{name}: expected a number, got {}", type_name(obj)));
+    if obj.is_instance_of::<pyo3::types::PyBool>()
+        || obj.is_instance_of::<pyo3::types::PyString>()
+        || obj.is_instance_of::<pyo3::types::PyBytes>()
+    {
+        return Err(bad());
+    }
+    obj.extract::<f64>().map_err(|_| bad())
+}
+
+/// An optional number argument (`None` is the default).
+pub fn opt_float_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
+    obj.filter(|o| !o.is_none())
+        .map(|o| float_arg(o, name))
+        .transpose()
+}
+
+/// A non-negative integer argument (a Python or numpy integer, not a bool), or a `ValueError`
+/// naming it (also for negative or too large values).
+pub fn count_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
+    let bad = || {
+        value_error(format!(
+            "{name}: expected a non-negative integer, got {}",
+            obj.repr()
+                .map_or_else(|_| type_name(obj), |r| r.to_string_lossy().into_owned())
+        ))
+    };
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(bad());
+    }
+    let index = obj.call_method0("__index__").map_err(|_| bad())?;
+    index.extract::<usize>().map_err(|_| bad())
+}
+
+/// An optional non-negative integer argument (`None` is the default).
+pub fn opt_count_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<usize>> {
+    obj.filter(|o| !o.is_none())
+        .map(|o| count_arg(o, name))
+        .transpose()
+}
+
+/// A `str` argument, or a `ValueError` naming it.
+pub fn str_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    obj.cast::<pyo3::types::PyString>()
+        .map_err(|_| value_error(format!("{name}: expected a str, got {}", type_name(obj))))?
+        .to_str()
+        .map(str::to_owned)
+        .map_err(|e| value_error(format!("{name}: {e}")))
+}
+
+/// A `bool` argument (Python or numpy bool), or a `ValueError` naming it.
+pub fn bool_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
+    obj.extract::<bool>()
+        .map_err(|_| value_error(format!("{name}: expected a bool, got {}", type_name(obj))))
+}

@@ -9,7 +9,11 @@
 //!   never an abort.
 //!
 //! Validation done in the binding itself (shapes, dtypes, argument types) raises `ValueError`
-//! too, from [`crate::convert`] and the helpers of each binding file.
+//! too, from [`crate::convert`] (`f64_array`, `float_arg`, `count_arg`, `str_arg`, `bool_arg`:
+//! scalar options are taken as Python objects and converted there, so that a str for `tol` or
+//! a negative `max_iter` is a `ValueError`, not pyo3's `TypeError`/`OverflowError`) and the
+//! helpers of each binding file. Only a wrong keyword or number of arguments raises
+//! `TypeError`, from Python's own call machinery.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 

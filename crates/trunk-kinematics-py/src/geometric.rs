@@ -4,7 +4,7 @@ use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use trunk_kinematics::{Policy, Step};
 
-use crate::convert::{flat_matrices, rows3};
+use crate::convert::{count_arg, flat_matrices, rows3, str_arg};
 use crate::errors::{detached, guard, to_py};
 use crate::robot::{PyRobot, array};
 
@@ -14,31 +14,44 @@ impl PyRobot {
     /// global ``projections`` (n, 3), one branch per link chosen by ``policy``:
     /// "smallest" (default; smallest correction rotation), "nearest" (new angles nearest the
     /// current ones) or "limits" (inside the angle limits; ``within_limits`` says if none fit).
-    #[pyo3(signature = (angles, projections, policy="smallest"))]
+    #[pyo3(
+        signature = (angles, projections, policy=None),
+        text_signature = "($self, angles, projections, policy='smallest')"
+    )]
     fn correct(
         &self,
         angles: &Bound<'_, PyAny>,
         projections: &Bound<'_, PyAny>,
-        policy: &str,
+        policy: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyStep> {
         let n = self.inner.len();
         let angles = rows3(angles, "angles", Some(n))?;
         let projections = rows3(projections, "projections", Some(n))?;
-        let policy: Policy = policy.parse().map_err(to_py)?;
+        let policy: Policy = match policy.filter(|p| !p.is_none()) {
+            None => Policy::Smallest,
+            Some(p) => str_arg(p, "policy")?.parse().map_err(to_py)?,
+        };
         let step = guard(|| self.inner.correct(&angles, &projections, policy))?;
         Ok(PyStep { inner: step })
     }
 
     /// Every branch combination of the geometric step (at most 4**n, refused with ValueError
     /// above ``max_branches``).
-    #[pyo3(signature = (angles, projections, max_branches=4096))]
+    #[pyo3(
+        signature = (angles, projections, max_branches=None),
+        text_signature = "($self, angles, projections, max_branches=4096)"
+    )]
     fn correct_all(
         &self,
         py: Python<'_>,
         angles: &Bound<'_, PyAny>,
         projections: &Bound<'_, PyAny>,
-        max_branches: usize,
+        max_branches: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Vec<PyStep>> {
+        let max_branches = match max_branches {
+            Some(m) => count_arg(m, "max_branches")?,
+            None => trunk_kinematics::geometric::DEFAULT_MAX_BRANCHES,
+        };
         let n = self.inner.len();
         let angles = rows3(angles, "angles", Some(n))?;
         let projections = rows3(projections, "projections", Some(n))?;

@@ -8,7 +8,8 @@ use pyo3::types::PyString;
 use trunk_kinematics::{Action, ActivationOrder, Link, Pose, Robot, Vec3};
 
 use crate::convert::{
-    check_finite, check_shape, f64_array, flat_matrices, flat_vectors, rows3, values, vector,
+    check_finite, check_shape, f64_array, flat_matrices, flat_vectors, float_arg, rows3, str_arg,
+    values, vector,
 };
 use crate::errors::{detached, guard, to_py};
 use crate::files::text;
@@ -62,12 +63,15 @@ pub struct PyRobot {
 #[pymethods]
 impl PyRobot {
     #[new]
-    #[pyo3(signature = (lengths=None, actions=None, order="xyz", *, lines=None, bend_limits=None, angle_limits=None, name=None, units=None))]
+    #[pyo3(
+        signature = (lengths=None, actions=None, order=None, *, lines=None, bend_limits=None, angle_limits=None, name=None, units=None),
+        text_signature = "(lengths=None, actions=None, order='xyz', *, lines=None, bend_limits=None, angle_limits=None, name=None, units=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn new(
         lengths: Option<&Bound<'_, PyAny>>,
         actions: Option<&Bound<'_, PyAny>>,
-        order: &str,
+        order: Option<&Bound<'_, PyAny>>,
         lines: Option<&Bound<'_, PyAny>>,
         bend_limits: Option<&Bound<'_, PyAny>>,
         angle_limits: Option<&Bound<'_, PyAny>>,
@@ -121,7 +125,10 @@ impl PyRobot {
             .zip(acts)
             .map(|(l, a)| l.with_action(a))
             .collect();
-        let order: ActivationOrder = order.parse().map_err(to_py)?;
+        let order: ActivationOrder = match order {
+            Some(o) => str_arg(o, "order")?.parse().map_err(to_py)?,
+            None => ActivationOrder::default(),
+        };
         let mut robot = Robot::with_order(links, order).map_err(to_py)?;
         if let Some(name) = name {
             robot = robot.with_name(text(name, "name")?);
@@ -134,8 +141,9 @@ impl PyRobot {
 
     /// The paper's six-link robot of Table 1 (straight direct links of equal ``length``).
     #[staticmethod]
-    #[pyo3(signature = (length=1.0))]
-    fn paper_six_link(length: f64) -> PyResult<Self> {
+    #[pyo3(signature = (length=None), text_signature = "(length=1.0)")]
+    fn paper_six_link(length: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let length = length.map_or(Ok(1.0), |l| float_arg(l, "length"))?;
         Ok(PyRobot {
             inner: Robot::paper_six_link(length).map_err(to_py)?,
         })

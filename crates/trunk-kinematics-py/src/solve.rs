@@ -12,25 +12,35 @@ use trunk_kinematics::{
     Method, STATUS_NAMES, Solution, SolveOptions, Sphere, Trajectory, TrajectoryOut, Vec3,
 };
 
-use crate::convert::{check_finite, check_shape, f64_array, rows3, values};
+use crate::convert::{
+    bool_arg, check_finite, check_shape, f64_array, opt_count_arg, opt_float_arg, rows3, str_arg,
+    values,
+};
 use crate::errors::{detached, guard};
 use crate::robot::{PyRobot, array};
 
 /// Steps (trajectory) or problems (batch) between two checks for Ctrl-C and progress updates.
 const CHUNK: usize = 8192;
 
-fn parse_method(method: &str) -> PyResult<Method> {
-    method.parse::<Method>().map_err(crate::errors::to_py)
+fn parse_method(method: Option<&Bound<'_, PyAny>>) -> PyResult<Method> {
+    match method.filter(|m| !m.is_none()) {
+        None => Ok(Method::Geometric),
+        Some(m) => str_arg(m, "method")?
+            .parse::<Method>()
+            .map_err(crate::errors::to_py),
+    }
 }
 
 /// Build [`SolveOptions`] from the keyword arguments shared by every solve entry point.
 pub(crate) fn options(
-    method: &str,
+    method: Option<&Bound<'_, PyAny>>,
     direction: Option<&Bound<'_, PyAny>>,
     obstacles: Option<&Bound<'_, PyAny>>,
-    tol: Option<f64>,
-    max_iter: Option<usize>,
+    tol: Option<&Bound<'_, PyAny>>,
+    max_iter: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SolveOptions> {
+    let tol = opt_float_arg(tol, "tol")?;
+    let max_iter = opt_count_arg(max_iter, "max_iter")?;
     let direction = match direction {
         Some(d) => Some(Vec3::from(rows3_one(d, "direction")?)),
         None => None,
@@ -278,17 +288,20 @@ impl PyRobot {
     /// the last link's kinematic line must point that way. ``obstacles`` (k, 4): spheres
     /// (centre xyz, radius) no link may enter. ``tol`` defaults to 1e-9 of the total length.
     /// An unreachable goal is a status, not an exception.
-    #[pyo3(signature = (goal, angles0, method="geometric", direction=None, obstacles=None, tol=None, max_iter=None))]
+    #[pyo3(
+        signature = (goal, angles0, method=None, direction=None, obstacles=None, tol=None, max_iter=None),
+        text_signature = "($self, goal, angles0, method='geometric', direction=None, obstacles=None, tol=None, max_iter=None)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
         goal: &Bound<'_, PyAny>,
         angles0: &Bound<'_, PyAny>,
-        method: &str,
+        method: Option<&Bound<'_, PyAny>>,
         direction: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
-        tol: Option<f64>,
-        max_iter: Option<usize>,
+        tol: Option<&Bound<'_, PyAny>>,
+        max_iter: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PySolution> {
         let goal = Vec3::from(rows3_one(goal, "goal")?);
         let start = rows3(angles0, "angles0", Some(self.inner.len()))?;
@@ -302,7 +315,10 @@ impl PyRobot {
     /// ``Trajectory`` of arrays. A step that fails is reported in ``status`` and the next
     /// starts from the configuration it returned. ``progress=True`` shows a tqdm bar; Ctrl-C
     /// interrupts between chunks with ``KeyboardInterrupt``.
-    #[pyo3(signature = (goals, angles0, directions=None, *, method="geometric", obstacles=None, tol=None, max_iter=None, progress=false))]
+    #[pyo3(
+        signature = (goals, angles0, directions=None, *, method=None, obstacles=None, tol=None, max_iter=None, progress=None),
+        text_signature = "($self, goals, angles0, directions=None, *, method='geometric', obstacles=None, tol=None, max_iter=None, progress=False)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn solve_trajectory(
         &self,
@@ -310,12 +326,13 @@ impl PyRobot {
         goals: &Bound<'_, PyAny>,
         angles0: &Bound<'_, PyAny>,
         directions: Option<&Bound<'_, PyAny>>,
-        method: &str,
+        method: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
-        tol: Option<f64>,
-        max_iter: Option<usize>,
-        progress: bool,
+        tol: Option<&Bound<'_, PyAny>>,
+        max_iter: Option<&Bound<'_, PyAny>>,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyTrajectory> {
+        let progress = progress.map_or(Ok(false), |p| bool_arg(p, "progress"))?;
         let n = self.inner.len();
         let (goals, dirs, lead) = goals_and_directions(goals, directions, &[2])?;
         let start = rows3(angles0, "angles0", Some(n))?;
@@ -350,7 +367,10 @@ impl PyRobot {
     /// number of threads): ``goals`` (B, 3) are B problems from ``angles0``; (B, T, 3) are B
     /// trajectories of T warm-started steps, each from ``angles0``. ``directions`` has the
     /// shape of ``goals``. Returns a ``Trajectory`` of arrays with leading shape (B,) or (B, T).
-    #[pyo3(signature = (goals, angles0, directions=None, *, method="geometric", obstacles=None, tol=None, max_iter=None, progress=false))]
+    #[pyo3(
+        signature = (goals, angles0, directions=None, *, method=None, obstacles=None, tol=None, max_iter=None, progress=None),
+        text_signature = "($self, goals, angles0, directions=None, *, method='geometric', obstacles=None, tol=None, max_iter=None, progress=False)"
+    )]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch(
         &self,
@@ -358,12 +378,13 @@ impl PyRobot {
         goals: &Bound<'_, PyAny>,
         angles0: &Bound<'_, PyAny>,
         directions: Option<&Bound<'_, PyAny>>,
-        method: &str,
+        method: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
-        tol: Option<f64>,
-        max_iter: Option<usize>,
-        progress: bool,
+        tol: Option<&Bound<'_, PyAny>>,
+        max_iter: Option<&Bound<'_, PyAny>>,
+        progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyTrajectory> {
+        let progress = progress.map_or(Ok(false), |p| bool_arg(p, "progress"))?;
         let n = self.inner.len();
         let (goals, dirs, lead) = goals_and_directions(goals, directions, &[2, 3])?;
         let start = rows3(angles0, "angles0", Some(n))?;

@@ -7,7 +7,7 @@ use pyo3::types::PyBool;
 use trunk_kinematics::Vec3;
 use trunk_kinematics::workspace::MAX_POINTS;
 
-use crate::convert::rows3;
+use crate::convert::{bool_arg, rows3};
 use crate::errors::detached;
 use crate::robot::{PyRobot, array};
 use crate::solve::options;
@@ -35,14 +35,18 @@ impl PyRobot {
     /// bend limit is resampled), through forward kinematics. Returns the end effectors
     /// (samples, 3), or with ``links=True`` every link end (samples, n+1, 3). Deterministic for
     /// a ``seed`` (``None`` means 0) whatever the number of threads; GIL released.
-    #[pyo3(signature = (samples, seed=None, links=false))]
+    #[pyo3(
+        signature = (samples, seed=None, links=None),
+        text_signature = "($self, samples, seed=None, links=False)"
+    )]
     fn workspace<'py>(
         &self,
         py: Python<'py>,
         samples: &Bound<'py, PyAny>,
         seed: Option<&Bound<'py, PyAny>>,
-        links: bool,
+        links: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let links = links.map_or(Ok(false), |l| bool_arg(l, "links"))?;
         let what = format!("a positive integer of at most {MAX_POINTS}");
         let count = integer(samples, "samples", &what)?;
         if count == 0 || count > MAX_POINTS as u64 {
@@ -79,7 +83,7 @@ impl PyRobot {
         &self,
         py: Python<'py>,
         goals: &Bound<'py, PyAny>,
-        tol: Option<f64>,
+        tol: Option<&Bound<'py, PyAny>>,
         max_iter: Option<&Bound<'py, PyAny>>,
         obstacles: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
@@ -87,11 +91,7 @@ impl PyRobot {
             .into_iter()
             .map(Vec3::from)
             .collect();
-        let max_iter = match max_iter {
-            None => None,
-            Some(m) => Some(integer(m, "max_iter", "a non-negative integer or None")? as usize),
-        };
-        let opts = options("geometric", None, obstacles, tol, max_iter)?;
+        let opts = options(None, None, obstacles, tol, max_iter)?;
         let robot = &self.inner;
         let ok = detached(py, || robot.reachable(&goals, &opts))?;
         let k = ok.len();
