@@ -301,6 +301,25 @@ def test_solve_trajectory_and_batch(robot: tk.Robot, data: st.DataObject) -> Non
             check_solution(robot, g[k], angles[k], error, status, kwargs.get("tol"))
 
 
+@SETTINGS
+@given(robot=robots(), data=st.data())
+def test_workspace_and_reachable(robot: tk.Robot, data: st.DataObject) -> None:
+    samples = data.draw(st.one_of(st.integers(-2, 50), st.sampled_from([2**70, 2.0, "3"])))
+    seed = data.draw(st.one_of(st.none(), st.integers(-1, 2**64), anything()))
+    links = data.draw(st.one_of(st.booleans(), anything()))
+    ws = outcome(robot.workspace, samples, seed, links)
+    if ws is not None:
+        assert finite(ws) and len(ws) == samples
+        reach = np.linalg.norm(ws.reshape(-1, 3), axis=1)
+        assert (reach <= robot.total_length * (1 + 1e-12)).all()
+    goals = data.draw(st.one_of(shaped((data.draw(st.integers(0, 3)), 3)), anything()))
+    kwargs = data.draw(options())
+    kwargs.pop("method", None)
+    ok = outcome(robot.reachable, goals, **kwargs)
+    if ok is not None:
+        assert ok.dtype == np.bool_ and ok.shape == (len(np.asarray(goals)),)
+
+
 def test_wrong_keywords_and_arity_raise_type_error() -> None:
     robot = tk.Robot.paper_six_link()
     with pytest.raises(TypeError):
