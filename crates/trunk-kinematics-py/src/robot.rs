@@ -250,7 +250,8 @@ impl PyRobot {
         let out = detached(py, || {
             let mut points = vec![Vec3::zeros(); b * (n + 1)];
             robot.par_fk_batch(rows, &mut points)?;
-            Ok(flat_vectors(&points))
+            // Same memory as (B, n+1, 3) float64: reinterpret, do not copy.
+            Ok(bytemuck::allocation::cast_vec::<Vec3, f64>(points))
         })?;
         Ok(array(py, out, &[b, n + 1, 3]))
     }
