@@ -143,6 +143,29 @@ impl Trajectory {
 }
 
 impl Robot {
+    /// Every input of a trajectory or batch, checked once before any work: start angles,
+    /// goals (finite, in range), directions (one per goal, finite) and the options (tolerance,
+    /// obstacles, on the first goal).
+    fn validate_goals(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<()> {
+        self.check_rows("start", start)?;
+        self.check_directions(goals, directions)?;
+        let as_rows = |v: &[Vec3]| -> Vec<[f64; 3]> { v.iter().map(|g| [g.x, g.y, g.z]).collect() };
+        crate::error::check_coordinate_rows("goals", &as_rows(goals))?;
+        if let Some(d) = directions {
+            crate::error::check_finite_rows("directions", &as_rows(d))?;
+        }
+        if let Some(first) = goals.first() {
+            self.solve_validate(first, start, options)?;
+        }
+        Ok(())
+    }
+
     fn check_directions(&self, goals: &[Vec3], directions: Option<&[Vec3]>) -> Result<()> {
         if let Some(d) = directions
             && d.len() != goals.len()
@@ -195,18 +218,8 @@ impl Robot {
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
         let n = self.len();
-        self.check_rows("start", start)?;
-        self.check_directions(goals, directions)?;
         out.check(goals.len(), n)?;
-        let as_rows = |v: &[Vec3]| -> Vec<[f64; 3]> { v.iter().map(|g| [g.x, g.y, g.z]).collect() };
-        crate::error::check_coordinate_rows("goals", &as_rows(goals))?;
-        if let Some(d) = directions {
-            crate::error::check_finite_rows("directions", &as_rows(d))?;
-        }
-        // Validates options (tolerance, obstacles) once, on the first goal.
-        if let Some(first) = goals.first() {
-            self.solve_validate(first, start, options)?;
-        }
+        self.validate_goals(goals, directions, start, options)?;
         let mut opts = options.clone();
         let mut previous: Vec<[f64; 3]> = start.to_vec();
         for (k, goal) in goals.iter().enumerate() {
@@ -252,20 +265,10 @@ impl Robot {
                 ),
             });
         }
-        self.check_directions(goals, directions)?;
-        let mut out = Trajectory::zeros(goals.len(), n);
         // Validate everything (cheaply) before the parallel part, so that errors are reported
         // once and nothing is half-computed.
-        self.check_rows("start", start)?;
-        let rows: Vec<[f64; 3]> = goals.iter().map(|g| [g.x, g.y, g.z]).collect();
-        crate::error::check_coordinate_rows("goals", &rows)?;
-        if let Some(d) = directions {
-            let rows: Vec<[f64; 3]> = d.iter().map(|g| [g.x, g.y, g.z]).collect();
-            crate::error::check_finite_rows("directions", &rows)?;
-        }
-        if let Some(first) = goals.first() {
-            self.solve_validate(first, start, options)?;
-        }
+        self.validate_goals(goals, directions, start, options)?;
+        let mut out = Trajectory::zeros(goals.len(), n);
         // Groups of whole trajectories per task, about GROUP_STEPS steps each; each group
         // knows its index, so the split (not the scheduling) fixes which goals it solves.
         let group = GROUP_STEPS.div_ceil(steps).max(1);
