@@ -10,6 +10,9 @@
 //!   smallest/6 4.52 -> 2.85 us (22893 -> 15844 instructions), /24 17.94 -> 15.37 us,
 //!   /100 72.46 -> 47.49 us; nearest/6 5.99 -> 4.91 us (31528 -> 21754 instructions),
 //!   /24 26.15 -> 29.68 us, /100 98.73 -> 96.41 us; correct_all/2 6.57 -> 8.40 us.
+//! - 2026-12-13, main after the merges, machine otherwise idle (`--measurement-time 2`):
+//!   smallest/6 1.959 us, /24 15.62 us, /100 50.19 us; nearest/6 4.588 us, /24 17.22 us,
+//!   /100 70.56 us; correct_all/2 5.140 us.
 
 use std::hint::black_box;
 

@@ -10,6 +10,9 @@
 //!   /100 10.53 -> 9.36 us; end_effector/6 529.3 -> 532.5 ns (3695 -> 2486 instructions;
 //!   min of 5 interleaved runs at equal load 523 -> 343 ns), /24 2.25 -> 2.28 us,
 //!   /100 9.11 -> 8.38 us.
+//! - 2026-12-13, main after the merges, machine otherwise idle (`--measurement-time 2`):
+//!   fk_into/6 417.8 ns, /24 1.553 us, /100 7.241 us; end_effector/6 474.3 ns, /24 1.857 us,
+//!   /100 6.157 us.
 
 use std::hint::black_box;
 

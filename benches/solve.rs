@@ -20,6 +20,9 @@
 //!   geometric/6 7.37 -> 7.25 us (43035 -> 30599 instructions per solve; min of 5 interleaved
 //!   runs at equal load 14.8 -> 7.2 us), /24 52.97 -> 50.54 us, /100 372.2 -> 145.7 us;
 //!   rm/6 30.07 -> 18.18 us; dls/6 21.06 -> 16.06 us.
+//! - 2026-12-13, main after the merges, machine otherwise idle (`--measurement-time 2`):
+//!   geometric/6 7.024 us, /24 33.41 us, /100 113.7 us; rm/6 21.71 us, /24 71.12 us,
+//!   /100 251.3 us; dls/6 16.32 us, /24 59.35 us, /100 205.8 us.
 
 use std::hint::black_box;
 
