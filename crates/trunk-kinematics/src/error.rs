@@ -198,6 +198,14 @@ pub(crate) fn robust_norm(v: &nalgebra::Vector3<f64>) -> f64 {
 
 /// Check that every number of a row-major `(rows, 3)` table is finite.
 pub(crate) fn check_finite_rows(name: &'static str, rows: &[[f64; 3]]) -> Result<()> {
+    // One pass without early exit (it vectorises); the search for the culprit only on failure.
+    if rows
+        .as_flattened()
+        .iter()
+        .fold(true, |ok, v| ok & v.is_finite())
+    {
+        return Ok(());
+    }
     for (row, r) in rows.iter().enumerate() {
         for (col, &value) in r.iter().enumerate() {
             if !value.is_finite() {

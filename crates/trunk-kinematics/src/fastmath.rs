@@ -24,6 +24,10 @@ const INV_PIO2: f64 = f64::from_bits(0x3FE4_5F30_6DC9_C883); // 2 / pi
 const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000); // first 33 bits of pi / 2
 const PIO2_2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000); // next 33 bits
 const PIO2_2T: f64 = f64::from_bits(0x3BA3_198A_2E03_7073); // pi / 2 - PIO2_1 - PIO2_2
+// pi / 2 as a sum of three doubles, for the FMA reduction (each the nearest double to the rest).
+const PIO2_A: f64 = f64::from_bits(0x3FF9_21FB_5444_2D18);
+const PIO2_B: f64 = f64::from_bits(0x3C91_A626_3314_5C07);
+const PIO2_C: f64 = f64::from_bits(0xB91F_1976_B7ED_8FBC);
 
 // __kernel_sin
 const S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549);
@@ -41,9 +45,10 @@ const C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD);
 const C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4);
 const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
 
-/// `(sin x, cos x)` for `|x| < LIMIT`, no branches (the result is garbage outside).
+/// `(sin x, cos x)` for `|x| < LIMIT`, no branches (the result is garbage outside): musl's
+/// reduction and kernels, for targets without FMA.
 #[inline(always)]
-fn kernel(x: f64) -> (f64, f64) {
+fn kernel_plain(x: f64) -> (f64, f64) {
     // n = rint(x / (pi/2)); its low bits are the low bits of `t`'s mantissa.
     let t = x * INV_PIO2 + TO_INT;
     let q = t.to_bits();
@@ -68,7 +73,43 @@ fn kernel(x: f64) -> (f64, f64) {
     let one_minus = 1.0 - hz;
     let c = one_minus + (((1.0 - one_minus) - hz) + (z * p - y0 * y1));
 
-    // Quadrant n mod 4: (s, c), (c, -s), (-s, -c), (-c, s).
+    quadrant(q, s, c)
+}
+
+/// The same with fused multiply-adds (only called where the CPU has them): one Cody–Waite
+/// reduction in three FMA rounds (`pi/2` as the sum of three doubles), then the same
+/// `__kernel_sin` / `__kernel_cos` polynomials in Horner form without the reduction's tail.
+/// About half the operations of [`kernel_plain`], within two ulps of `f64::sin_cos`.
+#[inline(always)]
+fn kernel_fma(x: f64) -> (f64, f64) {
+    let t = x.mul_add(INV_PIO2, TO_INT);
+    let q = t.to_bits();
+    let n = t - TO_INT;
+    let r = (-n).mul_add(PIO2_A, x);
+    let r = (-n).mul_add(PIO2_B, r);
+    let y = (-n).mul_add(PIO2_C, r);
+    let z = y * y;
+    let ps = S6
+        .mul_add(z, S5)
+        .mul_add(z, S4)
+        .mul_add(z, S3)
+        .mul_add(z, S2)
+        .mul_add(z, S1);
+    let s = (z * y).mul_add(ps, y);
+    let pc = C6
+        .mul_add(z, C5)
+        .mul_add(z, C4)
+        .mul_add(z, C3)
+        .mul_add(z, C2)
+        .mul_add(z, C1);
+    let c = (z * z).mul_add(pc, (-0.5f64).mul_add(z, 1.0));
+    quadrant(q, s, c)
+}
+
+/// `(sin, cos)` of `x = y + q pi/2` from those of `y`: quadrant `q mod 4` gives `(s, c)`,
+/// `(c, -s)`, `(-s, -c)`, `(-c, s)`; selected with bit masks so that lanes vectorise.
+#[inline(always)]
+fn quadrant(q: u64, s: f64, c: f64) -> (f64, f64) {
     let swap = (q & 1).wrapping_neg();
     let (sb, cb) = (s.to_bits(), c.to_bits());
     let sin = (sb & !swap) | (cb & swap);
@@ -81,11 +122,80 @@ fn kernel(x: f64) -> (f64, f64) {
     )
 }
 
+/// [`kernel`] of four lanes: in the FMA clone one AVX register ([`kernel_fma`] lane by lane,
+/// in intrinsics), else written out so that the compiler may vectorise it.
+#[inline(always)]
+fn kernel4<const FMA: bool>(x: F4) -> (F4, F4) {
+    #[cfg(target_arch = "x86_64")]
+    if FMA {
+        // SAFETY: `FMA` is only true inside `run_avx2_fma` (see `fma4`).
+        return unsafe { kernel4_avx2(x) };
+    }
+    let (s0, c0) = kernel::<FMA>(x[0]);
+    let (s1, c1) = kernel::<FMA>(x[1]);
+    let (s2, c2) = kernel::<FMA>(x[2]);
+    let (s3, c3) = kernel::<FMA>(x[3]);
+    ([s0, s1, s2, s3], [c0, c1, c2, c3])
+}
+
+/// [`kernel_fma`] on four lanes in AVX2 + FMA intrinsics, the same operations in the same order.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn kernel4_avx2(x: F4) -> (F4, F4) {
+    use std::arch::x86_64::*;
+    let k = |v: f64| _mm256_set1_pd(v);
+    let xv = unsafe { _mm256_loadu_pd(x.as_ptr()) };
+    let t = _mm256_fmadd_pd(xv, k(INV_PIO2), k(TO_INT));
+    let n = _mm256_sub_pd(t, k(TO_INT));
+    let r = _mm256_fnmadd_pd(n, k(PIO2_A), xv);
+    let r = _mm256_fnmadd_pd(n, k(PIO2_B), r);
+    let y = _mm256_fnmadd_pd(n, k(PIO2_C), r);
+    let z = _mm256_mul_pd(y, y);
+    let horner = |cs: [f64; 6]| {
+        let mut p = k(cs[5]);
+        for &c in cs[..5].iter().rev() {
+            p = _mm256_fmadd_pd(p, z, k(c));
+        }
+        p
+    };
+    let ps = horner([S1, S2, S3, S4, S5, S6]);
+    let sv = _mm256_fmadd_pd(_mm256_mul_pd(z, y), ps, y);
+    let pc = horner([C1, C2, C3, C4, C5, C6]);
+    let cv = _mm256_fmadd_pd(_mm256_mul_pd(z, z), pc, _mm256_fnmadd_pd(k(0.5), z, k(1.0)));
+    // quadrant(): the low bits of `t`'s mantissa are n mod 4.
+    let q = _mm256_castpd_si256(t);
+    let one = _mm256_set1_epi64x(1);
+    let two = _mm256_set1_epi64x(2);
+    let swap = _mm256_castsi256_pd(_mm256_sub_epi64(
+        _mm256_setzero_si256(),
+        _mm256_and_si256(q, one),
+    ));
+    let sin = _mm256_blendv_pd(sv, cv, swap);
+    let cos = _mm256_blendv_pd(cv, sv, swap);
+    let sin_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(q, two));
+    let cos_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(_mm256_add_epi64(q, one), two));
+    let sin = _mm256_xor_pd(sin, _mm256_castsi256_pd(sin_sign));
+    let cos = _mm256_xor_pd(cos, _mm256_castsi256_pd(cos_sign));
+    let (mut so, mut co) = ([0.0; 4], [0.0; 4]);
+    unsafe {
+        _mm256_storeu_pd(so.as_mut_ptr(), sin);
+        _mm256_storeu_pd(co.as_mut_ptr(), cos);
+    }
+    (so, co)
+}
+
+/// [`kernel_fma`] when `FMA` (compiled inside [`dispatch`]'s FMA clone), else [`kernel_plain`].
+#[inline(always)]
+fn kernel<const FMA: bool>(x: f64) -> (f64, f64) {
+    if FMA { kernel_fma(x) } else { kernel_plain(x) }
+}
+
 /// `(sin x, cos x)`, agreeing with `x.sin_cos()` to about one ulp.
 #[inline]
 pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() < LIMIT {
-        kernel(x)
+        kernel_plain(x)
     } else {
         x.sin_cos()
     }
@@ -96,19 +206,123 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
 pub(crate) fn sin_cos_n<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
     let mut s = [0.0; N];
     let mut c = [0.0; N];
-    for k in 0..N {
-        (s[k], c[k]) = kernel(x[k]);
+    sin_cos_into::<false>(&x, &mut s, &mut c);
+    (s, c)
+}
+
+/// Sines and cosines of every element of `x` into `s` and `c` (the shortest of the three
+/// lengths), four lanes at a time; with `FMA` (inside [`dispatch`]) within two ulps of
+/// `f64::sin_cos`, else within one.
+#[inline(always)]
+pub(crate) fn sin_cos_into<const FMA: bool>(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+    const LANES: usize = 4;
+    let len = x.len().min(s.len()).min(c.len());
+    let (x, s, c) = (&x[..len], &mut s[..len], &mut c[..len]);
+    let mut done = 0;
+    while done + LANES <= len {
+        let lanes: F4 = x[done..done + LANES].try_into().expect("four lanes");
+        let (ls, lc) = kernel4::<FMA>(lanes);
+        s[done..done + LANES].copy_from_slice(&ls);
+        c[done..done + LANES].copy_from_slice(&lc);
+        done += LANES;
+    }
+    if done < len && len >= LANES {
+        // The last lanes overlap the previous chunk (recomputing a few values, no copy).
+        let from = len - LANES;
+        let (ls, lc) = kernel4::<FMA>(x[from..].try_into().expect("four lanes"));
+        s[from..].copy_from_slice(&ls);
+        c[from..].copy_from_slice(&lc);
+    } else if done < len {
+        let mut lanes = [0.0; LANES];
+        lanes[..len].copy_from_slice(x);
+        let (ls, lc) = kernel4::<FMA>(lanes);
+        s.copy_from_slice(&ls[..len]);
+        c.copy_from_slice(&lc[..len]);
     }
     // Rare: huge, infinite or NaN arguments take the library path.
-    let fast = |v: &f64| v.abs() < LIMIT;
-    if !x.iter().all(fast) {
-        for k in 0..N {
-            if !fast(&x[k]) {
+    if !x.iter().fold(true, |ok, v| ok & (v.abs() < LIMIT)) {
+        for k in 0..len {
+            if x[k].abs().partial_cmp(&LIMIT) != Some(std::cmp::Ordering::Less) {
                 (s[k], c[k]) = x[k].sin_cos();
             }
         }
     }
-    (s, c)
+}
+
+/// Four `f64` lanes: one AVX register in the FMA clone, plain arrays elsewhere.
+pub(crate) type F4 = [f64; 4];
+
+/// `a * b + c` lane by lane, `b` broadcast: one `vfmadd` in the FMA clone.
+#[inline(always)]
+pub(crate) fn fma4<const FMA: bool>(a: F4, b: f64, c: F4) -> F4 {
+    #[cfg(target_arch = "x86_64")]
+    if FMA {
+        use std::arch::x86_64::{
+            _mm256_fmadd_pd, _mm256_loadu_pd, _mm256_set1_pd, _mm256_storeu_pd,
+        };
+        let mut out = [0.0; 4];
+        // SAFETY: `FMA` is only true inside `run_avx2_fma`, which runs where the CPU has AVX2
+        // and FMA; the pointers are to four-element arrays.
+        unsafe {
+            let r = _mm256_fmadd_pd(
+                _mm256_loadu_pd(a.as_ptr()),
+                _mm256_set1_pd(b),
+                _mm256_loadu_pd(c.as_ptr()),
+            );
+            _mm256_storeu_pd(out.as_mut_ptr(), r);
+        }
+        return out;
+    }
+    [
+        a[0] * b + c[0],
+        a[1] * b + c[1],
+        a[2] * b + c[2],
+        a[3] * b + c[3],
+    ]
+}
+
+/// `a * b` lane by lane, `b` broadcast.
+#[inline(always)]
+pub(crate) fn mul4(a: F4, b: f64) -> F4 {
+    [a[0] * b, a[1] * b, a[2] * b, a[3] * b]
+}
+
+/// `a + b` lane by lane.
+#[inline(always)]
+pub(crate) fn add4(a: F4, b: F4) -> F4 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
+}
+
+/// Work compiled twice, for the baseline target and for CPUs with AVX2 and FMA, chosen by
+/// [`dispatch`] at run time. `run` must be `#[inline(always)]` so that its body (and what it
+/// inlines) is compiled with the features of the clone that calls it.
+pub(crate) trait Kernel {
+    /// What the work returns.
+    type Output;
+    /// Do the work; `FMA` says whether fused multiply-adds (and AVX2) are available.
+    fn run<const FMA: bool>(self) -> Self::Output;
+}
+
+/// Run `work` in the clone compiled for this CPU: with AVX2 and FMA on x86-64 CPUs that have
+/// them (detected once and cached by the standard library), else for the baseline target.
+/// Results of the two clones agree to rounding, not bit for bit.
+#[inline]
+pub(crate) fn dispatch<K: Kernel>(work: K) -> K::Output {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the CPU has the features the clone is compiled for.
+            return unsafe { run_avx2_fma(work) };
+        }
+    }
+    work.run::<false>()
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_avx2_fma<K: Kernel>(work: K) -> K::Output {
+    work.run::<true>()
 }
 
 /// `sqrt(a^2 + b^2)` without the cost of `f64::hypot` (a library call), which it falls back to
@@ -242,6 +456,104 @@ mod tests {
         }
     }
 
+    /// Both clones' `sin_cos_into` on `x`, checked against `f64::sin_cos` to `tol`.
+    fn check_into(x: &[f64], tol: f64) {
+        let (mut s, mut c) = (vec![0.0; x.len()], vec![0.0; x.len()]);
+        let check = |s: &[f64], c: &[f64]| {
+            for k in 0..x.len() {
+                let (s0, c0) = x[k].sin_cos();
+                if s0.is_nan() {
+                    assert!(s[k].is_nan() && c[k].is_nan(), "{}", x[k]);
+                } else {
+                    assert!(
+                        (s[k] - s0).abs() <= tol && (c[k] - c0).abs() <= tol,
+                        "{}",
+                        x[k]
+                    );
+                }
+            }
+        };
+        sin_cos_into::<false>(x, &mut s, &mut c);
+        check(&s, &c);
+        if has_fma() {
+            s.fill(0.0);
+            c.fill(0.0);
+            dispatch(Into(x, &mut s, &mut c));
+            check(&s, &c);
+        }
+    }
+
+    fn has_fma() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        false
+    }
+
+    /// `sin_cos_into` as work for `dispatch`.
+    struct Into<'a>(&'a [f64], &'a mut [f64], &'a mut [f64]);
+    impl Kernel for Into<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn run<const FMA: bool>(self) {
+            sin_cos_into::<FMA>(self.0, self.1, self.2)
+        }
+    }
+
+    #[test]
+    fn fma_kernel_agrees_with_std_to_two_ulps() {
+        if !has_fma() {
+            return;
+        }
+        let mut state = 11;
+        for (lo, hi) in [(-PI, PI), (-10.0, 10.0), (-1e3, 1e3), (-LIMIT, LIMIT)] {
+            let x: Vec<f64> = (0..200_003).map(|_| uniform(&mut state, lo, hi)).collect();
+            check_into(&x, 2.3e-16);
+        }
+        let mut xs = vec![0.0, -0.0, 1e-300, -1e-300, 1e-8];
+        for k in -64..=64 {
+            let b = k as f64 * FRAC_PI_2;
+            for x in [b, b + FRAC_PI_4, b - FRAC_PI_4] {
+                xs.extend([x, x.next_up(), x.next_down()]);
+            }
+        }
+        check_into(&xs, 2.3e-16);
+        // The clone's lanes are `kernel_fma` bit for bit (intrinsics vs the scalar source).
+        let (mut s, mut c) = (vec![0.0; xs.len()], vec![0.0; xs.len()]);
+        dispatch(Into(&xs, &mut s, &mut c));
+        for k in 0..xs.len() {
+            let (s1, c1) = kernel_fma(xs[k]);
+            assert_eq!(
+                (s[k].to_bits(), c[k].to_bits()),
+                (s1.to_bits(), c1.to_bits()),
+                "{}",
+                xs[k]
+            );
+        }
+    }
+
+    #[test]
+    fn into_every_length_and_special_values() {
+        let mut state = 13;
+        for len in 0..23 {
+            let mut x: Vec<f64> = (0..len).map(|_| uniform(&mut state, -7.0, 7.0)).collect();
+            check_into(&x, 2.3e-16);
+            if len > 0 {
+                // A huge, infinite or NaN value anywhere takes the library path for it alone.
+                for bad in [1e300, f64::INFINITY, f64::NAN] {
+                    let k = len / 2;
+                    let keep = x[k];
+                    x[k] = bad;
+                    check_into(&x, 2.3e-16);
+                    x[k] = keep;
+                }
+            }
+        }
+    }
+
     #[test]
     fn batch_matches_scalar() {
         let x = [0.3, -2.0, f64::NAN, 1e7, 7.0, f64::INFINITY, -1e-300, 3.0];
@@ -323,6 +635,9 @@ mod tests {
         assert_eq!(C5, 2.08757232129817482790e-09);
         assert_eq!(C6, -1.13596475577881948265e-11);
         assert_eq!(INV_PIO2, std::f64::consts::FRAC_2_PI);
+        assert_eq!(PIO2_A, std::f64::consts::FRAC_PI_2);
+        assert_eq!(PIO2_B, 6.123233995736766e-17);
+        assert_eq!(PIO2_C, -1.4973849048591698e-33);
         assert_eq!(PIO2_1 + (PIO2_2 + PIO2_2T), std::f64::consts::FRAC_PI_2);
     }
 }

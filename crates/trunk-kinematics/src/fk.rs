@@ -5,8 +5,8 @@
 //! projection is `T_i^0 = p_i - p_{i-1}`, the end effector is `p_n`.
 
 use crate::error::Result;
-use crate::fastmath::sin_cos_n;
-use crate::robot::{Action, Robot, Vec3};
+use crate::fastmath::{F4, Kernel, add4, dispatch, fma4, mul4, sin_cos_into};
+use crate::robot::{Action, Link, Robot, Vec3};
 use crate::rotation::{Mat3, rpy_from};
 
 /// The full result of forward kinematics. Reuse one with [`Robot::fk_into`] to avoid
@@ -46,6 +46,89 @@ impl Pose {
     }
 }
 
+/// A rotation as three columns of four lanes (the fourth zero), for vectorised products.
+/// The walk's state: the orientation `R_i^0` and the position `p_i`.
+#[derive(Clone, Copy)]
+struct Frame {
+    cols: [F4; 3],
+    position: F4,
+}
+
+/// The first three lanes as a vector.
+#[inline(always)]
+fn vec3(v: [f64; 4]) -> Vec3 {
+    Vec3::new(v[0], v[1], v[2])
+}
+
+impl Frame {
+    const IDENTITY: Frame = Frame {
+        cols: [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ],
+        position: [0.0; 4],
+    };
+
+    /// Through joint `r` and along `link`: the frame becomes `R_i^0` and the position `p_i`;
+    /// returns the projection `T_i^0`.
+    #[inline(always)]
+    fn advance<const FMA: bool>(&mut self, link: &Link, r: &Mat3) -> [f64; 4] {
+        *self = self.times::<FMA>(r);
+        let projection = self.apply::<FMA>(link.line());
+        self.position = add4(self.position, projection);
+        if let Some(e) = link.end_face() {
+            *self = self.times::<FMA>(e);
+        }
+        projection
+    }
+
+    /// `self v`, lane by lane.
+    #[inline(always)]
+    fn apply<const FMA: bool>(&self, v: &Vec3) -> [f64; 4] {
+        let c = &self.cols;
+        fma4::<FMA>(c[2], v.z, fma4::<FMA>(c[1], v.y, mul4(c[0], v.x)))
+    }
+
+    /// `self m`: column `j` is `self` applied to column `j` of `m`.
+    #[inline(always)]
+    fn times<const FMA: bool>(&self, m: &Mat3) -> Frame {
+        let c = &self.cols;
+        let m = m.as_slice(); // column-major
+        Frame {
+            cols: [
+                fma4::<FMA>(c[2], m[2], fma4::<FMA>(c[1], m[1], mul4(c[0], m[0]))),
+                fma4::<FMA>(c[2], m[5], fma4::<FMA>(c[1], m[4], mul4(c[0], m[3]))),
+                fma4::<FMA>(c[2], m[8], fma4::<FMA>(c[1], m[7], mul4(c[0], m[6]))),
+            ],
+            ..*self
+        }
+    }
+
+    #[inline(always)]
+    fn mat3(&self) -> Mat3 {
+        let c = &self.cols;
+        Mat3::new(
+            c[0][0], c[1][0], c[2][0], c[0][1], c[1][1], c[2][1], c[0][2], c[1][2], c[2][2],
+        )
+    }
+}
+
+/// [`Robot::walk`] as work for [`dispatch`].
+struct Walk<'a, V> {
+    robot: &'a Robot,
+    angles: &'a [[f64; 3]],
+    visit: V,
+}
+
+impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3)> Kernel for Walk<'_, V> {
+    type Output = Vec3;
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> Vec3 {
+        self.robot.walk_in::<FMA>(self.angles, self.visit)
+    }
+}
+
 impl Robot {
     /// Forward kinematics for activation angles `(tx, ty, tz)` per joint (radians).
     ///
@@ -73,37 +156,37 @@ impl Robot {
     }
 
     /// The chain product itself: calls `visit(i, R_i^{i-1}, R_i^0, T_i^0, p_i)` for each link.
-    /// `angles` must have one finite row per link. Every FK entry point goes through here.
+    /// `angles` must have one finite row per link. Every FK entry point goes through here; it
+    /// runs in the clone [`dispatch`] picks for the CPU (AVX2 + FMA where available).
     #[inline]
-    pub(crate) fn walk(
+    pub(crate) fn walk<V>(&self, angles: &[[f64; 3]], visit: V) -> Vec3
+    where
+        V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
+    {
+        dispatch(Walk {
+            robot: self,
+            angles,
+            visit,
+        })
+    }
+
+    /// [`Robot::walk`] in one clone: the sines and cosines of up to `BLOCK` links at a time in
+    /// one vectorised pass, then the chain `M_i^0 = M_{i-1}^0 M_i^{i-1}` link by link.
+    #[inline(always)]
+    fn walk_in<const FMA: bool>(
         &self,
         angles: &[[f64; 3]],
         mut visit: impl FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
     ) -> Vec3 {
-        let mut frame = Mat3::identity();
-        let mut p = Vec3::zeros();
-        let mut step = |i: usize, r: Mat3| {
-            let link = &self.links()[i];
-            let turned = frame * r;
-            let projection = turned * link.line();
-            p += projection;
-            frame = match link.end_face() {
-                Some(e) => turned * e,
-                None => turned,
-            };
-            visit(i, &r, &frame, &projection, &p);
-        };
         let n = self.len().min(angles.len());
+        // (No closures with arithmetic here: they need not be inlined into the clone.)
+        let mut frame = Frame::IDENTITY;
         if self.order().is_xyz() {
-            // The sines and cosines of CHUNK links at a time, in one vectorised batch.
-            const CHUNK: usize = 2;
-            for start in (0..n).step_by(CHUNK) {
-                let m = CHUNK.min(n - start);
-                let mut x = [0.0; 3 * CHUNK];
-                for (k, t) in angles[start..start + m].iter().enumerate() {
-                    x[3 * k..3 * k + 3].copy_from_slice(t);
-                }
-                let (s, c) = sin_cos_n(x);
+            const BLOCK: usize = 16;
+            let (mut s, mut c) = ([0.0; 3 * BLOCK], [0.0; 3 * BLOCK]);
+            for start in (0..n).step_by(BLOCK) {
+                let m = BLOCK.min(n - start);
+                sin_cos_into::<FMA>(angles[start..start + m].as_flattened(), &mut s, &mut c);
                 for k in 0..m {
                     let i = start + k;
                     let a = rpy_from(
@@ -114,15 +197,30 @@ impl Robot {
                         Action::Direct => a,
                         Action::Inverse => a.transpose(),
                     };
-                    step(i, r);
+                    let projection = frame.advance::<FMA>(&self.links()[i], &r);
+                    visit(
+                        i,
+                        &r,
+                        &frame.mat3(),
+                        &vec3(projection),
+                        &vec3(frame.position),
+                    );
                 }
             }
         } else {
             for (i, t) in angles[..n].iter().enumerate() {
-                step(i, self.local_rotation(i, t));
+                let r = self.local_rotation(i, t);
+                let projection = frame.advance::<FMA>(&self.links()[i], &r);
+                visit(
+                    i,
+                    &r,
+                    &frame.mat3(),
+                    &vec3(projection),
+                    &vec3(frame.position),
+                );
             }
         }
-        p
+        vec3(frame.position)
     }
 
     pub(crate) fn fk_unchecked(&self, angles: &[[f64; 3]], pose: &mut Pose) {
@@ -154,5 +252,89 @@ impl Robot {
         out[0] = Vec3::zeros();
         self.walk(angles, |i, _, _, _, p| out[i + 1] = *p);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rotation::{ActivationOrder, rpy};
+
+    /// SplitMix64 in [lo, hi).
+    fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
+    }
+
+    /// Every link kind, action and order, and block boundaries (1..40 links): the baseline
+    /// clone and the one `dispatch` picks agree to rounding, and both match a plain product.
+    #[test]
+    fn both_clones_agree_with_a_plain_product() {
+        let mut state = 17;
+        for n in (1..=40).chain([100]) {
+            for order in ["xyz", "zyx", "yxz"] {
+                let links: Vec<Link> = (0..n)
+                    .map(|i| {
+                        let mut u = || uniform(&mut state, -1.0, 1.0);
+                        let link = match i % 3 {
+                            0 => Link::straight(0.5 + u().abs()),
+                            1 => Link::curved(Vec3::new(u(), u(), 1.0 + u().abs())),
+                            _ => Link::curved(Vec3::new(u(), u(), 1.0)).with_end_face(rpy(
+                                u(),
+                                u(),
+                                u(),
+                            )),
+                        };
+                        let action = if u() < 0.0 {
+                            Action::Inverse
+                        } else {
+                            Action::Direct
+                        };
+                        link.with_action(action)
+                    })
+                    .collect();
+                let robot =
+                    Robot::with_order(links, order.parse::<ActivationOrder>().unwrap()).unwrap();
+                let angles: Vec<[f64; 3]> = (0..n)
+                    .map(|_| std::array::from_fn(|_| uniform(&mut state, -4.0, 4.0)))
+                    .collect();
+                let mut plain = Pose::with_links(n);
+                plain.positions[0] = Vec3::zeros();
+                Walk {
+                    robot: &robot,
+                    angles: &angles,
+                    visit: |i: usize, r: &Mat3, f: &Mat3, t: &Vec3, p: &Vec3| {
+                        plain.local[i] = *r;
+                        plain.rotations[i] = *f;
+                        plain.projections[i] = *t;
+                        plain.positions[i + 1] = *p;
+                    },
+                }
+                .run::<false>();
+                let fast = robot.fk(&angles).unwrap();
+                // The plain product of the paper's matrices, nalgebra's own arithmetic.
+                let mut frame = Mat3::identity();
+                let mut p = Vec3::zeros();
+                for (i, t) in angles.iter().enumerate() {
+                    let r = robot.local_rotation(i, t);
+                    let link = &robot.links()[i];
+                    p += frame * r * link.line();
+                    frame = frame * r * link.end_face().copied().unwrap_or_else(Mat3::identity);
+                    for pose in [&plain, &fast] {
+                        assert!((pose.positions[i + 1] - p).norm() < 1e-12 * (i + 1) as f64);
+                        assert!((pose.rotations[i] - frame).norm() < 1e-12 * (i + 1) as f64);
+                        assert!((pose.local[i] - r).norm() < 1e-14);
+                    }
+                }
+                assert!(
+                    (plain.end() - fast.end()).norm() <= 1e-13 * n as f64,
+                    "{n} {order}"
+                );
+            }
+        }
     }
 }

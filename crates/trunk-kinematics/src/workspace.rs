@@ -403,7 +403,10 @@ mod tests {
         let n = robot.len();
         let mut fk = vec![Vec3::zeros(); samples * (n + 1)];
         robot.fk_batch(&angles, &mut fk).unwrap();
-        assert_eq!(links, fk); // the same chain product, bit for bit
+        // The same chain product (FK may use fused multiply-adds: equal to rounding).
+        for (a, b) in links.iter().zip(&fk) {
+            assert!((a - b).norm() < 1e-13, "{a} vs {b}");
+        }
         for (k, end) in ws.ends.iter().enumerate() {
             assert_eq!(*end, links[k * (n + 1) + n]);
         }
