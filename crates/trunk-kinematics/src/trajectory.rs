@@ -217,9 +217,23 @@ impl Robot {
         options: &SolveOptions,
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
-        let n = self.len();
-        out.check(goals.len(), n)?;
+        out.check(goals.len(), self.len())?;
         self.validate_goals(goals, directions, start, options)?;
+        self.run_trajectory(goals, directions, start, options, out)
+    }
+
+    /// The steps of one trajectory, without validation: the caller has checked the inputs
+    /// ([`validate_goals`](Robot::validate_goals), on these goals or on a batch that contains
+    /// them) and the sizes of `out` ([`TrajectoryOut::check`]).
+    fn run_trajectory(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        out: TrajectoryOut<'_>,
+    ) -> Result<()> {
+        let n = self.len();
         let mut opts = options.clone();
         let mut previous: Vec<[f64; 3]> = start.to_vec();
         for (k, goal) in goals.iter().enumerate() {
@@ -246,7 +260,8 @@ impl Robot {
 
     /// Independent trajectories: `goals` holds `B` trajectories of `steps` goals each, one after
     /// the other; every trajectory starts from `start`. With the `rayon` feature they run in
-    /// parallel (identical results).
+    /// parallel (identical results). Every input is validated once, before anything is
+    /// computed; then the trajectories run without validating again.
     pub fn solve_trajectories(
         &self,
         goals: &[Vec3],
@@ -266,7 +281,7 @@ impl Robot {
             });
         }
         // Validate everything (cheaply) before the parallel part, so that errors are reported
-        // once and nothing is half-computed.
+        // once and nothing is half-computed; the trajectories then run unchecked.
         self.validate_goals(goals, directions, start, options)?;
         let mut out = Trajectory::zeros(goals.len(), n);
         // Groups of whole trajectories per task, about GROUP_STEPS steps each; each group
@@ -276,7 +291,7 @@ impl Robot {
             for (j, part) in out.split(steps, n).into_iter().enumerate() {
                 let range = (g * group + j) * steps..(g * group + j + 1) * steps;
                 let dirs = directions.map(|d| &d[range.clone()]);
-                self.solve_trajectory_into(&goals[range], dirs, start, options, part)?;
+                self.run_trajectory(&goals[range], dirs, start, options, part)?;
             }
             Ok(())
         };
