@@ -24,6 +24,8 @@
 //! angles can therefore change by much more than the goal; the link *directions* stay
 //! continuous. Bend limits well below 90 degrees keep the chain away from the singularity.
 
+use std::ops::Range;
+
 use crate::error::{Error, Result};
 use crate::robot::{Robot, Vec3};
 use crate::solve::{SolveOptions, Status};
@@ -138,6 +140,44 @@ impl Trajectory {
             error: &mut self.error,
             iterations: &mut self.iterations,
             status: &mut self.status,
+        }
+    }
+
+    /// Mutable views of the buffers of the steps in `range` only (rows `range.start * n ..
+    /// range.end * n` of `angles` and `corrections`): the output of a part of the steps, for
+    /// example a chunk solved with [`Robot::solve_trajectory_into`] or
+    /// [`Robot::solve_trajectories_into`], borrowed in place instead of solved into a new
+    /// result and copied.
+    ///
+    /// The number of links `n` is that of the buffers (`angles.len() / error.len()`).
+    ///
+    /// # Panics
+    /// If `range` does not lie within `0..error.len()` (as slice indexing), or the buffers do
+    /// not have the sizes of [`Trajectory::zeros`].
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..3).map(|k| Vec3::new(1.5, -2.0, 3.0 + 0.1 * k as f64)).collect();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(3, 6);
+    /// // Steps 0..2, then step 2 warm-started from step 1, each straight into `out`.
+    /// let first = out.steps_mut(0..2);
+    /// robot.solve_trajectory_into(&goals[..2], None, &start, &opts, first).unwrap();
+    /// let previous = out.angles[6..12].to_vec();
+    /// let second = out.steps_mut(2..3);
+    /// robot.solve_trajectory_into(&goals[2..], None, &previous, &opts, second).unwrap();
+    /// assert_eq!(out, robot.solve_trajectory(&goals, None, &start, &opts).unwrap());
+    /// ```
+    pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
+        let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
+        let rows = range.start * n..range.end * n;
+        TrajectoryOut {
+            error: &mut self.error[range.clone()],
+            iterations: &mut self.iterations[range.clone()],
+            status: &mut self.status[range],
+            angles: &mut self.angles[rows.clone()],
+            corrections: &mut self.corrections[rows],
         }
     }
 }
@@ -270,6 +310,40 @@ impl Robot {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<Trajectory> {
+        let mut out = Trajectory::zeros(goals.len(), self.len());
+        self.solve_trajectories_into(goals, steps, directions, start, options, out.as_out())?;
+        Ok(out)
+    }
+
+    /// [`solve_trajectories`](Robot::solve_trajectories) into caller-provided buffers (one row
+    /// block per goal, trajectory after trajectory). Every input is validated once, before
+    /// anything is computed; then the trajectories run, unchecked, in parallel with the
+    /// `rayon` feature (identical results whatever the number of threads).
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..40) // 4 trajectories of 10 steps
+    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
+    ///     .collect();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
+    /// // The last two trajectories only, straight into their part of `out` (steps 20..40).
+    /// robot
+    ///     .solve_trajectories_into(&goals[20..], 10, None, &start, &opts, out.steps_mut(20..40))
+    ///     .unwrap();
+    /// let third = robot.solve_trajectory(&goals[20..30], None, &start, &opts).unwrap();
+    /// assert_eq!(&out.angles[20 * 6..30 * 6], third.angles.as_slice());
+    /// ```
+    pub fn solve_trajectories_into(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        out: TrajectoryOut<'_>,
+    ) -> Result<()> {
         let n = self.len();
         if steps == 0 || !goals.len().is_multiple_of(steps) {
             return Err(Error::InvalidArgument {
@@ -280,10 +354,10 @@ impl Robot {
                 ),
             });
         }
+        out.check(goals.len(), n)?;
         // Validate everything (cheaply) before the parallel part, so that errors are reported
         // once and nothing is half-computed; the trajectories then run unchecked.
         self.validate_goals(goals, directions, start, options)?;
-        let mut out = Trajectory::zeros(goals.len(), n);
         // Groups of whole trajectories per task, about GROUP_STEPS steps each; each group
         // knows its index, so the split (not the scheduling) fixes which goals it solves.
         let group = GROUP_STEPS.div_ceil(steps).max(1);
@@ -296,7 +370,6 @@ impl Robot {
             Ok(())
         };
         let groups: Vec<(usize, TrajectoryOut<'_>)> = out
-            .as_out()
             .split(group * steps, n)
             .into_iter()
             .enumerate()
@@ -308,7 +381,7 @@ impl Robot {
         }
         #[cfg(not(feature = "rayon"))]
         groups.into_iter().try_for_each(run)?;
-        Ok(out)
+        Ok(())
     }
 
     /// Independent problems: every goal solved from `start` (a trajectory of one step each),
@@ -325,5 +398,111 @@ impl Robot {
             return Ok(Trajectory::zeros(0, self.len()));
         }
         self.solve_trajectories(goals, 1, directions, start, options)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn goals(count: usize) -> Vec<Vec3> {
+        (0..count)
+            .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
+            .collect()
+    }
+
+    #[test]
+    fn steps_mut_borrows_the_rows_of_its_steps() {
+        let mut t = Trajectory::zeros(5, 2);
+        let part = t.steps_mut(1..3);
+        assert_eq!(
+            (part.angles.len(), part.corrections.len(), part.error.len()),
+            (4, 4, 2)
+        );
+        assert_eq!((part.iterations.len(), part.status.len()), (2, 2));
+        part.angles.fill([1.0; 3]);
+        part.corrections.fill([2.0; 3]);
+        part.error.fill(3.0);
+        part.iterations.fill(4);
+        part.status.fill(5);
+        for k in 0..5 {
+            let inside = (1..3).contains(&k);
+            let rows = &t.angles[2 * k..2 * k + 2];
+            assert_eq!(rows, [[if inside { 1.0 } else { 0.0 }; 3]; 2], "step {k}");
+            let rows = &t.corrections[2 * k..2 * k + 2];
+            assert_eq!(rows, [[if inside { 2.0 } else { 0.0 }; 3]; 2], "step {k}");
+            assert_eq!(t.error[k], if inside { 3.0 } else { 0.0 });
+            assert_eq!(t.iterations[k], if inside { 4 } else { 0 });
+            assert_eq!(t.status[k], if inside { 5 } else { 0 });
+        }
+        // Whole and empty ranges, also of an empty result.
+        assert_eq!(t.steps_mut(0..5).angles.len(), 10);
+        assert!(t.steps_mut(5..5).angles.is_empty());
+        assert!(Trajectory::zeros(0, 3).steps_mut(0..0).error.is_empty());
+    }
+
+    #[test]
+    #[should_panic]
+    fn steps_mut_out_of_range_panics() {
+        Trajectory::zeros(3, 2).steps_mut(2..4);
+    }
+
+    #[test]
+    fn chunks_solved_into_steps_mut_equal_one_solve() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let (goals, start, opts) = (goals(30), [[0.1; 3]; 6], SolveOptions::default());
+        let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+        let mut out = Trajectory::zeros(30, 6);
+        let mut previous = start.to_vec();
+        for (lo, hi) in [(0, 7), (7, 8), (8, 30)] {
+            let part = out.steps_mut(lo..hi);
+            robot
+                .solve_trajectory_into(&goals[lo..hi], None, &previous, &opts, part)
+                .unwrap();
+            previous = out.angles[(hi - 1) * 6..hi * 6].to_vec();
+        }
+        assert_eq!(out, whole);
+
+        let whole = robot
+            .solve_trajectories(&goals, 5, None, &start, &opts)
+            .unwrap();
+        let mut out = Trajectory::zeros(30, 6);
+        for (lo, hi) in [(0, 10), (10, 15), (15, 30)] {
+            let part = out.steps_mut(lo..hi);
+            robot
+                .solve_trajectories_into(&goals[lo..hi], 5, None, &start, &opts, part)
+                .unwrap();
+        }
+        assert_eq!(out, whole);
+    }
+
+    #[test]
+    fn solve_trajectories_into_checks_its_buffers_and_inputs_first() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let (goals, start, opts) = (goals(6), [[0.0; 3]; 6], SolveOptions::default());
+        let mut out = Trajectory::zeros(6, 6);
+        let err = robot
+            .solve_trajectories_into(&goals, 3, None, &start, &opts, out.steps_mut(0..5))
+            .unwrap_err();
+        assert_eq!(
+            err,
+            Error::WrongLength {
+                name: "angles",
+                expected: 36,
+                got: 30
+            }
+        );
+        let mut bad = goals.clone();
+        bad[4].z = f64::INFINITY;
+        let err = robot
+            .solve_trajectories_into(&bad, 3, None, &start, &opts, out.as_out())
+            .unwrap_err();
+        assert!(err.to_string().contains("goals: value at row 4"), "{err}");
+        assert!(
+            robot
+                .solve_trajectories_into(&goals, 4, None, &start, &opts, out.as_out())
+                .is_err()
+        );
+        assert_eq!(out, Trajectory::zeros(6, 6), "nothing computed");
     }
 }
