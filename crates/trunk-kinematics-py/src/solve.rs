@@ -8,9 +8,7 @@ use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyImportError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use trunk_kinematics::{
-    Method, STATUS_NAMES, Solution, SolveOptions, Sphere, Trajectory, TrajectoryOut, Vec3,
-};
+use trunk_kinematics::{Method, STATUS_NAMES, Solution, SolveOptions, Sphere, Trajectory, Vec3};
 
 use crate::convert::{
     bool_arg, check_finite, check_shape, f64_array, opt_count_arg, opt_float_arg, rows3, str_arg,
@@ -137,30 +135,69 @@ impl<'py> Progress<'py> {
     }
 }
 
-/// Goals `(lead..., 3)` and optional directions of the same shape, validated whole.
-type Goals = (Vec<Vec3>, Option<Vec<Vec3>>, Vec<usize>);
+/// The validated arguments of `Robot.solve_trajectory` and `Robot.solve_batch`.
+struct Request {
+    /// Goals in row-major order of their leading shape.
+    goals: Vec<Vec3>,
+    /// Directions, one per goal.
+    directions: Option<Vec<Vec3>>,
+    /// The leading shape of goals: `(T,)`, `(B,)` or `(B, T)`.
+    lead: Vec<usize>,
+    start: Vec<[f64; 3]>,
+    options: SolveOptions,
+    progress: bool,
+}
 
-fn goals_and_directions(
-    goals: &Bound<'_, PyAny>,
-    directions: Option<&Bound<'_, PyAny>>,
-    ndim: &[usize],
-) -> PyResult<Goals> {
-    let (goals, lead) = points(goals, "goals", ndim)?;
-    let dirs = match directions {
-        None => None,
-        Some(d) => {
-            let (d, dl) = points(d, "directions", ndim)?;
-            if dl != lead {
-                return Err(PyValueError::new_err(format!(
-                    "directions: expected the shape of goals {:?}, got {:?}",
-                    [lead.clone(), vec![3]].concat(),
-                    [dl, vec![3]].concat()
-                )));
+impl Request {
+    /// Convert and validate the arguments shared by the trajectory and batch entry points, in
+    /// the order of their messages: `progress`, `goals` (of `ndim` dimensions), `directions`,
+    /// `angles0`, then the solve options.
+    #[allow(clippy::too_many_arguments)]
+    fn parse(
+        robot: &PyRobot,
+        goals: &Bound<'_, PyAny>,
+        angles0: &Bound<'_, PyAny>,
+        directions: Option<&Bound<'_, PyAny>>,
+        method: Option<&Bound<'_, PyAny>>,
+        obstacles: Option<&Bound<'_, PyAny>>,
+        tol: Option<&Bound<'_, PyAny>>,
+        max_iter: Option<&Bound<'_, PyAny>>,
+        progress: Option<&Bound<'_, PyAny>>,
+        ndim: &[usize],
+    ) -> PyResult<Request> {
+        let progress = progress.map_or(Ok(false), |p| bool_arg(p, "progress"))?;
+        let (goals, lead) = points(goals, "goals", ndim)?;
+        let directions = match directions {
+            None => None,
+            Some(d) => {
+                let (d, dl) = points(d, "directions", ndim)?;
+                if dl != lead {
+                    return Err(PyValueError::new_err(format!(
+                        "directions: expected the shape of goals {:?}, got {:?}",
+                        [lead.clone(), vec![3]].concat(),
+                        [dl, vec![3]].concat()
+                    )));
+                }
+                Some(d)
             }
-            Some(d)
-        }
-    };
-    Ok((goals, dirs, lead))
+        };
+        let start = rows3(angles0, "angles0", Some(robot.inner.len()))?;
+        let options = options(method, None, obstacles, tol, max_iter)?;
+        Ok(Request {
+            goals,
+            directions,
+            lead,
+            start,
+            options,
+            progress,
+        })
+    }
+
+    /// The goals and directions of goals `range`.
+    fn slice(&self, range: std::ops::Range<usize>) -> (&[Vec3], Option<&[Vec3]>) {
+        let directions = self.directions.as_deref().map(|d| &d[range.clone()]);
+        (&self.goals[range], directions)
+    }
 }
 
 /// The result of `Robot.solve`.
@@ -332,35 +369,35 @@ impl PyRobot {
         max_iter: Option<&Bound<'_, PyAny>>,
         progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyTrajectory> {
-        let progress = progress.map_or(Ok(false), |p| bool_arg(p, "progress"))?;
-        let n = self.inner.len();
-        let (goals, dirs, lead) = goals_and_directions(goals, directions, &[2])?;
-        let start = rows3(angles0, "angles0", Some(n))?;
-        let opts = options(method, None, obstacles, tol, max_iter)?;
-        let steps = goals.len();
+        let req = Request::parse(
+            self,
+            goals,
+            angles0,
+            directions,
+            method,
+            obstacles,
+            tol,
+            max_iter,
+            progress,
+            &[2],
+        )?;
+        let (robot, n) = (&self.inner, self.inner.len());
+        let steps = req.goals.len();
         let mut out = Trajectory::zeros(steps, n);
-        let bar = Progress::new(py, progress, steps, "step")?;
-        let mut previous = start;
+        let bar = Progress::new(py, req.progress, steps, "step")?;
+        let mut previous = req.start.clone();
         for lo in (0..steps).step_by(CHUNK) {
             let hi = (lo + CHUNK).min(steps);
-            let robot = &self.inner;
-            let (goals, dirs) = (&goals[lo..hi], dirs.as_ref().map(|d| &d[lo..hi]));
-            let part = TrajectoryOut {
-                angles: &mut out.angles[lo * n..hi * n],
-                corrections: &mut out.corrections[lo * n..hi * n],
-                error: &mut out.error[lo..hi],
-                iterations: &mut out.iterations[lo..hi],
-                status: &mut out.status[lo..hi],
-            };
-            let from = &previous;
+            let (goals, dirs) = req.slice(lo..hi);
+            let (from, part) = (&previous, out.steps_mut(lo..hi));
             detached(py, || {
-                robot.solve_trajectory_into(goals, dirs, from, &opts, part)
+                robot.solve_trajectory_into(goals, dirs, from, &req.options, part)
             })?;
             previous = out.angles[(hi - 1) * n..hi * n].to_vec();
             bar.advance(py, hi - lo)?;
         }
         bar.close()?;
-        Ok(PyTrajectory::new(py, out, &lead, n))
+        Ok(PyTrajectory::new(py, out, &req.lead, n))
     }
 
     /// Solve independent problems in parallel (GIL released, results identical whatever the
@@ -384,34 +421,44 @@ impl PyRobot {
         max_iter: Option<&Bound<'_, PyAny>>,
         progress: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyTrajectory> {
-        let progress = progress.map_or(Ok(false), |p| bool_arg(p, "progress"))?;
-        let n = self.inner.len();
-        let (goals, dirs, lead) = goals_and_directions(goals, directions, &[2, 3])?;
-        let start = rows3(angles0, "angles0", Some(n))?;
-        let opts = options(method, None, obstacles, tol, max_iter)?;
-        let steps = if lead.len() == 2 { lead[1] } else { 1 };
-        let problems = goals.len() / steps.max(1);
-        let mut out = Trajectory::zeros(goals.len(), n);
-        let bar = Progress::new(py, progress, problems, "problem")?;
+        let req = Request::parse(
+            self,
+            goals,
+            angles0,
+            directions,
+            method,
+            obstacles,
+            tol,
+            max_iter,
+            progress,
+            &[2, 3],
+        )?;
+        let (robot, n) = (&self.inner, self.inner.len());
+        let steps = if req.lead.len() == 2 { req.lead[1] } else { 1 };
+        let problems = req.goals.len() / steps.max(1);
+        let mut out = Trajectory::zeros(req.goals.len(), n);
+        let bar = Progress::new(py, req.progress, problems, "problem")?;
         let per_chunk = (CHUNK / steps.max(1)).max(1);
         if steps > 0 {
             for lo in (0..problems).step_by(per_chunk) {
                 let hi = (lo + per_chunk).min(problems);
                 let (a, b) = (lo * steps, hi * steps);
-                let robot = &self.inner;
-                let (goals, dirs) = (&goals[a..b], dirs.as_ref().map(|d| &d[a..b]));
-                let part = detached(py, || {
-                    robot.solve_trajectories(goals, steps, dirs, &start, &opts)
+                let (goals, dirs) = req.slice(a..b);
+                let part = out.steps_mut(a..b);
+                detached(py, || {
+                    robot.solve_trajectories_into(
+                        goals,
+                        steps,
+                        dirs,
+                        &req.start,
+                        &req.options,
+                        part,
+                    )
                 })?;
-                out.angles[a * n..b * n].copy_from_slice(&part.angles);
-                out.corrections[a * n..b * n].copy_from_slice(&part.corrections);
-                out.error[a..b].copy_from_slice(&part.error);
-                out.iterations[a..b].copy_from_slice(&part.iterations);
-                out.status[a..b].copy_from_slice(&part.status);
                 bar.advance(py, hi - lo)?;
             }
         }
         bar.close()?;
-        Ok(PyTrajectory::new(py, out, &lead, n))
+        Ok(PyTrajectory::new(py, out, &req.lead, n))
     }
 }
