@@ -1,7 +1,8 @@
-//! Trajectories and batches: equal to step-by-step solves, continuous, deterministic.
+//! Trajectories and batches: equal to step-by-step solves, continuous, deterministic. The goal
+//! path is [`helix`]: two turns at 57 % to 74 % of the reach of `n` unit links.
 
 use trunk_kinematics::rotation::rotation_angle;
-use trunk_kinematics::{Action, Link, Method, Robot, SolveOptions, Vec3, status_code};
+use trunk_kinematics::{Action, Link, Method, Robot, SolveOptions, Vec3, helix, status_code};
 
 fn robot(n: usize) -> Robot {
     let mut links: Vec<Link> = (0..n).map(|_| Link::straight(1.0)).collect();
@@ -9,23 +10,11 @@ fn robot(n: usize) -> Robot {
     Robot::new(links).unwrap()
 }
 
-/// A smooth helix (two turns) at 57 % to 74 % of the reach of an n-link robot of unit links.
-fn helix(n: usize, steps: usize) -> Vec<Vec3> {
-    let r = n as f64;
-    (0..steps)
-        .map(|k| {
-            let s = k as f64 / steps as f64;
-            let a = s * 4.0 * std::f64::consts::PI;
-            Vec3::new(0.35 * r * a.cos(), 0.35 * r * a.sin(), r * (0.45 + 0.2 * s))
-        })
-        .collect()
-}
-
 #[test]
 fn trajectory_equals_step_by_step_solves() {
     for method in [Method::Geometric, Method::DampedLeastSquares] {
         let robot = robot(6);
-        let goals = helix(6, 200);
+        let goals = helix(6.0, 200).unwrap();
         let opts = SolveOptions {
             method,
             ..SolveOptions::default()
@@ -66,7 +55,7 @@ fn trajectory_equals_step_by_step_solves() {
 fn smooth_path_stays_on_one_branch() {
     for n in [6, 24] {
         let robot = robot(n);
-        let goals = helix(n, 4000);
+        let goals = helix(n as f64, 4000).unwrap();
         let traj = robot
             .solve_trajectory(&goals, None, &vec![[0.0; 3]; n], &SolveOptions::default())
             .unwrap();
@@ -111,7 +100,7 @@ fn smooth_path_stays_on_one_branch() {
 #[test]
 fn batch_equals_loop_and_threads_do_not_matter() {
     let robot = robot(6);
-    let goals = helix(6, 1000);
+    let goals = helix(6.0, 1000).unwrap();
     let start = vec![[0.0; 3]; 6];
     let opts = SolveOptions::default();
     let batch = robot.solve_batch(&goals, None, &start, &opts).unwrap();
@@ -147,7 +136,7 @@ fn batch_equals_loop_and_threads_do_not_matter() {
 #[test]
 fn directions_per_step_and_bad_input() {
     let robot = robot(6);
-    let goals = helix(6, 20);
+    let goals = helix(6.0, 20).unwrap();
     let dirs: Vec<Vec3> = (0..20).map(|_| Vec3::new(0.0, 0.0, 1.0)).collect();
     let start = vec![[0.0; 3]; 6];
     let traj = robot
