@@ -320,6 +320,19 @@ def test_workspace_and_reachable(robot: tk.Robot, data: st.DataObject) -> None:
         assert ok.dtype == np.bool_ and ok.shape == (len(np.asarray(goals)),)
 
 
+@SETTINGS
+@given(
+    reach=st.one_of(hostile_float(), anything()),
+    steps=st.one_of(st.integers(-2, 50), st.sampled_from([10**8 + 1, 2**70, 2.0, "3"]), anything()),
+)
+def test_helix(reach: Any, steps: Any) -> None:
+    path = outcome(tk.helix, reach, steps)
+    if path is not None:
+        assert path.shape == (steps, 3) and path.dtype == np.float64 and finite(path)
+        d = np.linalg.norm(path, axis=1) / float(reach)
+        assert ((d > 0.569) & (d < 0.739)).all(), d
+
+
 def test_wrong_keywords_and_arity_raise_type_error() -> None:
     robot = tk.Robot.paper_six_link()
     with pytest.raises(TypeError):
@@ -328,6 +341,8 @@ def test_wrong_keywords_and_arity_raise_type_error() -> None:
         robot.fk()  # type: ignore[call-arg]
     with pytest.raises(TypeError):
         tk.Robot([1.0], "direct", "xyz", None)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        tk.helix(6.0)  # type: ignore[call-arg]
 
 
 @pytest.mark.parametrize(

@@ -28,6 +28,37 @@ def robot(n: int = 6) -> tk.Robot:
     return tk.Robot(lengths=np.ones(n), actions=["inverse"] + ["direct"] * (n - 1))
 
 
+def test_helix_is_the_documented_path() -> None:
+    for reach, steps in [(6.0, 300), (24, 7), (1e-3, 2), (2.0, 1), (1.0, 0)]:
+        path = tk.helix(reach, steps)
+        assert path.shape == (steps, 3) and path.dtype == np.float64
+        s = np.linspace(0.0, 1.0, steps)
+        a = 4 * np.pi * s
+        want = np.stack([0.35 * np.cos(a), 0.35 * np.sin(a), 0.45 + 0.2 * s], axis=1) * reach
+        np.testing.assert_allclose(path, want, rtol=0, atol=1e-14 * reach)
+        d = np.linalg.norm(path, axis=1) / reach
+        assert ((d > 0.569) & (d < 0.739)).all()
+    np.testing.assert_array_equal(tk.helix(np.float32(6), np.int64(3)), tk.helix(6.0, 3))
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        ((0.0, 3), "reach: must be positive"),
+        ((-1, 3), "reach: must be positive"),
+        ((np.nan, 3), "reach: must be positive and at most 1e150, got NaN"),
+        ((1e151, 3), "reach: must be positive and at most 1e150, got 1e151"),
+        (("6", 3), "reach: expected a number"),
+        ((6.0, -1), "steps: expected a non-negative integer"),
+        ((6.0, 2.5), "steps: expected a non-negative integer"),
+        ((6.0, 10**9), "steps: at most 100000000 goals"),
+    ],
+)
+def test_helix_bad_arguments_raise_value_error(args: tuple[object, object], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        tk.helix(*args)  # type: ignore[arg-type]
+
+
 def test_trajectory_equals_step_by_step_solves() -> None:
     r = robot()
     goals = helix(6, 300)

@@ -26,3 +26,6 @@ def test_typed_usage() -> None:
     np.testing.assert_allclose(robot.fk(step.angles).end, end_effector(robot, angles), atol=1e-12)
     batch: npt.NDArray[np.float64] = robot.fk_batch(np.zeros((4, 2, 3)))
     assert batch.shape == (4, 3, 3)
+    path: npt.NDArray[np.float64] = tk.helix(robot.total_length, 10)
+    traj: tk.Trajectory = robot.solve_trajectory(path, np.zeros((2, 3)))
+    assert traj.angles.shape == (10, 2, 3)

@@ -1,6 +1,7 @@
 """Kinematics of trunk-like robots with spherical piezo actuators.
 
 The classes come from the compiled core (``trunk_kinematics._core``); see ``Robot``.
+``helix`` is the smooth goal path of the trajectory tests and benchmarks.
 ``plot``, ``animate`` and ``plot_workspace`` draw a robot or its workspace with matplotlib
 (``pip install trunk-kinematics[plot]``).
 
@@ -19,6 +20,7 @@ from trunk_kinematics._core import (
     Trajectory,
     TrunkKinematicsError,
     __version__,
+    helix,
 )
 from trunk_kinematics.plot import animate, plot, plot_workspace
 
@@ -32,6 +34,7 @@ __all__ = [
     "TrunkKinematicsError",
     "__version__",
     "animate",
+    "helix",
     "plot",
     "plot_workspace",
 ]

@@ -23,6 +23,7 @@ __all__ = [
     "Trajectory",
     "TrunkKinematicsError",
     "__version__",
+    "helix",
 ]
 
 __version__: str
@@ -189,3 +190,23 @@ class Robot:
         max_iter: int | None = None,
         progress: bool = False,
     ) -> Trajectory: ...
+
+def helix(reach: float, steps: int) -> _Array:
+    """The smooth test path of trajectories: ``steps`` goals, an array (steps, 3), on two
+    turns of a helix about the base z axis for a chain of total length ``reach``
+    (``robot.total_length``; ``n`` for ``n`` unit links).
+
+    Goal ``k`` is at ``s = k / (steps - 1)`` (``numpy.linspace(0, 1, steps)``: both ends
+    included; ``s = 0`` for one goal), angle ``a = 4 pi s``, at
+    ``(0.35 reach cos a, 0.35 reach sin a, reach (0.45 + 0.2 s))``: every goal lies at 57 %
+    to 74 % of ``reach`` from the base, well inside the workspace. ``reach`` must be positive
+    and at most 1e150 and ``steps`` a non-negative integer of at most 1e8, else
+    ``ValueError``.
+
+    >>> import numpy as np, trunk_kinematics as tk
+    >>> path = tk.helix(6.0, 200)  # for six unit links
+    >>> path.shape, path[0].round(12).tolist(), path[-1].round(12).tolist()
+    ((200, 3), [2.1, 0.0, 2.7], [2.1, -0.0, 3.9])
+    >>> float((np.linalg.norm(path, axis=1) / 6.0).min().round(3))
+    0.57
+    """

@@ -1,9 +1,9 @@
 //! Python bindings of `trunk-kinematics`: conversion ([`convert`]), error mapping
 //! ([`errors`]), one file per concept: [`robot`] (construction, forward kinematics),
 //! [`geometric`] (the geometric step), [`files`] (robot files, URDF, pickling),
-//! [`solve`] (end-effector IK, trajectories, parallel batches), [`workspace`] (sampled
-//! workspace, reachability of goal sets). Each adds its
-//! own `#[pymethods]` block to `Robot`. No mathematics lives here.
+//! [`solve`] (end-effector IK, trajectories, parallel batches, the test path `helix`),
+//! [`workspace`] (sampled workspace, reachability of goal sets). Each adds its own
+//! `#[pymethods]` block to `Robot`. No mathematics lives here.
 
 use pyo3::prelude::*;
 
@@ -29,5 +29,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<solve::PySolution>()?;
     m.add_class::<solve::PyTrajectory>()?;
     m.add("STATUS_NAMES", trunk_kinematics::STATUS_NAMES.to_vec())?;
+    m.add_function(wrap_pyfunction!(solve::helix, m)?)?;
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! End-effector IK from Python: `Robot.solve` (one goal), `Robot.solve_trajectory`
 //! (warm-started steps) and `Robot.solve_batch` (independent problems or trajectories, in
-//! parallel). Inputs are validated whole before anything is computed; the work runs with the
+//! parallel), and `helix` (the smooth test path of trajectories). Inputs are validated whole before anything is computed; the work runs with the
 //! GIL released, in chunks between which Ctrl-C is honoured and an optional progress bar
 //! (tqdm) advances.
 
@@ -11,8 +11,8 @@ use pyo3::types::PyDict;
 use trunk_kinematics::{Method, STATUS_NAMES, Solution, SolveOptions, Sphere, Trajectory, Vec3};
 
 use crate::convert::{
-    bool_arg, check_finite, check_shape, f64_array, opt_count_arg, opt_float_arg, rows3, str_arg,
-    values,
+    bool_arg, check_finite, check_shape, count_arg, f64_array, float_arg, opt_count_arg,
+    opt_float_arg, rows3, str_arg, values,
 };
 use crate::errors::{detached, guard};
 use crate::robot::{PyRobot, array};
@@ -461,4 +461,27 @@ impl PyRobot {
         bar.close()?;
         Ok(PyTrajectory::new(py, out, &req.lead, n))
     }
+}
+
+/// The smooth test path of trajectories: ``steps`` goals, an array (steps, 3), on two turns of
+/// a helix about the base z axis for a chain of total length ``reach`` (``robot.total_length``;
+/// ``n`` for ``n`` unit links). Goal k is at s = k / (steps - 1) (``numpy.linspace(0, 1,
+/// steps)``: both ends included; s = 0 for one goal), angle a = 4 pi s, at
+/// (0.35 reach cos a, 0.35 reach sin a, reach (0.45 + 0.2 s)): every goal lies at 57 % to 74 %
+/// of ``reach`` from the base. ``reach`` must be positive and at most 1e150 and ``steps`` a
+/// non-negative integer of at most 1e8, else ``ValueError``.
+#[pyfunction]
+#[pyo3(signature = (reach, steps))]
+pub fn helix<'py>(
+    py: Python<'py>,
+    reach: &Bound<'py, PyAny>,
+    steps: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let reach = float_arg(reach, "reach")?;
+    let steps = count_arg(steps, "steps")?;
+    let points = detached(py, || {
+        // Same memory as (steps, 3) float64: reinterpret, do not copy.
+        trunk_kinematics::helix(reach, steps).map(bytemuck::allocation::cast_vec::<Vec3, f64>)
+    })?;
+    Ok(array(py, points, &[steps, 3]))
 }

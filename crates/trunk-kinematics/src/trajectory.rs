@@ -442,7 +442,7 @@ pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
         return Err(Error::InvalidArgument {
             name: "reach",
             what: format!(
-                "must be positive and at most {:e}, got {reach}",
+                "must be positive and at most {:e}, got {reach:?}",
                 crate::error::MAX_MAGNITUDE
             ),
         });
