@@ -37,13 +37,6 @@ def robot(n: int) -> tk.Robot:
     return tk.Robot(lengths=np.ones(n), actions=actions)
 
 
-def helix(n: int, steps: int) -> np.ndarray:
-    """The smooth helix of the trajectory benchmarks (57 % to 74 % of the reach)."""
-    s = np.linspace(0, 1, steps)
-    a = 4 * np.pi * s
-    return np.stack([0.35 * n * np.cos(a), 0.35 * n * np.sin(a), n * (0.45 + 0.2 * s)], axis=1)
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repetitions and goals")
@@ -63,7 +56,7 @@ def main() -> None:
         start = rng.uniform(-np.pi, np.pi, (n, 3))
         solve_call = median_seconds(lambda r=r, g=goal, s=start: r.solve(g, s), repeat, 200)
         steps = {6: 100_000, 24: 20_000, 100: 5_000}[n] // (10 if args.quick else 1)
-        path = helix(n, steps)
+        path = tk.helix(n, steps)  # the smooth path of the trajectory benchmarks
         zeros = np.zeros((n, 3))
         t_traj = median_seconds(lambda r=r, p=path, z=zeros: r.solve_trajectory(p, z), 3, 1)
         goals = r.fk_batch(rng.uniform(-np.pi, np.pi, (steps, n, 3)))[:, -1]

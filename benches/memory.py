@@ -28,9 +28,7 @@ def main() -> None:
     args = parser.parse_args()
     n = 6
     robot = tk.Robot(lengths=np.ones(n), actions=["inverse"] + ["direct"] * (n - 1))
-    s = np.linspace(0.0, 1.0, args.goals)[:, None]
-    a = 4 * np.pi * s
-    goals = np.hstack([0.35 * n * np.cos(a), 0.35 * n * np.sin(a), n * (0.45 + 0.2 * s)])
+    goals = tk.helix(n, args.goals)
     before = rss_mb()
     peak_before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     t0 = time.perf_counter()

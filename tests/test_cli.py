@@ -232,11 +232,6 @@ def test_fk_rejects_bad_angle_files(
 # --- solve and trajectory ----------------------------------------------------------------
 
 
-def helix(k: int) -> np.ndarray:
-    s = np.linspace(0.0, 1.0, k)[:, None]
-    return np.hstack([2.1 * np.cos(2 * np.pi * s), 2.1 * np.sin(2 * np.pi * s), 2.7 + s])
-
-
 def read_solution_csv(text: str, n: int, steps: bool) -> tuple[list[str], np.ndarray]:
     lines = text.strip().splitlines()
     header = lines[0].split(",")
@@ -258,7 +253,7 @@ def test_solve_reads_goals_and_matches_solve_batch(
     layout: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     robot = tk.Robot.load(TABLE1)
-    goals = np.vstack([helix(5), [[0.0, 0.0, 10.0]]])  # the last one is out of reach
+    goals = np.vstack([tk.helix(6.0, 5), [[0.0, 0.0, 10.0]]])  # the last one is out of reach
     if layout == "one_npy":
         goals = goals[:1]
     path = tmp_path / ("goals.csv" if layout.startswith("csv") else "goals.npy")
@@ -281,7 +276,7 @@ def test_solve_reads_goals_and_matches_solve_batch(
 
 def test_solve_options_and_npz_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     robot = tk.Robot.load(TABLE1)
-    goals = helix(4)
+    goals = tk.helix(6.0, 4)
     np.save(tmp_path / "g.npy", goals)
     start = np.full((6, 3), 0.1)
     np.save(tmp_path / "start.npy", start)
@@ -305,7 +300,7 @@ def test_trajectory_matches_solve_trajectory(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     robot = tk.Robot.load(TABLE1)
-    goals = helix(50)
+    goals = tk.helix(6.0, 50)
     np.save(tmp_path / "g.npy", goals)
     start = tk.Robot.table1_angles()
     (tmp_path / "start.csv").write_text(table1_csv_text(start[None]) + "\n")
@@ -328,7 +323,7 @@ def test_trajectory_progress_without_tqdm_is_a_note(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     monkeypatch.setitem(sys.modules, "tqdm", None)
-    np.save(tmp_path / "g.npy", helix(3))
+    np.save(tmp_path / "g.npy", tk.helix(6.0, 3))
     argv = ["trajectory", "--robot", str(TABLE1), "--goals", "g.npy", "--progress"]
     assert main([*argv, "-o", "t.csv"]) == 0
     assert capsys.readouterr().err == "note: --progress needs tqdm: pip install tqdm\n"

@@ -1,5 +1,6 @@
 """Trajectories and batches from numpy: equal to step-by-step calls, continuous, parallel and
-deterministic, interruptible, with progress, and scaled out with dask."""
+deterministic, interruptible, with progress, and scaled out with dask. The goal path is
+``tk.helix`` (two turns at 57 % to 74 % of the reach of n unit links)."""
 
 from __future__ import annotations
 
@@ -16,12 +17,6 @@ import pytest
 import trunk_kinematics as tk
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def helix(n: int, steps: int) -> np.ndarray:
-    s = np.linspace(0, 1, steps)
-    a = 4 * np.pi * s
-    return np.stack([0.35 * n * np.cos(a), 0.35 * n * np.sin(a), n * (0.45 + 0.2 * s)], axis=1)
 
 
 def robot(n: int = 6) -> tk.Robot:
@@ -61,7 +56,7 @@ def test_helix_bad_arguments_raise_value_error(args: tuple[object, object], mess
 
 def test_trajectory_equals_step_by_step_solves() -> None:
     r = robot()
-    goals = helix(6, 300)
+    goals = tk.helix(6, 300)
     traj = r.solve_trajectory(goals, np.zeros((6, 3)))
     assert traj.angles.shape == (300, 6, 3) and traj.corrections.shape == (300, 6, 3)
     assert traj.error.shape == traj.iterations.shape == traj.status.shape == (300,)
@@ -79,7 +74,7 @@ def test_trajectory_equals_step_by_step_solves() -> None:
 
 def test_failed_steps_are_reported_and_do_not_abort() -> None:
     r = robot()
-    goals = helix(6, 50)
+    goals = tk.helix(6, 50)
     goals[20] = [0.0, 0.0, 100.0]  # out of reach
     traj = r.solve_trajectory(goals, np.zeros((6, 3)))
     assert tk.STATUS_NAMES[traj.status[20]] == "unreachable"
@@ -91,7 +86,7 @@ def test_failed_steps_are_reported_and_do_not_abort() -> None:
 
 def test_continuity_on_a_smooth_path() -> None:
     r = robot()
-    traj = r.solve_trajectory(helix(6, 3000), np.zeros((6, 3)))
+    traj = r.solve_trajectory(tk.helix(6, 3000), np.zeros((6, 3)))
     assert (traj.status == 0).all()
     step = np.abs(np.diff(traj.angles, axis=0)).max()
     assert step < 0.5, f"largest per-step joint change {step} rad (a flip would be ~pi)"
@@ -99,7 +94,7 @@ def test_continuity_on_a_smooth_path() -> None:
 
 def test_batch_equals_loop_and_trajectories_equal_solve_trajectory() -> None:
     r = robot()
-    goals = helix(6, 400)
+    goals = tk.helix(6, 400)
     a0 = np.full((6, 3), 0.05)
     batch = r.solve_batch(goals, a0)
     for k in range(0, 400, 23):
@@ -113,7 +108,7 @@ def test_batch_equals_loop_and_trajectories_equal_solve_trajectory() -> None:
 
 def test_float32_and_noncontiguous_goals() -> None:
     r = robot()
-    goals = helix(6, 64)
+    goals = tk.helix(6, 64)
     expected = r.solve_batch(goals.astype(np.float32).astype(np.float64), np.zeros((6, 3)))
     got = r.solve_batch(goals.astype(np.float32), np.zeros((6, 3)))
     np.testing.assert_array_equal(got.angles, expected.angles)
@@ -185,7 +180,7 @@ def test_nan_goal_is_rejected_before_anything_is_computed(monkeypatch: pytest.Mo
         return real(*args, **kwargs)
 
     monkeypatch.setattr(tqdm, "tqdm", spy)
-    goals = helix(6, 20000)
+    goals = tk.helix(6, 20000)
     goals[-1, 2] = np.nan
     for fn in (robot().solve_trajectory, robot().solve_batch):
         with pytest.raises(ValueError, match=r"goals: value at index \[19999, 2\] is not finite"):
@@ -195,7 +190,7 @@ def test_nan_goal_is_rejected_before_anything_is_computed(monkeypatch: pytest.Mo
 
 def test_progress_bar(capsys: pytest.CaptureFixture[str]) -> None:
     r = robot()
-    traj = r.solve_trajectory(helix(6, 20000), np.zeros((6, 3)), progress=True)
+    traj = r.solve_trajectory(tk.helix(6, 20000), np.zeros((6, 3)), progress=True)
     assert (traj.status == 0).all()
     err = capsys.readouterr().err
     assert "20.0k/20.0k" in err or "20000/20000" in err
@@ -204,8 +199,7 @@ def test_progress_bar(capsys: pytest.CaptureFixture[str]) -> None:
 INTERRUPT_SCRIPT = """
 import numpy as np, sys, time, trunk_kinematics as tk
 r = tk.Robot(lengths=np.ones(24), actions="direct")
-s = np.linspace(0, 1, 5_000_000)
-g = np.stack([6 * np.cos(40 * s), 6 * np.sin(40 * s), 12 + 2 * s], 1)
+g = tk.helix(24, 5_000_000)
 print("ready", flush=True)
 try:
     r.solve_trajectory(g, np.zeros((24, 3)))

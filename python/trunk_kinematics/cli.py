@@ -109,7 +109,9 @@ def _demo_goal(robot: Robot, angles: npt.NDArray[np.float64]) -> None:
 
 def demo_goals(robot: Robot, angles: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """The demo's goal path: a widening helix of ``DEMO_STEPS`` goals, one and a half turns up
-    to radius 1.4 and 3.5 higher, starting at the end effector of ``angles``."""
+    to radius 1.4 and 3.5 higher, starting at the end effector of ``angles`` (so that the
+    trajectory starts where the robot is; not ``helix``, the test path of the tests and
+    benchmarks, which starts away from any given pose)."""
     start = robot.fk(angles).end
     s = np.linspace(0.0, 1.0, DEMO_STEPS)
     radius = 1.4 * s
