@@ -11,6 +11,9 @@
 //! sequential ones whatever the number of threads (each problem is a pure function of its
 //! inputs).
 //!
+//! [`helix`] is the smooth goal path of the tests, benchmarks and examples (also
+//! `trunk_kinematics.helix` in Python).
+//!
 //! # Continuity, and where the paper's correction is ill-conditioned
 //! The backbone moves little from step to step and the geometric step picks, per link, the root
 //! nearest the previous angles (unwrapped, so no joint flips by 2 pi and no jump to the mirrored
@@ -23,6 +26,8 @@
 //! sequences lose rank there) and along paths that swing the distal links around, activation
 //! angles can therefore change by much more than the goal; the link *directions* stay
 //! continuous. Bend limits well below 90 degrees keep the chain away from the singularity.
+
+use std::ops::Range;
 
 use crate::error::{Error, Result};
 use crate::robot::{Robot, Vec3};
@@ -140,6 +145,44 @@ impl Trajectory {
             status: &mut self.status,
         }
     }
+
+    /// Mutable views of the buffers of the steps in `range` only (rows `range.start * n ..
+    /// range.end * n` of `angles` and `corrections`): the output of a part of the steps, for
+    /// example a chunk solved with [`Robot::solve_trajectory_into`] or
+    /// [`Robot::solve_trajectories_into`], borrowed in place instead of solved into a new
+    /// result and copied.
+    ///
+    /// The number of links `n` is that of the buffers (`angles.len() / error.len()`).
+    ///
+    /// # Panics
+    /// If `range` does not lie within `0..error.len()` (as slice indexing), or the buffers do
+    /// not have the sizes of [`Trajectory::zeros`].
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..3).map(|k| Vec3::new(1.5, -2.0, 3.0 + 0.1 * k as f64)).collect();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(3, 6);
+    /// // Steps 0..2, then step 2 warm-started from step 1, each straight into `out`.
+    /// let first = out.steps_mut(0..2);
+    /// robot.solve_trajectory_into(&goals[..2], None, &start, &opts, first).unwrap();
+    /// let previous = out.angles[6..12].to_vec();
+    /// let second = out.steps_mut(2..3);
+    /// robot.solve_trajectory_into(&goals[2..], None, &previous, &opts, second).unwrap();
+    /// assert_eq!(out, robot.solve_trajectory(&goals, None, &start, &opts).unwrap());
+    /// ```
+    pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
+        let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
+        let rows = range.start * n..range.end * n;
+        TrajectoryOut {
+            error: &mut self.error[range.clone()],
+            iterations: &mut self.iterations[range.clone()],
+            status: &mut self.status[range],
+            angles: &mut self.angles[rows.clone()],
+            corrections: &mut self.corrections[rows],
+        }
+    }
 }
 
 impl Robot {
@@ -217,9 +260,23 @@ impl Robot {
         options: &SolveOptions,
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
-        let n = self.len();
-        out.check(goals.len(), n)?;
+        out.check(goals.len(), self.len())?;
         self.validate_goals(goals, directions, start, options)?;
+        self.run_trajectory(goals, directions, start, options, out)
+    }
+
+    /// The steps of one trajectory, without validation: the caller has checked the inputs
+    /// ([`validate_goals`](Robot::validate_goals), on these goals or on a batch that contains
+    /// them) and the sizes of `out` ([`TrajectoryOut::check`]).
+    fn run_trajectory(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        out: TrajectoryOut<'_>,
+    ) -> Result<()> {
+        let n = self.len();
         let mut opts = options.clone();
         let mut previous: Vec<[f64; 3]> = start.to_vec();
         for (k, goal) in goals.iter().enumerate() {
@@ -246,7 +303,8 @@ impl Robot {
 
     /// Independent trajectories: `goals` holds `B` trajectories of `steps` goals each, one after
     /// the other; every trajectory starts from `start`. With the `rayon` feature they run in
-    /// parallel (identical results).
+    /// parallel (identical results). Every input is validated once, before anything is
+    /// computed; then the trajectories run without validating again.
     pub fn solve_trajectories(
         &self,
         goals: &[Vec3],
@@ -255,6 +313,40 @@ impl Robot {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<Trajectory> {
+        let mut out = Trajectory::zeros(goals.len(), self.len());
+        self.solve_trajectories_into(goals, steps, directions, start, options, out.as_out())?;
+        Ok(out)
+    }
+
+    /// [`solve_trajectories`](Robot::solve_trajectories) into caller-provided buffers (one row
+    /// block per goal, trajectory after trajectory). Every input is validated once, before
+    /// anything is computed; then the trajectories run, unchecked, in parallel with the
+    /// `rayon` feature (identical results whatever the number of threads).
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..40) // 4 trajectories of 10 steps
+    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
+    ///     .collect();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
+    /// // The last two trajectories only, straight into their part of `out` (steps 20..40).
+    /// robot
+    ///     .solve_trajectories_into(&goals[20..], 10, None, &start, &opts, out.steps_mut(20..40))
+    ///     .unwrap();
+    /// let third = robot.solve_trajectory(&goals[20..30], None, &start, &opts).unwrap();
+    /// assert_eq!(&out.angles[20 * 6..30 * 6], third.angles.as_slice());
+    /// ```
+    pub fn solve_trajectories_into(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        out: TrajectoryOut<'_>,
+    ) -> Result<()> {
         let n = self.len();
         if steps == 0 || !goals.len().is_multiple_of(steps) {
             return Err(Error::InvalidArgument {
@@ -265,10 +357,10 @@ impl Robot {
                 ),
             });
         }
+        out.check(goals.len(), n)?;
         // Validate everything (cheaply) before the parallel part, so that errors are reported
-        // once and nothing is half-computed.
+        // once and nothing is half-computed; the trajectories then run unchecked.
         self.validate_goals(goals, directions, start, options)?;
-        let mut out = Trajectory::zeros(goals.len(), n);
         // Groups of whole trajectories per task, about GROUP_STEPS steps each; each group
         // knows its index, so the split (not the scheduling) fixes which goals it solves.
         let group = GROUP_STEPS.div_ceil(steps).max(1);
@@ -276,12 +368,11 @@ impl Robot {
             for (j, part) in out.split(steps, n).into_iter().enumerate() {
                 let range = (g * group + j) * steps..(g * group + j + 1) * steps;
                 let dirs = directions.map(|d| &d[range.clone()]);
-                self.solve_trajectory_into(&goals[range], dirs, start, options, part)?;
+                self.run_trajectory(&goals[range], dirs, start, options, part)?;
             }
             Ok(())
         };
         let groups: Vec<(usize, TrajectoryOut<'_>)> = out
-            .as_out()
             .split(group * steps, n)
             .into_iter()
             .enumerate()
@@ -293,7 +384,7 @@ impl Robot {
         }
         #[cfg(not(feature = "rayon"))]
         groups.into_iter().try_for_each(run)?;
-        Ok(out)
+        Ok(())
     }
 
     /// Independent problems: every goal solved from `start` (a trajectory of one step each),
@@ -310,5 +401,249 @@ impl Robot {
             return Ok(Trajectory::zeros(0, self.len()));
         }
         self.solve_trajectories(goals, 1, directions, start, options)
+    }
+}
+
+/// The smooth test path of the trajectory tests, benchmarks and examples: two turns of a helix
+/// about the base z axis, `steps` goals for a chain of total length `reach` (`n` for `n` unit
+/// links, [`Robot::total_length`] in general).
+///
+/// Goal `k` is at the path parameter `s = k / (steps - 1)` (both ends included, the values of
+/// `numpy.linspace(0, 1, steps)` up to rounding; `s = 0` for a single goal), angle
+/// `a = 4 pi s`:
+///
+/// ```text
+/// (0.35 reach cos a,  0.35 reach sin a,  reach (0.45 + 0.2 s))
+/// ```
+///
+/// so the path rises from `0.45 reach` to `0.65 reach` on a cylinder of radius `0.35 reach`,
+/// and every goal lies at 57 % to 74 % of `reach` from the base: well inside the workspace of
+/// a chain of equal links, away from its boundary (the stretched chain) and its centre.
+/// Consecutive goals are about `0.35 reach * 4 pi / (steps - 1)` apart.
+///
+/// ```
+/// use trunk_kinematics::{Robot, SolveOptions, helix};
+/// let robot = Robot::paper_six_link(1.0).unwrap();
+/// let goals = helix(robot.total_length(), 500).unwrap();
+/// assert_eq!(goals.len(), 500);
+/// let traj = robot
+///     .solve_trajectory(&goals, None, &[[0.0; 3]; 6], &SolveOptions::default())
+///     .unwrap();
+/// assert!(traj.status.iter().all(|&s| s == 0)); // all converged
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidArgument`] if `reach` is not positive and at most
+/// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) (so NaN and infinities are refused), or `steps`
+/// exceeds [`MAX_POINTS`](crate::workspace::MAX_POINTS) (the largest point set one call
+/// returns).
+pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
+    if !(reach > 0.0 && reach <= crate::error::MAX_MAGNITUDE) {
+        return Err(Error::InvalidArgument {
+            name: "reach",
+            what: format!(
+                "must be positive and at most {:e}, got {reach:?}",
+                crate::error::MAX_MAGNITUDE
+            ),
+        });
+    }
+    if steps > crate::workspace::MAX_POINTS {
+        return Err(Error::InvalidArgument {
+            name: "steps",
+            what: format!(
+                "at most {} goals, got {steps}",
+                crate::workspace::MAX_POINTS
+            ),
+        });
+    }
+    let last = steps.saturating_sub(1).max(1) as f64;
+    Ok((0..steps)
+        .map(|k| {
+            let s = k as f64 / last;
+            let (sin, cos) = (4.0 * std::f64::consts::PI * s).sin_cos();
+            Vec3::new(
+                0.35 * reach * cos,
+                0.35 * reach * sin,
+                reach * (0.45 + 0.2 * s),
+            )
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn goals(count: usize) -> Vec<Vec3> {
+        (0..count)
+            .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
+            .collect()
+    }
+
+    #[test]
+    fn helix_is_the_documented_path() {
+        let reach = 6.0;
+        let path = helix(reach, 201).unwrap();
+        assert_eq!(path.len(), 201);
+        // Both ends included: s = 0 and s = 1 (two whole turns).
+        assert_eq!(path[0], Vec3::new(0.35 * reach, 0.0, 0.45 * reach));
+        let last = path[200];
+        assert!((last - Vec3::new(0.35 * reach, 0.0, 0.65 * reach)).norm() < 1e-14);
+        // Half-way: one turn, half the rise.
+        assert!((path[100] - Vec3::new(2.1, 0.0, 3.3)).norm() < 1e-14);
+        for (k, p) in path.iter().enumerate() {
+            let s = k as f64 / 200.0;
+            let a = 4.0 * std::f64::consts::PI * s;
+            let want = Vec3::new(2.1 * a.cos(), 2.1 * a.sin(), reach * (0.45 + 0.2 * s));
+            assert!((p - want).norm() < 1e-14, "goal {k}");
+            let d = p.norm() / reach;
+            assert!((0.569..0.739).contains(&d), "goal {k} at {d} of the reach");
+        }
+        // Equal spacing along the path, about the documented arc length per step.
+        let gaps: Vec<f64> = path.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+        let (lo, hi) = gaps
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(l, h), g| (l.min(*g), h.max(*g)));
+        let arc = 0.35 * reach * 4.0 * std::f64::consts::PI / 200.0;
+        assert!(
+            hi - lo < 1e-12 && (hi / arc - 1.0).abs() < 0.01,
+            "{lo} {hi} {arc}"
+        );
+        assert_eq!(helix(2.0, 1).unwrap(), vec![Vec3::new(0.7, 0.0, 0.9)]);
+        assert!(helix(2.0, 0).unwrap().is_empty());
+        assert_eq!(helix(1e150, 3).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn helix_refuses_bad_reach_and_huge_step_counts() {
+        for bad in [
+            0.0,
+            -1.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            1.0000001e150,
+            f64::MAX,
+        ] {
+            let err = helix(bad, 10).unwrap_err();
+            assert!(
+                matches!(err, Error::InvalidArgument { name: "reach", .. }),
+                "{bad}: {err}"
+            );
+        }
+        let err = helix(1.0, crate::workspace::MAX_POINTS + 1).unwrap_err();
+        assert!(
+            matches!(err, Error::InvalidArgument { name: "steps", .. }),
+            "{err}"
+        );
+        assert!(
+            err.to_string().contains("steps: at most 100000000 goals"),
+            "{err}"
+        );
+        let err = helix(1.0, usize::MAX).unwrap_err();
+        assert!(
+            matches!(err, Error::InvalidArgument { name: "steps", .. }),
+            "{err}"
+        );
+        let err = helix(f64::NAN, 1).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "reach: must be positive and at most 1e150, got NaN"
+        );
+    }
+
+    #[test]
+    fn steps_mut_borrows_the_rows_of_its_steps() {
+        let mut t = Trajectory::zeros(5, 2);
+        let part = t.steps_mut(1..3);
+        assert_eq!(
+            (part.angles.len(), part.corrections.len(), part.error.len()),
+            (4, 4, 2)
+        );
+        assert_eq!((part.iterations.len(), part.status.len()), (2, 2));
+        part.angles.fill([1.0; 3]);
+        part.corrections.fill([2.0; 3]);
+        part.error.fill(3.0);
+        part.iterations.fill(4);
+        part.status.fill(5);
+        for k in 0..5 {
+            let inside = (1..3).contains(&k);
+            let rows = &t.angles[2 * k..2 * k + 2];
+            assert_eq!(rows, [[if inside { 1.0 } else { 0.0 }; 3]; 2], "step {k}");
+            let rows = &t.corrections[2 * k..2 * k + 2];
+            assert_eq!(rows, [[if inside { 2.0 } else { 0.0 }; 3]; 2], "step {k}");
+            assert_eq!(t.error[k], if inside { 3.0 } else { 0.0 });
+            assert_eq!(t.iterations[k], if inside { 4 } else { 0 });
+            assert_eq!(t.status[k], if inside { 5 } else { 0 });
+        }
+        // Whole and empty ranges, also of an empty result.
+        assert_eq!(t.steps_mut(0..5).angles.len(), 10);
+        assert!(t.steps_mut(5..5).angles.is_empty());
+        assert!(Trajectory::zeros(0, 3).steps_mut(0..0).error.is_empty());
+    }
+
+    #[test]
+    #[should_panic]
+    fn steps_mut_out_of_range_panics() {
+        Trajectory::zeros(3, 2).steps_mut(2..4);
+    }
+
+    #[test]
+    fn chunks_solved_into_steps_mut_equal_one_solve() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let (goals, start, opts) = (goals(30), [[0.1; 3]; 6], SolveOptions::default());
+        let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+        let mut out = Trajectory::zeros(30, 6);
+        let mut previous = start.to_vec();
+        for (lo, hi) in [(0, 7), (7, 8), (8, 30)] {
+            let part = out.steps_mut(lo..hi);
+            robot
+                .solve_trajectory_into(&goals[lo..hi], None, &previous, &opts, part)
+                .unwrap();
+            previous = out.angles[(hi - 1) * 6..hi * 6].to_vec();
+        }
+        assert_eq!(out, whole);
+
+        let whole = robot
+            .solve_trajectories(&goals, 5, None, &start, &opts)
+            .unwrap();
+        let mut out = Trajectory::zeros(30, 6);
+        for (lo, hi) in [(0, 10), (10, 15), (15, 30)] {
+            let part = out.steps_mut(lo..hi);
+            robot
+                .solve_trajectories_into(&goals[lo..hi], 5, None, &start, &opts, part)
+                .unwrap();
+        }
+        assert_eq!(out, whole);
+    }
+
+    #[test]
+    fn solve_trajectories_into_checks_its_buffers_and_inputs_first() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let (goals, start, opts) = (goals(6), [[0.0; 3]; 6], SolveOptions::default());
+        let mut out = Trajectory::zeros(6, 6);
+        let err = robot
+            .solve_trajectories_into(&goals, 3, None, &start, &opts, out.steps_mut(0..5))
+            .unwrap_err();
+        assert_eq!(
+            err,
+            Error::WrongLength {
+                name: "angles",
+                expected: 36,
+                got: 30
+            }
+        );
+        let mut bad = goals.clone();
+        bad[4].z = f64::INFINITY;
+        let err = robot
+            .solve_trajectories_into(&bad, 3, None, &start, &opts, out.as_out())
+            .unwrap_err();
+        assert!(err.to_string().contains("goals: value at row 4"), "{err}");
+        assert!(
+            robot
+                .solve_trajectories_into(&goals, 4, None, &start, &opts, out.as_out())
+                .is_err()
+        );
+        assert_eq!(out, Trajectory::zeros(6, 6), "nothing computed");
     }
 }
