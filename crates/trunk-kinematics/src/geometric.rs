@@ -153,20 +153,8 @@ impl Turn {
     /// The angle, in `[-pi, pi]`.
     #[inline]
     fn angle(&self) -> f64 {
-        self.s.atan2(self.c)
+        fastmath::atan2(self.s, self.c)
     }
-}
-
-/// `Rx(a)` from a [`Turn`].
-#[inline]
-fn rx(t: Turn) -> Mat3 {
-    Mat3::new(1.0, 0.0, 0.0, 0.0, t.cos, -t.sin, 0.0, t.sin, t.cos)
-}
-
-/// `Ry(a)` from a [`Turn`].
-#[inline]
-fn ry(t: Turn) -> Mat3 {
-    Mat3::new(t.cos, 0.0, t.sin, 0.0, 1.0, 0.0, -t.sin, 0.0, t.cos)
 }
 
 /// The out-of-plane coordinate `h^2` after the first rotation, from whichever of its two
@@ -196,10 +184,9 @@ fn h_squared(keep: [f64; 3], other: [f64; 3]) -> (f64, f64) {
 /// `+-h`, `h^2 = a_y^2 + a_z^2 - b_y^2`; the y rotation then turns `(a_x, h)` onto `(b_x, b_z)`.
 /// S = 2 exchanges the roles of x and y (eqs. 7-8, 12). Tangent cases (`h = 0`) give one root;
 /// `a` along the first axis with `b` on it gives the root 0 (eq. 6 has no unique angle).
-/// Each root is handed to `root(fx, fy, C)`, with the correction matrix `C` built from the
-/// sines and cosines directly.
+/// Each root is handed to `root(fx, fy)`.
 #[inline]
-fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence, mut root: impl FnMut(Turn, Turn, Mat3)) {
+fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence, mut root: impl FnMut(Turn, Turn)) {
     let (ax, ay, az) = (a.x, a.y, a.z);
     let (bx, by, bz) = (b.x, b.y, b.z);
     let (h2, scale) = match seq {
@@ -214,32 +201,20 @@ fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence, mut root: impl FnMut(Turn, Turn
     let signs: &[f64] = if h > 0.0 { &[1.0, -1.0] } else { &[1.0] };
     for &sign in signs {
         let h = sign * h;
-        let (fx, fy, m) = match seq {
-            Sequence::XY => {
-                let fx = turn((ay, az), (by, h));
-                let fy = turn((h, ax), (bz, bx));
-                (fx, fy, ry(fy) * rx(fx))
-            }
-            Sequence::YX => {
-                let fy = turn((az, ax), (h, bx));
-                let fx = turn((ay, h), (by, bz));
-                (fx, fy, rx(fx) * ry(fy))
-            }
+        let (fx, fy) = match seq {
+            Sequence::XY => (turn((ay, az), (by, h)), turn((h, ax), (bz, bx))),
+            Sequence::YX => (turn((ay, h), (by, bz)), turn((az, ax), (h, bx))),
         };
-        root(fx, fy, m);
+        root(fx, fy);
     }
 }
 
-/// One candidate correction of one link, with what it does to the joint.
+/// One candidate correction of one link.
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
     fx: Turn,
     fy: Turn,
     sequence: Sequence,
-    /// The correction matrix `C` (what `Correction::matrix` gives, to rounding).
-    matrix: Mat3,
-    /// The new local rotation `R_i^{i-1}` after the correction.
-    local: Mat3,
 }
 
 impl Candidate {
@@ -247,9 +222,35 @@ impl Candidate {
         fx: Turn::ZERO,
         fy: Turn::ZERO,
         sequence: Sequence::XY,
-        matrix: Mat3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
-        local: Mat3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
     };
+
+    /// `trace C = cos fx + cos fy + cos fx cos fy` (either sequence): larger is a smaller
+    /// rotation (`1 + 2 cos` of its angle), without building `C`.
+    #[inline]
+    fn trace(&self) -> f64 {
+        self.fx.cos + self.fy.cos + self.fx.cos * self.fy.cos
+    }
+
+    /// The correction matrix `C` (what `Correction::matrix` gives, to rounding).
+    #[inline]
+    fn matrix(&self) -> Mat3 {
+        let (sx, cx, sy, cy) = (self.fx.sin, self.fx.cos, self.fy.sin, self.fy.cos);
+        match self.sequence {
+            // Ry(fy) Rx(fx) and Rx(fx) Ry(fy), multiplied out.
+            Sequence::XY => Mat3::new(cy, sy * sx, sy * cx, 0.0, cx, -sx, -sy, cy * sx, cy * cx),
+            Sequence::YX => Mat3::new(cy, 0.0, sy, sx * sy, cx, -sx * cy, -cx * sy, sx, cx * cy),
+        }
+    }
+
+    /// The new local rotation `R_i^{i-1}` of a joint with `action` and rotation `old`.
+    #[inline]
+    fn local(&self, action: Action, old: &Mat3) -> Mat3 {
+        let c = self.matrix();
+        match action {
+            Action::Direct => c * old,
+            Action::Inverse => old * c.transpose(),
+        }
+    }
 
     /// The correction as output (the only place its angles are computed).
     fn correction(&self) -> Correction {
@@ -322,17 +323,11 @@ impl Robot {
             if seq == Sequence::YX && !all && out.count > 0 {
                 break;
             }
-            solve_pair(&a, &b, seq, |fx, fy, c| {
-                let local = match link.action() {
-                    Action::Direct => c * old,
-                    Action::Inverse => old * c.transpose(),
-                };
+            solve_pair(&a, &b, seq, |fx, fy| {
                 out.items[out.count] = Candidate {
                     fx,
                     fy,
                     sequence: seq,
-                    matrix: c,
-                    local,
                 };
                 out.count += 1;
             });
@@ -425,13 +420,12 @@ impl Robot {
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
             self.link_candidates(i, &parent, &old, &target, limits, &mut cands)?;
-            let (k, t, fits) = self.choose(i, &cands, &angles[i], policy);
-            let chosen = &cands.items[k];
+            let (k, local, t, fits) = self.choose(i, &cands, &old, &angles[i], policy);
             step.within_limits &= fits && self.bend_ok(i, &parent_dir, &target);
-            step.corrections.push(chosen.correction());
-            step.local.push(chosen.local);
+            step.corrections.push(cands.items[k].correction());
+            step.local.push(local);
             step.angles.push(t);
-            parent = self.child_frame(i, &parent, &chosen.local);
+            parent = self.child_frame(i, &parent, &local);
             parent_dir = target;
         }
         Ok(step)
@@ -445,52 +439,57 @@ impl Robot {
         }
     }
 
-    /// Pick one candidate by policy; returns its index, its angles, and whether they fit the
-    /// limits.
+    /// Pick one candidate by policy; returns its index, the new local rotation, its angles, and
+    /// whether they fit the limits.
     fn choose(
         &self,
         i: usize,
         cands: &Candidates,
+        old: &Mat3,
         previous: &[f64; 3],
         policy: Policy,
-    ) -> (usize, [f64; 3], bool) {
+    ) -> (usize, Mat3, [f64; 3], bool) {
         // The paper's rule: S = 1 candidates when there are any, else S = 2.
         let preferred = if cands.s1 > 0 {
             0..cands.s1
         } else {
             0..cands.count
         };
-        let trace = |k: &usize| cands.items[*k].matrix.trace();
+        let action = self.links()[i].action();
+        let trace = |k: &usize| cands.items[*k].trace();
         match policy {
             Policy::Smallest => {
                 let k = preferred
                     .max_by(|x, y| trace(x).total_cmp(&trace(y)))
                     .expect("at least one candidate");
+                let local = cands.items[k].local(action, old);
                 let t = self
-                    .angles_for(i, &cands.items[k].local, previous, false)
+                    .angles_for(i, &local, previous, false)
                     .unwrap_or(*previous);
-                (k, t, true)
+                (k, local, t, true)
             }
             Policy::Nearest => {
                 let best = preferred
                     .map(|k| {
+                        let local = cands.items[k].local(action, old);
                         let t = self
-                            .angles_for(i, &cands.items[k].local, previous, false)
+                            .angles_for(i, &local, previous, false)
                             .unwrap_or(*previous);
-                        (k, t, sq_dist(&t, previous))
+                        (k, local, t, sq_dist(&t, previous))
                     })
-                    .min_by(|x, y| x.2.total_cmp(&y.2))
+                    .min_by(|x, y| x.3.total_cmp(&y.3))
                     .expect("at least one candidate");
-                (best.0, best.1, true)
+                (best.0, best.1, best.2, true)
             }
             Policy::Limits => {
                 if self.links()[i].angle_limits().is_none() {
-                    return self.choose(i, cands, previous, Policy::Smallest);
+                    return self.choose(i, cands, old, previous, Policy::Smallest);
                 }
                 // Every candidate that fits, S = 1 first, then the smallest rotation.
                 let fitting = (0..cands.count).filter_map(|k| {
-                    self.angles_for(i, &cands.items[k].local, previous, true)
-                        .map(|t| (k, t))
+                    let local = cands.items[k].local(action, old);
+                    self.angles_for(i, &local, previous, true)
+                        .map(|t| (k, local, t))
                 });
                 let best = fitting.min_by(|x, y| {
                     let key = |k: &usize| (cands.items[*k].sequence.index(), -trace(k));
@@ -498,10 +497,11 @@ impl Robot {
                     kx.0.cmp(&ky.0).then(kx.1.total_cmp(&ky.1))
                 });
                 match best {
-                    Some((k, t)) => (k, t, true),
+                    Some((k, local, t)) => (k, local, t, true),
                     None => {
-                        let (k, t, _) = self.choose(i, cands, previous, Policy::Smallest);
-                        (k, t, false)
+                        let (k, local, t, _) =
+                            self.choose(i, cands, old, previous, Policy::Smallest);
+                        (k, local, t, false)
                     }
                 }
             }
@@ -575,18 +575,19 @@ impl Robot {
         self.link_candidates(i, parent, &old, &target, true, &mut cands)?;
         let bend = self.bend_ok(i, parent_dir, &target);
         for c in cands.iter() {
-            let t = self.angles_for(i, &c.local, &angles[i], true);
+            let local = c.local(self.links()[i].action(), &old);
+            let t = self.angles_for(i, &local, &angles[i], true);
             let fits = t.is_some();
             let t = t.unwrap_or_else(|| {
-                self.angles_for(i, &c.local, &angles[i], false)
+                self.angles_for(i, &local, &angles[i], false)
                     .unwrap_or(angles[i])
             });
             let saved = partial.within_limits;
             partial.within_limits &= fits && bend;
             partial.corrections.push(c.correction());
-            partial.local.push(c.local);
+            partial.local.push(local);
             partial.angles.push(t);
-            let frame = self.child_frame(i, parent, &c.local);
+            let frame = self.child_frame(i, parent, &local);
             let result = self.branch(
                 i + 1,
                 &frame,
@@ -644,4 +645,38 @@ fn fit_limits(t: &[f64; 3], limits: &[[f64; 2]; 3], reference: &[f64; 3]) -> Opt
         };
     }
     Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rotation::{rot_x, rot_y};
+
+    #[test]
+    fn candidate_matrix_and_trace_are_the_products() {
+        for (a, b) in [
+            (0.3, -1.2),
+            (2.9, 0.4),
+            (-3.1, 3.0),
+            (0.0, 0.0),
+            (1.5707963, -1.5707963),
+        ] {
+            let t = |x: f64| turn((1.0, 0.0), (x.cos(), x.sin()));
+            for (sequence, product) in [
+                (Sequence::XY, rot_y(b) * rot_x(a)),
+                (Sequence::YX, rot_x(a) * rot_y(b)),
+            ] {
+                let c = Candidate {
+                    fx: t(a),
+                    fy: t(b),
+                    sequence,
+                };
+                assert!(
+                    (c.matrix() - product).norm() < 1e-15,
+                    "{a} {b} {sequence:?}"
+                );
+                assert!((c.trace() - product.trace()).abs() < 1e-15);
+            }
+        }
+    }
 }

@@ -103,13 +103,16 @@ pub fn rpy_decompose_hint(m: &Mat3, tx_hint: f64) -> [f64; 3] {
     let cy = fastmath::hypot(m21, m22);
     // (sin tx, cos tx) straight from the row (to rounding the same as from tx).
     let (tx, s1, c1) = if cy > 4.0 * f64::EPSILON {
-        (m21.atan2(m22), m21 / cy, m22 / cy)
+        (fastmath::atan2(m21, m22), m21 / cy, m22 / cy)
     } else {
         let (s1, c1) = fastmath::sin_cos(tx_hint);
         (tx_hint, s1, c1)
     };
-    let ty = (-m[(2, 0)]).atan2(c1 * m[(2, 2)] + s1 * m[(2, 1)]);
-    let tz = (s1 * m[(0, 2)] - c1 * m[(0, 1)]).atan2(c1 * m[(1, 1)] - s1 * m[(1, 2)]);
+    let ty = fastmath::atan2(-m[(2, 0)], c1 * m[(2, 2)] + s1 * m[(2, 1)]);
+    let tz = fastmath::atan2(
+        s1 * m[(0, 2)] - c1 * m[(0, 1)],
+        c1 * m[(1, 1)] - s1 * m[(1, 2)],
+    );
     [tx, ty, tz]
 }
 
@@ -224,13 +227,32 @@ impl ActivationOrder {
             wrap(first)
         };
         let principal = self.decompose_hint(m, first);
-        let alternate = self.alternate(&principal);
+        // The second solution unwrapped directly (wrapping it first would change nothing but
+        // rounding: `unwrap_near` shifts by whole turns anyway).
+        let [a, b, c] = self.axes.map(Axis::index);
+        let mut alternate = principal;
+        alternate[a] += PI;
+        alternate[b] = PI - principal[b];
+        alternate[c] += PI;
+        // Both solutions lie within 2 pi of zero; for a reference well inside
+        // MAX_UNWRAPPED_ANGLE the nearest turn needs no clamp and the rounding to an integer
+        // can be the add-and-subtract of 1.5 * 2^52 (ties to even: either is as near).
+        let fast = reference
+            .iter()
+            .fold(true, |ok, r| ok & (r.abs() <= MAX_UNWRAPPED_ANGLE - 16.0));
         let near = |t: [f64; 3]| -> ([f64; 3], f64) {
             let mut out = t;
             let mut d2 = 0.0;
             for k in 0..3 {
-                out[k] = unwrap_near(t[k], reference[k]);
-                d2 += (out[k] - reference[k]).powi(2);
+                out[k] = if fast {
+                    const SHIFT: f64 = 6755399441055744.0; // 1.5 * 2^52
+                    let turns = ((reference[k] - t[k]) * (1.0 / TAU) + SHIFT) - SHIFT;
+                    t[k] + TAU * turns
+                } else {
+                    unwrap_near(t[k], reference[k])
+                };
+                let d = out[k] - reference[k];
+                d2 += d * d;
             }
             (out, d2)
         };
@@ -297,8 +319,13 @@ pub const MAX_UNWRAPPED_ANGLE: f64 = 1e6;
 /// representatives no larger than [`MAX_UNWRAPPED_ANGLE`] in magnitude (an `a` already
 /// beyond it is returned unchanged).
 pub fn unwrap_near(a: f64, reference: f64) -> f64 {
-    let turns = fastmath::round((reference - a) / TAU);
-    let max_turns = ((MAX_UNWRAPPED_ANGLE - a.abs()) / TAU).floor().max(0.0);
+    let turns = fastmath::round((reference - a) * (1.0 / TAU));
+    // The nearest representative moves `a` by at most |reference - a| + pi, so when that stays
+    // within MAX_UNWRAPPED_ANGLE - |a| the clamp below cannot bite (the common case).
+    if reference.abs() + 2.0 * a.abs() + 4.0 <= MAX_UNWRAPPED_ANGLE {
+        return a + TAU * turns;
+    }
+    let max_turns = fastmath::floor((MAX_UNWRAPPED_ANGLE - a.abs()) / TAU).max(0.0);
     a + TAU * turns.clamp(-max_turns, max_turns)
 }
 
