@@ -339,9 +339,11 @@ pub(crate) fn hypot(a: f64, b: f64) -> f64 {
 }
 
 // musl's / FreeBSD's atan: atan(0.5), atan(1) split in high and low parts, and the polynomial.
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 const ATAN_HI: [f64; 2] = [4.63647609000806093515e-01, 7.85398163397448278999e-01];
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 const ATAN_LO: [f64; 2] = [2.26987774529616870924e-17, 3.06161699786838301793e-17];
-#[allow(clippy::excessive_precision)]
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 const AT: [f64; 11] = [
     3.33333333333329318027e-01,
     -1.99999999998764832476e-01,
@@ -355,9 +357,13 @@ const AT: [f64; 11] = [
     -3.65315727442169155270e-02,
     1.62858201153657823623e-02,
 ];
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 const PIO2_HI: f64 = 1.57079632679489655800e+00;
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 const PIO2_LO: f64 = 6.12323399573676603587e-17;
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 const PI_HI: f64 = 3.14159265358979311600e+00;
+#[allow(clippy::excessive_precision, clippy::approx_constant)]
 const PI_LO: f64 = 1.2246467991473531772e-16;
 
 /// `atan t` for `t` in `[0, 1]`: musl's `atan` for its first three argument ranges (the only
