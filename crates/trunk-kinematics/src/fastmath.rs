@@ -685,7 +685,7 @@ mod tests {
     #[test]
     fn atan2_agrees_with_std_to_two_ulps() {
         let mut state = 19;
-        let mut check = |y: f64, x: f64| {
+        let check = |y: f64, x: f64| {
             let (a, a0) = (atan2(y, x), y.atan2(x));
             assert!(
                 (a - a0).abs() <= 2.0 * f64::EPSILON * a0.abs().max(f64::MIN_POSITIVE),
