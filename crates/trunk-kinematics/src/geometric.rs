@@ -415,8 +415,15 @@ impl Robot {
         let mut parent = Mat3::identity();
         let mut parent_dir = Vec3::z();
         let mut cands = Candidates::EMPTY;
+        // The current local rotations, a block of links at a time (vectorised sines and cosines).
+        const BLOCK: usize = 16;
+        let mut olds = [Mat3::identity(); BLOCK];
         for i in 0..n {
-            let old = self.local_rotation(i, &angles[i]);
+            if i % BLOCK == 0 {
+                let m = BLOCK.min(n - i);
+                self.local_rotations_into(i, &angles[i..i + m], &mut olds[..m]);
+            }
+            let old = olds[i % BLOCK];
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
             self.link_candidates(i, &parent, &old, &target, limits, &mut cands)?;
@@ -529,6 +536,10 @@ impl Robot {
         self.check_rows("angles", angles)?;
         self.check_rows("projections", projections)?;
         let mut out = Vec::new();
+        // The same local rotations as `correct` computes, so that its result is one branch
+        // exactly, bit for bit.
+        let mut olds = vec![Mat3::identity(); self.len()];
+        self.local_rotations_into(0, angles, &mut olds);
         let mut partial = Step {
             corrections: Vec::new(),
             local: Vec::new(),
@@ -540,6 +551,7 @@ impl Robot {
             &Mat3::identity(),
             &Vec3::z(),
             angles,
+            &olds,
             projections,
             &mut partial,
             &mut out,
@@ -555,6 +567,7 @@ impl Robot {
         parent: &Mat3,
         parent_dir: &Vec3,
         angles: &[[f64; 3]],
+        olds: &[Mat3],
         projections: &[[f64; 3]],
         partial: &mut Step,
         out: &mut Vec<Step>,
@@ -569,7 +582,7 @@ impl Robot {
             out.push(partial.clone());
             return Ok(());
         }
-        let old = self.local_rotation(i, &angles[i]);
+        let old = olds[i];
         let target = Vec3::from(projections[i]);
         let mut cands = Candidates::EMPTY;
         self.link_candidates(i, parent, &old, &target, true, &mut cands)?;
@@ -593,6 +606,7 @@ impl Robot {
                 &frame,
                 &target,
                 angles,
+                olds,
                 projections,
                 partial,
                 out,
