@@ -71,6 +71,50 @@ def test_fk_batch_equals_loop() -> None:
         np.testing.assert_array_equal(batch[k], robot.fk(angles[k]).positions)
 
 
+def test_fk_batch_into_out() -> None:
+    rng = np.random.default_rng(8)
+    robot = tk.Robot(
+        lengths=rng.uniform(0.5, 2.0, 5), actions=["direct", "inverse"] * 2 + ["direct"]
+    )
+    angles = rng.uniform(-4, 4, size=(3000, 5, 3))
+    out = np.full((3000, 6, 3), np.nan)
+    got = robot.fk_batch(angles, out=out)
+    assert got is out
+    np.testing.assert_array_equal(out, robot.fk_batch(angles))
+    # Reused: overwritten whole, whatever was there.
+    robot.fk_batch(angles[::-1].copy(), out=out)
+    np.testing.assert_array_equal(out, robot.fk_batch(angles)[::-1])
+
+
+@pytest.mark.parametrize(
+    ("make_out", "message"),
+    [
+        (lambda: np.zeros((10, 3, 3), dtype=np.float32), "float64"),
+        (lambda: [[0.0] * 3] * 30, "float64"),
+        (lambda: np.zeros((10, 4, 3)), r"expected shape \[10, 3, 3\]"),
+        (lambda: np.zeros((3, 10, 3)).transpose(1, 0, 2), "C-contiguous"),
+    ],
+)
+def test_fk_batch_bad_out(make_out: object, message: str) -> None:
+    robot = tk.Robot(lengths=[1.0, 2.0])
+    angles = np.zeros((10, 2, 3))
+    out = make_out()  # type: ignore[operator]
+    with pytest.raises(ValueError, match=message):
+        robot.fk_batch(angles, out=out)
+
+
+def test_fk_batch_out_read_only_or_shared() -> None:
+    robot = tk.Robot(lengths=[1.0, 2.0])
+    out = np.zeros((10, 3, 3))
+    out.setflags(write=False)
+    with pytest.raises(ValueError, match="not writeable or shared"):
+        robot.fk_batch(np.zeros((10, 2, 3)), out=out)
+    base = np.zeros((10, 3, 3))
+    with pytest.raises(ValueError, match="not writeable or shared"):
+        robot.fk_batch(base[:, :2, :], out=base)
+    np.testing.assert_array_equal(base, 0.0)  # nothing written
+
+
 @pytest.mark.parametrize(
     "convert",
     [

@@ -71,8 +71,35 @@ pub fn values<'a>(array: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a
     }
 }
 
+/// An output array the caller passes (`out=`): float64, C-contiguous, of exactly `shape`;
+/// anything else is a `ValueError` naming what is wrong (nothing is converted). Whether it is
+/// writeable and not an input's memory is checked when it is borrowed for writing.
+pub fn out_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let array = obj
+        .cast::<PyArrayDyn<f64>>()
+        .map_err(|_| value_error(format!("{name}: expected a float64 numpy array")))?;
+    if array.shape() != shape {
+        return Err(value_error(format!(
+            "{name}: expected shape {shape:?}, got {:?}",
+            array.shape()
+        )));
+    }
+    if !array.is_c_contiguous() {
+        return Err(value_error(format!("{name}: must be C-contiguous")));
+    }
+    Ok(array.clone())
+}
+
 /// Reject NaN and infinities, naming the first bad index.
 pub fn check_finite(values: &[f64], shape: &[usize], name: &str) -> PyResult<()> {
+    // One vectorised pass; the search for the culprit only on failure.
+    if values.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        return Ok(());
+    }
     if let Some(pos) = values.iter().position(|v| !v.is_finite()) {
         let mut index = Vec::with_capacity(shape.len());
         let mut rest = pos;

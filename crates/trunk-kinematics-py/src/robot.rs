@@ -1,15 +1,15 @@
 //! `trunk_kinematics.Robot` and its result types: conversion in, core call, conversion out.
 
 use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{IntoPyArray, PyArrayDyn, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 use trunk_kinematics::{Action, ActivationOrder, Link, Pose, Robot, Vec3};
 
 use crate::convert::{
-    check_finite, check_shape, f64_array, flat_matrices, flat_vectors, float_arg, rows3, str_arg,
-    values, vector,
+    check_finite, check_shape, f64_array, flat_matrices, flat_vectors, float_arg, out_array, rows3,
+    str_arg, values, vector,
 };
 use crate::errors::{detached, guard, to_py};
 use crate::files::text;
@@ -233,27 +233,53 @@ impl PyRobot {
     }
 
     /// Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3), in parallel
-    /// with the GIL released (results identical whatever the number of threads).
+    /// with the GIL released (results identical whatever the number of threads). With `out`
+    /// (a writeable C-contiguous float64 array of that shape) the points go there and `out` is
+    /// returned: reusing one buffer saves the allocation and first-touch page faults of a
+    /// fresh result, which on large batches cost as much as the arithmetic. On an error
+    /// (non-finite angles) `out` may have been partly written.
+    #[pyo3(signature = (angles, out=None))]
     fn fk_batch<'py>(
         &self,
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        out: Option<Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.inner.len();
         let array_in = f64_array(angles, "angles")?;
         check_shape(&array_in, "angles", &[None, Some(n), Some(3)])?;
         let b = array_in.shape()[0];
         let v = values(&array_in);
-        check_finite(&v, array_in.shape(), "angles")?;
         let (rows, _) = v.as_chunks::<3>();
         let robot = &self.inner;
-        let out = detached(py, || {
+        // The core checks finiteness chunk by chunk in parallel, next to the work; on an error
+        // the binding's own check names the bad value by its (B, n, 3) index.
+        let explain = |e: PyErr| {
+            check_finite(&v, array_in.shape(), "angles")
+                .err()
+                .unwrap_or(e)
+        };
+        if let Some(out) = out {
+            let target = out_array(&out, "out", &[b, n + 1, 3])?;
+            let mut target = target.try_readwrite().map_err(|e| {
+                PyValueError::new_err(format!("out: not writeable or shared with an input ({e})"))
+            })?;
+            let slice = target
+                .as_slice_mut()
+                .map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+            let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
+            detached(py, || robot.par_fk_batch(rows, points)).map_err(explain)?;
+            drop(target);
+            return Ok(out);
+        }
+        let points = detached(py, || {
             let mut points = vec![Vec3::zeros(); b * (n + 1)];
             robot.par_fk_batch(rows, &mut points)?;
             // Same memory as (B, n+1, 3) float64: reinterpret, do not copy.
             Ok(bytemuck::allocation::cast_vec::<Vec3, f64>(points))
-        })?;
-        Ok(array(py, out, &[b, n + 1, 3]))
+        })
+        .map_err(explain)?;
+        Ok(array(py, points, &[b, n + 1, 3]).into_any())
     }
 }
 

@@ -13,7 +13,8 @@ use crate::robot::{Robot, Vec3};
 const CHUNK: usize = 1024;
 
 impl Robot {
-    fn check_batch(&self, angles: &[[f64; 3]], out: &[Vec3]) -> Result<usize> {
+    /// The lengths of a batch (finiteness is checked chunk by chunk, next to the work).
+    fn check_batch_shape(&self, angles: &[[f64; 3]], out: &[Vec3]) -> Result<usize> {
         let n = self.len();
         if !angles.len().is_multiple_of(n) {
             return Err(Error::InvalidArgument {
@@ -32,7 +33,6 @@ impl Robot {
                 got: out.len(),
             });
         }
-        crate::error::check_finite_rows("angles", angles)?;
         Ok(b)
     }
 
@@ -48,17 +48,33 @@ impl Robot {
     /// assert_eq!(out[3 * 4 + 2], Vec3::new(0.0, 0.0, 3.0));
     /// ```
     pub fn fk_batch(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
-        self.check_batch(angles, out)?;
-        self.fk_batch_unchecked(angles, out);
-        Ok(())
+        self.check_batch_shape(angles, out)?;
+        self.fk_batch_chunk(0, angles, out)
     }
 
-    fn fk_batch_unchecked(&self, angles: &[[f64; 3]], out: &mut [Vec3]) {
+    /// Check the rows of one chunk (starting at row `first` of the batch, for the error's row
+    /// number) and compute it: the rows are checked while they are in cache anyway.
+    fn fk_batch_chunk(&self, first: usize, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+        crate::error::check_finite_rows("angles", angles).map_err(|e| match e {
+            Error::NotFinite {
+                name,
+                row,
+                col,
+                value,
+            } => Error::NotFinite {
+                name,
+                row: first + row,
+                col,
+                value,
+            },
+            other => other,
+        })?;
         let n = self.len();
         for (config, points) in angles.chunks_exact(n).zip(out.chunks_exact_mut(n + 1)) {
             points[0] = Vec3::zeros();
             self.walk(config, |i, _, _, _, p| points[i + 1] = *p);
         }
+        Ok(())
     }
 
     /// [`fk_batch`](Robot::fk_batch) on rayon's thread pool; the result is bit-identical to the
@@ -66,13 +82,20 @@ impl Robot {
     #[cfg(feature = "rayon")]
     pub fn par_fk_batch(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
         use rayon::prelude::*;
-        self.check_batch(angles, out)?;
+        self.check_batch_shape(angles, out)?;
         let n = self.len();
-        angles
+        // Every chunk is checked and computed; the first error in batch order is reported
+        // (so the error, like the result, does not depend on the number of threads).
+        let errors: Vec<Error> = angles
             .par_chunks(n * CHUNK)
             .zip(out.par_chunks_mut((n + 1) * CHUNK))
-            .for_each(|(a, o)| self.fk_batch_unchecked(a, o));
-        Ok(())
+            .enumerate()
+            .filter_map(|(k, (a, o))| self.fk_batch_chunk(k * n * CHUNK, a, o).err())
+            .collect();
+        match errors.into_iter().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
     }
 }
 
