@@ -52,6 +52,10 @@ def main() -> None:
         batch = (200_000 if n <= 24 else 50_000) // (10 if args.quick else 1)
         angles = rng.uniform(-1.5, 1.5, size=(batch, n, 3))
         t_fk = median_seconds(lambda r=r, x=angles: r.fk_batch(x), max(3, repeat // 3), 1)
+        buf = np.empty((batch, n + 1, 3))  # reused: no allocation, no first-touch page faults
+        t_out = median_seconds(
+            lambda r=r, x=angles, o=buf: r.fk_batch(x, out=o), max(3, repeat // 3), 1
+        )
         goal = r.fk(rng.uniform(-np.pi, np.pi, (n, 3))).end
         start = rng.uniform(-np.pi, np.pi, (n, 3))
         solve_call = median_seconds(lambda r=r, g=goal, s=start: r.solve(g, s), repeat, 200)
@@ -61,16 +65,20 @@ def main() -> None:
         t_traj = median_seconds(lambda r=r, p=path, z=zeros: r.solve_trajectory(p, z), 3, 1)
         goals = r.fk_batch(rng.uniform(-np.pi, np.pi, (steps, n, 3)))[:, -1]
         t_batch = median_seconds(lambda r=r, g=goals, z=zeros: r.solve_batch(g, z), 3, 1)
-        rows.append((n, fk_call, fk_end, batch / t_fk, solve_call, steps / t_traj, steps / t_batch))
+        rows.append(
+            (n, fk_call, fk_end, batch / t_fk, batch / t_out, solve_call)
+            + (steps / t_traj, steps / t_batch)
+        )
     print(
-        "| n | `fk` call | `fk(...).end` | `fk_batch` | `solve` call "
+        "| n | `fk` call | `fk(...).end` | `fk_batch` | `fk_batch(out=)` | `solve` call "
         "| `solve_trajectory` (helix) | `solve_batch` (random goals) |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|")
-    for n, fc, fe, fb, sc, tr, sb in rows:
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n, fc, fe, fb, fo, sc, tr, sb in rows:
         print(
             f"| {n} | {fc * 1e9:.0f} ns | {fe * 1e9:.0f} ns | {fb / 1e6:.2f} M/s "
-            f"| {sc * 1e6:.1f} us | {tr / 1e3:.0f} k steps/s | {sb / 1e3:.0f} k/s |"
+            f"| {fo / 1e6:.2f} M/s | {sc * 1e6:.1f} us | {tr / 1e3:.0f} k steps/s "
+            f"| {sb / 1e3:.0f} k/s |"
         )
 
 
