@@ -476,17 +476,41 @@ impl Robot {
                 (k, local, t, true)
             }
             Policy::Nearest => {
-                let best = preferred
-                    .map(|k| {
-                        let local = cands.items[k].local(action, old);
-                        let t = self
-                            .angles_for(i, &local, previous, false)
-                            .unwrap_or(*previous);
-                        (k, local, t, sq_dist(&t, previous))
-                    })
-                    .min_by(|x, y| x.3.total_cmp(&y.3))
-                    .expect("at least one candidate");
-                (best.0, best.1, best.2, true)
+                // Smallest rotation first: it is usually the nearest, and then the others can
+                // often be ruled out without decomposing them. A joint rotation by `phi`
+                // needs angle changes of L1 norm >= phi (each elementary rotation turns by
+                // at most its own change), so of L2 norm >= phi / sqrt 3: a candidate with
+                // cos phi < 1 - 1.5 d^2 <= cos(sqrt 3 d) is farther than distance d. Ties
+                // keep the candidate order, as a plain minimum over all would.
+                let mut order = [0usize; 4];
+                let m = preferred.len();
+                for (slot, k) in order.iter_mut().zip(preferred.clone()) {
+                    *slot = k;
+                }
+                order[..m].sort_by(|x, y| trace(y).total_cmp(&trace(x)).then(x.cmp(y)));
+                let mut best: Option<(usize, Mat3, [f64; 3], f64)> = None;
+                for &k in &order[..m] {
+                    if let Some((_, _, _, d2)) = best {
+                        let cos_phi = 0.5 * (trace(&k) - 1.0);
+                        if cos_phi < 1.0 - 1.5 * d2 - 1e-9 {
+                            continue;
+                        }
+                    }
+                    let local = cands.items[k].local(action, old);
+                    let t = self
+                        .angles_for(i, &local, previous, false)
+                        .unwrap_or(*previous);
+                    let d2 = sq_dist(&t, previous);
+                    let better = match best {
+                        None => true,
+                        Some((bk, _, _, bd)) => d2 < bd || (d2 == bd && k < bk),
+                    };
+                    if better {
+                        best = Some((k, local, t, d2));
+                    }
+                }
+                let (k, local, t, _) = best.expect("at least one candidate");
+                (k, local, t, true)
             }
             Policy::Limits => {
                 if self.links()[i].angle_limits().is_none() {
