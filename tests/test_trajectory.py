@@ -188,6 +188,32 @@ def test_nan_goal_is_rejected_before_anything_is_computed(monkeypatch: pytest.Mo
     assert created == [], "validation happens before any work starts"
 
 
+def test_every_goal_and_direction_is_checked_before_the_first_chunk(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import tqdm
+
+    created: list[object] = []
+    real = tqdm.tqdm
+
+    def spy(*args: object, **kwargs: object) -> object:
+        created.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(tqdm, "tqdm", spy)
+    goals = tk.helix(6, 20000)
+    far = goals.copy()
+    far[10000] = [0.0, 0.0, 1e200]  # finite, but beyond the largest coordinate accepted
+    directions = np.tile([0.0, 0.0, 1.0], (20000, 1))
+    directions[15000] = 0.0
+    for fn in (robot().solve_trajectory, robot().solve_batch):
+        with pytest.raises(ValueError, match=r"goals.*row 10000"):
+            fn(far, np.zeros((6, 3)), progress=True)
+        with pytest.raises(ValueError, match=r"directions: row 15000 must have a positive length"):
+            fn(goals, np.zeros((6, 3)), directions, progress=True)
+    assert created == [], "validation happens before any work starts"
+
+
 def test_progress_bar(capsys: pytest.CaptureFixture[str]) -> None:
     r = robot()
     traj = r.solve_trajectory(tk.helix(6, 20000), np.zeros((6, 3)), progress=True)

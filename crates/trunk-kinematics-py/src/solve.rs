@@ -183,6 +183,12 @@ impl Request {
         };
         let start = rows3(angles0, "angles0", Some(robot.inner.len()))?;
         let options = options(method, None, obstacles, tol, max_iter)?;
+        // Every goal and direction (range, zero directions) before any chunk is solved.
+        guard(|| {
+            robot
+                .inner
+                .validate_trajectory(&goals, directions.as_deref(), &start, &options)
+        })?;
         Ok(Request {
             goals,
             directions,

@@ -186,6 +186,30 @@ impl Trajectory {
 }
 
 impl Robot {
+    /// Check the inputs of [`solve_trajectory`](Robot::solve_trajectory) or
+    /// [`solve_batch`](Robot::solve_batch) without solving: for callers that hand the work to
+    /// those in chunks (a progress bar, interruption) and want every error before any work.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let mut goals = vec![Vec3::new(1.0, 1.0, 3.0); 10];
+    /// let opts = SolveOptions::default();
+    /// assert!(robot.validate_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).is_ok());
+    /// goals[7].z = 1e200; // beyond the largest coordinate accepted
+    /// let err = robot.validate_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).unwrap_err();
+    /// assert!(err.to_string().contains("row 7"), "{err}");
+    /// ```
+    pub fn validate_trajectory(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<()> {
+        self.validate_goals(goals, directions, start, options)
+    }
+
     /// Every input of a trajectory or batch, checked once before any work: start angles,
     /// goals (finite, in range), directions (one per goal, finite) and the options (tolerance,
     /// obstacles, on the first goal).
@@ -202,6 +226,12 @@ impl Robot {
         crate::error::check_coordinate_rows("goals", &as_rows(goals))?;
         if let Some(d) = directions {
             crate::error::check_finite_rows("directions", &as_rows(d))?;
+            if let Some(row) = d.iter().position(|v| v.amax() == 0.0) {
+                return Err(Error::InvalidArgument {
+                    name: "directions",
+                    what: format!("row {row} must have a positive length, got 0"),
+                });
+            }
         }
         if let Some(first) = goals.first() {
             self.solve_validate(first, start, options)?;
