@@ -13,6 +13,13 @@
 //! - 2026-12-13, main after the merges, machine otherwise idle (`--measurement-time 2`):
 //!   smallest/6 1.959 us, /24 15.62 us, /100 50.19 us; nearest/6 4.588 us, /24 17.22 us,
 //!   /100 70.56 us; correct_all/2 5.140 us.
+//! - 2026-12-13, session 2 (candidates carry only their turns, trace and C in closed form; fast
+//!   branch-free atan2; nearest turn without clamps; local rotations a block at a time in the
+//!   dispatched clone; Nearest skips candidates ruled out by the L1 bound), previous main and this
+//!   one alternately, `--measurement-time 4`: smallest/6 1.859 -> 1.534 us, /24 7.277 -> 5.735 us,
+//!   /100 32.15 -> 24.62 us; nearest/6 2.552 -> 1.901 us, /24 10.76 -> 7.626 us, /100 44.71 ->
+//!   31.70 us; correct_all/2 3.560 -> 2.710 us. Callgrind, 6 links: smallest 17558 -> 10739,
+//!   nearest 21754 -> 14152 instructions per call.
 
 use std::hint::black_box;
 

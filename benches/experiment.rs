@@ -58,6 +58,12 @@ fn main() {
                     ..SolveOptions::default()
                 };
                 let zero = vec![[0.0; 3]; n];
+                // One untimed pass first (caches, branch predictors, the CPU's clock), as
+                // criterion warms up: the timed pass then measures the steady state.
+                for p in &set {
+                    let start = if straight { &zero } else { &p.start };
+                    std::hint::black_box(robot.solve(&p.goal, start, &options).expect("valid"));
+                }
                 let mut ok = 0;
                 let mut errors = Vec::with_capacity(GOALS);
                 let mut times = Vec::with_capacity(GOALS);

@@ -13,6 +13,11 @@
 //! - 2026-12-13, main after the merges, machine otherwise idle (`--measurement-time 2`):
 //!   fk_into/6 417.8 ns, /24 1.553 us, /100 7.241 us; end_effector/6 474.3 ns, /24 1.857 us,
 //!   /100 6.157 us.
+//! - 2026-12-13, session 2 (AVX2 + FMA clone chosen at run time: four-lane sin/cos in intrinsics,
+//!   frame columns as AVX lanes, vectorised finiteness check), the previous main (`ef64480`) and
+//!   this one run alternately, `--measurement-time 4`: fk_into/6 356.6 -> 127.7 ns, /24 1.430 ->
+//!   0.483 us, /100 5.878 -> 2.036 us; end_effector/6 315.7 -> 100.7 ns, /24 1.294 -> 0.372 us,
+//!   /100 5.144 -> 1.376 us. Callgrind, end_effector/6: 2486 -> 1171 instructions per call.
 
 use std::hint::black_box;
 

@@ -23,6 +23,11 @@
 //! - 2026-12-13, main after the merges, machine otherwise idle (`--measurement-time 2`):
 //!   geometric/6 7.024 us, /24 33.41 us, /100 113.7 us; rm/6 21.71 us, /24 71.12 us,
 //!   /100 251.3 us; dls/6 16.32 us, /24 59.35 us, /100 205.8 us.
+//! - 2026-12-13, session 2 (the FK and geometric-step work above), previous main and this one
+//!   alternately, `--measurement-time 4`: geometric/6 4.739 -> 3.506 us (27400 -> 20204
+//!   instructions per solve), /24 17.38 -> 15.89 us, /100 85.80 -> 58.14 us; rm/6 14.67 -> 14.72
+//!   us, /24 43.17 -> 35.57 us, /100 158.5 -> 120.8 us; dls/6 10.30 -> 10.33 us, /24 37.77 ->
+//!   31.18 us, /100 189.0 -> 135.1 us. Earlier the same day, machine idle: geometric/6 2.82 us.
 
 use std::hint::black_box;
 

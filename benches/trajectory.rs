@@ -3,7 +3,10 @@
 //!
 //! History (median, 2-core dev machine,
 //! `cargo bench -p trunk-kinematics-benches --bench trajectory`):
-//! - (first run; figures filled in by the run that added this bench)
+//! - 2026-12-13, session 2, previous main and this one alternately, `--measurement-time 4`,
+//!   throughput medians: solve_trajectory/6 230 k -> 443 k steps/s (17.8 k instructions per
+//!   warm-started step), /24 66 -> 105 k, /100 15 -> 28 k; solve_batch/6 352 k -> 672 k,
+//!   /24 90 -> 170 k, /100 16 -> 26 k problems/s (two threads).
 
 use std::hint::black_box;
 
