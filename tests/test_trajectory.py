@@ -169,7 +169,9 @@ def test_bad_input_raises_value_error(call: object, message: str) -> None:
         call(robot())  # type: ignore[operator]
 
 
-def test_nan_goal_is_rejected_before_anything_is_computed(monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.fixture
+def bars_created(monkeypatch: pytest.MonkeyPatch) -> list[object]:
+    """Progress bars started so far (one entry each): none means no work began."""
     import tqdm
 
     created: list[object] = []
@@ -180,27 +182,21 @@ def test_nan_goal_is_rejected_before_anything_is_computed(monkeypatch: pytest.Mo
         return real(*args, **kwargs)
 
     monkeypatch.setattr(tqdm, "tqdm", spy)
+    return created
+
+
+def test_nan_goal_is_rejected_before_anything_is_computed(bars_created: list[object]) -> None:
     goals = tk.helix(6, 20000)
     goals[-1, 2] = np.nan
     for fn in (robot().solve_trajectory, robot().solve_batch):
         with pytest.raises(ValueError, match=r"goals: value at index \[19999, 2\] is not finite"):
             fn(goals, np.zeros((6, 3)), progress=True)
-    assert created == [], "validation happens before any work starts"
+    assert bars_created == [], "validation happens before any work starts"
 
 
 def test_every_goal_and_direction_is_checked_before_the_first_chunk(
-    monkeypatch: pytest.MonkeyPatch,
+    bars_created: list[object],
 ) -> None:
-    import tqdm
-
-    created: list[object] = []
-    real = tqdm.tqdm
-
-    def spy(*args: object, **kwargs: object) -> object:
-        created.append(1)
-        return real(*args, **kwargs)
-
-    monkeypatch.setattr(tqdm, "tqdm", spy)
     goals = tk.helix(6, 20000)
     far = goals.copy()
     far[10000] = [0.0, 0.0, 1e200]  # finite, but beyond the largest coordinate accepted
@@ -211,7 +207,7 @@ def test_every_goal_and_direction_is_checked_before_the_first_chunk(
             fn(far, np.zeros((6, 3)), progress=True)
         with pytest.raises(ValueError, match=r"directions: row 15000 must have a positive length"):
             fn(goals, np.zeros((6, 3)), directions, progress=True)
-    assert created == [], "validation happens before any work starts"
+    assert bars_created == [], "validation happens before any work starts"
 
 
 def test_progress_bar(capsys: pytest.CaptureFixture[str]) -> None:

@@ -444,12 +444,12 @@ pub(crate) fn round(x: f64) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
     /// SplitMix64, so that the test needs no dependency and is the same everywhere.
-    fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
+    pub(crate) fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
         *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = *state;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

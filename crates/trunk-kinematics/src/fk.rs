@@ -309,17 +309,8 @@ impl Robot {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fastmath::tests::uniform;
     use crate::rotation::{ActivationOrder, rpy};
-
-    /// SplitMix64 in [lo, hi).
-    fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    }
 
     /// Every link kind, action and order, and block boundaries (1..40 links): the baseline
     /// clone and the one `dispatch` picks agree to rounding, and both match a plain product.
