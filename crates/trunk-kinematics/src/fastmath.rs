@@ -305,18 +305,30 @@ pub(crate) trait Kernel {
 
 /// Run `work` in the clone compiled for this CPU: with AVX2 and FMA on x86-64 CPUs that have
 /// them (detected once and cached by the standard library), else for the baseline target.
-/// Results of the two clones agree to rounding, not bit for bit.
+/// Results of the two clones agree to rounding, not bit for bit. The environment variable
+/// `TRUNK_KINEMATICS_BASELINE=1` (read once) forces the baseline clone, to reproduce another
+/// CPU's results or to test that clone (CI runs the core's tests both ways).
 #[inline]
 pub(crate) fn dispatch<K: Kernel>(work: K) -> K::Output {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        if !forced_baseline()
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU has the features the clone is compiled for.
             return unsafe { run_avx2_fma(work) };
         }
     }
     work.run::<false>()
+}
+
+/// Whether `TRUNK_KINEMATICS_BASELINE` is set (to anything but `0` or empty); read once.
+pub(crate) fn forced_baseline() -> bool {
+    static FORCED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *FORCED.get_or_init(|| {
+        std::env::var_os("TRUNK_KINEMATICS_BASELINE").is_some_and(|v| !v.is_empty() && v != "0")
+    })
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -573,7 +585,8 @@ pub(crate) mod tests {
     fn has_fma() -> bool {
         #[cfg(target_arch = "x86_64")]
         {
-            std::arch::is_x86_feature_detected!("avx2")
+            !forced_baseline()
+                && std::arch::is_x86_feature_detected!("avx2")
                 && std::arch::is_x86_feature_detected!("fma")
         }
         #[cfg(not(target_arch = "x86_64"))]
