@@ -46,8 +46,8 @@ impl Pose {
     }
 }
 
-/// A rotation as three columns of four lanes (the fourth zero), for vectorised products.
-/// The walk's state: the orientation `R_i^0` and the position `p_i`.
+/// The walk's state, the orientation `R_i^0` and the position `p_i`, as columns of four lanes
+/// (the fourth zero) so that the products vectorise.
 #[derive(Clone, Copy)]
 struct Frame {
     cols: [F4; 3],
@@ -56,7 +56,7 @@ struct Frame {
 
 /// The first three lanes as a vector.
 #[inline(always)]
-fn vec3(v: [f64; 4]) -> Vec3 {
+fn vec3(v: F4) -> Vec3 {
     Vec3::new(v[0], v[1], v[2])
 }
 
@@ -73,7 +73,7 @@ impl Frame {
     /// Through joint `r` and along `link`: the frame becomes `R_i^0` and the position `p_i`;
     /// returns the projection `T_i^0`.
     #[inline(always)]
-    fn advance<const FMA: bool>(&mut self, link: &Link, r: &Mat3) -> [f64; 4] {
+    fn advance<const FMA: bool>(&mut self, link: &Link, r: &Mat3) -> F4 {
         *self = self.times::<FMA>(r);
         let projection = self.apply::<FMA>(link.line());
         self.position = add4(self.position, projection);
@@ -85,7 +85,7 @@ impl Frame {
 
     /// `self v`, lane by lane.
     #[inline(always)]
-    fn apply<const FMA: bool>(&self, v: &Vec3) -> [f64; 4] {
+    fn apply<const FMA: bool>(&self, v: &Vec3) -> F4 {
         let c = &self.cols;
         fma4::<FMA>(c[2], v.z, fma4::<FMA>(c[1], v.y, mul4(c[0], v.x)))
     }
@@ -105,6 +105,7 @@ impl Frame {
         }
     }
 
+    /// The orientation as a matrix.
     #[inline(always)]
     fn mat3(&self) -> Mat3 {
         let c = &self.cols;
@@ -221,6 +222,8 @@ impl Robot {
         // (No closures with arithmetic here: they need not be inlined into the clone.)
         let mut frame = Frame::IDENTITY;
         if self.order().is_xyz() {
+            // The same pass as `LocalRotations`, written out: building the block of rotations
+            // first and then walking it costs a fifth more (stores and loads of each matrix).
             const BLOCK: usize = 16;
             let (mut s, mut c) = ([0.0; 3 * BLOCK], [0.0; 3 * BLOCK]);
             for start in (0..n).step_by(BLOCK) {
