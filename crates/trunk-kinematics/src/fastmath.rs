@@ -1,18 +1,23 @@
-//! Sine and cosine together, branch-free, for the hot paths (FK, the geometric step).
+//! Elementary functions for the hot paths (FK, the geometric step) without the C library's
+//! calls and branches, and the run-time dispatch of those paths to an AVX2 + FMA clone.
 //!
-//! `f64::sin_cos` compiles to one call of the C library's `sincos`, which dispatches on the size
-//! of the argument and so cannot be vectorised. [`sin_cos_n`] evaluates several angles at once
-//! with the same arithmetic in every lane, which the compiler turns into SIMD code on the
-//! baseline target (SSE2 on x86-64, NEON on aarch64) without any target-feature flags.
+//! - [`dispatch`] runs a [`Kernel`] compiled twice, for the baseline target and for CPUs with
+//!   AVX2 and FMA; `FMA` tells the code which clone it is in ([`fma4`], the sin/cos kernel).
+//! - Sine and cosine: `f64::sin_cos` compiles to one call of the C library's `sincos`, which
+//!   dispatches on the size of the argument and so cannot be vectorised. [`sin_cos_into`]
+//!   evaluates four lanes at a time with the same arithmetic in every lane: in intrinsics in the
+//!   FMA clone, written out for the compiler's vectoriser (SSE2, NEON) elsewhere.
+//! - [`atan2`], [`hypot`], [`round`], [`round_ties_even`], [`floor`]: library calls on
+//!   baseline x86-64, here inline and (but for rare arguments) branch-free.
 //!
-//! The method is the one of FreeBSD's / musl's `sin` and `cos` (also the `libm` crate's
-//! `sincos`): Cody–Waite reduction by `pi/2` in two rounds (good to 118 bits, the "medium"
-//! case of `__rem_pio2`, exact for `|x| < 2^20 pi/2`), then the `__kernel_sin` and
+//! The sine and cosine are the method of FreeBSD's / musl's `sin` and `cos` (also the `libm`
+//! crate's `sincos`): Cody–Waite reduction by `pi/2` in two rounds (good to 118 bits, the
+//! "medium" case of `__rem_pio2`, exact for `|x| < 2^20 pi/2`), then the `__kernel_sin` and
 //! `__kernel_cos` polynomials on `[-pi/4, pi/4]` with the reduction's tail. Both kernels are
 //! accurate to below one ulp, so the results agree with the C library to about one ulp
 //! (`tests` checks a maximum absolute difference of `1.2e-16` from `f64::sin_cos`, one ulp of
-//! values in `[0.5, 1)`). Arguments
-//! with `|x| >= LIMIT`, infinities and NaN go to `f64::sin_cos`.
+//! values in `[0.5, 1)`; the FMA clone's three-round reduction without the tail, `2.3e-16`).
+//! Arguments with `|x| >= LIMIT`, infinities and NaN go to `f64::sin_cos`.
 
 /// Largest `|x|` handled by the fast path (the reduction is exact up to `2^20 pi/2 ~ 1.6e6`).
 const LIMIT: f64 = 1.0e6;
@@ -430,6 +435,20 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     a.copysign(y)
 }
 
+/// `x.round_ties_even()` (a library call on baseline x86-64) as the add and subtract of
+/// `2^52`, which rounds to an integer in the current (nearest-even) mode; bit for bit the same.
+#[inline]
+pub(crate) fn round_ties_even(x: f64) -> f64 {
+    // 2^52: from there on every f64 is an integer (and NaN and infinities fail the test).
+    const TWO_52: f64 = 4503599627370496.0;
+    if x.abs() < TWO_52 {
+        let shift = TWO_52.copysign(x);
+        ((x + shift) - shift).copysign(x)
+    } else {
+        x
+    }
+}
+
 /// `x.floor()`, which on baseline x86-64 is a library call, from [`round`].
 #[inline]
 pub(crate) fn floor(x: f64) -> f64 {
@@ -743,6 +762,41 @@ pub(crate) mod tests {
             assert_eq!(atan2(y, x).to_bits(), y.atan2(x).to_bits(), "{y} {x}");
         }
         assert!(atan2(f64::NAN, 1.0).is_nan() && atan2(1.0, f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn round_ties_even_is_std_bit_for_bit() {
+        let mut state = 29;
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+        ];
+        xs.extend([
+            4503599627370495.5,
+            -4503599627370495.5,
+            4503599627370496.0,
+            1e300,
+        ]);
+        xs.extend([f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, -1e-310]);
+        for _ in 0..100_000 {
+            let x = uniform(&mut state, -2e6, 2e6);
+            xs.extend([x, (x * 2.0).round() / 2.0, x * 1e-6]);
+        }
+        for x in xs {
+            assert_eq!(
+                round_ties_even(x).to_bits(),
+                x.round_ties_even().to_bits(),
+                "{x}"
+            );
+        }
+        assert!(round_ties_even(f64::NAN).is_nan());
     }
 
     #[test]

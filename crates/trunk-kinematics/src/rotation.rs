@@ -234,23 +234,12 @@ impl ActivationOrder {
         alternate[a] += PI;
         alternate[b] = PI - principal[b];
         alternate[c] += PI;
-        // Both solutions lie within 2 pi of zero; for a reference well inside
-        // MAX_UNWRAPPED_ANGLE the nearest turn needs no clamp and the rounding to an integer
-        // can be the add-and-subtract of 1.5 * 2^52 (ties to even: either is as near).
-        let fast = reference
-            .iter()
-            .fold(true, |ok, r| ok & (r.abs() <= MAX_UNWRAPPED_ANGLE - 16.0));
         let near = |t: [f64; 3]| -> ([f64; 3], f64) {
             let mut out = t;
             let mut d2 = 0.0;
+            let unwrapped = unwrap_near3(&t, reference);
             for k in 0..3 {
-                out[k] = if fast {
-                    const SHIFT: f64 = 6755399441055744.0; // 1.5 * 2^52
-                    let turns = ((reference[k] - t[k]) * (1.0 / TAU) + SHIFT) - SHIFT;
-                    t[k] + TAU * turns
-                } else {
-                    unwrap_near(t[k], reference[k])
-                };
+                out[k] = unwrapped[k];
                 let d = out[k] - reference[k];
                 d2 += d * d;
             }
@@ -317,16 +306,43 @@ pub const MAX_UNWRAPPED_ANGLE: f64 = 1e6;
 
 /// `a + 2 pi k` for the integer `k` that brings it nearest to `reference`, among the
 /// representatives no larger than [`MAX_UNWRAPPED_ANGLE`] in magnitude (an `a` already
-/// beyond it is returned unchanged).
+/// beyond it is returned unchanged). When `reference` is exactly half a turn from two
+/// representatives, both are as near: the even `k` is taken.
+#[inline]
 pub fn unwrap_near(a: f64, reference: f64) -> f64 {
-    let turns = fastmath::round((reference - a) * (1.0 / TAU));
-    // The nearest representative moves `a` by at most |reference - a| + pi, so when that stays
-    // within MAX_UNWRAPPED_ANGLE - |a| the clamp below cannot bite (the common case).
-    if reference.abs() + 2.0 * a.abs() + 4.0 <= MAX_UNWRAPPED_ANGLE {
-        return a + TAU * turns;
+    if unclamped(a, reference) {
+        return a + TAU * nearest_turns(reference - a);
     }
+    let turns = fastmath::round_ties_even((reference - a) * (1.0 / TAU));
     let max_turns = fastmath::floor((MAX_UNWRAPPED_ANGLE - a.abs()) / TAU).max(0.0);
     a + TAU * turns.clamp(-max_turns, max_turns)
+}
+
+/// [`unwrap_near`] of three angles, with one test for the common case (the Euler
+/// decompositions of every geometric step).
+#[inline]
+fn unwrap_near3(t: &[f64; 3], reference: &[f64; 3]) -> [f64; 3] {
+    if (0..3).fold(true, |ok, k| ok & unclamped(t[k], reference[k])) {
+        std::array::from_fn(|k| t[k] + TAU * nearest_turns(reference[k] - t[k]))
+    } else {
+        std::array::from_fn(|k| unwrap_near(t[k], reference[k]))
+    }
+}
+
+/// Whether [`unwrap_near`]'s clamp cannot bite: the nearest representative moves `a` by at
+/// most |reference - a| + pi, so it stays within MAX_UNWRAPPED_ANGLE when this holds (and
+/// the turn count is then far below 2^51).
+#[inline(always)]
+fn unclamped(a: f64, reference: f64) -> bool {
+    reference.abs() + 2.0 * a.abs() + 4.0 <= MAX_UNWRAPPED_ANGLE
+}
+
+/// The whole number of turns nearest to `d` (ties to even), for `|d| / 2 pi < 2^51`: adding
+/// and subtracting 1.5 * 2^52 rounds to an integer.
+#[inline(always)]
+fn nearest_turns(d: f64) -> f64 {
+    const SHIFT: f64 = 6755399441055744.0; // 1.5 * 2^52
+    (d * (1.0 / TAU) + SHIFT) - SHIFT
 }
 
 /// Rotation angle in `[0, pi]` of a rotation matrix (from its trace, clamped).
