@@ -103,6 +103,17 @@ def test_fk_batch_bad_out(make_out: object, message: str) -> None:
         robot.fk_batch(angles, out=out)
 
 
+def test_fk_batch_non_finite_angles_name_their_index() -> None:
+    robot = tk.Robot(lengths=[1.0, 2.0])
+    angles = np.zeros((5000, 2, 3))  # more than one parallel chunk
+    angles[3500, 1, 2] = np.nan
+    for out in (None, np.zeros((5000, 3, 3))):
+        with pytest.raises(
+            ValueError, match=r"angles: value at index \[3500, 1, 2\] is not finite"
+        ):
+            robot.fk_batch(angles, out=out)
+
+
 def test_fk_batch_out_read_only_or_shared() -> None:
     robot = tk.Robot(lengths=[1.0, 2.0])
     out = np.zeros((10, 3, 3))

@@ -10,7 +10,7 @@
 //! A direct action updates `R_i^{i-1} <- C R_i^{i-1}` so that `C T_F = T_D` (eqs. 28-29); an
 //! inverse action updates `R_i^{i-1} <- R_i^{i-1} C^T` so that the link's kinematic line
 //! points along `T_D` (eqs. 15-26). Both reduce to one problem, "turn vector `a` onto vector `b`
-//! of the same length with `C_S`", solved in [`solve_pair`] with two roots per sequence.
+//! of the same length with `C_S`", solved (`solve_pair`) with two roots per sequence.
 //!
 //! # Which sequence, which root
 //! Every candidate is available through [`Robot::correct_all`]. [`Robot::correct`] picks one
