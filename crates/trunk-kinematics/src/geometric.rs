@@ -118,6 +118,25 @@ pub struct Step {
     pub within_limits: bool,
 }
 
+impl Step {
+    /// An empty step with room for `n` links.
+    pub fn with_links(n: usize) -> Step {
+        Step {
+            corrections: Vec::with_capacity(n),
+            local: Vec::with_capacity(n),
+            angles: Vec::with_capacity(n),
+            within_limits: true,
+        }
+    }
+
+    fn clear(&mut self) {
+        self.corrections.clear();
+        self.local.clear();
+        self.angles.clear();
+        self.within_limits = true;
+    }
+}
+
 /// The rotation that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
 #[inline]
 fn turn(u: (f64, f64), v: (f64, f64)) -> Turn {
@@ -403,15 +422,25 @@ impl Robot {
         projections: &[[f64; 3]],
         policy: Policy,
     ) -> Result<Step> {
+        let mut step = Step::with_links(self.len());
+        self.correct_into(angles, projections, policy, &mut step)?;
+        Ok(step)
+    }
+
+    /// [`correct`](Self::correct) into a reusable [`Step`] (its vectors are cleared and
+    /// refilled, so a step kept across calls allocates nothing). On error `step` holds no
+    /// meaningful result.
+    pub fn correct_into(
+        &self,
+        angles: &[[f64; 3]],
+        projections: &[[f64; 3]],
+        policy: Policy,
+        step: &mut Step,
+    ) -> Result<()> {
         self.check_rows("angles", angles)?;
         self.check_rows("projections", projections)?;
         let n = self.len();
-        let mut step = Step {
-            corrections: Vec::with_capacity(n),
-            local: Vec::with_capacity(n),
-            angles: Vec::with_capacity(n),
-            within_limits: true,
-        };
+        step.clear();
         let mut parent = Mat3::identity();
         let mut parent_dir = Vec3::z();
         let mut cands = Candidates::EMPTY;
@@ -435,7 +464,7 @@ impl Robot {
             parent = self.child_frame(i, &parent, &local);
             parent_dir = target;
         }
-        Ok(step)
+        Ok(())
     }
 
     fn child_frame(&self, i: usize, parent: &Mat3, local: &Mat3) -> Mat3 {
