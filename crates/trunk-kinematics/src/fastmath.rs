@@ -435,6 +435,148 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     a.copysign(y)
 }
 
+/// [`atan2`] of four lanes, bit for bit the same in every lane: the same operations (no fused
+/// ones) in the same order, in one AVX register in the FMA clone.
+#[inline(always)]
+fn atan2_4<const FMA: bool>(y: F4, x: F4) -> F4 {
+    #[cfg(target_arch = "x86_64")]
+    if FMA {
+        // SAFETY: `FMA` is only true inside `run_avx2_fma` (see `fma4`).
+        return unsafe { atan2_4_avx(y, x) };
+    }
+    [
+        atan2(y[0], x[0]),
+        atan2(y[1], x[1]),
+        atan2(y[2], x[2]),
+        atan2(y[3], x[3]),
+    ]
+}
+
+/// [`atan2`] on four lanes in AVX intrinsics; lanes with zeros on both sides, infinities or
+/// NaN are redone by the library, as in [`atan2`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn atan2_4_avx(y: F4, x: F4) -> F4 {
+    use std::arch::x86_64::*;
+    let k = |v: f64| _mm256_set1_pd(v);
+    let (yv, xv) = unsafe { (_mm256_loadu_pd(y.as_ptr()), _mm256_loadu_pd(x.as_ptr())) };
+    let sign = k(-0.0);
+    let (ax, ay) = (_mm256_andnot_pd(sign, xv), _mm256_andnot_pd(sign, yv));
+    let steep = _mm256_cmp_pd::<_CMP_GT_OQ>(ay, ax);
+    let t = _mm256_div_pd(
+        _mm256_blendv_pd(ay, ax, steep),
+        _mm256_blendv_pd(ax, ay, steep),
+    );
+    // atan_unit(t)
+    let mid = _mm256_cmp_pd::<_CMP_GE_OQ>(t, k(0.4375));
+    let high = _mm256_cmp_pd::<_CMP_GE_OQ>(t, k(0.6875));
+    let num = _mm256_blendv_pd(
+        _mm256_blendv_pd(t, _mm256_sub_pd(_mm256_mul_pd(k(2.0), t), k(1.0)), mid),
+        _mm256_sub_pd(t, k(1.0)),
+        high,
+    );
+    let den = _mm256_blendv_pd(
+        _mm256_blendv_pd(k(1.0), _mm256_add_pd(k(2.0), t), mid),
+        _mm256_add_pd(t, k(1.0)),
+        high,
+    );
+    let hi = _mm256_blendv_pd(
+        _mm256_blendv_pd(k(0.0), k(ATAN_HI[0]), mid),
+        k(ATAN_HI[1]),
+        high,
+    );
+    let lo = _mm256_blendv_pd(
+        _mm256_blendv_pd(k(0.0), k(ATAN_LO[0]), mid),
+        k(ATAN_LO[1]),
+        high,
+    );
+    let xr = _mm256_div_pd(num, den);
+    let z = _mm256_mul_pd(xr, xr);
+    let w = _mm256_mul_pd(z, z);
+    let horner = |cs: &[f64]| {
+        let mut p = k(cs[cs.len() - 1]);
+        for &c in cs[..cs.len() - 1].iter().rev() {
+            p = _mm256_add_pd(k(c), _mm256_mul_pd(w, p));
+        }
+        p
+    };
+    let s1 = _mm256_mul_pd(z, horner(&[AT[0], AT[2], AT[4], AT[6], AT[8], AT[10]]));
+    let s2 = _mm256_mul_pd(w, horner(&[AT[1], AT[3], AT[5], AT[7], AT[9]]));
+    let a = _mm256_sub_pd(
+        hi,
+        _mm256_sub_pd(
+            _mm256_sub_pd(_mm256_mul_pd(xr, _mm256_add_pd(s1, s2)), lo),
+            xr,
+        ),
+    );
+    // The octant.
+    let a = _mm256_blendv_pd(
+        a,
+        _mm256_add_pd(_mm256_sub_pd(k(PIO2_HI), a), k(PIO2_LO)),
+        steep,
+    );
+    let negative_x = _mm256_cmp_pd::<_CMP_LT_OQ>(xv, k(0.0));
+    let a = _mm256_blendv_pd(
+        a,
+        _mm256_add_pd(_mm256_sub_pd(k(PI_HI), a), k(PI_LO)),
+        negative_x,
+    );
+    let a = _mm256_or_pd(_mm256_andnot_pd(sign, a), _mm256_and_pd(sign, yv));
+    let mut out = [0.0; 4];
+    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), a) };
+    // Lanes the scalar version hands to the library: not both finite, or both zero.
+    let finite = _mm256_and_pd(
+        _mm256_cmp_pd::<_CMP_LT_OQ>(ax, k(f64::INFINITY)),
+        _mm256_cmp_pd::<_CMP_LT_OQ>(ay, k(f64::INFINITY)),
+    );
+    let zeros = _mm256_and_pd(
+        _mm256_cmp_pd::<_CMP_EQ_OQ>(ax, k(0.0)),
+        _mm256_cmp_pd::<_CMP_EQ_OQ>(ay, k(0.0)),
+    );
+    let special = _mm256_movemask_pd(_mm256_or_pd(
+        _mm256_andnot_pd(finite, k(f64::from_bits(!0))),
+        zeros,
+    ));
+    if special != 0 {
+        for lane in 0..4 {
+            if special & (1 << lane) != 0 {
+                out[lane] = y[lane].atan2(x[lane]);
+            }
+        }
+    }
+    out
+}
+
+/// `out[k] = atan2(y[k], x[k])` for the shortest of the three lengths, four lanes at a time,
+/// bit for bit [`atan2`] (in either clone).
+#[inline(always)]
+pub(crate) fn atan2_into<const FMA: bool>(y: &[f64], x: &[f64], out: &mut [f64]) {
+    const LANES: usize = 4;
+    let len = y.len().min(x.len()).min(out.len());
+    let (y, x, out) = (&y[..len], &x[..len], &mut out[..len]);
+    let whole = len - len % LANES;
+    for ((y, x), out) in y[..whole]
+        .chunks_exact(LANES)
+        .zip(x[..whole].chunks_exact(LANES))
+        .zip(out[..whole].chunks_exact_mut(LANES))
+    {
+        let a = atan2_4::<FMA>(
+            y.try_into().expect("four lanes"),
+            x.try_into().expect("four lanes"),
+        );
+        out.copy_from_slice(&a);
+    }
+    if whole < len {
+        let m = len - whole;
+        let (mut yl, mut xl) = ([0.0; LANES], [1.0; LANES]);
+        yl[..m].copy_from_slice(&y[whole..]);
+        xl[..m].copy_from_slice(&x[whole..]);
+        let a = atan2_4::<FMA>(yl, xl);
+        out[whole..].copy_from_slice(&a[..m]);
+    }
+}
+
 /// `x.round_ties_even()` (a library call on baseline x86-64) as the add and subtract of
 /// `2^52`, which rounds to an integer in the current (nearest-even) mode; bit for bit the same.
 #[inline]
@@ -762,6 +904,72 @@ pub(crate) mod tests {
             assert_eq!(atan2(y, x).to_bits(), y.atan2(x).to_bits(), "{y} {x}");
         }
         assert!(atan2(f64::NAN, 1.0).is_nan() && atan2(1.0, f64::NAN).is_nan());
+    }
+
+    struct Both<'a>(&'a [f64], &'a [f64], &'a mut [f64]);
+    impl Kernel for Both<'_> {
+        type Output = ();
+        fn run<const FMA: bool>(self) {
+            atan2_into::<FMA>(self.0, self.1, self.2)
+        }
+    }
+
+    /// The four-lane atan2 is the scalar one bit for bit, in both clones, for every length
+    /// (padding lanes) and for the values the scalar one hands to the library.
+    #[test]
+    fn atan2_into_is_atan2_bit_for_bit() {
+        let mut state = 41;
+        let mut ys = Vec::new();
+        let mut xs = Vec::new();
+        for scale in [1e-300, 1e-3, 1.0, 1e300] {
+            for _ in 0..20_000 {
+                ys.push(uniform(&mut state, -scale, scale));
+                xs.push(uniform(&mut state, -1.0, 1.0));
+            }
+        }
+        for t in [0.4375f64, 0.6875, 1.0] {
+            for v in [t, t.next_up(), t.next_down()] {
+                for (sy, sx) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+                    ys.extend([sy * v, sy]);
+                    xs.extend([sx, sx * v]);
+                }
+            }
+        }
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for &y in &specials {
+            for &x in &specials {
+                ys.push(y);
+                xs.push(x);
+            }
+        }
+        let expected: Vec<u64> = ys
+            .iter()
+            .zip(&xs)
+            .map(|(y, x)| atan2(*y, *x).to_bits())
+            .collect();
+        for len in [0, 1, 2, 3, 4, 5, 7, ys.len()] {
+            for forced in [false, true] {
+                let mut out = vec![9.0; len];
+                if forced {
+                    atan2_into::<false>(&ys[..len], &xs[..len], &mut out);
+                } else {
+                    dispatch(Both(&ys[..len], &xs[..len], &mut out));
+                }
+                for k in 0..len {
+                    let got = out[k].to_bits();
+                    let nan = f64::from_bits(expected[k]).is_nan() && out[k].is_nan();
+                    assert!(got == expected[k] || nan, "atan2({:e}, {:e})", ys[k], xs[k]);
+                }
+            }
+        }
     }
 
     #[test]

@@ -130,45 +130,6 @@ impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3)> Kernel for Walk<'_, V> {
     }
 }
 
-/// [`Robot::local_rotations_into`] as work for [`dispatch`].
-struct LocalRotations<'a> {
-    robot: &'a Robot,
-    first: usize,
-    angles: &'a [[f64; 3]],
-    out: &'a mut [Mat3],
-}
-
-impl Kernel for LocalRotations<'_> {
-    type Output = ();
-    #[inline(always)]
-    fn run<const FMA: bool>(self) {
-        let robot = self.robot;
-        let n = self.angles.len().min(self.out.len());
-        if !robot.order().is_xyz() {
-            for k in 0..n {
-                self.out[k] = robot.local_rotation(self.first + k, &self.angles[k]);
-            }
-            return;
-        }
-        const BLOCK: usize = 16;
-        let (mut s, mut c) = ([0.0; 3 * BLOCK], [0.0; 3 * BLOCK]);
-        for start in (0..n).step_by(BLOCK) {
-            let m = BLOCK.min(n - start);
-            sin_cos_into::<FMA>(self.angles[start..start + m].as_flattened(), &mut s, &mut c);
-            for k in 0..m {
-                let a = rpy_from(
-                    [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
-                    [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
-                );
-                self.out[start + k] = match robot.links()[self.first + start + k].action() {
-                    Action::Direct => a,
-                    Action::Inverse => a.transpose(),
-                };
-            }
-        }
-    }
-}
-
 impl Robot {
     /// Forward kinematics for activation angles `(tx, ty, tz)` per joint (radians).
     ///
@@ -222,7 +183,7 @@ impl Robot {
         // (No closures with arithmetic here: they need not be inlined into the clone.)
         let mut frame = Frame::IDENTITY;
         if self.order().is_xyz() {
-            // The same pass as `LocalRotations`, written out: building the block of rotations
+            // The same pass as the geometric step's `OldRotations`, written out: building the block of rotations
             // first and then walking it costs a fifth more (stores and loads of each matrix).
             const BLOCK: usize = 16;
             let (mut s, mut c) = ([0.0; 3 * BLOCK], [0.0; 3 * BLOCK]);
@@ -263,18 +224,6 @@ impl Robot {
             }
         }
         vec3(frame.position)
-    }
-
-    /// The local rotations `R_i^{i-1}` of links `first .. first + out.len()` for their
-    /// activation `angles` (one row per link), the sines and cosines in one vectorised pass in
-    /// the clone [`dispatch`] picks (the geometric step's first operation on every link).
-    pub(crate) fn local_rotations_into(&self, first: usize, angles: &[[f64; 3]], out: &mut [Mat3]) {
-        dispatch(LocalRotations {
-            robot: self,
-            first,
-            angles,
-            out,
-        })
     }
 
     pub(crate) fn fk_unchecked(&self, angles: &[[f64; 3]], pose: &mut Pose) {
@@ -347,11 +296,6 @@ mod tests {
                 let angles: Vec<[f64; 3]> = (0..n)
                     .map(|_| std::array::from_fn(|_| uniform(&mut state, -4.0, 4.0)))
                     .collect();
-                let mut locals = vec![Mat3::identity(); n];
-                robot.local_rotations_into(0, &angles, &mut locals);
-                for (i, t) in angles.iter().enumerate() {
-                    assert!((locals[i] - robot.local_rotation(i, t)).norm() < 1e-15);
-                }
                 let mut plain = Pose::with_links(n);
                 plain.positions[0] = Vec3::zeros();
                 Walk {

@@ -22,7 +22,7 @@
 use crate::error::{Error, Result};
 use crate::fastmath;
 use crate::robot::{Action, Robot, Vec3};
-use crate::rotation::{Mat3, rot_x, rot_y, unwrap_near};
+use crate::rotation::{EulerArguments, Mat3, rot_x, rot_y, rpy_from, unwrap_near};
 
 /// Relative tolerance on `|T_i^0| = |T_i^pr|` (paper eq. 11); above it is an error.
 pub const LENGTH_TOLERANCE: f64 = 1e-9;
@@ -129,24 +129,40 @@ impl Step {
         }
     }
 
-    fn clear(&mut self) {
-        self.corrections.clear();
-        self.local.clear();
-        self.angles.clear();
+    /// Sized for `n` links (contents to be overwritten).
+    fn reset(&mut self, n: usize) {
+        let zero = Correction {
+            fx: 0.0,
+            fy: 0.0,
+            sequence: Sequence::XY,
+        };
+        self.corrections.resize(n, zero);
+        self.local.resize(n, Mat3::zeros());
+        self.angles.resize(n, [0.0; 3]);
         self.within_limits = true;
     }
 }
 
 /// The rotation that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
-#[inline]
+#[inline(always)]
 fn turn(u: (f64, f64), v: (f64, f64)) -> Turn {
     let (s, c) = (u.0 * v.1 - u.1 * v.0, u.0 * v.0 + u.1 * v.1);
     let h = fastmath::hypot(s, c);
-    Turn {
-        s,
-        c,
-        sin: if h > 0.0 { s / h } else { 0.0 },
-        cos: if h > 0.0 { c / h } else { 1.0 },
+    if h > 0.0 {
+        let inv = 1.0 / h;
+        Turn {
+            s,
+            c,
+            sin: s * inv,
+            cos: c * inv,
+        }
+    } else {
+        Turn {
+            s,
+            c,
+            sin: 0.0,
+            cos: 1.0,
+        }
     }
 }
 
@@ -196,19 +212,19 @@ fn h_squared(keep: [f64; 3], other: [f64; 3]) -> (f64, f64) {
     }
 }
 
-/// Solve `C_S(fx, fy) a = b` for both roots of sequence `seq` (`|a| = |b|` assumed).
+/// Solve `C_S(fx, fy) a = b` for both roots of sequence `seq` (`|a| = |b|` assumed) and
+/// append them to `out`.
 ///
 /// For S = 1 the x rotation must bring the y component of `a` to `b_y` (paper eq. 6); it exists
 /// iff `a_y^2 + a_z^2 >= b_y^2` (the negation of eq. 9). Its two roots put the z component at
 /// `+-h`, `h^2 = a_y^2 + a_z^2 - b_y^2`; the y rotation then turns `(a_x, h)` onto `(b_x, b_z)`.
 /// S = 2 exchanges the roles of x and y (eqs. 7-8, 12). Tangent cases (`h = 0`) give one root;
 /// `a` along the first axis with `b` on it gives the root 0 (eq. 6 has no unique angle).
-/// Each root is handed to `root(fx, fy)`.
-#[inline]
-fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence, mut root: impl FnMut(Turn, Turn)) {
+#[inline(always)]
+fn solve_pair(a: &Vec3, b: &Vec3, sequence: Sequence, out: &mut Candidates) {
     let (ax, ay, az) = (a.x, a.y, a.z);
     let (bx, by, bz) = (b.x, b.y, b.z);
-    let (h2, scale) = match seq {
+    let (h2, scale) = match sequence {
         Sequence::XY => h_squared([ay, az, by], [bx, bz, ax]),
         Sequence::YX => h_squared([az, ax, bx], [by, bz, ay]),
     };
@@ -217,15 +233,22 @@ fn solve_pair(a: &Vec3, b: &Vec3, seq: Sequence, mut root: impl FnMut(Turn, Turn
         return;
     }
     let h = h2.max(0.0).sqrt();
-    let signs: &[f64] = if h > 0.0 { &[1.0, -1.0] } else { &[1.0] };
-    for &sign in signs {
-        let h = sign * h;
-        let (fx, fy) = match seq {
-            Sequence::XY => (turn((ay, az), (by, h)), turn((h, ax), (bz, bx))),
-            Sequence::YX => (turn((ay, h), (by, bz)), turn((az, ax), (h, bx))),
-        };
-        root(fx, fy);
+    out.items[out.count] = root(a, b, sequence, h);
+    out.count += 1;
+    if h > 0.0 {
+        out.items[out.count] = root(a, b, sequence, -h);
+        out.count += 1;
     }
+}
+
+/// The root of [`solve_pair`] with out-of-plane coordinate `h`.
+#[inline(always)]
+fn root(a: &Vec3, b: &Vec3, sequence: Sequence, h: f64) -> Candidate {
+    let (fx, fy) = match sequence {
+        Sequence::XY => (turn((a.y, a.z), (b.y, h)), turn((h, a.x), (b.z, b.x))),
+        Sequence::YX => (turn((a.y, h), (b.y, b.z)), turn((a.z, a.x), (h, b.x))),
+    };
+    Candidate { fx, fy, sequence }
 }
 
 /// One candidate correction of one link.
@@ -245,13 +268,13 @@ impl Candidate {
 
     /// `trace C = cos fx + cos fy + cos fx cos fy` (either sequence): larger is a smaller
     /// rotation (`1 + 2 cos` of its angle), without building `C`.
-    #[inline]
+    #[inline(always)]
     fn trace(&self) -> f64 {
         self.fx.cos + self.fy.cos + self.fx.cos * self.fy.cos
     }
 
     /// The correction matrix `C` (what `Correction::matrix` gives, to rounding).
-    #[inline]
+    #[inline(always)]
     fn matrix(&self) -> Mat3 {
         let (sx, cx, sy, cy) = (self.fx.sin, self.fx.cos, self.fy.sin, self.fy.cos);
         match self.sequence {
@@ -262,12 +285,12 @@ impl Candidate {
     }
 
     /// The new local rotation `R_i^{i-1}` of a joint with `action` and rotation `old`.
-    #[inline]
+    #[inline(always)]
     fn local(&self, action: Action, old: &Mat3) -> Mat3 {
         let c = self.matrix();
         match action {
-            Action::Direct => c * old,
-            Action::Inverse => old * c.transpose(),
+            Action::Direct => mul3(&c, old),
+            Action::Inverse => mul3(old, &c.transpose()),
         }
     }
 
@@ -300,12 +323,224 @@ impl Candidates {
     fn iter(&self) -> impl Iterator<Item = &Candidate> {
         self.items[..self.count].iter()
     }
+
+    /// The candidates the paper's rule allows: S = 1 when there are any, else S = 2.
+    #[inline(always)]
+    fn preferred(&self) -> std::ops::Range<usize> {
+        if self.s1 > 0 {
+            0..self.s1
+        } else {
+            0..self.count
+        }
+    }
+}
+
+/// `a b`, written out (nalgebra's generic product is not unrolled in the hot loop); each entry
+/// summed in the order of the index.
+#[inline(always)]
+fn mul3(a: &Mat3, b: &Mat3) -> Mat3 {
+    let e =
+        |r: usize, c: usize| a[(r, 0)] * b[(0, c)] + a[(r, 1)] * b[(1, c)] + a[(r, 2)] * b[(2, c)];
+    Mat3::new(
+        e(0, 0),
+        e(0, 1),
+        e(0, 2),
+        e(1, 0),
+        e(1, 1),
+        e(1, 2),
+        e(2, 0),
+        e(2, 1),
+        e(2, 2),
+    )
+}
+
+/// `m v`, written out.
+#[inline(always)]
+fn times(m: &Mat3, v: &Vec3) -> Vec3 {
+    let e = |r: usize| m[(r, 0)] * v.x + m[(r, 1)] * v.y + m[(r, 2)] * v.z;
+    Vec3::new(e(0), e(1), e(2))
+}
+
+/// `m^T v`, written out.
+#[inline(always)]
+fn tr_times(m: &Mat3, v: &Vec3) -> Vec3 {
+    let e = |c: usize| m[(0, c)] * v.x + m[(1, c)] * v.y + m[(2, c)] * v.z;
+    Vec3::new(e(0), e(1), e(2))
+}
+
+/// Links per block of [`Robot::correct`]'s vectorised passes.
+const BLOCK: usize = 8;
+
+/// The angle work of a block of links, done together once the block's rotations are chosen
+/// (one vectorised pass of `atan2`): every correction's two angles, and the decompositions
+/// that the policy did not need while choosing. Per link five `atan2` slots: the
+/// decomposition's three, then `fx` and `fy`.
+struct Deferred {
+    y: [f64; 5 * BLOCK],
+    x: [f64; 5 * BLOCK],
+    /// Whether each link's angles are still to be decomposed, and its gimbal-lock angle.
+    pending: [Option<Option<f64>>; BLOCK],
+}
+
+impl Deferred {
+    fn new() -> Deferred {
+        Deferred {
+            y: [0.0; 5 * BLOCK],
+            x: [0.0; 5 * BLOCK],
+            pending: [None; BLOCK],
+        }
+    }
+
+    #[inline]
+    fn correction(&mut self, slot: usize, c: &Candidate) {
+        (self.y[5 * slot + 3], self.x[5 * slot + 3]) = (c.fx.s, c.fx.c);
+        (self.y[5 * slot + 4], self.x[5 * slot + 4]) = (c.fy.s, c.fy.c);
+    }
+
+    #[inline]
+    fn known(&mut self, slot: usize) {
+        self.pending[slot] = None;
+        self.y[5 * slot..5 * slot + 3].fill(0.0);
+        self.x[5 * slot..5 * slot + 3].fill(1.0);
+    }
+
+    #[inline]
+    fn decomposition(&mut self, slot: usize, args: EulerArguments) {
+        self.y[5 * slot..5 * slot + 3].copy_from_slice(&args.y);
+        self.x[5 * slot..5 * slot + 3].copy_from_slice(&args.x);
+        self.pending[slot] = Some(args.locked());
+    }
+
+    /// Fill in the angles of links `first .. first + count` of `step` (their slots 0 ..
+    /// count); `previous` are the activation angles before the step.
+    #[inline(always)]
+    fn finish<const FMA: bool>(
+        &self,
+        robot: &Robot,
+        first: usize,
+        count: usize,
+        previous: &[[f64; 3]],
+        step: &mut Step,
+    ) {
+        let mut atan = [0.0; 5 * BLOCK];
+        fastmath::atan2_into::<FMA>(
+            &self.y[..5 * count],
+            &self.x[..5 * count],
+            &mut atan[..5 * count],
+        );
+        for slot in 0..count {
+            let i = first + slot;
+            let a = &atan[5 * slot..5 * slot + 5];
+            step.corrections[i].fx = a[3];
+            step.corrections[i].fy = a[4];
+            if let Some(locked) = self.pending[slot] {
+                step.angles[i] = robot
+                    .order()
+                    .near_from(locked, [a[0], a[1], a[2]], &previous[i]);
+            }
+        }
+    }
+}
+
+/// The current local rotations `R_i^{i-1}` of a block of links, and (x-y-z order) the sines
+/// and cosines of their activation angles, from one vectorised pass.
+struct OldRotations {
+    rotations: [Mat3; BLOCK],
+    s: [f64; 3 * BLOCK],
+    c: [f64; 3 * BLOCK],
+}
+
+impl OldRotations {
+    fn new() -> OldRotations {
+        OldRotations {
+            rotations: [Mat3::zeros(); BLOCK],
+            s: [0.0; 3 * BLOCK],
+            c: [0.0; 3 * BLOCK],
+        }
+    }
+
+    /// The rotations of links `first .. first + angles.len()` (at most `BLOCK`).
+    #[inline(always)]
+    fn fill<const FMA: bool>(&mut self, robot: &Robot, first: usize, angles: &[[f64; 3]]) {
+        let m = angles.len();
+        if !robot.order().is_xyz() {
+            for (k, t) in angles.iter().enumerate() {
+                self.rotations[k] = robot.local_rotation(first + k, t);
+            }
+            return;
+        }
+        fastmath::sin_cos_into::<FMA>(angles.as_flattened(), &mut self.s, &mut self.c);
+        for k in 0..m {
+            let (s, c) = self.sin_cos(k);
+            let a = rpy_from(s, c);
+            self.rotations[k] = match robot.links()[first + k].action() {
+                Action::Direct => a,
+                Action::Inverse => a.transpose(),
+            };
+        }
+    }
+
+    /// Sines and cosines of the angles of the block's link `k`.
+    #[inline(always)]
+    fn sin_cos(&self, k: usize) -> ([f64; 3], [f64; 3]) {
+        let (s, c) = (&self.s[3 * k..3 * k + 3], &self.c[3 * k..3 * k + 3]);
+        ([s[0], s[1], s[2]], [c[0], c[1], c[2]])
+    }
+}
+
+/// [`OldRotations::fill`] for all links, as work for [`fastmath::dispatch`] (what
+/// [`Robot::correct_all`] starts from: the rotations [`Robot::correct`] computes, bit for bit).
+struct AllOldRotations<'a> {
+    robot: &'a Robot,
+    angles: &'a [[f64; 3]],
+    out: &'a mut [Mat3],
+}
+
+impl fastmath::Kernel for AllOldRotations<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const FMA: bool>(self) {
+        let mut old = OldRotations::new();
+        for (b, (angles, out)) in self
+            .angles
+            .chunks(BLOCK)
+            .zip(self.out.chunks_mut(BLOCK))
+            .enumerate()
+        {
+            old.fill::<FMA>(self.robot, b * BLOCK, angles);
+            out.copy_from_slice(&old.rotations[..out.len()]);
+        }
+    }
+}
+
+/// [`Robot::chain`] as work for [`fastmath::dispatch`].
+struct Chain<'a> {
+    robot: &'a Robot,
+    angles: &'a [[f64; 3]],
+    projections: &'a [[f64; 3]],
+    policy: Policy,
+    /// Whether [`Robot::nearest_by_bound`] may decide (always, but in a test that checks it
+    /// changes nothing).
+    bound: bool,
+    step: &'a mut Step,
+}
+
+impl fastmath::Kernel for Chain<'_> {
+    type Output = Result<()>;
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> Result<()> {
+        let policy = self.policy;
+        let bound = self.bound;
+        self.robot
+            .chain::<FMA>(self.angles, self.projections, policy, bound, self.step)
+    }
 }
 
 impl Robot {
     /// Every candidate correction of link `i` (0-based) whose parent frame is `parent`; with
     /// `all = false` the S = 2 roots only when S = 1 has none (all that `Smallest` and `Nearest`
     /// ever look at, and half the work). Written into `out` (no copies of the candidates).
+    #[inline(always)]
     fn link_candidates(
         &self,
         i: usize,
@@ -329,30 +564,18 @@ impl Robot {
             });
         }
         // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding.
-        let desired = parent.transpose() * target * (length / got);
+        let desired = tr_times(parent, target) * (length / got);
         let (a, b) = match link.action() {
             // C T_F = T_D with T_F = R T^pr (eq. 28).
-            Action::Direct => (old * line, desired),
+            Action::Direct => (times(old, line), desired),
             // R C^T T^pr || T_D  <=>  C (R^T T_D) = T^pr.
-            Action::Inverse => (old.transpose() * desired, *line),
+            Action::Inverse => (tr_times(old, &desired), *line),
         };
         out.count = 0;
-        out.s1 = 0;
-        for seq in [Sequence::XY, Sequence::YX] {
-            if seq == Sequence::YX && !all && out.count > 0 {
-                break;
-            }
-            solve_pair(&a, &b, seq, |fx, fy| {
-                out.items[out.count] = Candidate {
-                    fx,
-                    fy,
-                    sequence: seq,
-                };
-                out.count += 1;
-            });
-            if seq == Sequence::XY {
-                out.s1 = out.count;
-            }
+        solve_pair(&a, &b, Sequence::XY, out);
+        out.s1 = out.count;
+        if all || out.count == 0 {
+            solve_pair(&a, &b, Sequence::YX, out);
         }
         debug_assert!(out.count > 0, "the paper proves one sequence always exists");
         Ok(())
@@ -369,10 +592,7 @@ impl Robot {
         limits: bool,
     ) -> Option<[f64; 3]> {
         let order = self.order();
-        let m = match self.links()[i].action() {
-            Action::Direct => *local,
-            Action::Inverse => local.transpose(),
-        };
+        let m = self.activation_matrix(i, local);
         let near = order.decompose_near(&m, previous);
         let Some(lims) = self.links()[i].angle_limits().filter(|_| limits) else {
             return Some(near);
@@ -439,44 +659,194 @@ impl Robot {
     ) -> Result<()> {
         self.check_rows("angles", angles)?;
         self.check_rows("projections", projections)?;
+        fastmath::dispatch(Chain {
+            robot: self,
+            angles,
+            projections,
+            policy,
+            bound: true,
+            step,
+        })
+    }
+
+    /// [`Robot::correct_into`] after validation, in one clone of [`fastmath::dispatch`]
+    /// (`#[inline(always)]` throughout, so that it is compiled for that clone). The chain
+    /// uses no fused operations, so its rotations are those of [`Robot::correct_all`] bit for
+    /// bit; only the sines and cosines (the same in both, they share `old_rotations`) and the
+    /// `atan2` passes are vectorised.
+    #[inline(always)]
+    fn chain<const FMA: bool>(
+        &self,
+        angles: &[[f64; 3]],
+        projections: &[[f64; 3]],
+        policy: Policy,
+        bound: bool,
+        step: &mut Step,
+    ) -> Result<()> {
         let n = self.len();
-        step.clear();
+        step.reset(n);
+        let bounded = bound && policy == Policy::Nearest && self.order().is_xyz();
         let mut parent = Mat3::identity();
         let mut parent_dir = Vec3::z();
         let mut cands = Candidates::EMPTY;
-        // The current local rotations, a block of links at a time (vectorised sines and cosines).
-        const BLOCK: usize = 16;
-        let mut olds = [Mat3::identity(); BLOCK];
+        // The current local rotations and the sines and cosines of their angles, a block of
+        // links at a time, and the angles of a block computed together after it.
+        let mut old = OldRotations::new();
+        let mut deferred = Deferred::new();
         for i in 0..n {
-            if i % BLOCK == 0 {
+            let slot = i % BLOCK;
+            if slot == 0 {
                 let m = BLOCK.min(n - i);
-                self.local_rotations_into(i, &angles[i..i + m], &mut olds[..m]);
+                old.fill::<FMA>(self, i, &angles[i..i + m]);
             }
-            let old = olds[i % BLOCK];
+            let r = old.rotations[slot];
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
-            self.link_candidates(i, &parent, &old, &target, limits, &mut cands)?;
-            let (k, local, t, fits) = self.choose(i, &cands, &old, &angles[i], policy);
+            self.link_candidates(i, &parent, &r, &target, limits, &mut cands)?;
+            let proven = if bounded {
+                self.nearest_by_bound(i, &cands, &r, &angles[i], &old, slot)
+            } else {
+                None
+            };
+            let (k, local, t, fits) = match proven {
+                Some((k, local)) => (k, local, None, true),
+                None => self.choose(i, &cands, &r, &angles[i], policy),
+            };
             step.within_limits &= fits && self.bend_ok(i, &parent_dir, &target);
-            step.corrections.push(cands.items[k].correction());
-            step.local.push(local);
-            step.angles.push(t);
+            let c = &cands.items[k];
+            deferred.correction(slot, c);
+            step.corrections[i].sequence = c.sequence;
+            match t {
+                Some(t) => {
+                    deferred.known(slot);
+                    step.angles[i] = t;
+                }
+                None => {
+                    let m = self.activation_matrix(i, &local);
+                    deferred.decomposition(slot, self.order().near_arguments(&m, &angles[i]));
+                }
+            }
+            step.local[i] = local;
             parent = self.child_frame(i, &parent, &local);
             parent_dir = target;
+            if slot == BLOCK - 1 || i == n - 1 {
+                deferred.finish::<FMA>(self, i - slot, slot + 1, angles, step);
+            }
         }
         Ok(())
     }
 
+    /// [`Policy::Nearest`]'s choice among two or more candidates, when it can be proven
+    /// without decomposing any: the candidate with the smallest rotation (which
+    /// [`Robot::nearest`] tries first) and its new local rotation, if an upper bound on the
+    /// distance of its angles from `previous` already rules out every other candidate by
+    /// [`Robot::nearest`]'s own test. Then that function would return the same candidate (and
+    /// its angles are [`ActivationOrder::decompose_near`]'s, computed later). `None`: not
+    /// proven (gimbal lock, huge angles, or a close call), so ask that function.
+    ///
+    /// The bound: a new angle `atan2(y, x)` differs from the previous `p` by `D` (taken in
+    /// `[-pi, pi]`, as the nearest-turn unwrapping does) with `tan D = S / C`, `S = y cos p -
+    /// x sin p`, `C = x cos p + y sin p`; for `C > 0`, `|D| <= |S| / C`. The smaller sum of
+    /// both Euler solutions, plus a margin for rounding, bounds the squared distance.
+    /// x-y-z order only (the sines and cosines of `previous` are those of the rotation pass).
+    ///
+    /// [`ActivationOrder::decompose_near`]: crate::ActivationOrder::decompose_near
+    #[inline(always)]
+    fn nearest_by_bound(
+        &self,
+        i: usize,
+        cands: &Candidates,
+        old: &Mat3,
+        previous: &[f64; 3],
+        rotations: &OldRotations,
+        slot: usize,
+    ) -> Option<(usize, Mat3)> {
+        let preferred = cands.preferred();
+        if preferred.len() < 2 {
+            return None;
+        }
+        // The first of the largest traces: `nearest`'s first candidate.
+        let mut best = preferred.start;
+        for j in preferred.clone() {
+            if cands.items[j].trace() > cands.items[best].trace() {
+                best = j;
+            }
+        }
+        let local = cands.items[best].local(self.links()[i].action(), old);
+        let m = self.activation_matrix(i, &local);
+        let args = self.order().near_arguments(&m, previous);
+        if args.locked().is_some() || !previous.iter().all(|p| p.abs() <= 9e5) {
+            return None;
+        }
+        let (sp, cp) = rotations.sin_cos(slot);
+        let (y, x) = (args.y, args.x);
+        // Principal solution (tx, ty, tz), then the other one (tx + pi, pi - ty, tz + pi).
+        let s = [
+            y[0] * cp[0] - x[0] * sp[0],
+            y[1] * cp[1] - x[1] * sp[1],
+            y[2] * cp[2] - x[2] * sp[2],
+        ];
+        let c = [
+            x[0] * cp[0] + y[0] * sp[0],
+            x[1] * cp[1] + y[1] * sp[1],
+            x[2] * cp[2] + y[2] * sp[2],
+        ];
+        let s1_alt = y[1] * cp[1] + x[1] * sp[1];
+        let c1_alt = y[1] * sp[1] - x[1] * cp[1];
+        let margin = |p: f64| 1e-14 + 1e-15 * p.abs();
+        let term = |s: f64, c: f64, p: f64| {
+            if c > 0.0 {
+                let b = s.abs() / c + margin(p);
+                b * b
+            } else {
+                f64::INFINITY
+            }
+        };
+        let principal = term(s[0], c[0], previous[0])
+            + term(s[1], c[1], previous[1])
+            + term(s[2], c[2], previous[2]);
+        let alternate = term(-s[0], -c[0], previous[0])
+            + term(s1_alt, c1_alt, previous[1])
+            + term(-s[2], -c[2], previous[2]);
+        let bound = principal.min(alternate) * (1.0 + 1e-12);
+        if !bound.is_finite() {
+            return None;
+        }
+        let ruled_out = preferred
+            .clone()
+            .all(|j| j == best || 0.5 * (cands.items[j].trace() - 1.0) < 1.0 - 1.5 * bound - 1e-9);
+        #[cfg(test)]
+        if ruled_out {
+            tests::BOUND_DECIDED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        }
+        ruled_out.then_some((best, local))
+    }
+
+    /// The matrix whose activation angles link `i` has for local rotation `local` (the
+    /// transpose for an inverse action).
+    #[inline]
+    fn activation_matrix(&self, i: usize, local: &Mat3) -> Mat3 {
+        match self.links()[i].action() {
+            Action::Direct => *local,
+            Action::Inverse => local.transpose(),
+        }
+    }
+
+    #[inline(always)]
     fn child_frame(&self, i: usize, parent: &Mat3, local: &Mat3) -> Mat3 {
-        let turned = parent * local;
+        let turned = mul3(parent, local);
         match self.links()[i].end_face() {
-            Some(e) => turned * e,
+            Some(e) => mul3(&turned, e),
             None => turned,
         }
     }
 
-    /// Pick one candidate by policy; returns its index, the new local rotation, its angles, and
-    /// whether they fit the limits.
+    /// Pick one candidate by policy; returns its index, the new local rotation, its angles
+    /// when choosing needed them (else `None`: [`Robot::correct`] decomposes the rotation
+    /// later, with [`ActivationOrder::decompose_near`]'s result bit for bit), and whether they
+    /// fit the limits.
+    ///
+    /// [`ActivationOrder::decompose_near`]: crate::ActivationOrder::decompose_near
     fn choose(
         &self,
         i: usize,
@@ -484,68 +854,34 @@ impl Robot {
         old: &Mat3,
         previous: &[f64; 3],
         policy: Policy,
-    ) -> (usize, Mat3, [f64; 3], bool) {
-        // The paper's rule: S = 1 candidates when there are any, else S = 2.
-        let preferred = if cands.s1 > 0 {
-            0..cands.s1
-        } else {
-            0..cands.count
-        };
+    ) -> (usize, Mat3, Option<[f64; 3]>, bool) {
+        let preferred = cands.preferred();
         let action = self.links()[i].action();
-        let trace = |k: &usize| cands.items[*k].trace();
         match policy {
             Policy::Smallest => {
-                let k = preferred
-                    .max_by(|x, y| trace(x).total_cmp(&trace(y)))
-                    .expect("at least one candidate");
-                let local = cands.items[k].local(action, old);
-                let t = self
-                    .angles_for(i, &local, previous, false)
-                    .unwrap_or(*previous);
-                (k, local, t, true)
+                // The last of equal maxima, as `Iterator::max_by`.
+                let mut k = preferred.start;
+                for j in preferred {
+                    if cands.items[j].trace() >= cands.items[k].trace() {
+                        k = j;
+                    }
+                }
+                (k, cands.items[k].local(action, old), None, true)
+            }
+            Policy::Nearest if preferred.len() == 1 => {
+                let k = preferred.start;
+                (k, cands.items[k].local(action, old), None, true)
             }
             Policy::Nearest => {
-                // Smallest rotation first: it is usually the nearest, and then the others can
-                // often be ruled out without decomposing them. A joint rotation by `phi`
-                // needs angle changes of L1 norm >= phi (each elementary rotation turns by
-                // at most its own change), so of L2 norm >= phi / sqrt 3: a candidate with
-                // cos phi < 1 - 1.5 d^2 <= cos(sqrt 3 d) is farther than distance d. Ties
-                // keep the candidate order, as a plain minimum over all would.
-                let mut order = [0usize; 4];
-                let m = preferred.len();
-                for (slot, k) in order.iter_mut().zip(preferred.clone()) {
-                    *slot = k;
-                }
-                order[..m].sort_by(|x, y| trace(y).total_cmp(&trace(x)).then(x.cmp(y)));
-                let mut best: Option<(usize, Mat3, [f64; 3], f64)> = None;
-                for &k in &order[..m] {
-                    if let Some((_, _, _, d2)) = best {
-                        let cos_phi = 0.5 * (trace(&k) - 1.0);
-                        if cos_phi < 1.0 - 1.5 * d2 - 1e-9 {
-                            continue;
-                        }
-                    }
-                    let local = cands.items[k].local(action, old);
-                    let t = self
-                        .angles_for(i, &local, previous, false)
-                        .unwrap_or(*previous);
-                    let d2 = sq_dist(&t, previous);
-                    let better = match best {
-                        None => true,
-                        Some((bk, _, _, bd)) => d2 < bd || (d2 == bd && k < bk),
-                    };
-                    if better {
-                        best = Some((k, local, t, d2));
-                    }
-                }
-                let (k, local, t, _) = best.expect("at least one candidate");
-                (k, local, t, true)
+                let (k, local, t) = self.nearest(i, cands, preferred, old, previous);
+                (k, local, Some(t), true)
             }
             Policy::Limits => {
                 if self.links()[i].angle_limits().is_none() {
                     return self.choose(i, cands, old, previous, Policy::Smallest);
                 }
                 // Every candidate that fits, S = 1 first, then the smallest rotation.
+                let trace = |k: &usize| cands.items[*k].trace();
                 let fitting = (0..cands.count).filter_map(|k| {
                     let local = cands.items[k].local(action, old);
                     self.angles_for(i, &local, previous, true)
@@ -557,7 +893,7 @@ impl Robot {
                     kx.0.cmp(&ky.0).then(kx.1.total_cmp(&ky.1))
                 });
                 match best {
-                    Some((k, local, t)) => (k, local, t, true),
+                    Some((k, local, t)) => (k, local, Some(t), true),
                     None => {
                         let (k, local, t, _) =
                             self.choose(i, cands, old, previous, Policy::Smallest);
@@ -566,6 +902,54 @@ impl Robot {
                 }
             }
         }
+    }
+
+    /// [`Policy::Nearest`] among the candidates `preferred` (at least two).
+    ///
+    /// Smallest rotation first: it is usually the nearest, and then the others can often be
+    /// ruled out without decomposing them. A joint rotation by `phi` needs angle changes of L1
+    /// norm of at least phi (each elementary rotation turns by at most its own change), so of
+    /// L2 norm of at least phi / sqrt 3: a candidate with cos phi < 1 - 1.5 d^2 <=
+    /// cos(sqrt 3 d) is farther than distance d. Ties keep the candidate order, as a plain minimum over all would.
+    fn nearest(
+        &self,
+        i: usize,
+        cands: &Candidates,
+        preferred: std::ops::Range<usize>,
+        old: &Mat3,
+        previous: &[f64; 3],
+    ) -> (usize, Mat3, [f64; 3]) {
+        let action = self.links()[i].action();
+        let trace = |k: &usize| cands.items[*k].trace();
+        let mut order = [0usize; 4];
+        let m = preferred.len();
+        for (slot, k) in order.iter_mut().zip(preferred) {
+            *slot = k;
+        }
+        order[..m].sort_by(|x, y| trace(y).total_cmp(&trace(x)).then(x.cmp(y)));
+        let mut best: Option<(usize, Mat3, [f64; 3], f64)> = None;
+        for &k in &order[..m] {
+            if let Some((_, _, _, d2)) = best {
+                let cos_phi = 0.5 * (trace(&k) - 1.0);
+                if cos_phi < 1.0 - 1.5 * d2 - 1e-9 {
+                    continue;
+                }
+            }
+            let local = cands.items[k].local(action, old);
+            let t = self
+                .angles_for(i, &local, previous, false)
+                .unwrap_or(*previous);
+            let d2 = sq_dist(&t, previous);
+            let better = match best {
+                None => true,
+                Some((bk, _, _, bd)) => d2 < bd || (d2 == bd && k < bk),
+            };
+            if better {
+                best = Some((k, local, t, d2));
+            }
+        }
+        let (k, local, t, _) = best.expect("at least one candidate");
+        (k, local, t)
     }
 
     /// Every branch combination of the geometric step ([`correct_all_bounded`] with
@@ -592,7 +976,11 @@ impl Robot {
         // The same local rotations as `correct` computes, so that its result is one branch
         // exactly, bit for bit.
         let mut olds = vec![Mat3::identity(); self.len()];
-        self.local_rotations_into(0, angles, &mut olds);
+        fastmath::dispatch(AllOldRotations {
+            robot: self,
+            angles,
+            out: &mut olds,
+        });
         let mut partial = Step {
             corrections: Vec::new(),
             local: Vec::new(),
@@ -717,7 +1105,118 @@ fn fit_limits(t: &[f64; 3], limits: &[[f64; 2]; 3], reference: &[f64; 3]) -> Opt
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fastmath::tests::uniform;
+    use crate::robot::Link;
     use crate::rotation::{rot_x, rot_y};
+
+    /// How often `nearest_by_bound` decided (so that the test below sees it exercised).
+    pub(super) static BOUND_DECIDED: std::sync::atomic::AtomicUsize =
+        std::sync::atomic::AtomicUsize::new(0);
+
+    fn random_robot(state: &mut u64, n: usize) -> Robot {
+        let mut u = |lo: f64, hi: f64| uniform(state, lo, hi);
+        let links = (0..n)
+            .map(|_| {
+                let link = if u(0.0, 1.0) < 0.5 {
+                    Link::straight(u(0.5, 2.0))
+                } else {
+                    Link::curved(Vec3::new(u(-0.5, 0.5), u(-0.5, 0.5), u(0.5, 2.0)))
+                };
+                let action = if u(0.0, 1.0) < 0.5 {
+                    Action::Inverse
+                } else {
+                    Action::Direct
+                };
+                link.with_action(action)
+            })
+            .collect();
+        Robot::new(links).unwrap()
+    }
+
+    /// `Nearest` decided by the distance bound is the exhaustive `Nearest`, bit for bit: small
+    /// steps (where the bound decides), large ones, and angles beyond a turn.
+    #[test]
+    fn nearest_by_bound_changes_nothing() {
+        let mut state = 77;
+        let before = BOUND_DECIDED.load(std::sync::atomic::Ordering::Relaxed);
+        for trial in 0..400 {
+            let n = 1 + trial % 20;
+            let robot = random_robot(&mut state, n);
+            let spread = [1e-6, 1e-3, 0.05, 0.5, 3.0][trial % 5];
+            let turns = if trial % 7 == 0 {
+                2.0 * std::f64::consts::TAU
+            } else {
+                0.0
+            };
+            let start: Vec<[f64; 3]> = (0..n)
+                .map(|_| std::array::from_fn(|_| uniform(&mut state, -3.0, 3.0) + turns))
+                .collect();
+            let goal: Vec<[f64; 3]> = start
+                .iter()
+                .map(|t| std::array::from_fn(|k| t[k] + uniform(&mut state, -spread, spread)))
+                .collect();
+            let target: Vec<[f64; 3]> = robot
+                .fk(&goal)
+                .unwrap()
+                .projections
+                .iter()
+                .map(|p| [p.x, p.y, p.z])
+                .collect();
+            let run = |bound: bool| {
+                let mut step = Step::with_links(n);
+                fastmath::dispatch(Chain {
+                    robot: &robot,
+                    angles: &start,
+                    projections: &target,
+                    policy: Policy::Nearest,
+                    bound,
+                    step: &mut step,
+                })
+                .unwrap();
+                step
+            };
+            let (fast, exact) = (run(true), run(false));
+            assert_eq!(fast, exact, "trial {trial}");
+        }
+        let decided = BOUND_DECIDED.load(std::sync::atomic::Ordering::Relaxed) - before;
+        assert!(decided > 1000, "the bound decided only {decided} times");
+    }
+
+    /// The rotations `correct_all` starts from are the robot's local rotations (every order,
+    /// both actions, block boundaries).
+    #[test]
+    fn old_rotations_are_the_local_rotations() {
+        let mut state = 5;
+        for order in ["xyz", "zyx", "yxz"] {
+            for n in [1, 7, 8, 9, 17] {
+                let links = (0..n)
+                    .map(|i| {
+                        Link::straight(1.0).with_action(if i % 3 == 0 {
+                            Action::Inverse
+                        } else {
+                            Action::Direct
+                        })
+                    })
+                    .collect();
+                let robot = Robot::with_order(links, order.parse().unwrap()).unwrap();
+                let angles: Vec<[f64; 3]> = (0..n)
+                    .map(|_| std::array::from_fn(|_| uniform(&mut state, -4.0, 4.0)))
+                    .collect();
+                let mut out = vec![Mat3::zeros(); n];
+                fastmath::dispatch(AllOldRotations {
+                    robot: &robot,
+                    angles: &angles,
+                    out: &mut out,
+                });
+                for (i, t) in angles.iter().enumerate() {
+                    assert!(
+                        (out[i] - robot.local_rotation(i, t)).norm() < 1e-15,
+                        "{order} {n}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn candidate_matrix_and_trace_are_the_products() {

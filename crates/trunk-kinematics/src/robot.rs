@@ -47,6 +47,8 @@ impl std::str::FromStr for Action {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link {
     line: Vec3,
+    /// `|line|`, kept (the geometric step needs it for every link).
+    length: f64,
     /// The length given to [`Link::straight`], kept to reject negative lengths.
     straight: Option<f64>,
     end_face: Option<Mat3>,
@@ -68,6 +70,7 @@ impl Link {
     pub fn curved(line: Vec3) -> Link {
         Link {
             line,
+            length: line.norm(),
             straight: None,
             end_face: None,
             action: Action::Direct,
@@ -108,8 +111,9 @@ impl Link {
     }
 
     /// Length `r_i` of the kinematic line.
+    #[inline]
     pub fn length(&self) -> f64 {
-        self.line.norm()
+        self.length
     }
 
     /// End-face rotation `E_i`, if the link has one.

@@ -99,21 +99,60 @@ pub(crate) fn rpy_from([s1, s2, s3]: [f64; 3], [c1, c2, c3]: [f64; 3]) -> Mat3 {
 /// the result reproduce `m` to rounding for every `tx`, including at gimbal lock
 /// (`cos ty = 0`), where `tx` is free and `tx_hint` is used for it.
 pub fn rpy_decompose_hint(m: &Mat3, tx_hint: f64) -> [f64; 3] {
+    rpy_arguments(m, tx_hint).angles_with(fastmath::atan2)
+}
+
+/// What a decomposition needs of the matrix: the three `atan2(y, x)` arguments whose angles
+/// are `(tx, ty, tz)` (but for `tx` at gimbal lock), so that many decompositions can share
+/// one vectorised pass of `atan2` ([`fastmath::atan2_into`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct EulerArguments {
+    /// The `y` arguments of `tx`, `ty`, `tz`.
+    pub y: [f64; 3],
+    /// The `x` arguments.
+    pub x: [f64; 3],
+    /// At gimbal lock, the (free) value of `tx`.
+    locked: Option<f64>,
+}
+
+impl EulerArguments {
+    /// At gimbal lock, the value `tx` takes instead of its `atan2`.
+    #[inline]
+    pub(crate) fn locked(&self) -> Option<f64> {
+        self.locked
+    }
+
+    #[inline]
+    fn angles_with(&self, atan2: impl Fn(f64, f64) -> f64) -> [f64; 3] {
+        let tx = match self.locked {
+            Some(t) => t,
+            None => atan2(self.y[0], self.x[0]),
+        };
+        [tx, atan2(self.y[1], self.x[1]), atan2(self.y[2], self.x[2])]
+    }
+}
+
+/// The arguments of [`rpy_decompose_hint`].
+#[inline]
+fn rpy_arguments(m: &Mat3, tx_hint: f64) -> EulerArguments {
     let (m21, m22) = (m[(2, 1)], m[(2, 2)]);
     let cy = fastmath::hypot(m21, m22);
     // (sin tx, cos tx) straight from the row (to rounding the same as from tx).
-    let (tx, s1, c1) = if cy > 4.0 * f64::EPSILON {
-        (fastmath::atan2(m21, m22), m21 / cy, m22 / cy)
+    let (locked, s1, c1) = if cy > 4.0 * f64::EPSILON {
+        (None, m21 / cy, m22 / cy)
     } else {
         let (s1, c1) = fastmath::sin_cos(tx_hint);
-        (tx_hint, s1, c1)
+        (Some(tx_hint), s1, c1)
     };
-    let ty = fastmath::atan2(-m[(2, 0)], c1 * m[(2, 2)] + s1 * m[(2, 1)]);
-    let tz = fastmath::atan2(
-        s1 * m[(0, 2)] - c1 * m[(0, 1)],
-        c1 * m[(1, 1)] - s1 * m[(1, 2)],
-    );
-    [tx, ty, tz]
+    EulerArguments {
+        y: [m21, -m[(2, 0)], s1 * m[(0, 2)] - c1 * m[(0, 1)]],
+        x: [
+            m22,
+            c1 * m[(2, 2)] + s1 * m[(2, 1)],
+            c1 * m[(1, 1)] - s1 * m[(1, 2)],
+        ],
+        locked,
+    }
 }
 
 /// [`rpy_decompose_hint`] with `tx = 0` at gimbal lock.
@@ -157,8 +196,11 @@ impl ActivationOrder {
     }
 
     /// Whether this is the default x-y-z order (which has a closed-form fast path).
+    #[inline]
     pub fn is_xyz(&self) -> bool {
-        *self == ActivationOrder::XYZ
+        // (The derived comparison of the arrays is a slice comparison, not two byte tests; the
+        // third axis follows from the first two.)
+        matches!(self.axes, [Axis::X, Axis::Y, _])
     }
 
     /// `true` for the cyclic orders xyz, yzx, zxy.
@@ -203,11 +245,28 @@ impl ActivationOrder {
     /// Like [`decompose`](Self::decompose), with `first` used for the (free) first angle of the
     /// order at gimbal lock.
     fn decompose_hint(&self, m: &Mat3, first: f64) -> [f64; 3] {
+        let args = self.arguments(m, first);
+        self.relabel_back(args.angles_with(fastmath::atan2))
+    }
+
+    /// The `atan2` arguments of the x-y-z decomposition of `m` relabelled to this order
+    /// (the identity for x-y-z), `first` the free first angle at gimbal lock.
+    #[inline]
+    fn arguments(&self, m: &Mat3, first: f64) -> EulerArguments {
         if self.is_xyz() {
-            return rpy_decompose_hint(m, first);
+            return rpy_arguments(m, first);
         }
         let (q, sign) = self.relabel();
-        let d = rpy_decompose_hint(&(q * m * q.transpose()), sign * first);
+        rpy_arguments(&(q * m * q.transpose()), sign * first)
+    }
+
+    /// Angles per axis from the x-y-z angles `d` of the relabelled matrix.
+    #[inline]
+    fn relabel_back(&self, d: [f64; 3]) -> [f64; 3] {
+        if self.is_xyz() {
+            return d;
+        }
+        let sign = if self.is_even() { 1.0 } else { -1.0 };
         let mut t = [0.0; 3];
         for (k, axis) in self.axes.iter().enumerate() {
             t[axis.index()] = sign * d[k];
@@ -219,6 +278,18 @@ impl ActivationOrder {
     /// angle shifted by whole turns towards `reference`, the one at the smaller squared
     /// distance. Keeps trajectories continuous through `|t_mid| = pi/2` and across `+-pi`.
     pub fn decompose_near(&self, m: &Mat3, reference: &[f64; 3]) -> [f64; 3] {
+        let args = self.near_arguments(m, reference);
+        let atan = [
+            fastmath::atan2(args.y[0], args.x[0]),
+            fastmath::atan2(args.y[1], args.x[1]),
+            fastmath::atan2(args.y[2], args.x[2]),
+        ];
+        self.near_from(args.locked, atan, reference)
+    }
+
+    /// The `atan2` arguments of [`decompose_near`](Self::decompose_near).
+    #[inline]
+    pub(crate) fn near_arguments(&self, m: &Mat3, reference: &[f64; 3]) -> EulerArguments {
         let first = reference[self.axes[0].index()];
         // The free angle at gimbal lock: the reference's, unless that is too large to keep.
         let first = if first.abs() <= MAX_UNWRAPPED_ANGLE {
@@ -226,7 +297,19 @@ impl ActivationOrder {
         } else {
             wrap(first)
         };
-        let principal = self.decompose_hint(m, first);
+        self.arguments(m, first)
+    }
+
+    /// [`decompose_near`](Self::decompose_near) from the `atan2` of its arguments and their
+    /// [`EulerArguments::locked`] (applied here).
+    #[inline]
+    pub(crate) fn near_from(
+        &self,
+        locked: Option<f64>,
+        atan: [f64; 3],
+        reference: &[f64; 3],
+    ) -> [f64; 3] {
+        let principal = self.relabel_back([locked.unwrap_or(atan[0]), atan[1], atan[2]]);
         // The second solution unwrapped directly (wrapping it first would change nothing but
         // rounding: `unwrap_near` shifts by whole turns anyway).
         let [a, b, c] = self.axes.map(Axis::index);
@@ -234,19 +317,8 @@ impl ActivationOrder {
         alternate[a] += PI;
         alternate[b] = PI - principal[b];
         alternate[c] += PI;
-        let near = |t: [f64; 3]| -> ([f64; 3], f64) {
-            let mut out = t;
-            let mut d2 = 0.0;
-            let unwrapped = unwrap_near3(&t, reference);
-            for k in 0..3 {
-                out[k] = unwrapped[k];
-                let d = out[k] - reference[k];
-                d2 += d * d;
-            }
-            (out, d2)
-        };
-        let (a, da) = near(principal);
-        let (b, db) = near(alternate);
+        let (a, da) = near3(&principal, reference);
+        let (b, db) = near3(&alternate, reference);
         if db < da { b } else { a }
     }
 
@@ -318,15 +390,26 @@ pub fn unwrap_near(a: f64, reference: f64) -> f64 {
     a + TAU * turns.clamp(-max_turns, max_turns)
 }
 
-/// [`unwrap_near`] of three angles, with one test for the common case (the Euler
-/// decompositions of every geometric step).
-#[inline]
-fn unwrap_near3(t: &[f64; 3], reference: &[f64; 3]) -> [f64; 3] {
-    if (0..3).fold(true, |ok, k| ok & unclamped(t[k], reference[k])) {
-        std::array::from_fn(|k| t[k] + TAU * nearest_turns(reference[k] - t[k]))
+/// `t` unwrapped towards `reference` ([`unwrap_near`] of each angle) and its squared distance
+/// from it, with one test for the common case (the Euler decompositions of every geometric
+/// step).
+#[inline(always)]
+fn near3(t: &[f64; 3], r: &[f64; 3]) -> ([f64; 3], f64) {
+    let out = if unclamped(t[0], r[0]) & unclamped(t[1], r[1]) & unclamped(t[2], r[2]) {
+        [
+            t[0] + TAU * nearest_turns(r[0] - t[0]),
+            t[1] + TAU * nearest_turns(r[1] - t[1]),
+            t[2] + TAU * nearest_turns(r[2] - t[2]),
+        ]
     } else {
-        std::array::from_fn(|k| unwrap_near(t[k], reference[k]))
-    }
+        [
+            unwrap_near(t[0], r[0]),
+            unwrap_near(t[1], r[1]),
+            unwrap_near(t[2], r[2]),
+        ]
+    };
+    let d = [out[0] - r[0], out[1] - r[1], out[2] - r[2]];
+    (out, d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
 }
 
 /// Whether [`unwrap_near`]'s clamp cannot bite: the nearest representative moves `a` by at
