@@ -708,9 +708,12 @@ impl Robot {
             } else {
                 None
             };
-            let (k, local, t, fits) = match proven {
-                Some((k, local)) => (k, local, None, true),
-                None => self.choose(i, &cands, &r, &angles[i], policy),
+            let (k, local, t, fits, args) = match proven {
+                Some((k, local, args)) => (k, local, None, true, Some(args)),
+                None => {
+                    let (k, local, t, fits) = self.choose(i, &cands, &r, &angles[i], policy);
+                    (k, local, t, fits, None)
+                }
             };
             step.within_limits &= fits && self.bend_ok(i, &parent_dir, &target);
             let c = &cands.items[k];
@@ -722,8 +725,11 @@ impl Robot {
                     step.angles[i] = t;
                 }
                 None => {
-                    let m = self.activation_matrix(i, &local);
-                    deferred.decomposition(slot, self.order().near_arguments(&m, &angles[i]));
+                    let args = args.unwrap_or_else(|| {
+                        let m = self.activation_matrix(i, &local);
+                        self.order().near_arguments(&m, &angles[i])
+                    });
+                    deferred.decomposition(slot, args);
                 }
             }
             step.local[i] = local;
@@ -738,7 +744,8 @@ impl Robot {
 
     /// [`Policy::Nearest`]'s choice among two or more candidates, when it can be proven
     /// without decomposing any: the candidate with the smallest rotation (which
-    /// [`Robot::nearest`] tries first) and its new local rotation, if an upper bound on the
+    /// [`Robot::nearest`] tries first), its new local rotation and the arguments of its
+    /// decomposition, if an upper bound on the
     /// distance of its angles from `previous` already rules out every other candidate by
     /// [`Robot::nearest`]'s own test. Then that function would return the same candidate (and
     /// its angles are [`ActivationOrder::decompose_near`]'s, computed later). `None`: not
@@ -760,7 +767,7 @@ impl Robot {
         previous: &[f64; 3],
         rotations: &OldRotations,
         slot: usize,
-    ) -> Option<(usize, Mat3)> {
+    ) -> Option<(usize, Mat3, EulerArguments)> {
         let preferred = cands.preferred();
         if preferred.len() < 2 {
             return None;
@@ -819,7 +826,7 @@ impl Robot {
         if ruled_out {
             tests::BOUND_DECIDED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
-        ruled_out.then_some((best, local))
+        ruled_out.then_some((best, local, args))
     }
 
     /// The matrix whose activation angles link `i` has for local rotation `local` (the

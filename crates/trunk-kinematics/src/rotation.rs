@@ -312,7 +312,11 @@ impl ActivationOrder {
         let principal = self.relabel_back([locked.unwrap_or(atan[0]), atan[1], atan[2]]);
         // The second solution unwrapped directly (wrapping it first would change nothing but
         // rounding: `unwrap_near` shifts by whole turns anyway).
-        let [a, b, c] = self.axes.map(Axis::index);
+        let (a, b, c) = (
+            self.axes[0].index(),
+            self.axes[1].index(),
+            self.axes[2].index(),
+        );
         let mut alternate = principal;
         alternate[a] += PI;
         alternate[b] = PI - principal[b];
