@@ -43,12 +43,14 @@
 //!   FABRIK; it is bent by a small deterministic zig-zag first;
 //! * the best configuration seen is kept, and iteration stops once it stalls.
 //!
-//! The solver allocates its workspace once per solve and nothing per iteration.
+//! The solver's buffers live in a [`SolveWorkspace`]: [`Robot::solve`] builds one per call,
+//! the trajectory and batch runners keep one per task and reuse it from step to step, so that
+//! a step allocates nothing (and no iteration ever does).
 
 use crate::error::Result;
 use crate::geometric::Policy;
 use crate::robot::{Robot, Vec3};
-use crate::solve::{Problem, Solution, Sphere};
+use crate::solve::{Outcome, Problem, SolveWorkspace, Sphere};
 
 /// Iterations without improvement after which the backbone solver gives up.
 const STALL_LIMIT: usize = 12;
@@ -151,15 +153,62 @@ fn push_out(a: &Vec3, mut u: Vec3, r: f64, spheres: &[Sphere], margin: f64) -> V
     u
 }
 
-/// Preallocated state of one backbone solve.
-struct Backbone<'a> {
+/// The backbone solver's buffers, and the constants of the robot it needs, kept across
+/// solves of one robot (part of a [`SolveWorkspace`]).
+#[derive(Debug, Clone)]
+pub(crate) struct BackboneBuffers {
     lengths: Vec<f64>,
     /// Cone of joint i (0-based link index), if the link has a bend limit.
     cones: Vec<Option<Cone>>,
+    /// Whether any link has a bend limit.
+    any_cone: bool,
+    /// The robot's total length.
+    total: f64,
+    /// [`Policy::Limits`] when any link has angle limits, else [`Policy::Nearest`].
+    policy: Policy,
     /// Current points `p_0 .. p_n`.
     p: Vec<Vec3>,
     /// Best points seen.
     best: Vec<Vec3>,
+    /// The desired projections handed to the geometric step.
+    pub(crate) projections: Vec<[f64; 3]>,
+}
+
+impl BackboneBuffers {
+    /// Buffers for `robot`.
+    pub(crate) fn new(robot: &Robot) -> BackboneBuffers {
+        let n = robot.len();
+        let cones: Vec<Option<Cone>> = robot
+            .links()
+            .iter()
+            .map(|l| l.bend_limit().map(Cone::new))
+            .collect();
+        BackboneBuffers {
+            lengths: robot.links().iter().map(|l| l.length()).collect(),
+            any_cone: cones.iter().any(Option::is_some),
+            cones,
+            total: robot.total_length(),
+            policy: if robot.links().iter().any(|l| l.angle_limits().is_some()) {
+                Policy::Limits
+            } else {
+                Policy::Nearest
+            },
+            p: vec![Vec3::zeros(); n + 1],
+            best: vec![Vec3::zeros(); n + 1],
+            projections: vec![[0.0; 3]; n],
+        }
+    }
+}
+
+/// The state of one backbone solve, on the buffers of a [`BackboneBuffers`].
+struct Backbone<'a> {
+    lengths: &'a [f64],
+    /// Cone of joint i (0-based link index), if the link has a bend limit.
+    cones: &'a [Option<Cone>],
+    /// Current points `p_0 .. p_n`.
+    p: &'a mut [Vec3],
+    /// Best points seen.
+    best: &'a mut [Vec3],
     goal: Vec3,
     direction: Option<Vec3>,
     obstacles: &'a [Sphere],
@@ -363,47 +412,60 @@ impl Backbone<'_> {
 }
 
 impl Robot {
-    /// The geometric method of [`Robot::solve`]: backbone points, then one geometric step.
-    pub(crate) fn solve_backbone(&self, problem: &Problem<'_>) -> Result<Solution> {
-        let n = self.len();
-        let total = self.total_length();
-        let mut ws = Backbone {
-            lengths: self.links().iter().map(|l| l.length()).collect(),
-            cones: self
-                .links()
-                .iter()
-                .map(|l| l.bend_limit().map(Cone::new))
-                .collect(),
-            p: vec![Vec3::zeros(); n + 1],
-            best: vec![Vec3::zeros(); n + 1],
+    /// The geometric method of [`Robot::solve`]: backbone points, then one geometric step, then
+    /// the measurement. The result is left in `ws.step` (angles and corrections), the link ends
+    /// and projections of its FK in `ws.measure`.
+    ///
+    /// `start_measured` says that `ws.measure.positions` already hold the link ends of
+    /// `problem.start` (a trajectory step that starts from the previous step's answer, whose
+    /// FK the previous measurement walked): they are used instead of walking the chain again.
+    /// Both come from the same walk ([`Robot::positions_into`] and the measurement's), so the
+    /// points are bit-identical.
+    pub(crate) fn solve_backbone(
+        &self,
+        problem: &Problem<'_>,
+        ws: &mut SolveWorkspace,
+        start_measured: bool,
+    ) -> Result<Outcome> {
+        let bb = &mut ws.backbone;
+        let total = bb.total;
+        if start_measured {
+            bb.p.copy_from_slice(&ws.measure.positions);
+        } else {
+            self.positions_into(problem.start, &mut bb.p)?;
+        }
+        let mut bone = Backbone {
+            lengths: &bb.lengths,
+            cones: &bb.cones,
+            p: &mut bb.p,
+            best: &mut bb.best,
             goal: problem.goal,
             direction: problem.direction,
             obstacles: problem.obstacles,
             margin: 1e-10 * total,
         };
-        self.positions_into(problem.start, &mut ws.p)?;
-        let constrained = ws.cones.iter().any(Option::is_some) || !ws.obstacles.is_empty();
+        let constrained = bb.any_cone || !bone.obstacles.is_empty();
         // Stop a little inside the tolerance: the geometric step and FK add rounding.
         let inner_tol = 0.1 * problem.tol;
         let mut iterations = 0;
         let far = problem.direction.is_none() && problem.goal.norm() >= total - 0.5 * problem.tol;
         if far {
-            ws.backward(Some(&problem.goal));
+            bone.backward(Some(&problem.goal));
         } else {
-            ws.unbend_collinear(total);
+            bone.unbend_collinear(total);
         }
-        let mut err = ws.error();
-        ws.best.copy_from_slice(&ws.p);
+        let mut err = bone.error();
+        bone.best.copy_from_slice(bone.p);
         let mut best = err;
         if !far || constrained {
             let mut stall = 0;
             while iterations < problem.max_iter && best > inner_tol && stall < STALL_LIMIT {
-                ws.forward();
-                ws.backward(None);
+                bone.forward();
+                bone.backward(None);
                 iterations += 1;
-                err = ws.error();
+                err = bone.error();
                 if err > inner_tol {
-                    err = ws.close(err);
+                    err = bone.close(err);
                 }
                 if err < best * (1.0 - 1e-6) {
                     stall = 0;
@@ -412,18 +474,15 @@ impl Robot {
                 }
                 if err < best {
                     best = err;
-                    ws.best.copy_from_slice(&ws.p);
+                    bone.best.copy_from_slice(bone.p);
                 }
             }
         }
-        let projections: Vec<[f64; 3]> = ws.best.windows(2).map(|w| (w[1] - w[0]).into()).collect();
-        let policy = if self.links().iter().any(|l| l.angle_limits().is_some()) {
-            Policy::Limits
-        } else {
-            Policy::Nearest
-        };
-        let step = self.correct(problem.start, &projections, policy)?;
-        Ok(self.finish(problem, step.angles, step.corrections, iterations))
+        for (t, w) in bb.projections.iter_mut().zip(bb.best.windows(2)) {
+            *t = (w[1] - w[0]).into();
+        }
+        self.correct_into(problem.start, &bb.projections, bb.policy, &mut ws.step)?;
+        Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
     }
 }
 

@@ -19,10 +19,14 @@
 //!   obstacles between base and goal are not part of this proof;
 //! * else [`Status::MaxIter`].
 //!
-//! Solving is a pure function of its inputs: no randomness, no global state.
+//! Solving is a pure function of its inputs: no randomness, no global state. The buffers of
+//! the geometric method live in a [`SolveWorkspace`], built per call by [`Robot::solve`] and
+//! kept per task by the trajectory and batch runners (so that a step allocates nothing); it
+//! holds no state that changes a result.
 
+use crate::backbone::BackboneBuffers;
 use crate::error::{Error, Result};
-use crate::geometric::Correction;
+use crate::geometric::{Correction, Step};
 use crate::robot::{Robot, Vec3};
 
 /// Default relative tolerance: `tol = DEFAULT_RELATIVE_TOL * total_length`.
@@ -184,6 +188,106 @@ pub(crate) struct Problem<'a> {
     pub obstacles: &'a [Sphere],
 }
 
+/// The options of a solve, checked once ([`Robot::validate_options`]): the trajectory and batch
+/// runners check them once per call, not once per step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Settings<'a> {
+    pub tol: f64,
+    pub max_iter: usize,
+    /// Unit goal direction of `options.direction`.
+    pub direction: Option<Vec3>,
+    pub obstacles: &'a [Sphere],
+    pub method: Method,
+}
+
+impl<'a> Settings<'a> {
+    /// The problem of one goal from `start` (both checked by the caller), with the unit
+    /// `direction` if given (else the options' direction).
+    pub(crate) fn problem<'b>(
+        &self,
+        goal: &Vec3,
+        start: &'b [[f64; 3]],
+        direction: Option<Vec3>,
+    ) -> Problem<'b>
+    where
+        'a: 'b,
+    {
+        Problem {
+            goal: *goal,
+            start,
+            tol: self.tol,
+            max_iter: self.max_iter,
+            direction: direction.or(self.direction),
+            obstacles: self.obstacles,
+        }
+    }
+}
+
+/// The unit vector along a finite, non-zero `d`; scaled first, so that huge and tiny
+/// directions normalize exactly too.
+#[inline]
+pub(crate) fn unit_direction(d: &Vec3) -> Vec3 {
+    (d / d.amax()).normalize()
+}
+
+/// What the measurement of a solve found (a [`Solution`] without its angle tables).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Outcome {
+    pub error: f64,
+    pub iterations: usize,
+    pub status: Status,
+    pub within_limits: bool,
+}
+
+/// The measurement's buffers (link ends and projections of the FK of the returned angles) and
+/// the robot's facts that decide which checks it runs.
+#[derive(Debug, Clone)]
+pub(crate) struct Measure {
+    /// Link ends `p_0 .. p_n` of the last measured angles.
+    pub(crate) positions: Vec<Vec3>,
+    /// Global projections `T_1^0 .. T_n^0` of the last measured angles.
+    projections: Vec<Vec3>,
+    /// Whether any link has a bend limit.
+    bends: bool,
+    /// Whether any link has angle limits.
+    angle_limits: bool,
+}
+
+impl Measure {
+    pub(crate) fn new(robot: &Robot) -> Measure {
+        let n = robot.len();
+        Measure {
+            positions: vec![Vec3::zeros(); n + 1],
+            projections: vec![Vec3::zeros(); n],
+            bends: robot.links().iter().any(|l| l.bend_limit().is_some()),
+            angle_limits: robot.links().iter().any(|l| l.angle_limits().is_some()),
+        }
+    }
+}
+
+/// Every buffer of the geometric method for one robot: the backbone's points and projections,
+/// the geometric step, the measurement. [`Robot::solve`] builds one per call; the trajectory
+/// and batch runners keep one per task and reuse it from step to step, so that a step
+/// allocates nothing. Results never depend on what a workspace held before.
+#[derive(Debug, Clone)]
+pub(crate) struct SolveWorkspace {
+    pub(crate) backbone: BackboneBuffers,
+    /// The geometric step: the last answer's angles and corrections.
+    pub(crate) step: Step,
+    pub(crate) measure: Measure,
+}
+
+impl SolveWorkspace {
+    /// A workspace for `robot`.
+    pub(crate) fn new(robot: &Robot) -> SolveWorkspace {
+        SolveWorkspace {
+            backbone: BackboneBuffers::new(robot),
+            step: Step::with_links(robot.len()),
+            measure: Measure::new(robot),
+        }
+    }
+}
+
 /// Distance from `d` (a distance from the chain's base) to the interval of distances a chain
 /// with these lengths can reach, `[max(0, 2 r_max - sum), sum]`.
 pub(crate) fn shell_distance(lengths: impl Iterator<Item = f64>, d: f64) -> f64 {
@@ -223,22 +327,22 @@ impl Robot {
     ) -> Result<Solution> {
         let problem = self.validate_problem(goal, start, options)?;
         match options.method {
-            Method::Geometric => self.solve_backbone(&problem),
+            Method::Geometric => {
+                let mut ws = SolveWorkspace::new(self);
+                let o = self.solve_backbone(&problem, &mut ws, false)?;
+                Ok(Solution {
+                    angles: std::mem::take(&mut ws.step.angles),
+                    corrections: std::mem::take(&mut ws.step.corrections),
+                    error: o.error,
+                    iterations: o.iterations,
+                    status: o.status,
+                    within_limits: o.within_limits,
+                })
+            }
             Method::ResolvedMotion | Method::DampedLeastSquares => {
                 self.solve_baseline(&problem, options.method)
             }
         }
-    }
-
-    /// Validate the inputs of [`solve`](Robot::solve) without solving (batch APIs check once,
-    /// before any work).
-    pub(crate) fn solve_validate(
-        &self,
-        goal: &Vec3,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<()> {
-        self.validate_problem(goal, start, options).map(|_| ())
     }
 
     fn validate_problem<'a>(
@@ -249,6 +353,12 @@ impl Robot {
     ) -> Result<Problem<'a>> {
         crate::error::check_coordinate_rows("goal", &[[goal.x, goal.y, goal.z]])?;
         self.check_rows("start", start)?;
+        Ok(self.validate_options(options)?.problem(goal, start, None))
+    }
+
+    /// Check the options of a solve (tolerance, direction, obstacles, in this order) and
+    /// resolve their defaults.
+    pub(crate) fn validate_options<'a>(&self, options: &'a SolveOptions) -> Result<Settings<'a>> {
         let tol = match options.tol {
             None => DEFAULT_RELATIVE_TOL * self.total_length(),
             Some(t) if t > 0.0 && t.is_finite() => t,
@@ -263,15 +373,13 @@ impl Robot {
             None => None,
             Some(d) => {
                 crate::error::check_finite_rows("direction", &[[d.x, d.y, d.z]])?;
-                // Scaled first, so that huge and tiny directions normalize exactly too.
-                let scale = d.amax();
-                if scale == 0.0 {
+                if d.amax() == 0.0 {
                     return Err(Error::InvalidArgument {
                         name: "direction",
                         what: "must have a positive length, got 0".into(),
                     });
                 }
-                Some((d / scale).normalize())
+                Some(unit_direction(&d))
             }
         };
         for (k, s) in options.obstacles.iter().enumerate() {
@@ -288,13 +396,12 @@ impl Robot {
                 });
             }
         }
-        Ok(Problem {
-            goal: *goal,
-            start,
+        Ok(Settings {
             tol,
             max_iter: options.max_iter.unwrap_or(DEFAULT_MAX_ITER),
             direction,
             obstacles: &options.obstacles,
+            method: options.method,
         })
     }
 
@@ -306,36 +413,91 @@ impl Robot {
         corrections: Vec<Correction>,
         iterations: usize,
     ) -> Solution {
+        let o = self.measure(problem, &angles, &mut Measure::new(self), iterations);
+        Solution {
+            angles,
+            corrections,
+            error: o.error,
+            iterations,
+            status: o.status,
+            within_limits: o.within_limits,
+        }
+    }
+
+    /// [`finish`](Robot::finish) into reusable buffers: one FK walk of `angles` that keeps the
+    /// link ends and projections in `m` (the next trajectory step starts from them), then only
+    /// the checks the robot and the problem need (bend limits, angle limits, obstacles), and
+    /// the bounds of the reach only when the error alone does not decide the status.
+    pub(crate) fn measure(
+        &self,
+        problem: &Problem<'_>,
+        angles: &[[f64; 3]],
+        m: &mut Measure,
+        iterations: usize,
+    ) -> Outcome {
         let n = self.len();
-        let mut blocked = false;
+        let (positions, projections) = (&mut m.positions, &mut m.projections);
+        positions[0] = Vec3::zeros();
+        let end = self.walk(angles, |i, _, _, projection, p| {
+            projections[i] = *projection;
+            positions[i + 1] = *p;
+        });
+        let links = self.links();
         let mut within_limits = true;
-        let mut last = Vec3::z();
-        let mut prev_dir = Vec3::z();
-        let mut prev_p = Vec3::zeros();
-        let end = self.walk(&angles, |i, _, _, projection, p| {
-            let link = &self.links()[i];
-            if let Some(limit) = link.bend_limit() {
-                let cos = prev_dir.dot(projection) / (prev_dir.norm() * projection.norm());
-                within_limits &= cos.clamp(-1.0, 1.0).acos() <= limit + 1e-9;
+        if m.bends {
+            let mut prev_dir = Vec3::z();
+            for (link, projection) in links.iter().zip(&m.projections) {
+                if let Some(limit) = link.bend_limit() {
+                    let cos = prev_dir.dot(projection) / (prev_dir.norm() * projection.norm());
+                    within_limits &= cos.clamp(-1.0, 1.0).acos() <= limit + 1e-9;
+                }
+                prev_dir = *projection;
             }
-            if let Some(lims) = link.angle_limits() {
-                for (t, [lo, hi]) in angles[i].iter().zip(lims) {
-                    within_limits &= *t >= lo - 1e-9 && *t <= hi + 1e-9;
+        }
+        if m.angle_limits {
+            for (link, t) in links.iter().zip(angles) {
+                if let Some(lims) = link.angle_limits() {
+                    for (t, [lo, hi]) in t.iter().zip(lims) {
+                        within_limits &= *t >= lo - 1e-9 && *t <= hi + 1e-9;
+                    }
                 }
             }
-            blocked |= problem
-                .obstacles
-                .iter()
-                .any(|s| s.intersects_segment(&prev_p, p));
-            prev_dir = *projection;
-            prev_p = *p;
-            last = *projection;
-        });
+        }
+        let blocked = !problem.obstacles.is_empty()
+            && m.positions.windows(2).any(|w| {
+                problem
+                    .obstacles
+                    .iter()
+                    .any(|s| s.intersects_segment(&w[0], &w[1]))
+            });
         let mut error = crate::error::robust_norm(&(end - problem.goal));
-        let r_n = self.links()[n - 1].length();
+        let r_n = links[n - 1].length();
         if let Some(dir) = &problem.direction {
+            let last = m.projections[n - 1];
             error += r_n * (last / last.norm() - dir).norm();
         }
+        let status = if blocked {
+            Status::Blocked
+        } else if error <= problem.tol {
+            Status::Converged
+        } else if self.gap(problem) > problem.tol {
+            Status::Unreachable
+        } else {
+            Status::MaxIter
+        };
+        Outcome {
+            error,
+            iterations,
+            status,
+            within_limits,
+        }
+    }
+
+    /// A lower bound of the distance by which every configuration misses the goal (see the
+    /// module docs).
+    fn gap(&self, problem: &Problem<'_>) -> f64 {
+        let n = self.len();
+        let r_n = self.links()[n - 1].length();
         let gap = match &problem.direction {
             None => shell_distance(self.links().iter().map(|l| l.length()), problem.goal.norm()),
             Some(dir) => {
@@ -350,24 +512,7 @@ impl Robot {
             .iter()
             .map(|s| s.radius - (problem.goal - s.centre).norm())
             .fold(0.0f64, f64::max);
-        let gap = gap.max(depth);
-        let status = if blocked {
-            Status::Blocked
-        } else if error <= problem.tol {
-            Status::Converged
-        } else if gap > problem.tol {
-            Status::Unreachable
-        } else {
-            Status::MaxIter
-        };
-        Solution {
-            angles,
-            corrections,
-            error,
-            iterations,
-            status,
-            within_limits,
-        }
+        gap.max(depth)
     }
 }
 

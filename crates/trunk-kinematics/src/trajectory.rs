@@ -31,7 +31,7 @@ use std::ops::Range;
 
 use crate::error::{Error, Result};
 use crate::robot::{Robot, Vec3};
-use crate::solve::{SolveOptions, Status};
+use crate::solve::{Method, Settings, SolveOptions, SolveWorkspace, Status, unit_direction};
 
 /// Steps handed to one parallel task (whole trajectories are never split). Results do not
 /// depend on it.
@@ -208,35 +208,53 @@ impl Robot {
         options: &SolveOptions,
     ) -> Result<()> {
         self.validate_goals(goals, directions, start, options)
+            .map(|_| ())
     }
 
     /// Every input of a trajectory or batch, checked once before any work: start angles,
-    /// goals (finite, in range), directions (one per goal, finite) and the options (tolerance,
-    /// obstacles, on the first goal).
-    fn validate_goals(
+    /// goals (finite, in range), directions (one per goal, finite, non-zero) and the options
+    /// (tolerance, direction, obstacles; only if there are goals). Returns the checked
+    /// options, `None` without goals (nothing to solve). The steps then run without checking
+    /// these again.
+    fn validate_goals<'o>(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<()> {
+        options: &'o SolveOptions,
+    ) -> Result<Option<Settings<'o>>> {
         self.check_rows("start", start)?;
         self.check_directions(goals, directions)?;
         let as_rows = |v: &[Vec3]| -> Vec<[f64; 3]> { v.iter().map(|g| [g.x, g.y, g.z]).collect() };
-        crate::error::check_coordinate_rows("goals", &as_rows(goals))?;
+        // One pass without early exit over the common case (it vectorises, and copies
+        // nothing); the row-by-row checks, with their messages, only when it fails.
+        let in_range = goals.iter().fold(true, |ok, g| {
+            ok & (g.x.abs() <= crate::error::MAX_MAGNITUDE)
+                & (g.y.abs() <= crate::error::MAX_MAGNITUDE)
+                & (g.z.abs() <= crate::error::MAX_MAGNITUDE)
+        });
+        if !in_range {
+            crate::error::check_coordinate_rows("goals", &as_rows(goals))?;
+        }
         if let Some(d) = directions {
-            crate::error::check_finite_rows("directions", &as_rows(d))?;
-            if let Some(row) = d.iter().position(|v| v.amax() == 0.0) {
-                return Err(Error::InvalidArgument {
-                    name: "directions",
-                    what: format!("row {row} must have a positive length, got 0"),
-                });
+            let fine = d.iter().fold(true, |ok, v| {
+                ok & v.x.is_finite() & v.y.is_finite() & v.z.is_finite() & (v.amax() != 0.0)
+            });
+            if !fine {
+                crate::error::check_finite_rows("directions", &as_rows(d))?;
+                if let Some(row) = d.iter().position(|v| v.amax() == 0.0) {
+                    return Err(Error::InvalidArgument {
+                        name: "directions",
+                        what: format!("row {row} must have a positive length, got 0"),
+                    });
+                }
             }
         }
-        if let Some(first) = goals.first() {
-            self.solve_validate(first, start, options)?;
+        // (Each goal's own check, as `solve` makes it, passed above as a row of goals.)
+        match goals.first() {
+            Some(_) => self.validate_options(options).map(Some),
+            None => Ok(None),
         }
-        Ok(())
     }
 
     fn check_directions(&self, goals: &[Vec3], directions: Option<&[Vec3]>) -> Result<()> {
@@ -291,42 +309,71 @@ impl Robot {
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
         out.check(goals.len(), self.len())?;
-        self.validate_goals(goals, directions, start, options)?;
-        self.run_trajectory(goals, directions, start, options, out)
+        let Some(settings) = self.validate_goals(goals, directions, start, options)? else {
+            return Ok(());
+        };
+        let mut ws = SolveWorkspace::new(self);
+        self.run_trajectory(goals, directions, start, &settings, &mut ws, out)
     }
 
     /// The steps of one trajectory, without validation: the caller has checked the inputs
     /// ([`validate_goals`](Robot::validate_goals), on these goals or on a batch that contains
-    /// them) and the sizes of `out` ([`TrajectoryOut::check`]).
+    /// them) and the sizes of `out` ([`TrajectoryOut::check`]). Each step is
+    /// [`Robot::solve`] of its goal from the previous step's angles (read back from `out`),
+    /// bit for bit, on the buffers of `ws`: a step allocates nothing, and the geometric
+    /// method starts from the link ends the previous step's measurement computed instead of
+    /// walking the same angles again.
     fn run_trajectory(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
-        options: &SolveOptions,
+        settings: &Settings<'_>,
+        ws: &mut SolveWorkspace,
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
         let n = self.len();
-        let mut opts = options.clone();
-        let mut previous: Vec<[f64; 3]> = start.to_vec();
+        // Whether `ws.measure` holds the link ends of the next step's start angles.
+        let mut start_measured = false;
         for (k, goal) in goals.iter().enumerate() {
-            if let Some(d) = directions {
-                opts.direction = Some(d[k]);
+            let (done, rest) = out.angles.split_at_mut(k * n);
+            let previous = match k {
+                0 => start,
+                _ => &done[(k - 1) * n..],
+            };
+            // As `solve` would (the start of step 0 is checked with the goals; a later start
+            // is the previous step's answer).
+            if k > 0 {
+                self.check_rows("start", previous)?;
             }
-            let sol = self.solve(goal, &previous, &opts)?;
+            let direction = directions.map(|d| unit_direction(&d[k]));
+            let problem = settings.problem(goal, previous, direction);
             let rows = k * n..(k + 1) * n;
-            out.angles[rows.clone()].copy_from_slice(&sol.angles);
-            if sol.corrections.len() == n {
-                for (dst, c) in out.corrections[rows].iter_mut().zip(&sol.corrections) {
-                    *dst = [c.fx, c.fy, f64::from(c.sequence.index())];
+            let outcome = match settings.method {
+                Method::Geometric => {
+                    let o = self.solve_backbone(&problem, ws, start_measured)?;
+                    rest[..n].copy_from_slice(&ws.step.angles);
+                    for (dst, c) in out.corrections[rows].iter_mut().zip(&ws.step.corrections) {
+                        *dst = [c.fx, c.fy, f64::from(c.sequence.index())];
+                    }
+                    start_measured = true;
+                    o
                 }
-            } else {
-                out.corrections[rows].fill([f64::NAN; 3]);
-            }
-            out.error[k] = sol.error;
-            out.iterations[k] = u32::try_from(sol.iterations).unwrap_or(u32::MAX);
-            out.status[k] = status_code(sol.status);
-            previous = sol.angles;
+                method @ (Method::ResolvedMotion | Method::DampedLeastSquares) => {
+                    let sol = self.solve_baseline(&problem, method)?;
+                    rest[..n].copy_from_slice(&sol.angles);
+                    out.corrections[rows].fill([f64::NAN; 3]);
+                    crate::solve::Outcome {
+                        error: sol.error,
+                        iterations: sol.iterations,
+                        status: sol.status,
+                        within_limits: sol.within_limits,
+                    }
+                }
+            };
+            out.error[k] = outcome.error;
+            out.iterations[k] = u32::try_from(outcome.iterations).unwrap_or(u32::MAX);
+            out.status[k] = status_code(outcome.status);
         }
         Ok(())
     }
@@ -390,15 +437,19 @@ impl Robot {
         out.check(goals.len(), n)?;
         // Validate everything (cheaply) before the parallel part, so that errors are reported
         // once and nothing is half-computed; the trajectories then run unchecked.
-        self.validate_goals(goals, directions, start, options)?;
+        let Some(settings) = self.validate_goals(goals, directions, start, options)? else {
+            return Ok(());
+        };
         // Groups of whole trajectories per task, about GROUP_STEPS steps each; each group
-        // knows its index, so the split (not the scheduling) fixes which goals it solves.
+        // knows its index, so the split (not the scheduling) fixes which goals it solves. A
+        // group keeps one workspace for all its steps.
         let group = GROUP_STEPS.div_ceil(steps).max(1);
         let run = |(g, out): (usize, TrajectoryOut<'_>)| -> Result<()> {
+            let mut ws = SolveWorkspace::new(self);
             for (j, part) in out.split(steps, n).into_iter().enumerate() {
                 let range = (g * group + j) * steps..(g * group + j + 1) * steps;
                 let dirs = directions.map(|d| &d[range.clone()]);
-                self.run_trajectory(&goals[range], dirs, start, options, part)?;
+                self.run_trajectory(&goals[range], dirs, start, &settings, &mut ws, part)?;
             }
             Ok(())
         };
@@ -503,11 +554,193 @@ pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robot::Link;
+    use crate::solve::Sphere;
 
     fn goals(count: usize) -> Vec<Vec3> {
         (0..count)
             .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
             .collect()
+    }
+
+    /// The trajectory as a loop of [`Robot::solve`] calls, each from the previous answer.
+    fn step_by_step(
+        robot: &Robot,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Trajectory {
+        let n = robot.len();
+        let mut out = Trajectory::zeros(goals.len(), n);
+        let mut previous = start.to_vec();
+        let mut opts = options.clone();
+        for (k, goal) in goals.iter().enumerate() {
+            if let Some(d) = directions {
+                opts.direction = Some(d[k]);
+            }
+            let sol = robot.solve(goal, &previous, &opts).unwrap();
+            out.angles[k * n..(k + 1) * n].copy_from_slice(&sol.angles);
+            for (i, row) in out.corrections[k * n..(k + 1) * n].iter_mut().enumerate() {
+                *row = match sol.corrections.get(i) {
+                    Some(c) => [c.fx, c.fy, f64::from(c.sequence.index())],
+                    None => [f64::NAN; 3],
+                };
+            }
+            out.error[k] = sol.error;
+            out.iterations[k] = sol.iterations as u32;
+            out.status[k] = status_code(sol.status);
+            previous = sol.angles;
+        }
+        out
+    }
+
+    /// Bit for bit (NaN corrections of the baselines included).
+    fn assert_bits_eq(a: &Trajectory, b: &Trajectory, what: &str) {
+        let bits = |t: &Trajectory| -> Vec<u64> {
+            t.angles
+                .iter()
+                .chain(&t.corrections)
+                .flatten()
+                .chain(&t.error)
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        assert!(bits(a) == bits(b), "{what}: values differ");
+        assert_eq!(a.iterations, b.iterations, "{what}");
+        assert_eq!(a.status, b.status, "{what}");
+    }
+
+    /// Every path of the runner (start positions from the previous measurement, the options
+    /// checked once, one workspace for a whole group of trajectories) against `solve` per step:
+    /// no limits, bend limits, angle limits, obstacles, per-step directions, a baseline, and
+    /// goals out of reach (statuses other than converged).
+    #[test]
+    fn runner_equals_solve_per_step_bit_for_bit() {
+        let plain = Robot::paper_six_link(1.0).unwrap();
+        let bent = Robot::new(
+            (0..6)
+                .map(|i| Link::straight(1.0 + 0.1 * i as f64).with_bend_limit(0.6))
+                .collect(),
+        )
+        .unwrap();
+        let limited = Robot::new(
+            (0..5)
+                .map(|_| Link::straight(1.0).with_angle_limits([[-1.5, 1.5]; 3]))
+                .collect(),
+        )
+        .unwrap();
+        let obstacles = SolveOptions {
+            obstacles: vec![Sphere::new(Vec3::new(1.5, 0.0, 2.5), 0.4)],
+            ..SolveOptions::default()
+        };
+        let dls = SolveOptions {
+            method: Method::DampedLeastSquares,
+            ..SolveOptions::default()
+        };
+        let tight = SolveOptions {
+            tol: Some(1e-12),
+            max_iter: Some(3),
+            ..SolveOptions::default()
+        };
+        let mut seen = std::collections::BTreeSet::new();
+        for (robot, opts, name) in [
+            (&plain, SolveOptions::default(), "plain"),
+            (&plain, obstacles.clone(), "obstacles"),
+            (&plain, dls, "dls"),
+            (&plain, tight, "tight"),
+            (&bent, SolveOptions::default(), "bend limits"),
+            (&limited, SolveOptions::default(), "angle limits"),
+        ] {
+            let n = robot.len();
+            let reach = robot.total_length();
+            let mut goals = helix(reach, 40).unwrap();
+            goals[20] *= 2.0; // out of reach
+            goals[21] = Vec3::new(0.0, 0.0, 1e-3); // near the base
+            goals[30] = Vec3::new(1.5, 0.0, 2.5); // inside the obstacle
+            let start = vec![[0.05; 3]; n];
+            let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+            let want = step_by_step(robot, &goals, None, &start, &opts);
+            assert_bits_eq(&whole, &want, name);
+            seen.extend(whole.status.iter().copied());
+            let dirs: Vec<Vec3> = (0..goals.len())
+                .map(|k| Vec3::new(0.1 * k as f64, -0.2, 1e-3 + k as f64))
+                .collect();
+            let whole = robot
+                .solve_trajectory(&goals, Some(&dirs), &start, &opts)
+                .unwrap();
+            let want = step_by_step(robot, &goals, Some(&dirs), &start, &opts);
+            assert_bits_eq(&whole, &want, &format!("{name}, directions"));
+            // Independent trajectories and problems share a workspace per group.
+            let trajs = robot
+                .solve_trajectories(&goals, 10, None, &start, &opts)
+                .unwrap();
+            let batch = robot.solve_batch(&goals, None, &start, &opts).unwrap();
+            for b in 0..4 {
+                let part = &goals[10 * b..10 * (b + 1)];
+                let want = step_by_step(robot, part, None, &start, &opts);
+                let mut got = Trajectory::zeros(10, n);
+                got.angles
+                    .copy_from_slice(&trajs.angles[10 * b * n..10 * (b + 1) * n]);
+                got.corrections
+                    .copy_from_slice(&trajs.corrections[10 * b * n..10 * (b + 1) * n]);
+                got.error
+                    .copy_from_slice(&trajs.error[10 * b..10 * (b + 1)]);
+                got.iterations
+                    .copy_from_slice(&trajs.iterations[10 * b..10 * (b + 1)]);
+                got.status
+                    .copy_from_slice(&trajs.status[10 * b..10 * (b + 1)]);
+                assert_bits_eq(&got, &want, &format!("{name}, trajectory {b}"));
+            }
+            for (k, goal) in goals.iter().enumerate() {
+                let want = step_by_step(robot, &[*goal], None, &start, &opts);
+                let mut got = Trajectory::zeros(1, n);
+                got.angles
+                    .copy_from_slice(&batch.angles[k * n..(k + 1) * n]);
+                got.corrections
+                    .copy_from_slice(&batch.corrections[k * n..(k + 1) * n]);
+                got.error[0] = batch.error[k];
+                got.iterations[0] = batch.iterations[k];
+                got.status[0] = batch.status[k];
+                assert_bits_eq(&got, &want, &format!("{name}, problem {k}"));
+            }
+        }
+        assert_eq!(
+            seen.into_iter().collect::<Vec<_>>(),
+            [0, 1, 2],
+            "statuses seen"
+        );
+    }
+
+    /// The measurement keeps the link ends of the angles it measured, bit for bit those of
+    /// [`Robot::positions_into`] (the next trajectory step starts from them).
+    #[test]
+    fn measured_positions_are_those_of_positions_into() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let opts = SolveOptions::default();
+        let mut ws = SolveWorkspace::new(&robot);
+        let settings = robot.validate_options(&opts).unwrap();
+        let mut state = 5u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 8.0 - 4.0
+        };
+        for _ in 0..200 {
+            let angles: Vec<[f64; 3]> = (0..6).map(|_| [next(), next(), next()]).collect();
+            let goal = Vec3::new(next(), next(), next());
+            let problem = settings.problem(&goal, &angles, None);
+            robot.measure(&problem, &angles, &mut ws.measure, 0);
+            let mut p = vec![Vec3::zeros(); 7];
+            robot.positions_into(&angles, &mut p).unwrap();
+            let bits = |v: &[Vec3]| -> Vec<u64> {
+                v.iter()
+                    .flat_map(|q| q.iter().map(|x| x.to_bits()))
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(&ws.measure.positions), bits(&p));
+        }
     }
 
     #[test]
