@@ -7,6 +7,14 @@
 //!   throughput medians: solve_trajectory/6 230 k -> 443 k steps/s (17.8 k instructions per
 //!   warm-started step), /24 66 -> 105 k, /100 15 -> 28 k; solve_batch/6 352 k -> 672 k,
 //!   /24 90 -> 170 k, /100 16 -> 26 k problems/s (two threads).
+//! - 2026-12-13, session 3 (trajectory plumbing: one `SolveWorkspace` per trajectory or task,
+//!   options checked once, the next step's backbone starting from the link ends the previous
+//!   measurement walked): callgrind, 5000-step helix, six links, 18.5 k -> 15.0 k instructions
+//!   per warm-started step, no allocation per step; of the 15.0 k the geometric step
+//!   (`correct_into`) is ~11.1 k, the measurement's FK walk ~1.25 k, FABRIK ~2 k. Criterion on
+//!   a host loaded by two other builds (load ~4.5 on two cores; four alternating runs each,
+//!   `--measurement-time 4`, medians): solve_trajectory/6 213 k -> 271 k steps/s,
+//!   solve_batch/6 193 k -> 327 k problems/s; the instruction counts are the reliable figure.
 
 use std::hint::black_box;
 

@@ -43,9 +43,9 @@
 //!   FABRIK; it is bent by a small deterministic zig-zag first;
 //! * the best configuration seen is kept, and iteration stops once it stalls.
 //!
-//! The solver's buffers live in a [`SolveWorkspace`]: [`Robot::solve`] builds one per call,
-//! the trajectory and batch runners keep one per task and reuse it from step to step, so that
-//! a step allocates nothing (and no iteration ever does).
+//! The solver's buffers live in a (crate-private) `SolveWorkspace`: [`Robot::solve`] builds
+//! one per call, the trajectory and batch runners keep one per task and reuse it from step to
+//! step, so that a step allocates nothing (and no iteration ever does).
 
 use crate::error::Result;
 use crate::geometric::Policy;

@@ -20,9 +20,9 @@
 //! * else [`Status::MaxIter`].
 //!
 //! Solving is a pure function of its inputs: no randomness, no global state. The buffers of
-//! the geometric method live in a [`SolveWorkspace`], built per call by [`Robot::solve`] and
-//! kept per task by the trajectory and batch runners (so that a step allocates nothing); it
-//! holds no state that changes a result.
+//! the geometric method live in a (crate-private) `SolveWorkspace`, built per call by
+//! [`Robot::solve`] and kept per task by the trajectory and batch runners (so that a step
+//! allocates nothing); it holds no state that changes a result.
 
 use crate::backbone::BackboneBuffers;
 use crate::error::{Error, Result};
