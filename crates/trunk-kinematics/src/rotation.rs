@@ -133,7 +133,7 @@ impl EulerArguments {
 }
 
 /// The arguments of [`rpy_decompose_hint`].
-#[inline]
+#[inline(always)]
 fn rpy_arguments(m: &Mat3, tx_hint: f64) -> EulerArguments {
     let (m21, m22) = (m[(2, 1)], m[(2, 2)]);
     let cy = fastmath::hypot(m21, m22);
@@ -251,11 +251,16 @@ impl ActivationOrder {
 
     /// The `atan2` arguments of the x-y-z decomposition of `m` relabelled to this order
     /// (the identity for x-y-z), `first` the free first angle at gimbal lock.
-    #[inline]
+    #[inline(always)]
     fn arguments(&self, m: &Mat3, first: f64) -> EulerArguments {
         if self.is_xyz() {
             return rpy_arguments(m, first);
         }
+        self.relabelled_arguments(m, first)
+    }
+
+    #[inline(never)]
+    fn relabelled_arguments(&self, m: &Mat3, first: f64) -> EulerArguments {
         let (q, sign) = self.relabel();
         rpy_arguments(&(q * m * q.transpose()), sign * first)
     }
@@ -288,7 +293,7 @@ impl ActivationOrder {
     }
 
     /// The `atan2` arguments of [`decompose_near`](Self::decompose_near).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn near_arguments(&self, m: &Mat3, reference: &[f64; 3]) -> EulerArguments {
         let first = reference[self.axes[0].index()];
         // The free angle at gimbal lock: the reference's, unless that is too large to keep.
@@ -302,16 +307,30 @@ impl ActivationOrder {
 
     /// [`decompose_near`](Self::decompose_near) from the `atan2` of its arguments and their
     /// [`EulerArguments::locked`] (applied here).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn near_from(
         &self,
         locked: Option<f64>,
         atan: [f64; 3],
         reference: &[f64; 3],
     ) -> [f64; 3] {
-        let principal = self.relabel_back([locked.unwrap_or(atan[0]), atan[1], atan[2]]);
+        let d = [locked.unwrap_or(atan[0]), atan[1], atan[2]];
         // The second solution unwrapped directly (wrapping it first would change nothing but
         // rounding: `unwrap_near` shifts by whole turns anyway).
+        let (principal, alternate) = if self.is_xyz() {
+            (d, [d[0] + PI, PI - d[1], d[2] + PI])
+        } else {
+            self.relabelled_solutions(d)
+        };
+        let (a, da) = near3(&principal, reference);
+        let (b, db) = near3(&alternate, reference);
+        if db < da { b } else { a }
+    }
+
+    /// Both Euler solutions per axis from the x-y-z angles `d` of the relabelled matrix.
+    #[inline(never)]
+    fn relabelled_solutions(&self, d: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+        let principal = self.relabel_back(d);
         let (a, b, c) = (
             self.axes[0].index(),
             self.axes[1].index(),
@@ -321,9 +340,7 @@ impl ActivationOrder {
         alternate[a] += PI;
         alternate[b] = PI - principal[b];
         alternate[c] += PI;
-        let (a, da) = near3(&principal, reference);
-        let (b, db) = near3(&alternate, reference);
-        if db < da { b } else { a }
+        (principal, alternate)
     }
 
     /// The second Euler solution of the same rotation: `(a+pi, pi-b, c+pi)` along the order
@@ -406,14 +423,21 @@ fn near3(t: &[f64; 3], r: &[f64; 3]) -> ([f64; 3], f64) {
             t[2] + TAU * nearest_turns(r[2] - t[2]),
         ]
     } else {
-        [
-            unwrap_near(t[0], r[0]),
-            unwrap_near(t[1], r[1]),
-            unwrap_near(t[2], r[2]),
-        ]
+        unwrap_near3_clamped(t, r)
     };
     let d = [out[0] - r[0], out[1] - r[1], out[2] - r[2]];
     (out, d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+}
+
+/// [`unwrap_near`] of three angles, out of line (angles near the clamp are rare).
+#[cold]
+#[inline(never)]
+fn unwrap_near3_clamped(t: &[f64; 3], r: &[f64; 3]) -> [f64; 3] {
+    [
+        unwrap_near(t[0], r[0]),
+        unwrap_near(t[1], r[1]),
+        unwrap_near(t[2], r[2]),
+    ]
 }
 
 /// Whether [`unwrap_near`]'s clamp cannot bite: the nearest representative moves `a` by at
