@@ -54,6 +54,19 @@ struct Frame {
     position: F4,
 }
 
+/// Columns `(a, b)` of a frame times the rotation by the angle of sine `s` and cosine `c` in
+/// their plane: `(c a + s b, c b - s a)`. Both products with `a` come first and `b` enters
+/// through the fused multiply-adds: in the walk `b` is the column finished last, so the chain
+/// of three turns per link is only as long as one `mul` and three `fma`s (the latency of a
+/// product with the 3x3 matrix).
+#[inline(always)]
+fn turn_pair<const FMA: bool>(a: F4, b: F4, c: f64, s: f64) -> (F4, F4) {
+    (
+        fma4::<FMA>(b, s, mul4(a, c)),
+        fma4::<FMA>(b, c, mul4(a, -s)),
+    )
+}
+
 /// The first three lanes as a vector.
 #[inline(always)]
 fn vec3(v: F4) -> Vec3 {
@@ -75,7 +88,45 @@ impl Frame {
     #[inline(always)]
     fn advance<const FMA: bool>(&mut self, link: &Link, r: &Mat3) -> F4 {
         *self = self.times::<FMA>(r);
-        let projection = self.apply::<FMA>(link.line());
+        self.travel::<FMA>(link)
+    }
+
+    /// Through the joint of activation sines `s` and cosines `c` with `action`: the frame
+    /// becomes `R_i^0 = R_{i-1}^0 A` (direct) or `R_{i-1}^0 A^T` (inverse), as three
+    /// elementary rotations of pairs of its columns instead of a product with the matrix.
+    #[inline(always)]
+    fn turn<const FMA: bool>(&mut self, action: Action, s: [f64; 3], c: [f64; 3]) {
+        let [c0, c1, c2] = self.cols;
+        self.cols = match action {
+            // R Rz(tz) Ry(ty) Rx(tx): Rz turns columns (0, 1), Ry (2, 0), Rx (1, 2).
+            Action::Direct => {
+                let (c0, c1) = turn_pair::<FMA>(c0, c1, c[2], s[2]);
+                let (c2, c0) = turn_pair::<FMA>(c2, c0, c[1], s[1]);
+                let (c1, c2) = turn_pair::<FMA>(c1, c2, c[0], s[0]);
+                [c0, c1, c2]
+            }
+            // R (Rz Ry Rx)^T = R Rx(-tx) Ry(-ty) Rz(-tz).
+            Action::Inverse => {
+                let (c1, c2) = turn_pair::<FMA>(c1, c2, c[0], -s[0]);
+                let (c2, c0) = turn_pair::<FMA>(c2, c0, c[1], -s[1]);
+                let (c0, c1) = turn_pair::<FMA>(c0, c1, c[2], -s[2]);
+                [c0, c1, c2]
+            }
+        };
+    }
+
+    /// Along `link` (the frame already `R_i^0`): the position becomes `p_i`, then the end face
+    /// turns the frame; returns the projection `T_i^0`.
+    #[inline(always)]
+    fn travel<const FMA: bool>(&mut self, link: &Link) -> F4 {
+        let line = link.line();
+        let projection = if line.x == 0.0 && line.y == 0.0 {
+            // A line along z (every straight link): the same value as `apply`, which would
+            // add the exact zeros `c0 0` and `c1 0`.
+            mul4(self.cols[2], line.z)
+        } else {
+            self.apply::<FMA>(line)
+        };
         self.position = add4(self.position, projection);
         if let Some(e) = link.end_face() {
             *self = self.times::<FMA>(e);
@@ -123,9 +174,12 @@ struct Walk<'a, V> {
 }
 
 impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3)> Kernel for Walk<'_, V> {
-    type Output = Vec3;
+    /// `p_n` in four lanes: returned whole from the clone, so that the compiler keeps the
+    /// position (and the column it adds) in whole registers instead of splitting them in a
+    /// pair and a scalar, which put a shuffle on the chain of frames.
+    type Output = F4;
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> Vec3 {
+    fn run<const FMA: bool>(self) -> F4 {
         self.robot.walk_in::<FMA>(self.angles, self.visit)
     }
 }
@@ -203,11 +257,11 @@ impl Robot {
     where
         V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
     {
-        dispatch(Walk {
+        vec3(dispatch(Walk {
             robot: self,
             angles,
             visit,
-        })
+        }))
     }
 
     /// [`Robot::walk`] in one clone: the sines and cosines of up to `BLOCK` links at a time in
@@ -217,7 +271,7 @@ impl Robot {
         &self,
         angles: &[[f64; 3]],
         mut visit: impl FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
-    ) -> Vec3 {
+    ) -> F4 {
         let n = self.len().min(angles.len());
         // (No closures with arithmetic here: they need not be inlined into the clone.)
         let mut frame = Frame::IDENTITY;
@@ -231,15 +285,19 @@ impl Robot {
                 sin_cos_into::<FMA>(angles[start..start + m].as_flattened(), &mut s, &mut c);
                 for k in 0..m {
                     let i = start + k;
-                    let a = rpy_from(
+                    let link = &self.links()[i];
+                    let (sk, ck) = (
                         [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
                         [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
                     );
-                    let r = match self.links()[i].action() {
+                    frame.turn::<FMA>(link.action(), sk, ck);
+                    let projection = frame.travel::<FMA>(link);
+                    // The local rotation only for visits that read it (else it is dead code).
+                    let a = rpy_from(sk, ck);
+                    let r = match link.action() {
                         Action::Direct => a,
                         Action::Inverse => a.transpose(),
                     };
-                    let projection = frame.advance::<FMA>(&self.links()[i], &r);
                     visit(
                         i,
                         &r,
@@ -262,7 +320,7 @@ impl Robot {
                 );
             }
         }
-        vec3(frame.position)
+        frame.position
     }
 
     /// The local rotations `R_i^{i-1}` of links `first .. first + out.len()` for their
