@@ -167,20 +167,22 @@ impl Frame {
 }
 
 /// [`Robot::walk`] as work for [`dispatch`].
-struct Walk<'a, V> {
+/// With `CHECK`, the walk also says whether every angle was finite.
+struct Walk<'a, V, const CHECK: bool = false> {
     robot: &'a Robot,
     angles: &'a [[f64; 3]],
     visit: V,
 }
 
-impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3)> Kernel for Walk<'_, V> {
-    /// `p_n` in four lanes: returned whole from the clone, so that the compiler keeps the
-    /// position (and the column it adds) in whole registers instead of splitting them in a
-    /// pair and a scalar, which put a shuffle on the chain of frames.
-    type Output = F4;
+impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3), const CHECK: bool> Kernel for Walk<'_, V, CHECK> {
+    /// `p_n` in four lanes (returned whole from the clone, so that the compiler keeps the
+    /// position, and the column it adds, in whole registers instead of splitting them in a
+    /// pair and a scalar, which put a shuffle on the chain of frames), and whether every angle
+    /// was finite (only with `CHECK`, else `true`).
+    type Output = (F4, bool);
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> F4 {
-        self.robot.walk_in::<FMA>(self.angles, self.visit)
+    fn run<const FMA: bool>(self) -> (F4, bool) {
+        self.robot.walk_in::<FMA, CHECK>(self.angles, self.visit)
     }
 }
 
@@ -257,24 +259,30 @@ impl Robot {
     where
         V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
     {
-        vec3(dispatch(Walk {
-            robot: self,
-            angles,
-            visit,
-        }))
+        vec3(
+            dispatch(Walk::<V> {
+                robot: self,
+                angles,
+                visit,
+            })
+            .0,
+        )
     }
 
     /// [`Robot::walk`] in one clone: the sines and cosines of up to `BLOCK` links at a time in
     /// one vectorised pass, then the chain `M_i^0 = M_{i-1}^0 M_i^{i-1}` link by link.
+    /// With `CHECK` it also returns whether every angle was finite, at the cost of a sum of
+    /// the sines: a non-finite angle has a NaN sine (and the sum of finite sines is finite).
     #[inline(always)]
-    fn walk_in<const FMA: bool>(
+    fn walk_in<const FMA: bool, const CHECK: bool>(
         &self,
         angles: &[[f64; 3]],
         mut visit: impl FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
-    ) -> F4 {
+    ) -> (F4, bool) {
         let n = self.len().min(angles.len());
         // (No closures with arithmetic here: they need not be inlined into the clone.)
         let mut frame = Frame::IDENTITY;
+        let mut probe: F4 = [0.0; 4];
         if self.order().is_xyz() {
             // The same pass as `LocalRotations`, written out: building the block of rotations
             // first and then walking it costs a fifth more (stores and loads of each matrix).
@@ -283,6 +291,13 @@ impl Robot {
             for start in (0..n).step_by(BLOCK) {
                 let m = BLOCK.min(n - start);
                 sin_cos_into::<FMA>(angles[start..start + m].as_flattened(), &mut s, &mut c);
+                if CHECK {
+                    // Whole chunks of four: past the block's `3 m` sines, `s` holds zeros or
+                    // an earlier block's (finite) sines.
+                    for chunk in s[..(3 * m).div_ceil(4) * 4].chunks_exact(4) {
+                        probe = add4(probe, chunk.try_into().expect("four lanes"));
+                    }
+                }
                 for k in 0..m {
                     let i = start + k;
                     let link = &self.links()[i];
@@ -309,6 +324,11 @@ impl Robot {
             }
         } else {
             for (i, t) in angles[..n].iter().enumerate() {
+                if CHECK {
+                    // NaN for a non-finite angle (and, harmlessly, for finite angles whose sum
+                    // overflows: the caller then checks them one by one).
+                    probe[0] += (t[0] + t[1] + t[2]) * 0.0;
+                }
                 let r = self.local_rotation(i, t);
                 let projection = frame.advance::<FMA>(&self.links()[i], &r);
                 visit(
@@ -320,7 +340,8 @@ impl Robot {
                 );
             }
         }
-        frame.position
+        let finite = !CHECK || (probe[0] + probe[1] + probe[2] + probe[3]).is_finite();
+        (frame.position, finite)
     }
 
     /// The local rotations `R_i^{i-1}` of links `first .. first + out.len()` for their
@@ -347,6 +368,18 @@ impl Robot {
 
     /// The end effector `p_n` only, without allocating.
     pub fn end_effector(&self, angles: &[[f64; 3]]) -> Result<Vec3> {
+        if angles.len() == self.len() {
+            // The finiteness check folded into the walk (it has no side effects to undo).
+            let (end, finite) = dispatch(Walk::<_, true> {
+                robot: self,
+                angles,
+                visit: |_: usize, _: &Mat3, _: &Mat3, _: &Vec3, _: &Vec3| {},
+            });
+            if finite {
+                return Ok(vec3(end));
+            }
+        }
+        // The error, named by the usual check.
         self.check_rows("angles", angles)?;
         Ok(self.walk(angles, |_, _, _, _, _| {}))
     }
@@ -412,7 +445,7 @@ mod tests {
                 }
                 let mut plain = Pose::with_links(n);
                 plain.positions[0] = Vec3::zeros();
-                Walk {
+                Walk::<_, false> {
                     robot: &robot,
                     angles: &angles,
                     visit: |i: usize, r: &Mat3, f: &Mat3, t: &Vec3, p: &Vec3| {
@@ -443,6 +476,50 @@ mod tests {
                     "{n} {order}"
                 );
             }
+        }
+    }
+
+    /// `end_effector` checks finiteness inside the walk: every non-finite value anywhere in the
+    /// angles (past block boundaries, in the last link of an inverse action, whose position
+    /// does not depend on its `tz`) is still an error naming its place, in both clones'
+    /// paths and for another activation order.
+    #[test]
+    fn end_effector_names_non_finite_angles() {
+        for order in ["xyz", "zyx"] {
+            for n in [1, 2, 6, 16, 17, 40] {
+                for action in [Action::Direct, Action::Inverse] {
+                    let links = vec![Link::straight(1.0).with_action(action); n];
+                    let robot = Robot::with_order(links, order.parse::<ActivationOrder>().unwrap())
+                        .unwrap();
+                    let good = vec![[0.1, -0.2, 0.3]; n];
+                    let end = robot.end_effector(&good).unwrap();
+                    assert_eq!(end, robot.fk(&good).unwrap().end());
+                    for row in [0, n / 2, n - 1] {
+                        for col in 0..3 {
+                            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                                let mut angles = good.clone();
+                                angles[row][col] = bad;
+                                let err = robot.end_effector(&angles).unwrap_err();
+                                let want = format!("row {row}, column {col}");
+                                assert!(err.to_string().contains(&want), "{err} ({want})");
+                            }
+                        }
+                    }
+                    // Huge but finite angles are no error.
+                    let mut angles = good.clone();
+                    angles[n - 1] = [1e300, -1e300, 1e300];
+                    assert!(
+                        robot
+                            .end_effector(&angles)
+                            .unwrap()
+                            .iter()
+                            .all(|v| v.is_finite())
+                    );
+                }
+            }
+            let robot = Robot::straight(&[1.0, 2.0], Action::Direct).unwrap();
+            assert!(robot.end_effector(&[[0.0; 3]]).is_err());
+            assert!(robot.end_effector(&[[0.0; 3]; 3]).is_err());
         }
     }
 }
