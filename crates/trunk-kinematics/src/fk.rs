@@ -67,6 +67,22 @@ fn turn_pair<const FMA: bool>(a: F4, b: F4, c: f64, s: f64) -> (F4, F4) {
     )
 }
 
+/// Whether every value of `x` is finite, four lanes at a time in the clone's registers (where
+/// the check costs a fifth of `check_rows`'s): `v 0` is zero for a finite `v`, NaN else.
+#[inline(always)]
+fn all_finite<const FMA: bool>(x: &[f64]) -> bool {
+    let mut zero: F4 = [0.0; 4];
+    let mut chunks = x.chunks_exact(4);
+    for chunk in &mut chunks {
+        zero = fma4::<FMA>(chunk.try_into().expect("four lanes"), 0.0, zero);
+    }
+    let rest = chunks.remainder();
+    let mut last = [0.0; 4];
+    last[..rest.len()].copy_from_slice(rest);
+    zero = fma4::<FMA>(last, 0.0, zero);
+    zero[0] + zero[1] + zero[2] + zero[3] == 0.0
+}
+
 /// The first three lanes as a vector.
 #[inline(always)]
 fn vec3(v: F4) -> Vec3 {
@@ -245,6 +261,12 @@ impl Robot {
 
     /// Forward kinematics into a reusable [`Pose`] (resized if it has another link count).
     pub fn fk_into(&self, angles: &[[f64; 3]], pose: &mut Pose) -> Result<()> {
+        if angles.len() == self.len() && pose.local.len() == self.len() {
+            // A pose of the right size: the finiteness check in the walk, before any write.
+            if self.fk_walk::<true>(angles, pose) {
+                return Ok(());
+            }
+        }
         self.check_rows("angles", angles)?;
         pose.resize(self.len());
         self.fk_unchecked(angles, pose);
@@ -271,8 +293,8 @@ impl Robot {
 
     /// [`Robot::walk`] in one clone: the sines and cosines of up to `BLOCK` links at a time in
     /// one vectorised pass, then the chain `M_i^0 = M_{i-1}^0 M_i^{i-1}` link by link.
-    /// With `CHECK` it also returns whether every angle was finite, at the cost of a sum of
-    /// the sines: a non-finite angle has a NaN sine (and the sum of finite sines is finite).
+    /// With `CHECK` it first checks that every angle is finite and, if one is not, returns
+    /// `false` without a visit.
     #[inline(always)]
     fn walk_in<const FMA: bool, const CHECK: bool>(
         &self,
@@ -282,7 +304,9 @@ impl Robot {
         let n = self.len().min(angles.len());
         // (No closures with arithmetic here: they need not be inlined into the clone.)
         let mut frame = Frame::IDENTITY;
-        let mut probe: F4 = [0.0; 4];
+        if CHECK && !all_finite::<FMA>(angles[..n].as_flattened()) {
+            return (frame.position, false);
+        }
         if self.order().is_xyz() {
             // The same pass as `LocalRotations`, written out: building the block of rotations
             // first and then walking it costs a fifth more (stores and loads of each matrix).
@@ -291,13 +315,6 @@ impl Robot {
             for start in (0..n).step_by(BLOCK) {
                 let m = BLOCK.min(n - start);
                 sin_cos_into::<FMA>(angles[start..start + m].as_flattened(), &mut s, &mut c);
-                if CHECK {
-                    // Whole chunks of four: past the block's `3 m` sines, `s` holds zeros or
-                    // an earlier block's (finite) sines.
-                    for chunk in s[..(3 * m).div_ceil(4) * 4].chunks_exact(4) {
-                        probe = add4(probe, chunk.try_into().expect("four lanes"));
-                    }
-                }
                 for k in 0..m {
                     let i = start + k;
                     let link = &self.links()[i];
@@ -324,11 +341,6 @@ impl Robot {
             }
         } else {
             for (i, t) in angles[..n].iter().enumerate() {
-                if CHECK {
-                    // NaN for a non-finite angle (and, harmlessly, for finite angles whose sum
-                    // overflows: the caller then checks them one by one).
-                    probe[0] += (t[0] + t[1] + t[2]) * 0.0;
-                }
                 let r = self.local_rotation(i, t);
                 let projection = frame.advance::<FMA>(&self.links()[i], &r);
                 visit(
@@ -340,8 +352,7 @@ impl Robot {
                 );
             }
         }
-        let finite = !CHECK || (probe[0] + probe[1] + probe[2] + probe[3]).is_finite();
-        (frame.position, finite)
+        (frame.position, true)
     }
 
     /// The local rotations `R_i^{i-1}` of links `first .. first + out.len()` for their
@@ -357,13 +368,32 @@ impl Robot {
     }
 
     pub(crate) fn fk_unchecked(&self, angles: &[[f64; 3]], pose: &mut Pose) {
-        pose.positions[0] = Vec3::zeros();
-        self.walk(angles, |i, r, frame, projection, p| {
-            pose.local[i] = *r;
-            pose.rotations[i] = *frame;
-            pose.projections[i] = *projection;
-            pose.positions[i + 1] = *p;
+        self.fk_walk::<false>(angles, pose);
+    }
+
+    /// The walk into `pose`; with `CHECK`, `false` (and `pose` untouched) for a non-finite angle.
+    #[inline]
+    fn fk_walk<const CHECK: bool>(&self, angles: &[[f64; 3]], pose: &mut Pose) -> bool {
+        // Slices of the walk's length, so that the visit's indexing needs no bounds checks.
+        let n = self.len().min(angles.len());
+        let local = &mut pose.local[..n];
+        let rotations = &mut pose.rotations[..n];
+        let projections = &mut pose.projections[..n];
+        let positions = &mut pose.positions[1..n + 1];
+        let (_, finite) = dispatch(Walk::<_, CHECK> {
+            robot: self,
+            angles,
+            visit: |i: usize, r: &Mat3, frame: &Mat3, projection: &Vec3, p: &Vec3| {
+                local[i] = *r;
+                rotations[i] = *frame;
+                projections[i] = *projection;
+                positions[i] = *p;
+            },
         });
+        if finite {
+            pose.positions[0] = Vec3::zeros();
+        }
+        finite
     }
 
     /// The end effector `p_n` only, without allocating.
@@ -386,6 +416,18 @@ impl Robot {
 
     /// Link ends `p_0 .. p_n` written into `out` (`n + 1` points), without allocating.
     pub fn positions_into(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+        if angles.len() == self.len() && out.len() == self.len() + 1 {
+            // The finiteness check in the walk, before any write.
+            let (_, finite) = dispatch(Walk::<_, true> {
+                robot: self,
+                angles,
+                visit: |i: usize, _: &Mat3, _: &Mat3, _: &Vec3, p: &Vec3| out[i + 1] = *p,
+            });
+            if finite {
+                out[0] = Vec3::zeros();
+                return Ok(());
+            }
+        }
         self.check_rows("angles", angles)?;
         if out.len() != self.len() + 1 {
             return Err(crate::Error::WrongLength {
@@ -479,7 +521,7 @@ mod tests {
         }
     }
 
-    /// `end_effector` checks finiteness inside the walk: every non-finite value anywhere in the
+    /// `end_effector`, `fk_into` and `positions_into` check finiteness inside the walk: every non-finite value anywhere in the
     /// angles (past block boundaries, in the last link of an inverse action, whose position
     /// does not depend on its `tz`) is still an error naming its place, in both clones'
     /// paths and for another activation order.
@@ -494,14 +536,27 @@ mod tests {
                     let good = vec![[0.1, -0.2, 0.3]; n];
                     let end = robot.end_effector(&good).unwrap();
                     assert_eq!(end, robot.fk(&good).unwrap().end());
+                    let mut out = vec![Vec3::zeros(); n + 1];
+                    robot.positions_into(&good, &mut out).unwrap();
+                    assert_eq!(out, robot.fk(&good).unwrap().positions);
                     for row in [0, n / 2, n - 1] {
                         for col in 0..3 {
                             for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                                 let mut angles = good.clone();
                                 angles[row][col] = bad;
-                                let err = robot.end_effector(&angles).unwrap_err();
                                 let want = format!("row {row}, column {col}");
+                                let err = robot.end_effector(&angles).unwrap_err();
                                 assert!(err.to_string().contains(&want), "{err} ({want})");
+                                // fk_into and positions_into: the error, and nothing written.
+                                let mut pose = robot.fk(&good).unwrap();
+                                let before = pose.clone();
+                                let err = robot.fk_into(&angles, &mut pose).unwrap_err();
+                                assert!(err.to_string().contains(&want), "{err} ({want})");
+                                assert_eq!(pose, before);
+                                let mut out = before.positions.clone();
+                                let err = robot.positions_into(&angles, &mut out).unwrap_err();
+                                assert!(err.to_string().contains(&want), "{err} ({want})");
+                                assert_eq!(out, before.positions);
                             }
                         }
                     }
