@@ -71,15 +71,19 @@ fn turn_pair<const FMA: bool>(a: F4, b: F4, c: f64, s: f64) -> (F4, F4) {
 /// the check costs a fifth of `check_rows`'s): `v 0` is zero for a finite `v`, NaN else.
 #[inline(always)]
 fn all_finite<const FMA: bool>(x: &[f64]) -> bool {
+    if x.len() < 4 {
+        return x.iter().all(|v| v.is_finite());
+    }
     let mut zero: F4 = [0.0; 4];
     let mut chunks = x.chunks_exact(4);
     for chunk in &mut chunks {
         zero = fma4::<FMA>(chunk.try_into().expect("four lanes"), 0.0, zero);
     }
-    let rest = chunks.remainder();
-    let mut last = [0.0; 4];
-    last[..rest.len()].copy_from_slice(rest);
-    zero = fma4::<FMA>(last, 0.0, zero);
+    if !chunks.remainder().is_empty() {
+        // The last four values, overlapping the last chunk (no copy of the rest).
+        let last = x[x.len() - 4..].try_into().expect("four lanes");
+        zero = fma4::<FMA>(last, 0.0, zero);
+    }
     zero[0] + zero[1] + zero[2] + zero[3] == 0.0
 }
 
