@@ -18,6 +18,16 @@
 //!   this one run alternately, `--measurement-time 4`: fk_into/6 356.6 -> 127.7 ns, /24 1.430 ->
 //!   0.483 us, /100 5.878 -> 2.036 us; end_effector/6 315.7 -> 100.7 ns, /24 1.294 -> 0.372 us,
 //!   /100 5.144 -> 1.376 us. Callgrind, end_effector/6: 2486 -> 1171 instructions per call.
+//! - 2026-12-13, branch `fk-speed` (the frame turned by three elementary rotations of column
+//!   pairs instead of a product with the built matrix, straight lines projected with one mul,
+//!   the finiteness check inside the clone). Callgrind instructions per call (exact; plain loop
+//!   over the same inputs, `fe1ecce` -> this): end_effector/6 1146 -> 892, /24 3780 -> 2589,
+//!   /100 15060 -> 9922; fk_into/6 1534 -> 1416, /24 5209 -> 4541, /100 20889 -> 17919.
+//!   Times at load average ~3 (two other developers' builds on the 2 cores): criterion medians
+//!   swung 10-100 % between alternate runs and are not worth quoting; the minimum over 300
+//!   batches of a plain loop, two interleaved runs each, old -> new: end_effector/6 90.8 ->
+//!   75.9-78.7 ns, /24 331 -> 266 ns, /100 1.31-1.36 -> 1.16-1.19 us; fk_into/6 116.4 ->
+//!   102.5-106.9 ns, /24 414 -> 356-366 ns, /100 1.67-1.69 -> 1.52-1.54 us.
 
 use std::hint::black_box;
 
