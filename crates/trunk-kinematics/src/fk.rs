@@ -54,6 +54,39 @@ struct Frame {
     position: F4,
 }
 
+/// Columns `(a, b)` of a frame times the rotation by the angle of sine `s` and cosine `c` in
+/// their plane: `(c a + s b, c b - s a)`. Both products with `a` come first and `b` enters
+/// through the fused multiply-adds: in the walk `b` is the column finished last, so the chain
+/// of three turns per link is only as long as one `mul` and three `fma`s (the latency of a
+/// product with the 3x3 matrix).
+#[inline(always)]
+fn turn_pair<const FMA: bool>(a: F4, b: F4, c: f64, s: f64) -> (F4, F4) {
+    (
+        fma4::<FMA>(b, s, mul4(a, c)),
+        fma4::<FMA>(b, c, mul4(a, -s)),
+    )
+}
+
+/// Whether every value of `x` is finite, four lanes at a time in the clone's registers (where
+/// the check costs a fifth of `check_rows`'s): `v 0` is zero for a finite `v`, NaN else.
+#[inline(always)]
+fn all_finite<const FMA: bool>(x: &[f64]) -> bool {
+    if x.len() < 4 {
+        return x.iter().all(|v| v.is_finite());
+    }
+    let mut zero: F4 = [0.0; 4];
+    let mut chunks = x.chunks_exact(4);
+    for chunk in &mut chunks {
+        zero = fma4::<FMA>(chunk.try_into().expect("four lanes"), 0.0, zero);
+    }
+    if !chunks.remainder().is_empty() {
+        // The last four values, overlapping the last chunk (no copy of the rest).
+        let last = x[x.len() - 4..].try_into().expect("four lanes");
+        zero = fma4::<FMA>(last, 0.0, zero);
+    }
+    zero[0] + zero[1] + zero[2] + zero[3] == 0.0
+}
+
 /// The first three lanes as a vector.
 #[inline(always)]
 fn vec3(v: F4) -> Vec3 {
@@ -75,7 +108,45 @@ impl Frame {
     #[inline(always)]
     fn advance<const FMA: bool>(&mut self, link: &Link, r: &Mat3) -> F4 {
         *self = self.times::<FMA>(r);
-        let projection = self.apply::<FMA>(link.line());
+        self.travel::<FMA>(link)
+    }
+
+    /// Through the joint of activation sines `s` and cosines `c` with `action`: the frame
+    /// becomes `R_i^0 = R_{i-1}^0 A` (direct) or `R_{i-1}^0 A^T` (inverse), as three
+    /// elementary rotations of pairs of its columns instead of a product with the matrix.
+    #[inline(always)]
+    fn turn<const FMA: bool>(&mut self, action: Action, s: [f64; 3], c: [f64; 3]) {
+        let [c0, c1, c2] = self.cols;
+        self.cols = match action {
+            // R Rz(tz) Ry(ty) Rx(tx): Rz turns columns (0, 1), Ry (2, 0), Rx (1, 2).
+            Action::Direct => {
+                let (c0, c1) = turn_pair::<FMA>(c0, c1, c[2], s[2]);
+                let (c2, c0) = turn_pair::<FMA>(c2, c0, c[1], s[1]);
+                let (c1, c2) = turn_pair::<FMA>(c1, c2, c[0], s[0]);
+                [c0, c1, c2]
+            }
+            // R (Rz Ry Rx)^T = R Rx(-tx) Ry(-ty) Rz(-tz).
+            Action::Inverse => {
+                let (c1, c2) = turn_pair::<FMA>(c1, c2, c[0], -s[0]);
+                let (c2, c0) = turn_pair::<FMA>(c2, c0, c[1], -s[1]);
+                let (c0, c1) = turn_pair::<FMA>(c0, c1, c[2], -s[2]);
+                [c0, c1, c2]
+            }
+        };
+    }
+
+    /// Along `link` (the frame already `R_i^0`): the position becomes `p_i`, then the end face
+    /// turns the frame; returns the projection `T_i^0`.
+    #[inline(always)]
+    fn travel<const FMA: bool>(&mut self, link: &Link) -> F4 {
+        let line = link.line();
+        let projection = if line.x == 0.0 && line.y == 0.0 {
+            // A line along z (every straight link): the same value as `apply`, which would
+            // add the exact zeros `c0 0` and `c1 0`.
+            mul4(self.cols[2], line.z)
+        } else {
+            self.apply::<FMA>(line)
+        };
         self.position = add4(self.position, projection);
         if let Some(e) = link.end_face() {
             *self = self.times::<FMA>(e);
@@ -116,17 +187,22 @@ impl Frame {
 }
 
 /// [`Robot::walk`] as work for [`dispatch`].
-struct Walk<'a, V> {
+/// With `CHECK`, the walk also says whether every angle was finite.
+struct Walk<'a, V, const CHECK: bool = false> {
     robot: &'a Robot,
     angles: &'a [[f64; 3]],
     visit: V,
 }
 
-impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3)> Kernel for Walk<'_, V> {
-    type Output = Vec3;
+impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3), const CHECK: bool> Kernel for Walk<'_, V, CHECK> {
+    /// `p_n` in four lanes (returned whole from the clone, so that the compiler keeps the
+    /// position, and the column it adds, in whole registers instead of splitting them in a
+    /// pair and a scalar, which put a shuffle on the chain of frames), and whether every angle
+    /// was finite (only with `CHECK`, else `true`).
+    type Output = (F4, bool);
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> Vec3 {
-        self.robot.walk_in::<FMA>(self.angles, self.visit)
+    fn run<const FMA: bool>(self) -> (F4, bool) {
+        self.robot.walk_in::<FMA, CHECK>(self.angles, self.visit)
     }
 }
 
@@ -150,6 +226,12 @@ impl Robot {
 
     /// Forward kinematics into a reusable [`Pose`] (resized if it has another link count).
     pub fn fk_into(&self, angles: &[[f64; 3]], pose: &mut Pose) -> Result<()> {
+        if angles.len() == self.len() && pose.local.len() == self.len() {
+            // A pose of the right size: the finiteness check in the walk, before any write.
+            if self.fk_walk::<true>(angles, pose) {
+                return Ok(());
+            }
+        }
         self.check_rows("angles", angles)?;
         pose.resize(self.len());
         self.fk_unchecked(angles, pose);
@@ -164,24 +246,32 @@ impl Robot {
     where
         V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
     {
-        dispatch(Walk {
-            robot: self,
-            angles,
-            visit,
-        })
+        vec3(
+            dispatch(Walk::<V> {
+                robot: self,
+                angles,
+                visit,
+            })
+            .0,
+        )
     }
 
     /// [`Robot::walk`] in one clone: the sines and cosines of up to `BLOCK` links at a time in
     /// one vectorised pass, then the chain `M_i^0 = M_{i-1}^0 M_i^{i-1}` link by link.
+    /// With `CHECK` it first checks that every angle is finite and, if one is not, returns
+    /// `false` without a visit.
     #[inline(always)]
-    fn walk_in<const FMA: bool>(
+    fn walk_in<const FMA: bool, const CHECK: bool>(
         &self,
         angles: &[[f64; 3]],
         mut visit: impl FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
-    ) -> Vec3 {
+    ) -> (F4, bool) {
         let n = self.len().min(angles.len());
         // (No closures with arithmetic here: they need not be inlined into the clone.)
         let mut frame = Frame::IDENTITY;
+        if CHECK && !all_finite::<FMA>(angles[..n].as_flattened()) {
+            return (frame.position, false);
+        }
         if self.order().is_xyz() {
             // The same pass as the geometric step's `OldRotations`, written out: building the block of rotations
             // first and then walking it costs a fifth more (stores and loads of each matrix).
@@ -192,15 +282,19 @@ impl Robot {
                 sin_cos_into::<FMA>(angles[start..start + m].as_flattened(), &mut s, &mut c);
                 for k in 0..m {
                     let i = start + k;
-                    let a = rpy_from(
+                    let link = &self.links()[i];
+                    let (sk, ck) = (
                         [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
                         [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
                     );
-                    let r = match self.links()[i].action() {
+                    frame.turn::<FMA>(link.action(), sk, ck);
+                    let projection = frame.travel::<FMA>(link);
+                    // The local rotation only for visits that read it (else it is dead code).
+                    let a = rpy_from(sk, ck);
+                    let r = match link.action() {
                         Action::Direct => a,
                         Action::Inverse => a.transpose(),
                     };
-                    let projection = frame.advance::<FMA>(&self.links()[i], &r);
                     visit(
                         i,
                         &r,
@@ -223,27 +317,70 @@ impl Robot {
                 );
             }
         }
-        vec3(frame.position)
+        (frame.position, true)
     }
 
     pub(crate) fn fk_unchecked(&self, angles: &[[f64; 3]], pose: &mut Pose) {
-        pose.positions[0] = Vec3::zeros();
-        self.walk(angles, |i, r, frame, projection, p| {
-            pose.local[i] = *r;
-            pose.rotations[i] = *frame;
-            pose.projections[i] = *projection;
-            pose.positions[i + 1] = *p;
+        self.fk_walk::<false>(angles, pose);
+    }
+
+    /// The walk into `pose`; with `CHECK`, `false` (and `pose` untouched) for a non-finite angle.
+    #[inline]
+    fn fk_walk<const CHECK: bool>(&self, angles: &[[f64; 3]], pose: &mut Pose) -> bool {
+        // Slices of the walk's length, so that the visit's indexing needs no bounds checks.
+        let n = self.len().min(angles.len());
+        let local = &mut pose.local[..n];
+        let rotations = &mut pose.rotations[..n];
+        let projections = &mut pose.projections[..n];
+        let positions = &mut pose.positions[1..n + 1];
+        let (_, finite) = dispatch(Walk::<_, CHECK> {
+            robot: self,
+            angles,
+            visit: |i: usize, r: &Mat3, frame: &Mat3, projection: &Vec3, p: &Vec3| {
+                local[i] = *r;
+                rotations[i] = *frame;
+                projections[i] = *projection;
+                positions[i] = *p;
+            },
         });
+        if finite {
+            pose.positions[0] = Vec3::zeros();
+        }
+        finite
     }
 
     /// The end effector `p_n` only, without allocating.
     pub fn end_effector(&self, angles: &[[f64; 3]]) -> Result<Vec3> {
+        if angles.len() == self.len() {
+            // The finiteness check folded into the walk (it has no side effects to undo).
+            let (end, finite) = dispatch(Walk::<_, true> {
+                robot: self,
+                angles,
+                visit: |_: usize, _: &Mat3, _: &Mat3, _: &Vec3, _: &Vec3| {},
+            });
+            if finite {
+                return Ok(vec3(end));
+            }
+        }
+        // The error, named by the usual check.
         self.check_rows("angles", angles)?;
         Ok(self.walk(angles, |_, _, _, _, _| {}))
     }
 
     /// Link ends `p_0 .. p_n` written into `out` (`n + 1` points), without allocating.
     pub fn positions_into(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+        if angles.len() == self.len() && out.len() == self.len() + 1 {
+            // The finiteness check in the walk, before any write.
+            let (_, finite) = dispatch(Walk::<_, true> {
+                robot: self,
+                angles,
+                visit: |i: usize, _: &Mat3, _: &Mat3, _: &Vec3, p: &Vec3| out[i + 1] = *p,
+            });
+            if finite {
+                out[0] = Vec3::zeros();
+                return Ok(());
+            }
+        }
         self.check_rows("angles", angles)?;
         if out.len() != self.len() + 1 {
             return Err(crate::Error::WrongLength {
@@ -298,7 +435,7 @@ mod tests {
                     .collect();
                 let mut plain = Pose::with_links(n);
                 plain.positions[0] = Vec3::zeros();
-                Walk {
+                Walk::<_, false> {
                     robot: &robot,
                     angles: &angles,
                     visit: |i: usize, r: &Mat3, f: &Mat3, t: &Vec3, p: &Vec3| {
@@ -329,6 +466,63 @@ mod tests {
                     "{n} {order}"
                 );
             }
+        }
+    }
+
+    /// `end_effector`, `fk_into` and `positions_into` check finiteness inside the walk: every non-finite value anywhere in the
+    /// angles (past block boundaries, in the last link of an inverse action, whose position
+    /// does not depend on its `tz`) is still an error naming its place, in both clones'
+    /// paths and for another activation order.
+    #[test]
+    fn end_effector_names_non_finite_angles() {
+        for order in ["xyz", "zyx"] {
+            for n in [1, 2, 6, 16, 17, 40] {
+                for action in [Action::Direct, Action::Inverse] {
+                    let links = vec![Link::straight(1.0).with_action(action); n];
+                    let robot = Robot::with_order(links, order.parse::<ActivationOrder>().unwrap())
+                        .unwrap();
+                    let good = vec![[0.1, -0.2, 0.3]; n];
+                    let end = robot.end_effector(&good).unwrap();
+                    assert_eq!(end, robot.fk(&good).unwrap().end());
+                    let mut out = vec![Vec3::zeros(); n + 1];
+                    robot.positions_into(&good, &mut out).unwrap();
+                    assert_eq!(out, robot.fk(&good).unwrap().positions);
+                    for row in [0, n / 2, n - 1] {
+                        for col in 0..3 {
+                            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                                let mut angles = good.clone();
+                                angles[row][col] = bad;
+                                let want = format!("row {row}, column {col}");
+                                let err = robot.end_effector(&angles).unwrap_err();
+                                assert!(err.to_string().contains(&want), "{err} ({want})");
+                                // fk_into and positions_into: the error, and nothing written.
+                                let mut pose = robot.fk(&good).unwrap();
+                                let before = pose.clone();
+                                let err = robot.fk_into(&angles, &mut pose).unwrap_err();
+                                assert!(err.to_string().contains(&want), "{err} ({want})");
+                                assert_eq!(pose, before);
+                                let mut out = before.positions.clone();
+                                let err = robot.positions_into(&angles, &mut out).unwrap_err();
+                                assert!(err.to_string().contains(&want), "{err} ({want})");
+                                assert_eq!(out, before.positions);
+                            }
+                        }
+                    }
+                    // Huge but finite angles are no error.
+                    let mut angles = good.clone();
+                    angles[n - 1] = [1e300, -1e300, 1e300];
+                    assert!(
+                        robot
+                            .end_effector(&angles)
+                            .unwrap()
+                            .iter()
+                            .all(|v| v.is_finite())
+                    );
+                }
+            }
+            let robot = Robot::straight(&[1.0, 2.0], Action::Direct).unwrap();
+            assert!(robot.end_effector(&[[0.0; 3]]).is_err());
+            assert!(robot.end_effector(&[[0.0; 3]; 3]).is_err());
         }
     }
 }
