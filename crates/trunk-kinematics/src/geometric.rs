@@ -324,6 +324,20 @@ impl Candidates {
         self.items[..self.count].iter()
     }
 
+    /// [`Policy::Smallest`]'s choice: the preferred candidate with the largest trace (the last
+    /// of equal maxima, as `Iterator::max_by`).
+    #[inline(always)]
+    fn smallest(&self) -> usize {
+        let preferred = self.preferred();
+        let mut k = preferred.start;
+        for j in preferred {
+            if self.items[j].trace() >= self.items[k].trace() {
+                k = j;
+            }
+        }
+        k
+    }
+
     /// The candidates the paper's rule allows: S = 1 when there are any, else S = 2.
     #[inline(always)]
     fn preferred(&self) -> std::ops::Range<usize> {
@@ -708,8 +722,15 @@ impl Robot {
             } else {
                 None
             };
+            let simple = policy == Policy::Smallest
+                || (policy == Policy::Nearest && cands.preferred().len() == 1);
             let (k, local, t, fits, args) = match proven {
                 Some((k, local, args)) => (k, local, None, true, Some(args)),
+                None if simple => {
+                    let k = cands.smallest();
+                    let local = cands.items[k].local(self.links()[i].action(), &r);
+                    (k, local, None, true, None)
+                }
                 None => {
                     let (k, local, t, fits) = self.choose(i, &cands, &r, &angles[i], policy);
                     (k, local, t, fits, None)
@@ -866,13 +887,7 @@ impl Robot {
         let action = self.links()[i].action();
         match policy {
             Policy::Smallest => {
-                // The last of equal maxima, as `Iterator::max_by`.
-                let mut k = preferred.start;
-                for j in preferred {
-                    if cands.items[j].trace() >= cands.items[k].trace() {
-                        k = j;
-                    }
-                }
+                let k = cands.smallest();
                 (k, cands.items[k].local(action, old), None, true)
             }
             Policy::Nearest if preferred.len() == 1 => {
