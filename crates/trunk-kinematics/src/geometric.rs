@@ -717,21 +717,27 @@ impl Robot {
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
             self.link_candidates(i, &parent, &r, &target, limits, &mut cands)?;
-            let proven = if bounded {
+            let bound = if bounded {
                 self.nearest_by_bound(i, &cands, &r, &angles[i], &old, slot)
             } else {
-                None
+                Err(None)
             };
             let simple = policy == Policy::Smallest
                 || (policy == Policy::Nearest && cands.preferred().len() == 1);
-            let (k, local, t, fits, args) = match proven {
-                Some((k, local, args)) => (k, local, None, true, Some(args)),
-                None if simple => {
+            let (k, local, t, fits, args) = match bound {
+                Ok((k, local, args)) => (k, local, None, true, Some(args)),
+                Err(_) if simple => {
                     let k = cands.smallest();
                     let local = cands.items[k].local(self.links()[i].action(), &r);
                     (k, local, None, true, None)
                 }
-                None => {
+                Err(Some(first)) => {
+                    let preferred = cands.preferred();
+                    let (k, local, t) =
+                        self.nearest(i, &cands, preferred, &r, &angles[i], Some(first));
+                    (k, local, Some(t), true, None)
+                }
+                Err(None) => {
                     let (k, local, t, fits) = self.choose(i, &cands, &r, &angles[i], policy);
                     (k, local, t, fits, None)
                 }
@@ -769,8 +775,9 @@ impl Robot {
     /// decomposition, if an upper bound on the
     /// distance of its angles from `previous` already rules out every other candidate by
     /// [`Robot::nearest`]'s own test. Then that function would return the same candidate (and
-    /// its angles are [`ActivationOrder::decompose_near`]'s, computed later). `None`: not
-    /// proven (gimbal lock, huge angles, or a close call), so ask that function.
+    /// its angles are [`ActivationOrder::decompose_near`]'s, computed later). Not proven
+    /// (gimbal lock, huge angles, or a close call): `Err` with what was computed for that
+    /// candidate, for [`Robot::nearest`] to start from; `Err(None)` with fewer than two.
     ///
     /// The bound: a new angle `atan2(y, x)` differs from the previous `p` by `D` (taken in
     /// `[-pi, pi]`, as the nearest-turn unwrapping does) with `tan D = S / C`, `S = y cos p -
@@ -788,10 +795,11 @@ impl Robot {
         previous: &[f64; 3],
         rotations: &OldRotations,
         slot: usize,
-    ) -> Option<(usize, Mat3, EulerArguments)> {
+    ) -> std::result::Result<(usize, Mat3, EulerArguments), Option<(usize, Mat3, EulerArguments)>>
+    {
         let preferred = cands.preferred();
         if preferred.len() < 2 {
-            return None;
+            return Err(None);
         }
         // The first of the largest traces: `nearest`'s first candidate.
         let mut best = preferred.start;
@@ -804,7 +812,7 @@ impl Robot {
         let m = self.activation_matrix(i, &local);
         let args = self.order().near_arguments(&m, previous);
         if args.locked().is_some() || !previous.iter().all(|p| p.abs() <= 9e5) {
-            return None;
+            return Err(Some((best, local, args)));
         }
         let (sp, cp) = rotations.sin_cos(slot);
         let (y, x) = (args.y, args.x);
@@ -838,7 +846,7 @@ impl Robot {
             + term(-s[2], -c[2], previous[2]);
         let bound = principal.min(alternate) * (1.0 + 1e-12);
         if !bound.is_finite() {
-            return None;
+            return Err(Some((best, local, args)));
         }
         let ruled_out = preferred
             .clone()
@@ -847,7 +855,11 @@ impl Robot {
         if ruled_out {
             tests::BOUND_DECIDED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
-        ruled_out.then_some((best, local, args))
+        if ruled_out {
+            Ok((best, local, args))
+        } else {
+            Err(Some((best, local, args)))
+        }
     }
 
     /// The matrix whose activation angles link `i` has for local rotation `local` (the
@@ -895,7 +907,7 @@ impl Robot {
                 (k, cands.items[k].local(action, old), None, true)
             }
             Policy::Nearest => {
-                let (k, local, t) = self.nearest(i, cands, preferred, old, previous);
+                let (k, local, t) = self.nearest(i, cands, preferred, old, previous, None);
                 (k, local, Some(t), true)
             }
             Policy::Limits => {
@@ -926,7 +938,8 @@ impl Robot {
         }
     }
 
-    /// [`Policy::Nearest`] among the candidates `preferred` (at least two).
+    /// [`Policy::Nearest`] among the candidates `preferred` (at least two); `first`, if given,
+    /// is a candidate's new local rotation and decomposition arguments already computed.
     ///
     /// Smallest rotation first: it is usually the nearest, and then the others can often be
     /// ruled out without decomposing them. A joint rotation by `phi` needs angle changes of L1
@@ -940,6 +953,7 @@ impl Robot {
         preferred: std::ops::Range<usize>,
         old: &Mat3,
         previous: &[f64; 3],
+        first: Option<(usize, Mat3, EulerArguments)>,
     ) -> (usize, Mat3, [f64; 3]) {
         let action = self.links()[i].action();
         let trace = |k: &usize| cands.items[*k].trace();
@@ -957,10 +971,27 @@ impl Robot {
                     continue;
                 }
             }
-            let local = cands.items[k].local(action, old);
-            let t = self
-                .angles_for(i, &local, previous, false)
-                .unwrap_or(*previous);
+            let (local, t) = match &first {
+                // What `nearest_by_bound` computed for this candidate: the same numbers.
+                Some((j, local, args)) if *j == k => {
+                    let atan = [
+                        fastmath::atan2(args.y[0], args.x[0]),
+                        fastmath::atan2(args.y[1], args.x[1]),
+                        fastmath::atan2(args.y[2], args.x[2]),
+                    ];
+                    (
+                        *local,
+                        self.order().near_from(args.locked(), atan, previous),
+                    )
+                }
+                _ => {
+                    let local = cands.items[k].local(action, old);
+                    let t = self
+                        .angles_for(i, &local, previous, false)
+                        .unwrap_or(*previous);
+                    (local, t)
+                }
+            };
             let d2 = sq_dist(&t, previous);
             let better = match best {
                 None => true,
