@@ -527,6 +527,19 @@ impl fastmath::Kernel for AllOldRotations<'_> {
     }
 }
 
+/// A candidate, its new local rotation and the arguments of its decomposition.
+type Pick = (usize, Mat3, EulerArguments);
+
+/// What [`Robot::nearest_by_bound`] found.
+enum Bound {
+    /// Fewer than two candidates (or no bound asked for): nothing to decide.
+    Few,
+    /// The smallest rotation is proven the nearest.
+    Proven(Pick),
+    /// Not proven; the smallest rotation as computed so far.
+    Open(Pick),
+}
+
 /// [`Robot::chain`] as work for [`fastmath::dispatch`].
 struct Chain<'a> {
     robot: &'a Robot,
@@ -720,24 +733,24 @@ impl Robot {
             let bound = if bounded {
                 self.nearest_by_bound(i, &cands, &r, &angles[i], &old, slot)
             } else {
-                Err(None)
+                Bound::Few
             };
             let simple = policy == Policy::Smallest
                 || (policy == Policy::Nearest && cands.preferred().len() == 1);
             let (k, local, t, fits, args) = match bound {
-                Ok((k, local, args)) => (k, local, None, true, Some(args)),
-                Err(_) if simple => {
+                Bound::Proven((k, local, args)) => (k, local, None, true, Some(args)),
+                _ if simple => {
                     let k = cands.smallest();
                     let local = cands.items[k].local(self.links()[i].action(), &r);
                     (k, local, None, true, None)
                 }
-                Err(Some(first)) => {
+                Bound::Open(first) => {
                     let preferred = cands.preferred();
                     let (k, local, t) =
                         self.nearest(i, &cands, preferred, &r, &angles[i], Some(first));
                     (k, local, Some(t), true, None)
                 }
-                Err(None) => {
+                Bound::Few => {
                     let (k, local, t, fits) = self.choose(i, &cands, &r, &angles[i], policy);
                     (k, local, t, fits, None)
                 }
@@ -776,8 +789,8 @@ impl Robot {
     /// distance of its angles from `previous` already rules out every other candidate by
     /// [`Robot::nearest`]'s own test. Then that function would return the same candidate (and
     /// its angles are [`ActivationOrder::decompose_near`]'s, computed later). Not proven
-    /// (gimbal lock, huge angles, or a close call): `Err` with what was computed for that
-    /// candidate, for [`Robot::nearest`] to start from; `Err(None)` with fewer than two.
+    /// (gimbal lock, huge angles, or a close call): [`Bound::Open`] with what was computed
+    /// for that candidate, for [`Robot::nearest`] to start from.
     ///
     /// The bound: a new angle `atan2(y, x)` differs from the previous `p` by `D` (taken in
     /// `[-pi, pi]`, as the nearest-turn unwrapping does) with `tan D = S / C`, `S = y cos p -
@@ -795,11 +808,10 @@ impl Robot {
         previous: &[f64; 3],
         rotations: &OldRotations,
         slot: usize,
-    ) -> std::result::Result<(usize, Mat3, EulerArguments), Option<(usize, Mat3, EulerArguments)>>
-    {
+    ) -> Bound {
         let preferred = cands.preferred();
         if preferred.len() < 2 {
-            return Err(None);
+            return Bound::Few;
         }
         // The first of the largest traces: `nearest`'s first candidate.
         let mut best = preferred.start;
@@ -812,7 +824,7 @@ impl Robot {
         let m = self.activation_matrix(i, &local);
         let args = self.order().near_arguments(&m, previous);
         if args.locked().is_some() || !previous.iter().all(|p| p.abs() <= 9e5) {
-            return Err(Some((best, local, args)));
+            return Bound::Open((best, local, args));
         }
         let (sp, cp) = rotations.sin_cos(slot);
         let (y, x) = (args.y, args.x);
@@ -846,7 +858,7 @@ impl Robot {
             + term(-s[2], -c[2], previous[2]);
         let bound = principal.min(alternate) * (1.0 + 1e-12);
         if !bound.is_finite() {
-            return Err(Some((best, local, args)));
+            return Bound::Open((best, local, args));
         }
         let ruled_out = preferred
             .clone()
@@ -856,9 +868,9 @@ impl Robot {
             tests::BOUND_DECIDED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         }
         if ruled_out {
-            Ok((best, local, args))
+            Bound::Proven((best, local, args))
         } else {
-            Err(Some((best, local, args)))
+            Bound::Open((best, local, args))
         }
     }
 
@@ -953,7 +965,7 @@ impl Robot {
         preferred: std::ops::Range<usize>,
         old: &Mat3,
         previous: &[f64; 3],
-        first: Option<(usize, Mat3, EulerArguments)>,
+        first: Option<Pick>,
     ) -> (usize, Mat3, [f64; 3]) {
         let action = self.links()[i].action();
         let trace = |k: &usize| cands.items[*k].trace();
