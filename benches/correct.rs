@@ -24,7 +24,7 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use trunk_kinematics::Policy;
+use trunk_kinematics::{Policy, Step};
 use trunk_kinematics_benches::{SIZES, angles, robot};
 
 fn bench_correct(c: &mut Criterion) {
@@ -45,6 +45,15 @@ fn bench_correct(c: &mut Criterion) {
                 b.iter(|| {
                     robot
                         .correct(black_box(&start), black_box(&target), policy)
+                        .unwrap()
+                })
+            });
+            // Into a reused `Step` (what trajectories do): no allocation.
+            let mut step = Step::with_links(n);
+            group.bench_with_input(BenchmarkId::new(format!("{name}_into"), n), &n, |b, _| {
+                b.iter(|| {
+                    robot
+                        .correct_into(black_box(&start), black_box(&target), policy, &mut step)
                         .unwrap()
                 })
             });
