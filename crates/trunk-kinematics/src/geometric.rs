@@ -958,6 +958,7 @@ impl Robot {
     /// norm of at least phi (each elementary rotation turns by at most its own change), so of
     /// L2 norm of at least phi / sqrt 3: a candidate with cos phi < 1 - 1.5 d^2 <=
     /// cos(sqrt 3 d) is farther than distance d. Ties keep the candidate order, as a plain minimum over all would.
+    #[inline(always)]
     fn nearest(
         &self,
         i: usize,
