@@ -20,6 +20,19 @@
 //!   /100 32.15 -> 24.62 us; nearest/6 2.552 -> 1.901 us, /24 10.76 -> 7.626 us, /100 44.71 ->
 //!   31.70 us; correct_all/2 3.560 -> 2.710 us. Callgrind, 6 links: smallest 17558 -> 10739,
 //!   nearest 21754 -> 14152 instructions per call.
+//! - 2026-12-13, session 3 (the whole chain in the dispatched clone; correction angles and
+//!   decompositions deferred to one vectorised `atan2` pass per block of 8 links, bit for bit the
+//!   scalar `atan2`; `Nearest` decided by an upper bound on the distance when it can be proven;
+//!   one reciprocal per turn; explicit 3x3 products; cached link lengths). `018d9fb` and this one
+//!   alternately, `--measurement-time 3` on a shared host (medians moved 10-30 % between runs):
+//!   smallest/6 1.704 -> 1.217 us (into a reused Step 1.185 us), /24 7.720 -> 4.606 us, /100
+//!   27.46 -> 19.83 us; nearest/6 2.271 -> 2.169 us, /24 8.612 -> 8.678 us, /100 44.18 -> 36.02
+//!   us; correct_all/2 3.461 -> 3.151 us. Callgrind, 6 links: smallest 10739 -> 8400, nearest
+//!   (random start and goal, the bound rarely decides) 14400 -> 14800, nearest with a 0.01 rad
+//!   step 12500 -> 10600 instructions per call. The minimum over 300 batches of a plain loop,
+//!   old and new interleaved: smallest/6 1.27-1.58 -> 1.06-1.30 us, nearest/6 (random) 1.61-1.79
+//!   -> 1.93-2.11 us: fewer instructions but a lower IPC on that path (not understood; no
+//!   hardware counters in this VM).
 
 use std::hint::black_box;
 

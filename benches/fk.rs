@@ -28,6 +28,9 @@
 //!   batches of a plain loop, two interleaved runs each, old -> new: end_effector/6 90.8 ->
 //!   75.9-78.7 ns, /24 331 -> 266 ns, /100 1.31-1.36 -> 1.16-1.19 us; fk_into/6 116.4 ->
 //!   102.5-106.9 ns, /24 414 -> 356-366 ns, /100 1.67-1.69 -> 1.52-1.54 us.
+//!   Criterion, the session's start (`018d9fb`) and its end alternately, `--measurement-time 3`:
+//!   fk_into/6 116.8 (one run 158) -> 99.8 ns, /24 0.471 -> 0.347 us, /100 1.658 -> 1.536 us;
+//!   end_effector/6 93.1 -> 74.6 ns, /24 0.329 -> 0.268 us, /100 1.292 -> 1.134 us.
 
 use std::hint::black_box;
 

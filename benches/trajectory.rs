@@ -15,6 +15,11 @@
 //!   a host loaded by two other builds (load ~4.5 on two cores; four alternating runs each,
 //!   `--measurement-time 4`, medians): solve_trajectory/6 213 k -> 271 k steps/s,
 //!   solve_batch/6 193 k -> 327 k problems/s; the instruction counts are the reliable figure.
+//! - 2026-12-13, end of session 3 (with the geometric-step and FK changes too): 18.5 k -> 12.2 k
+//!   instructions per warm-started six-link step. `018d9fb` and this one alternately,
+//!   `--measurement-time 3`, throughput medians: solve_trajectory/6 266 k -> 391 k steps/s, /24
+//!   98-104 k -> 125-137 k, /100 23 k -> 29-33 k; solve_batch/6 362-464 k -> 536-580 k, /24
+//!   128-132 k -> 160-178 k, /100 25 k -> 25-30 k problems/s.
 
 use std::hint::black_box;
 
