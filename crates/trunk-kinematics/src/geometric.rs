@@ -699,7 +699,7 @@ impl Robot {
     /// [`Robot::correct_into`] after validation, in one clone of [`fastmath::dispatch`]
     /// (`#[inline(always)]` throughout, so that it is compiled for that clone). The chain
     /// uses no fused operations, so its rotations are those of [`Robot::correct_all`] bit for
-    /// bit; only the sines and cosines (the same in both, they share `old_rotations`) and the
+    /// bit; only the sines and cosines (the same in both, they share [`OldRotations`]) and the
     /// `atan2` passes are vectorised.
     #[inline(always)]
     fn chain<const FMA: bool>(
@@ -785,9 +785,8 @@ impl Robot {
     /// [`Policy::Nearest`]'s choice among two or more candidates, when it can be proven
     /// without decomposing any: the candidate with the smallest rotation (which
     /// [`Robot::nearest`] tries first), its new local rotation and the arguments of its
-    /// decomposition, if an upper bound on the
-    /// distance of its angles from `previous` already rules out every other candidate by
-    /// [`Robot::nearest`]'s own test. Then that function would return the same candidate (and
+    /// decomposition, if an upper bound on the distance of its angles from `previous` already
+    /// rules out every other candidate by [`Robot::nearest`]'s own test. Then that function would return the same candidate (and
     /// its angles are [`ActivationOrder::decompose_near`]'s, computed later). Not proven
     /// (gimbal lock, huge angles, or a close call): [`Bound::Open`] with what was computed
     /// for that candidate, for [`Robot::nearest`] to start from.
