@@ -18,6 +18,18 @@
 //! sequence: S = 1 whenever eq. 6 has a root, S = 2 only when it has none (eq. 9, where
 //! the paper proves S = 2 always has one). The one exception is [`Policy::Limits`], which takes an
 //! S = 2 root when no S = 1 root fits the joint limits.
+//!
+//! # How `correct` computes it
+//! The chain (`Robot::chain`) runs in the clone that `fastmath::dispatch` picks for the CPU,
+//! links in blocks of eight: one vectorised pass of the sines and cosines of the current angles
+//! (`OldRotations`), then per link the candidates (only `(sin, cos)` pairs, no angles), the
+//! choice, the new local rotation and the child frame; the angles — every correction's `fx`,
+//! `fy` and the decomposition of every new rotation into activation angles — are left to one
+//! four-lane `atan2` pass per block (`Deferred`). Under [`Policy::Nearest`] a bound on the
+//! angle distance of the smallest rotation (`Robot::nearest_by_bound`) usually proves it the
+//! nearest without decomposing any candidate; otherwise the candidates are decomposed and
+//! compared (`Robot::nearest`). Every shortcut gives the exhaustive result bit for bit (tests:
+//! `correct` is one branch of [`Robot::correct_all`]; `nearest_by_bound_changes_nothing`).
 
 use crate::error::{Error, Result};
 use crate::fastmath;
