@@ -827,36 +827,6 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn round_is_std_round_bit_for_bit() {
-        let mut xs = vec![
-            0.0,
-            -0.0,
-            0.5,
-            -0.5,
-            1.5,
-            -2.5,
-            0.49999999999999994,
-            -0.49999999999999994,
-        ];
-        xs.extend([
-            4503599627370495.5,
-            -4503599627370495.5,
-            4503599627370496.0,
-            1e300,
-        ]);
-        xs.extend([f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, -1e-310]);
-        let mut state = 3;
-        for _ in 0..100_000 {
-            let x = uniform(&mut state, -20.0, 20.0);
-            xs.extend([x, (x * 2.0).round() / 2.0, x * 1e12]);
-        }
-        for x in xs {
-            assert_eq!(round(x).to_bits(), x.round().to_bits(), "{x}");
-        }
-        assert!(round(f64::NAN).is_nan());
-    }
-
-    #[test]
     fn atan2_agrees_with_std_to_two_ulps() {
         let mut state = 19;
         let check = |y: f64, x: f64| {
@@ -972,44 +942,10 @@ pub(crate) mod tests {
         }
     }
 
-    #[test]
-    fn round_ties_even_is_std_bit_for_bit() {
-        let mut state = 29;
-        let mut xs = vec![
-            0.0,
-            -0.0,
-            0.5,
-            -0.5,
-            1.5,
-            -1.5,
-            2.5,
-            -2.5,
-            0.49999999999999994,
-        ];
-        xs.extend([
-            4503599627370495.5,
-            -4503599627370495.5,
-            4503599627370496.0,
-            1e300,
-        ]);
-        xs.extend([f64::INFINITY, f64::NEG_INFINITY, f64::MIN_POSITIVE, -1e-310]);
-        for _ in 0..100_000 {
-            let x = uniform(&mut state, -2e6, 2e6);
-            xs.extend([x, (x * 2.0).round() / 2.0, x * 1e-6]);
-        }
-        for x in xs {
-            assert_eq!(
-                round_ties_even(x).to_bits(),
-                x.round_ties_even().to_bits(),
-                "{x}"
-            );
-        }
-        assert!(round_ties_even(f64::NAN).is_nan());
-    }
-
-    #[test]
-    fn floor_is_std_floor_bit_for_bit() {
-        let mut state = 23;
+    /// Arguments for the rounding functions: signed zeros, halves and the values next to them,
+    /// the edge of exact integers (2^52), huge, tiny and infinite values, and random values at
+    /// several scales (with their halves and integer parts).
+    fn rounding_cases() -> Vec<f64> {
         let mut xs = vec![
             0.0,
             -0.0,
@@ -1017,25 +953,54 @@ pub(crate) mod tests {
             -0.5,
             1.0,
             -1.0,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
             4503599627370495.5,
             -4503599627370495.5,
-        ];
-        xs.extend([
+            4503599627370496.0,
             1e300,
             -1e300,
             f64::INFINITY,
             f64::NEG_INFINITY,
-            -1e-310,
+            f64::MIN_POSITIVE,
             1e-310,
-        ]);
-        for _ in 0..100_000 {
-            let x = uniform(&mut state, -1e7, 1e7);
-            xs.extend([x, x.trunc(), x * 1e-7]);
+            -1e-310,
+        ];
+        let mut state = 3;
+        for (scale, factor) in [(20.0, 1e12), (2e6, 1e-6), (1e7, 1e-7)] {
+            for _ in 0..100_000 {
+                let x = uniform(&mut state, -scale, scale);
+                xs.extend([x, (x * 2.0).round() / 2.0, x.trunc(), x * factor]);
+            }
         }
-        for x in xs {
-            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
+        xs
+    }
+
+    /// `ours` is `std` bit for bit on [`rounding_cases`], and NaN stays NaN.
+    fn same_bits(ours: fn(f64) -> f64, std: fn(f64) -> f64) {
+        for x in rounding_cases() {
+            assert_eq!(ours(x).to_bits(), std(x).to_bits(), "{x}");
         }
-        assert!(floor(f64::NAN).is_nan());
+        assert!(ours(f64::NAN).is_nan());
+    }
+
+    #[test]
+    fn round_is_std_round_bit_for_bit() {
+        same_bits(round, f64::round);
+    }
+
+    #[test]
+    fn round_ties_even_is_std_bit_for_bit() {
+        same_bits(round_ties_even, f64::round_ties_even);
+    }
+
+    #[test]
+    fn floor_is_std_floor_bit_for_bit() {
+        same_bits(floor, f64::floor);
     }
 
     #[test]
