@@ -38,7 +38,7 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use trunk_kinematics::{Policy, Step};
-use trunk_kinematics_benches::{SIZES, angles, robot};
+use trunk_kinematics_benches::{SIZES, angles, projections, robot};
 
 fn bench_correct(c: &mut Criterion) {
     let mut group = c.benchmark_group("correct");
@@ -46,13 +46,7 @@ fn bench_correct(c: &mut Criterion) {
         let robot = robot(n);
         let start = angles(n, 1);
         let goal = angles(n, 2);
-        let target: Vec<[f64; 3]> = robot
-            .fk(&goal)
-            .unwrap()
-            .projections
-            .iter()
-            .map(|p| [p.x, p.y, p.z])
-            .collect();
+        let target = projections(&robot, &goal);
         for (name, policy) in [("smallest", Policy::Smallest), ("nearest", Policy::Nearest)] {
             group.bench_with_input(BenchmarkId::new(name, n), &n, |b, _| {
                 b.iter(|| {
@@ -74,13 +68,7 @@ fn bench_correct(c: &mut Criterion) {
     }
     let robot = robot(2);
     let (start, goal) = (angles(2, 1), angles(2, 2));
-    let target: Vec<[f64; 3]> = robot
-        .fk(&goal)
-        .unwrap()
-        .projections
-        .iter()
-        .map(|p| [p.x, p.y, p.z])
-        .collect();
+    let target = projections(&robot, &goal);
     group.bench_function("correct_all/2", |b| {
         b.iter(|| {
             robot

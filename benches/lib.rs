@@ -74,5 +74,11 @@ pub fn angles(n: usize, seed: u64) -> Vec<[f64; 3]> {
     Rng(seed).angles(n)
 }
 
+/// The global projections of `robot` at `angles`, as the rows `Robot::correct` takes.
+pub fn projections(robot: &Robot, angles: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let pose = robot.fk(angles).expect("valid angles");
+    pose.projections.iter().map(|p| [p.x, p.y, p.z]).collect()
+}
+
 /// The link counts every bench measures.
 pub const SIZES: [usize; 3] = [6, 24, 100];
