@@ -997,17 +997,7 @@ impl Robot {
             }
             let (local, t) = match &first {
                 // What `nearest_by_bound` computed for this candidate: the same numbers.
-                Some((j, local, args)) if *j == k => {
-                    let atan = [
-                        fastmath::atan2(args.y[0], args.x[0]),
-                        fastmath::atan2(args.y[1], args.x[1]),
-                        fastmath::atan2(args.y[2], args.x[2]),
-                    ];
-                    (
-                        *local,
-                        self.order().near_from(args.locked(), atan, previous),
-                    )
-                }
+                Some((j, local, args)) if *j == k => (*local, self.order().near_of(args, previous)),
                 _ => {
                     let local = cands.items[k].local(action, old);
                     let t = self

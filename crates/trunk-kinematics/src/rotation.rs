@@ -99,7 +99,7 @@ pub(crate) fn rpy_from([s1, s2, s3]: [f64; 3], [c1, c2, c3]: [f64; 3]) -> Mat3 {
 /// the result reproduce `m` to rounding for every `tx`, including at gimbal lock
 /// (`cos ty = 0`), where `tx` is free and `tx_hint` is used for it.
 pub fn rpy_decompose_hint(m: &Mat3, tx_hint: f64) -> [f64; 3] {
-    rpy_arguments(m, tx_hint).angles_with(fastmath::atan2)
+    rpy_arguments(m, tx_hint).angles()
 }
 
 /// What a decomposition needs of the matrix: the three `atan2(y, x)` arguments whose angles
@@ -122,13 +122,28 @@ impl EulerArguments {
         self.locked
     }
 
+    /// The `atan2` of each argument pair (raw: gimbal lock not applied).
     #[inline]
-    fn angles_with(&self, atan2: impl Fn(f64, f64) -> f64) -> [f64; 3] {
+    fn atan(&self) -> [f64; 3] {
+        [
+            fastmath::atan2(self.y[0], self.x[0]),
+            fastmath::atan2(self.y[1], self.x[1]),
+            fastmath::atan2(self.y[2], self.x[2]),
+        ]
+    }
+
+    /// The x-y-z angles `(tx, ty, tz)` (gimbal lock applied).
+    #[inline]
+    fn angles(&self) -> [f64; 3] {
         let tx = match self.locked {
             Some(t) => t,
-            None => atan2(self.y[0], self.x[0]),
+            None => fastmath::atan2(self.y[0], self.x[0]),
         };
-        [tx, atan2(self.y[1], self.x[1]), atan2(self.y[2], self.x[2])]
+        [
+            tx,
+            fastmath::atan2(self.y[1], self.x[1]),
+            fastmath::atan2(self.y[2], self.x[2]),
+        ]
     }
 }
 
@@ -246,7 +261,7 @@ impl ActivationOrder {
     /// order at gimbal lock.
     fn decompose_hint(&self, m: &Mat3, first: f64) -> [f64; 3] {
         let args = self.arguments(m, first);
-        self.relabel_back(args.angles_with(fastmath::atan2))
+        self.relabel_back(args.angles())
     }
 
     /// The `atan2` arguments of the x-y-z decomposition of `m` relabelled to this order
@@ -283,13 +298,13 @@ impl ActivationOrder {
     /// angle shifted by whole turns towards `reference`, the one at the smaller squared
     /// distance. Keeps trajectories continuous through `|t_mid| = pi/2` and across `+-pi`.
     pub fn decompose_near(&self, m: &Mat3, reference: &[f64; 3]) -> [f64; 3] {
-        let args = self.near_arguments(m, reference);
-        let atan = [
-            fastmath::atan2(args.y[0], args.x[0]),
-            fastmath::atan2(args.y[1], args.x[1]),
-            fastmath::atan2(args.y[2], args.x[2]),
-        ];
-        self.near_from(args.locked, atan, reference)
+        self.near_of(&self.near_arguments(m, reference), reference)
+    }
+
+    /// [`decompose_near`](Self::decompose_near) from its arguments (scalar `atan2`).
+    #[inline]
+    pub(crate) fn near_of(&self, args: &EulerArguments, reference: &[f64; 3]) -> [f64; 3] {
+        self.near_from(args.locked, args.atan(), reference)
     }
 
     /// The `atan2` arguments of [`decompose_near`](Self::decompose_near).
