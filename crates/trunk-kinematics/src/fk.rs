@@ -273,8 +273,9 @@ impl Robot {
             return (frame.position, false);
         }
         if self.order().is_xyz() {
-            // The same pass as the geometric step's `OldRotations`, written out: building the block of rotations
-            // first and then walking it costs a fifth more (stores and loads of each matrix).
+            // The same pass as the geometric step's `OldRotations`, written out: building the
+            // block of rotations first and then walking it costs a fifth more (stores and loads
+            // of each matrix).
             const BLOCK: usize = 16;
             let (mut s, mut c) = ([0.0; 3 * BLOCK], [0.0; 3 * BLOCK]);
             for start in (0..n).step_by(BLOCK) {
@@ -290,11 +291,7 @@ impl Robot {
                     frame.turn::<FMA>(link.action(), sk, ck);
                     let projection = frame.travel::<FMA>(link);
                     // The local rotation only for visits that read it (else it is dead code).
-                    let a = rpy_from(sk, ck);
-                    let r = match link.action() {
-                        Action::Direct => a,
-                        Action::Inverse => a.transpose(),
-                    };
+                    let r = link.action().orient(&rpy_from(sk, ck));
                     visit(
                         i,
                         &r,

@@ -498,11 +498,7 @@ impl OldRotations {
         fastmath::sin_cos_into::<FMA>(angles.as_flattened(), &mut self.s, &mut self.c);
         for k in 0..m {
             let (s, c) = self.sin_cos(k);
-            let a = rpy_from(s, c);
-            self.rotations[k] = match robot.links()[first + k].action() {
-                Action::Direct => a,
-                Action::Inverse => a.transpose(),
-            };
+            self.rotations[k] = robot.links()[first + k].action().orient(&rpy_from(s, c));
         }
     }
 
@@ -889,10 +885,7 @@ impl Robot {
     /// transpose for an inverse action).
     #[inline]
     fn activation_matrix(&self, i: usize, local: &Mat3) -> Mat3 {
-        match self.links()[i].action() {
-            Action::Direct => *local,
-            Action::Inverse => local.transpose(),
-        }
+        self.links()[i].action().orient(local)
     }
 
     #[inline(always)]

@@ -20,6 +20,17 @@ pub enum Action {
 }
 
 impl Action {
+    /// The local rotation `R_i^{i-1}` of a joint with this action and activation matrix `a`
+    /// (`a` itself or its transpose); the same map takes a local rotation back to its
+    /// activation matrix, since it is its own inverse.
+    #[inline(always)]
+    pub(crate) fn orient(self, a: &Mat3) -> Mat3 {
+        match self {
+            Action::Direct => *a,
+            Action::Inverse => a.transpose(),
+        }
+    }
+
     /// `"direct"` or `"inverse"`.
     pub fn name(self) -> &'static str {
         match self {
@@ -312,20 +323,13 @@ impl Robot {
     /// Local rotation `R_i^{i-1}` of link `i` (0-based index) for activation angles `t`.
     #[inline]
     pub fn local_rotation(&self, index: usize, t: &[f64; 3]) -> Mat3 {
-        let a = self.order.matrix(t);
-        match self.links[index].action {
-            Action::Direct => a,
-            Action::Inverse => a.transpose(),
-        }
+        self.links[index].action.orient(&self.order.matrix(t))
     }
 
     /// Activation angles of link `i` (0-based) that give the local rotation `r`
     /// (inverse actions decompose the transpose).
     pub fn activation_angles(&self, index: usize, r: &Mat3) -> [f64; 3] {
-        match self.links[index].action {
-            Action::Direct => self.order.decompose(r),
-            Action::Inverse => self.order.decompose(&r.transpose()),
-        }
+        self.order.decompose(&self.links[index].action.orient(r))
     }
 
     /// Check that `rows` has one finite row per link.
