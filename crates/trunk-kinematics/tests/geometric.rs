@@ -403,3 +403,67 @@ proptest! {
         prop_assert!(d(&near) <= best + 1e-9);
     }
 }
+
+/// `correct_into` rejects what `correct` rejects (wrong row counts, non-finite numbers, a
+/// projection of the wrong length), and a step reused across calls, even one left by an error
+/// or sized for another robot, gives `correct`'s answer exactly.
+#[test]
+fn correct_into_checks_its_inputs_and_reuses_its_step() {
+    use trunk_kinematics::Error;
+    let robot = Robot::paper_six_link(1.0).unwrap();
+    let start = Robot::table1_angles();
+    let goal = [[0.1, -0.2, 0.3]; 6];
+    let target: Vec<[f64; 3]> = robot
+        .fk(&goal)
+        .unwrap()
+        .projections
+        .iter()
+        .map(|p| [p.x, p.y, p.z])
+        .collect();
+    let mut step = Step::with_links(2);
+    for policy in [Policy::Smallest, Policy::Nearest, Policy::Limits] {
+        let err = robot
+            .correct_into(&start[..5], &target, policy, &mut step)
+            .unwrap_err();
+        assert!(
+            matches!(err, Error::WrongLength { name: "angles", .. }),
+            "{err}"
+        );
+        let err = robot
+            .correct_into(&start, &target[..5], policy, &mut step)
+            .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                Error::WrongLength {
+                    name: "projections",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        let mut bad = start.clone();
+        bad[3][1] = f64::NAN;
+        let err = robot
+            .correct_into(&bad, &target, policy, &mut step)
+            .unwrap_err();
+        assert!(matches!(err, Error::NotFinite { .. }), "{err}");
+        let mut long = target.clone();
+        long[4] = [2.0, 0.0, 0.0];
+        let err = robot
+            .correct_into(&start, &long, policy, &mut step)
+            .unwrap_err();
+        assert!(
+            matches!(err, Error::ProjectionLength { link: 5, .. }),
+            "{err}"
+        );
+        robot
+            .correct_into(&start, &target, policy, &mut step)
+            .unwrap();
+        assert_eq!(
+            step,
+            robot.correct(&start, &target, policy).unwrap(),
+            "{policy:?}"
+        );
+    }
+}
