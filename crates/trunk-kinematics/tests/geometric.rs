@@ -442,7 +442,7 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
             ),
             "{err}"
         );
-        let mut bad = start.clone();
+        let mut bad = start;
         bad[3][1] = f64::NAN;
         let err = robot
             .correct_into(&bad, &target, policy, &mut step)
