@@ -32,7 +32,7 @@
 //! `correct` is one branch of [`Robot::correct_all`]; `nearest_by_bound_changes_nothing`).
 
 use crate::error::{Error, Result};
-use crate::fastmath;
+use crate::fastmath::{self, F4};
 use crate::robot::{Action, Robot, Vec3};
 use crate::rotation::{EulerArguments, Mat3, rot_x, rot_y, rpy_from, unwrap_near};
 
@@ -245,22 +245,63 @@ fn solve_pair(a: &Vec3, b: &Vec3, sequence: Sequence, out: &mut Candidates) {
         return;
     }
     let h = h2.max(0.0).sqrt();
-    out.items[out.count] = root(a, b, sequence, h);
-    out.count += 1;
     if h > 0.0 {
-        out.items[out.count] = root(a, b, sequence, -h);
+        // Both roots: their four turns in one pass.
+        let (p, m) = (turn_args(a, b, sequence, h), turn_args(a, b, sequence, -h));
+        let [fx0, fy0, fx1, fy1] = turn4([p[0], p[2], m[0], m[2]], [p[1], p[3], m[1], m[3]]);
+        out.items[out.count] = Candidate {
+            fx: fx0,
+            fy: fy0,
+            sequence,
+        };
+        out.items[out.count + 1] = Candidate {
+            fx: fx1,
+            fy: fy1,
+            sequence,
+        };
+        out.count += 2;
+    } else {
+        let [u, v, w, z] = turn_args(a, b, sequence, h);
+        out.items[out.count] = Candidate {
+            fx: turn(u, v),
+            fy: turn(w, z),
+            sequence,
+        };
         out.count += 1;
     }
 }
 
-/// The root of [`solve_pair`] with out-of-plane coordinate `h`.
+/// The vectors of the two turns of a root of [`solve_pair`] with out-of-plane coordinate `h`:
+/// `fx` turns the first onto the second, `fy` the third onto the fourth.
 #[inline(always)]
-fn root(a: &Vec3, b: &Vec3, sequence: Sequence, h: f64) -> Candidate {
-    let (fx, fy) = match sequence {
-        Sequence::XY => (turn((a.y, a.z), (b.y, h)), turn((h, a.x), (b.z, b.x))),
-        Sequence::YX => (turn((a.y, h), (b.y, b.z)), turn((a.z, a.x), (h, b.x))),
-    };
-    Candidate { fx, fy, sequence }
+fn turn_args(a: &Vec3, b: &Vec3, sequence: Sequence, h: f64) -> [(f64, f64); 4] {
+    match sequence {
+        Sequence::XY => [(a.y, a.z), (b.y, h), (h, a.x), (b.z, b.x)],
+        Sequence::YX => [(a.y, h), (b.y, b.z), (a.z, a.x), (h, b.x)],
+    }
+}
+
+/// Four [`turn`]s, lane by lane with the same operations (so the same bits), in one
+/// vectorised pass when no lane needs `hypot`'s careful path.
+#[inline(always)]
+fn turn4(u: [(f64, f64); 4], v: [(f64, f64); 4]) -> [Turn; 4] {
+    let s: F4 = std::array::from_fn(|k| u[k].0 * v[k].1 - u[k].1 * v[k].0);
+    let c: F4 = std::array::from_fn(|k| u[k].0 * v[k].0 + u[k].1 * v[k].1);
+    let h2: F4 = std::array::from_fn(|k| s[k] * s[k] + c[k] * c[k]);
+    // `fastmath::hypot`'s fast path on every lane (and so `h > 0`, `turn`'s usual branch).
+    let fast = h2
+        .iter()
+        .fold(true, |ok, &x| ok & (x > 1e-290) & (x < 1e290));
+    if !fast {
+        return std::array::from_fn(|k| turn(u[k], v[k]));
+    }
+    let inv: F4 = std::array::from_fn(|k| 1.0 / h2[k].sqrt());
+    std::array::from_fn(|k| Turn {
+        s: s[k],
+        c: c[k],
+        sin: s[k] * inv[k],
+        cos: c[k] * inv[k],
+    })
 }
 
 /// One candidate correction of one link.
@@ -535,6 +576,20 @@ impl fastmath::Kernel for AllOldRotations<'_> {
     }
 }
 
+/// [`Policy`] as the const parameter of [`Robot::chain`].
+const SMALLEST: u8 = 0;
+const NEAREST: u8 = 1;
+const LIMITS: u8 = 2;
+
+#[inline(always)]
+const fn policy_of(p: u8) -> Policy {
+    match p {
+        SMALLEST => Policy::Smallest,
+        NEAREST => Policy::Nearest,
+        _ => Policy::Limits,
+    }
+}
+
 /// A candidate, its new local rotation and the arguments of its decomposition.
 type Pick = (usize, Mat3, EulerArguments);
 
@@ -564,10 +619,21 @@ impl fastmath::Kernel for Chain<'_> {
     type Output = Result<()>;
     #[inline(always)]
     fn run<const FMA: bool>(self) -> Result<()> {
-        let policy = self.policy;
-        let bound = self.bound;
-        self.robot
-            .chain::<FMA>(self.angles, self.projections, policy, bound, self.step)
+        let Chain {
+            robot,
+            angles,
+            projections,
+            policy,
+            bound,
+            step,
+        } = self;
+        // One compiled chain per policy: each carries only its own choosing (fewer values
+        // live across a link, so fewer spills).
+        match policy {
+            Policy::Smallest => robot.chain::<FMA, SMALLEST>(angles, projections, bound, step),
+            Policy::Nearest => robot.chain::<FMA, NEAREST>(angles, projections, bound, step),
+            Policy::Limits => robot.chain::<FMA, LIMITS>(angles, projections, bound, step),
+        }
     }
 }
 
@@ -710,14 +776,14 @@ impl Robot {
     /// bit; only the sines and cosines (the same in both, they share [`OldRotations`]) and the
     /// `atan2` passes are vectorised.
     #[inline(always)]
-    fn chain<const FMA: bool>(
+    fn chain<const FMA: bool, const POLICY: u8>(
         &self,
         angles: &[[f64; 3]],
         projections: &[[f64; 3]],
-        policy: Policy,
         bound: bool,
         step: &mut Step,
     ) -> Result<()> {
+        let policy = policy_of(POLICY);
         let n = self.len();
         step.reset(n);
         let bounded = bound && policy == Policy::Nearest && self.order().is_xyz();
@@ -734,12 +800,12 @@ impl Robot {
                 let m = BLOCK.min(n - i);
                 old.fill::<FMA>(self, i, &angles[i..i + m]);
             }
-            let r = old.rotations[slot];
+            let r = &old.rotations[slot];
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
-            self.link_candidates(i, &parent, &r, &target, limits, &mut cands)?;
+            self.link_candidates(i, &parent, r, &target, limits, &mut cands)?;
             let bound = if bounded {
-                self.nearest_by_bound(i, &cands, &r, &angles[i], &old, slot)
+                self.nearest_by_bound(i, &cands, r, &angles[i], &old, slot)
             } else {
                 Bound::Few
             };
@@ -749,17 +815,17 @@ impl Robot {
                 Bound::Proven((k, local, args)) => (k, local, None, true, Some(args)),
                 _ if simple => {
                     let k = cands.smallest();
-                    let local = cands.items[k].local(self.links()[i].action(), &r);
+                    let local = cands.items[k].local(self.links()[i].action(), r);
                     (k, local, None, true, None)
                 }
                 Bound::Open(first) => {
                     let preferred = cands.preferred();
                     let (k, local, t) =
-                        self.nearest(i, &cands, preferred, &r, &angles[i], Some(first));
+                        self.nearest(i, &cands, preferred, r, &angles[i], Some(first));
                     (k, local, Some(t), true, None)
                 }
                 Bound::Few => {
-                    let (k, local, t, fits) = self.choose(i, &cands, &r, &angles[i], policy);
+                    let (k, local, t, fits) = self.choose(i, &cands, r, &angles[i], policy);
                     (k, local, t, fits, None)
                 }
             };
@@ -1191,6 +1257,28 @@ mod tests {
             })
             .collect();
         Robot::new(links).unwrap()
+    }
+
+    /// `turn4` is four `turn`s bit for bit: random vectors, and lanes that send it to the
+    /// scalar path (zero, tiny and huge vectors) beside ordinary ones.
+    #[test]
+    fn turn4_is_four_turns() {
+        let mut state = 5;
+        let scales = [1.0, 0.0, 1e-160, 1e160, 1e-300, 1.0, 1.0, 1.0];
+        for trial in 0..4000 {
+            let mut pair = |k: usize| {
+                let scale = scales[(trial + k) % scales.len()];
+                let x = uniform(&mut state, -2.0, 2.0) * scale;
+                (x, uniform(&mut state, -2.0, 2.0) * scale)
+            };
+            let u: [(f64, f64); 4] = std::array::from_fn(&mut pair);
+            let v: [(f64, f64); 4] = std::array::from_fn(|k| pair(k + 1));
+            for (got, (u, v)) in turn4(u, v).iter().zip(u.iter().zip(&v)) {
+                let want = turn(*u, *v);
+                let bits = |t: &Turn| [t.s, t.c, t.sin, t.cos].map(f64::to_bits);
+                assert_eq!(bits(got), bits(&want), "{u:?} {v:?}");
+            }
+        }
     }
 
     /// `Nearest` decided by the distance bound is the exhaustive `Nearest`, bit for bit: small
