@@ -337,14 +337,18 @@ impl Candidate {
         }
     }
 
-    /// The new local rotation `R_i^{i-1}` of a joint with `action` and rotation `old`.
+    /// The new activation matrix `C A` of a joint whose activation matrix is `old` (either
+    /// action: a direct joint turns to `C R`, an inverse one to `R C^T = (C A)^T`; the product
+    /// `C A` has the same terms in the same order as `R C^T` transposed, so the same bits).
+    #[inline(always)]
+    fn activation(&self, old: &Mat3) -> Mat3 {
+        mul3(&self.matrix(), old)
+    }
+
+    /// The new local rotation `R_i^{i-1}` of a joint with `action` and activation matrix `old`.
     #[inline(always)]
     fn local(&self, action: Action, old: &Mat3) -> Mat3 {
-        let c = self.matrix();
-        match action {
-            Action::Direct => mul3(&c, old),
-            Action::Inverse => mul3(old, &c.transpose()),
-        }
+        action.orient(&self.activation(old))
     }
 
     /// The correction as output (the only place its angles are computed).
@@ -509,8 +513,9 @@ impl Deferred {
     }
 }
 
-/// The current local rotations `R_i^{i-1}` of a block of links, and (x-y-z order) the sines
-/// and cosines of their activation angles, from one vectorised pass.
+/// The current activation matrices `A_i` of a block of links (the local rotation `R_i^{i-1}`
+/// or its transpose), and (x-y-z order) the sines and cosines of their angles, from one
+/// vectorised pass.
 struct OldRotations {
     rotations: [Mat3; BLOCK],
     s: [f64; 3 * BLOCK],
@@ -526,20 +531,20 @@ impl OldRotations {
         }
     }
 
-    /// The rotations of links `first .. first + angles.len()` (at most `BLOCK`).
+    /// The activation matrices of the links of `angles` (at most `BLOCK`).
     #[inline(always)]
-    fn fill<const FMA: bool>(&mut self, robot: &Robot, first: usize, angles: &[[f64; 3]]) {
+    fn fill<const FMA: bool>(&mut self, robot: &Robot, angles: &[[f64; 3]]) {
         let m = angles.len();
         if !robot.order().is_xyz() {
             for (k, t) in angles.iter().enumerate() {
-                self.rotations[k] = robot.local_rotation(first + k, t);
+                self.rotations[k] = robot.order().matrix(t);
             }
             return;
         }
         fastmath::sin_cos_into::<FMA>(angles.as_flattened(), &mut self.s, &mut self.c);
         for k in 0..m {
             let (s, c) = self.sin_cos(k);
-            self.rotations[k] = robot.links()[first + k].action().orient(&rpy_from(s, c));
+            self.rotations[k] = rpy_from(s, c);
         }
     }
 
@@ -552,7 +557,8 @@ impl OldRotations {
 }
 
 /// [`OldRotations::fill`] for all links, as work for [`fastmath::dispatch`] (what
-/// [`Robot::correct_all`] starts from: the rotations [`Robot::correct`] computes, bit for bit).
+/// [`Robot::correct_all`] starts from: the activation matrices [`Robot::correct`] computes,
+/// bit for bit).
 struct AllOldRotations<'a> {
     robot: &'a Robot,
     angles: &'a [[f64; 3]],
@@ -564,13 +570,8 @@ impl fastmath::Kernel for AllOldRotations<'_> {
     #[inline(always)]
     fn run<const FMA: bool>(self) {
         let mut old = OldRotations::new();
-        for (b, (angles, out)) in self
-            .angles
-            .chunks(BLOCK)
-            .zip(self.out.chunks_mut(BLOCK))
-            .enumerate()
-        {
-            old.fill::<FMA>(self.robot, b * BLOCK, angles);
+        for (angles, out) in self.angles.chunks(BLOCK).zip(self.out.chunks_mut(BLOCK)) {
+            old.fill::<FMA>(self.robot, angles);
             out.copy_from_slice(&old.rotations[..out.len()]);
         }
     }
@@ -638,7 +639,8 @@ impl fastmath::Kernel for Chain<'_> {
 }
 
 impl Robot {
-    /// Every candidate correction of link `i` (0-based) whose parent frame is `parent`; with
+    /// Every candidate correction of link `i` (0-based) whose parent frame is `parent` and
+    /// whose activation matrix is `old`; with
     /// `all = false` the S = 2 roots only when S = 1 has none (all that `Smallest` and `Nearest`
     /// ever look at, and half the work). Written into `out` (no copies of the candidates).
     #[inline(always)]
@@ -667,10 +669,10 @@ impl Robot {
         // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding.
         let desired = tr_times(parent, target) * (length / got);
         let (a, b) = match link.action() {
-            // C T_F = T_D with T_F = R T^pr (eq. 28).
+            // C T_F = T_D with T_F = R T^pr = A T^pr (eq. 28).
             Action::Direct => (times(old, line), desired),
-            // R C^T T^pr || T_D  <=>  C (R^T T_D) = T^pr.
-            Action::Inverse => (tr_times(old, &desired), *line),
+            // R C^T T^pr || T_D  <=>  C (R^T T_D) = T^pr, and R^T = A.
+            Action::Inverse => (times(old, &desired), *line),
         };
         out.count = 0;
         solve_pair(&a, &b, Sequence::XY, out);
@@ -798,7 +800,7 @@ impl Robot {
             let slot = i % BLOCK;
             if slot == 0 {
                 let m = BLOCK.min(n - i);
-                old.fill::<FMA>(self, i, &angles[i..i + m]);
+                old.fill::<FMA>(self, &angles[i..i + m]);
             }
             let r = &old.rotations[slot];
             let target = Vec3::from(projections[i]);
@@ -815,8 +817,10 @@ impl Robot {
                 Bound::Proven((k, local, args)) => (k, local, None, true, Some(args)),
                 _ if simple => {
                     let k = cands.smallest();
-                    let local = cands.items[k].local(self.links()[i].action(), r);
-                    (k, local, None, true, None)
+                    let activation = cands.items[k].activation(r);
+                    let args = self.order().near_arguments(&activation, &angles[i]);
+                    let local = self.links()[i].action().orient(&activation);
+                    (k, local, None, true, Some(args))
                 }
                 Bound::Open(first) => {
                     let preferred = cands.preferred();
@@ -893,9 +897,9 @@ impl Robot {
                 best = j;
             }
         }
-        let local = cands.items[best].local(self.links()[i].action(), old);
-        let m = self.activation_matrix(i, &local);
-        let args = self.order().near_arguments(&m, previous);
+        let activation = cands.items[best].activation(old);
+        let args = self.order().near_arguments(&activation, previous);
+        let local = self.links()[i].action().orient(&activation);
         if args.locked().is_some() || !previous.iter().all(|p| p.abs() <= 9e5) {
             return Bound::Open((best, local, args));
         }
@@ -1099,7 +1103,7 @@ impl Robot {
         self.check_rows("angles", angles)?;
         self.check_rows("projections", projections)?;
         let mut out = Vec::new();
-        // The same local rotations as `correct` computes, so that its result is one branch
+        // The same activation matrices as `correct` computes, so that its result is one branch
         // exactly, bit for bit.
         let mut olds = vec![Mat3::identity(); self.len()];
         fastmath::dispatch(AllOldRotations {
@@ -1330,10 +1334,10 @@ mod tests {
         assert!(decided > 1000, "the bound decided only {decided} times");
     }
 
-    /// The rotations `correct_all` starts from are the robot's local rotations (every order,
+    /// The activation matrices `correct_all` starts from give the robot's local rotations (every order,
     /// both actions, block boundaries).
     #[test]
-    fn old_rotations_are_the_local_rotations() {
+    fn old_activations_give_the_local_rotations() {
         let mut state = 5;
         for order in ["xyz", "zyx", "yxz"] {
             for n in [1, 7, 8, 9, 17] {
@@ -1357,8 +1361,9 @@ mod tests {
                     out: &mut out,
                 });
                 for (i, t) in angles.iter().enumerate() {
+                    let local = robot.links()[i].action().orient(&out[i]);
                     assert!(
-                        (out[i] - robot.local_rotation(i, t)).norm() < 1e-15,
+                        (local - robot.local_rotation(i, t)).norm() < 1e-15,
                         "{order} {n}"
                     );
                 }
