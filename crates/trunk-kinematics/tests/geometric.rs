@@ -447,7 +447,45 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
         let err = robot
             .correct_into(&bad, &target, policy, &mut step)
             .unwrap_err();
-        assert!(matches!(err, Error::NotFinite { .. }), "{err}");
+        assert!(
+            matches!(
+                err,
+                Error::NotFinite {
+                    name: "angles",
+                    row: 3,
+                    col: 1,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        // Both non-finite: the angles are named first; then each projection value in turn.
+        let mut bad_target = target.clone();
+        bad_target[0][0] = f64::INFINITY;
+        let err = robot
+            .correct_into(&bad, &bad_target, policy, &mut step)
+            .unwrap_err();
+        assert!(
+            matches!(err, Error::NotFinite { name: "angles", .. }),
+            "{err}"
+        );
+        for (row, col) in [(0, 0), (3, 1), (5, 2)] {
+            let mut bad_target = target.clone();
+            bad_target[row][col] = f64::NEG_INFINITY;
+            let err = robot
+                .correct_into(&start, &bad_target, policy, &mut step)
+                .unwrap_err();
+            assert_eq!(
+                err,
+                Error::NotFinite {
+                    name: "projections",
+                    row,
+                    col,
+                    value: f64::NEG_INFINITY
+                },
+                "{err}"
+            );
+        }
         let mut long = target.clone();
         long[4] = [2.0, 0.0, 0.0];
         let err = robot
