@@ -148,9 +148,14 @@ impl Step {
             fy: 0.0,
             sequence: Sequence::XY,
         };
-        self.corrections.resize(n, zero);
-        self.local.resize(n, Mat3::zeros());
-        self.angles.resize(n, [0.0; 3]);
+        if self.corrections.len() != n || self.local.len() != n || self.angles.len() != n {
+            self.corrections.clear();
+            self.local.clear();
+            self.angles.clear();
+            self.corrections.extend(std::iter::repeat_n(zero, n));
+            self.local.extend(std::iter::repeat_n(Mat3::zeros(), n));
+            self.angles.extend(std::iter::repeat_n([0.0; 3], n));
+        }
         self.within_limits = true;
     }
 }
