@@ -694,7 +694,12 @@ impl Robot {
         // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding.
         let desired = tr_times(parent, target) * (length / got);
         let (a, b) = match link.action() {
-            // C T_F = T_D with T_F = R T^pr = A T^pr (eq. 28).
+            // C T_F = T_D with T_F = R T^pr = A T^pr (eq. 28); for a line along z (every
+            // straight link) one column of `A` (`times` would add the products with zero).
+            Action::Direct if line.x == 0.0 && line.y == 0.0 => (
+                Vec3::new(old[(0, 2)], old[(1, 2)], old[(2, 2)]) * line.z,
+                desired,
+            ),
             Action::Direct => (times(old, line), desired),
             // R C^T T^pr || T_D  <=>  C (R^T T_D) = T^pr, and R^T = A.
             Action::Inverse => (times(old, &desired), *line),
@@ -733,6 +738,20 @@ impl Robot {
     }
 
     /// Bend angle between the directions of link i-1 and link i is within the link's limit.
+    /// [`Robot::bend_ok`] of link `i` among desired `projections` (the previous link's
+    /// direction read only for a link with a bend limit).
+    #[inline(always)]
+    fn bend_ok_at(&self, i: usize, projections: &[[f64; 3]]) -> bool {
+        if self.links()[i].bend_limit().is_none() {
+            return true;
+        }
+        let parent_dir = match i {
+            0 => Vec3::z(),
+            _ => Vec3::from(projections[i - 1]),
+        };
+        self.bend_ok(i, &parent_dir, &Vec3::from(projections[i]))
+    }
+
     fn bend_ok(&self, i: usize, parent_dir: &Vec3, projection: &Vec3) -> bool {
         match self.links()[i].bend_limit() {
             None => true,
@@ -830,7 +849,6 @@ impl Robot {
         step.reset(n);
         let bounded = bound && policy == Policy::Nearest && self.order().is_xyz();
         let mut parent = Mat3::identity();
-        let mut parent_dir = Vec3::z();
         let mut cands = Candidates::EMPTY;
         // The current local rotations and the sines and cosines of their angles, a block of
         // links at a time, and the angles of a block computed together after it.
@@ -873,7 +891,7 @@ impl Robot {
                     (k, local, t, fits, None)
                 }
             };
-            step.within_limits &= fits && self.bend_ok(i, &parent_dir, &target);
+            step.within_limits &= fits && self.bend_ok_at(i, projections);
             let c = &cands.items[k];
             deferred.correction(slot, c);
             step.corrections[i].sequence = c.sequence;
@@ -892,7 +910,6 @@ impl Robot {
             }
             step.local[i] = local;
             parent = self.child_frame(i, &parent, &local);
-            parent_dir = target;
             if slot == BLOCK - 1 || i == n - 1 {
                 deferred.finish::<FMA>(self, i - slot, slot + 1, angles, step);
             }
