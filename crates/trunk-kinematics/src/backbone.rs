@@ -66,11 +66,23 @@ fn perpendicular(a: &Vec3) -> Vec3 {
     a.cross(&helper).normalize()
 }
 
-/// `v / |v|`, or `fallback` when `v` is (numerically) zero.
+/// `v / |v|`, or `fallback` when `v` is (numerically) zero (one square root and one division).
 #[inline]
 fn unit_or(v: Vec3, fallback: &Vec3) -> Vec3 {
     let n = v.norm();
-    if n > 1e-300 { v / n } else { *fallback }
+    if n > 1e-300 { v * (1.0 / n) } else { *fallback }
+}
+
+/// `r v / |v|`, or `r fallback()` when `v` is (numerically) zero: the unit vector along `v`
+/// scaled to the length `r`, with one division and the fallback only computed when needed.
+#[inline(always)]
+fn scaled_or(v: Vec3, r: f64, fallback: impl FnOnce() -> Vec3) -> Vec3 {
+    let n = v.norm();
+    if n > 1e-300 {
+        v * (r / n)
+    } else {
+        fallback() * r
+    }
 }
 
 /// The unit vector at angle `acos(cos)` from the unit `axis`, in the half-plane of `u`.
@@ -267,13 +279,51 @@ impl Backbone<'_> {
         u
     }
 
+    /// Unit direction of link `i` (1-based) of the current points, the base `z` axis for
+    /// `i = 0`: the fallback direction of a degenerate link next to it (only computed then).
+    #[cold]
+    fn link_direction(&self, i: usize) -> Vec3 {
+        if i == 0 {
+            Vec3::z()
+        } else {
+            (self.p[i] - self.p[i - 1]) * (1.0 / self.lengths[i - 1])
+        }
+    }
+
     /// Backward reaching: from the base out, each link towards its old end (or `aim`).
-    fn backward(&mut self, aim: Option<&Vec3>) {
+    ///
+    /// `FREE`: no link has a cone and there are no obstacles (the caller branches once per
+    /// solve), so each link is only re-scaled to its length along the wanted direction.
+    fn backward<const FREE: bool>(&mut self, aim: Option<Vec3>) {
         let n = self.n();
         self.p[0] = Vec3::zeros();
+        if FREE {
+            let last = self.m();
+            match aim {
+                Some(g) => {
+                    for i in 1..=last {
+                        let a = self.p[i - 1];
+                        let r = self.lengths[i - 1];
+                        self.p[i] = a + scaled_or(g - a, r, || self.link_direction(i - 1));
+                    }
+                }
+                None => {
+                    for i in 1..=last {
+                        let a = self.p[i - 1];
+                        let r = self.lengths[i - 1];
+                        let v = self.p[i] - a;
+                        self.p[i] = a + scaled_or(v, r, || self.link_direction(i - 1));
+                    }
+                }
+            }
+            if let Some(d) = &self.direction {
+                self.p[n] = self.p[n - 1] + d * self.lengths[n - 1];
+            }
+            return;
+        }
         let mut prev = Vec3::z();
         for i in 1..=n {
-            let wanted = match (&self.direction, aim) {
+            let wanted = match (&self.direction, &aim) {
                 (Some(d), _) if i == n => *d,
                 (_, Some(g)) => unit_or(g - self.p[i - 1], &prev),
                 _ => unit_or(self.p[i] - self.p[i - 1], &prev),
@@ -282,14 +332,24 @@ impl Backbone<'_> {
         }
     }
 
-    /// Forward reaching: the end on the goal, then towards the base.
-    fn forward(&mut self) {
+    /// Forward reaching: the end on the goal, then towards the base (`FREE` as for
+    /// [`backward`](Self::backward)).
+    fn forward<const FREE: bool>(&mut self) {
         let n = self.n();
         let m = self.m();
         self.p[n] = self.goal;
         let mut next: Option<Vec3> = self.direction;
         if let Some(d) = &self.direction {
             self.p[n - 1] = self.goal - d * self.lengths[n - 1];
+        }
+        if FREE {
+            for i in (1..=m).rev() {
+                let b = self.p[i];
+                let r = self.lengths[i - 1];
+                let v = b - self.p[i - 1];
+                self.p[i - 1] = b - scaled_or(v, r, || self.forward_fallback(i));
+            }
+            return;
         }
         for i in (1..=m).rev() {
             // Direction of link i, from p_{i-1} to p_i.
@@ -305,6 +365,17 @@ impl Backbone<'_> {
             }
             self.p[i - 1] = self.p[i] - u * r;
             next = Some(u);
+        }
+    }
+
+    /// The direction a degenerate link `i` takes in the forward pass: that of link `i + 1`
+    /// (already placed, the goal direction for the last free link), `z` for the last link.
+    #[cold]
+    fn forward_fallback(&self, i: usize) -> Vec3 {
+        match &self.direction {
+            Some(d) if i + 1 == self.n() => *d,
+            _ if i < self.n() => self.link_direction(i + 1),
+            _ => Vec3::z(),
         }
     }
 
@@ -333,14 +404,14 @@ impl Backbone<'_> {
     /// re-solving one pair of consecutive links in closed form and translating everything after
     /// the pair. Pairs are tried from the end towards the base; the first that is feasible,
     /// keeps the constraints and lowers the error is kept. Returns the new error.
-    fn close(&mut self, err: f64) -> f64 {
+    fn close<const FREE: bool>(&mut self, err: f64) -> f64 {
         let m = self.m();
         if m < 2 {
             return err;
         }
         let delta = self.target() - self.p[m];
         for k in (1..m).rev() {
-            if let Some(new) = self.close_pair(k, &delta, err) {
+            if let Some(new) = self.close_pair::<FREE>(k, &delta, err) {
                 return new;
             }
         }
@@ -351,7 +422,8 @@ impl Backbone<'_> {
     /// points at distance `r_k` from `p_{k-1}` and `r_{k+1}` from the new end, its point nearest
     /// the current `p_k`; links after the pair keep their directions (they are translated), so
     /// only the bends at joints `k .. k+2` change.
-    fn close_pair(&mut self, k: usize, delta: &Vec3, err: f64) -> Option<f64> {
+    /// (With `FREE`, no constraint to check.)
+    fn close_pair<const FREE: bool>(&mut self, k: usize, delta: &Vec3, err: f64) -> Option<f64> {
         let n = self.n();
         let a = self.p[k - 1];
         let (r1, r2) = (self.lengths[k - 1], self.lengths[k]);
@@ -361,15 +433,17 @@ impl Backbone<'_> {
         if !(d > 0.0 && d <= r1 + r2 && d >= (r1 - r2).abs()) {
             return None;
         }
-        let e = to / d;
-        let x = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
+        let inv = 1.0 / d;
+        let e = to * inv;
+        let x = (d * d + r1 * r1 - r2 * r2) * (0.5 * inv);
         let h = (r1 * r1 - x * x).max(0.0).sqrt();
         let v = self.p[k] - a;
-        let side = unit_or(v - e * v.dot(&e), &perpendicular(&e));
+        let w = v - e * v.dot(&e);
+        let side = scaled_or(w, 1.0, || perpendicular(&e));
         let saved = (self.p[k], self.p[k + 1]);
-        let joint = a + unit_or(e * x + side * h, &e) * r1;
+        let joint = a + scaled_or(e * x + side * h, r1, || e);
         self.p[k] = joint;
-        self.p[k + 1] = joint + unit_or(t - joint, &e) * r2;
+        self.p[k + 1] = joint + scaled_or(t - joint, r2, || e);
         let shift = self.p[k + 1] - saved.1;
         for q in &mut self.p[k + 2..] {
             *q += shift;
@@ -379,7 +453,7 @@ impl Backbone<'_> {
         } else {
             n
         };
-        let ok = (k..=last).all(|i| self.link_ok(i));
+        let ok = FREE || (k..=last).all(|i| self.link_ok(i));
         let new = self.error();
         if ok && new < err {
             Some(new)
@@ -392,11 +466,59 @@ impl Backbone<'_> {
         }
     }
 
+    /// The backbone iteration from the start points in `p` (`FREE`: no cones and no
+    /// obstacles, see [`backward`](Self::backward)); `far` for a goal at or beyond full reach
+    /// without a direction. Returns the iterations used and whether the best points seen are
+    /// the current ones in `p` (else they are in `best`): `best` is only written when an
+    /// iteration is about to leave the best points.
+    fn run<const FREE: bool>(
+        &mut self,
+        far: bool,
+        total: f64,
+        inner_tol: f64,
+        max_iter: usize,
+    ) -> (usize, bool) {
+        if far {
+            self.backward::<FREE>(Some(self.goal));
+        } else {
+            self.unbend_collinear(total);
+        }
+        let mut best = self.error();
+        let mut best_in_p = true;
+        let mut iterations = 0;
+        if !far || !FREE {
+            let mut stall = 0;
+            while iterations < max_iter && best > inner_tol && stall < STALL_LIMIT {
+                if best_in_p {
+                    self.best.copy_from_slice(self.p);
+                    best_in_p = false;
+                }
+                self.forward::<FREE>();
+                self.backward::<FREE>(None);
+                iterations += 1;
+                let mut err = self.error();
+                if err > inner_tol {
+                    err = self.close::<FREE>(err);
+                }
+                if err < best * (1.0 - 1e-6) {
+                    stall = 0;
+                } else {
+                    stall += 1;
+                }
+                if err < best {
+                    best = err;
+                    best_in_p = true;
+                }
+            }
+        }
+        (iterations, best_in_p)
+    }
+
     /// Bend a chain that lies on the line from the base through the goal (zig-zag of 1% of
     /// each link perpendicular to it), which FABRIK could never leave.
     fn unbend_collinear(&mut self, scale: f64) {
         let n = self.n();
-        let axis = unit_or(self.goal, &unit_or(self.p[n], &Vec3::z()));
+        let axis = scaled_or(self.goal, 1.0, || unit_or(self.p[n], &Vec3::z()));
         let off = |q: &Vec3| (q - axis * q.dot(&axis)).norm();
         let collinear =
             off(&self.goal) <= 1e-9 * scale && self.p.iter().all(|q| off(q) <= 1e-9 * scale);
@@ -444,41 +566,17 @@ impl Robot {
             obstacles: problem.obstacles,
             margin: 1e-10 * total,
         };
-        let constrained = bb.any_cone || !bone.obstacles.is_empty();
         // Stop a little inside the tolerance: the geometric step and FK add rounding.
         let inner_tol = 0.1 * problem.tol;
-        let mut iterations = 0;
         let far = problem.direction.is_none() && problem.goal.norm() >= total - 0.5 * problem.tol;
-        if far {
-            bone.backward(Some(&problem.goal));
+        // One branch per solve: without cones and obstacles the passes only re-scale links.
+        let (iterations, best_in_p) = if bb.any_cone || !problem.obstacles.is_empty() {
+            bone.run::<false>(far, total, inner_tol, problem.max_iter)
         } else {
-            bone.unbend_collinear(total);
-        }
-        let mut err = bone.error();
-        bone.best.copy_from_slice(bone.p);
-        let mut best = err;
-        if !far || constrained {
-            let mut stall = 0;
-            while iterations < problem.max_iter && best > inner_tol && stall < STALL_LIMIT {
-                bone.forward();
-                bone.backward(None);
-                iterations += 1;
-                err = bone.error();
-                if err > inner_tol {
-                    err = bone.close(err);
-                }
-                if err < best * (1.0 - 1e-6) {
-                    stall = 0;
-                } else {
-                    stall += 1;
-                }
-                if err < best {
-                    best = err;
-                    bone.best.copy_from_slice(bone.p);
-                }
-            }
-        }
-        for (t, w) in bb.projections.iter_mut().zip(bb.best.windows(2)) {
+            bone.run::<true>(far, total, inner_tol, problem.max_iter)
+        };
+        let best = if best_in_p { &bb.p } else { &bb.best };
+        for (t, w) in bb.projections.iter_mut().zip(best.windows(2)) {
             *t = (w[1] - w[0]).into();
         }
         self.correct_into(problem.start, &bb.projections, bb.policy, &mut ws.step)?;
