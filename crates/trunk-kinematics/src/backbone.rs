@@ -165,6 +165,22 @@ fn push_out(a: &Vec3, mut u: Vec3, r: f64, spheres: &[Sphere], margin: f64) -> V
     u
 }
 
+/// The free backward pass over `p_0 .. p_m` (`m = lengths.len()`): `p_0` on the origin, then
+/// each link from the new `p_{i-1}` towards `aim(old p_i)`, re-scaled to its length `r_i`; a
+/// degenerate link takes the direction of the link before it (the base `z` axis for link 1).
+#[inline(always)]
+fn reach_out(p: &mut [Vec3], lengths: &[f64], aim: impl Fn(Vec3) -> Vec3) {
+    let mut a = Vec3::zeros();
+    p[0] = a;
+    let mut before = (Vec3::z(), 1.0);
+    for (q, &r) in p[1..].iter_mut().zip(lengths) {
+        let s = scaled_or(aim(*q) - a, r, || before.0 * (1.0 / before.1));
+        a += s;
+        *q = a;
+        before = (s, r);
+    }
+}
+
 /// The backbone solver's buffers, and the constants of the robot it needs, kept across
 /// solves of one robot (part of a [`SolveWorkspace`]).
 #[derive(Debug, Clone)]
@@ -279,17 +295,6 @@ impl Backbone<'_> {
         u
     }
 
-    /// Unit direction of link `i` (1-based) of the current points, the base `z` axis for
-    /// `i = 0`: the fallback direction of a degenerate link next to it (only computed then).
-    #[cold]
-    fn link_direction(&self, i: usize) -> Vec3 {
-        if i == 0 {
-            Vec3::z()
-        } else {
-            (self.p[i] - self.p[i - 1]) * (1.0 / self.lengths[i - 1])
-        }
-    }
-
     /// Backward reaching: from the base out, each link towards its old end (or `aim`).
     ///
     /// `FREE`: no link has a cone and there are no obstacles (the caller branches once per
@@ -299,25 +304,14 @@ impl Backbone<'_> {
         self.p[0] = Vec3::zeros();
         if FREE {
             let last = self.m();
+            let p = &mut self.p[..=n];
+            let lengths = &self.lengths[..n];
             match aim {
-                Some(g) => {
-                    for i in 1..=last {
-                        let a = self.p[i - 1];
-                        let r = self.lengths[i - 1];
-                        self.p[i] = a + scaled_or(g - a, r, || self.link_direction(i - 1));
-                    }
-                }
-                None => {
-                    for i in 1..=last {
-                        let a = self.p[i - 1];
-                        let r = self.lengths[i - 1];
-                        let v = self.p[i] - a;
-                        self.p[i] = a + scaled_or(v, r, || self.link_direction(i - 1));
-                    }
-                }
+                Some(g) => reach_out(&mut p[..=last], &lengths[..last], |_| g),
+                None => reach_out(&mut p[..=last], &lengths[..last], |q| q),
             }
             if let Some(d) = &self.direction {
-                self.p[n] = self.p[n - 1] + d * self.lengths[n - 1];
+                p[n] = p[n - 1] + d * lengths[n - 1];
             }
             return;
         }
@@ -343,11 +337,19 @@ impl Backbone<'_> {
             self.p[n - 1] = self.goal - d * self.lengths[n - 1];
         }
         if FREE {
-            for i in (1..=m).rev() {
-                let b = self.p[i];
-                let r = self.lengths[i - 1];
-                let v = b - self.p[i - 1];
-                self.p[i - 1] = b - scaled_or(v, r, || self.forward_fallback(i));
+            // Links m, m-1, .. 1 from the fixed end `b` towards their old starts; a degenerate
+            // link takes the direction of the link after it (`z` after the last one).
+            let mut b = self.p[m];
+            let mut after = (next.unwrap_or_else(Vec3::z), 1.0);
+            for (q, &r) in self.p[..m]
+                .iter_mut()
+                .rev()
+                .zip(self.lengths[..m].iter().rev())
+            {
+                let s = scaled_or(b - *q, r, || after.0 * (1.0 / after.1));
+                b -= s;
+                *q = b;
+                after = (s, r);
             }
             return;
         }
@@ -365,17 +367,6 @@ impl Backbone<'_> {
             }
             self.p[i - 1] = self.p[i] - u * r;
             next = Some(u);
-        }
-    }
-
-    /// The direction a degenerate link `i` takes in the forward pass: that of link `i + 1`
-    /// (already placed, the goal direction for the last free link), `z` for the last link.
-    #[cold]
-    fn forward_fallback(&self, i: usize) -> Vec3 {
-        match &self.direction {
-            Some(d) if i + 1 == self.n() => *d,
-            _ if i < self.n() => self.link_direction(i + 1),
-            _ => Vec3::z(),
         }
     }
 
@@ -438,12 +429,14 @@ impl Backbone<'_> {
         let x = (d * d + r1 * r1 - r2 * r2) * (0.5 * inv);
         let h = (r1 * r1 - x * x).max(0.0).sqrt();
         let v = self.p[k] - a;
-        let w = v - e * v.dot(&e);
-        let side = scaled_or(w, 1.0, || perpendicular(&e));
+        // The side of the old joint, scaled to the circle's radius `h`.
+        let side = scaled_or(v - e * v.dot(&e), h, || perpendicular(&e));
         let saved = (self.p[k], self.p[k + 1]);
-        let joint = a + scaled_or(e * x + side * h, r1, || e);
+        // `x^2 + h^2 = r1^2` and `(d - x)^2 + h^2 = r2^2`: the joint is at distance `r1` from
+        // `a` and `r2` from `t` to rounding, with no normalisation (and the pair ends on `t`).
+        let joint = a + (e * x + side);
         self.p[k] = joint;
-        self.p[k + 1] = joint + scaled_or(t - joint, r2, || e);
+        self.p[k + 1] = t;
         let shift = self.p[k + 1] - saved.1;
         for q in &mut self.p[k + 2..] {
             *q += shift;
@@ -520,8 +513,9 @@ impl Backbone<'_> {
         let n = self.n();
         let axis = scaled_or(self.goal, 1.0, || unit_or(self.p[n], &Vec3::z()));
         let off = |q: &Vec3| (q - axis * q.dot(&axis)).norm();
+        // (`p_0` is the origin; the first link usually decides.)
         let collinear =
-            off(&self.goal) <= 1e-9 * scale && self.p.iter().all(|q| off(q) <= 1e-9 * scale);
+            self.p[1..].iter().all(|q| off(q) <= 1e-9 * scale) && off(&self.goal) <= 1e-9 * scale;
         if !collinear {
             return;
         }
