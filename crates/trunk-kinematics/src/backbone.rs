@@ -48,6 +48,7 @@
 //! step, so that a step allocates nothing (and no iteration ever does).
 
 use crate::error::Result;
+use crate::fastmath;
 use crate::geometric::Policy;
 use crate::robot::{Robot, Vec3};
 use crate::solve::{Outcome, Problem, SolveWorkspace, Sphere};
@@ -244,11 +245,13 @@ struct Backbone<'a> {
 }
 
 impl Backbone<'_> {
+    #[inline(always)]
     fn n(&self) -> usize {
         self.lengths.len()
     }
 
     /// Index of the last point the free chain must bring onto `target()`.
+    #[inline(always)]
     fn m(&self) -> usize {
         if self.direction.is_some() {
             self.n() - 1
@@ -258,6 +261,7 @@ impl Backbone<'_> {
     }
 
     /// The point `p_m` must reach: the goal, or `goal - r_n direction`.
+    #[inline(always)]
     fn target(&self) -> Vec3 {
         match &self.direction {
             Some(d) => self.goal - d * self.lengths[self.n() - 1],
@@ -266,6 +270,7 @@ impl Backbone<'_> {
     }
 
     /// Error of the current points, measured like [`Robot::solve`] measures angles.
+    #[inline(always)]
     fn error(&self) -> f64 {
         let n = self.n();
         let mut e = (self.p[n] - self.goal).norm();
@@ -299,6 +304,7 @@ impl Backbone<'_> {
     ///
     /// `FREE`: no link has a cone and there are no obstacles (the caller branches once per
     /// solve), so each link is only re-scaled to its length along the wanted direction.
+    #[inline(always)]
     fn backward<const FREE: bool>(&mut self, aim: Option<Vec3>) {
         let n = self.n();
         self.p[0] = Vec3::zeros();
@@ -328,6 +334,7 @@ impl Backbone<'_> {
 
     /// Forward reaching: the end on the goal, then towards the base (`FREE` as for
     /// [`backward`](Self::backward)).
+    #[inline(always)]
     fn forward<const FREE: bool>(&mut self) {
         let n = self.n();
         let m = self.m();
@@ -395,6 +402,7 @@ impl Backbone<'_> {
     /// re-solving one pair of consecutive links in closed form and translating everything after
     /// the pair. Pairs are tried from the end towards the base; the first that is feasible,
     /// keeps the constraints and lowers the error is kept. Returns the new error.
+    #[inline(always)]
     fn close<const FREE: bool>(&mut self, err: f64) -> f64 {
         let m = self.m();
         if m < 2 {
@@ -414,6 +422,7 @@ impl Backbone<'_> {
     /// the current `p_k`; links after the pair keep their directions (they are translated), so
     /// only the bends at joints `k .. k+2` change.
     /// (With `FREE`, no constraint to check.)
+    #[inline(always)]
     fn close_pair<const FREE: bool>(&mut self, k: usize, delta: &Vec3, err: f64) -> Option<f64> {
         let n = self.n();
         let a = self.p[k - 1];
@@ -464,6 +473,7 @@ impl Backbone<'_> {
     /// without a direction. Returns the iterations used and whether the best points seen are
     /// the current ones in `p` (else they are in `best`): `best` is only written when an
     /// iteration is about to leave the best points.
+    #[inline(always)]
     fn run<const FREE: bool>(
         &mut self,
         far: bool,
@@ -509,6 +519,7 @@ impl Backbone<'_> {
 
     /// Bend a chain that lies on the line from the base through the goal (zig-zag of 1% of
     /// each link perpendicular to it), which FABRIK could never leave.
+    #[inline(always)]
     fn unbend_collinear(&mut self, scale: f64) {
         let n = self.n();
         let axis = scaled_or(self.goal, 1.0, || unit_or(self.p[n], &Vec3::z()));
@@ -524,6 +535,27 @@ impl Backbone<'_> {
             let sign = if i % 2 == 1 { 1.0 } else { -1.0 };
             self.p[i] += side * (sign * 0.01 * self.lengths[i - 1]);
         }
+    }
+}
+
+/// [`Backbone::run`] as work for [`fastmath::dispatch`], so that it is also compiled for CPUs
+/// with AVX2 (everything it calls is `#[inline(always)]`, bar the cold fallbacks): the
+/// three-operand encoding saves the register copies of the baseline target. It uses no fused
+/// operations, so both clones compute the same points bit for bit.
+struct Iterate<'s, 'a, const FREE: bool> {
+    bone: &'s mut Backbone<'a>,
+    far: bool,
+    total: f64,
+    inner_tol: f64,
+    max_iter: usize,
+}
+
+impl<const FREE: bool> fastmath::Kernel for Iterate<'_, '_, FREE> {
+    type Output = (usize, bool);
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> (usize, bool) {
+        self.bone
+            .run::<FREE>(self.far, self.total, self.inner_tol, self.max_iter)
     }
 }
 
@@ -564,10 +596,23 @@ impl Robot {
         let inner_tol = 0.1 * problem.tol;
         let far = problem.direction.is_none() && problem.goal.norm() >= total - 0.5 * problem.tol;
         // One branch per solve: without cones and obstacles the passes only re-scale links.
+        let max_iter = problem.max_iter;
         let (iterations, best_in_p) = if bb.any_cone || !problem.obstacles.is_empty() {
-            bone.run::<false>(far, total, inner_tol, problem.max_iter)
+            fastmath::dispatch(Iterate::<false> {
+                bone: &mut bone,
+                far,
+                total,
+                inner_tol,
+                max_iter,
+            })
         } else {
-            bone.run::<true>(far, total, inner_tol, problem.max_iter)
+            fastmath::dispatch(Iterate::<true> {
+                bone: &mut bone,
+                far,
+                total,
+                inner_tol,
+                max_iter,
+            })
         };
         let best = if best_in_p { &bb.p } else { &bb.best };
         for (t, w) in bb.projections.iter_mut().zip(best.windows(2)) {
