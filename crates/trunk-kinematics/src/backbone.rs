@@ -333,32 +333,52 @@ impl Backbone<'_> {
     }
 
     /// Forward reaching: the end on the goal, then towards the base (`FREE` as for
-    /// [`backward`](Self::backward)).
+    /// [`backward`](Self::backward)). With `keep`, the current points are kept in `best` (the
+    /// best seen): copied there first, or, when `FREE`, left where they are with the new points
+    /// written into the other buffer (the two buffers swap roles: no copy).
     #[inline(always)]
-    fn forward<const FREE: bool>(&mut self) {
+    fn forward<const FREE: bool>(&mut self, keep: bool) {
         let n = self.n();
         let m = self.m();
+        if FREE {
+            if keep {
+                std::mem::swap(&mut self.p, &mut self.best);
+            }
+            let p = &mut *self.p;
+            p[n] = self.goal;
+            if let Some(d) = &self.direction {
+                p[n - 1] = self.goal - d * self.lengths[n - 1];
+            }
+            // Links m, m-1, .. 1 from the fixed end `b` towards their old starts; a degenerate
+            // link takes the direction of the link after it (`z` after the last one).
+            let mut b = p[m];
+            let mut after = (self.direction.unwrap_or_else(Vec3::z), 1.0);
+            let lengths = self.lengths[..m].iter().rev();
+            if keep {
+                let old = &self.best[..m];
+                for ((q, &o), &r) in p[..m].iter_mut().zip(old).rev().zip(lengths) {
+                    let s = scaled_or(b - o, r, || after.0 * (1.0 / after.1));
+                    b -= s;
+                    *q = b;
+                    after = (s, r);
+                }
+            } else {
+                for (q, &r) in p[..m].iter_mut().rev().zip(lengths) {
+                    let s = scaled_or(b - *q, r, || after.0 * (1.0 / after.1));
+                    b -= s;
+                    *q = b;
+                    after = (s, r);
+                }
+            }
+            return;
+        }
+        if keep {
+            self.best.copy_from_slice(self.p);
+        }
         self.p[n] = self.goal;
         let mut next: Option<Vec3> = self.direction;
         if let Some(d) = &self.direction {
             self.p[n - 1] = self.goal - d * self.lengths[n - 1];
-        }
-        if FREE {
-            // Links m, m-1, .. 1 from the fixed end `b` towards their old starts; a degenerate
-            // link takes the direction of the link after it (`z` after the last one).
-            let mut b = self.p[m];
-            let mut after = (next.unwrap_or_else(Vec3::z), 1.0);
-            for (q, &r) in self.p[..m]
-                .iter_mut()
-                .rev()
-                .zip(self.lengths[..m].iter().rev())
-            {
-                let s = scaled_or(b - *q, r, || after.0 * (1.0 / after.1));
-                b -= s;
-                *q = b;
-                after = (s, r);
-            }
-            return;
         }
         for i in (1..=m).rev() {
             // Direction of link i, from p_{i-1} to p_i.
@@ -492,11 +512,8 @@ impl Backbone<'_> {
         if !far || !FREE {
             let mut stall = 0;
             while iterations < max_iter && best > inner_tol && stall < STALL_LIMIT {
-                if best_in_p {
-                    self.best.copy_from_slice(self.p);
-                    best_in_p = false;
-                }
-                self.forward::<FREE>();
+                self.forward::<FREE>(best_in_p);
+                best_in_p = false;
                 self.backward::<FREE>(None);
                 iterations += 1;
                 let mut err = self.error();
@@ -566,7 +583,8 @@ impl Robot {
     ///
     /// `start_measured` says that `ws.measure.positions` already hold the link ends of
     /// `problem.start` (a trajectory step that starts from the previous step's answer, whose
-    /// FK the previous measurement walked): they are used instead of walking the chain again.
+    /// FK the previous measurement walked): they are used (the buffers swapped, the
+    /// measurement rewrites all of its points) instead of walking the chain again.
     /// Both come from the same walk ([`Robot::positions_into`] and the measurement's), so the
     /// points are bit-identical.
     pub(crate) fn solve_backbone(
@@ -578,7 +596,8 @@ impl Robot {
         let bb = &mut ws.backbone;
         let total = bb.total;
         if start_measured {
-            bb.p.copy_from_slice(&ws.measure.positions);
+            // The measurement below rewrites every one of its points: swap, do not copy.
+            std::mem::swap(&mut bb.p, &mut ws.measure.positions);
         } else {
             self.positions_into(problem.start, &mut bb.p)?;
         }
@@ -614,7 +633,8 @@ impl Robot {
                 max_iter,
             })
         };
-        let best = if best_in_p { &bb.p } else { &bb.best };
+        // (The buffers may have swapped roles: the points are those of `bone`'s slices.)
+        let best = if best_in_p { bone.p } else { bone.best };
         for (t, w) in bb.projections.iter_mut().zip(best.windows(2)) {
             *t = (w[1] - w[0]).into();
         }
