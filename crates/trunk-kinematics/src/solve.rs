@@ -245,7 +245,8 @@ pub(crate) struct Outcome {
 pub(crate) struct Measure {
     /// Link ends `p_0 .. p_n` of the last measured angles.
     pub(crate) positions: Vec<Vec3>,
-    /// Global projections `T_1^0 .. T_n^0` of the last measured angles.
+    /// Global projections `T_1^0 .. T_n^0` of the last measured angles (only kept when a bend
+    /// limit or a goal direction needs them).
     projections: Vec<Vec3>,
     /// Whether any link has a bend limit.
     bends: bool,
@@ -425,7 +426,8 @@ impl Robot {
     }
 
     /// [`finish`](Robot::finish) into reusable buffers: one FK walk of `angles` that keeps the
-    /// link ends and projections in `m` (the next trajectory step starts from them), then only
+    /// link ends in `m` (the next trajectory step starts from them; the projections too when a
+    /// check reads them), then only
     /// the checks the robot and the problem need (bend limits, angle limits, obstacles), and
     /// the bounds of the reach only when the error alone does not decide the status.
     pub(crate) fn measure(
@@ -436,12 +438,18 @@ impl Robot {
         iterations: usize,
     ) -> Outcome {
         let n = self.len();
-        let (positions, projections) = (&mut m.positions, &mut m.projections);
-        positions[0] = Vec3::zeros();
-        let end = self.walk(angles, |i, _, _, projection, p| {
-            projections[i] = *projection;
-            positions[i + 1] = *p;
-        });
+        m.positions[0] = Vec3::zeros();
+        // The projections only for the checks that read them (one branch per call).
+        let end = if m.bends || problem.direction.is_some() {
+            let (positions, projections) = (&mut m.positions, &mut m.projections);
+            self.walk(angles, |i, _, _, projection, p| {
+                projections[i] = *projection;
+                positions[i + 1] = *p;
+            })
+        } else {
+            let positions = &mut m.positions[1..];
+            self.walk(angles, |i, _, _, _, p| positions[i] = *p)
+        };
         let links = self.links();
         let mut within_limits = true;
         if m.bends {
@@ -470,7 +478,14 @@ impl Robot {
                     .iter()
                     .any(|s| s.intersects_segment(&w[0], &w[1]))
             });
-        let mut error = crate::error::robust_norm(&(end - problem.goal));
+        let miss = end - problem.goal;
+        let miss2 = miss.norm_squared();
+        // The plain norm when its square neither overflows nor underflows, else scaled.
+        let mut error = if miss2 > 1e-290 && miss2 < 1e290 {
+            miss2.sqrt()
+        } else {
+            crate::error::robust_norm(&miss)
+        };
         let r_n = links[n - 1].length();
         if let Some(dir) = &problem.direction {
             let last = m.projections[n - 1];
