@@ -20,6 +20,9 @@
 //!   `--measurement-time 3`, throughput medians: solve_trajectory/6 266 k -> 391 k steps/s, /24
 //!   98-104 k -> 125-137 k, /100 23 k -> 29-33 k; solve_batch/6 362-464 k -> 536-580 k, /24
 //!   128-132 k -> 160-178 k, /100 25 k -> 25-30 k problems/s.
+//! - 2026-12-13, backbone-speed (FABRIK and measurement plumbing): callgrind, 12.4 k -> 11.3 k
+//!   instructions per warm-started six-link step (all but the geometric step and the FK walk:
+//!   2.9 k -> 1.8 k), 43.1 k -> 39.6 k for 24 links; criterion within the noise of a loaded host.
 
 use std::hint::black_box;
 
