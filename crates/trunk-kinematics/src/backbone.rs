@@ -75,12 +75,16 @@ fn unit_or(v: Vec3, fallback: &Vec3) -> Vec3 {
 }
 
 /// `r v / |v|`, or `r fallback()` when `v` is (numerically) zero: the unit vector along `v`
-/// scaled to the length `r`, with one division and the fallback only computed when needed.
+/// scaled to the length `r`, with one division and the fallback only computed when needed
+/// (and the unit vector first if `r / |v|` would overflow).
 #[inline(always)]
 fn scaled_or(v: Vec3, r: f64, fallback: impl FnOnce() -> Vec3) -> Vec3 {
     let n = v.norm();
-    if n > 1e-300 {
-        v * (r / n)
+    let k = r / n;
+    if n > 1e-300 && k <= f64::MAX {
+        v * k
+    } else if n > 1e-300 {
+        v * (1.0 / n) * r
     } else {
         fallback() * r
     }
@@ -453,9 +457,8 @@ impl Backbone<'_> {
         if !(d > 0.0 && d <= r1 + r2 && d >= (r1 - r2).abs()) {
             return None;
         }
-        let inv = 1.0 / d;
-        let e = to * inv;
-        let x = (d * d + r1 * r1 - r2 * r2) * (0.5 * inv);
+        let e = to / d;
+        let x = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
         let h = (r1 * r1 - x * x).max(0.0).sqrt();
         let v = self.p[k] - a;
         // The side of the old joint, scaled to the circle's radius `h`.
