@@ -666,6 +666,20 @@ mod tests {
     }
 
     #[test]
+    fn scaled_or_neither_overflows_nor_divides_by_zero() {
+        // |v| ~ 5e-160 (from subnormal squares, so only roughly): r / |v| overflows.
+        let v = Vec3::new(3e-160, 4e-160, 0.0);
+        let s = scaled_or(v, 1e150, Vec3::z);
+        assert!((s - Vec3::new(6e149, 8e149, 0.0)).norm() <= 1e147, "{s}");
+        assert_eq!(
+            scaled_or(Vec3::zeros(), 2.0, Vec3::x),
+            Vec3::new(2.0, 0.0, 0.0)
+        );
+        let s = scaled_or(Vec3::new(0.0, 3.0, 4.0), 10.0, Vec3::x);
+        assert!((s - Vec3::new(0.0, 6.0, 8.0)).norm() <= 1e-14, "{s}");
+    }
+
+    #[test]
     fn push_out_clears_the_sphere() {
         let s = [Sphere::new(Vec3::new(0.0, 0.0, 2.0), 0.5)];
         let a = Vec3::zeros();
