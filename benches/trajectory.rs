@@ -22,7 +22,7 @@
 //!   128-132 k -> 160-178 k, /100 25 k -> 25-30 k problems/s.
 //! - 2026-12-13, backbone-speed (FABRIK and measurement plumbing): callgrind, 12.4 k -> 11.3 k
 //!   instructions per warm-started six-link step (all but the geometric step and the FK walk:
-//!   2.9 k -> 1.8 k), 43.1 k -> 39.6 k for 24 links; criterion within the noise of a loaded host.
+//!   2.9 k -> 1.8 k), 43.1 k -> 39.8 k for 24 links; criterion within the noise of a loaded host.
 
 use std::hint::black_box;
 
