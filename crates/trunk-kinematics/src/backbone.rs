@@ -494,8 +494,8 @@ impl Backbone<'_> {
     /// The backbone iteration from the start points in `p` (`FREE`: no cones and no
     /// obstacles, see [`backward`](Self::backward)); `far` for a goal at or beyond full reach
     /// without a direction. Returns the iterations used and whether the best points seen are
-    /// the current ones in `p` (else they are in `best`): `best` is only written when an
-    /// iteration is about to leave the best points.
+    /// the current ones in `p` (else they are in `best`): the best points are only kept aside
+    /// when an iteration is about to leave them (see [`forward`](Self::forward)).
     #[inline(always)]
     fn run<const FREE: bool>(
         &mut self,
