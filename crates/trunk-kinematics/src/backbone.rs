@@ -48,6 +48,7 @@
 //! step, so that a step allocates nothing (and no iteration ever does).
 
 use crate::error::Result;
+use crate::fastmath;
 use crate::geometric::Policy;
 use crate::robot::{Robot, Vec3};
 use crate::solve::{Outcome, Problem, SolveWorkspace, Sphere};
@@ -66,11 +67,27 @@ fn perpendicular(a: &Vec3) -> Vec3 {
     a.cross(&helper).normalize()
 }
 
-/// `v / |v|`, or `fallback` when `v` is (numerically) zero.
+/// `v / |v|`, or `fallback` when `v` is (numerically) zero (one square root and one division).
 #[inline]
 fn unit_or(v: Vec3, fallback: &Vec3) -> Vec3 {
     let n = v.norm();
-    if n > 1e-300 { v / n } else { *fallback }
+    if n > 1e-300 { v * (1.0 / n) } else { *fallback }
+}
+
+/// `r v / |v|`, or `r fallback()` when `v` is (numerically) zero: the unit vector along `v`
+/// scaled to the length `r`, with one division and the fallback only computed when needed
+/// (and the unit vector first if `r / |v|` would overflow).
+#[inline(always)]
+fn scaled_or(v: Vec3, r: f64, fallback: impl FnOnce() -> Vec3) -> Vec3 {
+    let n = v.norm();
+    let k = r / n;
+    if n > 1e-300 && k <= f64::MAX {
+        v * k
+    } else if n > 1e-300 {
+        v * (1.0 / n) * r
+    } else {
+        fallback() * r
+    }
 }
 
 /// The unit vector at angle `acos(cos)` from the unit `axis`, in the half-plane of `u`.
@@ -153,6 +170,22 @@ fn push_out(a: &Vec3, mut u: Vec3, r: f64, spheres: &[Sphere], margin: f64) -> V
     u
 }
 
+/// The free backward pass over `p_0 .. p_m` (`m = lengths.len()`): `p_0` on the origin, then
+/// each link from the new `p_{i-1}` towards `aim(old p_i)`, re-scaled to its length `r_i`; a
+/// degenerate link takes the direction of the link before it (the base `z` axis for link 1).
+#[inline(always)]
+fn reach_out(p: &mut [Vec3], lengths: &[f64], aim: impl Fn(Vec3) -> Vec3) {
+    let mut a = Vec3::zeros();
+    p[0] = a;
+    let mut before = (Vec3::z(), 1.0);
+    for (q, &r) in p[1..].iter_mut().zip(lengths) {
+        let s = scaled_or(aim(*q) - a, r, || before.0 * (1.0 / before.1));
+        a += s;
+        *q = a;
+        before = (s, r);
+    }
+}
+
 /// The backbone solver's buffers, and the constants of the robot it needs, kept across
 /// solves of one robot (part of a [`SolveWorkspace`]).
 #[derive(Debug, Clone)]
@@ -216,11 +249,13 @@ struct Backbone<'a> {
 }
 
 impl Backbone<'_> {
+    #[inline(always)]
     fn n(&self) -> usize {
         self.lengths.len()
     }
 
     /// Index of the last point the free chain must bring onto `target()`.
+    #[inline(always)]
     fn m(&self) -> usize {
         if self.direction.is_some() {
             self.n() - 1
@@ -230,6 +265,7 @@ impl Backbone<'_> {
     }
 
     /// The point `p_m` must reach: the goal, or `goal - r_n direction`.
+    #[inline(always)]
     fn target(&self) -> Vec3 {
         match &self.direction {
             Some(d) => self.goal - d * self.lengths[self.n() - 1],
@@ -238,6 +274,7 @@ impl Backbone<'_> {
     }
 
     /// Error of the current points, measured like [`Robot::solve`] measures angles.
+    #[inline(always)]
     fn error(&self) -> f64 {
         let n = self.n();
         let mut e = (self.p[n] - self.goal).norm();
@@ -268,12 +305,29 @@ impl Backbone<'_> {
     }
 
     /// Backward reaching: from the base out, each link towards its old end (or `aim`).
-    fn backward(&mut self, aim: Option<&Vec3>) {
+    ///
+    /// `FREE`: no link has a cone and there are no obstacles (the caller branches once per
+    /// solve), so each link is only re-scaled to its length along the wanted direction.
+    #[inline(always)]
+    fn backward<const FREE: bool>(&mut self, aim: Option<Vec3>) {
         let n = self.n();
         self.p[0] = Vec3::zeros();
+        if FREE {
+            let last = self.m();
+            let p = &mut self.p[..=n];
+            let lengths = &self.lengths[..n];
+            match aim {
+                Some(g) => reach_out(&mut p[..=last], &lengths[..last], |_| g),
+                None => reach_out(&mut p[..=last], &lengths[..last], |q| q),
+            }
+            if let Some(d) = &self.direction {
+                p[n] = p[n - 1] + d * lengths[n - 1];
+            }
+            return;
+        }
         let mut prev = Vec3::z();
         for i in 1..=n {
-            let wanted = match (&self.direction, aim) {
+            let wanted = match (&self.direction, &aim) {
                 (Some(d), _) if i == n => *d,
                 (_, Some(g)) => unit_or(g - self.p[i - 1], &prev),
                 _ => unit_or(self.p[i] - self.p[i - 1], &prev),
@@ -282,10 +336,49 @@ impl Backbone<'_> {
         }
     }
 
-    /// Forward reaching: the end on the goal, then towards the base.
-    fn forward(&mut self) {
+    /// Forward reaching: the end on the goal, then towards the base (`FREE` as for
+    /// [`backward`](Self::backward)). With `keep`, the current points are kept in `best` (the
+    /// best seen): copied there first, or, when `FREE`, left where they are with the new points
+    /// written into the other buffer (the two buffers swap roles: no copy).
+    #[inline(always)]
+    fn forward<const FREE: bool>(&mut self, keep: bool) {
         let n = self.n();
         let m = self.m();
+        if FREE {
+            if keep {
+                std::mem::swap(&mut self.p, &mut self.best);
+            }
+            let p = &mut *self.p;
+            p[n] = self.goal;
+            if let Some(d) = &self.direction {
+                p[n - 1] = self.goal - d * self.lengths[n - 1];
+            }
+            // Links m, m-1, .. 1 from the fixed end `b` towards their old starts; a degenerate
+            // link takes the direction of the link after it (`z` after the last one).
+            let mut b = p[m];
+            let mut after = (self.direction.unwrap_or_else(Vec3::z), 1.0);
+            let lengths = self.lengths[..m].iter().rev();
+            if keep {
+                let old = &self.best[..m];
+                for ((q, &o), &r) in p[..m].iter_mut().zip(old).rev().zip(lengths) {
+                    let s = scaled_or(b - o, r, || after.0 * (1.0 / after.1));
+                    b -= s;
+                    *q = b;
+                    after = (s, r);
+                }
+            } else {
+                for (q, &r) in p[..m].iter_mut().rev().zip(lengths) {
+                    let s = scaled_or(b - *q, r, || after.0 * (1.0 / after.1));
+                    b -= s;
+                    *q = b;
+                    after = (s, r);
+                }
+            }
+            return;
+        }
+        if keep {
+            self.best.copy_from_slice(self.p);
+        }
         self.p[n] = self.goal;
         let mut next: Option<Vec3> = self.direction;
         if let Some(d) = &self.direction {
@@ -333,14 +426,15 @@ impl Backbone<'_> {
     /// re-solving one pair of consecutive links in closed form and translating everything after
     /// the pair. Pairs are tried from the end towards the base; the first that is feasible,
     /// keeps the constraints and lowers the error is kept. Returns the new error.
-    fn close(&mut self, err: f64) -> f64 {
+    #[inline(always)]
+    fn close<const FREE: bool>(&mut self, err: f64) -> f64 {
         let m = self.m();
         if m < 2 {
             return err;
         }
         let delta = self.target() - self.p[m];
         for k in (1..m).rev() {
-            if let Some(new) = self.close_pair(k, &delta, err) {
+            if let Some(new) = self.close_pair::<FREE>(k, &delta, err) {
                 return new;
             }
         }
@@ -351,7 +445,9 @@ impl Backbone<'_> {
     /// points at distance `r_k` from `p_{k-1}` and `r_{k+1}` from the new end, its point nearest
     /// the current `p_k`; links after the pair keep their directions (they are translated), so
     /// only the bends at joints `k .. k+2` change.
-    fn close_pair(&mut self, k: usize, delta: &Vec3, err: f64) -> Option<f64> {
+    /// (With `FREE`, no constraint to check.)
+    #[inline(always)]
+    fn close_pair<const FREE: bool>(&mut self, k: usize, delta: &Vec3, err: f64) -> Option<f64> {
         let n = self.n();
         let a = self.p[k - 1];
         let (r1, r2) = (self.lengths[k - 1], self.lengths[k]);
@@ -365,11 +461,14 @@ impl Backbone<'_> {
         let x = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
         let h = (r1 * r1 - x * x).max(0.0).sqrt();
         let v = self.p[k] - a;
-        let side = unit_or(v - e * v.dot(&e), &perpendicular(&e));
+        // The side of the old joint, scaled to the circle's radius `h`.
+        let side = scaled_or(v - e * v.dot(&e), h, || perpendicular(&e));
         let saved = (self.p[k], self.p[k + 1]);
-        let joint = a + unit_or(e * x + side * h, &e) * r1;
+        // `x^2 + h^2 = r1^2` and `(d - x)^2 + h^2 = r2^2`: the joint is at distance `r1` from
+        // `a` and `r2` from `t` to rounding, with no normalisation (and the pair ends on `t`).
+        let joint = a + (e * x + side);
         self.p[k] = joint;
-        self.p[k + 1] = joint + unit_or(t - joint, &e) * r2;
+        self.p[k + 1] = t;
         let shift = self.p[k + 1] - saved.1;
         for q in &mut self.p[k + 2..] {
             *q += shift;
@@ -379,7 +478,7 @@ impl Backbone<'_> {
         } else {
             n
         };
-        let ok = (k..=last).all(|i| self.link_ok(i));
+        let ok = FREE || (k..=last).all(|i| self.link_ok(i));
         let new = self.error();
         if ok && new < err {
             Some(new)
@@ -392,14 +491,62 @@ impl Backbone<'_> {
         }
     }
 
+    /// The backbone iteration from the start points in `p` (`FREE`: no cones and no
+    /// obstacles, see [`backward`](Self::backward)); `far` for a goal at or beyond full reach
+    /// without a direction. Returns the iterations used and whether the best points seen are
+    /// the current ones in `p` (else they are in `best`): the best points are only kept aside
+    /// when an iteration is about to leave them (see [`forward`](Self::forward)).
+    #[inline(always)]
+    fn run<const FREE: bool>(
+        &mut self,
+        far: bool,
+        total: f64,
+        inner_tol: f64,
+        max_iter: usize,
+    ) -> (usize, bool) {
+        if far {
+            self.backward::<FREE>(Some(self.goal));
+        } else {
+            self.unbend_collinear(total);
+        }
+        let mut best = self.error();
+        let mut best_in_p = true;
+        let mut iterations = 0;
+        if !far || !FREE {
+            let mut stall = 0;
+            while iterations < max_iter && best > inner_tol && stall < STALL_LIMIT {
+                self.forward::<FREE>(best_in_p);
+                best_in_p = false;
+                self.backward::<FREE>(None);
+                iterations += 1;
+                let mut err = self.error();
+                if err > inner_tol {
+                    err = self.close::<FREE>(err);
+                }
+                if err < best * (1.0 - 1e-6) {
+                    stall = 0;
+                } else {
+                    stall += 1;
+                }
+                if err < best {
+                    best = err;
+                    best_in_p = true;
+                }
+            }
+        }
+        (iterations, best_in_p)
+    }
+
     /// Bend a chain that lies on the line from the base through the goal (zig-zag of 1% of
     /// each link perpendicular to it), which FABRIK could never leave.
+    #[inline(always)]
     fn unbend_collinear(&mut self, scale: f64) {
         let n = self.n();
-        let axis = unit_or(self.goal, &unit_or(self.p[n], &Vec3::z()));
+        let axis = scaled_or(self.goal, 1.0, || unit_or(self.p[n], &Vec3::z()));
         let off = |q: &Vec3| (q - axis * q.dot(&axis)).norm();
+        // (`p_0` is the origin; the first link usually decides.)
         let collinear =
-            off(&self.goal) <= 1e-9 * scale && self.p.iter().all(|q| off(q) <= 1e-9 * scale);
+            self.p[1..].iter().all(|q| off(q) <= 1e-9 * scale) && off(&self.goal) <= 1e-9 * scale;
         if !collinear {
             return;
         }
@@ -411,6 +558,27 @@ impl Backbone<'_> {
     }
 }
 
+/// [`Backbone::run`] as work for [`fastmath::dispatch`], so that it is also compiled for CPUs
+/// with AVX2 (everything it calls is `#[inline(always)]`, bar the cold fallbacks): the
+/// three-operand encoding saves the register copies of the baseline target. It uses no fused
+/// operations, so both clones compute the same points bit for bit.
+struct Iterate<'s, 'a, const FREE: bool> {
+    bone: &'s mut Backbone<'a>,
+    far: bool,
+    total: f64,
+    inner_tol: f64,
+    max_iter: usize,
+}
+
+impl<const FREE: bool> fastmath::Kernel for Iterate<'_, '_, FREE> {
+    type Output = (usize, bool);
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> (usize, bool) {
+        self.bone
+            .run::<FREE>(self.far, self.total, self.inner_tol, self.max_iter)
+    }
+}
+
 impl Robot {
     /// The geometric method of [`Robot::solve`]: backbone points, then one geometric step, then
     /// the measurement. The result is left in `ws.step` (angles and corrections), the link ends
@@ -418,7 +586,8 @@ impl Robot {
     ///
     /// `start_measured` says that `ws.measure.positions` already hold the link ends of
     /// `problem.start` (a trajectory step that starts from the previous step's answer, whose
-    /// FK the previous measurement walked): they are used instead of walking the chain again.
+    /// FK the previous measurement walked): they are used (the buffers swapped, the
+    /// measurement rewrites all of its points) instead of walking the chain again.
     /// Both come from the same walk ([`Robot::positions_into`] and the measurement's), so the
     /// points are bit-identical.
     pub(crate) fn solve_backbone(
@@ -430,7 +599,8 @@ impl Robot {
         let bb = &mut ws.backbone;
         let total = bb.total;
         if start_measured {
-            bb.p.copy_from_slice(&ws.measure.positions);
+            // The measurement below rewrites every one of its points: swap, do not copy.
+            std::mem::swap(&mut bb.p, &mut ws.measure.positions);
         } else {
             self.positions_into(problem.start, &mut bb.p)?;
         }
@@ -444,41 +614,31 @@ impl Robot {
             obstacles: problem.obstacles,
             margin: 1e-10 * total,
         };
-        let constrained = bb.any_cone || !bone.obstacles.is_empty();
         // Stop a little inside the tolerance: the geometric step and FK add rounding.
         let inner_tol = 0.1 * problem.tol;
-        let mut iterations = 0;
         let far = problem.direction.is_none() && problem.goal.norm() >= total - 0.5 * problem.tol;
-        if far {
-            bone.backward(Some(&problem.goal));
+        // One branch per solve: without cones and obstacles the passes only re-scale links.
+        let max_iter = problem.max_iter;
+        let (iterations, best_in_p) = if bb.any_cone || !problem.obstacles.is_empty() {
+            fastmath::dispatch(Iterate::<false> {
+                bone: &mut bone,
+                far,
+                total,
+                inner_tol,
+                max_iter,
+            })
         } else {
-            bone.unbend_collinear(total);
-        }
-        let mut err = bone.error();
-        bone.best.copy_from_slice(bone.p);
-        let mut best = err;
-        if !far || constrained {
-            let mut stall = 0;
-            while iterations < problem.max_iter && best > inner_tol && stall < STALL_LIMIT {
-                bone.forward();
-                bone.backward(None);
-                iterations += 1;
-                err = bone.error();
-                if err > inner_tol {
-                    err = bone.close(err);
-                }
-                if err < best * (1.0 - 1e-6) {
-                    stall = 0;
-                } else {
-                    stall += 1;
-                }
-                if err < best {
-                    best = err;
-                    bone.best.copy_from_slice(bone.p);
-                }
-            }
-        }
-        for (t, w) in bb.projections.iter_mut().zip(bb.best.windows(2)) {
+            fastmath::dispatch(Iterate::<true> {
+                bone: &mut bone,
+                far,
+                total,
+                inner_tol,
+                max_iter,
+            })
+        };
+        // (The buffers may have swapped roles: the points are those of `bone`'s slices.)
+        let best = if best_in_p { bone.p } else { bone.best };
+        for (t, w) in bb.projections.iter_mut().zip(best.windows(2)) {
             *t = (w[1] - w[0]).into();
         }
         self.correct_into(problem.start, &bb.projections, bb.policy, &mut ws.step)?;
@@ -503,6 +663,20 @@ mod tests {
         // Opposite direction: any boundary direction, still on the cone.
         let p = c.project(-axis, &axis);
         assert!((p.dot(&axis).acos() - 0.3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn scaled_or_neither_overflows_nor_divides_by_zero() {
+        // |v| ~ 5e-160 (from subnormal squares, so only roughly): r / |v| overflows.
+        let v = Vec3::new(3e-160, 4e-160, 0.0);
+        let s = scaled_or(v, 1e150, Vec3::z);
+        assert!((s - Vec3::new(6e149, 8e149, 0.0)).norm() <= 1e147, "{s}");
+        assert_eq!(
+            scaled_or(Vec3::zeros(), 2.0, Vec3::x),
+            Vec3::new(2.0, 0.0, 0.0)
+        );
+        let s = scaled_or(Vec3::new(0.0, 3.0, 4.0), 10.0, Vec3::x);
+        assert!((s - Vec3::new(0.0, 6.0, 8.0)).norm() <= 1e-14, "{s}");
     }
 
     #[test]
