@@ -254,6 +254,133 @@ pub(crate) fn sin_cos_into<const FMA: bool>(x: &[f64], s: &mut [f64], c: &mut [f
     }
 }
 
+/// [`sin_cos_into`]'s parts for a caller that lays out its own lanes (the FK walk): whether
+/// every value of `x` is in the fast path's range (`|v| < LIMIT`, so also finite), checked
+/// four lanes at a time.
+#[inline(always)]
+pub(crate) fn all_below_limit<const FMA: bool>(x: &[f64]) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if FMA && x.len() >= 4 {
+        use std::arch::x86_64::*;
+        // SAFETY: `FMA` is only true inside `run_avx2_fma` (see `fma4`); every load is of
+        // four values inside `x`.
+        unsafe {
+            // (No closure: it would not be compiled with the clone's features.) `|v|` as the
+            // bits of `v` without the sign; NaN compares false.
+            let abs = _mm256_set1_pd(f64::from_bits(!(1 << 63)));
+            let limit = _mm256_set1_pd(LIMIT);
+            // The last four values first, overlapping the last whole chunk (no copy of the rest).
+            let v = _mm256_and_pd(_mm256_loadu_pd(x.as_ptr().add(x.len() - 4)), abs);
+            let mut ok = _mm256_cmp_pd::<_CMP_LT_OQ>(v, limit);
+            let mut at = 0;
+            while at + 4 < x.len() {
+                let v = _mm256_and_pd(_mm256_loadu_pd(x.as_ptr().add(at)), abs);
+                ok = _mm256_and_pd(ok, _mm256_cmp_pd::<_CMP_LT_OQ>(v, limit));
+                at += 4;
+            }
+            return _mm256_movemask_pd(ok) == 0b1111;
+        }
+    }
+    x.iter().fold(true, |ok, v| ok & (v.abs() < LIMIT))
+}
+
+/// The sines and cosines of `L` times four lanes, as [`sin_cos_into`] computes them, for
+/// `|x| < LIMIT` only (see [`all_below_limit`]; other lanes need [`sin_cos_beyond_limit`]).
+#[inline(always)]
+pub(crate) fn sin_cos4<const FMA: bool, const L: usize>(x: [F4; L]) -> ([F4; L], [F4; L]) {
+    #[cfg(target_arch = "x86_64")]
+    if FMA {
+        // SAFETY: `FMA` is only true inside `run_avx2_fma` (see `fma4`).
+        return unsafe { kernel4n_avx2(x) };
+    }
+    let (mut s, mut c) = ([[0.0; 4]; L], [[0.0; 4]; L]);
+    for ((s, c), x) in s.iter_mut().zip(&mut c).zip(x) {
+        (*s, *c) = kernel4::<FMA>(x);
+    }
+    (s, c)
+}
+
+/// [`kernel4_avx2`] on `L` registers at once, step by step (each constant loaded once for
+/// all of them, and `L` independent chains for the CPU to overlap); the same operations.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+#[allow(clippy::needless_range_loop)] // the registers of several arrays in lockstep
+fn kernel4n_avx2<const L: usize>(x: [F4; L]) -> ([F4; L], [F4; L]) {
+    use std::arch::x86_64::*;
+    // (Loops over the registers, no closures: every loop is unrolled, every value a register.)
+    let zero = _mm256_setzero_pd();
+    let (mut xv, mut t, mut y, mut z) = ([zero; L], [zero; L], [zero; L], [zero; L]);
+    for l in 0..L {
+        xv[l] = unsafe { _mm256_loadu_pd(x[l].as_ptr()) };
+    }
+    let (inv_pio2, to_int) = (_mm256_set1_pd(INV_PIO2), _mm256_set1_pd(TO_INT));
+    let (pio2_a, pio2_b, pio2_c) = (
+        _mm256_set1_pd(PIO2_A),
+        _mm256_set1_pd(PIO2_B),
+        _mm256_set1_pd(PIO2_C),
+    );
+    for l in 0..L {
+        t[l] = _mm256_fmadd_pd(xv[l], inv_pio2, to_int);
+        let n = _mm256_sub_pd(t[l], to_int);
+        let r = _mm256_fnmadd_pd(n, pio2_a, xv[l]);
+        let r = _mm256_fnmadd_pd(n, pio2_b, r);
+        y[l] = _mm256_fnmadd_pd(n, pio2_c, r);
+        z[l] = _mm256_mul_pd(y[l], y[l]);
+    }
+    let (mut ps, mut pc) = ([_mm256_set1_pd(S6); L], [_mm256_set1_pd(C6); L]);
+    for (sk, ck) in [(S5, C5), (S4, C4), (S3, C3), (S2, C2), (S1, C1)] {
+        let (sk, ck) = (_mm256_set1_pd(sk), _mm256_set1_pd(ck));
+        for l in 0..L {
+            ps[l] = _mm256_fmadd_pd(ps[l], z[l], sk);
+            pc[l] = _mm256_fmadd_pd(pc[l], z[l], ck);
+        }
+    }
+    let (half, one) = (_mm256_set1_pd(0.5), _mm256_set1_pd(1.0));
+    let (one_i, two_i) = (_mm256_set1_epi64x(1), _mm256_set1_epi64x(2));
+    let (mut so, mut co) = ([[0.0; 4]; L], [[0.0; 4]; L]);
+    for l in 0..L {
+        let sv = _mm256_fmadd_pd(_mm256_mul_pd(z[l], y[l]), ps[l], y[l]);
+        let cv = _mm256_fmadd_pd(
+            _mm256_mul_pd(z[l], z[l]),
+            pc[l],
+            _mm256_fnmadd_pd(half, z[l], one),
+        );
+        // quadrant(): the low bits of `t`'s mantissa are n mod 4.
+        let q = _mm256_castpd_si256(t[l]);
+        let swap = _mm256_castsi256_pd(_mm256_sub_epi64(
+            _mm256_setzero_si256(),
+            _mm256_and_si256(q, one_i),
+        ));
+        let sin = _mm256_blendv_pd(sv, cv, swap);
+        let cos = _mm256_blendv_pd(cv, sv, swap);
+        let sin_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(q, two_i));
+        let cos_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(_mm256_add_epi64(q, one_i), two_i));
+        unsafe {
+            _mm256_storeu_pd(
+                so[l].as_mut_ptr(),
+                _mm256_xor_pd(sin, _mm256_castsi256_pd(sin_sign)),
+            );
+            _mm256_storeu_pd(
+                co[l].as_mut_ptr(),
+                _mm256_xor_pd(cos, _mm256_castsi256_pd(cos_sign)),
+            );
+        }
+    }
+    (so, co)
+}
+
+/// [`sin_cos_into`]'s library path: the values of `x` with `|v| >= LIMIT` (or NaN) overwrite
+/// their sine and cosine in `s` and `c` with `f64::sin_cos`'s.
+#[cold]
+pub(crate) fn sin_cos_beyond_limit(x: &[f64], s: &mut [f64], c: &mut [f64]) {
+    for ((x, s), c) in x.iter().zip(s).zip(c) {
+        if x.abs().partial_cmp(&LIMIT) != Some(std::cmp::Ordering::Less) {
+            (*s, *c) = x.sin_cos();
+        }
+    }
+}
+
 /// Four `f64` lanes: one AVX register in the FMA clone, plain arrays elsewhere.
 pub(crate) type F4 = [f64; 4];
 

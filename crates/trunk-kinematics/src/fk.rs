@@ -5,7 +5,9 @@
 //! projection is `T_i^0 = p_i - p_{i-1}`, the end effector is `p_n`.
 
 use crate::error::Result;
-use crate::fastmath::{F4, Kernel, add4, dispatch, fma4, mul4, sin_cos_into};
+use crate::fastmath::{
+    F4, Kernel, add4, all_below_limit, dispatch, fma4, mul4, sin_cos_beyond_limit, sin_cos4,
+};
 use crate::robot::{Action, Link, Robot, Vec3};
 use crate::rotation::{Mat3, rpy_from};
 
@@ -176,15 +178,91 @@ impl Frame {
         }
     }
 
-    /// The orientation as a matrix.
+    /// The xyz walk: whole groups of links, then the rest as a group of its size (each size
+    /// its own code, so that every length and index is a constant).
     #[inline(always)]
-    fn mat3(&self) -> Mat3 {
-        let c = &self.cols;
-        Mat3::new(
-            c[0][0], c[1][0], c[2][0], c[0][1], c[1][1], c[2][1], c[0][2], c[1][2], c[2][2],
-        )
+    fn groups<const FMA: bool, const SMALL: bool>(
+        &mut self,
+        angles: &[[f64; 3]],
+        links: &[Link],
+        visit: &mut impl FnMut(usize, &Mat3, &Columns, F4, F4),
+    ) {
+        let n = links.len().min(angles.len());
+        let mut start = 0;
+        while start + GROUP <= n {
+            self.group::<FMA, SMALL, GROUP, 3>(start, angles, links, visit);
+            start += GROUP;
+        }
+        match n - start {
+            1 => self.group::<FMA, SMALL, 1, 1>(start, angles, links, visit),
+            2 => self.group::<FMA, SMALL, 2, 2>(start, angles, links, visit),
+            3 => self.group::<FMA, SMALL, 3, 3>(start, angles, links, visit),
+            _ => {}
+        }
+    }
+
+    /// Links `start .. start + M` (`M <= GROUP`) of an xyz walk: their sines and cosines in
+    /// `L = ceil(3 M / 4)` vectorised lanes (with `SMALL`, every angle known to be in the fast
+    /// range; else the library's for those that are not, as `sin_cos_into`), then the chain.
+    #[inline(always)]
+    fn group<const FMA: bool, const SMALL: bool, const M: usize, const L: usize>(
+        &mut self,
+        start: usize,
+        angles: &[[f64; 3]],
+        links: &[Link],
+        visit: &mut impl FnMut(usize, &Mat3, &Columns, F4, F4),
+    ) {
+        let x = angles[start..start + M].as_flattened();
+        let links = &links[start..start + M];
+        let mut padded = [0.0; 3 * GROUP];
+        padded[..3 * M].copy_from_slice(x);
+        let mut lanes = [[0.0; 4]; L];
+        for (l, lane) in lanes.iter_mut().enumerate() {
+            *lane = padded[4 * l..4 * l + 4].try_into().expect("four lanes");
+        }
+        let (ls, lc) = sin_cos4::<FMA, L>(lanes);
+        let (mut s, mut c) = ([0.0; 3 * GROUP], [0.0; 3 * GROUP]);
+        s[..4 * L].copy_from_slice(ls.as_flattened());
+        c[..4 * L].copy_from_slice(lc.as_flattened());
+        if !SMALL {
+            sin_cos_beyond_limit(x, &mut s, &mut c);
+        }
+        // Written out link by link, so that every index is a constant and the sines and
+        // cosines stay in registers.
+        self.link::<FMA>(start, 0, links, &s, &c, visit);
+        self.link::<FMA>(start, 1, links, &s, &c, visit);
+        self.link::<FMA>(start, 2, links, &s, &c, visit);
+        self.link::<FMA>(start, 3, links, &s, &c, visit);
+    }
+
+    /// Link `start + k` of [`Frame::group`] (nothing if the group has no link `k`).
+    #[inline(always)]
+    fn link<const FMA: bool>(
+        &mut self,
+        start: usize,
+        k: usize,
+        links: &[Link],
+        s: &[f64; 3 * GROUP],
+        c: &[f64; 3 * GROUP],
+        visit: &mut impl FnMut(usize, &Mat3, &Columns, F4, F4),
+    ) {
+        let Some(link) = links.get(k) else { return };
+        let (sk, ck) = (
+            [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
+            [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
+        );
+        self.turn::<FMA>(link.action(), sk, ck);
+        let projection = self.travel::<FMA>(link);
+        // The local rotation only for visits that read it (else it is dead code).
+        let r = link.action().orient(&rpy_from(sk, ck));
+        visit(start + k, &r, &self.cols, projection, self.position);
     }
 }
+
+/// A rotation as its columns in the walk's lanes (the fourth lane zero). A walk hands its visit
+/// for link `i` the local rotation `R_i^{i-1}`, the columns of `R_i^0`, and `T_i^0` and `p_i`
+/// in lanes.
+type Columns = [F4; 3];
 
 /// [`Robot::walk`] as work for [`dispatch`].
 /// With `CHECK`, the walk also says whether every angle was finite.
@@ -194,7 +272,7 @@ struct Walk<'a, V, const CHECK: bool = false> {
     visit: V,
 }
 
-impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3), const CHECK: bool> Kernel for Walk<'_, V, CHECK> {
+impl<V: FnMut(usize, &Mat3, &Columns, F4, F4), const CHECK: bool> Kernel for Walk<'_, V, CHECK> {
     /// `p_n` in four lanes (returned whole from the clone, so that the compiler keeps the
     /// position, and the column it adds, in whole registers instead of splitting them in a
     /// pair and a scalar, which put a shuffle on the chain of frames), and whether every angle
@@ -205,6 +283,33 @@ impl<V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3), const CHECK: bool> Kernel for 
         self.robot.walk_in::<FMA, CHECK>(self.angles, self.visit)
     }
 }
+
+/// A matrix from its columns in lanes.
+#[inline(always)]
+fn mat3(c: &Columns) -> Mat3 {
+    Mat3::new(
+        c[0][0], c[1][0], c[2][0], c[0][1], c[1][1], c[2][1], c[0][2], c[1][2], c[2][2],
+    )
+}
+
+/// `m = mat3(c)` in three stores of whole columns (each overwriting the lane the one before
+/// wrote past its column; the last one only three lanes).
+#[inline(always)]
+fn store_mat3(m: &mut Mat3, c: &Columns) {
+    let m = m.as_mut_slice();
+    m[0..4].copy_from_slice(&c[0]);
+    m[3..7].copy_from_slice(&c[1]);
+    m[6..9].copy_from_slice(&c[2][..3]);
+}
+
+/// `v = vec3(lanes)`.
+#[inline(always)]
+fn store_vec3(v: &mut Vec3, lanes: F4) {
+    v.as_mut_slice().copy_from_slice(&lanes[..3]);
+}
+
+/// Links per group of the xyz walk: their twelve angles are three lanes of four.
+const GROUP: usize = 4;
 
 impl Robot {
     /// Forward kinematics for activation angles `(tx, ty, tz)` per joint (radians).
@@ -242,76 +347,54 @@ impl Robot {
     /// `angles` must have one finite row per link. Every FK entry point goes through here; it
     /// runs in the clone [`dispatch`] picks for the CPU (AVX2 + FMA where available).
     #[inline]
-    pub(crate) fn walk<V>(&self, angles: &[[f64; 3]], visit: V) -> Vec3
+    pub(crate) fn walk<V>(&self, angles: &[[f64; 3]], mut visit: V) -> Vec3
     where
         V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
     {
         vec3(
-            dispatch(Walk::<V> {
+            dispatch(Walk::<_> {
                 robot: self,
                 angles,
-                visit,
+                visit: |i: usize, r: &Mat3, f: &Columns, t: F4, p: F4| {
+                    visit(i, r, &mat3(f), &vec3(t), &vec3(p))
+                },
             })
             .0,
         )
     }
 
-    /// [`Robot::walk`] in one clone: the sines and cosines of up to `BLOCK` links at a time in
-    /// one vectorised pass, then the chain `M_i^0 = M_{i-1}^0 M_i^{i-1}` link by link.
-    /// With `CHECK` it first checks that every angle is finite and, if one is not, returns
-    /// `false` without a visit.
+    /// [`Robot::walk`] in one clone: for the xyz order the sines and cosines of [`GROUP`] links
+    /// at a time in three vectorised lanes, then the chain `M_i^0 = M_{i-1}^0 M_i^{i-1}` link
+    /// by link. With `CHECK` it first checks that every angle is finite and, if one is not,
+    /// returns `false` without a visit.
     #[inline(always)]
     fn walk_in<const FMA: bool, const CHECK: bool>(
         &self,
         angles: &[[f64; 3]],
-        mut visit: impl FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
+        mut visit: impl FnMut(usize, &Mat3, &Columns, F4, F4),
     ) -> (F4, bool) {
         let n = self.len().min(angles.len());
+        let (angles, links) = (&angles[..n], &self.links()[..n]);
         // (No closures with arithmetic here: they need not be inlined into the clone.)
         let mut frame = Frame::IDENTITY;
-        if CHECK && !all_finite::<FMA>(angles[..n].as_flattened()) {
+        // One pass for the common case: every angle in the fast sine's range (so finite too).
+        let small = all_below_limit::<FMA>(angles.as_flattened());
+        if CHECK && !small && !all_finite::<FMA>(angles.as_flattened()) {
             return (frame.position, false);
         }
         if self.order().is_xyz() {
-            // The same pass as the geometric step's `OldRotations`, written out: building the
-            // block of rotations first and then walking it costs a fifth more (stores and loads
-            // of each matrix).
-            const BLOCK: usize = 16;
-            let (mut s, mut c) = ([0.0; 3 * BLOCK], [0.0; 3 * BLOCK]);
-            for start in (0..n).step_by(BLOCK) {
-                let m = BLOCK.min(n - start);
-                sin_cos_into::<FMA>(angles[start..start + m].as_flattened(), &mut s, &mut c);
-                for k in 0..m {
-                    let i = start + k;
-                    let link = &self.links()[i];
-                    let (sk, ck) = (
-                        [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
-                        [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
-                    );
-                    frame.turn::<FMA>(link.action(), sk, ck);
-                    let projection = frame.travel::<FMA>(link);
-                    // The local rotation only for visits that read it (else it is dead code).
-                    let r = link.action().orient(&rpy_from(sk, ck));
-                    visit(
-                        i,
-                        &r,
-                        &frame.mat3(),
-                        &vec3(projection),
-                        &vec3(frame.position),
-                    );
-                }
+            // (The rare library path its own code, so that the common one has no call to
+            // spill registers around.)
+            if small {
+                frame.groups::<FMA, true>(angles, links, &mut visit);
+            } else {
+                frame.groups::<FMA, false>(angles, links, &mut visit);
             }
         } else {
-            for (i, t) in angles[..n].iter().enumerate() {
+            for (i, t) in angles.iter().enumerate() {
                 let r = self.local_rotation(i, t);
-                let projection = frame.advance::<FMA>(&self.links()[i], &r);
-                visit(
-                    i,
-                    &r,
-                    &frame.mat3(),
-                    &vec3(projection),
-                    &vec3(frame.position),
-                );
+                let projection = frame.advance::<FMA>(&links[i], &r);
+                visit(i, &r, &frame.cols, projection, frame.position);
             }
         }
         (frame.position, true)
@@ -324,20 +407,23 @@ impl Robot {
     /// The walk into `pose`; with `CHECK`, `false` (and `pose` untouched) for a non-finite angle.
     #[inline]
     fn fk_walk<const CHECK: bool>(&self, angles: &[[f64; 3]], pose: &mut Pose) -> bool {
-        // Slices of the walk's length, so that the visit's indexing needs no bounds checks.
+        // Slices of the walk's length (a pose with fields of other lengths panics here, as
+        // before any write), visited as rows in the walk's order: one bound check per link.
         let n = self.len().min(angles.len());
-        let local = &mut pose.local[..n];
-        let rotations = &mut pose.rotations[..n];
-        let projections = &mut pose.projections[..n];
-        let positions = &mut pose.positions[1..n + 1];
+        let mut rows = (pose.local[..n].iter_mut())
+            .zip(&mut pose.rotations[..n])
+            .zip(&mut pose.projections[..n])
+            .zip(&mut pose.positions[1..n + 1]);
         let (_, finite) = dispatch(Walk::<_, CHECK> {
             robot: self,
             angles,
-            visit: |i: usize, r: &Mat3, frame: &Mat3, projection: &Vec3, p: &Vec3| {
-                local[i] = *r;
-                rotations[i] = *frame;
-                projections[i] = *projection;
-                positions[i] = *p;
+            visit: |_: usize, r: &Mat3, frame: &Columns, projection: F4, p: F4| {
+                if let Some((((local, rotation), t), position)) = rows.next() {
+                    *local = *r;
+                    store_mat3(rotation, frame);
+                    store_vec3(t, projection);
+                    store_vec3(position, p);
+                }
             },
         });
         if finite {
@@ -353,7 +439,7 @@ impl Robot {
             let (end, finite) = dispatch(Walk::<_, true> {
                 robot: self,
                 angles,
-                visit: |_: usize, _: &Mat3, _: &Mat3, _: &Vec3, _: &Vec3| {},
+                visit: |_: usize, _: &Mat3, _: &Columns, _: F4, _: F4| {},
             });
             if finite {
                 return Ok(vec3(end));
@@ -371,7 +457,9 @@ impl Robot {
             let (_, finite) = dispatch(Walk::<_, true> {
                 robot: self,
                 angles,
-                visit: |i: usize, _: &Mat3, _: &Mat3, _: &Vec3, p: &Vec3| out[i + 1] = *p,
+                visit: |i: usize, _: &Mat3, _: &Columns, _: F4, p: F4| {
+                    store_vec3(&mut out[i + 1], p)
+                },
             });
             if finite {
                 out[0] = Vec3::zeros();
@@ -435,11 +523,11 @@ mod tests {
                 Walk::<_, false> {
                     robot: &robot,
                     angles: &angles,
-                    visit: |i: usize, r: &Mat3, f: &Mat3, t: &Vec3, p: &Vec3| {
+                    visit: |i: usize, r: &Mat3, f: &Columns, t: F4, p: F4| {
                         plain.local[i] = *r;
-                        plain.rotations[i] = *f;
-                        plain.projections[i] = *t;
-                        plain.positions[i + 1] = *p;
+                        plain.rotations[i] = mat3(f);
+                        plain.projections[i] = vec3(t);
+                        plain.positions[i + 1] = vec3(p);
                     },
                 }
                 .run::<false>();
@@ -520,6 +608,68 @@ mod tests {
             let robot = Robot::straight(&[1.0, 2.0], Action::Direct).unwrap();
             assert!(robot.end_effector(&[[0.0; 3]]).is_err());
             assert!(robot.end_effector(&[[0.0; 3]; 3]).is_err());
+        }
+    }
+
+    /// The walk's pieces of `sin_cos_into`: `all_below_limit` for every length and special
+    /// value, `sin_cos4` (with `sin_cos_beyond_limit`) bit for bit `sin_cos_into`, in both
+    /// clones.
+    #[test]
+    fn walk_sin_cos_is_sin_cos_into() {
+        use crate::fastmath::{all_below_limit, sin_cos_beyond_limit, sin_cos_into, sin_cos4};
+        struct Check(Vec<f64>);
+        impl Kernel for Check {
+            type Output = ();
+            fn run<const FMA: bool>(self) {
+                let x = self.0;
+                let below = x.iter().all(|v| v.abs() < 1.0e6);
+                assert_eq!(all_below_limit::<FMA>(&x), below, "{x:?}");
+                let mut lanes = [[0.0; 4]; 3];
+                lanes.as_flattened_mut()[..x.len().min(12)].copy_from_slice(&x[..x.len().min(12)]);
+                let (mut s, mut c) = sin_cos4::<FMA, 3>(lanes);
+                let (s, c) = (s.as_flattened_mut(), c.as_flattened_mut());
+                sin_cos_beyond_limit(lanes.as_flattened(), s, c);
+                let (mut s2, mut c2) = ([0.0; 12], [0.0; 12]);
+                sin_cos_into::<FMA>(lanes.as_flattened(), &mut s2, &mut c2);
+                for k in 0..12 {
+                    assert_eq!(
+                        s[k].to_bits(),
+                        s2[k].to_bits(),
+                        "{}",
+                        lanes.as_flattened()[k]
+                    );
+                    assert_eq!(
+                        c[k].to_bits(),
+                        c2[k].to_bits(),
+                        "{}",
+                        lanes.as_flattened()[k]
+                    );
+                }
+            }
+        }
+        let mut state = 5;
+        let specials = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1.0e6,
+            -1.0e6,
+            999_999.9,
+            1e300,
+            -0.0,
+        ];
+        for len in 0..=13 {
+            let base: Vec<f64> = (0..len).map(|_| uniform(&mut state, -7.0, 7.0)).collect();
+            Check(base.clone()).run::<false>();
+            crate::fastmath::dispatch(Check(base.clone()));
+            for at in 0..len {
+                for &v in &specials {
+                    let mut x = base.clone();
+                    x[at] = v;
+                    Check(x.clone()).run::<false>();
+                    crate::fastmath::dispatch(Check(x));
+                }
+            }
         }
     }
 }
