@@ -178,8 +178,10 @@ impl Frame {
         }
     }
 
-    /// The xyz walk: whole groups of links, then the rest as a group of its size (each size
-    /// its own code, so that every length and index is a constant).
+    /// The xyz walk, [`BLOCK`] links at a time: first the sines and cosines of the block in
+    /// groups of [`GROUP`] links (the rest as a group of its size, so that every length is a
+    /// constant), then the chain link by link. (Walking each group right after its sines cost
+    /// more time: the next group's kernel then lies too far ahead for the CPU to overlap.)
     #[inline(always)]
     fn groups<const FMA: bool, const SMALL: bool>(
         &mut self,
@@ -188,75 +190,62 @@ impl Frame {
         visit: &mut impl FnMut(usize, &Mat3, &Columns, F4, F4),
     ) {
         let n = links.len().min(angles.len());
-        let mut start = 0;
-        while start + GROUP <= n {
-            self.group::<FMA, SMALL, GROUP, 3>(start, angles, links, visit);
-            start += GROUP;
-        }
-        match n - start {
-            1 => self.group::<FMA, SMALL, 1, 1>(start, angles, links, visit),
-            2 => self.group::<FMA, SMALL, 2, 2>(start, angles, links, visit),
-            3 => self.group::<FMA, SMALL, 3, 3>(start, angles, links, visit),
-            _ => {}
-        }
-    }
-
-    /// Links `start .. start + M` (`M <= GROUP`) of an xyz walk: their sines and cosines in
-    /// `L = ceil(3 M / 4)` vectorised lanes (with `SMALL`, every angle known to be in the fast
-    /// range; else the library's for those that are not, as `sin_cos_into`), then the chain.
-    #[inline(always)]
-    fn group<const FMA: bool, const SMALL: bool, const M: usize, const L: usize>(
-        &mut self,
-        start: usize,
-        angles: &[[f64; 3]],
-        links: &[Link],
-        visit: &mut impl FnMut(usize, &Mat3, &Columns, F4, F4),
-    ) {
-        let x = angles[start..start + M].as_flattened();
-        let links = &links[start..start + M];
-        let mut padded = [0.0; 3 * GROUP];
-        padded[..3 * M].copy_from_slice(x);
-        let mut lanes = [[0.0; 4]; L];
-        for (l, lane) in lanes.iter_mut().enumerate() {
-            *lane = padded[4 * l..4 * l + 4].try_into().expect("four lanes");
-        }
-        let (ls, lc) = sin_cos4::<FMA, L>(lanes);
-        let (mut s, mut c) = ([0.0; 3 * GROUP], [0.0; 3 * GROUP]);
-        s[..4 * L].copy_from_slice(ls.as_flattened());
-        c[..4 * L].copy_from_slice(lc.as_flattened());
-        if !SMALL {
-            sin_cos_beyond_limit(x, &mut s, &mut c);
-        }
-        // Written out link by link, so that every index is a constant and the sines and
-        // cosines stay in registers.
-        self.link::<FMA>(start, 0, links, &s, &c, visit);
-        self.link::<FMA>(start, 1, links, &s, &c, visit);
-        self.link::<FMA>(start, 2, links, &s, &c, visit);
-        self.link::<FMA>(start, 3, links, &s, &c, visit);
-    }
-
-    /// Link `start + k` of [`Frame::group`] (nothing if the group has no link `k`).
-    #[inline(always)]
-    fn link<const FMA: bool>(
-        &mut self,
-        start: usize,
-        k: usize,
-        links: &[Link],
-        s: &[f64; 3 * GROUP],
-        c: &[f64; 3 * GROUP],
-        visit: &mut impl FnMut(usize, &Mat3, &Columns, F4, F4),
-    ) {
-        let Some(link) = links.get(k) else { return };
-        let (sk, ck) = (
-            [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
-            [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
+        let (mut s, mut c) = (
+            [[0.0; 3 * GROUP]; BLOCK / GROUP],
+            [[0.0; 3 * GROUP]; BLOCK / GROUP],
         );
-        self.turn::<FMA>(link.action(), sk, ck);
-        let projection = self.travel::<FMA>(link);
-        // The local rotation only for visits that read it (else it is dead code).
-        let r = link.action().orient(&rpy_from(sk, ck));
-        visit(start + k, &r, &self.cols, projection, self.position);
+        for start in (0..n).step_by(BLOCK) {
+            let m = BLOCK.min(n - start);
+            let block = &angles[start..start + m];
+            let whole = m / GROUP;
+            for g in 0..whole {
+                (s[g], c[g]) = sin_cos_group::<FMA, SMALL, GROUP, 3>(&block[GROUP * g..]);
+            }
+            let rest = &block[GROUP * whole..];
+            match rest.len() {
+                1 => (s[whole], c[whole]) = sin_cos_group::<FMA, SMALL, 1, 1>(rest),
+                2 => (s[whole], c[whole]) = sin_cos_group::<FMA, SMALL, 2, 2>(rest),
+                3 => (s[whole], c[whole]) = sin_cos_group::<FMA, SMALL, 3, 3>(rest),
+                _ => {}
+            }
+            let (s, c) = (s.as_flattened(), c.as_flattened());
+            for (k, link) in links[start..start + m].iter().enumerate() {
+                let (sk, ck) = (
+                    [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
+                    [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
+                );
+                self.turn::<FMA>(link.action(), sk, ck);
+                let projection = self.travel::<FMA>(link);
+                // The local rotation only for visits that read it (else it is dead code).
+                let r = link.action().orient(&rpy_from(sk, ck));
+                visit(start + k, &r, &self.cols, projection, self.position);
+            }
+        }
     }
+}
+
+/// The sines and cosines of the first `M <= GROUP` rows of `angles` (the rest zero) in
+/// `L = ceil(3 M / 4)` vectorised lanes: with `SMALL` every angle is known to be in the fast
+/// range; else the library's values for those that are not, as `sin_cos_into`.
+#[inline(always)]
+fn sin_cos_group<const FMA: bool, const SMALL: bool, const M: usize, const L: usize>(
+    angles: &[[f64; 3]],
+) -> ([f64; 3 * GROUP], [f64; 3 * GROUP]) {
+    let x = angles[..M].as_flattened();
+    let mut padded = [0.0; 3 * GROUP];
+    padded[..3 * M].copy_from_slice(x);
+    let mut lanes = [[0.0; 4]; L];
+    for (l, lane) in lanes.iter_mut().enumerate() {
+        *lane = padded[4 * l..4 * l + 4].try_into().expect("four lanes");
+    }
+    let (ls, lc) = sin_cos4::<FMA, L>(lanes);
+    let (mut s, mut c) = ([0.0; 3 * GROUP], [0.0; 3 * GROUP]);
+    s[..4 * L].copy_from_slice(ls.as_flattened());
+    c[..4 * L].copy_from_slice(lc.as_flattened());
+    if !SMALL {
+        sin_cos_beyond_limit(x, &mut s, &mut c);
+    }
+    (s, c)
 }
 
 /// A rotation as its columns in the walk's lanes (the fourth lane zero). A walk hands its visit
@@ -292,16 +281,6 @@ fn mat3(c: &Columns) -> Mat3 {
     )
 }
 
-/// `m = mat3(c)` in three stores of whole columns (each overwriting the lane the one before
-/// wrote past its column; the last one only three lanes).
-#[inline(always)]
-fn store_mat3(m: &mut Mat3, c: &Columns) {
-    let m = m.as_mut_slice();
-    m[0..4].copy_from_slice(&c[0]);
-    m[3..7].copy_from_slice(&c[1]);
-    m[6..9].copy_from_slice(&c[2][..3]);
-}
-
 /// `v = vec3(lanes)`.
 #[inline(always)]
 fn store_vec3(v: &mut Vec3, lanes: F4) {
@@ -310,6 +289,9 @@ fn store_vec3(v: &mut Vec3, lanes: F4) {
 
 /// Links per group of the xyz walk: their twelve angles are three lanes of four.
 const GROUP: usize = 4;
+
+/// Links per block of the xyz walk (whose sines and cosines are computed before its chain).
+const BLOCK: usize = 16;
 
 impl Robot {
     /// Forward kinematics for activation angles `(tx, ty, tz)` per joint (radians).
@@ -363,10 +345,11 @@ impl Robot {
         )
     }
 
-    /// [`Robot::walk`] in one clone: for the xyz order the sines and cosines of [`GROUP`] links
-    /// at a time in three vectorised lanes, then the chain `M_i^0 = M_{i-1}^0 M_i^{i-1}` link
-    /// by link. With `CHECK` it first checks that every angle is finite and, if one is not,
-    /// returns `false` without a visit.
+    /// [`Robot::walk`] in one clone: for the xyz order the sines and cosines of up to [`BLOCK`]
+    /// links ([`GROUP`] links at a time in three vectorised lanes), then the chain
+    /// `M_i^0 = M_{i-1}^0 M_i^{i-1}` link by link. One pass over the angles first checks that
+    /// all are in the fast sine's range; with `CHECK`, if one is not finite, the walk returns
+    /// `false` without a visit.
     #[inline(always)]
     fn walk_in<const FMA: bool, const CHECK: bool>(
         &self,
@@ -407,23 +390,20 @@ impl Robot {
     /// The walk into `pose`; with `CHECK`, `false` (and `pose` untouched) for a non-finite angle.
     #[inline]
     fn fk_walk<const CHECK: bool>(&self, angles: &[[f64; 3]], pose: &mut Pose) -> bool {
-        // Slices of the walk's length (a pose with fields of other lengths panics here, as
-        // before any write), visited as rows in the walk's order: one bound check per link.
+        // Slices of the walk's length, so that the visit's indexing needs no bounds checks.
         let n = self.len().min(angles.len());
-        let mut rows = (pose.local[..n].iter_mut())
-            .zip(&mut pose.rotations[..n])
-            .zip(&mut pose.projections[..n])
-            .zip(&mut pose.positions[1..n + 1]);
+        let local = &mut pose.local[..n];
+        let rotations = &mut pose.rotations[..n];
+        let projections = &mut pose.projections[..n];
+        let positions = &mut pose.positions[1..n + 1];
         let (_, finite) = dispatch(Walk::<_, CHECK> {
             robot: self,
             angles,
-            visit: |_: usize, r: &Mat3, frame: &Columns, projection: F4, p: F4| {
-                if let Some((((local, rotation), t), position)) = rows.next() {
-                    *local = *r;
-                    store_mat3(rotation, frame);
-                    store_vec3(t, projection);
-                    store_vec3(position, p);
-                }
+            visit: |i: usize, r: &Mat3, frame: &Columns, projection: F4, p: F4| {
+                local[i] = *r;
+                rotations[i] = mat3(frame);
+                projections[i] = vec3(projection);
+                positions[i] = vec3(p);
             },
         });
         if finite {
