@@ -31,6 +31,19 @@
 //!   Criterion, the session's start (`018d9fb`) and its end alternately, `--measurement-time 3`:
 //!   fk_into/6 116.8 (one run 158) -> 99.8 ns, /24 0.471 -> 0.347 us, /100 1.658 -> 1.536 us;
 //!   end_effector/6 93.1 -> 74.6 ns, /24 0.329 -> 0.268 us, /100 1.292 -> 1.134 us.
+//! - 2026-12-13, branch `fk-speed` (session 3: one range check of all angles instead of the
+//!   finiteness check plus `sin_cos_into`'s own, three lanes of sines in lockstep per group of
+//!   four links, the block's sines before its chain). Callgrind instructions per call (plain
+//!   loop, `a8a4841` -> this): end_effector/6 894 -> 781, /24 2607 -> 2438, /100 10011 ->
+//!   9624; fk_into/6 1414 -> 1337, /24 4540 -> 4487, /100 17923 -> 17999. Walking each
+//!   group right after its sines reached end_effector/6 653 and fk_into/6 1200 instructions
+//!   but cost time (fk_into/6 ~111 -> ~131 ns): fewer instructions, a longer exposed chain.
+//!   Load average ~3 (two other agents' builds on the 2 cores): criterion medians ran at 2-3x
+//!   the figures above and swung +-50 % between alternate runs (fk_into/6 291-349 -> 286-372
+//!   ns, end_effector/6 199-235 -> 131-238 ns), not worth a ratio. Minimum over 500 batches
+//!   of a plain loop, two interleaved runs, old -> new: end_effector/6 84.9-88.7 -> 79.2-83.4
+//!   ns, /24 296-299 -> 267-285 ns, /100 1.23-1.39 -> 1.08-1.20 us; fk_into/6 116.6-119.9 ->
+//!   105.0-110.0 ns, /24 398-405 -> 416-475 ns, /100 1.67-2.09 -> 1.50-1.95 us.
 
 use std::hint::black_box;
 
