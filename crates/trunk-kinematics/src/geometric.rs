@@ -346,14 +346,14 @@ impl Candidate {
     /// action: a direct joint turns to `C R`, an inverse one to `R C^T = (C A)^T`; the product
     /// `C A` has the same terms in the same order as `R C^T` transposed, so the same bits).
     #[inline(always)]
-    fn activation(&self, old: &Mat3) -> Mat3 {
-        mul3(&self.matrix(), old)
+    fn activation<const FMA: bool>(&self, old: &Mat3) -> Mat3 {
+        mul3::<FMA>(&self.matrix(), old)
     }
 
     /// The new local rotation `R_i^{i-1}` of a joint with `action` and activation matrix `old`.
     #[inline(always)]
-    fn local(&self, action: Action, old: &Mat3) -> Mat3 {
-        action.orient(&self.activation(old))
+    fn local<const FMA: bool>(&self, action: Action, old: &Mat3) -> Mat3 {
+        action.orient(&self.activation::<FMA>(old))
     }
 
     /// The correction as output (the only place its angles are computed).
@@ -411,12 +411,31 @@ impl Candidates {
     }
 }
 
+/// `a b + c`, fused in the FMA clone (every 3x3 product of the step goes through here, so
+/// [`Robot::correct`] and [`Robot::correct_all`], both run in the clone [`fastmath::dispatch`]
+/// picks, compute the same bits; parts of `correct_all` that are not inlined into the clone
+/// call the correctly rounded library `fma`, the same bits again).
+#[inline(always)]
+fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA { a.mul_add(b, c) } else { a * b + c }
+}
+
+/// `x0 y0 + x1 y1 + x2 y2`, in that order, fused in the FMA clone.
+#[inline(always)]
+fn dot3<const FMA: bool>(x: [f64; 3], y: [f64; 3]) -> f64 {
+    fma::<FMA>(x[2], y[2], fma::<FMA>(x[1], y[1], x[0] * y[0]))
+}
+
 /// `a b`, written out (nalgebra's generic product is not unrolled in the hot loop); each entry
 /// summed in the order of the index.
 #[inline(always)]
-fn mul3(a: &Mat3, b: &Mat3) -> Mat3 {
-    let e =
-        |r: usize, c: usize| a[(r, 0)] * b[(0, c)] + a[(r, 1)] * b[(1, c)] + a[(r, 2)] * b[(2, c)];
+fn mul3<const FMA: bool>(a: &Mat3, b: &Mat3) -> Mat3 {
+    let e = |r: usize, c: usize| {
+        dot3::<FMA>(
+            [a[(r, 0)], a[(r, 1)], a[(r, 2)]],
+            [b[(0, c)], b[(1, c)], b[(2, c)]],
+        )
+    };
     Mat3::new(
         e(0, 0),
         e(0, 1),
@@ -432,15 +451,15 @@ fn mul3(a: &Mat3, b: &Mat3) -> Mat3 {
 
 /// `m v`, written out.
 #[inline(always)]
-fn times(m: &Mat3, v: &Vec3) -> Vec3 {
-    let e = |r: usize| m[(r, 0)] * v.x + m[(r, 1)] * v.y + m[(r, 2)] * v.z;
+fn times<const FMA: bool>(m: &Mat3, v: &Vec3) -> Vec3 {
+    let e = |r: usize| dot3::<FMA>([m[(r, 0)], m[(r, 1)], m[(r, 2)]], [v.x, v.y, v.z]);
     Vec3::new(e(0), e(1), e(2))
 }
 
 /// `m^T v`, written out.
 #[inline(always)]
-fn tr_times(m: &Mat3, v: &Vec3) -> Vec3 {
-    let e = |c: usize| m[(0, c)] * v.x + m[(1, c)] * v.y + m[(2, c)] * v.z;
+fn tr_times<const FMA: bool>(m: &Mat3, v: &Vec3) -> Vec3 {
+    let e = |c: usize| dot3::<FMA>([m[(0, c)], m[(1, c)], m[(2, c)]], [v.x, v.y, v.z]);
     Vec3::new(e(0), e(1), e(2))
 }
 
@@ -602,6 +621,49 @@ impl fastmath::Kernel for AllOldRotations<'_> {
     }
 }
 
+/// [`Robot::correct_all_bounded`] after validation, as work for [`fastmath::dispatch`]: in the
+/// clone [`Robot::correct`] runs in, so that its result is one branch exactly, bit for bit.
+struct AllBranches<'a> {
+    robot: &'a Robot,
+    angles: &'a [[f64; 3]],
+    projections: &'a [[f64; 3]],
+    max_branches: usize,
+}
+
+impl fastmath::Kernel for AllBranches<'_> {
+    type Output = Result<Vec<Step>>;
+    fn run<const FMA: bool>(self) -> Result<Vec<Step>> {
+        let robot = self.robot;
+        // The same activation matrices as `correct` computes.
+        let mut olds = vec![Mat3::identity(); robot.len()];
+        AllOldRotations {
+            robot,
+            angles: self.angles,
+            out: &mut olds,
+        }
+        .run::<FMA>();
+        let mut partial = Step {
+            corrections: Vec::new(),
+            local: Vec::new(),
+            angles: Vec::new(),
+            within_limits: true,
+        };
+        let mut out = Vec::new();
+        robot.branch::<FMA>(
+            0,
+            &Mat3::identity(),
+            &Vec3::z(),
+            self.angles,
+            &olds,
+            self.projections,
+            &mut partial,
+            &mut out,
+            self.max_branches,
+        )?;
+        Ok(out)
+    }
+}
+
 /// [`Policy`] as the const parameter of [`Robot::chain`].
 const SMALLEST: u8 = 0;
 const NEAREST: u8 = 1;
@@ -669,7 +731,7 @@ impl Robot {
     /// `all = false` the S = 2 roots only when S = 1 has none (all that `Smallest` and `Nearest`
     /// ever look at, and half the work). Written into `out` (no copies of the candidates).
     #[inline(always)]
-    fn link_candidates(
+    fn link_candidates<const FMA: bool>(
         &self,
         i: usize,
         parent: &Mat3,
@@ -692,7 +754,7 @@ impl Robot {
             });
         }
         // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding.
-        let desired = tr_times(parent, target) * (length / got);
+        let desired = tr_times::<FMA>(parent, target) * (length / got);
         let (a, b) = match link.action() {
             // C T_F = T_D with T_F = R T^pr = A T^pr (eq. 28); for a line along z (every
             // straight link) one column of `A` (`times` would add the products with zero).
@@ -700,9 +762,9 @@ impl Robot {
                 Vec3::new(old[(0, 2)], old[(1, 2)], old[(2, 2)]) * line.z,
                 desired,
             ),
-            Action::Direct => (times(old, line), desired),
+            Action::Direct => (times::<FMA>(old, line), desired),
             // R C^T T^pr || T_D  <=>  C (R^T T_D) = T^pr, and R^T = A.
-            Action::Inverse => (times(old, &desired), *line),
+            Action::Inverse => (times::<FMA>(old, &desired), *line),
         };
         out.count = 0;
         solve_pair(&a, &b, Sequence::XY, out);
@@ -829,10 +891,10 @@ impl Robot {
     }
 
     /// [`Robot::correct_into`] after validation, in one clone of [`fastmath::dispatch`]
-    /// (`#[inline(always)]` throughout, so that it is compiled for that clone). The chain
-    /// uses no fused operations, so its rotations are those of [`Robot::correct_all`] bit for
-    /// bit; only the sines and cosines (the same in both, they share [`OldRotations`]) and the
-    /// `atan2` passes are vectorised.
+    /// (`#[inline(always)]` throughout, so that it is compiled for that clone). Its 3x3
+    /// products are fused in the FMA clone ([`fma`]); [`Robot::correct_all`] runs in the same
+    /// clone with the same functions, so its rotations are those of the chain bit for bit (the
+    /// sines and cosines are shared too, through [`OldRotations`]).
     #[inline(always)]
     fn chain<const FMA: bool, const POLICY: u8>(
         &self,
@@ -863,9 +925,9 @@ impl Robot {
             let r = &old.rotations[slot];
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
-            self.link_candidates(i, &parent, r, &target, limits, &mut cands)?;
+            self.link_candidates::<FMA>(i, &parent, r, &target, limits, &mut cands)?;
             let bound = if bounded {
-                self.nearest_by_bound(i, &cands, r, &angles[i], &old, slot)
+                self.nearest_by_bound::<FMA>(i, &cands, r, &angles[i], &old, slot)
             } else {
                 Bound::Few
             };
@@ -875,7 +937,7 @@ impl Robot {
                 Bound::Proven((k, local, args)) => (k, local, None, true, Some(args)),
                 _ if simple => {
                     let k = cands.smallest();
-                    let activation = cands.items[k].activation(r);
+                    let activation = cands.items[k].activation::<FMA>(r);
                     let args = self.order().near_arguments(&activation, &angles[i]);
                     let local = self.links()[i].action().orient(&activation);
                     (k, local, None, true, Some(args))
@@ -883,11 +945,11 @@ impl Robot {
                 Bound::Open(first) => {
                     let preferred = cands.preferred();
                     let (k, local, t) =
-                        self.nearest(i, &cands, preferred, r, &angles[i], Some(first));
+                        self.nearest::<FMA>(i, &cands, preferred, r, &angles[i], Some(first));
                     (k, local, Some(t), true, None)
                 }
                 Bound::Few => {
-                    let (k, local, t, fits) = self.choose(i, &cands, r, &angles[i], policy);
+                    let (k, local, t, fits) = self.choose::<FMA>(i, &cands, r, &angles[i], policy);
                     (k, local, t, fits, None)
                 }
             };
@@ -909,7 +971,7 @@ impl Robot {
                 }
             }
             step.local[i] = local;
-            parent = self.child_frame(i, &parent, &local);
+            parent = self.child_frame::<FMA>(i, &parent, &local);
             if slot == BLOCK - 1 || i == n - 1 {
                 deferred.finish::<FMA>(self, i - slot, slot + 1, angles, step);
             }
@@ -934,7 +996,7 @@ impl Robot {
     ///
     /// [`ActivationOrder::decompose_near`]: crate::ActivationOrder::decompose_near
     #[inline(always)]
-    fn nearest_by_bound(
+    fn nearest_by_bound<const FMA: bool>(
         &self,
         i: usize,
         cands: &Candidates,
@@ -954,7 +1016,7 @@ impl Robot {
                 best = j;
             }
         }
-        let activation = cands.items[best].activation(old);
+        let activation = cands.items[best].activation::<FMA>(old);
         let args = self.order().near_arguments(&activation, previous);
         let local = self.links()[i].action().orient(&activation);
         if args.locked().is_some() || !previous.iter().all(|p| p.abs() <= 9e5) {
@@ -1016,10 +1078,10 @@ impl Robot {
     }
 
     #[inline(always)]
-    fn child_frame(&self, i: usize, parent: &Mat3, local: &Mat3) -> Mat3 {
-        let turned = mul3(parent, local);
+    fn child_frame<const FMA: bool>(&self, i: usize, parent: &Mat3, local: &Mat3) -> Mat3 {
+        let turned = mul3::<FMA>(parent, local);
         match self.links()[i].end_face() {
-            Some(e) => mul3(&turned, e),
+            Some(e) => mul3::<FMA>(&turned, e),
             None => turned,
         }
     }
@@ -1030,7 +1092,7 @@ impl Robot {
     /// fit the limits.
     ///
     /// [`ActivationOrder::decompose_near`]: crate::ActivationOrder::decompose_near
-    fn choose(
+    fn choose<const FMA: bool>(
         &self,
         i: usize,
         cands: &Candidates,
@@ -1043,24 +1105,24 @@ impl Robot {
         match policy {
             Policy::Smallest => {
                 let k = cands.smallest();
-                (k, cands.items[k].local(action, old), None, true)
+                (k, cands.items[k].local::<FMA>(action, old), None, true)
             }
             Policy::Nearest if preferred.len() == 1 => {
                 let k = preferred.start;
-                (k, cands.items[k].local(action, old), None, true)
+                (k, cands.items[k].local::<FMA>(action, old), None, true)
             }
             Policy::Nearest => {
-                let (k, local, t) = self.nearest(i, cands, preferred, old, previous, None);
+                let (k, local, t) = self.nearest::<FMA>(i, cands, preferred, old, previous, None);
                 (k, local, Some(t), true)
             }
             Policy::Limits => {
                 if self.links()[i].angle_limits().is_none() {
-                    return self.choose(i, cands, old, previous, Policy::Smallest);
+                    return self.choose::<FMA>(i, cands, old, previous, Policy::Smallest);
                 }
                 // Every candidate that fits, S = 1 first, then the smallest rotation.
                 let trace = |k: &usize| cands.items[*k].trace();
                 let fitting = (0..cands.count).filter_map(|k| {
-                    let local = cands.items[k].local(action, old);
+                    let local = cands.items[k].local::<FMA>(action, old);
                     self.angles_for(i, &local, previous, true)
                         .map(|t| (k, local, t))
                 });
@@ -1073,7 +1135,7 @@ impl Robot {
                     Some((k, local, t)) => (k, local, Some(t), true),
                     None => {
                         let (k, local, t, _) =
-                            self.choose(i, cands, old, previous, Policy::Smallest);
+                            self.choose::<FMA>(i, cands, old, previous, Policy::Smallest);
                         (k, local, t, false)
                     }
                 }
@@ -1090,7 +1152,7 @@ impl Robot {
     /// L2 norm of at least phi / sqrt 3: a candidate with cos phi < 1 - 1.5 d^2 <=
     /// cos(sqrt 3 d) is farther than distance d. Ties keep the candidate order, as a plain minimum over all would.
     #[inline(always)]
-    fn nearest(
+    fn nearest<const FMA: bool>(
         &self,
         i: usize,
         cands: &Candidates,
@@ -1119,7 +1181,7 @@ impl Robot {
                 // What `nearest_by_bound` computed for this candidate: the same numbers.
                 Some((j, local, args)) if *j == k => (*local, self.order().near_of(args, previous)),
                 _ => {
-                    let local = cands.items[k].local(action, old);
+                    let local = cands.items[k].local::<FMA>(action, old);
                     let t = self
                         .angles_for(i, &local, previous, false)
                         .unwrap_or(*previous);
@@ -1159,37 +1221,16 @@ impl Robot {
     ) -> Result<Vec<Step>> {
         self.check_rows("angles", angles)?;
         self.check_rows("projections", projections)?;
-        let mut out = Vec::new();
-        // The same activation matrices as `correct` computes, so that its result is one branch
-        // exactly, bit for bit.
-        let mut olds = vec![Mat3::identity(); self.len()];
-        fastmath::dispatch(AllOldRotations {
+        fastmath::dispatch(AllBranches {
             robot: self,
             angles,
-            out: &mut olds,
-        });
-        let mut partial = Step {
-            corrections: Vec::new(),
-            local: Vec::new(),
-            angles: Vec::new(),
-            within_limits: true,
-        };
-        self.branch(
-            0,
-            &Mat3::identity(),
-            &Vec3::z(),
-            angles,
-            &olds,
             projections,
-            &mut partial,
-            &mut out,
             max_branches,
-        )?;
-        Ok(out)
+        })
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn branch(
+    fn branch<const FMA: bool>(
         &self,
         i: usize,
         parent: &Mat3,
@@ -1213,10 +1254,10 @@ impl Robot {
         let old = olds[i];
         let target = Vec3::from(projections[i]);
         let mut cands = Candidates::EMPTY;
-        self.link_candidates(i, parent, &old, &target, true, &mut cands)?;
+        self.link_candidates::<FMA>(i, parent, &old, &target, true, &mut cands)?;
         let bend = self.bend_ok(i, parent_dir, &target);
         for c in cands.iter() {
-            let local = c.local(self.links()[i].action(), &old);
+            let local = c.local::<FMA>(self.links()[i].action(), &old);
             let t = self.angles_for(i, &local, &angles[i], true);
             let fits = t.is_some();
             let t = t.unwrap_or_else(|| {
@@ -1228,8 +1269,8 @@ impl Robot {
             partial.corrections.push(c.correction());
             partial.local.push(local);
             partial.angles.push(t);
-            let frame = self.child_frame(i, parent, &local);
-            let result = self.branch(
+            let frame = self.child_frame::<FMA>(i, parent, &local);
+            let result = self.branch::<FMA>(
                 i + 1,
                 &frame,
                 &target,
