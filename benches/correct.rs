@@ -33,6 +33,20 @@
 //!   old and new interleaved: smallest/6 1.27-1.58 -> 1.06-1.30 us, nearest/6 (random) 1.61-1.79
 //!   -> 1.93-2.11 us: fewer instructions but a lower IPC on that path (not understood; no
 //!   hardware counters in this VM).
+//! - 2026-12-13, session 4 (one compiled chain per policy; the geometric step on activation
+//!   matrices, `C A` for either action, no transposes; both roots' four turns in one vectorised
+//!   pass; a straight link's projection as one column; inputs checked for finiteness inside the
+//!   clone; 3x3 products fused in the FMA clone, `correct_all` in the same clone so that
+//!   `correct` stays one of its branches bit for bit). Callgrind instructions per call, six
+//!   links, `a8a4841` -> this: smallest 8420 -> 6977 (into a reused Step 7726 -> 6271; /24
+//!   28.8 k -> 23.0 k, /100 118.8 k -> 94.4 k), nearest with random start and goal 14276 ->
+//!   12721, nearest with a 0.01 rad step into a reused Step 9896 -> 8420. Wall clock: the host
+//!   ran about 1.5-2x slower than in session 3 all session (criterion smallest/6 for the
+//!   unchanged `a8a4841` at 1.58-1.91 us, 1.22 us then), so medians are not comparable with
+//!   the lines above; at the one quiet moment, the best of 300 batches interleaved: into a
+//!   reused Step 1.29 -> 1.18 us (-9 %); under load the two were within noise of each other.
+//!   Instructions fell by a fifth, time by a tenth at best: the step is not bound by its
+//!   instruction count (without hardware counters the limit could not be identified).
 
 use std::hint::black_box;
 

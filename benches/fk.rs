@@ -31,7 +31,7 @@
 //!   Criterion, the session's start (`018d9fb`) and its end alternately, `--measurement-time 3`:
 //!   fk_into/6 116.8 (one run 158) -> 99.8 ns, /24 0.471 -> 0.347 us, /100 1.658 -> 1.536 us;
 //!   end_effector/6 93.1 -> 74.6 ns, /24 0.329 -> 0.268 us, /100 1.292 -> 1.134 us.
-//! - 2026-12-13, branch `fk-speed` (session 3: one range check of all angles instead of the
+//! - 2026-12-13, branch `fk-speed` (session 4: one range check of all angles instead of the
 //!   finiteness check plus `sin_cos_into`'s own, three lanes of sines in lockstep per group of
 //!   four links, the block's sines before its chain). Callgrind instructions per call (plain
 //!   loop, `a8a4841` -> this): end_effector/6 894 -> 781, /24 2607 -> 2438, /100 10011 ->

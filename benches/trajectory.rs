@@ -23,6 +23,13 @@
 //! - 2026-12-13, backbone-speed (FABRIK and measurement plumbing): callgrind, 12.4 k -> 11.3 k
 //!   instructions per warm-started six-link step (all but the geometric step and the FK walk:
 //!   2.9 k -> 1.8 k), 43.1 k -> 39.8 k for 24 links; criterion within the noise of a loaded host.
+//! - 2026-12-13, end of session 4 (with the geometric-step and FK changes too): callgrind, warm
+//!   helix steps (4000-step difference of two runs), `a8a4841` -> this: six links 12.38 k ->
+//!   9.84 k instructions per step (-21 %), 24 links 42.5 k -> 33.7 k, 100 links 171.6 k ->
+//!   136.2 k. Wall clock on a host about 1.5-2x slower than in session 3 (criterion fk_into/6
+//!   at 205-230 ns for code that measured 100 ns then): the best of 15 helix runs of 20,000
+//!   steps, old and new interleaved, 3.47-3.75 -> 3.20-3.23 us per step (-7 to -15 %): the
+//!   step's time falls more slowly than its instruction count.
 
 use std::hint::black_box;
 

@@ -143,51 +143,14 @@ fn kernel4<const FMA: bool>(x: F4) -> (F4, F4) {
     ([s0, s1, s2, s3], [c0, c1, c2, c3])
 }
 
-/// [`kernel_fma`] on four lanes in AVX2 + FMA intrinsics, the same operations in the same order.
+/// [`kernel_fma`] on four lanes in AVX2 + FMA intrinsics, the same operations in the same order
+/// ([`kernel4n_avx2`] of one register).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
 fn kernel4_avx2(x: F4) -> (F4, F4) {
-    use std::arch::x86_64::*;
-    let k = |v: f64| _mm256_set1_pd(v);
-    let xv = unsafe { _mm256_loadu_pd(x.as_ptr()) };
-    let t = _mm256_fmadd_pd(xv, k(INV_PIO2), k(TO_INT));
-    let n = _mm256_sub_pd(t, k(TO_INT));
-    let r = _mm256_fnmadd_pd(n, k(PIO2_A), xv);
-    let r = _mm256_fnmadd_pd(n, k(PIO2_B), r);
-    let y = _mm256_fnmadd_pd(n, k(PIO2_C), r);
-    let z = _mm256_mul_pd(y, y);
-    let horner = |cs: [f64; 6]| {
-        let mut p = k(cs[5]);
-        for &c in cs[..5].iter().rev() {
-            p = _mm256_fmadd_pd(p, z, k(c));
-        }
-        p
-    };
-    let ps = horner([S1, S2, S3, S4, S5, S6]);
-    let sv = _mm256_fmadd_pd(_mm256_mul_pd(z, y), ps, y);
-    let pc = horner([C1, C2, C3, C4, C5, C6]);
-    let cv = _mm256_fmadd_pd(_mm256_mul_pd(z, z), pc, _mm256_fnmadd_pd(k(0.5), z, k(1.0)));
-    // quadrant(): the low bits of `t`'s mantissa are n mod 4.
-    let q = _mm256_castpd_si256(t);
-    let one = _mm256_set1_epi64x(1);
-    let two = _mm256_set1_epi64x(2);
-    let swap = _mm256_castsi256_pd(_mm256_sub_epi64(
-        _mm256_setzero_si256(),
-        _mm256_and_si256(q, one),
-    ));
-    let sin = _mm256_blendv_pd(sv, cv, swap);
-    let cos = _mm256_blendv_pd(cv, sv, swap);
-    let sin_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(q, two));
-    let cos_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(_mm256_add_epi64(q, one), two));
-    let sin = _mm256_xor_pd(sin, _mm256_castsi256_pd(sin_sign));
-    let cos = _mm256_xor_pd(cos, _mm256_castsi256_pd(cos_sign));
-    let (mut so, mut co) = ([0.0; 4], [0.0; 4]);
-    unsafe {
-        _mm256_storeu_pd(so.as_mut_ptr(), sin);
-        _mm256_storeu_pd(co.as_mut_ptr(), cos);
-    }
-    (so, co)
+    let ([s], [c]) = kernel4n_avx2::<1>([x]);
+    (s, c)
 }
 
 /// [`kernel_fma`] when `FMA` (compiled inside [`dispatch`]'s FMA clone), else [`kernel_plain`].
@@ -300,8 +263,9 @@ pub(crate) fn sin_cos4<const FMA: bool, const L: usize>(x: [F4; L]) -> ([F4; L],
     (s, c)
 }
 
-/// [`kernel4_avx2`] on `L` registers at once, step by step (each constant loaded once for
-/// all of them, and `L` independent chains for the CPU to overlap); the same operations.
+/// [`kernel_fma`] on `L` registers of four lanes at once in AVX2 + FMA intrinsics, step by
+/// step (each constant loaded once for all of them, and `L` independent chains for the CPU to
+/// overlap); the same operations in the same order.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
