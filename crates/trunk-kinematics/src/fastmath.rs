@@ -247,6 +247,26 @@ pub(crate) fn all_below_limit<const FMA: bool>(x: &[f64]) -> bool {
     x.iter().fold(true, |ok, v| ok & (v.abs() < LIMIT))
 }
 
+/// Whether every value of `x` is finite, four lanes at a time in the clone's registers (where
+/// the check costs a fifth of a scalar one): `v 0` is zero for a finite `v`, NaN else.
+#[inline(always)]
+pub(crate) fn all_finite<const FMA: bool>(x: &[f64]) -> bool {
+    if x.len() < 4 {
+        return x.iter().all(|v| v.is_finite());
+    }
+    let mut zero: F4 = [0.0; 4];
+    let mut chunks = x.chunks_exact(4);
+    for chunk in &mut chunks {
+        zero = fma4::<FMA>(chunk.try_into().expect("four lanes"), 0.0, zero);
+    }
+    if !chunks.remainder().is_empty() {
+        // The last four values, overlapping the last chunk (no copy of the rest).
+        let last = x[x.len() - 4..].try_into().expect("four lanes");
+        zero = fma4::<FMA>(last, 0.0, zero);
+    }
+    zero[0] + zero[1] + zero[2] + zero[3] == 0.0
+}
+
 /// The sines and cosines of `L` times four lanes, as [`sin_cos_into`] computes them, for
 /// `|x| < LIMIT` only (see [`all_below_limit`]; other lanes need [`sin_cos_beyond_limit`]).
 #[inline(always)]

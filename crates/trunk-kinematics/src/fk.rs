@@ -6,7 +6,8 @@
 
 use crate::error::Result;
 use crate::fastmath::{
-    F4, Kernel, add4, all_below_limit, dispatch, fma4, mul4, sin_cos_beyond_limit, sin_cos4,
+    F4, Kernel, add4, all_below_limit, all_finite, dispatch, fma4, mul4, sin_cos_beyond_limit,
+    sin_cos4,
 };
 use crate::robot::{Action, Link, Robot, Vec3};
 use crate::rotation::{Mat3, rpy_from};
@@ -67,26 +68,6 @@ fn turn_pair<const FMA: bool>(a: F4, b: F4, c: f64, s: f64) -> (F4, F4) {
         fma4::<FMA>(b, s, mul4(a, c)),
         fma4::<FMA>(b, c, mul4(a, -s)),
     )
-}
-
-/// Whether every value of `x` is finite, four lanes at a time in the clone's registers (where
-/// the check costs a fifth of `check_rows`'s): `v 0` is zero for a finite `v`, NaN else.
-#[inline(always)]
-fn all_finite<const FMA: bool>(x: &[f64]) -> bool {
-    if x.len() < 4 {
-        return x.iter().all(|v| v.is_finite());
-    }
-    let mut zero: F4 = [0.0; 4];
-    let mut chunks = x.chunks_exact(4);
-    for chunk in &mut chunks {
-        zero = fma4::<FMA>(chunk.try_into().expect("four lanes"), 0.0, zero);
-    }
-    if !chunks.remainder().is_empty() {
-        // The last four values, overlapping the last chunk (no copy of the rest).
-        let last = x[x.len() - 4..].try_into().expect("four lanes");
-        zero = fma4::<FMA>(last, 0.0, zero);
-    }
-    zero[0] + zero[1] + zero[2] + zero[3] == 0.0
 }
 
 /// The first three lanes as a vector.

@@ -32,7 +32,7 @@
 //! `correct` is one branch of [`Robot::correct_all`]; `nearest_by_bound_changes_nothing`).
 
 use crate::error::{Error, Result};
-use crate::fastmath::{self, F4, add4, mul4};
+use crate::fastmath::{self, F4};
 use crate::robot::{Action, Robot, Vec3};
 use crate::rotation::{EulerArguments, Mat3, rot_x, rot_y, rpy_from, unwrap_near};
 
@@ -463,26 +463,6 @@ fn tr_times<const FMA: bool>(m: &Mat3, v: &Vec3) -> Vec3 {
     Vec3::new(e(0), e(1), e(2))
 }
 
-/// Whether every value of `x` is finite, four lanes at a time in the clone's registers: `v 0`
-/// is zero for a finite `v`, NaN else.
-#[inline(always)]
-fn all_finite(x: &[f64]) -> bool {
-    if x.len() < 4 {
-        return x.iter().all(|v| v.is_finite());
-    }
-    let mut zero: F4 = [0.0; 4];
-    let mut chunks = x.chunks_exact(4);
-    for chunk in &mut chunks {
-        zero = add4(zero, mul4(chunk.try_into().expect("four lanes"), 0.0));
-    }
-    if !chunks.remainder().is_empty() {
-        // The last four values, overlapping the last chunk.
-        let last = x[x.len() - 4..].try_into().expect("four lanes");
-        zero = add4(zero, mul4(last, 0.0));
-    }
-    zero[0] + zero[1] + zero[2] + zero[3] == 0.0
-}
-
 /// Links per block of [`Robot::correct`]'s vectorised passes.
 const BLOCK: usize = 8;
 
@@ -904,7 +884,9 @@ impl Robot {
         step: &mut Step,
     ) -> Result<()> {
         let policy = policy_of(POLICY);
-        if !(all_finite(angles.as_flattened()) & all_finite(projections.as_flattened())) {
+        if !(fastmath::all_finite::<FMA>(angles.as_flattened())
+            & fastmath::all_finite::<FMA>(projections.as_flattened()))
+        {
             self.check_inputs(angles, projections)?;
         }
         let n = self.len();
