@@ -76,8 +76,7 @@ pub fn angles(n: usize, seed: u64) -> Vec<[f64; 3]> {
 
 /// The global projections of `robot` at `angles`, as the rows `Robot::correct` takes.
 pub fn projections(robot: &Robot, angles: &[[f64; 3]]) -> Vec<[f64; 3]> {
-    let pose = robot.fk(angles).expect("valid angles");
-    pose.projections.iter().map(|p| [p.x, p.y, p.z]).collect()
+    robot.fk(angles).expect("valid angles").projection_rows()
 }
 
 /// The link counts every bench measures.

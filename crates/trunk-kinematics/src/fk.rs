@@ -37,6 +37,24 @@ impl Pose {
         }
     }
 
+    /// The global projections `T_i^0` as rows `[x, y, z]`: the form in which
+    /// [`Robot::correct`] takes desired projections (so that the projections of a target pose
+    /// are a target for the geometric step).
+    ///
+    /// ```
+    /// use trunk_kinematics::{Policy, Robot};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let pose = robot.fk(&[[0.1, -0.2, 0.3]; 6]).unwrap();
+    /// let rows = pose.projection_rows();
+    /// assert_eq!(rows[2], [pose.projections[2].x, pose.projections[2].y, pose.projections[2].z]);
+    /// let step = robot.correct(&Robot::table1_angles(), &rows, Policy::Smallest).unwrap();
+    /// let reached = robot.fk(&step.angles).unwrap();
+    /// assert!((reached.end() - pose.end()).norm() < 1e-12);
+    /// ```
+    pub fn projection_rows(&self) -> Vec<[f64; 3]> {
+        self.projections.iter().map(|p| [p.x, p.y, p.z]).collect()
+    }
+
     /// The end effector `p_n`.
     pub fn end(&self) -> Vec3 {
         *self.positions.last().expect("a pose has at least p_0")

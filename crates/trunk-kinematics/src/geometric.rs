@@ -1387,13 +1387,7 @@ mod tests {
                 .iter()
                 .map(|t| std::array::from_fn(|k| t[k] + uniform(&mut state, -spread, spread)))
                 .collect();
-            let target: Vec<[f64; 3]> = robot
-                .fk(&goal)
-                .unwrap()
-                .projections
-                .iter()
-                .map(|p| [p.x, p.y, p.z])
-                .collect();
+            let target = robot.fk(&goal).unwrap().projection_rows();
             let run = |bound: bool| {
                 let mut step = Step::with_links(n);
                 fastmath::dispatch(Chain {

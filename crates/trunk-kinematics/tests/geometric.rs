@@ -242,7 +242,7 @@ fn parallel_target_needs_no_rotation() {
     let robot = Robot::straight(&[1.0, 2.0, 3.0], Action::Direct).unwrap();
     let angles = [[0.3, -0.2, 0.1], [1.0, 0.5, -0.5], [-2.0, 0.1, 0.0]];
     let pose = robot.fk(&angles).unwrap();
-    let proj: Vec<[f64; 3]> = pose.projections.iter().map(|p| (*p).into()).collect();
+    let proj = pose.projection_rows();
     let step = robot.correct(&angles, &proj, Policy::Smallest).unwrap();
     for (c, (new, old)) in step.corrections.iter().zip(step.angles.iter().zip(&angles)) {
         assert!(c.fx.abs() < 1e-12 && c.fy.abs() < 1e-12, "{c:?}");
@@ -367,7 +367,7 @@ proptest! {
     #[test]
     fn correct_lands_on_fk_targets((robot, start, goal) in arb_problem(64)) {
         let target = robot.fk(&goal).unwrap();
-        let proj: Vec<[f64; 3]> = target.projections.iter().map(|p| (*p).into()).collect();
+        let proj = target.projection_rows();
         for policy in [Policy::Smallest, Policy::Nearest, Policy::Limits] {
             let step = robot.correct(&start, &proj, policy).unwrap();
             prop_assert_eq!(step.corrections.len(), robot.len());
@@ -378,7 +378,7 @@ proptest! {
     #[test]
     fn every_branch_lands((robot, start, goal) in arb_problem(4)) {
         let target = robot.fk(&goal).unwrap();
-        let proj: Vec<[f64; 3]> = target.projections.iter().map(|p| (*p).into()).collect();
+        let proj = target.projection_rows();
         let steps = robot.correct_all(&start, &proj).unwrap();
         prop_assert!(!steps.is_empty());
         prop_assert!(steps.len() <= 4usize.pow(robot.len() as u32));
@@ -413,13 +413,7 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
     let robot = Robot::paper_six_link(1.0).unwrap();
     let start = Robot::table1_angles();
     let goal = [[0.1, -0.2, 0.3]; 6];
-    let target: Vec<[f64; 3]> = robot
-        .fk(&goal)
-        .unwrap()
-        .projections
-        .iter()
-        .map(|p| [p.x, p.y, p.z])
-        .collect();
+    let target = robot.fk(&goal).unwrap().projection_rows();
     let mut step = Step::with_links(2);
     for policy in [Policy::Smallest, Policy::Nearest, Policy::Limits] {
         let err = robot
