@@ -43,6 +43,8 @@ def test_helix_is_the_documented_path() -> None:
         ((-1, 3), "reach: must be positive"),
         ((np.nan, 3), "reach: must be positive and at most 1e150, got NaN"),
         ((1e151, 3), "reach: must be positive and at most 1e150, got 1e151"),
+        ((5e-324, 3), "reach: must be at least 1e-150 \\(the shortest link length\\), got 5e-324"),
+        ((1e-151, 3), "reach: must be at least 1e-150"),
         (("6", 3), "reach: expected a number"),
         ((6.0, -1), "steps: expected a non-negative integer"),
         ((6.0, 2.5), "steps: expected a non-negative integer"),

@@ -199,9 +199,9 @@ def helix(reach: float, steps: int) -> _Array:
     Goal ``k`` is at ``s = k / (steps - 1)`` (``numpy.linspace(0, 1, steps)``: both ends
     included; ``s = 0`` for one goal), angle ``a = 4 pi s``, at
     ``(0.35 reach cos a, 0.35 reach sin a, reach (0.45 + 0.2 s))``: every goal lies at 57 %
-    to 74 % of ``reach`` from the base, well inside the workspace. ``reach`` must be positive
-    and at most 1e150 and ``steps`` a non-negative integer of at most 1e8, else
-    ``ValueError``.
+    to 74 % of ``reach`` from the base, well inside the workspace. ``reach`` must be positive,
+    at least 1e-150 (the shortest link length) and at most 1e150, and ``steps`` a
+    non-negative integer of at most 1e8, else ``ValueError``.
 
     >>> import numpy as np, trunk_kinematics as tk
     >>> path = tk.helix(6.0, 200)  # for six unit links

@@ -515,7 +515,8 @@ impl Robot {
 ///
 /// # Errors
 /// [`Error::InvalidArgument`] if `reach` is not positive and at most
-/// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) (so NaN and infinities are refused), or `steps`
+/// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) (so NaN and infinities are refused), below
+/// [`MIN_LENGTH`](crate::MIN_LENGTH) (the shortest link length), or `steps`
 /// exceeds [`MAX_POINTS`](crate::workspace::MAX_POINTS) (the largest point set one call
 /// returns).
 pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
@@ -525,6 +526,16 @@ pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
             what: format!(
                 "must be positive and at most {:e}, got {reach:?}",
                 crate::error::MAX_MAGNITUDE
+            ),
+        });
+    }
+    if reach < crate::error::MIN_LENGTH {
+        // Smaller goals would lose their shape to underflow (and their squared distances too).
+        return Err(Error::InvalidArgument {
+            name: "reach",
+            what: format!(
+                "must be at least {:e} (the shortest link length), got {reach:?}",
+                crate::error::MIN_LENGTH
             ),
         });
     }
@@ -813,6 +824,19 @@ mod tests {
             err.to_string(),
             "reach: must be positive and at most 1e150, got NaN"
         );
+        // Positive but below the shortest link length: the goals would underflow.
+        for tiny in [5e-324, 1e-310, 1e-151] {
+            let err = helix(tiny, 1).unwrap_err();
+            assert_eq!(
+                err.to_string(),
+                format!("reach: must be at least 1e-150 (the shortest link length), got {tiny:?}")
+            );
+        }
+        // The shortest accepted reach keeps the helix's shape.
+        for p in helix(crate::MIN_LENGTH, 5).unwrap() {
+            let d = p.norm() / crate::MIN_LENGTH;
+            assert!(d > 0.569 && d < 0.739, "{d}");
+        }
     }
 
     #[test]
