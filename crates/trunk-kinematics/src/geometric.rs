@@ -34,7 +34,7 @@
 use crate::error::{Error, Result};
 use crate::fastmath::{self, F4};
 use crate::robot::{Action, Robot, Vec3};
-use crate::rotation::{EulerArguments, Mat3, rot_x, rot_y, rpy_from, unwrap_near};
+use crate::rotation::{ActivationOrder, EulerArguments, Mat3, rot_x, rot_y, rpy_from, unwrap_near};
 
 /// Relative tolerance on `|T_i^0| = |T_i^pr|` (paper eq. 11); above it is an error.
 pub const LENGTH_TOLERANCE: f64 = 1e-9;
@@ -523,15 +523,33 @@ impl Deferred {
             &self.x[..5 * count],
             &mut atan[..5 * count],
         );
+        // The x-y-z decompositions all at once (lanes of padding or of known angles are
+        // computed and dropped).
+        let lanes = if robot.order().is_xyz() {
+            let (mut d, mut r) = ([[0.0; BLOCK]; 3], [[0.0; BLOCK]; 3]);
+            for slot in 0..count {
+                let a = &atan[5 * slot..5 * slot + 3];
+                let locked = self.pending[slot].flatten();
+                (d[0][slot], d[1][slot], d[2][slot]) = (locked.unwrap_or(a[0]), a[1], a[2]);
+                let p = &previous[first + slot];
+                (r[0][slot], r[1][slot], r[2][slot]) = (p[0], p[1], p[2]);
+            }
+            ActivationOrder::near_from_xyz(&d, &r)
+        } else {
+            None
+        };
         for slot in 0..count {
             let i = first + slot;
             let a = &atan[5 * slot..5 * slot + 5];
             step.corrections[i].fx = a[3];
             step.corrections[i].fy = a[4];
             if let Some(locked) = self.pending[slot] {
-                step.angles[i] = robot
-                    .order()
-                    .near_from(locked, [a[0], a[1], a[2]], &previous[i]);
+                step.angles[i] = match &lanes {
+                    Some(t) => [t[0][slot], t[1][slot], t[2][slot]],
+                    None => robot
+                        .order()
+                        .near_from(locked, [a[0], a[1], a[2]], &previous[i]),
+                };
             }
         }
     }

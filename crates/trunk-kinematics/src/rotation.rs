@@ -342,6 +342,49 @@ impl ActivationOrder {
         if db < da { b } else { a }
     }
 
+    /// [`near_from`](Self::near_from) of `N` decompositions of the x-y-z order at once, lane
+    /// by lane with the same operations (so the same bits): `d[k][l]` is angle `k` of
+    /// decomposition `l` (gimbal lock already applied), `reference[k][l]` its reference. `None`
+    /// if a lane is near [`MAX_UNWRAPPED_ANGLE`] (then [`near_from`](Self::near_from) per
+    /// decomposition). Written over whole arrays so that it vectorises: one decomposition
+    /// at a time, each a short chain of dependent scalars, cost a geometric step a fifth of
+    /// its time.
+    #[inline(always)]
+    pub(crate) fn near_from_xyz<const N: usize>(
+        d: &[[f64; N]; 3],
+        reference: &[[f64; N]; 3],
+    ) -> Option<[[f64; N]; 3]> {
+        let alternate = [
+            d[0].map(|v| v + PI),
+            d[1].map(|v| PI - v),
+            d[2].map(|v| v + PI),
+        ];
+        let ok = |t: &[[f64; N]; 3]| {
+            (0..3).fold(true, |ok, k| {
+                (0..N).fold(ok, |ok, l| ok & unclamped(t[k][l], reference[k][l]))
+            })
+        };
+        if !(ok(d) & ok(&alternate)) {
+            return None;
+        }
+        // near3 of each solution, lane by lane.
+        let near = |t: &[[f64; N]; 3]| -> ([[f64; N]; 3], [f64; N]) {
+            let out: [[f64; N]; 3] = std::array::from_fn(|k| {
+                std::array::from_fn(|l| t[k][l] + TAU * nearest_turns(reference[k][l] - t[k][l]))
+            });
+            let e: [[f64; N]; 3] =
+                std::array::from_fn(|k| std::array::from_fn(|l| out[k][l] - reference[k][l]));
+            let dist =
+                std::array::from_fn(|l| e[0][l] * e[0][l] + e[1][l] * e[1][l] + e[2][l] * e[2][l]);
+            (out, dist)
+        };
+        let (a, da) = near(d);
+        let (b, db) = near(&alternate);
+        Some(std::array::from_fn(|k| {
+            std::array::from_fn(|l| if db[l] < da[l] { b[k][l] } else { a[k][l] })
+        }))
+    }
+
     /// Both Euler solutions per axis from the x-y-z angles `d` of the relabelled matrix.
     #[inline(never)]
     fn relabelled_solutions(&self, d: [f64; 3]) -> ([f64; 3], [f64; 3]) {
@@ -484,6 +527,42 @@ mod tests {
 
     fn close(a: &Mat3, b: &Mat3, tol: f64) -> bool {
         (a - b).abs().max() < tol
+    }
+
+    /// `near_from_xyz` is `near_from` of each lane bit for bit (either solution chosen,
+    /// references far off, gimbal-lock angles), and `None` when a lane is near the clamp.
+    #[test]
+    fn near_from_xyz_is_near_from_per_lane() {
+        use crate::fastmath::tests::uniform;
+        let order: ActivationOrder = "xyz".parse().unwrap();
+        let mut state = 29;
+        for scale in [0.1, 4.0, 100.0, 1e5] {
+            for _ in 0..2000 {
+                let mut u = |lo: f64, hi: f64| uniform(&mut state, lo, hi);
+                let d: [[f64; 8]; 3] = std::array::from_fn(|_| std::array::from_fn(|_| u(-PI, PI)));
+                let r: [[f64; 8]; 3] =
+                    std::array::from_fn(|_| std::array::from_fn(|_| u(-scale, scale)));
+                let lanes = ActivationOrder::near_from_xyz(&d, &r).expect("far from the clamp");
+                for l in 0..8 {
+                    let one = order.near_from(
+                        None,
+                        [d[0][l], d[1][l], d[2][l]],
+                        &[r[0][l], r[1][l], r[2][l]],
+                    );
+                    for k in 0..3 {
+                        assert_eq!(lanes[k][l].to_bits(), one[k].to_bits(), "{d:?} {r:?}");
+                    }
+                }
+            }
+        }
+        // A reference near the clamp in any lane and angle: no lane result.
+        for l in [0, 3, 7] {
+            for k in 0..3 {
+                let mut r = [[0.5; 8]; 3];
+                r[k][l] = MAX_UNWRAPPED_ANGLE - 1.0;
+                assert!(ActivationOrder::near_from_xyz(&[[0.1; 8]; 3], &r).is_none());
+            }
+        }
     }
 
     #[test]
