@@ -449,6 +449,12 @@ fn mul3<const FMA: bool>(a: &Mat3, b: &Mat3) -> Mat3 {
     )
 }
 
+/// `|v|`, written out (the same bits wherever a length is checked).
+#[inline(always)]
+fn norm3(v: &[f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
 /// `m v`, written out.
 #[inline(always)]
 fn times<const FMA: bool>(m: &Mat3, v: &Vec3) -> Vec3 {
@@ -728,31 +734,23 @@ impl Robot {
     /// whose activation matrix is `old`; with
     /// `all = false` the S = 2 roots only when S = 1 has none (all that `Smallest` and `Nearest`
     /// ever look at, and half the work). Written into `out` (no copies of the candidates).
+    /// `scale` is [`Robot::target_scale`] of `target`.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn link_candidates<const FMA: bool>(
         &self,
         i: usize,
         parent: &Mat3,
         old: &Mat3,
         target: &Vec3,
+        scale: f64,
         all: bool,
         out: &mut Candidates,
-    ) -> Result<()> {
+    ) {
         let link = &self.links()[i];
         let line = link.line();
-        let length = link.length();
-        let got = target.norm();
-        let within = (got - length).abs() <= LENGTH_TOLERANCE * length;
-        if !within {
-            return Err(Error::ProjectionLength {
-                link: i + 1,
-                expected: length,
-                got,
-                tolerance: LENGTH_TOLERANCE,
-            });
-        }
         // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding.
-        let desired = tr_times::<FMA>(parent, target) * (length / got);
+        let desired = tr_times::<FMA>(parent, target) * scale;
         let (a, b) = match link.action() {
             // C T_F = T_D with T_F = R T^pr = A T^pr (eq. 28); for a line along z (every
             // straight link) one column of `A` (`times` would add the products with zero).
@@ -771,6 +769,52 @@ impl Robot {
             solve_pair(&a, &b, Sequence::YX, out);
         }
         debug_assert!(out.count > 0, "the paper proves one sequence always exists");
+    }
+
+    /// `r_i / |T_i|`, the factor that rescales the desired projection `target` of link `i`
+    /// to the link's exact length; the error if their lengths differ by more than
+    /// [`LENGTH_TOLERANCE`] (relative).
+    #[inline(always)]
+    fn target_scale(&self, i: usize, target: &[f64; 3]) -> Result<f64> {
+        let length = self.links()[i].length();
+        let got = norm3(target);
+        if (got - length).abs() <= LENGTH_TOLERANCE * length {
+            Ok(length / got)
+        } else {
+            Err(Error::ProjectionLength {
+                link: i + 1,
+                expected: length,
+                got,
+                tolerance: LENGTH_TOLERANCE,
+            })
+        }
+    }
+
+    /// [`Robot::target_scale`] of the links `first ..` of `targets` (at most [`BLOCK`]), lane
+    /// by lane with the same operations (one dependent square root and division per link had
+    /// been a twentieth of a six-link step).
+    #[inline(always)]
+    fn target_scales(
+        &self,
+        first: usize,
+        targets: &[[f64; 3]],
+        out: &mut [f64; BLOCK],
+    ) -> Result<()> {
+        let links = &self.links()[first..first + targets.len()];
+        let (mut got, mut length) = ([1.0; BLOCK], [1.0; BLOCK]);
+        for (k, (t, link)) in targets.iter().zip(links).enumerate() {
+            (got[k], length[k]) = (norm3(t), link.length());
+        }
+        let within = (0..BLOCK).fold(true, |ok, k| {
+            ok & ((got[k] - length[k]).abs() <= LENGTH_TOLERANCE * length[k])
+        });
+        if !within {
+            // The error of the first link that is off.
+            for (k, t) in targets.iter().enumerate() {
+                self.target_scale(first + k, t)?;
+            }
+        }
+        *out = std::array::from_fn(|k| length[k] / got[k]);
         Ok(())
     }
 
@@ -916,16 +960,18 @@ impl Robot {
         // links at a time, and the angles of a block computed together after it.
         let mut old = OldRotations::new();
         let mut deferred = Deferred::new();
+        let mut scales = [1.0; BLOCK];
         for i in 0..n {
             let slot = i % BLOCK;
             if slot == 0 {
                 let m = BLOCK.min(n - i);
                 old.fill::<FMA>(self, &angles[i..i + m]);
+                self.target_scales(i, &projections[i..i + m], &mut scales)?;
             }
             let r = &old.rotations[slot];
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
-            self.link_candidates::<FMA>(i, &parent, r, &target, limits, &mut cands)?;
+            self.link_candidates::<FMA>(i, &parent, r, &target, scales[slot], limits, &mut cands);
             let bound = if bounded {
                 self.nearest_by_bound::<FMA>(i, &cands, r, &angles[i], &old, slot)
             } else {
@@ -1252,9 +1298,10 @@ impl Robot {
             return Ok(());
         }
         let old = olds[i];
+        let scale = self.target_scale(i, &projections[i])?;
         let target = Vec3::from(projections[i]);
         let mut cands = Candidates::EMPTY;
-        self.link_candidates::<FMA>(i, parent, &old, &target, true, &mut cands)?;
+        self.link_candidates::<FMA>(i, parent, &old, &target, scale, true, &mut cands);
         let bend = self.bend_ok(i, parent_dir, &target);
         for c in cands.iter() {
             let local = c.local::<FMA>(self.links()[i].action(), &old);

@@ -9,7 +9,7 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 use common::*;
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use trunk_kinematics::{Action, Link, Policy, Robot, Sequence, Step, Vec3};
+use trunk_kinematics::{Action, Error, Link, Policy, Robot, Sequence, Step, Vec3};
 
 fn deg(v: [f64; 3]) -> [f64; 3] {
     v.map(f64::to_radians)
@@ -313,6 +313,50 @@ fn length_mismatch_names_link_and_lengths() {
         )
         .unwrap_err();
     assert!(err.to_string().contains("angles"));
+}
+
+/// Lengths are checked a block of links at a time: the error still names the first link
+/// that is off, in any block and at any place in it, with its own length, for every policy
+/// and for `correct_all`; a projection off by just under the tolerance is accepted.
+#[test]
+fn length_mismatch_names_the_first_link_in_any_block() {
+    let n = 20;
+    let lengths: Vec<f64> = (0..n).map(|i| 1.0 + 0.1 * i as f64).collect();
+    let robot = Robot::straight(&lengths, Action::Inverse).unwrap();
+    let start = vec![[0.1, -0.2, 0.3]; n];
+    let target: Vec<[f64; 3]> = lengths.iter().map(|&r| [0.0, r * 0.6, r * 0.8]).collect();
+    for policy in [Policy::Smallest, Policy::Nearest, Policy::Limits] {
+        assert!(robot.correct(&start, &target, policy).is_ok());
+        for off in [[0].as_slice(), &[7], &[8], &[3, 12], &[19], &[9, 17, 18]] {
+            let mut bad = target.clone();
+            for &i in off {
+                bad[i][2] *= 1.001;
+            }
+            let err = robot.correct(&start, &bad, policy).unwrap_err();
+            let first = off[0];
+            let Error::ProjectionLength {
+                link,
+                expected,
+                got,
+                ..
+            } = err
+            else {
+                panic!("{err}")
+            };
+            assert_eq!((link, expected), (first + 1, lengths[first]), "{off:?}");
+            assert!(
+                (got - Vector3::from(bad[first]).norm()).abs() < 1e-15,
+                "{got}"
+            );
+            if policy == Policy::Smallest {
+                let all = robot.correct_all(&start, &bad[..]).unwrap_err();
+                assert_eq!(all, err, "{off:?}");
+            }
+        }
+        let mut close = target.clone();
+        close[13] = [0.0, 0.0, lengths[13] * (1.0 - 9e-10)];
+        assert!(robot.correct(&start, &close, policy).is_ok());
+    }
 }
 
 #[test]
