@@ -575,33 +575,23 @@ fn atan2_4_avx(y: F4, x: F4) -> F4 {
     let sign = k(-0.0);
     let (ax, ay) = (_mm256_andnot_pd(sign, xv), _mm256_andnot_pd(sign, yv));
     let steep = _mm256_cmp_pd::<_CMP_GT_OQ>(ay, ax);
-    let t = _mm256_div_pd(
-        _mm256_blendv_pd(ay, ax, steep),
-        _mm256_blendv_pd(ax, ay, steep),
-    );
-    // atan_unit(t)
+    // min / max: ax / ay when steep, else ay / ax (both non-negative; NaN lanes are redone).
+    let t = _mm256_div_pd(_mm256_min_pd(ax, ay), _mm256_max_pd(ax, ay));
+    // atan_unit(t), its three cases by masks instead of blends (a blend is three
+    // micro-operations on the ports the arithmetic needs): `num = t a + b`, `den = t c + a`
+    // with (a, b, c) = (1, 0, 0), (2, -1, 1), (1, -1, 1) for t below 0.4375, below 0.6875,
+    // above. Each fused product is exact (t times 0, 1 or 2), so each is the scalar case's one
+    // rounding: t, 2t - 1, t - 1 and 1, 2 + t, t + 1.
+    let one = k(1.0);
     let mid = _mm256_cmp_pd::<_CMP_GE_OQ>(t, k(0.4375));
     let high = _mm256_cmp_pd::<_CMP_GE_OQ>(t, k(0.6875));
-    let num = _mm256_blendv_pd(
-        _mm256_blendv_pd(t, _mm256_sub_pd(_mm256_mul_pd(k(2.0), t), k(1.0)), mid),
-        _mm256_sub_pd(t, k(1.0)),
-        high,
-    );
-    let den = _mm256_blendv_pd(
-        _mm256_blendv_pd(k(1.0), _mm256_add_pd(k(2.0), t), mid),
-        _mm256_add_pd(t, k(1.0)),
-        high,
-    );
-    let hi = _mm256_blendv_pd(
-        _mm256_blendv_pd(k(0.0), k(ATAN_HI[0]), mid),
-        k(ATAN_HI[1]),
-        high,
-    );
-    let lo = _mm256_blendv_pd(
-        _mm256_blendv_pd(k(0.0), k(ATAN_LO[0]), mid),
-        k(ATAN_LO[1]),
-        high,
-    );
+    let only_mid = _mm256_andnot_pd(high, mid);
+    let a_ = _mm256_add_pd(one, _mm256_and_pd(only_mid, one));
+    let num = _mm256_fmadd_pd(t, a_, _mm256_and_pd(mid, k(-1.0)));
+    let den = _mm256_fmadd_pd(t, _mm256_and_pd(mid, one), a_);
+    let pick =
+        |m: f64, h: f64| _mm256_or_pd(_mm256_and_pd(only_mid, k(m)), _mm256_and_pd(high, k(h)));
+    let (hi, lo) = (pick(ATAN_HI[0], ATAN_HI[1]), pick(ATAN_LO[0], ATAN_LO[1]));
     let xr = _mm256_div_pd(num, den);
     let z = _mm256_mul_pd(xr, xr);
     let w = _mm256_mul_pd(z, z);
