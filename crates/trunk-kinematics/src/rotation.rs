@@ -367,19 +367,8 @@ impl ActivationOrder {
         if !(ok(d) & ok(&alternate)) {
             return None;
         }
-        // near3 of each solution, lane by lane.
-        let near = |t: &[[f64; N]; 3]| -> ([[f64; N]; 3], [f64; N]) {
-            let out: [[f64; N]; 3] = std::array::from_fn(|k| {
-                std::array::from_fn(|l| t[k][l] + TAU * nearest_turns(reference[k][l] - t[k][l]))
-            });
-            let e: [[f64; N]; 3] =
-                std::array::from_fn(|k| std::array::from_fn(|l| out[k][l] - reference[k][l]));
-            let dist =
-                std::array::from_fn(|l| e[0][l] * e[0][l] + e[1][l] * e[1][l] + e[2][l] * e[2][l]);
-            (out, dist)
-        };
-        let (a, da) = near(d);
-        let (b, db) = near(&alternate);
+        let (a, da) = near3_lanes(d, reference);
+        let (b, db) = near3_lanes(&alternate, reference);
         Some(std::array::from_fn(|k| {
             std::array::from_fn(|l| if db[l] < da[l] { b[k][l] } else { a[k][l] })
         }))
@@ -485,6 +474,19 @@ fn near3(t: &[f64; 3], r: &[f64; 3]) -> ([f64; 3], f64) {
     };
     let d = [out[0] - r[0], out[1] - r[1], out[2] - r[2]];
     (out, d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+}
+
+/// [`near3`] of `N` lanes (`t[k][l]` angle `k` of lane `l`), the clamp known not to bite.
+/// (A function, not a closure: a closure was compiled out of line, outside the dispatched
+/// clone.)
+#[inline(always)]
+fn near3_lanes<const N: usize>(t: &[[f64; N]; 3], r: &[[f64; N]; 3]) -> ([[f64; N]; 3], [f64; N]) {
+    let out: [[f64; N]; 3] = std::array::from_fn(|k| {
+        std::array::from_fn(|l| t[k][l] + TAU * nearest_turns(r[k][l] - t[k][l]))
+    });
+    let e: [[f64; N]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| out[k][l] - r[k][l]));
+    let dist = std::array::from_fn(|l| e[0][l] * e[0][l] + e[1][l] * e[1][l] + e[2][l] * e[2][l]);
+    (out, dist)
 }
 
 /// [`unwrap_near`] of three angles, out of line (angles near the clamp are rare).
