@@ -427,24 +427,50 @@ pub(crate) trait Kernel {
 #[inline]
 pub(crate) fn dispatch<K: Kernel>(work: K) -> K::Output {
     #[cfg(target_arch = "x86_64")]
-    {
-        if !forced_baseline()
-            && std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("fma")
-        {
-            // SAFETY: the CPU has the features the clone is compiled for.
-            return unsafe { run_avx2_fma(work) };
-        }
+    if use_fma() {
+        // SAFETY: the CPU has the features the clone is compiled for.
+        return unsafe { run_avx2_fma(work) };
     }
     work.run::<false>()
 }
 
-/// Whether `TRUNK_KINEMATICS_BASELINE` is set (to anything but `0` or empty); read once.
-pub(crate) fn forced_baseline() -> bool {
-    static FORCED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *FORCED.get_or_init(|| {
-        std::env::var_os("TRUNK_KINEMATICS_BASELINE").is_some_and(|v| !v.is_empty() && v != "0")
-    })
+/// Whether [`dispatch`] runs the AVX2 + FMA clone: the CPU has both and the baseline is not
+/// forced. Decided once; afterwards one relaxed load (every FK call and geometric step goes
+/// through here).
+#[inline]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
+pub(crate) fn use_fma() -> bool {
+    use std::sync::atomic::{AtomicU8, Ordering};
+    // 0: not decided yet, 1: baseline, 2: AVX2 + FMA.
+    static CLONE: AtomicU8 = AtomicU8::new(0);
+    match CLONE.load(Ordering::Relaxed) {
+        2 => true,
+        1 => false,
+        _ => {
+            let fma = decide_fma();
+            CLONE.store(if fma { 2 } else { 1 }, Ordering::Relaxed);
+            fma
+        }
+    }
+}
+
+#[cold]
+fn decide_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        !forced_baseline()
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// Whether `TRUNK_KINEMATICS_BASELINE` is set (to anything but `0` or empty); read once, by
+/// [`use_fma`].
+#[cfg(target_arch = "x86_64")]
+fn forced_baseline() -> bool {
+    std::env::var_os("TRUNK_KINEMATICS_BASELINE").is_some_and(|v| !v.is_empty() && v != "0")
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -845,14 +871,7 @@ pub(crate) mod tests {
     }
 
     fn has_fma() -> bool {
-        #[cfg(target_arch = "x86_64")]
-        {
-            !forced_baseline()
-                && std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        false
+        use_fma()
     }
 
     /// `sin_cos_into` as work for `dispatch`.
