@@ -330,6 +330,14 @@ impl ActivationOrder {
         reference: &[f64; 3],
     ) -> [f64; 3] {
         let d = [locked.unwrap_or(atan[0]), atan[1], atan[2]];
+        if self.is_xyz() {
+            // The branch-free form (the choice of solution as a select, not a branch that
+            // random angles mispredict), bit for bit the same.
+            let lane = |v: [f64; 3]| v.map(|x| [x]);
+            if let Some(t) = Self::near_from_xyz(&lane(d), &lane(*reference)) {
+                return t.map(|[x]| x);
+            }
+        }
         // The second solution unwrapped directly (wrapping it first would change nothing but
         // rounding: `unwrap_near` shifts by whole turns anyway).
         let (principal, alternate) = if self.is_xyz() {
@@ -531,8 +539,9 @@ mod tests {
         (a - b).abs().max() < tol
     }
 
-    /// `near_from_xyz` is `near_from` of each lane bit for bit (either solution chosen,
-    /// references far off, gimbal-lock angles), and `None` when a lane is near the clamp.
+    /// `near_from_xyz` (and so `near_from`, which uses it for x-y-z) is the scalar unwrapping
+    /// of both solutions, the nearer kept, lane by lane bit for bit (either solution chosen,
+    /// references far off), and `None` when a lane is near the clamp.
     #[test]
     fn near_from_xyz_is_near_from_per_lane() {
         use crate::fastmath::tests::uniform;
@@ -546,11 +555,12 @@ mod tests {
                     std::array::from_fn(|_| std::array::from_fn(|_| u(-scale, scale)));
                 let lanes = ActivationOrder::near_from_xyz(&d, &r).expect("far from the clamp");
                 for l in 0..8 {
-                    let one = order.near_from(
-                        None,
-                        [d[0][l], d[1][l], d[2][l]],
-                        &[r[0][l], r[1][l], r[2][l]],
-                    );
+                    let (t, p) = ([d[0][l], d[1][l], d[2][l]], [r[0][l], r[1][l], r[2][l]]);
+                    // The scalar reference: both solutions unwrapped, the nearer kept.
+                    let (a, da) = near3(&t, &p);
+                    let (b, db) = near3(&[t[0] + PI, PI - t[1], t[2] + PI], &p);
+                    let one = if db < da { b } else { a };
+                    assert_eq!(order.near_from(None, t, &p), one);
                     for k in 0..3 {
                         assert_eq!(lanes[k][l].to_bits(), one[k].to_bits(), "{d:?} {r:?}");
                     }
