@@ -47,6 +47,20 @@
 //!   reused Step 1.29 -> 1.18 us (-9 %); under load the two were within noise of each other.
 //!   Instructions fell by a fifth, time by a tenth at best: the step is not bound by its
 //!   instruction count (without hardware counters the limit could not be identified).
+//! - 2026-12-14, session 5 (the work after the chain made lane-wise: the block's Euler
+//!   unwrapping in lanes of links, `near_from_xyz`; the projection lengths and rescale factors
+//!   of a block in lanes before its chain; the four-lane `atan2` with masks instead of blends;
+//!   scalar `near_from` through the branch-free lane form; the dispatch decided once). Found by
+//!   ablation (timing the step with one piece removed, in one process): the pass after the
+//!   chain (`atan2` of 30 values, the unwrapping, the stores) was 40 % of a six-link step, its
+//!   scalar unwrapping alone a fifth. Instructions went *up* a little (callgrind, six links,
+//!   `459eae0` -> this: smallest 6942 -> 7020, into a reused Step 6236 -> 6316, nearest random
+//!   12739 -> 13419, nearest 0.01 rad into 8437 -> 8668) while time fell. Best of 300 batches,
+//!   old and new interleaved six times on a quiet moment (`end_effector`/6 at 63-65 ns):
+//!   smallest/6 1105 -> 884 ns (-20 %), nearest (random) 1772 -> 1677 ns, nearest with a 0.01
+//!   rad step 1373 -> 1151 ns (-16 %). The host alternated between that speed and a phase
+//!   1.6-1.8x slower all session; criterion smallest/6 in a quiet stretch 988 ns median (971 ns
+//!   - 1.008 us), in slow stretches 1.3-1.47 us.
 
 use std::hint::black_box;
 

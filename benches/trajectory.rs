@@ -30,6 +30,10 @@
 //!   at 205-230 ns for code that measured 100 ns then): the best of 15 helix runs of 20,000
 //!   steps, old and new interleaved, 3.47-3.75 -> 3.20-3.23 us per step (-7 to -15 %): the
 //!   step's time falls more slowly than its instruction count.
+//! - 2026-12-14, session 5 (the geometric step's pass after its chain made lane-wise, see
+//!   `correct.rs`): callgrind six links 9856 -> 9959 instructions per warm helix step, but the
+//!   best of 15 helix runs of 20,000 steps, old (`459eae0`) and new interleaved on a quiet
+//!   moment, 1751 -> 1541 ns per step (-12 %, about 650 k steps/s).
 
 use std::hint::black_box;
 
