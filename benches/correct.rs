@@ -59,8 +59,10 @@
 //!   old and new interleaved six times on a quiet moment (`end_effector`/6 at 63-65 ns):
 //!   smallest/6 1105 -> 884 ns (-20 %), nearest (random) 1772 -> 1677 ns, nearest with a 0.01
 //!   rad step 1373 -> 1151 ns (-16 %). The host alternated between that speed and a phase
-//!   1.6-1.8x slower all session; criterion smallest/6 in a quiet stretch 988 ns median (971 ns
-//!   - 1.008 us), in slow stretches 1.3-1.47 us.
+//!   1.6-1.8x slower all session. Criterion (`--measurement-time 2`) in a quiet stretch
+//!   (`end_effector`/6 at 62-68 ns before and after each run), five consecutive runs:
+//!   smallest/6 medians 968, 972, 986, 980, 982 ns; smallest_into/6 911, 866, 887, 925, 867
+//!   ns. In slow stretches smallest/6 1.3-1.47 us, /24 4.94 us, /100 19.2 us (linear in n).
 
 use std::hint::black_box;
 
