@@ -208,12 +208,8 @@ pub(crate) fn sin_cos_into<const FMA: bool>(x: &[f64], s: &mut [f64], c: &mut [f
         c.copy_from_slice(&lc[..len]);
     }
     // Rare: huge, infinite or NaN arguments take the library path.
-    if !x.iter().fold(true, |ok, v| ok & (v.abs() < LIMIT)) {
-        for k in 0..len {
-            if x[k].abs().partial_cmp(&LIMIT) != Some(std::cmp::Ordering::Less) {
-                (s[k], c[k]) = x[k].sin_cos();
-            }
-        }
+    if !all_below_limit::<FMA>(x) {
+        sin_cos_beyond_limit(x, s, c);
     }
 }
 
@@ -862,16 +858,12 @@ pub(crate) mod tests {
         };
         sin_cos_into::<false>(x, &mut s, &mut c);
         check(&s, &c);
-        if has_fma() {
+        if use_fma() {
             s.fill(0.0);
             c.fill(0.0);
             dispatch(Into(x, &mut s, &mut c));
             check(&s, &c);
         }
-    }
-
-    fn has_fma() -> bool {
-        use_fma()
     }
 
     /// `sin_cos_into` as work for `dispatch`.
@@ -886,7 +878,7 @@ pub(crate) mod tests {
 
     #[test]
     fn fma_kernel_agrees_with_std_to_two_ulps() {
-        if !has_fma() {
+        if !use_fma() {
             return;
         }
         let mut state = 11;
