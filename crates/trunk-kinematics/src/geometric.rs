@@ -449,6 +449,13 @@ fn mul3<const FMA: bool>(a: &Mat3, b: &Mat3) -> Mat3 {
     )
 }
 
+/// Whether a desired projection of length `got` fits a link of `length` (eq. 11, within
+/// [`LENGTH_TOLERANCE`] relative).
+#[inline(always)]
+fn length_within(got: f64, length: f64) -> bool {
+    (got - length).abs() <= LENGTH_TOLERANCE * length
+}
+
 /// `|v|`, written out (the same bits wherever a length is checked).
 #[inline(always)]
 fn norm3(v: &[f64; 3]) -> f64 {
@@ -778,7 +785,7 @@ impl Robot {
     fn target_scale(&self, i: usize, target: &[f64; 3]) -> Result<f64> {
         let length = self.links()[i].length();
         let got = norm3(target);
-        if (got - length).abs() <= LENGTH_TOLERANCE * length {
+        if length_within(got, length) {
             Ok(length / got)
         } else {
             Err(Error::ProjectionLength {
@@ -805,9 +812,7 @@ impl Robot {
         for (k, (t, link)) in targets.iter().zip(links).enumerate() {
             (got[k], length[k]) = (norm3(t), link.length());
         }
-        let within = (0..BLOCK).fold(true, |ok, k| {
-            ok & ((got[k] - length[k]).abs() <= LENGTH_TOLERANCE * length[k])
-        });
+        let within = (0..BLOCK).fold(true, |ok, k| ok & length_within(got[k], length[k]));
         if !within {
             // The error of the first link that is off.
             for (k, t) in targets.iter().enumerate() {
@@ -982,10 +987,8 @@ impl Robot {
             let (k, local, t, fits, args) = match bound {
                 Bound::Proven((k, local, args)) => (k, local, None, true, Some(args)),
                 _ if simple => {
-                    let k = cands.smallest();
-                    let activation = cands.items[k].activation::<FMA>(r);
-                    let args = self.order().near_arguments(&activation, &angles[i]);
-                    let local = self.links()[i].action().orient(&activation);
+                    let (k, local, args) =
+                        self.pick::<FMA>(i, &cands, cands.smallest(), r, &angles[i]);
                     (k, local, None, true, Some(args))
                 }
                 Bound::Open(first) => {
@@ -1062,9 +1065,7 @@ impl Robot {
                 best = j;
             }
         }
-        let activation = cands.items[best].activation::<FMA>(old);
-        let args = self.order().near_arguments(&activation, previous);
-        let local = self.links()[i].action().orient(&activation);
+        let (best, local, args) = self.pick::<FMA>(i, cands, best, old, previous);
         if args.locked().is_some() || !previous.iter().all(|p| p.abs() <= 9e5) {
             return Bound::Open((best, local, args));
         }
@@ -1114,6 +1115,22 @@ impl Robot {
         } else {
             Bound::Open((best, local, args))
         }
+    }
+
+    /// Candidate `k` of link `i` (activation matrix `old`): its new local rotation and the
+    /// arguments of its decomposition near `previous`.
+    #[inline(always)]
+    fn pick<const FMA: bool>(
+        &self,
+        i: usize,
+        cands: &Candidates,
+        k: usize,
+        old: &Mat3,
+        previous: &[f64; 3],
+    ) -> Pick {
+        let activation = cands.items[k].activation::<FMA>(old);
+        let args = self.order().near_arguments(&activation, previous);
+        (k, self.links()[i].action().orient(&activation), args)
     }
 
     /// The matrix whose activation angles link `i` has for local rotation `local` (the
