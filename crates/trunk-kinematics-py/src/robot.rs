@@ -235,9 +235,9 @@ impl PyRobot {
     /// Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3), in parallel
     /// with the GIL released (results identical whatever the number of threads). With `out`
     /// (a writeable C-contiguous float64 array of that shape) the points go there and `out` is
-    /// returned: reusing one buffer saves the allocation and first-touch page faults of a
-    /// fresh result, which on large batches cost as much as the arithmetic. On an error
-    /// (non-finite angles) `out` may have been partly written.
+    /// returned: reusing one buffer saves the first-touch page faults of a fresh result (about
+    /// a fifth of the time on large batches). On an error (non-finite angles) `out` may have
+    /// been partly written.
     #[pyo3(signature = (angles, out=None))]
     fn fk_batch<'py>(
         &self,
@@ -259,27 +259,23 @@ impl PyRobot {
                 .err()
                 .unwrap_or(e)
         };
-        if let Some(out) = out {
-            let target = out_array(&out, "out", &[b, n + 1, 3])?;
-            let mut target = target.try_readwrite().map_err(|e| {
-                PyValueError::new_err(format!("out: not writeable or shared with an input ({e})"))
-            })?;
-            let slice = target
-                .as_slice_mut()
-                .map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-            let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
-            detached(py, || robot.par_fk_batch(rows, points)).map_err(explain)?;
-            drop(target);
-            return Ok(out);
-        }
-        let points = detached(py, || {
-            let mut points = vec![Vec3::zeros(); b * (n + 1)];
-            robot.par_fk_batch(rows, &mut points)?;
-            // Same memory as (B, n+1, 3) float64: reinterpret, do not copy.
-            Ok(bytemuck::allocation::cast_vec::<Vec3, f64>(points))
-        })
-        .map_err(explain)?;
-        Ok(array(py, points, &[b, n + 1, 3]).into_any())
+        // A fresh result is numpy's zeroed allocation (calloc: pages mapped on first touch),
+        // first written by the worker threads, in parallel, instead of zeroed by one thread
+        // and then written again.
+        let out = match out {
+            Some(out) => out_array(&out, "out", &[b, n + 1, 3])?,
+            None => PyArrayDyn::<f64>::zeros(py, IxDyn(&[b, n + 1, 3]), false),
+        };
+        let mut target = out.try_readwrite().map_err(|e| {
+            PyValueError::new_err(format!("out: not writeable or shared with an input ({e})"))
+        })?;
+        let slice = target
+            .as_slice_mut()
+            .map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+        let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
+        detached(py, || robot.par_fk_batch(rows, points)).map_err(explain)?;
+        drop(target);
+        Ok(out.into_any())
     }
 }
 
