@@ -69,11 +69,7 @@ impl Robot {
             },
             other => other,
         })?;
-        let n = self.len();
-        for (config, points) in angles.chunks_exact(n).zip(out.chunks_exact_mut(n + 1)) {
-            points[0] = Vec3::zeros();
-            self.walk(config, |i, _, _, _, p| points[i + 1] = *p);
-        }
+        self.positions_batch_unchecked(angles, out);
         Ok(())
     }
 

@@ -420,13 +420,22 @@ pub(crate) trait Kernel {
 /// Results of the two clones agree to rounding, not bit for bit. The environment variable
 /// `TRUNK_KINEMATICS_BASELINE=1` (read once) forces the baseline clone, to reproduce another
 /// CPU's results or to test that clone (CI runs the core's tests both ways).
-#[inline]
+///
+/// Inlined into its caller, and each clone a function of its own: the call costs one load, a
+/// branch and the clone's own frame (with the baseline clone inlined here, every call also
+/// paid for that clone's frame, which is far larger).
+#[inline(always)]
 pub(crate) fn dispatch<K: Kernel>(work: K) -> K::Output {
     #[cfg(target_arch = "x86_64")]
     if use_fma() {
         // SAFETY: the CPU has the features the clone is compiled for.
         return unsafe { run_avx2_fma(work) };
     }
+    run_baseline(work)
+}
+
+#[inline(never)]
+fn run_baseline<K: Kernel>(work: K) -> K::Output {
     work.run::<false>()
 }
 

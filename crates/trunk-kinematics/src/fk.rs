@@ -429,6 +429,41 @@ impl Robot {
         Ok(self.walk(angles, |_, _, _, _, _| {}))
     }
 
+    /// Link ends of consecutive configurations, `angles` `B * n` finite rows into `out`'s `B *
+    /// (n + 1)` points (the caller has checked both), in one clone: the walks of a batch
+    /// without a dispatch per configuration.
+    pub(crate) fn positions_batch_unchecked(&self, angles: &[[f64; 3]], out: &mut [Vec3]) {
+        struct Batch<'a> {
+            robot: &'a Robot,
+            angles: &'a [[f64; 3]],
+            out: &'a mut [Vec3],
+        }
+        impl Kernel for Batch<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn run<const FMA: bool>(self) {
+                let n = self.robot.len();
+                for (config, points) in self
+                    .angles
+                    .chunks_exact(n)
+                    .zip(self.out.chunks_exact_mut(n + 1))
+                {
+                    points[0] = Vec3::zeros();
+                    let ends = &mut points[1..];
+                    self.robot.walk_in::<FMA, false>(
+                        config,
+                        |i: usize, _: &Mat3, _: &Columns, _: F4, p: F4| store_vec3(&mut ends[i], p),
+                    );
+                }
+            }
+        }
+        dispatch(Batch {
+            robot: self,
+            angles,
+            out,
+        });
+    }
+
     /// Link ends `p_0 .. p_n` written into `out` (`n + 1` points), without allocating.
     pub fn positions_into(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
         if angles.len() == self.len() && out.len() == self.len() + 1 {
