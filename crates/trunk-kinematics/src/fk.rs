@@ -109,7 +109,7 @@ impl Frame {
     #[inline(always)]
     fn advance<const FMA: bool>(&mut self, link: &Link, r: &Mat3) -> F4 {
         *self = self.times::<FMA>(r);
-        self.travel::<FMA>(link)
+        self.travel::<FMA, false>(link)
     }
 
     /// Through the joint of activation sines `s` and cosines `c` with `action`: the frame
@@ -137,11 +137,12 @@ impl Frame {
     }
 
     /// Along `link` (the frame already `R_i^0`): the position becomes `p_i`, then the end face
-    /// turns the frame; returns the projection `T_i^0`.
+    /// turns the frame; returns the projection `T_i^0`. `STRAIGHT`: the robot's links are all
+    /// straight without end faces ([`Robot::all_straight`]), so neither is looked at.
     #[inline(always)]
-    fn travel<const FMA: bool>(&mut self, link: &Link) -> F4 {
+    fn travel<const FMA: bool, const STRAIGHT: bool>(&mut self, link: &Link) -> F4 {
         let line = link.line();
-        let projection = if line.x == 0.0 && line.y == 0.0 {
+        let projection = if STRAIGHT || (line.x == 0.0 && line.y == 0.0) {
             // A line along z (every straight link): the same value as `apply`, which would
             // add the exact zeros `c0 0` and `c1 0`.
             mul4(self.cols[2], line.z)
@@ -149,7 +150,7 @@ impl Frame {
             self.apply::<FMA>(line)
         };
         self.position = add4(self.position, projection);
-        if let Some(e) = link.end_face() {
+        if !STRAIGHT && let Some(e) = link.end_face() {
             *self = self.times::<FMA>(e);
         }
         projection
@@ -182,7 +183,7 @@ impl Frame {
     /// constant), then the chain link by link. (Walking each group right after its sines cost
     /// more time: the next group's kernel then lies too far ahead for the CPU to overlap.)
     #[inline(always)]
-    fn groups<const FMA: bool, const SMALL: bool>(
+    fn groups<const FMA: bool, const SMALL: bool, const STRAIGHT: bool>(
         &mut self,
         angles: &[[f64; 3]],
         links: &[Link],
@@ -214,7 +215,7 @@ impl Frame {
                     [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
                 );
                 self.turn::<FMA>(link.action(), sk, ck);
-                let projection = self.travel::<FMA>(link);
+                let projection = self.travel::<FMA, STRAIGHT>(link);
                 // The local rotation only for visits that read it (else it is dead code).
                 let r = link.action().orient(&rpy_from(sk, ck));
                 visit(start + k, &r, &self.cols, projection, self.position);
@@ -367,10 +368,10 @@ impl Robot {
         if self.order().is_xyz() {
             // (The rare library path its own code, so that the common one has no call to
             // spill registers around.)
-            if small {
-                frame.groups::<FMA, true>(angles, links, &mut visit);
-            } else {
-                frame.groups::<FMA, false>(angles, links, &mut visit);
+            match (small, self.all_straight()) {
+                (true, true) => frame.groups::<FMA, true, true>(angles, links, &mut visit),
+                (true, false) => frame.groups::<FMA, true, false>(angles, links, &mut visit),
+                (false, _) => frame.groups::<FMA, false, false>(angles, links, &mut visit),
             }
         } else {
             for (i, t) in angles.iter().enumerate() {

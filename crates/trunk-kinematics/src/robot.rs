@@ -225,6 +225,9 @@ pub struct Robot {
     order: ActivationOrder,
     name: Option<String>,
     units: Option<String>,
+    /// Every link straight (line along local z) and without an end face: the common case,
+    /// which FK walks without looking at each link's kind.
+    straight: bool,
 }
 
 impl Robot {
@@ -241,12 +244,22 @@ impl Robot {
         for (i, link) in links.iter().enumerate() {
             link.validate(i + 1)?;
         }
+        let straight = links
+            .iter()
+            .all(|l| l.line().x == 0.0 && l.line().y == 0.0 && l.end_face().is_none());
         Ok(Robot {
             links,
             order,
             name: None,
             units: None,
+            straight,
         })
+    }
+
+    /// Whether every link is straight (its line along local z) and has no end face.
+    #[inline]
+    pub(crate) fn all_straight(&self) -> bool {
+        self.straight
     }
 
     /// The same robot with a name (metadata only, written to and read from robot files).
