@@ -44,6 +44,14 @@
 //!   of a plain loop, two interleaved runs, old -> new: end_effector/6 84.9-88.7 -> 79.2-83.4
 //!   ns, /24 296-299 -> 267-285 ns, /100 1.23-1.39 -> 1.08-1.20 us; fk_into/6 116.6-119.9 ->
 //!   105.0-110.0 ns, /24 398-405 -> 416-475 ns, /100 1.67-2.09 -> 1.50-1.95 us.
+//! - 2026-12-14, session 6 (`dispatch` inlined with the baseline clone a function of its own;
+//!   robots whose links are all straight without end faces walk without looking at each link's
+//!   kind; a batch of walks in one dispatch). Callgrind instructions per call (`f71c23e` ->
+//!   `089383e`): fk_into/6 1356 -> 1229, end_effector/6 794 -> 738, a `fk_batch`
+//!   configuration -94. Best of 300 batches, `4d88d25` and `089383e` (the straight walk)
+//!   interleaved in quiet phases: fk_into/6 96-103 -> 92-96 ns, positions_into/6 70-71 -> 63-67 ns, end_effector/6 unchanged (66-69
+//!   ns). Criterion at the end, in a quiet phase: fk_into/6 99.2 ns, /24 318 ns, /100 1.33 us;
+//!   end_effector/6 67.9 ns, /24 259 ns, /100 1.00 us.
 
 use std::hint::black_box;
 
