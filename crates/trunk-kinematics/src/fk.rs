@@ -137,12 +137,13 @@ impl Frame {
     }
 
     /// Along `link` (the frame already `R_i^0`): the position becomes `p_i`, then the end face
-    /// turns the frame; returns the projection `T_i^0`. `STRAIGHT`: the robot's links are all
-    /// straight without end faces ([`Robot::all_straight`]), so neither is looked at.
+    /// turns the frame; returns the projection `T_i^0`. `ALONG_Z`: every line of the robot lies
+    /// along its local z and no link has an end face ([`Robot::all_along_z`]), so neither is
+    /// looked at.
     #[inline(always)]
-    fn travel<const FMA: bool, const STRAIGHT: bool>(&mut self, link: &Link) -> F4 {
+    fn travel<const FMA: bool, const ALONG_Z: bool>(&mut self, link: &Link) -> F4 {
         let line = link.line();
-        let projection = if STRAIGHT || (line.x == 0.0 && line.y == 0.0) {
+        let projection = if ALONG_Z || (line.x == 0.0 && line.y == 0.0) {
             // A line along z (every straight link): the same value as `apply`, which would
             // add the exact zeros `c0 0` and `c1 0`.
             mul4(self.cols[2], line.z)
@@ -150,7 +151,7 @@ impl Frame {
             self.apply::<FMA>(line)
         };
         self.position = add4(self.position, projection);
-        if !STRAIGHT && let Some(e) = link.end_face() {
+        if !ALONG_Z && let Some(e) = link.end_face() {
             *self = self.times::<FMA>(e);
         }
         projection
@@ -183,7 +184,7 @@ impl Frame {
     /// constant), then the chain link by link. (Walking each group right after its sines cost
     /// more time: the next group's kernel then lies too far ahead for the CPU to overlap.)
     #[inline(always)]
-    fn groups<const FMA: bool, const SMALL: bool, const STRAIGHT: bool>(
+    fn groups<const FMA: bool, const SMALL: bool, const ALONG_Z: bool>(
         &mut self,
         angles: &[[f64; 3]],
         links: &[Link],
@@ -215,7 +216,7 @@ impl Frame {
                     [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
                 );
                 self.turn::<FMA>(link.action(), sk, ck);
-                let projection = self.travel::<FMA, STRAIGHT>(link);
+                let projection = self.travel::<FMA, ALONG_Z>(link);
                 // The local rotation only for visits that read it (else it is dead code).
                 let r = link.action().orient(&rpy_from(sk, ck));
                 visit(start + k, &r, &self.cols, projection, self.position);
@@ -368,7 +369,7 @@ impl Robot {
         if self.order().is_xyz() {
             // (The rare library path its own code, so that the common one has no call to
             // spill registers around.)
-            match (small, self.all_straight()) {
+            match (small, self.all_along_z()) {
                 (true, true) => frame.groups::<FMA, true, true>(angles, links, &mut visit),
                 (true, false) => frame.groups::<FMA, true, false>(angles, links, &mut visit),
                 (false, _) => frame.groups::<FMA, false, false>(angles, links, &mut visit),
@@ -500,6 +501,40 @@ mod tests {
     use super::*;
     use crate::fastmath::tests::uniform;
     use crate::rotation::{ActivationOrder, rpy};
+
+    /// Links along z without end faces take the walk that skips the per-link checks; the same
+    /// links with identity end faces take the general one: the same poses (the identity
+    /// products are exact), for every block boundary and both actions.
+    #[test]
+    fn the_walk_along_z_is_the_general_walk() {
+        let mut state = 5;
+        for n in 1..=40 {
+            let lengths: Vec<f64> = (0..n).map(|_| uniform(&mut state, 0.2, 2.0)).collect();
+            let actions: Vec<Action> = (0..n)
+                .map(|_| match uniform(&mut state, -1.0, 1.0) < 0.0 {
+                    true => Action::Inverse,
+                    false => Action::Direct,
+                })
+                .collect();
+            let link = |k: usize| Link::straight(lengths[k]).with_action(actions[k]);
+            let plain = Robot::new((0..n).map(link).collect()).unwrap();
+            let faced = (0..n).map(|k| link(k).with_end_face(Mat3::identity()));
+            let faced = Robot::new(faced.collect()).unwrap();
+            assert!(plain.all_along_z() && !faced.all_along_z());
+            let angles: Vec<[f64; 3]> = (0..n)
+                .map(|_| std::array::from_fn(|_| uniform(&mut state, -3.0, 3.0)))
+                .collect();
+            assert_eq!(
+                plain.fk(&angles).unwrap(),
+                faced.fk(&angles).unwrap(),
+                "n = {n}"
+            );
+            assert_eq!(
+                plain.end_effector(&angles).unwrap(),
+                faced.end_effector(&angles).unwrap()
+            );
+        }
+    }
 
     /// Every link kind, action and order, and block boundaries (1..40 links): the baseline
     /// clone and the one `dispatch` picks agree to rounding, and both match a plain product.

@@ -225,9 +225,9 @@ pub struct Robot {
     order: ActivationOrder,
     name: Option<String>,
     units: Option<String>,
-    /// Every link straight (line along local z) and without an end face: the common case,
-    /// which FK walks without looking at each link's kind.
-    straight: bool,
+    /// Every link's line along its local z and no end face (straight links, the common case):
+    /// FK then walks without looking at each link's kind.
+    along_z: bool,
 }
 
 impl Robot {
@@ -244,7 +244,7 @@ impl Robot {
         for (i, link) in links.iter().enumerate() {
             link.validate(i + 1)?;
         }
-        let straight = links
+        let along_z = links
             .iter()
             .all(|l| l.line().x == 0.0 && l.line().y == 0.0 && l.end_face().is_none());
         Ok(Robot {
@@ -252,14 +252,15 @@ impl Robot {
             order,
             name: None,
             units: None,
-            straight,
+            along_z,
         })
     }
 
-    /// Whether every link is straight (its line along local z) and has no end face.
+    /// Whether every link's line lies along its local z and no link has an end face (every
+    /// robot of straight links; a curved link whose line happens to lie on z counts too).
     #[inline]
-    pub(crate) fn all_straight(&self) -> bool {
-        self.straight
+    pub(crate) fn all_along_z(&self) -> bool {
+        self.along_z
     }
 
     /// The same robot with a name (metadata only, written to and read from robot files).
