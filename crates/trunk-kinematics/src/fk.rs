@@ -143,7 +143,7 @@ impl Frame {
     #[inline(always)]
     fn travel<const FMA: bool, const ALONG_Z: bool>(&mut self, link: &Link) -> F4 {
         let line = link.line();
-        let projection = if ALONG_Z || (line.x == 0.0 && line.y == 0.0) {
+        let projection = if ALONG_Z || link.along_z() {
             // A line along z (every straight link): the same value as `apply`, which would
             // add the exact zeros `c0 0` and `c1 0`.
             mul4(self.cols[2], line.z)

@@ -761,7 +761,7 @@ impl Robot {
         let (a, b) = match link.action() {
             // C T_F = T_D with T_F = R T^pr = A T^pr (eq. 28); for a line along z (every
             // straight link) one column of `A` (`times` would add the products with zero).
-            Action::Direct if line.x == 0.0 && line.y == 0.0 => (
+            Action::Direct if link.along_z() => (
                 Vec3::new(old[(0, 2)], old[(1, 2)], old[(2, 2)]) * line.z,
                 desired,
             ),

@@ -121,6 +121,13 @@ impl Link {
         &self.line
     }
 
+    /// Whether the kinematic line lies along the link's local z (every straight link), where
+    /// products with it reduce to one column times `line.z`.
+    #[inline]
+    pub(crate) fn along_z(&self) -> bool {
+        self.line.x == 0.0 && self.line.y == 0.0
+    }
+
     /// Length `r_i` of the kinematic line.
     #[inline]
     pub fn length(&self) -> f64 {
@@ -244,9 +251,7 @@ impl Robot {
         for (i, link) in links.iter().enumerate() {
             link.validate(i + 1)?;
         }
-        let along_z = links
-            .iter()
-            .all(|l| l.line().x == 0.0 && l.line().y == 0.0 && l.end_face().is_none());
+        let along_z = links.iter().all(|l| l.along_z() && l.end_face().is_none());
         Ok(Robot {
             links,
             order,
