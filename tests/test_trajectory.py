@@ -108,6 +108,24 @@ def test_batch_equals_loop_and_trajectories_equal_solve_trajectory() -> None:
         np.testing.assert_array_equal(trajs.angles[b], one.angles)
 
 
+def test_long_trajectories_of_a_batch_equal_solve_trajectory() -> None:
+    # Longer than a chunk of work: the batch solves them a range of steps at a time, each
+    # trajectory continuing from its last angles (in parallel, two at a time on two threads).
+    r = robot()
+    path = tk.helix(6, 9000)
+    turn = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    goals = np.stack([path, path @ turn.T, path[::-1]])
+    directions = np.tile([0.0, 0.3, 1.0], (3, 9000, 1))
+    a0 = np.full((6, 3), 0.05)
+    for dirs in (None, directions):
+        trajs = r.solve_batch(goals, a0, dirs)
+        assert trajs.angles.shape == (3, 9000, 6, 3)
+        for b in range(3):
+            one = r.solve_trajectory(goals[b], a0, None if dirs is None else dirs[b])
+            for name in ("angles", "corrections", "error", "iterations", "status"):
+                np.testing.assert_array_equal(getattr(trajs, name)[b], getattr(one, name))
+
+
 def test_float32_and_noncontiguous_goals() -> None:
     r = robot()
     goals = tk.helix(6, 64)
@@ -218,6 +236,11 @@ def test_progress_bar(capsys: pytest.CaptureFixture[str]) -> None:
     assert (traj.status == 0).all()
     err = capsys.readouterr().err
     assert "20.0k/20.0k" in err or "20000/20000" in err
+    # Trajectories of a batch count steps too (they advance a range of steps at a time).
+    trajs = r.solve_batch(tk.helix(6, 20000).reshape(2, 10000, 3), np.zeros((6, 3)), progress=True)
+    assert (trajs.status == 0).all()
+    err = capsys.readouterr().err
+    assert "20.0k/20.0k" in err or "20000/20000" in err
 
 
 INTERRUPT_SCRIPT = """
@@ -226,7 +249,10 @@ r = tk.Robot(lengths=np.ones(24), actions="direct")
 g = tk.helix(24, 5_000_000)
 print("ready", flush=True)
 try:
-    r.solve_trajectory(g, np.zeros((24, 3)))
+    if sys.argv[1] == "trajectory":
+        r.solve_trajectory(g, np.zeros((24, 3)))
+    else:  # two long trajectories, not one chunk each
+        r.solve_batch(g.reshape(2, 2_500_000, 3), np.zeros((24, 3)))
 except KeyboardInterrupt:
     print("interrupted", flush=True)
     sys.exit(3)
@@ -234,9 +260,10 @@ print("finished", flush=True)
 """
 
 
-def test_ctrl_c_interrupts_promptly() -> None:
+@pytest.mark.parametrize("entry", ["trajectory", "batch"])
+def test_ctrl_c_interrupts_promptly(entry: str) -> None:
     proc = subprocess.Popen(
-        [sys.executable, "-c", INTERRUPT_SCRIPT], stdout=subprocess.PIPE, text=True
+        [sys.executable, "-c", INTERRUPT_SCRIPT, entry], stdout=subprocess.PIPE, text=True
     )
     assert proc.stdout is not None
     assert proc.stdout.readline().strip() == "ready"
@@ -247,8 +274,9 @@ def test_ctrl_c_interrupts_promptly() -> None:
     waited = time.monotonic() - sent
     assert proc.stdout.read().strip() == "interrupted"
     assert code == 3
-    # The full run takes minutes; the interrupt lands at the next chunk boundary.
-    assert waited < 20, waited
+    # The full run takes minutes; the interrupt lands at the next chunk boundary (a fraction
+    # of a second; a whole 2.5 M-step trajectory per chunk would take over 10 s).
+    assert waited < 10, f"{entry}: interrupted after {waited:.2f} s"
 
 
 def test_dask_example_matches_the_direct_call() -> None:

@@ -8,7 +8,9 @@ use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyImportError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use trunk_kinematics::{Method, STATUS_NAMES, Solution, SolveOptions, Sphere, Trajectory, Vec3};
+use trunk_kinematics::{
+    BatchPart, Method, STATUS_NAMES, Solution, SolveOptions, Sphere, Trajectory, Vec3,
+};
 
 use crate::convert::{
     bool_arg, check_finite, check_shape, count_arg, f64_array, float_arg, opt_count_arg,
@@ -443,25 +445,39 @@ impl PyRobot {
         let steps = if req.lead.len() == 2 { req.lead[1] } else { 1 };
         let problems = req.goals.len() / steps.max(1);
         let mut out = Trajectory::zeros(req.goals.len(), n);
-        let bar = Progress::new(py, req.progress, problems, "problem")?;
-        let per_chunk = (CHUNK / steps.max(1)).max(1);
-        if steps > 0 {
-            for lo in (0..problems).step_by(per_chunk) {
-                let hi = (lo + per_chunk).min(problems);
-                let (a, b) = (lo * steps, hi * steps);
-                let (goals, dirs) = req.slice(a..b);
-                let part = out.steps_mut(a..b);
+        let (unit, total) = if steps > 1 {
+            ("step", req.goals.len())
+        } else {
+            ("problem", problems)
+        };
+        let bar = Progress::new(py, req.progress, total, unit)?;
+        // Parts of about CHUNK steps: whole trajectories when they are short, else as many
+        // trajectories as there are threads (so that they run in parallel), a range of their
+        // steps at a time (so that Ctrl-C and the bar need not wait for whole trajectories).
+        let threads = trunk_kinematics::batch::threads();
+        let per_part = (CHUNK / steps.max(1)).max(threads).min(problems).max(1);
+        let range = (CHUNK / per_part).clamp(1, steps.max(1));
+        for lo in (0..problems).step_by(per_part) {
+            let hi = (lo + per_part).min(problems);
+            for s0 in (0..steps).step_by(range) {
+                let s1 = (s0 + range).min(steps);
+                let part = BatchPart {
+                    trajectories: lo..hi,
+                    steps: s0..s1,
+                };
+                let dirs = req.directions.as_deref();
                 detached(py, || {
-                    robot.solve_trajectories_into(
-                        goals,
+                    robot.solve_trajectories_part_into(
+                        &req.goals,
                         steps,
+                        part,
                         dirs,
                         &req.start,
                         &req.options,
-                        part,
+                        out.as_out(),
                     )
                 })?;
-                bar.advance(py, hi - lo)?;
+                bar.advance(py, (hi - lo) * (s1 - s0))?;
             }
         }
         bar.close()?;

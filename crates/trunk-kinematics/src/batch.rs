@@ -12,6 +12,19 @@ use crate::robot::{Robot, Vec3};
 #[cfg(feature = "rayon")]
 const CHUNK: usize = 1024;
 
+/// The number of threads the parallel batch and trajectory functions use: rayon's current
+/// pool (`RAYON_NUM_THREADS`, else one per core), 1 without the `rayon` feature.
+pub fn threads() -> usize {
+    #[cfg(feature = "rayon")]
+    {
+        rayon::current_num_threads()
+    }
+    #[cfg(not(feature = "rayon"))]
+    {
+        1
+    }
+}
+
 impl Robot {
     /// The lengths of a batch (finiteness is checked chunk by chunk, next to the work).
     fn check_batch_shape(&self, angles: &[[f64; 3]], out: &[Vec3]) -> Result<usize> {

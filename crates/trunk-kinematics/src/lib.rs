@@ -36,5 +36,5 @@ pub use geometric::{Correction, Policy, Sequence, Step};
 pub use robot::{Action, Link, Robot, Vec3};
 pub use rotation::{ActivationOrder, Axis, Mat3};
 pub use solve::{Method, Solution, SolveOptions, Sphere, Status};
-pub use trajectory::{STATUS_NAMES, Trajectory, TrajectoryOut, helix, status_code};
+pub use trajectory::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryOut, helix, status_code};
 pub use workspace::Workspace;

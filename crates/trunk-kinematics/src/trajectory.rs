@@ -33,8 +33,8 @@ use crate::error::{Error, Result};
 use crate::robot::{Robot, Vec3};
 use crate::solve::{Method, Settings, SolveOptions, SolveWorkspace, Status, unit_direction};
 
-/// Steps handed to one parallel task (whole trajectories are never split). Results do not
-/// depend on it.
+/// Steps handed to one parallel task (trajectories are never split between tasks). Results do
+/// not depend on it.
 const GROUP_STEPS: usize = 256;
 
 /// Small integer code of a [`Status`] in batch outputs: the index in [`STATUS_NAMES`].
@@ -85,6 +85,31 @@ impl<'a> TrajectoryOut<'a> {
                 },
             )
             .collect()
+    }
+
+    /// The first `steps` steps and the rest.
+    fn split_at(self, steps: usize, n: usize) -> (TrajectoryOut<'a>, TrajectoryOut<'a>) {
+        let (angles, angles_rest) = self.angles.split_at_mut(steps * n);
+        let (corrections, corrections_rest) = self.corrections.split_at_mut(steps * n);
+        let (error, error_rest) = self.error.split_at_mut(steps);
+        let (iterations, iterations_rest) = self.iterations.split_at_mut(steps);
+        let (status, status_rest) = self.status.split_at_mut(steps);
+        (
+            TrajectoryOut {
+                angles,
+                corrections,
+                error,
+                iterations,
+                status,
+            },
+            TrajectoryOut {
+                angles: angles_rest,
+                corrections: corrections_rest,
+                error: error_rest,
+                iterations: iterations_rest,
+                status: status_rest,
+            },
+        )
     }
 
     fn check(&self, steps: usize, n: usize) -> Result<()> {
@@ -185,6 +210,16 @@ impl Trajectory {
     }
 }
 
+/// Which part of a batch of trajectories [`Robot::solve_trajectories_part_into`] solves: the
+/// steps `steps` of each of the trajectories `trajectories`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BatchPart {
+    /// The trajectories, by their index in the batch.
+    pub trajectories: Range<usize>,
+    /// The steps, the same for each of those trajectories.
+    pub steps: Range<usize>,
+}
+
 impl Robot {
     /// Check the inputs of [`solve_trajectory`](Robot::solve_trajectory) or
     /// [`solve_batch`](Robot::solve_batch) without solving: for callers that hand the work to
@@ -207,7 +242,7 @@ impl Robot {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<()> {
-        self.validate_goals(goals, directions, start, options)
+        self.validate_goals(0, goals, directions, start, options)
             .map(|_| ())
     }
 
@@ -216,14 +251,44 @@ impl Robot {
     /// (tolerance, direction, obstacles; only if there are goals). Returns the checked
     /// options, `None` without goals (nothing to solve). The steps then run without checking
     /// these again.
+    ///
+    /// `first` is the row of `goals[0]` in the caller's goals (for the row numbers of errors).
     fn validate_goals<'o>(
         &self,
+        first: usize,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
         options: &'o SolveOptions,
     ) -> Result<Option<Settings<'o>>> {
         self.check_rows("start", start)?;
+        let shift = |e: Error| match e {
+            Error::NotFinite {
+                name,
+                row,
+                col,
+                value,
+            } => Error::NotFinite {
+                name,
+                row: first + row,
+                col,
+                value,
+            },
+            Error::OutOfRange {
+                name,
+                row,
+                col,
+                value,
+                limit,
+            } => Error::OutOfRange {
+                name,
+                row: first + row,
+                col,
+                value,
+                limit,
+            },
+            other => other,
+        };
         self.check_directions(goals, directions)?;
         let as_rows = |v: &[Vec3]| -> Vec<[f64; 3]> { v.iter().map(|g| [g.x, g.y, g.z]).collect() };
         // One pass without early exit over the common case (it vectorises, and copies
@@ -234,18 +299,18 @@ impl Robot {
                 & (g.z.abs() <= crate::error::MAX_MAGNITUDE)
         });
         if !in_range {
-            crate::error::check_coordinate_rows("goals", &as_rows(goals))?;
+            crate::error::check_coordinate_rows("goals", &as_rows(goals)).map_err(shift)?;
         }
         if let Some(d) = directions {
             let fine = d.iter().fold(true, |ok, v| {
                 ok & v.x.is_finite() & v.y.is_finite() & v.z.is_finite() & (v.amax() != 0.0)
             });
             if !fine {
-                crate::error::check_finite_rows("directions", &as_rows(d))?;
+                crate::error::check_finite_rows("directions", &as_rows(d)).map_err(shift)?;
                 if let Some(row) = d.iter().position(|v| v.amax() == 0.0) {
                     return Err(Error::InvalidArgument {
                         name: "directions",
-                        what: format!("row {row} must have a positive length, got 0"),
+                        what: format!("row {} must have a positive length, got 0", first + row),
                     });
                 }
             }
@@ -309,7 +374,7 @@ impl Robot {
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
         out.check(goals.len(), self.len())?;
-        let Some(settings) = self.validate_goals(goals, directions, start, options)? else {
+        let Some(settings) = self.validate_goals(0, goals, directions, start, options)? else {
             return Ok(());
         };
         let mut ws = SolveWorkspace::new(self);
@@ -424,6 +489,59 @@ impl Robot {
         options: &SolveOptions,
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
+        let whole = BatchPart {
+            trajectories: 0..goals.len().checked_div(steps).unwrap_or(0),
+            steps: 0..steps,
+        };
+        self.solve_trajectories_part_into(goals, steps, whole, directions, start, options, out)
+    }
+
+    /// A part of [`solve_trajectories_into`](Robot::solve_trajectories_into): the steps
+    /// `part.steps` of the trajectories `part.trajectories` of the batch `goals` (`B`
+    /// trajectories of `steps` goals, one after the other), into their rows of `out` (the
+    /// whole batch's buffers). Each trajectory continues from the angles `out` holds for the
+    /// step before `part.steps.start`, or from `start` when that is 0.
+    ///
+    /// Solving a batch part by part, each trajectory's steps in order, gives the results of
+    /// one [`solve_trajectories_into`](Robot::solve_trajectories_into) bit for bit: a driver
+    /// uses it to report progress or to stop between parts. The trajectories of a part run in
+    /// parallel with the `rayon` feature, so a part of long trajectories should hold at least
+    /// [`threads`](crate::batch::threads) of them (or all there are).
+    ///
+    /// The inputs of the part are validated before anything is computed (the goals and
+    /// directions of its steps, the start of each of its trajectories, the options).
+    ///
+    /// ```
+    /// use trunk_kinematics::{BatchPart, Robot, SolveOptions, Trajectory, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..40) // 2 trajectories of 20 steps
+    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
+    ///     .collect();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
+    /// for steps in [0..8, 8..16, 16..20] {
+    ///     let part = BatchPart { trajectories: 0..2, steps };
+    ///     robot
+    ///         .solve_trajectories_part_into(&goals, 20, part, None, &start, &opts, out.as_out())
+    ///         .unwrap();
+    /// }
+    /// assert_eq!(out, robot.solve_trajectories(&goals, 20, None, &start, &opts).unwrap());
+    /// ```
+    ///
+    /// # Errors
+    /// As [`solve_trajectories_into`](Robot::solve_trajectories_into), and
+    /// [`Error::InvalidArgument`] for a part beyond the batch.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_trajectories_part_into(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        part: BatchPart,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        out: TrajectoryOut<'_>,
+    ) -> Result<()> {
         let n = self.len();
         if steps == 0 || !goals.len().is_multiple_of(steps) {
             return Err(Error::InvalidArgument {
@@ -434,37 +552,83 @@ impl Robot {
                 ),
             });
         }
+        let count = goals.len() / steps;
+        let BatchPart {
+            trajectories,
+            steps: range,
+        } = part;
+        if trajectories.start > trajectories.end
+            || trajectories.end > count
+            || range.start > range.end
+            || range.end > steps
+        {
+            return Err(Error::InvalidArgument {
+                name: "part",
+                what: format!(
+                    "trajectories {trajectories:?} and steps {range:?} do not lie within a batch \
+                     of {count} trajectories of {steps} steps"
+                ),
+            });
+        }
         out.check(goals.len(), n)?;
+        self.check_directions(goals, directions)?;
+        // The rows of the part's steps of trajectory `t`.
+        let rows = |t: usize| t * steps + range.start..t * steps + range.end;
+        let dirs = |t: usize| directions.map(|d| &d[rows(t)]);
+        // Each trajectory's part of `out`, and the angles it continues from.
+        let mut jobs = Vec::with_capacity(trajectories.len());
+        for (t, whole) in out.split(steps, n).into_iter().enumerate() {
+            if !trajectories.contains(&t) {
+                continue;
+            }
+            let (before, rest) = whole.split_at(range.start, n);
+            let (within, _) = rest.split_at(range.len(), n);
+            let from: &[[f64; 3]] = match range.start {
+                0 => start,
+                s => &before.angles[(s - 1) * n..s * n],
+            };
+            jobs.push((t, from, within));
+        }
         // Validate everything (cheaply) before the parallel part, so that errors are reported
-        // once and nothing is half-computed; the trajectories then run unchecked.
-        let Some(settings) = self.validate_goals(goals, directions, start, options)? else {
-            return Ok(());
+        // once and nothing is half-computed; the trajectories then run unchecked. Whole
+        // trajectories are contiguous goals: one pass over all of them.
+        let mut settings = None;
+        if range == (0..steps) {
+            let all = trajectories.start * steps..trajectories.end * steps;
+            let dirs = directions.map(|d| &d[all.clone()]);
+            settings = self.validate_goals(all.start, &goals[all], dirs, start, options)?;
+        } else {
+            for (t, from, _) in &jobs {
+                let first = rows(*t).start;
+                settings = self.validate_goals(first, &goals[rows(*t)], dirs(*t), from, options)?;
+            }
+        }
+        let Some(settings) = settings else {
+            return self.check_rows("start", start);
         };
-        // Groups of whole trajectories per task, about GROUP_STEPS steps each; each group
-        // knows its index, so the split (not the scheduling) fixes which goals it solves. A
-        // group keeps one workspace for all its steps.
-        let group = GROUP_STEPS.div_ceil(steps).max(1);
-        let run = |(g, out): (usize, TrajectoryOut<'_>)| -> Result<()> {
+        // Groups of trajectories per task, about GROUP_STEPS steps each. The groups are fixed
+        // by the part (not by the scheduling), and a group keeps one workspace for all its
+        // steps.
+        let group = GROUP_STEPS.div_ceil(range.len().max(1)).max(1);
+        let mut tasks: Vec<Vec<_>> = Vec::with_capacity(jobs.len().div_ceil(group));
+        let mut jobs = jobs.into_iter().peekable();
+        while jobs.peek().is_some() {
+            tasks.push(jobs.by_ref().take(group).collect());
+        }
+        let run = |task: Vec<(usize, &[[f64; 3]], TrajectoryOut<'_>)>| -> Result<()> {
             let mut ws = SolveWorkspace::new(self);
-            for (j, part) in out.split(steps, n).into_iter().enumerate() {
-                let range = (g * group + j) * steps..(g * group + j + 1) * steps;
-                let dirs = directions.map(|d| &d[range.clone()]);
-                self.run_trajectory(&goals[range], dirs, start, &settings, &mut ws, part)?;
+            for (t, from, part) in task {
+                self.run_trajectory(&goals[rows(t)], dirs(t), from, &settings, &mut ws, part)?;
             }
             Ok(())
         };
-        let groups: Vec<(usize, TrajectoryOut<'_>)> = out
-            .split(group * steps, n)
-            .into_iter()
-            .enumerate()
-            .collect();
         #[cfg(feature = "rayon")]
         {
             use rayon::prelude::*;
-            groups.into_par_iter().try_for_each(run)?;
+            tasks.into_par_iter().try_for_each(run)?;
         }
         #[cfg(not(feature = "rayon"))]
-        groups.into_iter().try_for_each(run)?;
+        tasks.into_iter().try_for_each(run)?;
         Ok(())
     }
 
@@ -902,6 +1066,88 @@ mod tests {
                 .unwrap();
         }
         assert_eq!(out, whole);
+    }
+
+    #[test]
+    fn a_batch_solved_part_by_part_equals_one_solve() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let (goals, start, opts) = (goals(60), [[0.1; 3]; 6], SolveOptions::default());
+        // Directions on the last trajectory's steps change the problems there (and must be
+        // sliced with their goals).
+        let directions: Vec<Vec3> = (0..60)
+            .map(|k| Vec3::new(0.1 * (k as f64).sin(), 0.2, 1.0))
+            .collect();
+        for dirs in [None, Some(directions.as_slice())] {
+            let whole = robot
+                .solve_trajectories(&goals, 12, dirs, &start, &opts)
+                .unwrap();
+            // 5 trajectories of 12 steps: blocks of 2, 2 and 1 trajectories, each a few step
+            // ranges at a time (one of them empty, which solves nothing).
+            let mut out = Trajectory::zeros(60, 6);
+            for trajectories in [0..2, 2..4, 4..5] {
+                for steps in [0..5, 5..5, 5..6, 6..12] {
+                    let part = BatchPart {
+                        trajectories: trajectories.clone(),
+                        steps,
+                    };
+                    robot
+                        .solve_trajectories_part_into(
+                            &goals,
+                            12,
+                            part,
+                            dirs,
+                            &start,
+                            &opts,
+                            out.as_out(),
+                        )
+                        .unwrap();
+                }
+            }
+            assert_bits_eq(&out, &whole, "parts");
+        }
+    }
+
+    #[test]
+    #[allow(clippy::reversed_empty_ranges)] // reversed ranges are among the refused parts
+    fn a_part_is_checked_before_anything_is_computed() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let (goals, start, opts) = (goals(12), [[0.0; 3]; 6], SolveOptions::default());
+        let mut out = Trajectory::zeros(12, 6);
+        let solve = |part: BatchPart, goals: &[Vec3], out: &mut Trajectory| {
+            robot.solve_trajectories_part_into(goals, 4, part, None, &start, &opts, out.as_out())
+        };
+        for (trajectories, steps) in [(0..4, 0..4), (2..1, 0..4), (0..3, 0..5), (0..1, 3..2)] {
+            let err = solve(
+                BatchPart {
+                    trajectories,
+                    steps,
+                },
+                &goals,
+                &mut out,
+            )
+            .unwrap_err();
+            assert!(
+                err.to_string().contains("3 trajectories of 4 steps"),
+                "{err}"
+            );
+        }
+        // A bad goal in the part: its row in the batch, and nothing computed.
+        let mut bad = goals.clone();
+        bad[9].y = f64::NAN;
+        let part = BatchPart {
+            trajectories: 1..3,
+            steps: 1..2,
+        };
+        let err = solve(part.clone(), &bad, &mut out).unwrap_err();
+        assert!(err.to_string().contains("goals: value at row 9"), "{err}");
+        assert_eq!(out, Trajectory::zeros(12, 6), "nothing computed");
+        // A part continues from the angles in `out`: here the zeros of a step not solved yet
+        // (a valid start), while a non-finite start is refused.
+        solve(part.clone(), &goals, &mut out).unwrap();
+        assert!(out.error[5].is_finite() && out.error[9].is_finite());
+        out.angles[4 * 6 + 2][1] = f64::INFINITY; // trajectory 1, step 0
+        let err = solve(part, &goals, &mut out).unwrap_err();
+        assert!(err.to_string().contains("start: value at row 2"), "{err}");
     }
 
     #[test]

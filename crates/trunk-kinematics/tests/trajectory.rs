@@ -117,6 +117,8 @@ fn batch_equals_loop_and_threads_do_not_matter() {
             .unwrap();
         assert_eq!(&trajs.angles[b * 600..(b + 1) * 600], one.angles.as_slice());
     }
+    // (Without the `rayon` feature everything runs on the calling thread.)
+    #[cfg(feature = "rayon")]
     for threads in [1, 2, 3] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
