@@ -63,22 +63,27 @@ def main() -> None:
         path = tk.helix(n, steps)  # the smooth path of the trajectory benchmarks
         zeros = np.zeros((n, 3))
         t_traj = median_seconds(lambda r=r, p=path, z=zeros: r.solve_trajectory(p, z), 3, 1)
+        # The same steps as two independent trajectories (the two halves of the helix), which
+        # `solve_batch` runs side by side.
+        halves = path[: steps - steps % 2].reshape(2, steps // 2, 3)
+        t_two = median_seconds(lambda r=r, h=halves, z=zeros: r.solve_batch(h, z), 3, 1)
         goals = r.fk_batch(rng.uniform(-np.pi, np.pi, (steps, n, 3)))[:, -1]
         t_batch = median_seconds(lambda r=r, g=goals, z=zeros: r.solve_batch(g, z), 3, 1)
         rows.append(
             (n, fk_call, fk_end, batch / t_fk, batch / t_out, solve_call)
-            + (steps / t_traj, steps / t_batch)
+            + (steps / t_traj, halves.shape[0] * halves.shape[1] / t_two, steps / t_batch)
         )
     print(
         "| n | `fk` call | `fk(...).end` | `fk_batch` | `fk_batch(out=)` | `solve` call "
-        "| `solve_trajectory` (helix) | `solve_batch` (random goals) |"
+        "| `solve_trajectory` (helix) | `solve_batch` (its two halves) "
+        "| `solve_batch` (random goals) |"
     )
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for n, fc, fe, fb, fo, sc, tr, sb in rows:
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for n, fc, fe, fb, fo, sc, tr, t2, sb in rows:
         print(
             f"| {n} | {fc * 1e9:.0f} ns | {fe * 1e9:.0f} ns | {fb / 1e6:.2f} M/s "
             f"| {fo / 1e6:.2f} M/s | {sc * 1e6:.1f} us | {tr / 1e3:.0f} k steps/s "
-            f"| {sb / 1e3:.0f} k/s |"
+            f"| {t2 / 1e3:.0f} k steps/s | {sb / 1e3:.0f} k/s |"
         )
 
 

@@ -58,6 +58,18 @@ fn bench_trajectory(c: &mut Criterion) {
                     .unwrap()
             })
         });
+        // The same steps as two independent trajectories (the two halves of the helix), side
+        // by side on two threads.
+        let half = steps / 2;
+        group.throughput(Throughput::Elements(2 * half as u64));
+        group.bench_with_input(BenchmarkId::new("solve_trajectories", n), &n, |b, _| {
+            b.iter(|| {
+                robot
+                    .solve_trajectories(black_box(&goals[..2 * half]), half, None, &start, &opts)
+                    .unwrap()
+            })
+        });
+        group.throughput(Throughput::Elements(steps as u64));
         let goals: Vec<Vec3> = problems(&robot, steps, 7)
             .into_iter()
             .map(|p| p.goal)

@@ -572,53 +572,56 @@ impl Robot {
         }
         out.check(goals.len(), n)?;
         self.check_directions(goals, directions)?;
-        // The rows of the part's steps of trajectory `t`.
+        // The rows of the part's steps of trajectory `t`, and the angles it continues from.
         let rows = |t: usize| t * steps + range.start..t * steps + range.end;
         let dirs = |t: usize| directions.map(|d| &d[rows(t)]);
-        // Each trajectory's part of `out`, and the angles it continues from.
-        let mut jobs = Vec::with_capacity(trajectories.len());
-        for (t, whole) in out.split(steps, n).into_iter().enumerate() {
-            if !trajectories.contains(&t) {
-                continue;
-            }
-            let (before, rest) = whole.split_at(range.start, n);
-            let (within, _) = rest.split_at(range.len(), n);
-            let from: &[[f64; 3]] = match range.start {
-                0 => start,
-                s => &before.angles[(s - 1) * n..s * n],
-            };
-            jobs.push((t, from, within));
-        }
+        // (For a part that does not start at step 0.)
+        let previous = |t: usize| (t * steps + range.start - 1) * n..(t * steps + range.start) * n;
         // Validate everything (cheaply) before the parallel part, so that errors are reported
         // once and nothing is half-computed; the trajectories then run unchecked. Whole
         // trajectories are contiguous goals: one pass over all of them.
-        let mut settings = None;
-        if range == (0..steps) {
+        let settings = if range == (0..steps) {
             let all = trajectories.start * steps..trajectories.end * steps;
             let dirs = directions.map(|d| &d[all.clone()]);
-            settings = self.validate_goals(all.start, &goals[all], dirs, start, options)?;
+            self.validate_goals(all.start, &goals[all], dirs, start, options)?
         } else {
-            for (t, from, _) in &jobs {
-                let first = rows(*t).start;
-                settings = self.validate_goals(first, &goals[rows(*t)], dirs(*t), from, options)?;
+            let mut settings = None;
+            for t in trajectories.clone() {
+                let from = match range.start {
+                    0 => start,
+                    _ => &out.angles[previous(t)],
+                };
+                let first = rows(t).start;
+                settings = self.validate_goals(first, &goals[rows(t)], dirs(t), from, options)?;
             }
-        }
+            settings
+        };
         let Some(settings) = settings else {
             return self.check_rows("start", start);
         };
         // Groups of trajectories per task, about GROUP_STEPS steps each. The groups are fixed
         // by the part (not by the scheduling), and a group keeps one workspace for all its
         // steps.
-        let group = GROUP_STEPS.div_ceil(range.len().max(1)).max(1);
-        let mut tasks: Vec<Vec<_>> = Vec::with_capacity(jobs.len().div_ceil(group));
-        let mut jobs = jobs.into_iter().peekable();
-        while jobs.peek().is_some() {
-            tasks.push(jobs.by_ref().take(group).collect());
-        }
-        let run = |task: Vec<(usize, &[[f64; 3]], TrajectoryOut<'_>)>| -> Result<()> {
+        let group = GROUP_STEPS.div_ceil(range.len().max(1));
+        let (_, rest) = out.split_at(trajectories.start * steps, n);
+        let (mine, _) = rest.split_at(trajectories.len() * steps, n);
+        let tasks: Vec<(usize, TrajectoryOut<'_>)> = mine
+            .split(group * steps, n)
+            .into_iter()
+            .enumerate()
+            .map(|(g, out)| (trajectories.start + g * group, out))
+            .collect();
+        let run = |(first, out): (usize, TrajectoryOut<'_>)| -> Result<()> {
             let mut ws = SolveWorkspace::new(self);
-            for (t, from, part) in task {
-                self.run_trajectory(&goals[rows(t)], dirs(t), from, &settings, &mut ws, part)?;
+            for (j, whole) in out.split(steps, n).into_iter().enumerate() {
+                let t = first + j;
+                let (before, rest) = whole.split_at(range.start, n);
+                let (within, _) = rest.split_at(range.len(), n);
+                let from: &[[f64; 3]] = match range.start {
+                    0 => start,
+                    s => &before.angles[(s - 1) * n..s * n],
+                };
+                self.run_trajectory(&goals[rows(t)], dirs(t), from, &settings, &mut ws, within)?;
             }
             Ok(())
         };
