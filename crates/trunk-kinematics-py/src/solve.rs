@@ -19,7 +19,8 @@ use crate::convert::{
 use crate::errors::{detached, guard};
 use crate::robot::{PyRobot, array};
 
-/// Steps (trajectory) or problems (batch) between two checks for Ctrl-C and progress updates.
+/// Steps (of trajectories) or problems (of a batch) between two checks for Ctrl-C and progress
+/// updates.
 const CHUNK: usize = 8192;
 
 fn parse_method(method: Option<&Bound<'_, PyAny>>) -> PyResult<Method> {
@@ -410,7 +411,8 @@ impl PyRobot {
 
     /// Solve independent problems in parallel (GIL released, results identical whatever the
     /// number of threads): ``goals`` (B, 3) are B problems from ``angles0``; (B, T, 3) are B
-    /// trajectories of T warm-started steps, each from ``angles0``. ``directions`` has the
+    /// trajectories of T warm-started steps, each from ``angles0`` (long ones side by side, a
+    /// range of steps at a time; the progress bar counts their steps). ``directions`` has the
     /// shape of ``goals``. Returns a ``Trajectory`` of arrays with leading shape (B,) or (B, T).
     #[pyo3(
         signature = (goals, angles0, directions=None, *, method=None, obstacles=None, tol=None, max_iter=None, progress=None),
