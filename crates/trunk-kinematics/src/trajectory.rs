@@ -33,9 +33,9 @@ use crate::error::{Error, Result};
 use crate::robot::{Robot, Vec3};
 use crate::solve::{Method, Settings, SolveOptions, SolveWorkspace, Status, unit_direction};
 
-/// Steps handed to one parallel task (trajectories are never split between tasks). Results do
-/// not depend on it.
-const GROUP_STEPS: usize = 256;
+/// Work handed to one parallel task, in steps times links (256 six-link steps, a few hundred
+/// microseconds; trajectories are never split between tasks). Results do not depend on it.
+const GROUP_LINK_STEPS: usize = 256 * 6;
 
 /// Small integer code of a [`Status`] in batch outputs: the index in [`STATUS_NAMES`].
 pub fn status_code(status: Status) -> u8 {
@@ -599,10 +599,10 @@ impl Robot {
         let Some(settings) = settings else {
             return self.check_rows("start", start);
         };
-        // Groups of trajectories per task, about GROUP_STEPS steps each. The groups are fixed
-        // by the part (not by the scheduling), and a group keeps one workspace for all its
-        // steps.
-        let group = GROUP_STEPS.div_ceil(range.len().max(1));
+        // Groups of trajectories per task, about GROUP_LINK_STEPS of work each. The groups are
+        // fixed by the part (not by the scheduling), and a group keeps one workspace for all
+        // its steps.
+        let group = GROUP_LINK_STEPS.div_ceil(range.len().max(1) * n);
         let (_, rest) = out.split_at(trajectories.start * steps, n);
         let (mine, _) = rest.split_at(trajectories.len() * steps, n);
         let tasks: Vec<(usize, TrajectoryOut<'_>)> = mine
