@@ -34,6 +34,12 @@
 //!   `correct.rs`): callgrind six links 9856 -> 9959 instructions per warm helix step, but the
 //!   best of 15 helix runs of 20,000 steps, old (`459eae0`) and new interleaved on a quiet
 //!   moment, 1751 -> 1541 ns per step (-12 %, about 650 k steps/s).
+//! - 2026-12-14, session 7: new `solve_trajectories` rows (the helix's two halves as two
+//!   trajectories, side by side). Batch tasks are now grouped by steps times links (a batch of
+//!   200 hundred-link problems had been one task): quiet phase (`end_effector`/6 at 66 ns
+//!   before and after), solve_trajectory/6 599 k steps/s, solve_trajectories/6 1.007 M,
+//!   solve_batch/6 707 k; /24 188 k, 273 k, 245 k; /100 44.8 k, 77.7 k, 63.5 k (solve_batch/100
+//!   was 36-42 k before the grouping, in a slower phase).
 
 use std::hint::black_box;
 
