@@ -68,20 +68,7 @@ impl Robot {
     /// Check the rows of one chunk (starting at row `first` of the batch, for the error's row
     /// number) and compute it: the rows are checked while they are in cache anyway.
     fn fk_batch_chunk(&self, first: usize, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
-        crate::error::check_finite_rows("angles", angles).map_err(|e| match e {
-            Error::NotFinite {
-                name,
-                row,
-                col,
-                value,
-            } => Error::NotFinite {
-                name,
-                row: first + row,
-                col,
-                value,
-            },
-            other => other,
-        })?;
+        crate::error::check_finite_rows("angles", angles).map_err(|e| e.at_rows_from(first))?;
         self.positions_batch_unchecked(angles, out);
         Ok(())
     }

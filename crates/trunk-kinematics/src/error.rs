@@ -148,6 +148,40 @@ pub enum Error {
     },
 }
 
+impl Error {
+    /// The error of a check of rows that were a slice of the caller's rows starting at row
+    /// `first`: the row counted in the caller's rows.
+    pub(crate) fn at_rows_from(self, first: usize) -> Error {
+        match self {
+            Error::NotFinite {
+                name,
+                row,
+                col,
+                value,
+            } => Error::NotFinite {
+                name,
+                row: first + row,
+                col,
+                value,
+            },
+            Error::OutOfRange {
+                name,
+                row,
+                col,
+                value,
+                limit,
+            } => Error::OutOfRange {
+                name,
+                row: first + row,
+                col,
+                value,
+                limit,
+            },
+            other => other,
+        }
+    }
+}
+
 /// How errors name where a robot description came from.
 fn source_name(path: &Option<String>) -> &str {
     path.as_deref().unwrap_or("<string>")

@@ -262,33 +262,7 @@ impl Robot {
         options: &'o SolveOptions,
     ) -> Result<Option<Settings<'o>>> {
         self.check_rows("start", start)?;
-        let shift = |e: Error| match e {
-            Error::NotFinite {
-                name,
-                row,
-                col,
-                value,
-            } => Error::NotFinite {
-                name,
-                row: first + row,
-                col,
-                value,
-            },
-            Error::OutOfRange {
-                name,
-                row,
-                col,
-                value,
-                limit,
-            } => Error::OutOfRange {
-                name,
-                row: first + row,
-                col,
-                value,
-                limit,
-            },
-            other => other,
-        };
+        let shift = |e: Error| e.at_rows_from(first);
         self.check_directions(goals, directions)?;
         let as_rows = |v: &[Vec3]| -> Vec<[f64; 3]> { v.iter().map(|g| [g.x, g.y, g.z]).collect() };
         // One pass without early exit over the common case (it vectorises, and copies
