@@ -459,6 +459,7 @@ impl PyRobot {
         let threads = trunk_kinematics::batch::threads();
         let per_part = (CHUNK / steps.max(1)).max(threads).min(problems).max(1);
         let range = (CHUNK / per_part).clamp(1, steps.max(1));
+        let dirs = req.directions.as_deref();
         for lo in (0..problems).step_by(per_part) {
             let hi = (lo + per_part).min(problems);
             for s0 in (0..steps).step_by(range) {
@@ -467,7 +468,6 @@ impl PyRobot {
                     trajectories: lo..hi,
                     steps: s0..s1,
                 };
-                let dirs = req.directions.as_deref();
                 detached(py, || {
                     robot.solve_trajectories_part_into(
                         &req.goals,

@@ -1049,8 +1049,7 @@ mod tests {
     fn a_batch_solved_part_by_part_equals_one_solve() {
         let robot = Robot::paper_six_link(1.0).unwrap();
         let (goals, start, opts) = (goals(60), [[0.1; 3]; 6], SolveOptions::default());
-        // Directions on the last trajectory's steps change the problems there (and must be
-        // sliced with their goals).
+        // Goal directions change the problems (and must be sliced with their goals).
         let directions: Vec<Vec3> = (0..60)
             .map(|k| Vec3::new(0.1 * (k as f64).sin(), 0.2, 1.0))
             .collect();
