@@ -10,7 +10,7 @@ use crate::fastmath::{
     sin_cos4,
 };
 use crate::robot::{Action, Link, Robot, Vec3};
-use crate::rotation::{Mat3, rpy_from};
+use crate::rotation::Mat3;
 
 /// The full result of forward kinematics. Reuse one with [`Robot::fk_into`] to avoid
 /// allocating on a hot path.
@@ -188,7 +188,7 @@ impl Frame {
         &mut self,
         angles: &[[f64; 3]],
         links: &[Link],
-        visit: &mut impl FnMut(usize, &Mat3, &Columns, F4, F4),
+        visit: &mut impl Visit,
     ) {
         let n = links.len().min(angles.len());
         let (mut s, mut c) = (
@@ -217,9 +217,17 @@ impl Frame {
                 );
                 self.turn::<FMA>(link.action(), sk, ck);
                 let projection = self.travel::<FMA, ALONG_Z>(link);
-                // The local rotation only for visits that read it (else it is dead code).
-                let r = link.action().orient(&rpy_from(sk, ck));
-                visit(start + k, &r, &self.cols, projection, self.position);
+                // The local rotation only for visits that read it (else it is dead code): the
+                // same three turns of the identity's columns, in lanes.
+                let mut local = Frame::IDENTITY;
+                local.turn::<FMA>(link.action(), sk, ck);
+                visit.visit(
+                    start + k,
+                    &local.cols,
+                    &self.cols,
+                    projection,
+                    self.position,
+                );
             }
         }
     }
@@ -249,6 +257,38 @@ fn sin_cos_group<const FMA: bool, const SMALL: bool, const M: usize, const L: us
     (s, c)
 }
 
+/// What a walk does with each link: `visit(i, R_i^{i-1}, R_i^0, T_i^0, p_i)`, the rotations
+/// as [`Columns`], the vectors in lanes. Any closure of that signature is one.
+trait Visit {
+    fn visit(&mut self, i: usize, local: &Columns, frame: &Columns, projection: F4, position: F4);
+}
+
+impl<F: FnMut(usize, &Columns, &Columns, F4, F4)> Visit for F {
+    #[inline(always)]
+    fn visit(&mut self, i: usize, local: &Columns, frame: &Columns, projection: F4, position: F4) {
+        self(i, local, frame, projection, position)
+    }
+}
+
+/// The visit that writes a [`Pose`]: its vectors as flat arrays (the points from `p_1`), so
+/// that a column or a point is one store of four lanes ([`store_columns`]).
+struct PoseOut<'a> {
+    local: &'a mut [f64],
+    rotations: &'a mut [f64],
+    projections: &'a mut [f64],
+    positions: &'a mut [f64],
+}
+
+impl Visit for PoseOut<'_> {
+    #[inline(always)]
+    fn visit(&mut self, i: usize, local: &Columns, frame: &Columns, projection: F4, position: F4) {
+        store_columns(self.local, i, local);
+        store_columns(self.rotations, i, frame);
+        store_point(self.projections, i, projection);
+        store_point(self.positions, i, position);
+    }
+}
+
 /// A rotation as its columns in the walk's lanes (the fourth lane zero). A walk hands its visit
 /// for link `i` the local rotation `R_i^{i-1}`, the columns of `R_i^0`, and `T_i^0` and `p_i`
 /// in lanes.
@@ -262,7 +302,7 @@ struct Walk<'a, V, const CHECK: bool = false> {
     visit: V,
 }
 
-impl<V: FnMut(usize, &Mat3, &Columns, F4, F4), const CHECK: bool> Kernel for Walk<'_, V, CHECK> {
+impl<V: Visit, const CHECK: bool> Kernel for Walk<'_, V, CHECK> {
     /// `p_n` in four lanes (returned whole from the clone, so that the compiler keeps the
     /// position, and the column it adds, in whole registers instead of splitting them in a
     /// pair and a scalar, which put a shuffle on the chain of frames), and whether every angle
@@ -282,6 +322,43 @@ fn mat3(c: &Columns) -> Mat3 {
     )
 }
 
+/// The columns of `m` in lanes.
+#[inline(always)]
+fn columns(m: &Mat3) -> Columns {
+    let c = |j: usize| [m[(0, j)], m[(1, j)], m[(2, j)], 0.0];
+    [c(0), c(1), c(2)]
+}
+
+/// Columns `cols` as matrix `i` of the flat column-major `out`: each column one store of
+/// four lanes, the fourth overwritten by the next value written (a walk writes its outputs in
+/// order), but for the last column of the last matrix.
+#[inline(always)]
+fn store_columns(out: &mut [f64], i: usize, cols: &Columns) {
+    let at = 9 * i;
+    if at + 9 < out.len() {
+        let w = &mut out[at..at + 10];
+        w[0..4].copy_from_slice(&cols[0]);
+        w[3..7].copy_from_slice(&cols[1]);
+        w[6..10].copy_from_slice(&cols[2]);
+    } else {
+        let w = &mut out[at..at + 9];
+        w[0..4].copy_from_slice(&cols[0]);
+        w[3..7].copy_from_slice(&cols[1]);
+        w[6..9].copy_from_slice(&cols[2][..3]);
+    }
+}
+
+/// The first three lanes of `lanes` as point `i` of the flat `out`, as [`store_columns`].
+#[inline(always)]
+fn store_point(out: &mut [f64], i: usize, lanes: F4) {
+    let at = 3 * i;
+    if at + 3 < out.len() {
+        out[at..at + 4].copy_from_slice(&lanes);
+    } else {
+        out[at..at + 3].copy_from_slice(&lanes[..3]);
+    }
+}
+
 /// `v = vec3(lanes)`.
 #[inline(always)]
 fn store_vec3(v: &mut Vec3, lanes: F4) {
@@ -292,7 +369,7 @@ fn store_vec3(v: &mut Vec3, lanes: F4) {
 const GROUP: usize = 4;
 
 /// Links per block of the xyz walk (whose sines and cosines are computed before its chain).
-const BLOCK: usize = 16;
+const BLOCK: usize = 8;
 
 impl Robot {
     /// Forward kinematics for activation angles `(tx, ty, tz)` per joint (radians).
@@ -338,8 +415,8 @@ impl Robot {
             dispatch(Walk::<_> {
                 robot: self,
                 angles,
-                visit: |i: usize, r: &Mat3, f: &Columns, t: F4, p: F4| {
-                    visit(i, r, &mat3(f), &vec3(t), &vec3(p))
+                visit: |i: usize, r: &Columns, f: &Columns, t: F4, p: F4| {
+                    visit(i, &mat3(r), &mat3(f), &vec3(t), &vec3(p))
                 },
             })
             .0,
@@ -355,7 +432,7 @@ impl Robot {
     fn walk_in<const FMA: bool, const CHECK: bool>(
         &self,
         angles: &[[f64; 3]],
-        mut visit: impl FnMut(usize, &Mat3, &Columns, F4, F4),
+        mut visit: impl Visit,
     ) -> (F4, bool) {
         let n = self.len().min(angles.len());
         let (angles, links) = (&angles[..n], &self.links()[..n]);
@@ -378,7 +455,7 @@ impl Robot {
             for (i, t) in angles.iter().enumerate() {
                 let r = self.local_rotation(i, t);
                 let projection = frame.advance::<FMA>(&links[i], &r);
-                visit(i, &r, &frame.cols, projection, frame.position);
+                visit.visit(i, &columns(&r), &frame.cols, projection, frame.position);
             }
         }
         (frame.position, true)
@@ -393,18 +470,14 @@ impl Robot {
     fn fk_walk<const CHECK: bool>(&self, angles: &[[f64; 3]], pose: &mut Pose) -> bool {
         // Slices of the walk's length, so that the visit's indexing needs no bounds checks.
         let n = self.len().min(angles.len());
-        let local = &mut pose.local[..n];
-        let rotations = &mut pose.rotations[..n];
-        let projections = &mut pose.projections[..n];
-        let positions = &mut pose.positions[1..n + 1];
         let (_, finite) = dispatch(Walk::<_, CHECK> {
             robot: self,
             angles,
-            visit: |i: usize, r: &Mat3, frame: &Columns, projection: F4, p: F4| {
-                local[i] = *r;
-                rotations[i] = mat3(frame);
-                projections[i] = vec3(projection);
-                positions[i] = vec3(p);
+            visit: PoseOut {
+                local: bytemuck::cast_slice_mut(&mut pose.local[..n]),
+                rotations: bytemuck::cast_slice_mut(&mut pose.rotations[..n]),
+                projections: bytemuck::cast_slice_mut(&mut pose.projections[..n]),
+                positions: bytemuck::cast_slice_mut(&mut pose.positions[1..n + 1]),
             },
         });
         if finite {
@@ -420,7 +493,7 @@ impl Robot {
             let (end, finite) = dispatch(Walk::<_, true> {
                 robot: self,
                 angles,
-                visit: |_: usize, _: &Mat3, _: &Columns, _: F4, _: F4| {},
+                visit: |_: usize, _: &Columns, _: &Columns, _: F4, _: F4| {},
             });
             if finite {
                 return Ok(vec3(end));
@@ -454,7 +527,9 @@ impl Robot {
                     let ends = &mut points[1..];
                     self.robot.walk_in::<FMA, false>(
                         config,
-                        |i: usize, _: &Mat3, _: &Columns, _: F4, p: F4| store_vec3(&mut ends[i], p),
+                        |i: usize, _: &Columns, _: &Columns, _: F4, p: F4| {
+                            store_vec3(&mut ends[i], p)
+                        },
                     );
                 }
             }
@@ -473,7 +548,7 @@ impl Robot {
             let (_, finite) = dispatch(Walk::<_, true> {
                 robot: self,
                 angles,
-                visit: |i: usize, _: &Mat3, _: &Columns, _: F4, p: F4| {
+                visit: |i: usize, _: &Columns, _: &Columns, _: F4, p: F4| {
                     store_vec3(&mut out[i + 1], p)
                 },
             });
@@ -573,8 +648,8 @@ mod tests {
                 Walk::<_, false> {
                     robot: &robot,
                     angles: &angles,
-                    visit: |i: usize, r: &Mat3, f: &Columns, t: F4, p: F4| {
-                        plain.local[i] = *r;
+                    visit: |i: usize, r: &Columns, f: &Columns, t: F4, p: F4| {
+                        plain.local[i] = mat3(r);
                         plain.rotations[i] = mat3(f);
                         plain.projections[i] = vec3(t);
                         plain.positions[i + 1] = vec3(p);
@@ -611,7 +686,7 @@ mod tests {
     #[test]
     fn end_effector_names_non_finite_angles() {
         for order in ["xyz", "zyx"] {
-            for n in [1, 2, 6, 16, 17, 40] {
+            for n in [1, 2, 6, 8, 9, 16, 17, 40] {
                 for action in [Action::Direct, Action::Inverse] {
                     let links = vec![Link::straight(1.0).with_action(action); n];
                     let robot = Robot::with_order(links, order.parse::<ActivationOrder>().unwrap())
