@@ -88,6 +88,40 @@ fn turn_pair<const FMA: bool>(a: F4, b: F4, c: f64, s: f64) -> (F4, F4) {
     )
 }
 
+/// The local rotation `R_i^{i-1}` of a joint with `action` and activation sines `s` and
+/// cosines `c`, as columns in lanes: `A = Rz(tz) Ry(ty) Rx(tx)` (direct) or its transpose
+/// (inverse), each column one or two lane-wise products (the values of `rpy_from`, to
+/// rounding).
+#[inline(always)]
+fn local_columns<const FMA: bool>(action: Action, s: [f64; 3], c: [f64; 3]) -> Columns {
+    let ([sx, sy, sz], [cx, cy, cz]) = (s, c);
+    match action {
+        Action::Direct => {
+            let w = [cz, sz, 0.0, 0.0];
+            let w_perp = [-sz, cz, 0.0, 0.0];
+            // [cz sy, sz sy, cy]
+            let v = fma4::<FMA>(w, sy, [0.0, 0.0, cy, 0.0]);
+            [
+                fma4::<FMA>(w, cy, [0.0, 0.0, -sy, 0.0]),
+                fma4::<FMA>(w_perp, cx, mul4(v, sx)),
+                fma4::<FMA>(w_perp, -sx, mul4(v, cx)),
+            ]
+        }
+        // The rows of A.
+        Action::Inverse => {
+            let e = [0.0, sx, cx, 0.0];
+            let e_perp = [0.0, -cx, sx, 0.0];
+            // [cy, sy sx, sy cx]
+            let q = fma4::<FMA>(e, sy, [cy, 0.0, 0.0, 0.0]);
+            [
+                fma4::<FMA>(e_perp, sz, mul4(q, cz)),
+                fma4::<FMA>(e_perp, -cz, mul4(q, sz)),
+                fma4::<FMA>(e, cy, [-sy, 0.0, 0.0, 0.0]),
+            ]
+        }
+    }
+}
+
 /// The first three lanes as a vector.
 #[inline(always)]
 fn vec3(v: F4) -> Vec3 {
@@ -217,13 +251,11 @@ impl Frame {
                 );
                 self.turn::<FMA>(link.action(), sk, ck);
                 let projection = self.travel::<FMA, ALONG_Z>(link);
-                // The local rotation only for visits that read it (else it is dead code): the
-                // same three turns of the identity's columns, in lanes.
-                let mut local = Frame::IDENTITY;
-                local.turn::<FMA>(link.action(), sk, ck);
+                // The local rotation only for visits that read it (else it is dead code).
+                let local = local_columns::<FMA>(link.action(), sk, ck);
                 visit.visit(
                     start + k,
-                    &local.cols,
+                    &local,
                     &self.cols,
                     projection,
                     self.position,
