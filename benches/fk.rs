@@ -52,6 +52,18 @@
 //!   interleaved in quiet phases: fk_into/6 96-103 -> 92-96 ns, positions_into/6 70-71 -> 63-67 ns, end_effector/6 unchanged (66-69
 //!   ns). Criterion at the end, in a quiet phase: fk_into/6 99.2 ns, /24 318 ns, /100 1.33 us;
 //!   end_effector/6 67.9 ns, /24 259 ns, /100 1.00 us.
+//! - 2026-12-14, session 8 (a `Pose` written in four-lane stores through flat views of its
+//!   vectors, the fourth lane overwritten by the next value; the local rotation's columns
+//!   written out in lanes instead of nine scalar products; blocks of eight links instead of
+//!   sixteen). Callgrind (`2a195e0` -> `06a4a51` -> this): fk_into/6 1229 -> 1095 -> 1065
+//!   instructions; end_effector/6 738 unchanged. Best of 300 batches in quiet phases, old and
+//!   new interleaved: fk_into/6 88-94 -> 81-84 ns (another phase: 97-101 -> 89-90 ns), /24
+//!   310-313 -> 288 ns, /100 1.29-1.32 -> 1.19-1.21 us; end_effector and positions_into
+//!   unchanged. Criterion in a quiet phase (probe 71.5 ns before, 68.0 after): fk_into/6
+//!   89.3 ns, end_effector/6 67.4 ns. Tried and dropped: the block's sines and cosines built
+//!   as whole values instead of into zeroed arrays (end_effector/6 738 -> 676 instructions,
+//!   but 5 ns slower: the values then went through shuffles instead of memory); the pose's
+//!   vectors sliced inside the clone instead of before it (more instructions).
 
 use std::hint::black_box;
 

@@ -253,13 +253,7 @@ impl Frame {
                 let projection = self.travel::<FMA, ALONG_Z>(link);
                 // The local rotation only for visits that read it (else it is dead code).
                 let local = local_columns::<FMA>(link.action(), sk, ck);
-                visit.visit(
-                    start + k,
-                    &local,
-                    &self.cols,
-                    projection,
-                    self.position,
-                );
+                visit.visit(start + k, &local, &self.cols, projection, self.position);
             }
         }
     }
