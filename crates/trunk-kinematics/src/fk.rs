@@ -637,6 +637,50 @@ mod tests {
         }
     }
 
+    /// `fk_into` writes every value of the pose (the four-lane stores leave no lane unwritten
+    /// and write nothing past the last value): into a pose full of NaN, for every block
+    /// boundary, both actions and curved links, it gives exactly the pose of a fresh `fk`.
+    #[test]
+    fn fk_into_writes_every_value_of_the_pose() {
+        let mut state = 11;
+        for n in 1..=18 {
+            for curved in [false, true] {
+                let links: Vec<Link> = (0..n)
+                    .map(|i| {
+                        let link = if curved {
+                            Link::curved(Vec3::new(0.1, -0.2, 1.0 + 0.1 * i as f64))
+                        } else {
+                            Link::straight(1.0 + 0.1 * i as f64)
+                        };
+                        let action = if i % 2 == 0 {
+                            Action::Inverse
+                        } else {
+                            Action::Direct
+                        };
+                        link.with_action(action)
+                    })
+                    .collect();
+                let robot = Robot::new(links).unwrap();
+                let angles: Vec<[f64; 3]> = (0..n)
+                    .map(|_| std::array::from_fn(|_| uniform(&mut state, -3.0, 3.0)))
+                    .collect();
+                let nan = Mat3::from_element(f64::NAN);
+                let mut pose = Pose {
+                    local: vec![nan; n],
+                    rotations: vec![nan; n],
+                    positions: vec![Vec3::from_element(f64::NAN); n + 1],
+                    projections: vec![Vec3::from_element(f64::NAN); n],
+                };
+                robot.fk_into(&angles, &mut pose).unwrap();
+                assert_eq!(
+                    pose,
+                    robot.fk(&angles).unwrap(),
+                    "{n} links, curved {curved}"
+                );
+            }
+        }
+    }
+
     /// Every link kind, action and order, and block boundaries (1..40 links): the baseline
     /// clone and the one `dispatch` picks agree to rounding, and both match a plain product.
     #[test]
