@@ -494,7 +494,8 @@ impl Robot {
     /// The walk into `pose`; with `CHECK`, `false` (and `pose` untouched) for a non-finite angle.
     #[inline]
     fn fk_walk<const CHECK: bool>(&self, angles: &[[f64; 3]], pose: &mut Pose) -> bool {
-        // Slices of the walk's length, so that the visit's indexing needs no bounds checks.
+        // Flat views of the walk's length (the last column and point are stored as three
+        // lanes, by their position at the end of these views).
         let n = self.len().min(angles.len());
         let (_, finite) = dispatch(Walk::<_, CHECK> {
             robot: self,

@@ -37,6 +37,21 @@ use crate::solve::{Method, Settings, SolveOptions, SolveWorkspace, Status, unit_
 /// microseconds; trajectories are never split between tasks). Results do not depend on it.
 const GROUP_LINK_STEPS: usize = 256 * 6;
 
+/// The angles step `k` of a trajectory starts from: `start` for step 0, else the answer of
+/// step `k - 1`, in `done`, the trajectory's angles of its steps before `k` (`n` rows a step).
+#[inline]
+fn start_of_step<'a>(
+    k: usize,
+    start: &'a [[f64; 3]],
+    done: &'a [[f64; 3]],
+    n: usize,
+) -> &'a [[f64; 3]] {
+    match k {
+        0 => start,
+        _ => &done[(k - 1) * n..k * n],
+    }
+}
+
 /// Small integer code of a [`Status`] in batch outputs: the index in [`STATUS_NAMES`].
 pub fn status_code(status: Status) -> u8 {
     match status {
@@ -376,10 +391,7 @@ impl Robot {
         let mut start_measured = false;
         for (k, goal) in goals.iter().enumerate() {
             let (done, rest) = out.angles.split_at_mut(k * n);
-            let previous = match k {
-                0 => start,
-                _ => &done[(k - 1) * n..],
-            };
+            let previous = start_of_step(k, start, done, n);
             // As `solve` would (the start of step 0 is checked with the goals; a later start
             // is the previous step's answer).
             if k > 0 {
@@ -546,11 +558,9 @@ impl Robot {
         }
         out.check(goals.len(), n)?;
         self.check_directions(goals, directions)?;
-        // The rows of the part's steps of trajectory `t`, and the angles it continues from.
+        // The rows of the part's steps of trajectory `t`, and their directions.
         let rows = |t: usize| t * steps + range.start..t * steps + range.end;
         let dirs = |t: usize| directions.map(|d| &d[rows(t)]);
-        // (For a part that does not start at step 0.)
-        let previous = |t: usize| (t * steps + range.start - 1) * n..(t * steps + range.start) * n;
         // Validate everything (cheaply) before the parallel part, so that errors are reported
         // once and nothing is half-computed; the trajectories then run unchecked. Whole
         // trajectories are contiguous goals: one pass over all of them.
@@ -561,10 +571,8 @@ impl Robot {
         } else {
             let mut settings = None;
             for t in trajectories.clone() {
-                let from = match range.start {
-                    0 => start,
-                    _ => &out.angles[previous(t)],
-                };
+                let done = &out.angles[t * steps * n..(t * steps + range.start) * n];
+                let from = start_of_step(range.start, start, done, n);
                 let first = rows(t).start;
                 settings = self.validate_goals(first, &goals[rows(t)], dirs(t), from, options)?;
             }
@@ -591,10 +599,7 @@ impl Robot {
                 let t = first + j;
                 let (before, rest) = whole.split_at(range.start, n);
                 let (within, _) = rest.split_at(range.len(), n);
-                let from: &[[f64; 3]] = match range.start {
-                    0 => start,
-                    s => &before.angles[(s - 1) * n..s * n],
-                };
+                let from = start_of_step(range.start, start, before.angles, n);
                 self.run_trajectory(&goals[rows(t)], dirs(t), from, &settings, &mut ws, within)?;
             }
             Ok(())
