@@ -163,8 +163,36 @@ impl Step {
 /// The rotation that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
 #[inline(always)]
 fn turn(u: (f64, f64), v: (f64, f64)) -> Turn {
-    let (s, c) = (u.0 * v.1 - u.1 * v.0, u.0 * v.0 + u.1 * v.1);
-    let h = fastmath::hypot(s, c);
+    let sine_cosine = |u: (f64, f64), v: (f64, f64)| {
+        let (s, c) = (u.0 * v.1 - u.1 * v.0, u.0 * v.0 + u.1 * v.1);
+        (s, c, fastmath::hypot(s, c))
+    };
+    let (s, c, h) = sine_cosine(u, v);
+    if h < 1e-290 {
+        // `h = |u| |v|`: one of them is so short that `s` and `c` lose digits as subnormal
+        // numbers or vanish, or `1 / h` overflows (components near 1e-158, say). The same
+        // angle from the short ones scaled up by a power of two (exactly); no overflow, as
+        // `|u| |v|` is tiny. (A zero vector stays zero: no turn.)
+        let (s, c, h) = sine_cosine(lift(u), lift(v));
+        return turn_of(s, c, h);
+    }
+    turn_of(s, c, h)
+}
+
+/// `u` scaled by 2^600 (exactly) if it is shorter than 1e-150, else `u`.
+#[inline]
+fn lift(u: (f64, f64)) -> (f64, f64) {
+    const SCALE: f64 = 4.149515568880993e180; // 2^600
+    if u.0.abs().max(u.1.abs()) < 1e-150 {
+        (u.0 * SCALE, u.1 * SCALE)
+    } else {
+        u
+    }
+}
+
+/// The [`Turn`] of unnormalised sine and cosine `s`, `c` with `hypot(s, c) = h`.
+#[inline(always)]
+fn turn_of(s: f64, c: f64, h: f64) -> Turn {
     if h > 0.0 {
         let inv = 1.0 / h;
         Turn {
@@ -1445,6 +1473,74 @@ mod tests {
                 assert_eq!(bits(got), bits(&want), "{u:?} {v:?}");
             }
         }
+    }
+
+    /// A turn of short vectors (components down to subnormal numbers, where `s` and `c`
+    /// used to lose digits and `1 / h` to overflow into an infinite sine) is their angle, to
+    /// rounding, whatever the length of either.
+    #[test]
+    fn turns_of_short_vectors_are_their_angles() {
+        let mut state = 3;
+        let scales = [1.0, 1e-120, 1e-158, 1e-200, 1e-300, 1e-320];
+        for trial in 0..6000 {
+            let (a, b) = (
+                uniform(&mut state, -3.0, 3.0),
+                uniform(&mut state, -3.0, 3.0),
+            );
+            let (su, sv) = (scales[trial % 6], scales[(trial / 6) % 6]);
+            let u = (a.cos() * su, a.sin() * su);
+            let v = (b.cos() * sv, b.sin() * sv);
+            let t = turn(u, v);
+            // The exact angle of the rounded vectors: both directions read at full scale.
+            let up = (u.0 / su, u.1 / su);
+            let vp = (v.0 / sv, v.1 / sv);
+            let want = (vp.1.atan2(vp.0) - up.1.atan2(up.0) + std::f64::consts::PI)
+                .rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            let diff = (t.angle() - want + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+            // Subnormal inputs carry fewer digits themselves (1e-320 has about ten bits).
+            let tol = if su.min(sv) < 1e-300 { 1e-2 } else { 1e-13 };
+            assert!(diff.abs() <= tol, "{u:?} {v:?}: {} vs {want}", t.angle());
+            assert!(
+                (t.sin.hypot(t.cos) - 1.0).abs() < 1e-15,
+                "{u:?} {v:?} {t:?}"
+            );
+        }
+    }
+
+    /// A curved link whose line has a component near 1e-158 (from a hypothesis test: its
+    /// correction's sine came out infinite, and the angles NaN): the step reaches its targets,
+    /// and the solve of the robot where it was found converges.
+    #[test]
+    fn a_line_with_a_tiny_component_is_solved() {
+        let mut state = 9;
+        let mut links = vec![Link::straight(1.0); 5];
+        links[3] = Link::curved(Vec3::new(1.0, 2.29978547e-158, 0.0));
+        let robot = Robot::new(links).unwrap();
+        for _ in 0..200 {
+            let angles: Vec<[f64; 3]> = (0..5)
+                .map(|_| std::array::from_fn(|_| uniform(&mut state, -3.0, 3.0)))
+                .collect();
+            let goal: Vec<[f64; 3]> = (0..5)
+                .map(|_| std::array::from_fn(|_| uniform(&mut state, -3.0, 3.0)))
+                .collect();
+            let target = robot.fk(&goal).unwrap().projection_rows();
+            for policy in [Policy::Smallest, Policy::Nearest, Policy::Limits] {
+                let step = robot.correct(&angles, &target, policy).unwrap();
+                let reached = robot.fk(&step.angles).unwrap().projection_rows();
+                for (got, want) in reached.iter().zip(&target) {
+                    let d = (Vec3::from(*got) - Vec3::from(*want)).norm();
+                    assert!(d < 1e-12, "{policy:?}: {got:?} vs {want:?}");
+                }
+            }
+        }
+        let options = crate::SolveOptions::default();
+        let s = robot
+            .solve(&Vec3::zeros(), &[[0.0; 3]; 5], &options)
+            .unwrap();
+        assert_eq!(s.status, crate::Status::Converged, "{s:?}");
+        assert!(s.angles.iter().flatten().all(|x| x.is_finite()), "{s:?}");
     }
 
     /// `Nearest` decided by the distance bound is the exhaustive `Nearest`, bit for bit: small
