@@ -362,24 +362,35 @@ impl ActivationOrder {
         d: &[[f64; N]; 3],
         reference: &[[f64; N]; 3],
     ) -> Option<[[f64; N]; 3]> {
-        let alternate = [
-            d[0].map(|v| v + PI),
-            d[1].map(|v| PI - v),
-            d[2].map(|v| v + PI),
-        ];
-        let ok = |t: &[[f64; N]; 3]| {
-            (0..3).fold(true, |ok, k| {
-                (0..N).fold(ok, |ok, l| ok & unclamped(t[k][l], reference[k][l]))
-            })
-        };
-        if !(ok(d) & ok(&alternate)) {
+        // (Loops, not `map`, `fold` or `array::from_fn` with closures: those were compiled out
+        // of line, outside the dispatched clone, at a tenth of a geometric step's time.)
+        let mut alternate = [[0.0; N]; 3];
+        for l in 0..N {
+            alternate[0][l] = d[0][l] + PI;
+            alternate[1][l] = PI - d[1][l];
+            alternate[2][l] = d[2][l] + PI;
+        }
+        let mut ok = true;
+        for k in 0..3 {
+            for l in 0..N {
+                ok &= unclamped(d[k][l], reference[k][l])
+                    & unclamped(alternate[k][l], reference[k][l]);
+            }
+        }
+        if !ok {
             return None;
         }
         let (a, da) = near3_lanes(d, reference);
         let (b, db) = near3_lanes(&alternate, reference);
-        Some(std::array::from_fn(|k| {
-            std::array::from_fn(|l| if db[l] < da[l] { b[k][l] } else { a[k][l] })
-        }))
+        let mut out = a;
+        for k in 0..3 {
+            for l in 0..N {
+                if db[l] < da[l] {
+                    out[k][l] = b[k][l];
+                }
+            }
+        }
+        Some(out)
     }
 
     /// Both Euler solutions per axis from the x-y-z angles `d` of the relabelled matrix.
@@ -489,11 +500,16 @@ fn near3(t: &[f64; 3], r: &[f64; 3]) -> ([f64; 3], f64) {
 /// clone.)
 #[inline(always)]
 fn near3_lanes<const N: usize>(t: &[[f64; N]; 3], r: &[[f64; N]; 3]) -> ([[f64; N]; 3], [f64; N]) {
-    let out: [[f64; N]; 3] = std::array::from_fn(|k| {
-        std::array::from_fn(|l| t[k][l] + TAU * nearest_turns(r[k][l] - t[k][l]))
-    });
-    let e: [[f64; N]; 3] = std::array::from_fn(|k| std::array::from_fn(|l| out[k][l] - r[k][l]));
-    let dist = std::array::from_fn(|l| e[0][l] * e[0][l] + e[1][l] * e[1][l] + e[2][l] * e[2][l]);
+    let mut out = [[0.0; N]; 3];
+    let mut dist = [0.0; N];
+    for l in 0..N {
+        let mut e = [0.0; 3];
+        for k in 0..3 {
+            out[k][l] = t[k][l] + TAU * nearest_turns(r[k][l] - t[k][l]);
+            e[k] = out[k][l] - r[k][l];
+        }
+        dist[l] = e[0] * e[0] + e[1] * e[1] + e[2] * e[2];
+    }
     (out, dist)
 }
 
