@@ -163,20 +163,42 @@ impl Step {
 /// The rotation that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
 #[inline(always)]
 fn turn(u: (f64, f64), v: (f64, f64)) -> Turn {
-    let sine_cosine = |u: (f64, f64), v: (f64, f64)| {
-        let (s, c) = (u.0 * v.1 - u.1 * v.0, u.0 * v.0 + u.1 * v.1);
-        (s, c, fastmath::hypot(s, c))
-    };
-    let (s, c, h) = sine_cosine(u, v);
+    turn_with(u, v, u.0 * u.0 + u.1 * u.1, v.0 * v.0 + v.1 * v.1)
+}
+
+/// [`turn`] of `u` and `v` with squared lengths `uu` and `vv` (to rounding).
+///
+/// Its sine and cosine are `s / h` and `c / h`, with `s` and `c` the cross and dot products
+/// and `h = |u| |v| = hypot(s, c)`. `h` is taken as `sqrt(uu vv)`: the same value to rounding
+/// (Lagrange's identity), but not behind `s` and `c`. [`solve_pair`] knows the squared lengths
+/// before the square root that `u` or `v` contain, so that the turn's square root and division
+/// run alongside it: a geometric step's chain of links waits on each link's turns.
+#[inline(always)]
+fn turn_with(u: (f64, f64), v: (f64, f64), uu: f64, vv: f64) -> Turn {
+    let sine_cosine = |u: (f64, f64), v: (f64, f64)| (u.0 * v.1 - u.1 * v.0, u.0 * v.0 + u.1 * v.1);
+    let (s, c) = sine_cosine(u, v);
+    if fast_norms(uu, vv) {
+        return turn_of(s, c, (uu * vv).sqrt());
+    }
+    // Short or long vectors: `h` from `s` and `c`. When `h = |u| |v| < 1e-290`, one of them is
+    // so short that `s` and `c` lose digits as subnormal numbers or vanish, or `1 / h`
+    // overflows (components near 1e-158, say): the same angle from the short ones scaled up by
+    // a power of two (exactly); no overflow, as `|u| |v|` is tiny. (A zero vector stays zero:
+    // no turn.)
+    let h = fastmath::hypot(s, c);
     if h < 1e-290 {
-        // `h = |u| |v|`: one of them is so short that `s` and `c` lose digits as subnormal
-        // numbers or vanish, or `1 / h` overflows (components near 1e-158, say). The same
-        // angle from the short ones scaled up by a power of two (exactly); no overflow, as
-        // `|u| |v|` is tiny. (A zero vector stays zero: no turn.)
-        let (s, c, h) = sine_cosine(lift(u), lift(v));
-        return turn_of(s, c, h);
+        let (s, c) = sine_cosine(lift(u), lift(v));
+        return turn_of(s, c, fastmath::hypot(s, c));
     }
     turn_of(s, c, h)
+}
+
+/// Whether squared lengths `uu` and `vv` give `|u| |v| = sqrt(uu vv)` to rounding: both well
+/// inside the normal range, and their product too (false for NaN).
+#[inline(always)]
+fn fast_norms(uu: f64, vv: f64) -> bool {
+    let p = uu * vv;
+    (uu > 1e-290) & (vv > 1e-290) & (p > 1e-290) & (p < 1e290)
 }
 
 /// `u` scaled by 2^600 (exactly) if it is shorter than 1e-150, else `u`.
@@ -281,7 +303,14 @@ fn solve_pair(a: &Vec3, b: &Vec3, sequence: Sequence, out: &mut Candidates) {
     if h > 0.0 {
         // Both roots: their four turns in one pass.
         let (p, m) = (turn_args(a, b, sequence, h), turn_args(a, b, sequence, -h));
-        let [fx0, fy0, fx1, fy1] = turn4([p[0], p[2], m[0], m[2]], [p[1], p[3], m[1], m[3]]);
+        // Both roots' vectors have the same lengths, `h^2` in them as the `h2` it came from.
+        let [uu_x, vv_x, uu_y, vv_y] = turn_norms(a, b, sequence, h2);
+        let [fx0, fy0, fx1, fy1] = turn4(
+            [p[0], p[2], m[0], m[2]],
+            [p[1], p[3], m[1], m[3]],
+            [uu_x, uu_y, uu_x, uu_y],
+            [vv_x, vv_y, vv_x, vv_y],
+        );
         out.items[out.count] = Candidate {
             fx: fx0,
             fy: fy0,
@@ -314,21 +343,37 @@ fn turn_args(a: &Vec3, b: &Vec3, sequence: Sequence, h: f64) -> [(f64, f64); 4] 
     }
 }
 
-/// Four [`turn`]s, lane by lane with the same operations (so the same bits), in one
-/// vectorised pass when no lane needs `hypot`'s careful path.
+/// The squared lengths of the vectors of [`turn_args`] (`u` and `v` of `fx`, then of `fy`),
+/// with `h^2` written as `h2`: they do not wait for its square root.
 #[inline(always)]
-fn turn4(u: [(f64, f64); 4], v: [(f64, f64); 4]) -> [Turn; 4] {
+fn turn_norms(a: &Vec3, b: &Vec3, sequence: Sequence, h2: f64) -> [f64; 4] {
+    match sequence {
+        Sequence::XY => [
+            a.y * a.y + a.z * a.z,
+            b.y * b.y + h2,
+            h2 + a.x * a.x,
+            b.z * b.z + b.x * b.x,
+        ],
+        Sequence::YX => [
+            a.y * a.y + h2,
+            b.y * b.y + b.z * b.z,
+            a.z * a.z + a.x * a.x,
+            h2 + b.x * b.x,
+        ],
+    }
+}
+
+/// Four [`turn_with`]s, lane by lane with the same operations (so the same bits), in one
+/// vectorised pass when every lane takes its usual branch.
+#[inline(always)]
+fn turn4(u: [(f64, f64); 4], v: [(f64, f64); 4], uu: F4, vv: F4) -> [Turn; 4] {
     let s: F4 = std::array::from_fn(|k| u[k].0 * v[k].1 - u[k].1 * v[k].0);
     let c: F4 = std::array::from_fn(|k| u[k].0 * v[k].0 + u[k].1 * v[k].1);
-    let h2: F4 = std::array::from_fn(|k| s[k] * s[k] + c[k] * c[k]);
-    // `fastmath::hypot`'s fast path on every lane (and so `h > 0`, `turn`'s usual branch).
-    let fast = h2
-        .iter()
-        .fold(true, |ok, &x| ok & (x > 1e-290) & (x < 1e290));
+    let fast = (0..4).fold(true, |ok, k| ok & fast_norms(uu[k], vv[k]));
     if !fast {
-        return std::array::from_fn(|k| turn(u[k], v[k]));
+        return std::array::from_fn(|k| turn_with(u[k], v[k], uu[k], vv[k]));
     }
-    let inv: F4 = std::array::from_fn(|k| 1.0 / h2[k].sqrt());
+    let inv: F4 = std::array::from_fn(|k| 1.0 / (uu[k] * vv[k]).sqrt());
     std::array::from_fn(|k| Turn {
         s: s[k],
         c: c[k],
@@ -784,8 +829,9 @@ impl Robot {
     ) {
         let link = &self.links()[i];
         let line = link.line();
-        // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding.
-        let desired = tr_times::<FMA>(parent, target) * scale;
+        // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding (the
+        // target rescaled first: its product is not on the chain of links).
+        let desired = tr_times::<FMA>(parent, &(target * scale));
         let (a, b) = match link.action() {
             // C T_F = T_D with T_F = R T^pr = A T^pr (eq. 28); for a line along z (every
             // straight link) one column of `A` (`times` would add the products with zero).
@@ -1467,10 +1513,52 @@ mod tests {
             };
             let u: [(f64, f64); 4] = std::array::from_fn(&mut pair);
             let v: [(f64, f64); 4] = std::array::from_fn(|k| pair(k + 1));
-            for (got, (u, v)) in turn4(u, v).iter().zip(u.iter().zip(&v)) {
+            let sq = |p: &(f64, f64)| p.0 * p.0 + p.1 * p.1;
+            let (uu, vv) = (u.map(|p| sq(&p)), v.map(|p| sq(&p)));
+            for (got, (u, v)) in turn4(u, v, uu, vv).iter().zip(u.iter().zip(&v)) {
                 let want = turn(*u, *v);
                 let bits = |t: &Turn| [t.s, t.c, t.sin, t.cos].map(f64::to_bits);
                 assert_eq!(bits(got), bits(&want), "{u:?} {v:?}");
+            }
+        }
+    }
+
+    /// The turns of `solve_pair`, normalised by lengths computed with `h2` in place of `h^2`
+    /// (not from `s` and `c`), have unit sine and cosine, and the candidates map `a` onto `b`:
+    /// random pairs of equal length at scales from 1e-100 to 1e100, near-tangent ones (`b_y`
+    /// within rounding of the largest it can be) among them.
+    #[test]
+    fn solve_pair_turns_are_unit_and_map_a_onto_b() {
+        let mut state = 11;
+        for trial in 0..20000 {
+            let scale = 10f64.powi((trial % 21) * 10 - 100);
+            let mut v = || {
+                Vec3::new(
+                    uniform(&mut state, -1.0, 1.0),
+                    uniform(&mut state, -1.0, 1.0),
+                    uniform(&mut state, -1.0, 1.0),
+                )
+            };
+            let a = v() * scale;
+            let mut b = v().normalize() * a.norm();
+            if trial % 3 == 0 {
+                // (Near) tangent: |b_y| at its bound sqrt(a_y^2 + a_z^2), up to rounding.
+                let bound = a.y.hypot(a.z) * (1.0 - f64::EPSILON * (trial % 5) as f64);
+                let rest = (a.norm_squared() - bound * bound).max(0.0).sqrt();
+                let t = uniform(&mut state, 0.0, std::f64::consts::TAU);
+                b = Vec3::new(rest * t.cos(), bound.copysign(b.y), rest * t.sin());
+            }
+            let mut out = Candidates::EMPTY;
+            solve_pair(&a, &b, Sequence::XY, &mut out);
+            solve_pair(&a, &b, Sequence::YX, &mut out);
+            assert!(out.count > 0, "{a:?} {b:?}");
+            for c in out.iter() {
+                for t in [c.fx, c.fy] {
+                    let unit = t.sin * t.sin + t.cos * t.cos;
+                    assert!((unit - 1.0).abs() < 1e-15, "{unit} {a:?} {b:?}");
+                }
+                let err = (c.matrix() * a - b).norm() / a.norm();
+                assert!(err < 1e-12, "{err} {a:?} {b:?} {:?}", c.sequence);
             }
         }
     }
