@@ -77,10 +77,15 @@ fn unit_or(v: Vec3, fallback: &Vec3) -> Vec3 {
 /// `r v / |v|`, or `r fallback()` when `v` is (numerically) zero: the unit vector along `v`
 /// scaled to the length `r`, with one division and the fallback only computed when needed
 /// (and the unit vector first if `r / |v|` would overflow).
+///
+/// `r / |v|` is taken as `|v| (r / |v|^2)`: the square root and the division side by side
+/// instead of one waiting for the other (a FABRIK pass is a chain of these, one per link).
 #[inline(always)]
 fn scaled_or(v: Vec3, r: f64, fallback: impl FnOnce() -> Vec3) -> Vec3 {
-    let n = v.norm();
-    let k = r / n;
+    let x = v.norm_squared();
+    let n = x.sqrt();
+    // (An infinite or NaN `k`, as for a subnormal `x`, takes the careful branch.)
+    let k = n * (r / x);
     if n > 1e-300 && k <= f64::MAX {
         v * k
     } else if n > 1e-300 {
