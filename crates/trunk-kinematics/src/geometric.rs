@@ -1158,21 +1158,19 @@ impl Robot {
         ];
         let s1_alt = y[1] * cp[1] + x[1] * sp[1];
         let c1_alt = y[1] * sp[1] - x[1] * cp[1];
-        let margin = |p: f64| 1e-14 + 1e-15 * p.abs();
-        let term = |s: f64, c: f64, p: f64| {
-            if c > 0.0 {
-                let b = s.abs() / c + margin(p);
-                b * b
-            } else {
-                f64::INFINITY
-            }
-        };
-        let principal = term(s[0], c[0], previous[0])
-            + term(s[1], c[1], previous[1])
-            + term(s[2], c[2], previous[2]);
-        let alternate = term(-s[0], -c[0], previous[0])
-            + term(s1_alt, c1_alt, previous[1])
-            + term(-s[2], -c[2], previous[2]);
+        // The bound of one angle: `(|S| / C + margin)^2` for `C > 0`, else infinite. The
+        // other solution's first and last angles have `S` and `C` negated, so the same
+        // quotients `|S| / |C|`, valid for `C < 0`: four quotients in one pass, not six.
+        let (sn, cn) = ([s[0], s[1], s[2], s1_alt], [c[0], c[1], c[2], c1_alt]);
+        let p = [previous[0], previous[1], previous[2], previous[1]];
+        let mut t = [0.0; 4];
+        for k in 0..4 {
+            let b = sn[k].abs() / cn[k].abs() + (1e-14 + 1e-15 * p[k].abs());
+            t[k] = b * b;
+        }
+        let term = |valid: bool, t: f64| if valid { t } else { f64::INFINITY };
+        let principal = term(c[0] > 0.0, t[0]) + term(c[1] > 0.0, t[1]) + term(c[2] > 0.0, t[2]);
+        let alternate = term(c[0] < 0.0, t[0]) + term(c1_alt > 0.0, t[3]) + term(c[2] < 0.0, t[2]);
         let bound = principal.min(alternate) * (1.0 + 1e-12);
         if !bound.is_finite() {
             return Bound::Open((best, local, args));
