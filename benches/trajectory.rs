@@ -40,6 +40,14 @@
 //!   before and after), solve_trajectory/6 599 k steps/s, solve_trajectories/6 1.007 M,
 //!   solve_batch/6 707 k; /24 188 k, 273 k, 245 k; /100 44.8 k, 77.7 k, 63.5 k (solve_batch/100
 //!   was 36-42 k before the grouping, in a slower phase).
+//! - 2026-12-14, session 9 (closures of the nearest-turn unwrapping no longer out of line;
+//!   shorter chains of dependent square roots and divisions in the geometric step's turns and
+//!   in FABRIK's normalisations; see `docs/performance.md`): callgrind, warm six-link helix
+//!   step 9978 -> 9173 instructions. The best of ten 20,000-step helix runs, `c4b2616` and this
+//!   one interleaved: 1695-1775 -> 1551-1606 ns (medium phase), 1425 -> 1335 ns (another),
+//!   1281-1317 ns at the end in a quiet phase. Criterion (a changing phase, the samples of
+//!   /6 spread over +-7 %): solve_trajectory/6 629 k steps/s, solve_trajectories/6 952 k,
+//!   solve_batch/6 686 k; /24 178 k, 275 k, 231 k; /100 43.4 k, 64.6 k, 64.8 k.
 
 use std::hint::black_box;
 
