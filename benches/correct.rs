@@ -63,6 +63,13 @@
 //!   (`end_effector`/6 at 62-68 ns before and after each run), five consecutive runs:
 //!   smallest/6 medians 968, 972, 986, 980, 982 ns; smallest_into/6 911, 866, 887, 925, 867
 //!   ns. In slow stretches smallest/6 1.3-1.47 us, /24 4.94 us, /100 19.2 us (linear in n).
+//! - 2026-12-14, session 9 (a turn's normalisation from squared lengths, off the chain of
+//!   links; the nearest-turn unwrapping no longer out of line; the Nearest bound's quotients
+//!   in one pass): a plain loop, the best of 300 batches, `c4b2616` and this one interleaved
+//!   (not criterion): smallest/6 1061-1134 -> 966-1024 ns, nearest/6 2050-2063 -> 1919-1926 ns,
+//!   nearest/6 for a small change 1398-1417 -> 1288-1346 ns. Criterion in a changing phase:
+//!   smallest/6 1.161 us (into a Step 1.022 us), nearest/6 2.168 us (1.973 us), /24 3.10 us
+//!   (into), 7.66 us, /100 15.3 us (into), 31.4 us; correct_all/2 4.47 us.
 
 use std::hint::black_box;
 
