@@ -646,7 +646,19 @@ impl Robot {
         for (t, w) in bb.projections.iter_mut().zip(best.windows(2)) {
             *t = (w[1] - w[0]).into();
         }
-        self.correct_into(problem.start, &bb.projections, bb.policy, &mut ws.step)?;
+        // A measured start: the measurement's walk left the sines and cosines of its angles,
+        // the values the step would compute first, bit for bit.
+        let sines = (start_measured && self.order().is_xyz())
+            .then_some((ws.measure.sines.as_slice(), ws.measure.cosines.as_slice()));
+        let (step, chain) = (&mut ws.step, &mut ws.chain);
+        self.correct_with(
+            problem.start,
+            &bb.projections,
+            bb.policy,
+            step,
+            chain,
+            sines,
+        )?;
         Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
     }
 }

@@ -244,6 +244,11 @@ impl Frame {
                 _ => {}
             }
             let (s, c) = (s.as_flattened(), c.as_flattened());
+            visit.sines(
+                start,
+                s.try_into().expect("a block"),
+                c.try_into().expect("a block"),
+            );
             for (k, link) in links[start..start + m].iter().enumerate() {
                 let (sk, ck) = (
                     [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
@@ -287,6 +292,39 @@ fn sin_cos_group<const FMA: bool, const SMALL: bool, const M: usize, const L: us
 /// as [`Columns`], the vectors in lanes. Any closure of that signature is one.
 trait Visit {
     fn visit(&mut self, i: usize, local: &Columns, frame: &Columns, projection: F4, position: F4);
+
+    /// The sines and cosines of the angles of links `first ..` (three per link, x-y-z walks
+    /// only), once per block before its links' visits; ignored unless a visit keeps them.
+    /// (`s` and `c` hold a whole block: the values of links past the end are zero.)
+    #[inline(always)]
+    fn sines(&mut self, _first: usize, _s: &[f64; 3 * BLOCK], _c: &[f64; 3 * BLOCK]) {}
+}
+
+/// The length of a buffer for the sines (or cosines) that [`Robot::walk_keeping_sines`] keeps
+/// for `n` links: whole blocks of [`BLOCK`] links.
+pub(crate) fn sines_len(n: usize) -> usize {
+    3 * BLOCK * n.div_ceil(BLOCK)
+}
+
+/// A visit that also keeps the walk's sines and cosines (three per link) in `s` and `c`, whole
+/// blocks at a time (so [`sines_len`] long: a copy of constant length is a few moves).
+struct KeepSines<'a, V> {
+    visit: V,
+    s: &'a mut [f64],
+    c: &'a mut [f64],
+}
+
+impl<V: Visit> Visit for KeepSines<'_, V> {
+    #[inline(always)]
+    fn visit(&mut self, i: usize, local: &Columns, frame: &Columns, projection: F4, position: F4) {
+        self.visit.visit(i, local, frame, projection, position)
+    }
+
+    #[inline(always)]
+    fn sines(&mut self, first: usize, s: &[f64; 3 * BLOCK], c: &[f64; 3 * BLOCK]) {
+        self.s[3 * first..3 * (first + BLOCK)].copy_from_slice(s);
+        self.c[3 * first..3 * (first + BLOCK)].copy_from_slice(c);
+    }
 }
 
 impl<F: FnMut(usize, &Columns, &Columns, F4, F4)> Visit for F {
@@ -395,7 +433,7 @@ fn store_vec3(v: &mut Vec3, lanes: F4) {
 const GROUP: usize = 4;
 
 /// Links per block of the xyz walk (whose sines and cosines are computed before its chain).
-const BLOCK: usize = 8;
+pub(crate) const BLOCK: usize = 8;
 
 impl Robot {
     /// Forward kinematics for activation angles `(tx, ty, tz)` per joint (radians).
@@ -444,6 +482,34 @@ impl Robot {
                 visit: |i: usize, r: &Columns, f: &Columns, t: F4, p: F4| {
                     visit(i, &mat3(r), &mat3(f), &vec3(t), &vec3(p))
                 },
+            })
+            .0,
+        )
+    }
+
+    /// [`Robot::walk`] that also writes the sines and cosines of `angles` into `s` and `c`
+    /// (three per link, [`sines_len`] long), if the robot's order is x-y-z (else it leaves them
+    /// alone): the values [`fastmath::sin_cos_into`](crate::fastmath::sin_cos_into) gives, bit
+    /// for bit.
+    #[inline]
+    pub(crate) fn walk_keeping_sines<V>(
+        &self,
+        angles: &[[f64; 3]],
+        s: &mut [f64],
+        c: &mut [f64],
+        mut visit: V,
+    ) -> Vec3
+    where
+        V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
+    {
+        let visit = |i: usize, r: &Columns, f: &Columns, t: F4, p: F4| {
+            visit(i, &mat3(r), &mat3(f), &vec3(t), &vec3(p))
+        };
+        vec3(
+            dispatch(Walk::<_> {
+                robot: self,
+                angles,
+                visit: KeepSines { visit, s, c },
             })
             .0,
         )

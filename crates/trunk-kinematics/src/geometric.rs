@@ -142,6 +142,7 @@ impl Step {
     }
 
     /// Sized for `n` links (contents to be overwritten).
+    #[inline]
     fn reset(&mut self, n: usize) {
         let zero = Correction {
             fx: 0.0,
@@ -549,13 +550,17 @@ fn tr_times<const FMA: bool>(m: &Mat3, v: &Vec3) -> Vec3 {
     Vec3::new(e(0), e(1), e(2))
 }
 
-/// Links per block of [`Robot::correct`]'s vectorised passes.
-const BLOCK: usize = 8;
+/// Links per block of [`Robot::correct`]'s vectorised passes (the FK walk's, whose sines a
+/// trajectory step takes over, in whole blocks).
+const BLOCK: usize = crate::fk::BLOCK;
+// A block's `atan2` slots fill whole registers of four.
+const _: () = assert!((5 * BLOCK).is_multiple_of(4));
 
 /// The angle work of a block of links, done together once the block's rotations are chosen
 /// (one vectorised pass of `atan2`): every correction's two angles, and the decompositions
 /// that the policy did not need while choosing. Per link five `atan2` slots: the
 /// decomposition's three, then `fx` and `fy`.
+#[derive(Debug, Clone)]
 struct Deferred {
     y: [f64; 5 * BLOCK],
     x: [f64; 5 * BLOCK],
@@ -567,7 +572,7 @@ impl Deferred {
     fn new() -> Deferred {
         Deferred {
             y: [0.0; 5 * BLOCK],
-            x: [0.0; 5 * BLOCK],
+            x: [1.0; 5 * BLOCK],
             pending: [None; BLOCK],
         }
     }
@@ -604,11 +609,10 @@ impl Deferred {
         step: &mut Step,
     ) {
         let mut atan = [0.0; 5 * BLOCK];
-        fastmath::atan2_into::<FMA>(
-            &self.y[..5 * count],
-            &self.x[..5 * count],
-            &mut atan[..5 * count],
-        );
+        // Whole registers: the slots past the block's hold arguments of earlier blocks or
+        // calls (or `Deferred::new`'s), computed and dropped.
+        let lanes = (5 * count).next_multiple_of(4);
+        fastmath::atan2_into::<FMA>(&self.y[..lanes], &self.x[..lanes], &mut atan[..lanes]);
         // The x-y-z decompositions all at once (lanes of padding or of known angles are
         // computed and dropped).
         let lanes = if robot.order().is_xyz() {
@@ -644,6 +648,7 @@ impl Deferred {
 /// The current activation matrices `A_i` of a block of links (the local rotation `R_i^{i-1}`
 /// or its transpose), and (x-y-z order) the sines and cosines of their angles, from one
 /// vectorised pass.
+#[derive(Debug, Clone)]
 struct OldRotations {
     rotations: [Mat3; BLOCK],
     s: [f64; 3 * BLOCK],
@@ -659,9 +664,16 @@ impl OldRotations {
         }
     }
 
-    /// The activation matrices of the links of `angles` (at most `BLOCK`).
+    /// The activation matrices of the links of `angles` (at most `BLOCK`); `given`, if any,
+    /// are the sines and cosines of `angles` as [`fastmath::sin_cos_into`] computes them (x-y-z
+    /// order only), for a whole block (`3 BLOCK` values each, the last past the links ignored).
     #[inline(always)]
-    fn fill<const FMA: bool>(&mut self, robot: &Robot, angles: &[[f64; 3]]) {
+    fn fill<const FMA: bool>(
+        &mut self,
+        robot: &Robot,
+        angles: &[[f64; 3]],
+        given: Option<(&[f64], &[f64])>,
+    ) {
         let m = angles.len();
         if !robot.order().is_xyz() {
             for (k, t) in angles.iter().enumerate() {
@@ -669,7 +681,13 @@ impl OldRotations {
             }
             return;
         }
-        fastmath::sin_cos_into::<FMA>(angles.as_flattened(), &mut self.s, &mut self.c);
+        match given {
+            Some((s, c)) => {
+                self.s.copy_from_slice(s);
+                self.c.copy_from_slice(c);
+            }
+            None => fastmath::sin_cos_into::<FMA>(angles.as_flattened(), &mut self.s, &mut self.c),
+        }
         for k in 0..m {
             let (s, c) = self.sin_cos(k);
             self.rotations[k] = rpy_from(s, c);
@@ -699,8 +717,30 @@ impl fastmath::Kernel for AllOldRotations<'_> {
     fn run<const FMA: bool>(self) {
         let mut old = OldRotations::new();
         for (angles, out) in self.angles.chunks(BLOCK).zip(self.out.chunks_mut(BLOCK)) {
-            old.fill::<FMA>(self.robot, angles);
+            old.fill::<FMA>(self.robot, angles, None);
             out.copy_from_slice(&old.rotations[..out.len()]);
+        }
+    }
+}
+
+/// The scratch arrays of [`Robot::chain`]: a block's current rotations, its deferred angle
+/// work and one link's candidates. A solver that runs many geometric steps keeps one in its
+/// workspace, so that a step does not initialise them again (two `memset`s and a `memcpy` of
+/// about 2 KB). Results never depend on what it held before: the chain writes every value it
+/// reads in the same call.
+#[derive(Debug, Clone)]
+pub(crate) struct ChainScratch {
+    old: OldRotations,
+    deferred: Deferred,
+    cands: Candidates,
+}
+
+impl ChainScratch {
+    pub(crate) fn new() -> ChainScratch {
+        ChainScratch {
+            old: OldRotations::new(),
+            deferred: Deferred::new(),
+            cands: Candidates::EMPTY,
         }
     }
 }
@@ -785,6 +825,9 @@ struct Chain<'a> {
     /// changes nothing).
     bound: bool,
     step: &'a mut Step,
+    scratch: &'a mut ChainScratch,
+    /// The sines and cosines of `angles` (x-y-z order), if the caller has them.
+    sines: Option<(&'a [f64], &'a [f64])>,
 }
 
 impl fastmath::Kernel for Chain<'_> {
@@ -798,13 +841,16 @@ impl fastmath::Kernel for Chain<'_> {
             policy,
             bound,
             step,
+            scratch,
+            sines,
         } = self;
+        let (a, p) = (angles, projections);
         // One compiled chain per policy: each carries only its own choosing (fewer values
         // live across a link, so fewer spills).
         match policy {
-            Policy::Smallest => robot.chain::<FMA, SMALLEST>(angles, projections, bound, step),
-            Policy::Nearest => robot.chain::<FMA, NEAREST>(angles, projections, bound, step),
-            Policy::Limits => robot.chain::<FMA, LIMITS>(angles, projections, bound, step),
+            Policy::Smallest => robot.chain::<FMA, SMALLEST>(a, p, bound, step, scratch, sines),
+            Policy::Nearest => robot.chain::<FMA, NEAREST>(a, p, bound, step, scratch, sines),
+            Policy::Limits => robot.chain::<FMA, LIMITS>(a, p, bound, step, scratch, sines),
         }
     }
 }
@@ -987,11 +1033,40 @@ impl Robot {
         policy: Policy,
         step: &mut Step,
     ) -> Result<()> {
+        self.correct_with(
+            angles,
+            projections,
+            policy,
+            step,
+            &mut ChainScratch::new(),
+            None,
+        )
+    }
+
+    /// [`Robot::correct_into`] with the chain's `scratch` kept by the caller, and the sines
+    /// and cosines of `angles` (three per link in whole blocks, [`crate::fk::sines_len`] long,
+    /// x-y-z order only) if the caller has them: they must be what
+    /// [`fastmath::sin_cos_into`] gives for `angles`, bit for bit (what
+    /// [`Robot::walk_keeping_sines`] keeps), and then the result is `correct_into`'s bit for
+    /// bit.
+    pub(crate) fn correct_with(
+        &self,
+        angles: &[[f64; 3]],
+        projections: &[[f64; 3]],
+        policy: Policy,
+        step: &mut Step,
+        scratch: &mut ChainScratch,
+        sines: Option<(&[f64], &[f64])>,
+    ) -> Result<()> {
         if angles.len() != self.len() || projections.len() != self.len() {
             // The error (the finiteness of the inputs is checked in the chain).
             self.check_rows("angles", angles)?;
             self.check_rows("projections", projections)?;
         }
+        let len = crate::fk::sines_len(self.len());
+        debug_assert!(
+            sines.is_none_or(|(s, c)| self.order().is_xyz() && s.len() == len && c.len() == len)
+        );
         fastmath::dispatch(Chain {
             robot: self,
             angles,
@@ -999,6 +1074,8 @@ impl Robot {
             policy,
             bound: true,
             step,
+            scratch,
+            sines,
         })
     }
 
@@ -1023,6 +1100,8 @@ impl Robot {
         projections: &[[f64; 3]],
         bound: bool,
         step: &mut Step,
+        scratch: &mut ChainScratch,
+        sines: Option<(&[f64], &[f64])>,
     ) -> Result<()> {
         let policy = policy_of(POLICY);
         if !(fastmath::all_finite::<FMA>(angles.as_flattened())
@@ -1034,25 +1113,31 @@ impl Robot {
         step.reset(n);
         let bounded = bound && policy == Policy::Nearest && self.order().is_xyz();
         let mut parent = Mat3::identity();
-        let mut cands = Candidates::EMPTY;
         // The current local rotations and the sines and cosines of their angles, a block of
         // links at a time, and the angles of a block computed together after it.
-        let mut old = OldRotations::new();
-        let mut deferred = Deferred::new();
+        let ChainScratch {
+            old,
+            deferred,
+            cands,
+        } = scratch;
         let mut scales = [1.0; BLOCK];
         for i in 0..n {
             let slot = i % BLOCK;
             if slot == 0 {
                 let m = BLOCK.min(n - i);
-                old.fill::<FMA>(self, &angles[i..i + m]);
+                let given = sines.map(|(s, c)| {
+                    let block = 3 * i..3 * (i + BLOCK);
+                    (&s[block.clone()], &c[block])
+                });
+                old.fill::<FMA>(self, &angles[i..i + m], given);
                 self.target_scales(i, &projections[i..i + m], &mut scales)?;
             }
             let r = &old.rotations[slot];
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
-            self.link_candidates::<FMA>(i, &parent, r, &target, scales[slot], limits, &mut cands);
+            self.link_candidates::<FMA>(i, &parent, r, &target, scales[slot], limits, cands);
             let bound = if bounded {
-                self.nearest_by_bound::<FMA>(i, &cands, r, &angles[i], &old, slot)
+                self.nearest_by_bound::<FMA>(i, cands, r, &angles[i], old, slot)
             } else {
                 Bound::Few
             };
@@ -1062,17 +1147,17 @@ impl Robot {
                 Bound::Proven((k, local, args)) => (k, local, None, true, Some(args)),
                 _ if simple => {
                     let (k, local, args) =
-                        self.pick::<FMA>(i, &cands, cands.smallest(), r, &angles[i]);
+                        self.pick::<FMA>(i, cands, cands.smallest(), r, &angles[i]);
                     (k, local, None, true, Some(args))
                 }
                 Bound::Open(first) => {
                     let preferred = cands.preferred();
                     let (k, local, t) =
-                        self.nearest::<FMA>(i, &cands, preferred, r, &angles[i], Some(first));
+                        self.nearest::<FMA>(i, cands, preferred, r, &angles[i], Some(first));
                     (k, local, Some(t), true, None)
                 }
                 Bound::Few => {
-                    let (k, local, t, fits) = self.choose::<FMA>(i, &cands, r, &angles[i], policy);
+                    let (k, local, t, fits) = self.choose::<FMA>(i, cands, r, &angles[i], policy);
                     (k, local, t, fits, None)
                 }
             };
@@ -1661,6 +1746,8 @@ mod tests {
                     policy: Policy::Nearest,
                     bound,
                     step: &mut step,
+                    scratch: &mut ChainScratch::new(),
+                    sines: None,
                 })
                 .unwrap();
                 step

@@ -26,7 +26,7 @@
 
 use crate::backbone::BackboneBuffers;
 use crate::error::{Error, Result};
-use crate::geometric::{Correction, Step};
+use crate::geometric::{ChainScratch, Correction, Step};
 use crate::robot::{Robot, Vec3};
 
 /// Default relative tolerance: `tol = DEFAULT_RELATIVE_TOL * total_length`.
@@ -248,6 +248,10 @@ pub(crate) struct Measure {
     /// Global projections `T_1^0 .. T_n^0` of the last measured angles (only kept when a bend
     /// limit or a goal direction needs them).
     projections: Vec<Vec3>,
+    /// The sines and cosines of the last measured angles, three per link in whole blocks
+    /// (x-y-z order only): what the next geometric step from those angles would compute first.
+    pub(crate) sines: Vec<f64>,
+    pub(crate) cosines: Vec<f64>,
     /// Whether any link has a bend limit.
     bends: bool,
     /// Whether any link has angle limits.
@@ -260,6 +264,8 @@ impl Measure {
         Measure {
             positions: vec![Vec3::zeros(); n + 1],
             projections: vec![Vec3::zeros(); n],
+            sines: vec![0.0; crate::fk::sines_len(n)],
+            cosines: vec![0.0; crate::fk::sines_len(n)],
             bends: robot.links().iter().any(|l| l.bend_limit().is_some()),
             angle_limits: robot.links().iter().any(|l| l.angle_limits().is_some()),
         }
@@ -275,6 +281,8 @@ pub(crate) struct SolveWorkspace {
     pub(crate) backbone: BackboneBuffers,
     /// The geometric step: the last answer's angles and corrections.
     pub(crate) step: Step,
+    /// The geometric step's scratch arrays.
+    pub(crate) chain: ChainScratch,
     pub(crate) measure: Measure,
 }
 
@@ -284,6 +292,7 @@ impl SolveWorkspace {
         SolveWorkspace {
             backbone: BackboneBuffers::new(robot),
             step: Step::with_links(robot.len()),
+            chain: ChainScratch::new(),
             measure: Measure::new(robot),
         }
     }
@@ -440,15 +449,16 @@ impl Robot {
         let n = self.len();
         m.positions[0] = Vec3::zeros();
         // The projections only for the checks that read them (one branch per call).
+        let (s, c) = (&mut m.sines, &mut m.cosines);
         let end = if m.bends || problem.direction.is_some() {
             let (positions, projections) = (&mut m.positions, &mut m.projections);
-            self.walk(angles, |i, _, _, projection, p| {
+            self.walk_keeping_sines(angles, s, c, |i, _, _, projection, p| {
                 projections[i] = *projection;
                 positions[i + 1] = *p;
             })
         } else {
             let positions = &mut m.positions[1..];
-            self.walk(angles, |i, _, _, _, p| positions[i] = *p)
+            self.walk_keeping_sines(angles, s, c, |i, _, _, _, p| positions[i] = *p)
         };
         let links = self.links();
         let mut within_limits = true;

@@ -393,10 +393,13 @@ impl Robot {
             let (done, rest) = out.angles.split_at_mut(k * n);
             let previous = start_of_step(k, start, done, n);
             // As `solve` would (the start of step 0 is checked with the goals; a later start
-            // is the previous step's answer).
-            if k > 0 {
+            // is the previous step's answer). A geometric step's answer is always finite
+            // (`atan2`s shifted by whole turns toward finite angles), so only the baselines'
+            // is checked.
+            if k > 0 && settings.method != Method::Geometric {
                 self.check_rows("start", previous)?;
             }
+            debug_assert!(previous.as_flattened().iter().all(|t| t.is_finite()));
             let direction = directions.map(|d| unit_direction(&d[k]));
             let problem = settings.problem(goal, previous, direction);
             let rows = k * n..(k + 1) * n;
@@ -711,7 +714,8 @@ pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::Link;
+    use crate::fastmath;
+    use crate::robot::{Action, Link};
     use crate::solve::Sphere;
 
     fn goals(count: usize) -> Vec<Vec3> {
@@ -800,6 +804,19 @@ mod tests {
             max_iter: Some(3),
             ..SolveOptions::default()
         };
+        // More links than a block of the geometric step; another activation order (whose
+        // step computes no sines to hand over).
+        let long = Robot::new(
+            (0..11)
+                .map(|i| Link::straight(0.5).with_action([Action::Direct, Action::Inverse][i % 2]))
+                .collect(),
+        )
+        .unwrap();
+        let zyx = Robot::with_order(
+            (0..6).map(|_| Link::straight(1.0)).collect(),
+            "zyx".parse().unwrap(),
+        )
+        .unwrap();
         let mut seen = std::collections::BTreeSet::new();
         for (robot, opts, name) in [
             (&plain, SolveOptions::default(), "plain"),
@@ -808,6 +825,8 @@ mod tests {
             (&plain, tight, "tight"),
             (&bent, SolveOptions::default(), "bend limits"),
             (&limited, SolveOptions::default(), "angle limits"),
+            (&long, SolveOptions::default(), "eleven links"),
+            (&zyx, SolveOptions::default(), "zyx order"),
         ] {
             let n = robot.len();
             let reach = robot.total_length();
@@ -867,6 +886,73 @@ mod tests {
             [0, 1, 2],
             "statuses seen"
         );
+        // A start beyond the fast sine's range (the library's sines; the measurement's walk
+        // takes that path too, as `measured_sines_are_those_of_sin_cos_into` checks).
+        for robot in [&plain, &long] {
+            let goals = helix(robot.total_length(), 30).unwrap();
+            let start = vec![[3e6, -2e7, 1.5e6]; robot.len()];
+            let opts = SolveOptions::default();
+            let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+            let want = step_by_step(robot, &goals, None, &start, &opts);
+            assert_bits_eq(&whole, &want, "huge angles");
+        }
+    }
+
+    /// The measurement's walk keeps the sines and cosines of the angles it measured, bit for
+    /// bit those the next geometric step would compute (`fastmath::sin_cos_into` in the same
+    /// clone), for several blocks and for angles beyond the fast range.
+    #[test]
+    fn measured_sines_are_those_of_sin_cos_into() {
+        struct SinCos<'a>(&'a [f64], &'a mut [f64], &'a mut [f64]);
+        impl fastmath::Kernel for SinCos<'_> {
+            type Output = ();
+            #[inline(always)]
+            fn run<const FMA: bool>(self) {
+                fastmath::sin_cos_into::<FMA>(self.0, self.1, self.2)
+            }
+        }
+        let mut state = 9u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 8.0 - 4.0
+        };
+        let opts = SolveOptions::default();
+        for n in [1, 6, 8, 9, 17] {
+            let robot = Robot::new(
+                (0..n)
+                    .map(|i| {
+                        Link::straight(1.0).with_action([Action::Direct, Action::Inverse][i % 2])
+                    })
+                    .collect(),
+            )
+            .unwrap();
+            let settings = robot.validate_options(&opts).unwrap();
+            let mut ws = SolveWorkspace::new(&robot);
+            for trial in 0..50 {
+                let mut angles: Vec<[f64; 3]> = (0..n).map(|_| [next(), next(), next()]).collect();
+                if trial % 5 == 0 {
+                    angles[n / 2][1] = 2.5e6 * next();
+                }
+                let goal = Vec3::new(next(), next(), next());
+                let problem = settings.problem(&goal, &angles, None);
+                robot.measure(&problem, &angles, &mut ws.measure, 0);
+                let (mut s, mut c) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
+                fastmath::dispatch(SinCos(angles.as_flattened(), &mut s, &mut c));
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&ws.measure.sines[..3 * n]),
+                    bits(&s),
+                    "{n} links, trial {trial}"
+                );
+                assert_eq!(
+                    bits(&ws.measure.cosines[..3 * n]),
+                    bits(&c),
+                    "{n} links, trial {trial}"
+                );
+            }
+        }
     }
 
     /// The measurement keeps the link ends of the angles it measured, bit for bit those of
