@@ -589,12 +589,14 @@ impl Robot {
     /// the measurement. The result is left in `ws.step` (angles and corrections), the link ends
     /// and projections of its FK in `ws.measure`.
     ///
-    /// `start_measured` says that `ws.measure.positions` already hold the link ends of
+    /// `start_measured` says that `ws.measure` already holds the link ends and the sines of
     /// `problem.start` (a trajectory step that starts from the previous step's answer, whose
-    /// FK the previous measurement walked): they are used (the buffers swapped, the
-    /// measurement rewrites all of its points) instead of walking the chain again.
-    /// Both come from the same walk ([`Robot::positions_into`] and the measurement's), so the
-    /// points are bit-identical.
+    /// FK the previous measurement walked): they are used (the point buffers swapped, the
+    /// measurement rewrites all of its points) instead of walking the chain again. Any other
+    /// start is walked once into `ws.start` and served from there to the next problem from
+    /// the same start (a batch's independent problems). Every one of these walks is the same
+    /// code as [`Robot::positions_into`]'s, so the points and sines are bit-identical to a
+    /// fresh solve's.
     pub(crate) fn solve_backbone(
         &self,
         problem: &Problem<'_>,
@@ -603,11 +605,23 @@ impl Robot {
     ) -> Result<Outcome> {
         let bb = &mut ws.backbone;
         let total = bb.total;
+        let xyz = self.order().is_xyz();
         if start_measured {
             // The measurement below rewrites every one of its points: swap, do not copy.
             std::mem::swap(&mut bb.p, &mut ws.measure.positions);
         } else {
-            self.positions_into(problem.start, &mut bb.p)?;
+            // A new start (the first step of a trajectory, or an independent problem): walked
+            // once, kept for the next problem from the same start.
+            let cache = &mut ws.start;
+            if !cache.holds(problem.start) {
+                let (p, s, c) = (&mut cache.positions, &mut cache.sines, &mut cache.cosines);
+                self.check_rows("start", problem.start)?;
+                p[0] = Vec3::zeros();
+                self.walk_keeping_sines(problem.start, s, c, |i, _, _, _, q| p[i + 1] = *q);
+                cache.angles.copy_from_slice(problem.start);
+                cache.valid = true;
+            }
+            bb.p.copy_from_slice(&ws.start.positions);
         }
         let mut bone = Backbone {
             lengths: &bb.lengths,
@@ -646,10 +660,13 @@ impl Robot {
         for (t, w) in bb.projections.iter_mut().zip(best.windows(2)) {
             *t = (w[1] - w[0]).into();
         }
-        // A measured start: the measurement's walk left the sines and cosines of its angles,
-        // the values the step would compute first, bit for bit.
-        let sines = (start_measured && self.order().is_xyz())
-            .then_some((ws.measure.sines.as_slice(), ws.measure.cosines.as_slice()));
+        // The walk of the start (the previous measurement's, or the cache's) left the sines
+        // and cosines of its angles, the values the step would compute first, bit for bit.
+        let sines = match (xyz, start_measured) {
+            (false, _) => None,
+            (true, true) => Some((ws.measure.sines.as_slice(), ws.measure.cosines.as_slice())),
+            (true, false) => Some((ws.start.sines.as_slice(), ws.start.cosines.as_slice())),
+        };
         let (step, chain) = (&mut ws.step, &mut ws.chain);
         self.correct_with(
             problem.start,

@@ -272,6 +272,47 @@ impl Measure {
     }
 }
 
+/// The link ends and the sines and cosines of the last start that was not a measured one
+/// (the start of a trajectory, or the common start of a batch's independent problems), so
+/// that problems from the same start walk it once. Keyed by the angles' bits.
+#[derive(Debug, Clone)]
+pub(crate) struct StartCache {
+    /// Whether the fields below describe `angles`.
+    pub(crate) valid: bool,
+    pub(crate) angles: Vec<[f64; 3]>,
+    /// Link ends `p_0 .. p_n` of `angles`.
+    pub(crate) positions: Vec<Vec3>,
+    /// As [`Measure::sines`] and [`Measure::cosines`].
+    pub(crate) sines: Vec<f64>,
+    pub(crate) cosines: Vec<f64>,
+}
+
+impl StartCache {
+    pub(crate) fn new(robot: &Robot) -> StartCache {
+        let n = robot.len();
+        StartCache {
+            valid: false,
+            angles: vec![[0.0; 3]; n],
+            positions: vec![Vec3::zeros(); n + 1],
+            sines: vec![0.0; crate::fk::sines_len(n)],
+            cosines: vec![0.0; crate::fk::sines_len(n)],
+        }
+    }
+
+    /// Whether the cache holds `angles`, bit for bit (so `-0.0` is not `0.0`: their sines
+    /// differ in sign).
+    pub(crate) fn holds(&self, angles: &[[f64; 3]]) -> bool {
+        self.valid
+            && self.angles.len() == angles.len()
+            && self
+                .angles
+                .as_flattened()
+                .iter()
+                .zip(angles.as_flattened())
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+    }
+}
+
 /// Every buffer of the geometric method for one robot: the backbone's points and projections,
 /// the geometric step, the measurement. [`Robot::solve`] builds one per call; the trajectory
 /// and batch runners keep one per task and reuse it from step to step, so that a step
@@ -284,6 +325,7 @@ pub(crate) struct SolveWorkspace {
     /// The geometric step's scratch arrays.
     pub(crate) chain: ChainScratch,
     pub(crate) measure: Measure,
+    pub(crate) start: StartCache,
 }
 
 impl SolveWorkspace {
@@ -294,6 +336,7 @@ impl SolveWorkspace {
             step: Step::with_links(robot.len()),
             chain: ChainScratch::new(),
             measure: Measure::new(robot),
+            start: StartCache::new(robot),
         }
     }
 }

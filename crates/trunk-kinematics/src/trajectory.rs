@@ -898,6 +898,38 @@ mod tests {
         }
     }
 
+    /// A workspace's start cache serves a problem from the start it holds, bit for bit (so
+    /// not `-0.0` for `0.0`), with the results of a fresh workspace.
+    #[test]
+    fn start_cache_is_keyed_by_the_bits_of_the_start() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let opts = SolveOptions::default();
+        let settings = robot.validate_options(&opts).unwrap();
+        let goal = Vec3::new(0.5, 0.3, 2.0);
+        let zero = vec![[0.0; 3]; 6];
+        let negative = vec![[-0.0; 3]; 6];
+        let mixed = vec![[0.0, -0.0, 0.3]; 6];
+        let bits = |v: &[[f64; 3]]| {
+            v.as_flattened()
+                .iter()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        };
+        let mut ws = SolveWorkspace::new(&robot);
+        for start in [&zero, &zero, &negative, &mixed, &zero, &negative] {
+            let problem = settings.problem(&goal, start, None);
+            let got = robot.solve_backbone(&problem, &mut ws, false).unwrap();
+            let mut fresh = SolveWorkspace::new(&robot);
+            let want = robot.solve_backbone(&problem, &mut fresh, false).unwrap();
+            assert_eq!(got, want);
+            assert_eq!(bits(&ws.step.angles), bits(&fresh.step.angles));
+            assert!(ws.start.holds(start));
+            for other in [&zero, &negative, &mixed] {
+                assert_eq!(ws.start.holds(other), bits(other) == bits(start));
+            }
+        }
+    }
+
     /// The measurement's walk keeps the sines and cosines of the angles it measured, bit for
     /// bit those the next geometric step would compute (`fastmath::sin_cos_into` in the same
     /// clone), for several blocks and for angles beyond the fast range.
