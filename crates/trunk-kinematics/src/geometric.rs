@@ -597,8 +597,8 @@ impl Deferred {
         self.pending[slot] = Some(args.locked());
     }
 
-    /// Fill in the angles of links `first .. first + count` of `step` (their slots 0 ..
-    /// count); `previous` are the activation angles before the step.
+    /// Fill in the angles of links `first .. first + count` of a step's `corrections` and
+    /// `angles` (their slots 0 .. count); `previous` are the activation angles before the step.
     #[inline(always)]
     fn finish<const FMA: bool>(
         &self,
@@ -606,7 +606,8 @@ impl Deferred {
         first: usize,
         count: usize,
         previous: &[[f64; 3]],
-        step: &mut Step,
+        corrections: &mut [Correction],
+        angles: &mut [[f64; 3]],
     ) {
         let mut atan = [0.0; 5 * BLOCK];
         // Whole registers: the slots past the block's hold arguments of earlier blocks or
@@ -631,10 +632,10 @@ impl Deferred {
         for slot in 0..count {
             let i = first + slot;
             let a = &atan[5 * slot..5 * slot + 5];
-            step.corrections[i].fx = a[3];
-            step.corrections[i].fy = a[4];
+            corrections[i].fx = a[3];
+            corrections[i].fy = a[4];
             if let Some(locked) = self.pending[slot] {
-                step.angles[i] = match &lanes {
+                angles[i] = match &lanes {
                     Some(t) => [t[0][slot], t[1][slot], t[2][slot]],
                     None => robot
                         .order()
@@ -1111,6 +1112,19 @@ impl Robot {
         }
         let n = self.len();
         step.reset(n);
+        // (Slices of the exact length: no bounds checks in the loop.)
+        let (angles, projections) = (&angles[..n], &projections[..n]);
+        let Step {
+            corrections,
+            local: locals,
+            angles: new_angles,
+            within_limits,
+        } = step;
+        let (corrections, locals, new_angles) = (
+            &mut corrections[..n],
+            &mut locals[..n],
+            &mut new_angles[..n],
+        );
         let bounded = bound && policy == Policy::Nearest && self.order().is_xyz();
         let mut parent = Mat3::identity();
         // The current local rotations and the sines and cosines of their angles, a block of
@@ -1161,14 +1175,14 @@ impl Robot {
                     (k, local, t, fits, None)
                 }
             };
-            step.within_limits &= fits && self.bend_ok_at(i, projections);
+            *within_limits &= fits && self.bend_ok_at(i, projections);
             let c = &cands.items[k];
             deferred.correction(slot, c);
-            step.corrections[i].sequence = c.sequence;
+            corrections[i].sequence = c.sequence;
             match t {
                 Some(t) => {
                     deferred.known(slot);
-                    step.angles[i] = t;
+                    new_angles[i] = t;
                 }
                 None => {
                     let args = args.unwrap_or_else(|| {
@@ -1178,10 +1192,10 @@ impl Robot {
                     deferred.decomposition(slot, args);
                 }
             }
-            step.local[i] = local;
+            locals[i] = local;
             parent = self.child_frame::<FMA>(i, &parent, &local);
             if slot == BLOCK - 1 || i == n - 1 {
-                deferred.finish::<FMA>(self, i - slot, slot + 1, angles, step);
+                deferred.finish::<FMA>(self, i - slot, slot + 1, angles, corrections, new_angles);
             }
         }
         Ok(())
@@ -1225,7 +1239,9 @@ impl Robot {
             }
         }
         let (best, local, args) = self.pick::<FMA>(i, cands, best, old, previous);
-        if args.locked().is_some() || !previous.iter().all(|p| p.abs() <= 9e5) {
+        let moderate =
+            (previous[0].abs() <= 9e5) & (previous[1].abs() <= 9e5) & (previous[2].abs() <= 9e5);
+        if args.locked().is_some() || !moderate {
             return Bound::Open((best, local, args));
         }
         let (sp, cp) = rotations.sin_cos(slot);
