@@ -594,90 +594,137 @@ fn atan2_4<const FMA: bool>(y: F4, x: F4) -> F4 {
     ]
 }
 
-/// [`atan2`] on four lanes in AVX intrinsics; lanes with zeros on both sides, infinities or
-/// NaN are redone by the library, as in [`atan2`].
+/// [`atan2`] on four lanes in AVX intrinsics ([`atan2_4n_avx`] of one register).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
 fn atan2_4_avx(y: F4, x: F4) -> F4 {
+    atan2_4n_avx::<1>([y], [x])[0]
+}
+
+/// [`atan2`] on `L` registers of four lanes at once in AVX intrinsics, step by step (each
+/// constant loaded once for all of them, and `L` independent chains of two divisions for the
+/// CPU to overlap); lanes with zeros on both sides, infinities or NaN are redone by the
+/// library, as in [`atan2`].
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+#[allow(clippy::needless_range_loop)] // the registers of several arrays in lockstep
+fn atan2_4n_avx<const L: usize>(y: [F4; L], x: [F4; L]) -> [F4; L] {
     use std::arch::x86_64::*;
     let k = |v: f64| _mm256_set1_pd(v);
-    let (yv, xv) = unsafe { (_mm256_loadu_pd(y.as_ptr()), _mm256_loadu_pd(x.as_ptr())) };
+    let zero = _mm256_setzero_pd();
+    let (mut yv, mut xv) = ([zero; L], [zero; L]);
+    for l in 0..L {
+        // SAFETY: four values in each array.
+        (yv[l], xv[l]) = unsafe {
+            (
+                _mm256_loadu_pd(y[l].as_ptr()),
+                _mm256_loadu_pd(x[l].as_ptr()),
+            )
+        };
+    }
     let sign = k(-0.0);
-    let (ax, ay) = (_mm256_andnot_pd(sign, xv), _mm256_andnot_pd(sign, yv));
-    let steep = _mm256_cmp_pd::<_CMP_GT_OQ>(ay, ax);
-    // min / max: ax / ay when steep, else ay / ax (both non-negative; NaN lanes are redone).
-    let t = _mm256_div_pd(_mm256_min_pd(ax, ay), _mm256_max_pd(ax, ay));
+    let (mut ax, mut ay, mut steep, mut t) = ([zero; L], [zero; L], [zero; L], [zero; L]);
+    for l in 0..L {
+        (ax[l], ay[l]) = (_mm256_andnot_pd(sign, xv[l]), _mm256_andnot_pd(sign, yv[l]));
+        steep[l] = _mm256_cmp_pd::<_CMP_GT_OQ>(ay[l], ax[l]);
+        // min / max: ax / ay when steep, else ay / ax (both non-negative; NaN lanes are redone).
+        t[l] = _mm256_div_pd(_mm256_min_pd(ax[l], ay[l]), _mm256_max_pd(ax[l], ay[l]));
+    }
     // atan_unit(t), its three cases by masks instead of blends (a blend is three
     // micro-operations on the ports the arithmetic needs): `num = t a + b`, `den = t c + a`
     // with (a, b, c) = (1, 0, 0), (2, -1, 1), (1, -1, 1) for t below 0.4375, below 0.6875,
     // above. Each fused product is exact (t times 0, 1 or 2), so each is the scalar case's one
     // rounding: t, 2t - 1, t - 1 and 1, 2 + t, t + 1.
-    let one = k(1.0);
-    let mid = _mm256_cmp_pd::<_CMP_GE_OQ>(t, k(0.4375));
-    let high = _mm256_cmp_pd::<_CMP_GE_OQ>(t, k(0.6875));
-    let only_mid = _mm256_andnot_pd(high, mid);
-    let a_ = _mm256_add_pd(one, _mm256_and_pd(only_mid, one));
-    let num = _mm256_fmadd_pd(t, a_, _mm256_and_pd(mid, k(-1.0)));
-    let den = _mm256_fmadd_pd(t, _mm256_and_pd(mid, one), a_);
-    let pick =
-        |m: f64, h: f64| _mm256_or_pd(_mm256_and_pd(only_mid, k(m)), _mm256_and_pd(high, k(h)));
-    let (hi, lo) = (pick(ATAN_HI[0], ATAN_HI[1]), pick(ATAN_LO[0], ATAN_LO[1]));
-    let xr = _mm256_div_pd(num, den);
-    let z = _mm256_mul_pd(xr, xr);
-    let w = _mm256_mul_pd(z, z);
+    let (one, minus_one, mid_from, high_from) = (k(1.0), k(-1.0), k(0.4375), k(0.6875));
+    let (mut hi, mut lo, mut xr) = ([zero; L], [zero; L], [zero; L]);
+    for l in 0..L {
+        let mid = _mm256_cmp_pd::<_CMP_GE_OQ>(t[l], mid_from);
+        let high = _mm256_cmp_pd::<_CMP_GE_OQ>(t[l], high_from);
+        let only_mid = _mm256_andnot_pd(high, mid);
+        let a_ = _mm256_add_pd(one, _mm256_and_pd(only_mid, one));
+        let num = _mm256_fmadd_pd(t[l], a_, _mm256_and_pd(mid, minus_one));
+        let den = _mm256_fmadd_pd(t[l], _mm256_and_pd(mid, one), a_);
+        let pick =
+            |m: f64, h: f64| _mm256_or_pd(_mm256_and_pd(only_mid, k(m)), _mm256_and_pd(high, k(h)));
+        (hi[l], lo[l]) = (pick(ATAN_HI[0], ATAN_HI[1]), pick(ATAN_LO[0], ATAN_LO[1]));
+        xr[l] = _mm256_div_pd(num, den);
+    }
+    let (mut z, mut w) = ([zero; L], [zero; L]);
+    for l in 0..L {
+        z[l] = _mm256_mul_pd(xr[l], xr[l]);
+        w[l] = _mm256_mul_pd(z[l], z[l]);
+    }
     let horner = |cs: &[f64]| {
-        let mut p = k(cs[cs.len() - 1]);
+        let mut p = [k(cs[cs.len() - 1]); L];
         for &c in cs[..cs.len() - 1].iter().rev() {
-            p = _mm256_add_pd(k(c), _mm256_mul_pd(w, p));
+            let c = k(c);
+            for l in 0..L {
+                p[l] = _mm256_add_pd(c, _mm256_mul_pd(w[l], p[l]));
+            }
         }
         p
     };
-    let s1 = _mm256_mul_pd(z, horner(&[AT[0], AT[2], AT[4], AT[6], AT[8], AT[10]]));
-    let s2 = _mm256_mul_pd(w, horner(&[AT[1], AT[3], AT[5], AT[7], AT[9]]));
-    let a = _mm256_sub_pd(
-        hi,
-        _mm256_sub_pd(
-            _mm256_sub_pd(_mm256_mul_pd(xr, _mm256_add_pd(s1, s2)), lo),
-            xr,
-        ),
-    );
-    // The octant.
-    let a = _mm256_blendv_pd(
-        a,
-        _mm256_add_pd(_mm256_sub_pd(k(PIO2_HI), a), k(PIO2_LO)),
-        steep,
-    );
-    let negative_x = _mm256_cmp_pd::<_CMP_LT_OQ>(xv, k(0.0));
-    let a = _mm256_blendv_pd(
-        a,
-        _mm256_add_pd(_mm256_sub_pd(k(PI_HI), a), k(PI_LO)),
-        negative_x,
-    );
-    let a = _mm256_or_pd(_mm256_andnot_pd(sign, a), _mm256_and_pd(sign, yv));
-    let mut out = [0.0; 4];
-    unsafe { _mm256_storeu_pd(out.as_mut_ptr(), a) };
-    // Lanes the scalar version hands to the library: not both finite, or both zero.
-    let finite = _mm256_and_pd(
-        _mm256_cmp_pd::<_CMP_LT_OQ>(ax, k(f64::INFINITY)),
-        _mm256_cmp_pd::<_CMP_LT_OQ>(ay, k(f64::INFINITY)),
-    );
-    let zeros = _mm256_and_pd(
-        _mm256_cmp_pd::<_CMP_EQ_OQ>(ax, k(0.0)),
-        _mm256_cmp_pd::<_CMP_EQ_OQ>(ay, k(0.0)),
-    );
-    let special = _mm256_movemask_pd(_mm256_or_pd(
-        _mm256_andnot_pd(finite, k(f64::from_bits(!0))),
-        zeros,
-    ));
+    let p1 = horner(&[AT[0], AT[2], AT[4], AT[6], AT[8], AT[10]]);
+    let p2 = horner(&[AT[1], AT[3], AT[5], AT[7], AT[9]]);
+    let (pio2_hi, pio2_lo, pi_hi, pi_lo) = (k(PIO2_HI), k(PIO2_LO), k(PI_HI), k(PI_LO));
+    let (infinity, all_ones) = (k(f64::INFINITY), k(f64::from_bits(!0)));
+    let mut out = [[0.0; 4]; L];
+    let mut special = 0;
+    for l in 0..L {
+        let (s1, s2) = (_mm256_mul_pd(z[l], p1[l]), _mm256_mul_pd(w[l], p2[l]));
+        let a = _mm256_sub_pd(
+            hi[l],
+            _mm256_sub_pd(
+                _mm256_sub_pd(_mm256_mul_pd(xr[l], _mm256_add_pd(s1, s2)), lo[l]),
+                xr[l],
+            ),
+        );
+        // The octant.
+        let a = _mm256_blendv_pd(
+            a,
+            _mm256_add_pd(_mm256_sub_pd(pio2_hi, a), pio2_lo),
+            steep[l],
+        );
+        let negative_x = _mm256_cmp_pd::<_CMP_LT_OQ>(xv[l], zero);
+        let a = _mm256_blendv_pd(a, _mm256_add_pd(_mm256_sub_pd(pi_hi, a), pi_lo), negative_x);
+        let a = _mm256_or_pd(_mm256_andnot_pd(sign, a), _mm256_and_pd(sign, yv[l]));
+        // SAFETY: four values.
+        unsafe { _mm256_storeu_pd(out[l].as_mut_ptr(), a) };
+        // Lanes the scalar version hands to the library: not both finite, or both zero.
+        let finite = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_LT_OQ>(ax[l], infinity),
+            _mm256_cmp_pd::<_CMP_LT_OQ>(ay[l], infinity),
+        );
+        let zeros = _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(ax[l], zero),
+            _mm256_cmp_pd::<_CMP_EQ_OQ>(ay[l], zero),
+        );
+        let lanes = _mm256_movemask_pd(_mm256_or_pd(_mm256_andnot_pd(finite, all_ones), zeros));
+        special |= lanes << (4 * l);
+    }
     if special != 0 {
-        for lane in 0..4 {
-            if special & (1 << lane) != 0 {
-                out[lane] = y[lane].atan2(x[lane]);
+        for l in 0..L {
+            for lane in 0..4 {
+                if special & (1 << (4 * l + lane)) != 0 {
+                    out[l][lane] = y[l][lane].atan2(x[l][lane]);
+                }
             }
         }
     }
     out
+}
+
+/// [`atan2_4`] of two registers at once ([`atan2_4n_avx`] in the FMA clone).
+#[inline(always)]
+fn atan2_8<const FMA: bool>(y: [F4; 2], x: [F4; 2]) -> [F4; 2] {
+    #[cfg(target_arch = "x86_64")]
+    if FMA {
+        // SAFETY: `FMA` is only true inside `run_avx2_fma` (see `fma4`).
+        return unsafe { atan2_4n_avx::<2>(y, x) };
+    }
+    [atan2_4::<FMA>(y[0], x[0]), atan2_4::<FMA>(y[1], x[1])]
 }
 
 /// `out[k] = atan2(y[k], x[k])` for the shortest of the three lengths, four lanes at a time,
@@ -688,10 +735,25 @@ pub(crate) fn atan2_into<const FMA: bool>(y: &[f64], x: &[f64], out: &mut [f64])
     let len = y.len().min(x.len()).min(out.len());
     let (y, x, out) = (&y[..len], &x[..len], &mut out[..len]);
     let whole = len - len % LANES;
-    for ((y, x), out) in y[..whole]
+    // Two registers at a time, then one.
+    let pairs = len - len % (2 * LANES);
+    for ((y, x), out) in y[..pairs]
+        .chunks_exact(2 * LANES)
+        .zip(x[..pairs].chunks_exact(2 * LANES))
+        .zip(out[..pairs].chunks_exact_mut(2 * LANES))
+    {
+        let lanes =
+            |v: &[f64], at: usize| -> F4 { v[at..at + LANES].try_into().expect("four lanes") };
+        let a = atan2_8::<FMA>(
+            [lanes(y, 0), lanes(y, LANES)],
+            [lanes(x, 0), lanes(x, LANES)],
+        );
+        out.copy_from_slice(a.as_flattened());
+    }
+    for ((y, x), out) in y[pairs..whole]
         .chunks_exact(LANES)
-        .zip(x[..whole].chunks_exact(LANES))
-        .zip(out[..whole].chunks_exact_mut(LANES))
+        .zip(x[pairs..whole].chunks_exact(LANES))
+        .zip(out[pairs..whole].chunks_exact_mut(LANES))
     {
         let a = atan2_4::<FMA>(
             y.try_into().expect("four lanes"),
@@ -1046,7 +1108,7 @@ pub(crate) mod tests {
             .zip(&xs)
             .map(|(y, x)| atan2(*y, *x).to_bits())
             .collect();
-        for len in [0, 1, 2, 3, 4, 5, 7, ys.len()] {
+        for len in [0, 1, 2, 3, 4, 5, 7, 8, 9, 12, 13, 16, ys.len(), ys.len() - 4] {
             for forced in [false, true] {
                 let mut out = vec![9.0; len];
                 if forced {
