@@ -1108,7 +1108,22 @@ pub(crate) mod tests {
             .zip(&xs)
             .map(|(y, x)| atan2(*y, *x).to_bits())
             .collect();
-        for len in [0, 1, 2, 3, 4, 5, 7, 8, 9, 12, 13, 16, ys.len(), ys.len() - 4] {
+        for len in [
+            0,
+            1,
+            2,
+            3,
+            4,
+            5,
+            7,
+            8,
+            9,
+            12,
+            13,
+            16,
+            ys.len(),
+            ys.len() - 4,
+        ] {
             for forced in [false, true] {
                 let mut out = vec![9.0; len];
                 if forced {

@@ -405,8 +405,9 @@ impl Candidate {
         self.fx.cos + self.fy.cos + self.fx.cos * self.fy.cos
     }
 
-    /// The correction matrix `C` (what `Correction::matrix` gives, to rounding).
-    #[inline(always)]
+    /// The correction matrix `C` (what `Correction::matrix` gives, to rounding; the tests'
+    /// reference for [`Candidate::activation`]).
+    #[cfg(test)]
     fn matrix(&self) -> Mat3 {
         let (sx, cx, sy, cy) = (self.fx.sin, self.fx.cos, self.fy.sin, self.fy.cos);
         match self.sequence {
@@ -417,11 +418,41 @@ impl Candidate {
     }
 
     /// The new activation matrix `C A` of a joint whose activation matrix is `old` (either
-    /// action: a direct joint turns to `C R`, an inverse one to `R C^T = (C A)^T`; the product
-    /// `C A` has the same terms in the same order as `R C^T` transposed, so the same bits).
+    /// action: a direct joint turns to `C R`, an inverse one to `R C^T = (C A)^T`), as the two
+    /// elementary rotations of `C` applied to the rows of `A` in turn (`Ry(fy) (Rx(fx) A)` or
+    /// `Rx(fx) (Ry(fy) A)`): each turn mixes two rows, 24 products where `C` times `A` takes
+    /// 27 and `C` itself 6 more (the same matrix to rounding).
     #[inline(always)]
     fn activation<const FMA: bool>(&self, old: &Mat3) -> Mat3 {
-        mul3::<FMA>(&self.matrix(), old)
+        let row = |r: usize| [old[(r, 0)], old[(r, 1)], old[(r, 2)]];
+        // Rows `(a, b)` turned by the angle of sine `s` and cosine `c` in their plane:
+        // `(c a - s b, s a + c b)`.
+        let turn = |a: [f64; 3], b: [f64; 3], s: f64, c: f64| {
+            let mut p = [[0.0; 3]; 2];
+            for k in 0..3 {
+                p[0][k] = fma::<FMA>(c, a[k], -(s * b[k]));
+                p[1][k] = fma::<FMA>(s, a[k], c * b[k]);
+            }
+            (p[0], p[1])
+        };
+        let (sx, cx, sy, cy) = (self.fx.sin, self.fx.cos, self.fy.sin, self.fy.cos);
+        let (r0, r1, r2) = (row(0), row(1), row(2));
+        let (r0, r1, r2) = match self.sequence {
+            // Rx turns rows (1, 2); Ry turns rows (2, 0).
+            Sequence::XY => {
+                let (r1, r2) = turn(r1, r2, sx, cx);
+                let (r2, r0) = turn(r2, r0, sy, cy);
+                (r0, r1, r2)
+            }
+            Sequence::YX => {
+                let (r2, r0) = turn(r2, r0, sy, cy);
+                let (r1, r2) = turn(r1, r2, sx, cx);
+                (r0, r1, r2)
+            }
+        };
+        Mat3::new(
+            r0[0], r0[1], r0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2],
+        )
     }
 
     /// The new local rotation `R_i^{i-1}` of a joint with `action` and activation matrix `old`.
@@ -1572,7 +1603,7 @@ mod tests {
     use super::*;
     use crate::fastmath::tests::uniform;
     use crate::robot::Link;
-    use crate::rotation::{rot_x, rot_y};
+    use crate::rotation::{rot_x, rot_y, rpy};
 
     /// How often `nearest_by_bound` decided (so that the test below sees it exercised).
     pub(super) static BOUND_DECIDED: std::sync::atomic::AtomicUsize =
@@ -1836,6 +1867,11 @@ mod tests {
                     "{a} {b} {sequence:?}"
                 );
                 assert!((c.trace() - product.trace()).abs() < 1e-15);
+                // `C A` by turns of the rows of `A`, in both clones' arithmetic.
+                let old = rpy(0.7 * a - 0.2, 1.1 * b + 0.3, a - b);
+                for got in [c.activation::<false>(&old), c.activation::<true>(&old)] {
+                    assert!((got - product * old).norm() < 1e-15, "{a} {b} {sequence:?}");
+                }
             }
         }
     }
