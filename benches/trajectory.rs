@@ -48,6 +48,16 @@
 //!   1281-1317 ns at the end in a quiet phase. Criterion (a changing phase, the samples of
 //!   /6 spread over +-7 %): solve_trajectory/6 629 k steps/s, solve_trajectories/6 952 k,
 //!   solve_batch/6 686 k; /24 178 k, 275 k, 231 k; /100 43.4 k, 64.6 k, 64.8 k.
+//! - 2026-12-14, session 10 (the measuring walk's sines handed to the next geometric step, the
+//!   chain's scratch kept in the workspace, a start cache for batches, `atan2` two registers
+//!   at a time, `C A` as two turns of rows; see `docs/performance.md`): callgrind, warm helix
+//!   step six links 9173 -> 8372 instructions, 24 links 31.1 k -> 28.6 k, 100 links 124.4 k ->
+//!   114.6 k; an independent six-link problem of `solve_batch` 11.3 k -> 10.4 k. The best of
+//!   ten 20,000-step helix runs, `99f02b9` and this one interleaved: 1674 -> 1435 ns (medium
+//!   phase, -14 %). Criterion in a medium-to-slow phase: solve_trajectory/6 659 k steps/s,
+//!   solve_trajectories/6 836 k, solve_batch/6 668 k; /24 165 k, 226 k, 220 k; /100 40.7 k,
+//!   54.9 k, 59.0 k (the batch rows below session 7's quiet ones: the phase, not the code, as
+//!   the instruction counts say).
 
 use std::hint::black_box;
 
