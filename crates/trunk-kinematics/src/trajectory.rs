@@ -944,12 +944,7 @@ mod tests {
             }
         }
         let mut state = 9u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 * 8.0 - 4.0
-        };
+        let mut next = || crate::fastmath::tests::uniform(&mut state, -4.0, 4.0);
         let opts = SolveOptions::default();
         for n in [1, 6, 8, 9, 17] {
             let robot = Robot::new(
