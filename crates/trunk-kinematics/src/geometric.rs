@@ -22,7 +22,9 @@
 //! # How `correct` computes it
 //! The chain (`Robot::chain`) runs in the clone that `fastmath::dispatch` picks for the CPU,
 //! links in blocks of eight: one vectorised pass of the sines and cosines of the current angles
-//! (`OldRotations`), then per link the candidates (only `(sin, cos)` pairs, no angles), the
+//! (`OldRotations`; a solver's step takes them from the FK walk that measured those angles,
+//! through `Robot::correct_with`, and keeps the chain's scratch arrays in its workspace), then
+//! per link the candidates (only `(sin, cos)` pairs, no angles), the
 //! choice, the new local rotation and the child frame; the angles — every correction's `fx`,
 //! `fy` and the decomposition of every new rotation into activation angles — are left to one
 //! four-lane `atan2` pass per block (`Deferred`). Under [`Policy::Nearest`] a bound on the
