@@ -378,6 +378,17 @@ impl<V: Visit, const CHECK: bool> Kernel for Walk<'_, V, CHECK> {
     }
 }
 
+/// A visit of matrices and vectors (what [`Robot::walk`] takes) as a visit of the walk's lanes.
+#[inline(always)]
+fn in_matrices<V>(mut visit: V) -> impl FnMut(usize, &Columns, &Columns, F4, F4)
+where
+    V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
+{
+    move |i: usize, r: &Columns, f: &Columns, t: F4, p: F4| {
+        visit(i, &mat3(r), &mat3(f), &vec3(t), &vec3(p))
+    }
+}
+
 /// A matrix from its columns in lanes.
 #[inline(always)]
 fn mat3(c: &Columns) -> Mat3 {
@@ -471,17 +482,21 @@ impl Robot {
     /// `angles` must have one finite row per link. Every FK entry point goes through here; it
     /// runs in the clone [`dispatch`] picks for the CPU (AVX2 + FMA where available).
     #[inline]
-    pub(crate) fn walk<V>(&self, angles: &[[f64; 3]], mut visit: V) -> Vec3
+    pub(crate) fn walk<V>(&self, angles: &[[f64; 3]], visit: V) -> Vec3
     where
         V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
     {
+        self.walk_visiting(angles, in_matrices(visit))
+    }
+
+    /// [`Robot::walk`] with a visit of the walk's own lanes.
+    #[inline]
+    fn walk_visiting(&self, angles: &[[f64; 3]], visit: impl Visit) -> Vec3 {
         vec3(
             dispatch(Walk::<_> {
                 robot: self,
                 angles,
-                visit: |i: usize, r: &Columns, f: &Columns, t: F4, p: F4| {
-                    visit(i, &mat3(r), &mat3(f), &vec3(t), &vec3(p))
-                },
+                visit,
             })
             .0,
         )
@@ -497,22 +512,13 @@ impl Robot {
         angles: &[[f64; 3]],
         s: &mut [f64],
         c: &mut [f64],
-        mut visit: V,
+        visit: V,
     ) -> Vec3
     where
         V: FnMut(usize, &Mat3, &Mat3, &Vec3, &Vec3),
     {
-        let visit = |i: usize, r: &Columns, f: &Columns, t: F4, p: F4| {
-            visit(i, &mat3(r), &mat3(f), &vec3(t), &vec3(p))
-        };
-        vec3(
-            dispatch(Walk::<_> {
-                robot: self,
-                angles,
-                visit: KeepSines { visit, s, c },
-            })
-            .0,
-        )
+        let visit = in_matrices(visit);
+        self.walk_visiting(angles, KeepSines { visit, s, c })
     }
 
     /// [`Robot::walk`] in one clone: for the xyz order the sines and cosines of up to [`BLOCK`]

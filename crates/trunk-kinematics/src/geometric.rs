@@ -1097,10 +1097,10 @@ impl Robot {
             self.check_rows("angles", angles)?;
             self.check_rows("projections", projections)?;
         }
-        let len = crate::fk::sines_len(self.len());
-        debug_assert!(
-            sines.is_none_or(|(s, c)| self.order().is_xyz() && s.len() == len && c.len() == len)
-        );
+        debug_assert!(sines.is_none_or(|(s, c)| {
+            let len = crate::fk::sines_len(self.len());
+            self.order().is_xyz() && s.len() == len && c.len() == len
+        }));
         fastmath::dispatch(Chain {
             robot: self,
             angles,
