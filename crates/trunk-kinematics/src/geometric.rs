@@ -27,16 +27,20 @@
 //! per link the candidates (only `(sin, cos)` pairs, no angles), the
 //! choice, the new local rotation and the child frame; the angles — every correction's `fx`,
 //! `fy` and the decomposition of every new rotation into activation angles — are left to one
-//! four-lane `atan2` pass per block (`Deferred`). Under [`Policy::Nearest`] a bound on the
-//! angle distance of the smallest rotation (`Robot::nearest_by_bound`) usually proves it the
-//! nearest without decomposing any candidate; otherwise the candidates are decomposed and
-//! compared (`Robot::nearest`). Every shortcut gives the exhaustive result bit for bit (tests:
-//! `correct` is one branch of [`Robot::correct_all`]; `nearest_by_bound_changes_nothing`).
+//! four-lane `atan2` pass per block (`Deferred`). Under [`Policy::Nearest`]
+//! (`Robot::chain_nearest`) the links' chain takes the smallest rotation, and a pass over the
+//! block afterwards, lane by lane, bounds the angle distance of each: the bound usually
+//! proves it the nearest without decomposing any candidate; otherwise that link's candidates
+//! are decomposed and compared (`Robot::nearest`), and if another is nearer the chain runs
+//! again from the next link. Every shortcut gives the exhaustive result bit for bit (tests:
+//! `correct` is one branch of [`Robot::correct_all`]; `chain_nearest_changes_nothing`).
 
 use crate::error::{Error, Result};
 use crate::fastmath::{self, F4};
 use crate::robot::{Action, Robot, Vec3};
-use crate::rotation::{ActivationOrder, EulerArguments, Mat3, rot_x, rot_y, rpy_from, unwrap_near};
+use crate::rotation::{
+    ActivationOrder, EulerArguments, Mat3, rot_x, rot_y, rpy_arguments_lanes, rpy_from, unwrap_near,
+};
 
 /// Relative tolerance on `|T_i^0| = |T_i^pr|` (paper eq. 11); above it is an error.
 pub const LENGTH_TOLERANCE: f64 = 1e-9;
@@ -507,6 +511,41 @@ impl Candidates {
         k
     }
 
+    /// [`Robot::nearest`]'s first candidate: the preferred one with the largest trace (the
+    /// first of equal maxima; with one preferred candidate, [`Candidates::smallest`]).
+    #[inline(always)]
+    fn nearest_first(&self) -> usize {
+        let preferred = self.preferred();
+        let mut k = preferred.start;
+        for j in preferred {
+            if self.items[j].trace() > self.items[k].trace() {
+                k = j;
+            }
+        }
+        k
+    }
+
+    /// The largest trace of the preferred candidates other than `k`: with `k`
+    /// [`Candidates::nearest_first`], every other preferred candidate's `(trace - 1) / 2`
+    /// lies below a value exactly when this one's does (`t -> (t - 1) / 2` is monotone in
+    /// floating point). Minus infinity when there is no other; NaN, which lies below
+    /// nothing, if a trace is NaN.
+    #[inline(always)]
+    fn rival(&self, k: usize) -> f64 {
+        let mut rival = f64::NEG_INFINITY;
+        for j in self.preferred() {
+            if j != k {
+                let t = self.items[j].trace();
+                rival = if t.is_nan() || rival.is_nan() {
+                    f64::NAN
+                } else {
+                    rival.max(t)
+                };
+            }
+        }
+        rival
+    }
+
     /// The candidates the paper's rule allows: S = 1 when there are any, else S = 2.
     #[inline(always)]
     fn preferred(&self) -> std::ops::Range<usize> {
@@ -767,6 +806,7 @@ pub(crate) struct ChainScratch {
     old: OldRotations,
     deferred: Deferred,
     cands: Candidates,
+    block: BlockChoices,
 }
 
 impl ChainScratch {
@@ -775,6 +815,34 @@ impl ChainScratch {
             old: OldRotations::new(),
             deferred: Deferred::new(),
             cands: Candidates::EMPTY,
+            block: BlockChoices::new(),
+        }
+    }
+}
+
+/// What [`Robot::chain_nearest`] keeps of a block's links between its passes: for the
+/// candidate taken, its new activation matrix (entry `(r, c)` of link `slot` at
+/// `[3 r + c][slot]`: lanes for [`rpy_arguments_lanes`]) and the largest trace of the other
+/// preferred candidates ([`Candidates::rival`]).
+#[derive(Debug, Clone)]
+struct BlockChoices {
+    activation: [[f64; BLOCK]; 9],
+    rival: [f64; BLOCK],
+}
+
+impl BlockChoices {
+    fn new() -> BlockChoices {
+        BlockChoices {
+            activation: [[0.0; BLOCK]; 9],
+            rival: [0.0; BLOCK],
+        }
+    }
+
+    /// The entries of `a` that a decomposition reads (all but the first column's first two).
+    #[inline(always)]
+    fn set_activation(&mut self, slot: usize, a: &Mat3) {
+        for e in [1, 2, 4, 5, 6, 7, 8] {
+            self.activation[e][slot] = a[(e / 3, e % 3)];
         }
     }
 }
@@ -839,24 +907,14 @@ const fn policy_of(p: u8) -> Policy {
 /// A candidate, its new local rotation and the arguments of its decomposition.
 type Pick = (usize, Mat3, EulerArguments);
 
-/// What [`Robot::nearest_by_bound`] found.
-enum Bound {
-    /// Fewer than two candidates (or no bound asked for): nothing to decide.
-    Few,
-    /// The smallest rotation is proven the nearest.
-    Proven(Pick),
-    /// Not proven; the smallest rotation as computed so far.
-    Open(Pick),
-}
-
 /// [`Robot::chain`] as work for [`fastmath::dispatch`].
 struct Chain<'a> {
     robot: &'a Robot,
     angles: &'a [[f64; 3]],
     projections: &'a [[f64; 3]],
     policy: Policy,
-    /// Whether [`Robot::nearest_by_bound`] may decide (always, but in a test that checks it
-    /// changes nothing).
+    /// Whether [`Robot::chain_nearest`] may decide by its bound (always, but in a test that
+    /// checks it changes nothing).
     bound: bool,
     step: &'a mut Step,
     scratch: &'a mut ChainScratch,
@@ -887,6 +945,84 @@ impl fastmath::Kernel for Chain<'_> {
             Policy::Limits => robot.chain::<FMA, LIMITS>(a, p, bound, step, scratch, sines),
         }
     }
+}
+
+/// The outputs of a chain: a [`Step`]'s vectors, sliced to the link count.
+struct ChainOut<'a> {
+    corrections: &'a mut [Correction],
+    locals: &'a mut [Mat3],
+    angles: &'a mut [[f64; 3]],
+    within_limits: &'a mut bool,
+}
+
+/// The part of the caller's sines and cosines (if any) for the block of links from `first`.
+#[inline(always)]
+fn block_sines<'a>(
+    sines: Option<(&'a [f64], &'a [f64])>,
+    first: usize,
+) -> Option<(&'a [f64], &'a [f64])> {
+    sines.map(|(s, c)| {
+        let block = 3 * first..3 * (first + BLOCK);
+        (&s[block.clone()], &c[block])
+    })
+}
+
+/// [`Robot::chain_nearest`]'s bound, for a block of links lane by lane: for the new rotation
+/// of each, the value below which `(trace - 1) / 2` (the cosine of the rotation angle) of
+/// every other candidate must lie for it to be farther from the previous angles; minus
+/// infinity where the bound proves nothing (huge previous angles, or no finite bound). `y`,
+/// `x` are the arguments of the decompositions ([`rpy_arguments_lanes`]), `s`, `c` the sines
+/// and cosines of the previous angles `previous` (three per link, as [`OldRotations`] holds
+/// them).
+///
+/// The bound: a new angle `atan2(y, x)` differs from the previous `p` by `D` (taken in
+/// `[-pi, pi]`, as the nearest-turn unwrapping does) with `tan D = S / C`, `S = y cos p -
+/// x sin p`, `C = x cos p + y sin p`; for `C > 0`, `|D| <= |S| / C`. The smaller sum of
+/// both Euler solutions, plus a margin for rounding, bounds the squared distance `d^2`. A
+/// joint rotation by `phi` needs angle changes of L1 norm of at least `phi` (each elementary
+/// rotation turns by at most its own change), so of L2 norm of at least `phi / sqrt 3`: a
+/// candidate with `cos phi < 1 - 1.5 d^2 <= cos(sqrt 3 d)` is farther (with the margin 1e-9
+/// of [`Robot::nearest`]'s own test).
+#[inline(always)]
+fn nearest_limits(
+    y: &[[f64; BLOCK]; 3],
+    x: &[[f64; BLOCK]; 3],
+    s: &[f64; 3 * BLOCK],
+    c: &[f64; 3 * BLOCK],
+    previous: &[[f64; BLOCK]; 3],
+) -> [f64; BLOCK] {
+    // (Loops over lanes, not closures over arrays: those were compiled out of line.)
+    let mut out = [0.0; BLOCK];
+    for l in 0..BLOCK {
+        let (sp, cp, p) = (&s[3 * l..3 * l + 3], &c[3 * l..3 * l + 3], previous);
+        let (mut sn, mut cn) = ([0.0; 4], [0.0; 4]);
+        for k in 0..3 {
+            sn[k] = y[k][l] * cp[k] - x[k][l] * sp[k];
+            cn[k] = x[k][l] * cp[k] + y[k][l] * sp[k];
+        }
+        // The other solution (tx + pi, pi - ty, tz + pi) has the first and last angles' `S`
+        // and `C` negated, so the same quotients `|S| / |C|`, valid for `C < 0`: four
+        // quotients, not six.
+        sn[3] = y[1][l] * cp[1] + x[1][l] * sp[1];
+        cn[3] = y[1][l] * sp[1] - x[1][l] * cp[1];
+        let q = [p[0][l], p[1][l], p[2][l], p[1][l]];
+        let mut t = [0.0; 4];
+        for k in 0..4 {
+            let b = sn[k].abs() / cn[k].abs() + (1e-14 + 1e-15 * q[k].abs());
+            t[k] = b * b;
+        }
+        let term = |valid: bool, t: f64| if valid { t } else { f64::INFINITY };
+        let principal = term(cn[0] > 0.0, t[0]) + term(cn[1] > 0.0, t[1]) + term(cn[2] > 0.0, t[2]);
+        let alternate = term(cn[0] < 0.0, t[0]) + term(cn[3] > 0.0, t[3]) + term(cn[2] < 0.0, t[2]);
+        let bound = principal.min(alternate) * (1.0 + 1e-12);
+        let moderate = (q[0].abs() <= 9e5) & (q[1].abs() <= 9e5) & (q[2].abs() <= 9e5);
+        out[l] = if moderate && bound.is_finite() {
+            1.0 - 1.5 * bound - 1e-9
+        } else {
+            f64::NEG_INFINITY
+        };
+    }
+    out
 }
 
 impl Robot {
@@ -1158,7 +1294,15 @@ impl Robot {
             &mut locals[..n],
             &mut new_angles[..n],
         );
-        let bounded = bound && policy == Policy::Nearest && self.order().is_xyz();
+        if bound && policy == Policy::Nearest && self.order().is_xyz() {
+            let out = ChainOut {
+                corrections,
+                locals,
+                angles: new_angles,
+                within_limits,
+            };
+            return self.chain_nearest::<FMA>(angles, projections, out, scratch, sines);
+        }
         let mut parent = Mat3::identity();
         // The current local rotations and the sines and cosines of their angles, a block of
         // links at a time, and the angles of a block computed together after it.
@@ -1166,47 +1310,28 @@ impl Robot {
             old,
             deferred,
             cands,
+            ..
         } = scratch;
         let mut scales = [1.0; BLOCK];
         for i in 0..n {
             let slot = i % BLOCK;
             if slot == 0 {
                 let m = BLOCK.min(n - i);
-                let given = sines.map(|(s, c)| {
-                    let block = 3 * i..3 * (i + BLOCK);
-                    (&s[block.clone()], &c[block])
-                });
-                old.fill::<FMA>(self, &angles[i..i + m], given);
+                old.fill::<FMA>(self, &angles[i..i + m], block_sines(sines, i));
                 self.target_scales(i, &projections[i..i + m], &mut scales)?;
             }
             let r = &old.rotations[slot];
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
             self.link_candidates::<FMA>(i, &parent, r, &target, scales[slot], limits, cands);
-            let bound = if bounded {
-                self.nearest_by_bound::<FMA>(i, cands, r, &angles[i], old, slot)
-            } else {
-                Bound::Few
-            };
             let simple = policy == Policy::Smallest
                 || (policy == Policy::Nearest && cands.preferred().len() == 1);
-            let (k, local, t, fits, args) = match bound {
-                Bound::Proven((k, local, args)) => (k, local, None, true, Some(args)),
-                _ if simple => {
-                    let (k, local, args) =
-                        self.pick::<FMA>(i, cands, cands.smallest(), r, &angles[i]);
-                    (k, local, None, true, Some(args))
-                }
-                Bound::Open(first) => {
-                    let preferred = cands.preferred();
-                    let (k, local, t) =
-                        self.nearest::<FMA>(i, cands, preferred, r, &angles[i], Some(first));
-                    (k, local, Some(t), true, None)
-                }
-                Bound::Few => {
-                    let (k, local, t, fits) = self.choose::<FMA>(i, cands, r, &angles[i], policy);
-                    (k, local, t, fits, None)
-                }
+            let (k, local, t, fits, args) = if simple {
+                let (k, local, args) = self.pick::<FMA>(i, cands, cands.smallest(), r, &angles[i]);
+                (k, local, None, true, Some(args))
+            } else {
+                let (k, local, t, fits) = self.choose::<FMA>(i, cands, r, &angles[i], policy);
+                (k, local, t, fits, None)
             };
             *within_limits &= fits && self.bend_ok_at(i, projections);
             let c = &cands.items[k];
@@ -1234,93 +1359,154 @@ impl Robot {
         Ok(())
     }
 
-    /// [`Policy::Nearest`]'s choice among two or more candidates, when it can be proven
-    /// without decomposing any: the candidate with the smallest rotation (which
-    /// [`Robot::nearest`] tries first), its new local rotation and the arguments of its
-    /// decomposition, if an upper bound on the distance of its angles from `previous` already
-    /// rules out every other candidate by [`Robot::nearest`]'s own test. Then that function would return the same candidate (and
-    /// its angles are [`ActivationOrder::decompose_near`]'s, computed later). Not proven
-    /// (gimbal lock, huge angles, or a close call): [`Bound::Open`] with what was computed
-    /// for that candidate, for [`Robot::nearest`] to start from.
+    /// [`Robot::chain`] under [`Policy::Nearest`] (x-y-z order), a block of links in three
+    /// passes.
     ///
-    /// The bound: a new angle `atan2(y, x)` differs from the previous `p` by `D` (taken in
-    /// `[-pi, pi]`, as the nearest-turn unwrapping does) with `tan D = S / C`, `S = y cos p -
-    /// x sin p`, `C = x cos p + y sin p`; for `C > 0`, `|D| <= |S| / C`. The smaller sum of
-    /// both Euler solutions, plus a margin for rounding, bounds the squared distance.
-    /// x-y-z order only (the sines and cosines of `previous` are those of the rotation pass).
+    /// 1. Per link, base first: the candidates, and the one with the smallest rotation taken
+    ///    (the first that [`Robot::nearest`] tries), its new local rotation and the child
+    ///    frame. Only this pass is a chain of dependent links.
+    /// 2. For the whole block at once, lane by lane: the arguments of each new rotation's
+    ///    decomposition and a bound on the distance of its angles from the previous ones
+    ///    ([`nearest_limits`]).
+    /// 3. Per link: where the bound rules out every other preferred candidate, the one taken
+    ///    is the nearest ([`Robot::nearest`] would return it, and its angles are
+    ///    [`ActivationOrder::decompose_near`]'s, computed with the block's `atan2` pass);
+    ///    elsewhere [`Robot::nearest`] decides (the link's candidates computed again, the same
+    ///    bits), and if it takes another candidate, pass 1 runs again from the next link.
+    ///
+    /// The bound rarely fails on a smooth path, so the links' chain carries neither the
+    /// decomposition nor the bound (a link had waited on both), and they vectorise.
     ///
     /// [`ActivationOrder::decompose_near`]: crate::ActivationOrder::decompose_near
     #[inline(always)]
-    fn nearest_by_bound<const FMA: bool>(
+    fn chain_nearest<const FMA: bool>(
         &self,
-        i: usize,
-        cands: &Candidates,
-        old: &Mat3,
-        previous: &[f64; 3],
-        rotations: &OldRotations,
-        slot: usize,
-    ) -> Bound {
-        let preferred = cands.preferred();
-        if preferred.len() < 2 {
-            return Bound::Few;
-        }
-        // The first of the largest traces: `nearest`'s first candidate.
-        let mut best = preferred.start;
-        for j in preferred.clone() {
-            if cands.items[j].trace() > cands.items[best].trace() {
-                best = j;
+        angles: &[[f64; 3]],
+        projections: &[[f64; 3]],
+        out: ChainOut<'_>,
+        scratch: &mut ChainScratch,
+        sines: Option<(&[f64], &[f64])>,
+    ) -> Result<()> {
+        let n = self.len();
+        let ChainOut {
+            corrections,
+            locals,
+            angles: new_angles,
+            within_limits,
+        } = out;
+        let ChainScratch {
+            old,
+            deferred,
+            cands,
+            block,
+        } = scratch;
+        let mut parent = Mat3::identity();
+        let mut scales = [1.0; BLOCK];
+        for first in (0..n).step_by(BLOCK) {
+            let m = BLOCK.min(n - first);
+            old.fill::<FMA>(self, &angles[first..first + m], block_sines(sines, first));
+            self.target_scales(first, &projections[first..first + m], &mut scales)?;
+            // The previous angles, as lanes (the padding lanes hold any finite values).
+            let mut previous = [[0.0; BLOCK]; 3];
+            for (slot, t) in angles[first..first + m].iter().enumerate() {
+                for k in 0..3 {
+                    previous[k][slot] = t[k];
+                }
             }
+            let block_parent = parent;
+            let mut from = 0;
+            while from < m {
+                // Pass 1.
+                for (slot, &scale) in scales.iter().enumerate().take(m).skip(from) {
+                    let i = first + slot;
+                    let r = &old.rotations[slot];
+                    let target = Vec3::from(projections[i]);
+                    self.link_candidates::<FMA>(i, &parent, r, &target, scale, false, cands);
+                    let k = cands.nearest_first();
+                    block.rival[slot] = cands.rival(k);
+                    let c = &cands.items[k];
+                    deferred.correction(slot, c);
+                    corrections[i].sequence = c.sequence;
+                    let a = c.activation::<FMA>(r);
+                    block.set_activation(slot, &a);
+                    let local = self.links()[i].action().orient(&a);
+                    parent = self.child_frame::<FMA>(i, &parent, &local);
+                    locals[i] = local;
+                }
+                // Pass 2.
+                let (y, x, fast) = rpy_arguments_lanes(&block.activation);
+                let limits = nearest_limits(&y, &x, &old.s, &old.c, &previous);
+                // Pass 3.
+                let mut again = None;
+                for slot in from..m {
+                    let i = first + slot;
+                    *within_limits &= self.bend_ok_at(i, projections);
+                    let rival = block.rival[slot];
+                    let args = if fast[slot] {
+                        EulerArguments::lane(&y, &x, slot)
+                    } else {
+                        let a = self.activation_matrix(i, &locals[i]);
+                        self.order().near_arguments(&a, &angles[i])
+                    };
+                    // (No rival: one preferred candidate.)
+                    let decided = rival == f64::NEG_INFINITY
+                        || (fast[slot] && 0.5 * (rival - 1.0) < limits[slot]);
+                    #[cfg(test)]
+                    {
+                        if decided && rival != f64::NEG_INFINITY {
+                            tests::count(0);
+                        }
+                        if !fast[slot] {
+                            tests::count(1);
+                        }
+                    }
+                    if decided {
+                        deferred.decomposition(slot, args);
+                        continue;
+                    }
+                    // The link's parent frame and candidates again.
+                    let mut link_parent = block_parent;
+                    for (j, local) in locals.iter().enumerate().take(i).skip(first) {
+                        link_parent = self.child_frame::<FMA>(j, &link_parent, local);
+                    }
+                    let r = &old.rotations[slot];
+                    let target = Vec3::from(projections[i]);
+                    self.link_candidates::<FMA>(
+                        i,
+                        &link_parent,
+                        r,
+                        &target,
+                        scales[slot],
+                        false,
+                        cands,
+                    );
+                    let k = cands.nearest_first();
+                    let taken = Some((k, locals[i], args));
+                    let preferred = cands.preferred();
+                    let (nearest, local, t) =
+                        self.nearest::<FMA>(i, cands, preferred, r, &angles[i], taken);
+                    deferred.known(slot);
+                    new_angles[i] = t;
+                    if nearest != k {
+                        #[cfg(test)]
+                        tests::count(2);
+                        let c = &cands.items[nearest];
+                        deferred.correction(slot, c);
+                        corrections[i].sequence = c.sequence;
+                        locals[i] = local;
+                        parent = self.child_frame::<FMA>(i, &link_parent, &local);
+                        again = Some(slot + 1);
+                        break;
+                    }
+                }
+                match again {
+                    Some(slot) => from = slot,
+                    None => break,
+                }
+            }
+            deferred.finish::<FMA>(self, first, m, angles, corrections, new_angles);
         }
-        let (best, local, args) = self.pick::<FMA>(i, cands, best, old, previous);
-        let moderate =
-            (previous[0].abs() <= 9e5) & (previous[1].abs() <= 9e5) & (previous[2].abs() <= 9e5);
-        if args.locked().is_some() || !moderate {
-            return Bound::Open((best, local, args));
-        }
-        let (sp, cp) = rotations.sin_cos(slot);
-        let (y, x) = (args.y, args.x);
-        // Principal solution (tx, ty, tz), then the other one (tx + pi, pi - ty, tz + pi).
-        let s = [
-            y[0] * cp[0] - x[0] * sp[0],
-            y[1] * cp[1] - x[1] * sp[1],
-            y[2] * cp[2] - x[2] * sp[2],
-        ];
-        let c = [
-            x[0] * cp[0] + y[0] * sp[0],
-            x[1] * cp[1] + y[1] * sp[1],
-            x[2] * cp[2] + y[2] * sp[2],
-        ];
-        let s1_alt = y[1] * cp[1] + x[1] * sp[1];
-        let c1_alt = y[1] * sp[1] - x[1] * cp[1];
-        // The bound of one angle: `(|S| / C + margin)^2` for `C > 0`, else infinite. The
-        // other solution's first and last angles have `S` and `C` negated, so the same
-        // quotients `|S| / |C|`, valid for `C < 0`: four quotients in one pass, not six.
-        let (sn, cn) = ([s[0], s[1], s[2], s1_alt], [c[0], c[1], c[2], c1_alt]);
-        let p = [previous[0], previous[1], previous[2], previous[1]];
-        let mut t = [0.0; 4];
-        for k in 0..4 {
-            let b = sn[k].abs() / cn[k].abs() + (1e-14 + 1e-15 * p[k].abs());
-            t[k] = b * b;
-        }
-        let term = |valid: bool, t: f64| if valid { t } else { f64::INFINITY };
-        let principal = term(c[0] > 0.0, t[0]) + term(c[1] > 0.0, t[1]) + term(c[2] > 0.0, t[2]);
-        let alternate = term(c[0] < 0.0, t[0]) + term(c1_alt > 0.0, t[3]) + term(c[2] < 0.0, t[2]);
-        let bound = principal.min(alternate) * (1.0 + 1e-12);
-        if !bound.is_finite() {
-            return Bound::Open((best, local, args));
-        }
-        let ruled_out = preferred
-            .clone()
-            .all(|j| j == best || 0.5 * (cands.items[j].trace() - 1.0) < 1.0 - 1.5 * bound - 1e-9);
-        #[cfg(test)]
-        if ruled_out {
-            tests::BOUND_DECIDED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        }
-        if ruled_out {
-            Bound::Proven((best, local, args))
-        } else {
-            Bound::Open((best, local, args))
-        }
+        Ok(())
     }
 
     /// Candidate `k` of link `i` (activation matrix `old`): its new local rotation and the
@@ -1447,7 +1633,7 @@ impl Robot {
                 }
             }
             let (local, t) = match &first {
-                // What `nearest_by_bound` computed for this candidate: the same numbers.
+                // What `chain_nearest` computed for this candidate: the same numbers.
                 Some((j, local, args)) if *j == k => (*local, self.order().near_of(args, previous)),
                 _ => {
                     let local = cands.items[k].local::<FMA>(action, old);
@@ -1607,9 +1793,22 @@ mod tests {
     use crate::robot::Link;
     use crate::rotation::{rot_x, rot_y, rpy};
 
-    /// How often `nearest_by_bound` decided (so that the test below sees it exercised).
-    pub(super) static BOUND_DECIDED: std::sync::atomic::AtomicUsize =
-        std::sync::atomic::AtomicUsize::new(0);
+    thread_local! {
+        /// What `chain_nearest` did in this thread, per outcome (so that the test below sees
+        /// every path exercised): the bound decided, the decomposition's arguments were not
+        /// from the lanes (gimbal lock), `nearest` took another candidate than the one taken.
+        pub(super) static CHAIN_NEAREST: std::cell::Cell<[usize; 3]> =
+            const { std::cell::Cell::new([0; 3]) };
+    }
+
+    /// Count outcome `k` of [`CHAIN_NEAREST`].
+    pub(super) fn count(k: usize) {
+        CHAIN_NEAREST.with(|c| {
+            let mut v = c.get();
+            v[k] += 1;
+            c.set(v);
+        });
+    }
 
     fn random_robot(state: &mut u64, n: usize) -> Robot {
         let mut u = |lo: f64, hi: f64| uniform(state, lo, hi);
@@ -1763,13 +1962,14 @@ mod tests {
         assert!(s.angles.iter().flatten().all(|x| x.is_finite()), "{s:?}");
     }
 
-    /// `Nearest` decided by the distance bound is the exhaustive `Nearest`, bit for bit: small
-    /// steps (where the bound decides), large ones, and angles beyond a turn.
+    /// `Nearest` by `chain_nearest`'s passes is the exhaustive `Nearest` (each link's
+    /// candidates decomposed and compared, base first), bit for bit: small steps (where the
+    /// bound decides), large ones (where `nearest` decides, and takes another candidate than
+    /// the smallest rotation), angles beyond a turn, and new rotations at gimbal lock.
     #[test]
-    fn nearest_by_bound_changes_nothing() {
+    fn chain_nearest_changes_nothing() {
         let mut state = 77;
-        let before = BOUND_DECIDED.load(std::sync::atomic::Ordering::Relaxed);
-        for trial in 0..400 {
+        for trial in 0..600 {
             let n = 1 + trial % 20;
             let robot = random_robot(&mut state, n);
             let spread = [1e-6, 1e-3, 0.05, 0.5, 3.0][trial % 5];
@@ -1781,10 +1981,18 @@ mod tests {
             let start: Vec<[f64; 3]> = (0..n)
                 .map(|_| std::array::from_fn(|_| uniform(&mut state, -3.0, 3.0) + turns))
                 .collect();
-            let goal: Vec<[f64; 3]> = start
+            let mut goal: Vec<[f64; 3]> = start
                 .iter()
                 .map(|t| std::array::from_fn(|k| t[k] + uniform(&mut state, -spread, spread)))
                 .collect();
+            if trial % 3 != 2 {
+                // Some links to gimbal lock (`ty = +-pi/2`, the rotation's `m21, m22` tiny).
+                for (k, t) in goal.iter_mut().enumerate() {
+                    if k % 2 == trial % 2 {
+                        t[1] = std::f64::consts::FRAC_PI_2.copysign(t[1]);
+                    }
+                }
+            }
             let target = robot.fk(&goal).unwrap().projection_rows();
             let run = |bound: bool| {
                 let mut step = Step::with_links(n);
@@ -1804,8 +2012,11 @@ mod tests {
             let (fast, exact) = (run(true), run(false));
             assert_eq!(fast, exact, "trial {trial}");
         }
-        let decided = BOUND_DECIDED.load(std::sync::atomic::Ordering::Relaxed) - before;
-        assert!(decided > 1000, "the bound decided only {decided} times");
+        let [decided, locked, other] = CHAIN_NEAREST.with(|c| c.get());
+        assert!(
+            decided > 1000 && locked > 20 && other > 100,
+            "decided {decided}, at gimbal lock {locked}, another candidate {other}"
+        );
     }
 
     /// The activation matrices `correct_all` starts from give the robot's local rotations (every order,

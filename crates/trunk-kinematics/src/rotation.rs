@@ -122,6 +122,20 @@ impl EulerArguments {
         self.locked
     }
 
+    /// Lane `l` of [`rpy_arguments_lanes`] (a lane it computed `fast`).
+    #[inline(always)]
+    pub(crate) fn lane<const N: usize>(
+        y: &[[f64; N]; 3],
+        x: &[[f64; N]; 3],
+        l: usize,
+    ) -> EulerArguments {
+        EulerArguments {
+            y: [y[0][l], y[1][l], y[2][l]],
+            x: [x[0][l], x[1][l], x[2][l]],
+            locked: None,
+        }
+    }
+
     /// The `atan2` of each argument pair (raw: gimbal lock not applied).
     #[inline]
     fn atan(&self) -> [f64; 3] {
@@ -168,6 +182,33 @@ fn rpy_arguments(m: &Mat3, tx_hint: f64) -> EulerArguments {
         ],
         locked,
     }
+}
+
+/// [`rpy_arguments`] of `N` matrices at once, lane by lane with the same operations (so the
+/// same bits): `m[3 r + c][l]` is entry `(r, c)` of matrix `l`. `fast[l]` says whether lane
+/// `l` took [`rpy_arguments`]' common branches (`hypot` of the last row's `(m21, m22)` from
+/// its square in the normal range, and not at gimbal lock); the values of the other lanes are
+/// meaningless (their matrices go through [`ActivationOrder::near_arguments`] one by one).
+#[inline(always)]
+pub(crate) fn rpy_arguments_lanes<const N: usize>(
+    m: &[[f64; N]; 9],
+) -> ([[f64; N]; 3], [[f64; N]; 3], [bool; N]) {
+    let (mut y, mut x, mut fast) = ([[0.0; N]; 3], [[0.0; N]; 3], [false; N]);
+    for l in 0..N {
+        let (m21, m22) = (m[7][l], m[8][l]);
+        // `fastmath::hypot`'s common branch, and not at gimbal lock.
+        let h2 = m21 * m21 + m22 * m22;
+        let cy = h2.sqrt();
+        fast[l] = (h2 > 1e-290) & (h2 < 1e290) & (cy > 4.0 * f64::EPSILON);
+        let (s1, c1) = (m21 / cy, m22 / cy);
+        y[0][l] = m21;
+        y[1][l] = -m[6][l];
+        y[2][l] = s1 * m[2][l] - c1 * m[1][l];
+        x[0][l] = m22;
+        x[1][l] = c1 * m22 + s1 * m21;
+        x[2][l] = c1 * m[4][l] - s1 * m[5][l];
+    }
+    (y, x, fast)
 }
 
 /// [`rpy_decompose_hint`] with `tx = 0` at gimbal lock.
@@ -591,6 +632,64 @@ mod tests {
                 assert!(ActivationOrder::near_from_xyz(&[[0.1; 8]; 3], &r).is_none());
             }
         }
+    }
+
+    /// `rpy_arguments_lanes` is `rpy_arguments` lane by lane, bit for bit, wherever it says
+    /// `fast`, and says so for every ordinary matrix but never at gimbal lock: random
+    /// rotations beside ones at and near `ty = +-pi/2` (where the last row's `(m21, m22)` is
+    /// tiny, zero, or below the normal range of its square).
+    #[test]
+    fn rpy_arguments_lanes_are_rpy_arguments() {
+        use crate::fastmath::tests::uniform;
+        let mut state = 41;
+        let (mut fast_lanes, mut locked_lanes) = (0, 0);
+        for trial in 0..3000 {
+            let mut u = |lo: f64, hi: f64| uniform(&mut state, lo, hi);
+            let mats: [Mat3; 8] = std::array::from_fn(|l| {
+                let ty = match (trial + l) % 4 {
+                    0 => PI / 2.0,
+                    1 => -PI / 2.0 + [0.0, 1e-17, 1e-15, 1e-9, 1e-150][(trial / 4 + l) % 5],
+                    _ => u(-PI, PI),
+                };
+                let mut m = rpy(u(-PI, PI), ty, u(-PI, PI));
+                if (trial + l) % 9 == 0 {
+                    // At exact gimbal lock, and with a subnormal square.
+                    (m[(2, 1)], m[(2, 2)]) = ([0.0, 1e-160][trial % 2], 0.0);
+                }
+                m
+            });
+            let mut lanes = [[0.0; 8]; 9];
+            for (l, m) in mats.iter().enumerate() {
+                for e in 0..9 {
+                    lanes[e][l] = m[(e / 3, e % 3)];
+                }
+            }
+            let (y, x, fast) = rpy_arguments_lanes(&lanes);
+            for (l, m) in mats.iter().enumerate() {
+                let hint = u(-PI, PI);
+                let one = rpy_arguments(m, hint);
+                if one.locked.is_some() {
+                    locked_lanes += 1;
+                    assert!(!fast[l], "{m}");
+                }
+                if fast[l] {
+                    fast_lanes += 1;
+                    let lane = EulerArguments::lane(&y, &x, l);
+                    assert!(lane.locked.is_none());
+                    for k in 0..3 {
+                        assert_eq!(lane.y[k].to_bits(), one.y[k].to_bits(), "{m}");
+                        assert_eq!(lane.x[k].to_bits(), one.x[k].to_bits(), "{m}");
+                    }
+                } else {
+                    let h2 = m[(2, 1)].powi(2) + m[(2, 2)].powi(2);
+                    assert!(one.locked.is_some() || h2 <= 1e-290, "{m}");
+                }
+            }
+        }
+        assert!(
+            fast_lanes > 10_000 && locked_lanes > 1000,
+            "{fast_lanes} {locked_lanes}"
+        );
     }
 
     #[test]
