@@ -1141,7 +1141,7 @@ impl Robot {
     /// direction read only for a link with a bend limit).
     #[inline(always)]
     fn bend_ok_at(&self, i: usize, projections: &[[f64; 3]]) -> bool {
-        if self.links()[i].bend_limit().is_none() {
+        if !self.any_bend_limit() || self.links()[i].bend_limit().is_none() {
             return true;
         }
         let parent_dir = match i {
@@ -1429,9 +1429,8 @@ impl Robot {
                     corrections[i].sequence = c.sequence;
                     let a = c.activation::<FMA>(r);
                     block.set_activation(slot, &a);
-                    let local = self.links()[i].action().orient(&a);
-                    parent = self.child_frame::<FMA>(i, &parent, &local);
-                    locals[i] = local;
+                    locals[i] = self.links()[i].action().orient(&a);
+                    parent = self.child_frame::<FMA>(i, &parent, &locals[i]);
                 }
                 // Pass 2.
                 let (y, x, fast) = rpy_arguments_lanes(&block.activation);

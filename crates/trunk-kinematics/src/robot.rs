@@ -235,6 +235,8 @@ pub struct Robot {
     /// Every link's line along its local z and no end face (straight links, the common case):
     /// FK then walks without looking at each link's kind.
     along_z: bool,
+    /// Some link has a bend limit (the geometric step checks its desired projections then).
+    any_bend_limit: bool,
 }
 
 impl Robot {
@@ -252,12 +254,14 @@ impl Robot {
             link.validate(i + 1)?;
         }
         let along_z = links.iter().all(|l| l.along_z() && l.end_face().is_none());
+        let any_bend_limit = links.iter().any(|l| l.bend_limit().is_some());
         Ok(Robot {
             links,
             order,
             name: None,
             units: None,
             along_z,
+            any_bend_limit,
         })
     }
 
@@ -266,6 +270,12 @@ impl Robot {
     #[inline]
     pub(crate) fn all_along_z(&self) -> bool {
         self.along_z
+    }
+
+    /// Whether some link has a bend limit.
+    #[inline]
+    pub(crate) fn any_bend_limit(&self) -> bool {
+        self.any_bend_limit
     }
 
     /// The same robot with a name (metadata only, written to and read from robot files).
