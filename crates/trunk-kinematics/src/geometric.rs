@@ -828,6 +828,7 @@ impl ChainScratch {
 struct BlockChoices {
     activation: [[f64; BLOCK]; 9],
     rival: [f64; BLOCK],
+    parent: Mat3,
 }
 
 impl BlockChoices {
@@ -835,6 +836,7 @@ impl BlockChoices {
         BlockChoices {
             activation: [[0.0; BLOCK]; 9],
             rival: [0.0; BLOCK],
+            parent: Mat3::identity(),
         }
     }
 
@@ -1400,7 +1402,7 @@ impl Robot {
             cands,
             block,
         } = scratch;
-        let mut parent = Mat3::identity();
+        block.parent = Mat3::identity();
         let mut scales = [1.0; BLOCK];
         for first in (0..n).step_by(BLOCK) {
             let m = BLOCK.min(n - first);
@@ -1413,7 +1415,7 @@ impl Robot {
                     previous[k][slot] = t[k];
                 }
             }
-            let block_parent = parent;
+            let block_parent = block.parent;
             let mut from = 0;
             while from < m {
                 // Pass 1.
@@ -1421,7 +1423,7 @@ impl Robot {
                     let i = first + slot;
                     let r = &old.rotations[slot];
                     let target = Vec3::from(projections[i]);
-                    self.link_candidates::<FMA>(i, &parent, r, &target, scale, false, cands);
+                    self.link_candidates::<FMA>(i, &block.parent, r, &target, scale, false, cands);
                     let k = cands.nearest_first();
                     block.rival[slot] = cands.rival(k);
                     let c = &cands.items[k];
@@ -1430,7 +1432,7 @@ impl Robot {
                     let a = c.activation::<FMA>(r);
                     block.set_activation(slot, &a);
                     locals[i] = self.links()[i].action().orient(&a);
-                    parent = self.child_frame::<FMA>(i, &parent, &locals[i]);
+                    block.parent = self.child_frame::<FMA>(i, &block.parent, &locals[i]);
                 }
                 // Pass 2.
                 let (y, x, fast) = rpy_arguments_lanes(&block.activation);
@@ -1493,7 +1495,7 @@ impl Robot {
                         deferred.correction(slot, c);
                         corrections[i].sequence = c.sequence;
                         locals[i] = local;
-                        parent = self.child_frame::<FMA>(i, &link_parent, &local);
+                        block.parent = self.child_frame::<FMA>(i, &link_parent, &local);
                         again = Some(slot + 1);
                         break;
                     }
