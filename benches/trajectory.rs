@@ -58,6 +58,14 @@
 //!   solve_trajectories/6 836 k, solve_batch/6 668 k; /24 165 k, 226 k, 220 k; /100 40.7 k,
 //!   54.9 k, 59.0 k (the batch rows below session 7's quiet ones: the phase, not the code, as
 //!   the instruction counts say).
+//! - 2026-12-14, session 11 (`Nearest`'s bound and decomposition arguments out of the links'
+//!   chain, into one lane-wise pass per block; fewer spills; see `docs/performance.md`):
+//!   callgrind, warm helix step six links 8364 -> 7523 instructions, 24 links 28.7 k -> 24.9 k,
+//!   100 links 115.3 k -> 99.5 k. The best of ten 20,000-step helix runs, `9813aa8` and this
+//!   one interleaved in a quiet phase: 1008-1054 -> 901-974 ns. Criterion in that phase
+//!   (`end_effector`/6 at 55-58 ns before and after): solve_trajectory/6 1.069 M steps/s,
+//!   solve_trajectories/6 1.363 M, solve_batch/6 964 k; /24 247 k, 384 k, 329 k; /100 59.9 k,
+//!   96.1 k, 93.1 k.
 
 use std::hint::black_box;
 
