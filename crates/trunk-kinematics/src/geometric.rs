@@ -820,14 +820,17 @@ impl ChainScratch {
     }
 }
 
-/// What [`Robot::chain_nearest`] keeps of a block's links between its passes: for the
-/// candidate taken, its new activation matrix (entry `(r, c)` of link `slot` at
-/// `[3 r + c][slot]`: lanes for [`rpy_arguments_lanes`]) and the largest trace of the other
-/// preferred candidates ([`Candidates::rival`]).
+/// What [`Robot::chain_nearest`] keeps of a block's links between its passes, and the frame
+/// its chain of links carries.
 #[derive(Debug, Clone)]
 struct BlockChoices {
+    /// Per link, the new activation matrix of the candidate taken: entry `(r, c)` of link
+    /// `slot` at `[3 r + c][slot]`, lanes for [`rpy_arguments_lanes`].
     activation: [[f64; BLOCK]; 9],
+    /// Per link, the largest trace of the other preferred candidates ([`Candidates::rival`]).
     rival: [f64; BLOCK],
+    /// The parent frame of the next link of the chain (in memory, read and written in place:
+    /// carried in registers, its nine values had spilled on every link).
     parent: Mat3,
 }
 
