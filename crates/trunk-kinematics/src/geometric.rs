@@ -832,6 +832,8 @@ struct BlockChoices {
     /// The parent frame of the next link of the chain (in memory, read and written in place:
     /// carried in registers, its nine values had spilled on every link).
     parent: Mat3,
+    /// Per link, its parent frame.
+    parents: [Mat3; BLOCK],
 }
 
 impl BlockChoices {
@@ -840,6 +842,7 @@ impl BlockChoices {
             activation: [[0.0; BLOCK]; 9],
             rival: [0.0; BLOCK],
             parent: Mat3::identity(),
+            parents: [Mat3::identity(); BLOCK],
         }
     }
 
@@ -1418,7 +1421,6 @@ impl Robot {
                     previous[k][slot] = t[k];
                 }
             }
-            let block_parent = block.parent;
             let mut from = 0;
             while from < m {
                 // Pass 1.
@@ -1426,6 +1428,7 @@ impl Robot {
                     let i = first + slot;
                     let r = &old.rotations[slot];
                     let target = Vec3::from(projections[i]);
+                    block.parents[slot] = block.parent;
                     self.link_candidates::<FMA>(i, &block.parent, r, &target, scale, false, cands);
                     let k = cands.nearest_first();
                     block.rival[slot] = cands.rival(k);
@@ -1468,11 +1471,8 @@ impl Robot {
                         deferred.decomposition(slot, args);
                         continue;
                     }
-                    // The link's parent frame and candidates again.
-                    let mut link_parent = block_parent;
-                    for (j, local) in locals.iter().enumerate().take(i).skip(first) {
-                        link_parent = self.child_frame::<FMA>(j, &link_parent, local);
-                    }
+                    // The link's candidates again.
+                    let link_parent = block.parents[slot];
                     let r = &old.rotations[slot];
                     let target = Vec3::from(projections[i]);
                     self.link_candidates::<FMA>(
