@@ -70,6 +70,14 @@
 //!   nearest/6 for a small change 1398-1417 -> 1288-1346 ns. Criterion in a changing phase:
 //!   smallest/6 1.161 us (into a Step 1.022 us), nearest/6 2.168 us (1.973 us), /24 3.10 us
 //!   (into), 7.66 us, /100 15.3 us (into), 31.4 us; correct_all/2 4.47 us.
+//! - 2026-12-14, session 11 (`Nearest`'s bound out of the chain of links, into a lane-wise
+//!   pass per block, with a fallback that computes a link's candidates again and reruns the
+//!   chain after it when another candidate is nearer): callgrind, six links, `9813aa8` -> this:
+//!   nearest random 11.8 k -> 14.2 k instructions (the fallback, frequent for such steps),
+//!   nearest 0.01 rad 7.9 k -> 7.5 k, smallest 5.9 k -> 6.1 k (the larger scratch a
+//!   one-off call initialises). The best of 100 batches, interleaved: nearest random
+//!   1386-1530 -> 1528-1543 ns, nearest 0.01 rad 868-924 -> 831-877 ns, smallest 703-812 ->
+//!   703-752 ns.
 
 use std::hint::black_box;
 

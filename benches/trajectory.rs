@@ -60,8 +60,8 @@
 //!   the instruction counts say).
 //! - 2026-12-14, session 11 (`Nearest`'s bound and decomposition arguments out of the links'
 //!   chain, into one lane-wise pass per block; fewer spills; see `docs/performance.md`):
-//!   callgrind, warm helix step six links 8364 -> 7523 instructions, 24 links 28.7 k -> 24.9 k,
-//!   100 links 115.3 k -> 99.5 k. The best of ten 20,000-step helix runs, `9813aa8` and this
+//!   callgrind, warm helix step six links 8364 -> 7489 instructions, 24 links 28.7 k -> 24.7 k,
+//!   100 links 115.3 k -> 98.7 k. The best of ten 20,000-step helix runs, `9813aa8` and this
 //!   one interleaved in a quiet phase: 1008-1054 -> 901-974 ns. Criterion in that phase
 //!   (`end_effector`/6 at 55-58 ns before and after): solve_trajectory/6 1.069 M steps/s,
 //!   solve_trajectories/6 1.363 M, solve_batch/6 964 k; /24 247 k, 384 k, 329 k; /100 59.9 k,
