@@ -4,12 +4,12 @@
 //! GIL released, in chunks between which Ctrl-C is honoured and an optional progress bar
 //! (tqdm) advances.
 
-use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyImportError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use trunk_kinematics::{
-    BatchPart, Method, STATUS_NAMES, Solution, SolveOptions, Sphere, Trajectory, Vec3,
+    BatchPart, Method, STATUS_NAMES, Solution, SolveOptions, Sphere, TrajectoryOut, Vec3,
 };
 
 use crate::convert::{
@@ -312,17 +312,45 @@ impl PyTrajectory {
 }
 
 impl PyTrajectory {
-    fn new(py: Python<'_>, t: Trajectory, lead: &[usize], n: usize) -> PyTrajectory {
+    /// Output arrays of leading shape `lead` for `n` links, zeros, created once by numpy and
+    /// filled in place: numpy backs large arrays with huge pages where the kernel offers them,
+    /// so their first touch, inside the solve, costs about half of what the pages of a plain
+    /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
+    fn zeros(py: Python<'_>, lead: &[usize], n: usize) -> PyTrajectory {
         let rows: Vec<usize> = lead.iter().copied().chain([n, 3]).collect();
-        // `into_flattened` reuses the allocation: a million steps cost their arrays once.
-        let flat = |v: Vec<[f64; 3]>| v.into_flattened();
         PyTrajectory {
-            angles: array(py, flat(t.angles), &rows).unbind(),
-            corrections: array(py, flat(t.corrections), &rows).unbind(),
-            error: array(py, t.error, lead).unbind(),
-            iterations: array(py, t.iterations, lead).unbind(),
-            status: array(py, t.status, lead).unbind(),
+            angles: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
+            corrections: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
+            error: PyArrayDyn::zeros(py, lead, false).unbind(),
+            iterations: PyArrayDyn::zeros(py, lead, false).unbind(),
+            status: PyArrayDyn::zeros(py, lead, false).unbind(),
         }
+    }
+
+    /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
+    /// if it likes: the arrays are new, no Python code sees them yet).
+    fn fill<R>(&self, py: Python<'_>, fill: impl FnOnce(TrajectoryOut<'_>) -> R) -> R {
+        let (mut angles, mut corrections) = (
+            self.angles.bind(py).readwrite(),
+            self.corrections.bind(py).readwrite(),
+        );
+        let (mut error, mut iterations, mut status) = (
+            self.error.bind(py).readwrite(),
+            self.iterations.bind(py).readwrite(),
+            self.status.bind(py).readwrite(),
+        );
+        let contiguous = "a new array is contiguous";
+        fill(TrajectoryOut {
+            angles: angles.as_slice_mut().expect(contiguous).as_chunks_mut().0,
+            corrections: corrections
+                .as_slice_mut()
+                .expect(contiguous)
+                .as_chunks_mut()
+                .0,
+            error: error.as_slice_mut().expect(contiguous),
+            iterations: iterations.as_slice_mut().expect(contiguous),
+            status: status.as_slice_mut().expect(contiguous),
+        })
     }
 }
 
@@ -392,21 +420,24 @@ impl PyRobot {
         )?;
         let (robot, n) = (&self.inner, self.inner.len());
         let steps = req.goals.len();
-        let mut out = Trajectory::zeros(steps, n);
+        let result = PyTrajectory::zeros(py, &req.lead, n);
         let bar = Progress::new(py, req.progress, steps, "step")?;
-        let mut previous = req.start.clone();
-        for lo in (0..steps).step_by(CHUNK) {
-            let hi = (lo + CHUNK).min(steps);
-            let (goals, dirs) = req.slice(lo..hi);
-            let (from, part) = (&previous, out.steps_mut(lo..hi));
-            detached(py, || {
-                robot.solve_trajectory_into(goals, dirs, from, &req.options, part)
-            })?;
-            previous = out.angles[(hi - 1) * n..hi * n].to_vec();
-            bar.advance(py, hi - lo)?;
-        }
+        result.fill(py, |mut out| {
+            let mut previous = req.start.clone();
+            for lo in (0..steps).step_by(CHUNK) {
+                let hi = (lo + CHUNK).min(steps);
+                let (goals, dirs) = req.slice(lo..hi);
+                let (from, part) = (&previous, out.steps_mut(lo..hi));
+                detached(py, || {
+                    robot.solve_trajectory_into(goals, dirs, from, &req.options, part)
+                })?;
+                previous = out.angles[(hi - 1) * n..hi * n].to_vec();
+                bar.advance(py, hi - lo)?;
+            }
+            PyResult::Ok(())
+        })?;
         bar.close()?;
-        Ok(PyTrajectory::new(py, out, &req.lead, n))
+        Ok(result)
     }
 
     /// Solve independent problems in parallel (GIL released, results identical whatever the
@@ -446,7 +477,7 @@ impl PyRobot {
         let (robot, n) = (&self.inner, self.inner.len());
         let steps = if req.lead.len() == 2 { req.lead[1] } else { 1 };
         let problems = req.goals.len() / steps.max(1);
-        let mut out = Trajectory::zeros(req.goals.len(), n);
+        let result = PyTrajectory::zeros(py, &req.lead, n);
         let (unit, total) = if steps > 1 {
             ("step", req.goals.len())
         } else {
@@ -460,30 +491,35 @@ impl PyRobot {
         let per_part = (CHUNK / steps.max(1)).max(threads).min(problems).max(1);
         let range = (CHUNK / per_part).clamp(1, steps.max(1));
         let dirs = req.directions.as_deref();
-        for lo in (0..problems).step_by(per_part) {
-            let hi = (lo + per_part).min(problems);
-            for s0 in (0..steps).step_by(range) {
-                let s1 = (s0 + range).min(steps);
-                let part = BatchPart {
-                    trajectories: lo..hi,
-                    steps: s0..s1,
-                };
-                detached(py, || {
-                    robot.solve_trajectories_part_into(
-                        &req.goals,
-                        steps,
-                        part,
-                        dirs,
-                        &req.start,
-                        &req.options,
-                        out.as_out(),
-                    )
-                })?;
-                bar.advance(py, (hi - lo) * (s1 - s0))?;
+        let all = 0..req.goals.len();
+        result.fill(py, |mut out| {
+            for lo in (0..problems).step_by(per_part) {
+                let hi = (lo + per_part).min(problems);
+                for s0 in (0..steps).step_by(range) {
+                    let s1 = (s0 + range).min(steps);
+                    let part = BatchPart {
+                        trajectories: lo..hi,
+                        steps: s0..s1,
+                    };
+                    let whole = out.steps_mut(all.clone());
+                    detached(py, || {
+                        robot.solve_trajectories_part_into(
+                            &req.goals,
+                            steps,
+                            part,
+                            dirs,
+                            &req.start,
+                            &req.options,
+                            whole,
+                        )
+                    })?;
+                    bar.advance(py, (hi - lo) * (s1 - s0))?;
+                }
             }
-        }
+            PyResult::Ok(())
+        })?;
         bar.close()?;
-        Ok(PyTrajectory::new(py, out, &req.lead, n))
+        Ok(result)
     }
 }
 

@@ -82,6 +82,56 @@ pub struct TrajectoryOut<'a> {
 }
 
 impl<'a> TrajectoryOut<'a> {
+    /// The buffers of the steps in `range` only, reborrowed (rows `range.start * n ..
+    /// range.end * n` of `angles` and `corrections`): what [`Trajectory::steps_mut`] gives, for
+    /// buffers the caller owns (a binding's arrays, say).
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, TrajectoryOut, Vec3};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..20).map(|k| Vec3::new(1.0, 0.05 * k as f64, 4.0)).collect();
+    /// let (n, steps) = (robot.len(), goals.len());
+    /// let (mut angles, mut corrections) = (vec![[0.0; 3]; steps * n], vec![[0.0; 3]; steps * n]);
+    /// let (mut error, mut iterations, mut status) = (vec![0.0; steps], vec![0; steps], vec![0; steps]);
+    /// let mut out = TrajectoryOut {
+    ///     angles: &mut angles,
+    ///     corrections: &mut corrections,
+    ///     error: &mut error,
+    ///     iterations: &mut iterations,
+    ///     status: &mut status,
+    /// };
+    /// let opts = SolveOptions::default();
+    /// // In two chunks, the second from the first's last answer.
+    /// robot.solve_trajectory_into(&goals[..8], None, &[[0.0; 3]; 6], &opts, out.steps_mut(0..8)).unwrap();
+    /// let last = out.angles[7 * n..8 * n].to_vec();
+    /// robot.solve_trajectory_into(&goals[8..], None, &last, &opts, out.steps_mut(8..20)).unwrap();
+    /// let whole = robot.solve_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).unwrap();
+    /// assert_eq!(angles, whole.angles);
+    /// ```
+    pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
+        TrajectoryOut {
+            angles: self.angles,
+            corrections: self.corrections,
+            error: self.error,
+            iterations: self.iterations,
+            status: self.status,
+        }
+        .into_steps(range)
+    }
+
+    /// [`TrajectoryOut::steps_mut`], consuming the buffers.
+    fn into_steps(self, range: Range<usize>) -> TrajectoryOut<'a> {
+        let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
+        let rows = range.start * n..range.end * n;
+        TrajectoryOut {
+            error: &mut self.error[range.clone()],
+            iterations: &mut self.iterations[range.clone()],
+            status: &mut self.status[range],
+            angles: &mut self.angles[rows.clone()],
+            corrections: &mut self.corrections[rows],
+        }
+    }
+
     /// Consecutive pieces of `steps` steps each (the last may be shorter).
     fn split(self, steps: usize, n: usize) -> Vec<TrajectoryOut<'a>> {
         self.angles
@@ -213,15 +263,7 @@ impl Trajectory {
     /// assert_eq!(out, robot.solve_trajectory(&goals, None, &start, &opts).unwrap());
     /// ```
     pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
-        let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
-        let rows = range.start * n..range.end * n;
-        TrajectoryOut {
-            error: &mut self.error[range.clone()],
-            iterations: &mut self.iterations[range.clone()],
-            status: &mut self.status[range],
-            angles: &mut self.angles[rows.clone()],
-            corrections: &mut self.corrections[rows],
-        }
+        self.as_out().into_steps(range)
     }
 }
 
