@@ -16,7 +16,7 @@ use crate::convert::{
     bool_arg, check_finite, check_shape, count_arg, f64_array, float_arg, opt_count_arg,
     opt_float_arg, rows3, str_arg, values,
 };
-use crate::errors::{detached, guard};
+use crate::errors::{detached, guard, to_py};
 use crate::robot::{PyRobot, array};
 
 /// Steps (of trajectories) or problems (of a batch) between two checks for Ctrl-C and progress
@@ -427,7 +427,7 @@ impl PyRobot {
             for lo in (0..steps).step_by(CHUNK) {
                 let hi = (lo + CHUNK).min(steps);
                 let (goals, dirs) = req.slice(lo..hi);
-                let (from, part) = (&previous, out.steps_mut(lo..hi));
+                let (from, part) = (&previous, out.steps_mut(lo..hi).map_err(to_py)?);
                 detached(py, || {
                     robot.solve_trajectory_into(goals, dirs, from, &req.options, part)
                 })?;
@@ -491,7 +491,6 @@ impl PyRobot {
         let per_part = (CHUNK / steps.max(1)).max(threads).min(problems).max(1);
         let range = (CHUNK / per_part).clamp(1, steps.max(1));
         let dirs = req.directions.as_deref();
-        let all = 0..req.goals.len();
         result.fill(py, |mut out| {
             for lo in (0..problems).step_by(per_part) {
                 let hi = (lo + per_part).min(problems);
@@ -501,7 +500,7 @@ impl PyRobot {
                         trajectories: lo..hi,
                         steps: s0..s1,
                     };
-                    let whole = out.steps_mut(all.clone());
+                    let whole = out.reborrow();
                     detached(py, || {
                         robot.solve_trajectories_part_into(
                             &req.goals,

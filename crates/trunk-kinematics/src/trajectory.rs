@@ -82,9 +82,25 @@ pub struct TrajectoryOut<'a> {
 }
 
 impl<'a> TrajectoryOut<'a> {
+    /// All the buffers, reborrowed (to hand them to a solver and keep them).
+    pub fn reborrow(&mut self) -> TrajectoryOut<'_> {
+        TrajectoryOut {
+            angles: self.angles,
+            corrections: self.corrections,
+            error: self.error,
+            iterations: self.iterations,
+            status: self.status,
+        }
+    }
+
     /// The buffers of the steps in `range` only, reborrowed (rows `range.start * n ..
     /// range.end * n` of `angles` and `corrections`): what [`Trajectory::steps_mut`] gives, for
-    /// buffers the caller owns (a binding's arrays, say).
+    /// buffers the caller owns (a binding's arrays, say). The number of links `n` is that of
+    /// the buffers, `angles.len() / error.len()`.
+    ///
+    /// Errors ([`Error::WrongLength`], [`Error::InvalidArgument`]) if the buffers do not hold
+    /// `n` rows of `angles` and `corrections` for every step, or `range` does not lie within
+    /// the steps.
     ///
     /// ```
     /// use trunk_kinematics::{Robot, SolveOptions, TrajectoryOut, Vec3};
@@ -102,24 +118,30 @@ impl<'a> TrajectoryOut<'a> {
     /// };
     /// let opts = SolveOptions::default();
     /// // In two chunks, the second from the first's last answer.
-    /// robot.solve_trajectory_into(&goals[..8], None, &[[0.0; 3]; 6], &opts, out.steps_mut(0..8)).unwrap();
+    /// let first = out.steps_mut(0..8).unwrap();
+    /// robot.solve_trajectory_into(&goals[..8], None, &[[0.0; 3]; 6], &opts, first).unwrap();
     /// let last = out.angles[7 * n..8 * n].to_vec();
-    /// robot.solve_trajectory_into(&goals[8..], None, &last, &opts, out.steps_mut(8..20)).unwrap();
+    /// let second = out.steps_mut(8..20).unwrap();
+    /// robot.solve_trajectory_into(&goals[8..], None, &last, &opts, second).unwrap();
+    /// assert!(out.steps_mut(8..21).is_err());
     /// let whole = robot.solve_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).unwrap();
     /// assert_eq!(angles, whole.angles);
     /// ```
-    pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
-        TrajectoryOut {
-            angles: self.angles,
-            corrections: self.corrections,
-            error: self.error,
-            iterations: self.iterations,
-            status: self.status,
+    pub fn steps_mut(&mut self, range: Range<usize>) -> Result<TrajectoryOut<'_>> {
+        let steps = self.error.len();
+        let n = self.angles.len().checked_div(steps).unwrap_or(0);
+        self.check(steps, n)?;
+        if range.start > range.end || range.end > steps {
+            return Err(Error::InvalidArgument {
+                name: "range",
+                what: format!("steps {range:?} do not lie within the {steps} steps"),
+            });
         }
-        .into_steps(range)
+        Ok(self.reborrow().into_steps(range))
     }
 
-    /// [`TrajectoryOut::steps_mut`], consuming the buffers.
+    /// The steps in `range` of buffers of [`Trajectory::zeros`]' sizes (panics outside them,
+    /// as slice indexing).
     fn into_steps(self, range: Range<usize>) -> TrajectoryOut<'a> {
         let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
         let rows = range.start * n..range.end * n;
@@ -1174,6 +1196,41 @@ mod tests {
     #[should_panic]
     fn steps_mut_out_of_range_panics() {
         Trajectory::zeros(3, 2).steps_mut(2..4);
+    }
+
+    #[test]
+    fn out_steps_mut_rejects_bad_buffers_and_ranges() {
+        let mut t = Trajectory::zeros(4, 3);
+        let mut out = t.as_out();
+        let part = out.steps_mut(1..3).unwrap();
+        assert_eq!((part.angles.len(), part.error.len()), (6, 2));
+        assert_eq!(out.steps_mut(4..4).unwrap().angles.len(), 0);
+        #[allow(clippy::reversed_empty_ranges)] // a reversed range is one of the bad inputs
+        let bad_ranges = [2..5, 5..5, 3..2];
+        for range in bad_ranges {
+            let err = out.steps_mut(range.clone()).unwrap_err();
+            assert!(
+                matches!(err, Error::InvalidArgument { name: "range", .. }),
+                "{range:?}: {err}"
+            );
+        }
+        // Buffers that do not hold n rows for every step: the first such buffer named.
+        let (mut angles, mut corrections) = (vec![[0.0; 3]; 13], vec![[0.0; 3]; 12]);
+        let (mut error, mut iterations, mut status) = (vec![0.0; 4], vec![0; 4], vec![0; 4]);
+        for (rows, statuses, name) in [(13, 4, "angles"), (12, 3, "status")] {
+            let mut bad = TrajectoryOut {
+                angles: &mut angles[..rows],
+                corrections: &mut corrections,
+                error: &mut error,
+                iterations: &mut iterations,
+                status: &mut status[..statuses],
+            };
+            let err = bad.steps_mut(0..1).unwrap_err();
+            assert!(
+                matches!(err, Error::WrongLength { name: got, .. } if got == name),
+                "{name}: {err}"
+            );
+        }
     }
 
     #[test]
