@@ -670,14 +670,15 @@ impl Deferred {
     }
 
     /// Fill in the angles of links `first .. first + count` of a step's `corrections` and
-    /// `angles` (their slots 0 .. count); `previous` are the activation angles before the step.
+    /// `angles` (their slots 0 .. count); `previous` are the block's activation angles before
+    /// the step, as lanes ([`previous_lanes`]).
     #[inline(always)]
     fn finish<const FMA: bool>(
         &self,
         robot: &Robot,
         first: usize,
         count: usize,
-        previous: &[[f64; 3]],
+        previous: &[[f64; BLOCK]; 3],
         corrections: &mut [Correction],
         angles: &mut [[f64; 3]],
     ) {
@@ -689,15 +690,13 @@ impl Deferred {
         // The x-y-z decompositions all at once (lanes of padding or of known angles are
         // computed and dropped).
         let lanes = if robot.order().is_xyz() {
-            let (mut d, mut r) = ([[0.0; BLOCK]; 3], [[0.0; BLOCK]; 3]);
+            let mut d = [[0.0; BLOCK]; 3];
             for slot in 0..count {
                 let a = &atan[5 * slot..5 * slot + 3];
                 let locked = self.pending[slot].flatten();
                 (d[0][slot], d[1][slot], d[2][slot]) = (locked.unwrap_or(a[0]), a[1], a[2]);
-                let p = &previous[first + slot];
-                (r[0][slot], r[1][slot], r[2][slot]) = (p[0], p[1], p[2]);
             }
-            ActivationOrder::near_from_xyz(&d, &r)
+            ActivationOrder::near_from_xyz(&d, previous)
         } else {
             None
         };
@@ -709,9 +708,10 @@ impl Deferred {
             if let Some(locked) = self.pending[slot] {
                 angles[i] = match &lanes {
                     Some(t) => [t[0][slot], t[1][slot], t[2][slot]],
-                    None => robot
-                        .order()
-                        .near_from(locked, [a[0], a[1], a[2]], &previous[i]),
+                    None => {
+                        let p = [previous[0][slot], previous[1][slot], previous[2][slot]];
+                        robot.order().near_from(locked, [a[0], a[1], a[2]], &p)
+                    }
                 };
             }
         }
@@ -973,6 +973,19 @@ fn block_sines<'a>(
         let block = 3 * first..3 * (first + BLOCK);
         (&s[block.clone()], &c[block])
     })
+}
+
+/// The activation angles of a block of links (at most [`BLOCK`]) as lanes: `[k][slot]` is
+/// angle `k` of link `slot` (the padding lanes zero).
+#[inline(always)]
+fn previous_lanes(angles: &[[f64; 3]]) -> [[f64; BLOCK]; 3] {
+    let mut lanes = [[0.0; BLOCK]; 3];
+    for (slot, t) in angles.iter().enumerate() {
+        for k in 0..3 {
+            lanes[k][slot] = t[k];
+        }
+    }
+    lanes
 }
 
 /// [`Robot::chain_nearest`]'s bound, for a block of links lane by lane: for the new rotation
@@ -1321,12 +1334,14 @@ impl Robot {
             ..
         } = scratch;
         let mut scales = [1.0; BLOCK];
+        let mut previous = [[0.0; BLOCK]; 3];
         for i in 0..n {
             let slot = i % BLOCK;
             if slot == 0 {
                 let m = BLOCK.min(n - i);
                 old.fill::<FMA>(self, &angles[i..i + m], block_sines(sines, i));
                 self.target_scales(i, &projections[i..i + m], &mut scales)?;
+                previous = previous_lanes(&angles[i..i + m]);
             }
             let r = &old.rotations[slot];
             let target = Vec3::from(projections[i]);
@@ -1361,7 +1376,8 @@ impl Robot {
             locals[i] = local;
             parent = self.child_frame::<FMA>(i, &parent, &local);
             if slot == BLOCK - 1 || i == n - 1 {
-                deferred.finish::<FMA>(self, i - slot, slot + 1, angles, corrections, new_angles);
+                let (first, count) = (i - slot, slot + 1);
+                deferred.finish::<FMA>(self, first, count, &previous, corrections, new_angles);
             }
         }
         Ok(())
@@ -1414,13 +1430,7 @@ impl Robot {
             let m = BLOCK.min(n - first);
             old.fill::<FMA>(self, &angles[first..first + m], block_sines(sines, first));
             self.target_scales(first, &projections[first..first + m], &mut scales)?;
-            // The previous angles, as lanes (the padding lanes hold any finite values).
-            let mut previous = [[0.0; BLOCK]; 3];
-            for (slot, t) in angles[first..first + m].iter().enumerate() {
-                for k in 0..3 {
-                    previous[k][slot] = t[k];
-                }
-            }
+            let previous = previous_lanes(&angles[first..first + m]);
             let mut from = 0;
             while from < m {
                 // Pass 1.
@@ -1508,7 +1518,7 @@ impl Robot {
                     None => break,
                 }
             }
-            deferred.finish::<FMA>(self, first, m, angles, corrections, new_angles);
+            deferred.finish::<FMA>(self, first, m, &previous, corrections, new_angles);
         }
         Ok(())
     }
