@@ -501,24 +501,25 @@ impl Candidates {
     /// of equal maxima, as `Iterator::max_by`).
     #[inline(always)]
     fn smallest(&self) -> usize {
-        let preferred = self.preferred();
-        let mut k = preferred.start;
-        for j in preferred {
-            if self.items[j].trace() >= self.items[k].trace() {
-                k = j;
-            }
-        }
-        k
+        self.largest_trace(true)
     }
 
     /// [`Robot::nearest`]'s first candidate: the preferred one with the largest trace (the
     /// first of equal maxima; with one preferred candidate, [`Candidates::smallest`]).
     #[inline(always)]
     fn nearest_first(&self) -> usize {
+        self.largest_trace(false)
+    }
+
+    /// The preferred candidate with the largest trace, of equal maxima the last if
+    /// `last_of_ties`, else the first.
+    #[inline(always)]
+    fn largest_trace(&self, last_of_ties: bool) -> usize {
         let preferred = self.preferred();
         let mut k = preferred.start;
         for j in preferred {
-            if self.items[j].trace() > self.items[k].trace() {
+            let (t, best) = (self.items[j].trace(), self.items[k].trace());
+            if t > best || (last_of_ties && t == best) {
                 k = j;
             }
         }
