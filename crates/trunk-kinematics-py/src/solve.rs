@@ -4,6 +4,8 @@
 //! GIL released, in chunks between which Ctrl-C is honoured and an optional progress bar
 //! (tqdm) advances.
 
+use std::ops::ControlFlow;
+
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyImportError, PyValueError};
 use pyo3::prelude::*;
@@ -16,7 +18,7 @@ use crate::convert::{
     bool_arg, check_finite, check_shape, count_arg, f64_array, float_arg, opt_count_arg,
     opt_float_arg, rows3, str_arg, values,
 };
-use crate::errors::{detached, guard, to_py};
+use crate::errors::{detached, guard};
 use crate::robot::{PyRobot, array};
 
 /// Steps (of trajectories) or problems (of a batch) between two checks for Ctrl-C and progress
@@ -99,11 +101,12 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
     Ok((pts, shape[..shape.len() - 1].to_vec()))
 }
 
-/// An optional tqdm progress bar, advanced once per chunk.
-struct Progress<'py>(Option<Bound<'py, PyAny>>);
+/// An optional tqdm progress bar, advanced once per chunk (from the thread that detached, with
+/// the GIL taken back: `Py`, not `Bound`).
+struct Progress(Option<Py<PyAny>>);
 
-impl<'py> Progress<'py> {
-    fn new(py: Python<'py>, enabled: bool, total: usize, unit: &str) -> PyResult<Self> {
+impl Progress {
+    fn new(py: Python<'_>, enabled: bool, total: usize, unit: &str) -> PyResult<Self> {
         if !enabled {
             return Ok(Progress(None));
         }
@@ -117,22 +120,22 @@ impl<'py> Progress<'py> {
         kwargs.set_item("unit", unit)?;
         kwargs.set_item("unit_scale", true)?;
         Ok(Progress(Some(
-            tqdm.getattr("tqdm")?.call((), Some(&kwargs))?,
+            tqdm.getattr("tqdm")?.call((), Some(&kwargs))?.unbind(),
         )))
     }
 
     /// After a chunk of `done` units: honour Ctrl-C, then advance the bar.
-    fn advance(&self, py: Python<'py>, done: usize) -> PyResult<()> {
+    fn advance(&self, py: Python<'_>, done: usize) -> PyResult<()> {
         py.check_signals()?;
         if let Some(bar) = &self.0 {
-            bar.call_method1("update", (done,))?;
+            bar.call_method1(py, "update", (done,))?;
         }
         Ok(())
     }
 
-    fn close(self) -> PyResult<()> {
+    fn close(self, py: Python<'_>) -> PyResult<()> {
         if let Some(bar) = self.0 {
-            bar.call_method0("close")?;
+            bar.call_method0(py, "close")?;
         }
         Ok(())
     }
@@ -200,12 +203,6 @@ impl Request {
             options,
             progress,
         })
-    }
-
-    /// The goals and directions of goals `range`.
-    fn slice(&self, range: std::ops::Range<usize>) -> (&[Vec3], Option<&[Vec3]>) {
-        let directions = self.directions.as_deref().map(|d| &d[range.clone()]);
-        (&self.goals[range], directions)
     }
 }
 
@@ -422,21 +419,26 @@ impl PyRobot {
         let steps = req.goals.len();
         let result = PyTrajectory::zeros(py, &req.lead, n);
         let bar = Progress::new(py, req.progress, steps, "step")?;
-        result.fill(py, |mut out| {
-            let mut previous = req.start.clone();
-            for lo in (0..steps).step_by(CHUNK) {
-                let hi = (lo + CHUNK).min(steps);
-                let (goals, dirs) = req.slice(lo..hi);
-                let (from, part) = (&previous, out.steps_mut(lo..hi).map_err(to_py)?);
-                detached(py, || {
-                    robot.solve_trajectory_into(goals, dirs, from, &req.options, part)
-                })?;
-                previous = out.angles[(hi - 1) * n..hi * n].to_vec();
-                bar.advance(py, hi - lo)?;
-            }
-            PyResult::Ok(())
+        result.fill(py, |out| {
+            // The core solves a piece of steps at a time and calls back in between, on this
+            // thread: the GIL taken back there for Ctrl-C and the bar.
+            let mut stopped = None;
+            let between = |piece: std::ops::Range<usize>| {
+                Python::attach(|py| match bar.advance(py, piece.len()) {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        stopped = Some(e);
+                        ControlFlow::Break(())
+                    }
+                })
+            };
+            let (goals, dirs) = (&req.goals, req.directions.as_deref());
+            detached(py, || {
+                robot.solve_trajectory_with(goals, dirs, &req.start, &req.options, out, between)
+            })?;
+            stopped.map_or(Ok(()), Err)
         })?;
-        bar.close()?;
+        bar.close(py)?;
         Ok(result)
     }
 
@@ -517,7 +519,7 @@ impl PyRobot {
             }
             PyResult::Ok(())
         })?;
-        bar.close()?;
+        bar.close(py)?;
         Ok(result)
     }
 }

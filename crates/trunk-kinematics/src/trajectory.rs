@@ -27,7 +27,7 @@
 //! angles can therefore change by much more than the goal; the link *directions* stay
 //! continuous. Bend limits well below 90 degrees keep the chain away from the singularity.
 
-use std::ops::Range;
+use std::ops::{ControlFlow, Range};
 
 use crate::error::{Error, Result};
 use crate::robot::{Robot, Vec3};
@@ -36,6 +36,11 @@ use crate::solve::{Method, Settings, SolveOptions, SolveWorkspace, Status, unit_
 /// Work handed to one parallel task, in steps times links (256 six-link steps, a few hundred
 /// microseconds; trajectories are never split between tasks). Results do not depend on it.
 const GROUP_LINK_STEPS: usize = 256 * 6;
+
+/// Work of one piece of a trajectory in [`Robot::solve_trajectory_with`], in steps times links
+/// (5462 six-link steps, a few milliseconds; 1.5 MB of outputs): the steps between two calls
+/// of its callback, and what another thread prepares ahead. Results do not depend on it.
+const PIECE_LINK_STEPS: usize = 32 * 1024;
 
 /// The angles step `k` of a trajectory starts from: `start` for step 0, else the answer of
 /// step `k - 1`, in `done`, the trajectory's angles of its steps before `k` (`n` rows a step).
@@ -50,6 +55,21 @@ fn start_of_step<'a>(
         0 => start,
         _ => &done[(k - 1) * n..k * n],
     }
+}
+
+/// `solve()` on this thread while, with the `rayon` feature, a task on rayon's pool runs
+/// `prepare` (only from outside the pool, with two or more threads in it: from inside, the
+/// task would likely wait for `solve` on this thread's own queue).
+fn alongside<R>(solve: impl FnOnce() -> R, prepare: impl FnOnce() + Send) -> R {
+    #[cfg(feature = "rayon")]
+    if rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1 {
+        return rayon::in_place_scope(|s| {
+            s.spawn(|_| prepare());
+            solve()
+        });
+    }
+    drop(prepare);
+    solve()
 }
 
 /// Small integer code of a [`Status`] in batch outputs: the index in [`STATUS_NAMES`].
@@ -172,6 +192,24 @@ impl<'a> TrajectoryOut<'a> {
                 },
             )
             .collect()
+    }
+
+    /// Write once to every page of the buffers, the value it holds (nothing changes): fresh
+    /// memory (a new numpy array, [`Trajectory::zeros`]) is mapped and zeroed by the kernel on
+    /// its first write, which then need not wait for it.
+    fn touch_pages(self) {
+        fn touch<T: Copy>(v: &mut [T]) {
+            let stride = (4096 / size_of::<T>()).max(1);
+            for x in v.iter_mut().step_by(stride) {
+                // (`black_box`: a store of the value just loaded would be optimised out.)
+                *x = std::hint::black_box(*x);
+            }
+        }
+        touch(self.angles);
+        touch(self.corrections);
+        touch(self.error);
+        touch(self.iterations);
+        touch(self.status);
     }
 
     /// The first `steps` steps and the rest.
@@ -426,12 +464,98 @@ impl Robot {
         options: &SolveOptions,
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
-        out.check(goals.len(), self.len())?;
+        self.solve_trajectory_with(goals, directions, start, options, out, |_| {
+            ControlFlow::Continue(())
+        })
+        .map(|_| ())
+    }
+
+    /// [`solve_trajectory_into`](Robot::solve_trajectory_into) a piece of steps at a time (a
+    /// few milliseconds each), calling `between` with the range of steps of each piece once it
+    /// is solved: to report progress, or to stop (return [`ControlFlow::Break`]). Returns the
+    /// number of steps solved: all of them, or those up to the piece after which `between`
+    /// stopped (the later steps of `out` are left as they were). The results are those of
+    /// [`solve_trajectory_into`](Robot::solve_trajectory_into) bit for bit (which is this
+    /// function with a `between` that never stops). Every input is validated before anything
+    /// is computed.
+    ///
+    /// The steps run on the calling thread (and so does `between`). With the `rayon`
+    /// feature, a pool of two or more threads and a call from outside the pool, a task on the
+    /// pool meanwhile writes once to every memory page of the next piece's outputs: fresh
+    /// buffers (a new numpy array, [`Trajectory::zeros`]) are mapped and zeroed by the kernel
+    /// on their first write, about 5 % of the time of a six-link step, and the steps need not
+    /// wait for it.
+    ///
+    /// ```
+    /// use std::ops::ControlFlow;
+    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, helix};
+    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let goals = helix(robot.total_length(), 20_000).unwrap();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
+    /// let mut pieces = Vec::new();
+    /// let solved = robot
+    ///     .solve_trajectory_with(&goals, None, &start, &opts, out.as_out(), |steps| {
+    ///         pieces.push(steps.clone());
+    ///         if steps.end < 10_000 { ControlFlow::Continue(()) } else { ControlFlow::Break(()) }
+    ///     })
+    ///     .unwrap();
+    /// assert_eq!(pieces.first().map(|p| p.start), Some(0));
+    /// assert_eq!(pieces.last().map(|p| p.end), Some(solved));
+    /// assert!((10_000..20_000).contains(&solved));
+    /// let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+    /// assert_eq!(out.angles[..solved * 6], whole.angles[..solved * 6]);
+    /// assert!(out.error[solved..].iter().all(|&e| e == 0.0)); // not solved
+    /// ```
+    pub fn solve_trajectory_with(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        out: TrajectoryOut<'_>,
+        between: impl FnMut(Range<usize>) -> ControlFlow<()>,
+    ) -> Result<usize> {
+        let piece = PIECE_LINK_STEPS.div_ceil(self.len().max(1));
+        self.solve_trajectory_pieces(goals, directions, start, options, out, piece, between)
+    }
+
+    /// [`solve_trajectory_with`](Robot::solve_trajectory_with) in pieces of `piece` steps.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_trajectory_pieces(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        mut out: TrajectoryOut<'_>,
+        piece: usize,
+        mut between: impl FnMut(Range<usize>) -> ControlFlow<()>,
+    ) -> Result<usize> {
+        let (n, steps) = (self.len(), goals.len());
+        out.check(steps, n)?;
         let Some(settings) = self.validate_goals(0, goals, directions, start, options)? else {
-            return Ok(());
+            return Ok(0);
         };
+        let piece = piece.max(1);
         let mut ws = SolveWorkspace::new(self);
-        self.run_trajectory(goals, directions, start, &settings, &mut ws, out)
+        let mut from = start.to_vec();
+        let mut lo = 0;
+        while lo < steps {
+            let hi = lo.saturating_add(piece).min(steps);
+            let ahead = hi.saturating_add(piece).min(steps);
+            let (part, next) = out.reborrow().into_steps(lo..ahead).split_at(hi - lo, n);
+            let (goals, dirs) = (&goals[lo..hi], directions.map(|d| &d[lo..hi]));
+            let solve =
+                || self.run_trajectory(goals, dirs, &from, lo > 0, &settings, &mut ws, part);
+            alongside(solve, || next.touch_pages())?;
+            from.copy_from_slice(&out.angles[(hi - 1) * n..hi * n]);
+            let done = std::mem::replace(&mut lo, hi)..hi;
+            if between(done).is_break() {
+                break;
+            }
+        }
+        Ok(lo)
     }
 
     /// The steps of one trajectory, without validation: the caller has checked the inputs
@@ -441,26 +565,31 @@ impl Robot {
     /// bit for bit, on the buffers of `ws`: a step allocates nothing, and the geometric
     /// method starts from the link ends the previous step's measurement computed instead of
     /// walking the same angles again.
+    ///
+    /// `continued`: these steps continue those that `ws` last solved, whose last answer is
+    /// `start` (a later piece of one trajectory, with the same results as in one run).
+    #[allow(clippy::too_many_arguments)]
     fn run_trajectory(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
+        continued: bool,
         settings: &Settings<'_>,
         ws: &mut SolveWorkspace,
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
         let n = self.len();
         // Whether `ws.measure` holds the link ends of the next step's start angles.
-        let mut start_measured = false;
+        let mut start_measured = continued && settings.method == Method::Geometric;
         for (k, goal) in goals.iter().enumerate() {
             let (done, rest) = out.angles.split_at_mut(k * n);
             let previous = start_of_step(k, start, done, n);
-            // As `solve` would (the start of step 0 is checked with the goals; a later start
-            // is the previous step's answer). A geometric step's answer is always finite
+            // As `solve` would (the start of a trajectory is checked with the goals; a later
+            // start is the previous step's answer). A geometric step's answer is always finite
             // (`atan2`s shifted by whole turns toward finite angles), so only the baselines'
             // is checked.
-            if k > 0 && settings.method != Method::Geometric {
+            if (k > 0 || continued) && settings.method != Method::Geometric {
                 self.check_rows("start", previous)?;
             }
             debug_assert!(previous.as_flattened().iter().all(|t| t.is_finite()));
@@ -667,7 +796,8 @@ impl Robot {
                 let (before, rest) = whole.split_at(range.start, n);
                 let (within, _) = rest.split_at(range.len(), n);
                 let from = start_of_step(range.start, start, before.angles, n);
-                self.run_trajectory(&goals[rows(t)], dirs(t), from, &settings, &mut ws, within)?;
+                let goals = &goals[rows(t)];
+                self.run_trajectory(goals, dirs(t), from, false, &settings, &mut ws, within)?;
             }
             Ok(())
         };
@@ -820,6 +950,41 @@ mod tests {
         out
     }
 
+    /// The trajectory solved in pieces of `piece` steps (each piece's next one touched
+    /// alongside it, as in every long trajectory).
+    fn in_pieces(
+        robot: &Robot,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        piece: usize,
+    ) -> Trajectory {
+        let mut out = Trajectory::zeros(goals.len(), robot.len());
+        let mut pieces = Vec::new();
+        let solved = robot
+            .solve_trajectory_pieces(
+                goals,
+                directions,
+                start,
+                options,
+                out.as_out(),
+                piece,
+                |r| {
+                    pieces.push(r);
+                    ControlFlow::Continue(())
+                },
+            )
+            .unwrap();
+        assert_eq!(solved, goals.len());
+        let want: Vec<Range<usize>> = (0..goals.len())
+            .step_by(piece)
+            .map(|lo| lo..(lo + piece).min(goals.len()))
+            .collect();
+        assert_eq!(pieces, want);
+        out
+    }
+
     /// Bit for bit (NaN corrections of the baselines included).
     fn assert_bits_eq(a: &Trajectory, b: &Trajectory, what: &str) {
         let bits = |t: &Trajectory| -> Vec<u64> {
@@ -903,6 +1068,10 @@ mod tests {
             let want = step_by_step(robot, &goals, None, &start, &opts);
             assert_bits_eq(&whole, &want, name);
             seen.extend(whole.status.iter().copied());
+            for piece in [1, 3, 7] {
+                let got = in_pieces(robot, &goals, None, &start, &opts, piece);
+                assert_bits_eq(&got, &want, &format!("{name}, pieces of {piece}"));
+            }
             let dirs: Vec<Vec3> = (0..goals.len())
                 .map(|k| Vec3::new(0.1 * k as f64, -0.2, 1e-3 + k as f64))
                 .collect();
@@ -911,6 +1080,8 @@ mod tests {
                 .unwrap();
             let want = step_by_step(robot, &goals, Some(&dirs), &start, &opts);
             assert_bits_eq(&whole, &want, &format!("{name}, directions"));
+            let got = in_pieces(robot, &goals, Some(&dirs), &start, &opts, 6);
+            assert_bits_eq(&got, &want, &format!("{name}, directions, pieces"));
             // Independent trajectories and problems share a workspace per group.
             let trajs = robot
                 .solve_trajectories(&goals, 10, None, &start, &opts)
@@ -1260,6 +1431,64 @@ mod tests {
                 .unwrap();
         }
         assert_eq!(out, whole);
+    }
+
+    /// Stopping after a piece leaves the later steps as they were, though their pages were
+    /// touched; the pieces and the count are reported; nothing runs without goals, and
+    /// nothing runs at all for a bad input.
+    #[test]
+    fn a_trajectory_stops_between_pieces() {
+        let robot = Robot::paper_six_link(1.0).unwrap();
+        let (start, opts) = ([[0.1; 3]; 6], SolveOptions::default());
+        let goals = helix(6.0, 3000).unwrap();
+        let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+        let mut out = Trajectory::zeros(3000, 6);
+        out.angles.fill([7.0, -0.0, f64::NAN]);
+        out.corrections.fill([1e300; 3]);
+        out.error.fill(-1.5);
+        out.iterations.fill(u32::MAX);
+        out.status.fill(9);
+        let before = out.clone();
+        let mut calls = Vec::new();
+        let solved = robot
+            .solve_trajectory_pieces(&goals, None, &start, &opts, out.as_out(), 1000, |r| {
+                calls.push(r.clone());
+                if r.end >= 2000 {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            })
+            .unwrap();
+        assert_eq!((solved, calls), (2000, vec![0..1000, 1000..2000]));
+        assert_eq!(out.angles[..2000 * 6], whole.angles[..2000 * 6]);
+        assert_eq!(out.error[..2000], whole.error[..2000]);
+        let bits = |t: &Trajectory| -> Vec<u64> {
+            let rows = t.angles[2000 * 6..]
+                .iter()
+                .chain(&t.corrections[2000 * 6..]);
+            rows.flatten()
+                .chain(&t.error[2000..])
+                .map(|v| v.to_bits())
+                .collect()
+        };
+        assert_eq!(bits(&out), bits(&before));
+        assert_eq!(out.iterations[2000..], before.iterations[2000..]);
+        assert_eq!(out.status[2000..], before.status[2000..]);
+
+        let mut never = |_: Range<usize>| -> ControlFlow<()> { panic!("nothing to solve") };
+        let mut empty = Trajectory::zeros(0, 6);
+        let solved =
+            robot.solve_trajectory_with(&[], None, &start, &opts, empty.as_out(), &mut never);
+        assert_eq!(solved.unwrap(), 0);
+        let mut bad = goals.clone();
+        bad[2500].y = f64::NAN;
+        let mut out = Trajectory::zeros(3000, 6);
+        let err = robot
+            .solve_trajectory_with(&bad, None, &start, &opts, out.as_out(), &mut never)
+            .unwrap_err();
+        assert!(err.to_string().contains("row 2500"), "{err}");
+        assert!(out.error.iter().all(|&e| e == 0.0));
     }
 
     #[test]
