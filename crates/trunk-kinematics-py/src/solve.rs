@@ -21,8 +21,8 @@ use crate::convert::{
 use crate::errors::{detached, guard};
 use crate::robot::{PyRobot, array};
 
-/// Steps (of trajectories) or problems (of a batch) between two checks for Ctrl-C and progress
-/// updates.
+/// Problems, or steps of trajectories, of a batch between two checks for Ctrl-C and progress
+/// updates (a single trajectory's pieces are the core's, `Robot::solve_trajectory_with`).
 const CHUNK: usize = 8192;
 
 fn parse_method(method: Option<&Bound<'_, PyAny>>) -> PyResult<Method> {
