@@ -1489,6 +1489,23 @@ mod tests {
             .unwrap_err();
         assert!(err.to_string().contains("row 2500"), "{err}");
         assert!(out.error.iter().all(|&e| e == 0.0));
+        // Buffers for another number of steps, a start of another robot, a NaN start.
+        let mut short = Trajectory::zeros(2999, 6);
+        let err = robot
+            .solve_trajectory_with(&goals, None, &start, &opts, short.as_out(), &mut never)
+            .unwrap_err();
+        assert!(
+            matches!(err, Error::WrongLength { name: "angles", .. }),
+            "{err}"
+        );
+        let nan_start = [[0.1, f64::NAN, 0.0]; 6];
+        for bad in [&start[..5], &nan_start[..]] {
+            let err = robot
+                .solve_trajectory_with(&goals, None, bad, &opts, out.as_out(), &mut never)
+                .unwrap_err();
+            assert!(err.to_string().contains("start"), "{err}");
+        }
+        assert!(out.error.iter().all(|&e| e == 0.0));
     }
 
     #[test]
