@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Run a benchmark command between two quiet probes of a shared host.
+#
+#   benches/quiet.sh [-t NS] [-n TRIES] -- COMMAND [ARGS...]
+#
+# Waits until the probe (`cargo run -p trunk-kinematics-benches --bin probe`, the six-link
+# `end_effector` in ns) reads below NS (default 58), runs COMMAND, and probes again. If the
+# probe after is not quiet too, the run crossed into a slow phase: it is run again, up to
+# TRIES times (default 4). Each run's output goes to standard output, the probes to standard
+# error. The README's tables were measured so, e.g.:
+#
+#   benches/quiet.sh -- cargo bench -p trunk-kinematics-benches --bench fk -- 'fk/.*/6$'
+#   benches/quiet.sh -- python benches/bench_python.py
+set -euo pipefail
+threshold=58
+tries=4
+while getopts "t:n:" opt; do
+  case $opt in
+    t) threshold=$OPTARG ;;
+    n) tries=$OPTARG ;;
+    *) echo "usage: $0 [-t NS] [-n TRIES] -- COMMAND [ARGS...]" >&2; exit 2 ;;
+  esac
+done
+shift $((OPTIND - 1))
+if [ $# -eq 0 ]; then
+  echo "usage: $0 [-t NS] [-n TRIES] -- COMMAND [ARGS...]" >&2
+  exit 2
+fi
+cargo build --release -q -p trunk-kinematics-benches --bin probe
+probe=$(cargo metadata --format-version 1 --no-deps | python3 -c \
+  'import json, sys; print(json.load(sys.stdin)["target_directory"])')/release/probe
+quiet() { python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) < float(sys.argv[2]) else 1)" "$1" "$threshold"; }
+for try in $(seq "$tries"); do
+  before=$("$probe")
+  while ! quiet "$before"; do
+    sleep 4
+    before=$("$probe")
+  done
+  "$@"
+  after=$("$probe")
+  echo "quiet.sh: try $try, probe $before ns before, $after ns after" >&2
+  if quiet "$after"; then
+    exit 0
+  fi
+done
+echo "quiet.sh: no run between quiet probes in $tries tries" >&2
+exit 1
