@@ -78,6 +78,9 @@
 //!   one-off call initialises). The best of 100 batches, interleaved: nearest random
 //!   1386-1530 -> 1528-1543 ns, nearest 0.01 rad 868-924 -> 831-877 ns, smallest 703-812 ->
 //!   703-752 ns.
+//! - 2026-12-14, session 13 (no change to the code), criterion between quiet probes (50-58
+//!   ns): smallest/6 690 ns (into a `Step` 680 ns), nearest/6 1.62 us (1.50 us); /24 2.44
+//!   (2.41) us, 6.31 (6.28) us; /100 9.87 (9.86) us, 26.2 (27.0) us.
 
 use std::hint::black_box;
 

@@ -64,6 +64,13 @@
 //!   as whole values instead of into zeroed arrays (end_effector/6 738 -> 676 instructions,
 //!   but 5 ns slower: the values then went through shuffles instead of memory); the pose's
 //!   vectors sliced inside the clone instead of before it (more instructions).
+//! - 2026-12-14, session 13 (no change to the code: the host's quiet phases are quieter, the
+//!   probe at 50-58 ns instead of session 8's 62-73). Criterion, each run between quiet
+//!   probes: fk_into/6 72.9, 76.0-77.5 (five runs), 80.4 and once 88.6 ns; the table's run:
+//!   fk_into/6 76.0 ns, /24 259 ns, /100 1.05 us; end_effector/6 58.2 ns, /24 211 ns, /100
+//!   806 ns. Callgrind: fk_into/6 1060 instructions. An experiment with the pose's stores
+//!   unchecked (one `unsafe` block instead of four bounds tests a link): 1060 -> 1020
+//!   instructions and no faster (best of 300 batches, interleaved), so dropped.
 
 use std::hint::black_box;
 

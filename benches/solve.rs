@@ -28,6 +28,9 @@
 //!   instructions per solve), /24 17.38 -> 15.89 us, /100 85.80 -> 58.14 us; rm/6 14.67 -> 14.72
 //!   us, /24 43.17 -> 35.57 us, /100 158.5 -> 120.8 us; dls/6 10.30 -> 10.33 us, /24 37.77 ->
 //!   31.18 us, /100 189.0 -> 135.1 us. Earlier the same day, machine idle: geometric/6 2.82 us.
+//! - 2026-12-14, session 13 (no change to the code), criterion between quiet probes (50-58
+//!   ns): geometric/6 2.15 us, /24 5.94 us, /100 35.6 us; rm/6 11.1 us, /24 27.1 us, /100
+//!   99.5 us; dls/6 7.38 us, /24 22.4 us, /100 105 us.
 
 use std::hint::black_box;
 

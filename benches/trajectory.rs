@@ -66,6 +66,11 @@
 //!   (`end_effector`/6 at 55-58 ns before and after): solve_trajectory/6 1.069 M steps/s,
 //!   solve_trajectories/6 1.363 M, solve_batch/6 964 k; /24 247 k, 384 k, 329 k; /100 59.9 k,
 //!   96.1 k, 93.1 k.
+//! - 2026-12-14, session 13 (no change to the code; quieter quiet phases, the probe at
+//!   50-58 ns). Criterion, each run between quiet probes: solve_trajectory/6 1.091-1.146 M
+//!   steps/s in five runs, 1.015 M in the table's run, 0.945 and 0.957 M in two at the end
+//!   of a quiet minute. The table's runs: solve_trajectory/6 1.015 M, solve_trajectories/6
+//!   1.389 M, solve_batch/6 916 k; /24 318 k, 438 k, 387 k; /100 79.4 k, 143 k, 122 k.
 
 use std::hint::black_box;
 
