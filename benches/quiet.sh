@@ -7,7 +7,7 @@
 # `end_effector` in ns) reads below NS (default 58), runs COMMAND, and probes again. If the
 # probe after is not quiet too, the run crossed into a slow phase: it is run again, up to
 # TRIES times (default 4). Each run's output goes to standard output, the probes to standard
-# error. The README's tables were measured so, e.g.:
+# error. COMMAND runs in the repository's root. The README's tables were measured so, e.g.:
 #
 #   benches/quiet.sh -- cargo bench -p trunk-kinematics-benches --bench fk -- 'fk/.*/6$'
 #   benches/quiet.sh -- python benches/bench_python.py
@@ -26,6 +26,7 @@ if [ $# -eq 0 ]; then
   echo "usage: $0 [-t NS] [-n TRIES] -- COMMAND [ARGS...]" >&2
   exit 2
 fi
+cd "$(dirname "$0")/.."
 cargo build --release -q -p trunk-kinematics-benches --bin probe
 probe=$(cargo metadata --format-version 1 --no-deps | python3 -c \
   'import json, sys; print(json.load(sys.stdin)["target_directory"])')/release/probe
