@@ -539,17 +539,16 @@ impl Robot {
         };
         let piece = piece.max(1);
         let mut ws = SolveWorkspace::new(self);
-        let mut from = start.to_vec();
         let mut lo = 0;
         while lo < steps {
             let hi = lo.saturating_add(piece).min(steps);
             let ahead = hi.saturating_add(piece).min(steps);
-            let (part, next) = out.reborrow().into_steps(lo..ahead).split_at(hi - lo, n);
+            let (before, rest) = out.reborrow().split_at(lo, n);
+            let from = start_of_step(lo, start, before.angles, n);
+            let (part, next) = rest.into_steps(0..ahead - lo).split_at(hi - lo, n);
             let (goals, dirs) = (&goals[lo..hi], directions.map(|d| &d[lo..hi]));
-            let solve =
-                || self.run_trajectory(goals, dirs, &from, lo > 0, &settings, &mut ws, part);
+            let solve = || self.run_trajectory(goals, dirs, from, lo > 0, &settings, &mut ws, part);
             alongside(solve, || next.touch_pages())?;
-            from.copy_from_slice(&out.angles[(hi - 1) * n..hi * n]);
             let done = std::mem::replace(&mut lo, hi)..hi;
             if between(done).is_break() {
                 break;
