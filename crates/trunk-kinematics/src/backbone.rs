@@ -205,7 +205,7 @@ pub(crate) struct BackboneBuffers {
     /// [`Policy::Limits`] when any link has angle limits, else [`Policy::Nearest`].
     policy: Policy,
     /// Current points `p_0 .. p_n`.
-    p: Vec<Vec3>,
+    pub(crate) p: Vec<Vec3>,
     /// Best points seen.
     best: Vec<Vec3>,
     /// The desired projections handed to the geometric step.
@@ -585,8 +585,8 @@ impl<const FREE: bool> fastmath::Kernel for Iterate<'_, '_, FREE> {
 }
 
 impl Robot {
-    /// The geometric method of [`Robot::solve`]: backbone points, then one geometric step, then
-    /// the measurement. The result is left in `ws.step` (angles and corrections), the link ends
+    /// The paper's method ([`Method::Paper`](crate::Method::Paper)): FABRIK's backbone points,
+    /// then the paper's geometric step, then the measurement. The result is left in `ws.step` (angles and corrections), the link ends
     /// and projections of its FK in `ws.measure`.
     ///
     /// `start_measured` says that `ws.measure` already holds the link ends and the sines of
@@ -603,9 +603,40 @@ impl Robot {
         ws: &mut SolveWorkspace,
         start_measured: bool,
     ) -> Result<Outcome> {
-        let bb = &mut ws.backbone;
-        let total = bb.total;
+        self.load_start(problem, ws, start_measured)?;
+        let iterations = self.fabrik(problem, &mut ws.backbone);
         let xyz = self.order().is_xyz();
+        // The walk of the start (the previous measurement's, or the cache's) left the sines
+        // and cosines of its angles, the values the step would compute first, bit for bit.
+        let sines = match (xyz, start_measured) {
+            (false, _) => None,
+            (true, true) => Some((ws.measure.sines.as_slice(), ws.measure.cosines.as_slice())),
+            (true, false) => Some((ws.start.sines.as_slice(), ws.start.cosines.as_slice())),
+        };
+        let bb = &ws.backbone;
+        let (step, chain) = (&mut ws.step, &mut ws.chain);
+        self.correct_with(
+            problem.start,
+            &bb.projections,
+            bb.policy,
+            step,
+            chain,
+            sines,
+        )?;
+        Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
+    }
+
+    /// The start's link ends into `ws.backbone.p`: from the previous measurement when
+    /// `start_measured` (its point buffer swapped in, since the measurement rewrites all of
+    /// it), else from the start cache, walked once per new start (with its local rotations,
+    /// which step II of the default method reads).
+    pub(crate) fn load_start(
+        &self,
+        problem: &Problem<'_>,
+        ws: &mut SolveWorkspace,
+        start_measured: bool,
+    ) -> Result<()> {
+        let bb = &mut ws.backbone;
         if start_measured {
             // The measurement below rewrites every one of its points: swap, do not copy.
             std::mem::swap(&mut bb.p, &mut ws.measure.positions);
@@ -615,14 +646,25 @@ impl Robot {
             let cache = &mut ws.start;
             if !cache.holds(problem.start) {
                 let (p, s, c) = (&mut cache.positions, &mut cache.sines, &mut cache.cosines);
+                let locals = &mut cache.locals;
                 self.check_rows("start", problem.start)?;
                 p[0] = Vec3::zeros();
-                self.walk_keeping_sines(problem.start, s, c, |i, _, _, _, q| p[i + 1] = *q);
+                self.walk_keeping_sines(problem.start, s, c, |i, r, _, _, q| {
+                    locals[i] = *r;
+                    p[i + 1] = *q;
+                });
                 cache.angles.copy_from_slice(problem.start);
                 cache.valid = true;
             }
             bb.p.copy_from_slice(&ws.start.positions);
         }
+        Ok(())
+    }
+
+    /// FABRIK from the points in `bb.p` (see the module docs); the projections of the best
+    /// points seen are left in `bb.projections`. Returns the iterations used.
+    pub(crate) fn fabrik(&self, problem: &Problem<'_>, bb: &mut BackboneBuffers) -> usize {
+        let total = bb.total;
         let mut bone = Backbone {
             lengths: &bb.lengths,
             cones: &bb.cones,
@@ -660,23 +702,7 @@ impl Robot {
         for (t, w) in bb.projections.iter_mut().zip(best.windows(2)) {
             *t = (w[1] - w[0]).into();
         }
-        // The walk of the start (the previous measurement's, or the cache's) left the sines
-        // and cosines of its angles, the values the step would compute first, bit for bit.
-        let sines = match (xyz, start_measured) {
-            (false, _) => None,
-            (true, true) => Some((ws.measure.sines.as_slice(), ws.measure.cosines.as_slice())),
-            (true, false) => Some((ws.start.sines.as_slice(), ws.start.cosines.as_slice())),
-        };
-        let (step, chain) = (&mut ws.step, &mut ws.chain);
-        self.correct_with(
-            problem.start,
-            &bb.projections,
-            bb.policy,
-            step,
-            chain,
-            sines,
-        )?;
-        Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
+        iterations
     }
 }
 

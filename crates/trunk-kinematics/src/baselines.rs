@@ -179,7 +179,7 @@ impl Robot {
                     let (end, last) = self.end_and_last(&angles);
                     err = self.residual(problem, &end, &last).1;
                 }
-                Method::DampedLeastSquares | Method::Geometric => {
+                _ => {
                     let mut damped = a;
                     for k in 0..6 {
                         damped[(k, k)] += lambda * lambda;

@@ -68,7 +68,8 @@ impl Sequence {
     }
 }
 
-/// One link's correction: angles about the parent's x and y axes and their sequence.
+/// One link's correction: angles about the parent's x and y axes and their sequence, and the
+/// roll about the link's own line applied after them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Correction {
     /// Correction about x (radians).
@@ -77,7 +78,19 @@ pub struct Correction {
     pub fy: f64,
     /// Axis sequence S.
     pub sequence: Sequence,
+    /// Turn (radians) about the link's kinematic line after `C`: always 0 in the paper's step
+    /// ([`Robot::correct`]), which carries the old roll along; the roll that the default solver
+    /// chose in a solve's table (see [`crate::roll`]).
+    pub roll: f64,
 }
+
+/// The correction of a link that does not move.
+pub(crate) const NO_CORRECTION: Correction = Correction {
+    fx: 0.0,
+    fy: 0.0,
+    sequence: Sequence::XY,
+    roll: 0.0,
+};
 
 impl Correction {
     /// The correction rotation `C`.
@@ -154,6 +167,7 @@ impl Step {
             fx: 0.0,
             fy: 0.0,
             sequence: Sequence::XY,
+            roll: 0.0,
         };
         if self.corrections.len() != n || self.local.len() != n || self.angles.len() != n {
             self.corrections.clear();
@@ -473,6 +487,7 @@ impl Candidate {
             fx: self.fx.angle(),
             fy: self.fy.angle(),
             sequence: self.sequence,
+            roll: 0.0,
         }
     }
 }
@@ -706,6 +721,7 @@ impl Deferred {
             let a = &atan[5 * slot..5 * slot + 5];
             corrections[i].fx = a[3];
             corrections[i].fy = a[4];
+            corrections[i].roll = 0.0;
             if let Some(locked) = self.pending[slot] {
                 angles[i] = match &lanes {
                     Some(t) => [t[0][slot], t[1][slot], t[2][slot]],

@@ -16,6 +16,7 @@
 pub mod backbone;
 pub mod baselines;
 pub mod batch;
+pub mod bending;
 pub mod error;
 mod fastmath;
 pub mod fk;
@@ -24,6 +25,7 @@ pub mod format;
 pub mod geometric;
 pub mod jacobian;
 pub mod robot;
+pub mod roll;
 pub mod rotation;
 pub mod solve;
 pub mod trajectory;

@@ -25,8 +25,12 @@
 //! allocates nothing); it holds no state that changes a result.
 
 use crate::backbone::BackboneBuffers;
+use crate::bending::BendingBuffers;
+use crate::rotation::Mat3;
 use crate::error::{Error, Result};
+use crate::bending::Bending;
 use crate::geometric::{ChainScratch, Correction, Step};
+use crate::roll::Placement;
 use crate::robot::{Robot, Vec3};
 
 /// Default relative tolerance: `tol = DEFAULT_RELATIVE_TOL * total_length`.
@@ -72,10 +76,18 @@ impl Sphere {
 
 /// Which inverse-kinematics method [`Robot::solve`] runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[non_exhaustive]
 pub enum Method {
-    /// The geometric backbone solver (FABRIK-style, [`crate::backbone`]) plus one geometric step.
+    /// The default: the backbone of least bending ([`crate::bending`]; FABRIK with obstacles
+    /// or where it fails), then every link turned onto it with its roll chosen for continuity
+    /// and limits ([`crate::roll`]); damped least squares from that answer when it breaks an
+    /// angle limit.
     #[default]
     Geometric,
+    /// The paper's method as it stands: FABRIK's backbone ([`crate::backbone`]) and the
+    /// paper's geometric step ([`Robot::correct`], nearest branch), which carries each link's
+    /// roll along.
+    Paper,
     /// Resolved motion: Newton steps with the Jacobian pseudo-inverse ([`crate::baselines`]).
     ResolvedMotion,
     /// Damped least squares with a Levenberg–Marquardt adaptive damping ([`crate::baselines`]).
@@ -83,10 +95,11 @@ pub enum Method {
 }
 
 impl Method {
-    /// `"geometric"`, `"rm"` or `"dls"`.
+    /// `"geometric"`, `"paper"`, `"rm"` or `"dls"`.
     pub fn as_str(self) -> &'static str {
         match self {
             Method::Geometric => "geometric",
+            Method::Paper => "paper",
             Method::ResolvedMotion => "rm",
             Method::DampedLeastSquares => "dls",
         }
@@ -98,11 +111,14 @@ impl std::str::FromStr for Method {
     fn from_str(s: &str) -> Result<Self> {
         match s {
             "geometric" => Ok(Method::Geometric),
+            "paper" => Ok(Method::Paper),
             "rm" => Ok(Method::ResolvedMotion),
             "dls" => Ok(Method::DampedLeastSquares),
             _ => Err(Error::InvalidArgument {
                 name: "method",
-                what: format!("expected \"geometric\", \"rm\" or \"dls\", got {s:?}"),
+                what: format!(
+                    "expected \"geometric\", \"paper\", \"rm\" or \"dls\", got {s:?}"
+                ),
             }),
         }
     }
@@ -112,7 +128,8 @@ impl std::str::FromStr for Method {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum Status {
-    /// FK of the returned angles is within `tol` of the goal and no obstacle is entered.
+    /// FK of the returned angles is within `tol` of the goal, no obstacle is entered and every
+    /// angle and bend lies within the robot's limits.
     Converged,
     /// The goal is provably out of reach; the result is the nearest configuration found.
     Unreachable,
@@ -120,12 +137,16 @@ pub enum Status {
     MaxIter,
     /// The returned configuration enters an obstacle.
     Blocked,
+    /// FK of the returned angles is within `tol` of the goal, but an angle or a bend breaks the
+    /// robot's limits (never reported as converged).
+    OutsideLimits,
 }
 
 impl Status {
-    /// `"converged"`, `"unreachable"`, `"max_iter"` or `"blocked"`.
+    /// `"converged"`, `"unreachable"`, `"max_iter"`, `"blocked"` or `"outside_limits"`.
     pub fn as_str(self) -> &'static str {
         match self {
+            Status::OutsideLimits => "outside_limits",
             Status::Converged => "converged",
             Status::Unreachable => "unreachable",
             Status::MaxIter => "max_iter",
@@ -245,6 +266,8 @@ pub(crate) struct Outcome {
 pub(crate) struct Measure {
     /// Link ends `p_0 .. p_n` of the last measured angles.
     pub(crate) positions: Vec<Vec3>,
+    /// Local rotations `R_i^{i-1}` of the last measured angles.
+    pub(crate) locals: Vec<Mat3>,
     /// Global projections `T_1^0 .. T_n^0` of the last measured angles (only kept when a bend
     /// limit or a goal direction needs them).
     projections: Vec<Vec3>,
@@ -263,6 +286,7 @@ impl Measure {
         let n = robot.len();
         Measure {
             positions: vec![Vec3::zeros(); n + 1],
+            locals: vec![Mat3::identity(); n],
             projections: vec![Vec3::zeros(); n],
             sines: vec![0.0; crate::fk::sines_len(n)],
             cosines: vec![0.0; crate::fk::sines_len(n)],
@@ -282,6 +306,8 @@ pub(crate) struct StartCache {
     pub(crate) angles: Vec<[f64; 3]>,
     /// Link ends `p_0 .. p_n` of `angles`.
     pub(crate) positions: Vec<Vec3>,
+    /// Local rotations `R_i^{i-1}` of `angles`.
+    pub(crate) locals: Vec<Mat3>,
     /// As [`Measure::sines`] and [`Measure::cosines`].
     pub(crate) sines: Vec<f64>,
     pub(crate) cosines: Vec<f64>,
@@ -294,6 +320,7 @@ impl StartCache {
             valid: false,
             angles: vec![[0.0; 3]; n],
             positions: vec![Vec3::zeros(); n + 1],
+            locals: vec![Mat3::identity(); n],
             sines: vec![0.0; crate::fk::sines_len(n)],
             cosines: vec![0.0; crate::fk::sines_len(n)],
         }
@@ -320,6 +347,7 @@ impl StartCache {
 #[derive(Debug, Clone)]
 pub(crate) struct SolveWorkspace {
     pub(crate) backbone: BackboneBuffers,
+    pub(crate) bending: BendingBuffers,
     /// The geometric step: the last answer's angles and corrections.
     pub(crate) step: Step,
     /// The geometric step's scratch arrays.
@@ -333,6 +361,7 @@ impl SolveWorkspace {
     pub(crate) fn new(robot: &Robot) -> SolveWorkspace {
         SolveWorkspace {
             backbone: BackboneBuffers::new(robot),
+            bending: BendingBuffers::new(robot),
             step: Step::with_links(robot.len()),
             chain: ChainScratch::new(),
             measure: Measure::new(robot),
@@ -380,9 +409,9 @@ impl Robot {
     ) -> Result<Solution> {
         let problem = self.validate_problem(goal, start, options)?;
         match options.method {
-            Method::Geometric => {
+            Method::Geometric | Method::Paper => {
                 let mut ws = SolveWorkspace::new(self);
-                let o = self.solve_backbone(&problem, &mut ws, false)?;
+                let o = self.solve_geometric(&problem, options.method, &mut ws, false)?;
                 Ok(Solution {
                     angles: std::mem::take(&mut ws.step.angles),
                     corrections: std::mem::take(&mut ws.step.corrections),
@@ -396,6 +425,99 @@ impl Robot {
                 self.solve_baseline(&problem, options.method)
             }
         }
+    }
+
+    /// A geometric method ([`Method::Geometric`] or [`Method::Paper`]) on the buffers of `ws`:
+    /// the answer is left in `ws.step` (angles and corrections), the measurement of its FK in
+    /// `ws.measure`. `start_measured`: `ws.measure` holds the measurement of `problem.start`
+    /// (a trajectory step from the previous answer).
+    pub(crate) fn solve_geometric(
+        &self,
+        problem: &Problem<'_>,
+        method: Method,
+        ws: &mut SolveWorkspace,
+        start_measured: bool,
+    ) -> Result<Outcome> {
+        match method {
+            Method::Paper => self.solve_backbone(problem, ws, start_measured),
+            _ => self.solve_default(problem, ws, start_measured),
+        }
+    }
+
+    /// The default method (see [`Method::Geometric`]).
+    fn solve_default(
+        &self,
+        problem: &Problem<'_>,
+        ws: &mut SolveWorkspace,
+        start_measured: bool,
+    ) -> Result<Outcome> {
+        let n = self.len();
+        self.load_start(problem, ws, start_measured)?;
+        // Step I: the directions of the links.
+        let r_n = self.links()[n - 1].length();
+        let target = problem
+            .direction
+            .map_or(problem.goal, |d| problem.goal - d * r_n);
+        let mut iterations = 0;
+        let bent = problem.obstacles.is_empty() && {
+            let mut bending = Bending {
+                buf: &mut ws.bending,
+                target,
+                direction: problem.direction,
+                tol: problem.tol,
+            };
+            let run = bending.solve(&ws.backbone.p);
+            iterations += run.iterations;
+            run.ok
+        };
+        if !bent {
+            // Obstacles, or a goal the least-bending solver could not reach inside the cones:
+            // FABRIK, which keeps cones by projection and pushes links out of obstacles.
+            iterations += self.fabrik(problem, &mut ws.backbone);
+            for (u, t) in ws.bending.u.iter_mut().zip(&ws.backbone.projections) {
+                let t = Vec3::from(*t);
+                *u = t / t.norm();
+            }
+        }
+        // Step II: every link onto its direction, the roll chosen.
+        let locals = if start_measured {
+            &ws.measure.locals
+        } else {
+            &ws.start.locals
+        };
+        ws.step.angles.resize(n, [0.0; 3]);
+        ws.step.corrections.resize(n, crate::geometric::NO_CORRECTION);
+        self.place_links(
+            problem.start,
+            locals,
+            &ws.bending.u,
+            Placement {
+                angles: &mut ws.step.angles,
+                corrections: &mut ws.step.corrections,
+            },
+        );
+        let outcome = self.measure(problem, &ws.step.angles, &mut ws.measure, iterations);
+        if outcome.status == Status::Converged || !ws.measure.angle_limits {
+            return Ok(outcome);
+        }
+        // An angle limit the shape could not keep: damped least squares from this answer,
+        // which clamps into the limits at every step; kept only if it converges.
+        let from = Problem {
+            start: &ws.step.angles,
+            ..problem.clone()
+        };
+        let fallback = self.solve_baseline(&from, Method::DampedLeastSquares)?;
+        if fallback.status != Status::Converged {
+            return Ok(outcome);
+        }
+        ws.step.angles.copy_from_slice(&fallback.angles);
+        self.corrections_between(problem.start, &ws.step.angles, &mut ws.step.corrections);
+        Ok(self.measure(
+            problem,
+            &ws.step.angles,
+            &mut ws.measure,
+            iterations + fallback.iterations,
+        ))
     }
 
     fn validate_problem<'a>(
@@ -493,15 +615,20 @@ impl Robot {
         m.positions[0] = Vec3::zeros();
         // The projections only for the checks that read them (one branch per call).
         let (s, c) = (&mut m.sines, &mut m.cosines);
+        let locals = &mut m.locals;
         let end = if m.bends || problem.direction.is_some() {
             let (positions, projections) = (&mut m.positions, &mut m.projections);
-            self.walk_keeping_sines(angles, s, c, |i, _, _, projection, p| {
+            self.walk_keeping_sines(angles, s, c, |i, r, _, projection, p| {
+                locals[i] = *r;
                 projections[i] = *projection;
                 positions[i + 1] = *p;
             })
         } else {
             let positions = &mut m.positions[1..];
-            self.walk_keeping_sines(angles, s, c, |i, _, _, _, p| positions[i] = *p)
+            self.walk_keeping_sines(angles, s, c, |i, r, _, _, p| {
+                locals[i] = *r;
+                positions[i] = *p;
+            })
         };
         let links = self.links();
         let mut within_limits = true;
@@ -547,7 +674,11 @@ impl Robot {
         let status = if blocked {
             Status::Blocked
         } else if error <= problem.tol {
-            Status::Converged
+            if within_limits {
+                Status::Converged
+            } else {
+                Status::OutsideLimits
+            }
         } else if self.gap(problem) > problem.tol {
             Status::Unreachable
         } else {

@@ -79,11 +79,18 @@ pub fn status_code(status: Status) -> u8 {
         Status::Unreachable => 1,
         Status::MaxIter => 2,
         Status::Blocked => 3,
+        Status::OutsideLimits => 4,
     }
 }
 
 /// Names of the status codes of [`status_code`], by code.
-pub const STATUS_NAMES: [&str; 4] = ["converged", "unreachable", "max_iter", "blocked"];
+pub const STATUS_NAMES: [&str; 5] = [
+    "converged",
+    "unreachable",
+    "max_iter",
+    "blocked",
+    "outside_limits",
+];
 
 /// Output buffers of `T` solved steps of an `n`-link robot.
 #[derive(Debug)]
@@ -580,7 +587,8 @@ impl Robot {
     ) -> Result<()> {
         let n = self.len();
         // Whether `ws.measure` holds the link ends of the next step's start angles.
-        let mut start_measured = continued && settings.method == Method::Geometric;
+        let geometric = matches!(settings.method, Method::Geometric | Method::Paper);
+        let mut start_measured = continued && geometric;
         for (k, goal) in goals.iter().enumerate() {
             let (done, rest) = out.angles.split_at_mut(k * n);
             let previous = start_of_step(k, start, done, n);
@@ -588,7 +596,7 @@ impl Robot {
             // start is the previous step's answer). A geometric step's answer is always finite
             // (`atan2`s shifted by whole turns toward finite angles), so only the baselines'
             // is checked.
-            if (k > 0 || continued) && settings.method != Method::Geometric {
+            if (k > 0 || continued) && !geometric {
                 self.check_rows("start", previous)?;
             }
             debug_assert!(previous.as_flattened().iter().all(|t| t.is_finite()));
@@ -596,8 +604,8 @@ impl Robot {
             let problem = settings.problem(goal, previous, direction);
             let rows = k * n..(k + 1) * n;
             let outcome = match settings.method {
-                Method::Geometric => {
-                    let o = self.solve_backbone(&problem, ws, start_measured)?;
+                method @ (Method::Geometric | Method::Paper) => {
+                    let o = self.solve_geometric(&problem, method, ws, start_measured)?;
                     rest[..n].copy_from_slice(&ws.step.angles);
                     for (dst, c) in out.corrections[rows].iter_mut().zip(&ws.step.corrections) {
                         *dst = [c.fx, c.fy, f64::from(c.sequence.index())];
@@ -605,7 +613,7 @@ impl Robot {
                     start_measured = true;
                     o
                 }
-                method @ (Method::ResolvedMotion | Method::DampedLeastSquares) => {
+                method => {
                     let sol = self.solve_baseline(&problem, method)?;
                     rest[..n].copy_from_slice(&sol.angles);
                     out.corrections[rows].fill([f64::NAN; 3]);

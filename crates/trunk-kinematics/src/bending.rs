@@ -1,0 +1,563 @@
+//! Step I of the default method: the backbone of least bending.
+//!
+//! From an end-effector goal, the link directions `u_1 .. u_n` (unit vectors in the base
+//! frame, `u_0` the base `z` axis) that reach it, `sum r_i u_i = goal`, and among those the
+//! shape a trunk takes: the one of least bending energy
+//!
+//! ```text
+//! E(u) = sum_i w_i |u_i - u_{i-1}|^2  +  mu sum_i |u_i - v_i|^2
+//! ```
+//!
+//! where `|u_i - u_{i-1}|^2 = 2 - 2 cos(bend_i)` (joint `i`'s bend between consecutive
+//! kinematic lines, the base joint included), `w_i` is joint `i`'s stiffness and `v_i` the
+//! start's directions (a small pull, `mu = MU`, that keeps a trajectory on the branch it is on
+//! where the energy alone does not decide, for example a goal on the base axis). This is the
+//! discrete elastica, the shape of a uniformly stiff rod clamped at the base: bending is
+//! spread along the whole chain, the base included, and a goal in open space never folds a
+//! link back. Between consecutive goals of a path the minimiser moves continuously, and it
+//! depends on the goal (not on the path that led there), so closed paths do not drift.
+//!
+//! The alternatives (FABRIK, which the paper's robots were first solved with and which is kept
+//! for obstacles, see [`crate::backbone`]; cones tightened until the chain spreads; a constant
+//! curvature arc) either put the motion in the distal links or cannot reach every goal with a
+//! fixed length. The elastica needs neither a path nor a curve family, and it is cheap: one
+//! constrained Gauss–Newton step is one pass of a block-tridiagonal solve along the chain.
+//!
+//! # Method
+//! Each iteration linearises `u_i -> u_i + a_i x_i + b_i y_i` in the tangent plane of each
+//! direction and solves the quadratic model of `E` subject to the linearised reach, exactly:
+//! the Hessian is block-tridiagonal with 2x2 blocks, so `H^-1` is applied to the gradient and
+//! to the three constraint columns by one forward and one backward sweep, and the multiplier
+//! comes from a 3x3 system (Levenberg–Marquardt damped, which the straight chain needs: it
+//! cannot shorten at first order). The step is capped at [`MAX_TURN`] radians per link, then
+//! each direction is renormalised. From a start near the goal (a trajectory) two iterations
+//! land on it to rounding; from afar (a start that is straight, or far from the goal) the seed
+//! is a planar arc of constant curvature through the base and the goal, the same for every
+//! start, so independent solves of one goal agree.
+//!
+//! **Bend limits** (a cone per joint around the previous link's line) and **angle limits**
+//! (through the largest cone of directions that the limits realise for every roll, for links
+//! whose actuator's z axis is the link's line: see [`inscribed_cone`]) are honoured by
+//! stiffening the joints that break them (iteratively reweighted: the bend moves to joints
+//! with room) until every bend lies in its cone; the step II that follows then picks the roll
+//! inside the angle limits.
+//!
+//! The solver reports failure (it does not converge, a cone stays broken) and the caller falls
+//! back to FABRIK, which keeps cones by projection.
+
+use crate::robot::{Robot, Vec3};
+use crate::rotation::Axis;
+
+/// Weight of the pull towards the start's directions, relative to the joints' stiffness.
+pub const MU: f64 = 1e-3;
+
+/// Largest turn (radians) of one link's direction in one iteration.
+pub const MAX_TURN: f64 = 0.4;
+
+/// The largest step (radians, any link) below which the energy counts as minimised.
+const STEP_TOL: f64 = 1e-4;
+
+/// Iterations of one run before it counts as failed.
+const MAX_ITER: usize = 60;
+
+/// Stiffening rounds for bends over their cones.
+const MAX_ROUNDS: usize = 24;
+
+/// The largest bend (radians) that every roll of a link's actuator can realise inside its
+/// angle limits: the cone about the parent's line of directions that the two tilting angles
+/// reach, or `None` when no such cone is known in closed form.
+///
+/// For a straight link whose kinematic line is the actuator's z axis, under an order with z
+/// first or last (x-y-z, y-x-z, z-x-y, z-y-x), the link's direction depends on the two other
+/// angles only (up to a turn about z, which maps the cone onto itself), and a direction at bend
+/// `theta` and azimuth `phi` needs tilts of at most `theta` in magnitude (for x-y-z:
+/// `tx = -asin(sin theta sin phi)`, `ty = atan(tan theta cos phi)`): the cone is the smallest
+/// bound of the two tilting angles. Links with a tilted end face before them, curved links and
+/// orders with z in the middle get no cone; their limits are left to step II.
+pub fn inscribed_cone(robot: &Robot, index: usize) -> Option<f64> {
+    let link = &robot.links()[index];
+    let lims = link.angle_limits()?;
+    let axes = robot.order().axes();
+    let parent_tilted = index > 0 && robot.links()[index - 1].end_face().is_some();
+    if !link.is_straight() || parent_tilted || axes[1] == Axis::Z {
+        return None;
+    }
+    let mut cone = f64::INFINITY;
+    for axis in [Axis::X, Axis::Y] {
+        let [lo, hi] = lims[axis.index()];
+        cone = cone.min(-lo).min(hi);
+    }
+    // A range that does not contain 0 has no cone around the rest direction.
+    Some(cone.max(0.0))
+}
+
+/// Buffers and constants of the least-bending solver for one robot (part of a solve's
+/// workspace, so that a trajectory step allocates nothing).
+#[derive(Debug, Clone)]
+pub(crate) struct BendingBuffers {
+    lengths: Vec<f64>,
+    /// Stiffness of each joint before any reweighting.
+    stiffness: Vec<f64>,
+    /// Cosine of each joint's cone (bend limit, or the angle limits' inscribed cone), shrunk by
+    /// a hair so that rounding cannot put a bend over its limit; `-1` for no cone.
+    cone_cos: Vec<f64>,
+    /// Whether any joint has a cone.
+    any_cone: bool,
+    total: f64,
+    /// Current directions `u_1 .. u_n`.
+    pub(crate) u: Vec<Vec3>,
+    /// The start's directions.
+    v: Vec<Vec3>,
+    /// Current weights.
+    w: Vec<f64>,
+    /// Tangent bases.
+    a: Vec<Vec3>,
+    b: Vec<Vec3>,
+    /// Per link: the 2x2 inverse of the eliminated diagonal block, and the eliminated
+    /// right-hand sides (gradient and the three constraint columns) and then the solutions.
+    dinv: Vec<[f64; 4]>,
+    rhs: Vec<[[f64; 2]; 4]>,
+    /// Per link: the off-diagonal block `U_i = -w_{i+1} B_i^T B_{i+1}`.
+    upper: Vec<[f64; 4]>,
+}
+
+impl BendingBuffers {
+    pub(crate) fn new(robot: &Robot) -> BendingBuffers {
+        let n = robot.len();
+        let mut cone_cos = vec![-1.0; n];
+        let mut stiffness = vec![0.0; n];
+        for (i, link) in robot.links().iter().enumerate() {
+            let cone = match (link.bend_limit(), inscribed_cone(robot, i)) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
+            if let Some(c) = cone {
+                cone_cos[i] = (c - 1e-9).clamp(0.0, std::f64::consts::PI).cos();
+            }
+            // Stiffness: inverse square of the room a joint has (a quarter turn at most), so
+            // that bending spreads in proportion to it.
+            let room = cone.unwrap_or(f64::INFINITY).min(std::f64::consts::FRAC_PI_2);
+            stiffness[i] = 1.0 / (room * room).max(1e-6);
+        }
+        BendingBuffers {
+            lengths: robot.links().iter().map(|l| l.length()).collect(),
+            any_cone: cone_cos.iter().any(|&c| c > -1.0),
+            cone_cos,
+            stiffness,
+            total: robot.total_length(),
+            u: vec![Vec3::z(); n],
+            v: vec![Vec3::z(); n],
+            w: vec![0.0; n],
+            a: vec![Vec3::x(); n],
+            b: vec![Vec3::y(); n],
+            dinv: vec![[0.0; 4]; n],
+            rhs: vec![[[0.0; 2]; 4]; n],
+            upper: vec![[0.0; 4]; n],
+        }
+    }
+}
+
+/// A unit vector perpendicular to the unit vector `a` (deterministic).
+#[inline]
+fn perpendicular(a: &Vec3) -> Vec3 {
+    let helper = if a.x.abs() < 0.6 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
+    let p = a.cross(&helper);
+    p / p.norm()
+}
+
+#[inline]
+fn inv2(m: [f64; 4]) -> [f64; 4] {
+    let det = m[0] * m[3] - m[1] * m[2];
+    let k = 1.0 / det;
+    [m[3] * k, -m[1] * k, -m[2] * k, m[0] * k]
+}
+
+#[inline]
+fn mul2(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    [
+        a[0] * b[0] + a[1] * b[2],
+        a[0] * b[1] + a[1] * b[3],
+        a[2] * b[0] + a[3] * b[2],
+        a[2] * b[1] + a[3] * b[3],
+    ]
+}
+
+#[inline]
+fn apply2(a: [f64; 4], x: [f64; 2]) -> [f64; 2] {
+    [a[0] * x[0] + a[1] * x[1], a[2] * x[0] + a[3] * x[1]]
+}
+
+#[inline]
+fn transpose2(a: [f64; 4]) -> [f64; 4] {
+    [a[0], a[2], a[1], a[3]]
+}
+
+/// What one least-bending solve did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct BendingRun {
+    /// Iterations (Gauss–Newton steps) taken.
+    pub iterations: usize,
+    /// Whether the directions reach the target within the tolerance and keep every cone.
+    pub ok: bool,
+}
+
+/// One least-bending problem on the buffers.
+pub(crate) struct Bending<'a> {
+    pub(crate) buf: &'a mut BendingBuffers,
+    /// The point the free links must reach: the goal, or `goal - r_n direction`.
+    pub(crate) target: Vec3,
+    /// The last link's fixed direction, if the goal has one.
+    pub(crate) direction: Option<Vec3>,
+    pub(crate) tol: f64,
+}
+
+impl Bending<'_> {
+    /// Number of free links.
+    fn m(&self) -> usize {
+        let n = self.buf.lengths.len();
+        if self.direction.is_some() { n - 1 } else { n }
+    }
+
+    /// `target - sum_{i < m} r_i u_i`.
+    fn miss(&self) -> Vec3 {
+        let m = self.m();
+        let mut end = Vec3::zeros();
+        for (u, r) in self.buf.u[..m].iter().zip(&self.buf.lengths) {
+            end += u * *r;
+        }
+        self.target - end
+    }
+
+    /// Solve from the start's link ends `p_0 .. p_n`.
+    pub(crate) fn solve(&mut self, start: &[Vec3]) -> BendingRun {
+        let n = self.buf.lengths.len();
+        let m = self.m();
+        for i in 0..n {
+            let d = start[i + 1] - start[i];
+            self.buf.v[i] = d / self.buf.lengths[i];
+        }
+        if let Some(d) = self.direction {
+            self.buf.v[n - 1] = d;
+        }
+        let reach: f64 = self.buf.lengths[..m].iter().sum();
+        let far = self.target.norm();
+        if m == 0 || far >= reach - 0.5 * self.tol {
+            // At or beyond full reach: every free link straight at the target (the nearest
+            // reachable configuration without cones).
+            let aim = if far > 0.0 { self.target / far } else { Vec3::z() };
+            for u in &mut self.buf.u[..m] {
+                *u = aim;
+            }
+            if let Some(d) = self.direction {
+                self.buf.u[n - 1] = d;
+            }
+            return BendingRun {
+                iterations: 0,
+                ok: far <= reach + self.tol && self.cones_hold(),
+            };
+        }
+        // From the start if it is near the goal (a trajectory), else from the arc.
+        let (u, v) = (&mut self.buf.u, &self.buf.v);
+        u.copy_from_slice(v);
+        let near = self.miss().norm() <= 0.2 * self.buf.total;
+        let mut iterations = 0;
+        if near {
+            let run = self.minimise(true);
+            iterations += run.iterations;
+            if run.ok {
+                return BendingRun { iterations, ok: true };
+            }
+        }
+        self.arc();
+        let run = self.minimise(false);
+        BendingRun {
+            iterations: iterations + run.iterations,
+            ok: run.ok,
+        }
+    }
+
+    /// Whether every bend of the current directions lies in its cone.
+    fn cones_hold(&self) -> bool {
+        !self.buf.any_cone || self.first_broken_cone().is_none()
+    }
+
+    fn first_broken_cone(&self) -> Option<usize> {
+        let mut prev = Vec3::z();
+        for (i, u) in self.buf.u.iter().enumerate() {
+            if u.dot(&prev) < self.buf.cone_cos[i] {
+                return Some(i);
+            }
+            prev = *u;
+        }
+        None
+    }
+
+    /// Gauss–Newton iterations with stiffening of broken cones, from the current directions.
+    /// `warm`: the start is near the goal (a trajectory step), and the iterations stop once the
+    /// goal is reached and every cone kept; the energy, already near its minimum, goes on
+    /// falling over the next steps. Else they go on until the steps are small too.
+    fn minimise(&mut self, warm: bool) -> BendingRun {
+        self.buf.w.copy_from_slice(&self.buf.stiffness);
+        let inner_tol = 0.1 * self.tol;
+        let mut iterations = 0;
+        let mut rounds = 0;
+        let mut small = false;
+        loop {
+            let miss = self.miss();
+            if miss.norm() <= inner_tol && (small || (warm && iterations > 0)) {
+                if !self.buf.any_cone {
+                    return BendingRun { iterations, ok: true };
+                }
+                // Stiffen every joint over its cone, in proportion to how far over it is.
+                let mut broken = false;
+                let mut prev = Vec3::z();
+                for i in 0..self.buf.u.len() {
+                    let (u, c) = (self.buf.u[i], self.buf.cone_cos[i]);
+                    let cos = u.dot(&prev);
+                    if cos < c {
+                        broken = true;
+                        let over = (1.0 - cos) / (1.0 - c).max(1e-300);
+                        self.buf.w[i] *= over.max(1.5).powi(2);
+                    }
+                    prev = u;
+                }
+                if !broken {
+                    return BendingRun { iterations, ok: true };
+                }
+                rounds += 1;
+                if rounds > MAX_ROUNDS {
+                    return BendingRun {
+                        iterations,
+                        ok: false,
+                    };
+                }
+            }
+            if iterations >= MAX_ITER {
+                return BendingRun {
+                    iterations,
+                    ok: false,
+                };
+            }
+            let step = self.step(&miss);
+            iterations += 1;
+            if !step.is_finite() {
+                return BendingRun {
+                    iterations,
+                    ok: false,
+                };
+            }
+            small = step <= STEP_TOL;
+        }
+    }
+
+    /// One constrained Gauss–Newton step (see the module docs); returns the largest turn.
+    fn step(&mut self, miss: &Vec3) -> f64 {
+        let n = self.buf.lengths.len();
+        let m = self.m();
+        let b = &mut *self.buf;
+        // Tangent bases, gradient and constraint columns per free link, and the multiplier
+        // estimate (the reach force that balances the gradient best, least squares:
+        // `nu = -(C C^T)^-1 C g`) for the curvature terms of the Lagrangian's Hessian.
+        let mut cct = nalgebra::Matrix3::<f64>::zeros();
+        let mut cg = Vec3::zeros();
+        for i in 0..m {
+            let u = b.u[i];
+            let ta = perpendicular(&u);
+            let tb = u.cross(&ta);
+            b.a[i] = ta;
+            b.b[i] = tb;
+            let prev = if i == 0 { Vec3::z() } else { b.u[i - 1] };
+            let mut grad = (u - prev) * b.w[i] + (u - b.v[i]) * MU * b.w[i];
+            let mut h = b.w[i] * (1.0 + MU);
+            if i + 1 < n {
+                grad -= (b.u[i + 1] - u) * b.w[i + 1];
+                h += b.w[i + 1];
+            }
+            let r = b.lengths[i];
+            let gt = [ta.dot(&grad), tb.dot(&grad)];
+            cg += (ta * gt[0] + tb * gt[1]) * r;
+            cct += (nalgebra::Matrix3::identity() - u * u.transpose()) * (r * r);
+            b.rhs[i] = [
+                gt,
+                [r * ta.x, r * tb.x],
+                [r * ta.y, r * tb.y],
+                [r * ta.z, r * tb.z],
+            ];
+            // (The gradient's normal part, kept in the diagonal slot until the multiplier
+            // is known.)
+            b.dinv[i] = [h, grad.dot(&u), 0.0, h];
+        }
+        let damping = 1e-9 * cct.trace().max(1e-300);
+        for k in 0..3 {
+            cct[(k, k)] += damping;
+        }
+        let nu = match cct.cholesky() {
+            Some(ch) => -ch.solve(&cg),
+            None => Vec3::zeros(),
+        };
+        for i in 0..m {
+            let [h, normal, _, _] = b.dinv[i];
+            // Second-order terms of the retraction `u -> (u + B x) / |u + B x|`.
+            let h = (h - normal - b.lengths[i] * nu.dot(&b.u[i])).max(0.2 * h);
+            b.dinv[i] = [h, 0.0, 0.0, h];
+        }
+        for i in 0..m.saturating_sub(1) {
+            let (a0, b0, a1, b1) = (b.a[i], b.b[i], b.a[i + 1], b.b[i + 1]);
+            let k = -b.w[i + 1];
+            b.upper[i] = [
+                k * a0.dot(&a1),
+                k * a0.dot(&b1),
+                k * b0.dot(&a1),
+                k * b0.dot(&b1),
+            ];
+        }
+        // Forward elimination: D'_i = D_i - L_i D'_{i-1}^-1 U_{i-1}, with L_i = U_{i-1}^T.
+        b.dinv[0] = inv2(b.dinv[0]);
+        for i in 1..m {
+            let u = b.upper[i - 1];
+            let k = mul2(transpose2(u), b.dinv[i - 1]);
+            let ku = mul2(k, u);
+            let d = b.dinv[i];
+            b.dinv[i] = inv2([d[0] - ku[0], d[1] - ku[1], d[2] - ku[2], d[3] - ku[3]]);
+            let prev = b.rhs[i - 1];
+            for (col, p) in b.rhs[i].iter_mut().zip(prev) {
+                let t = apply2(k, p);
+                col[0] -= t[0];
+                col[1] -= t[1];
+            }
+        }
+        // Back substitution: X_i = D'_i^-1 (R'_i - U_i X_{i+1}).
+        for i in (0..m).rev() {
+            let mut cols = b.rhs[i];
+            if i + 1 < m {
+                let next = b.rhs[i + 1];
+                for (col, x) in cols.iter_mut().zip(next) {
+                    let t = apply2(b.upper[i], x);
+                    col[0] -= t[0];
+                    col[1] -= t[1];
+                }
+            }
+            for col in &mut cols {
+                *col = apply2(b.dinv[i], *col);
+            }
+            b.rhs[i] = cols;
+        }
+        // S = C H^-1 C^T, q = C H^-1 g.
+        let mut s = nalgebra::Matrix3::<f64>::zeros();
+        let mut q = Vec3::zeros();
+        for i in 0..m {
+            let r = b.lengths[i];
+            let [y, zx, zy, zz] = b.rhs[i];
+            let (ta, tb) = (b.a[i] * r, b.b[i] * r);
+            q += ta * y[0] + tb * y[1];
+            for (c, z) in [zx, zy, zz].iter().enumerate() {
+                let col = ta * z[0] + tb * z[1];
+                s.set_column(c, &(s.column(c) + col));
+            }
+        }
+        let damping = 1e-12 * s.trace().max(1e-300);
+        for k in 0..3 {
+            s[(k, k)] += damping;
+        }
+        let rhs = miss + q;
+        // (With the curvature terms `H` need not be positive definite, only on the tangent
+        // space of the reach; `S` is then symmetric but may be indefinite.)
+        let lambda = match s.lu().solve(&rhs) {
+            Some(l) => l,
+            None => return f64::NAN,
+        };
+        // x_i = -y_i + Z_i lambda, the turn of each link in its tangent plane.
+        let mut largest = 0.0f64;
+        for i in 0..m {
+            let [y, zx, zy, zz] = b.rhs[i];
+            let x = [
+                -y[0] + zx[0] * lambda.x + zy[0] * lambda.y + zz[0] * lambda.z,
+                -y[1] + zx[1] * lambda.x + zy[1] * lambda.y + zz[1] * lambda.z,
+            ];
+            b.rhs[i][0] = x;
+            largest = largest.max(x[0].hypot(x[1]));
+        }
+        let scale = if largest > MAX_TURN {
+            MAX_TURN / largest
+        } else {
+            1.0
+        };
+        for i in 0..m {
+            let x = b.rhs[i][0];
+            let u = b.u[i] + (b.a[i] * x[0] + b.b[i] * x[1]) * scale;
+            b.u[i] = u / u.norm();
+        }
+        largest
+    }
+
+    /// The seed for a goal far from the start: the free links' chords inscribed in a circular
+    /// arc through the base and the target, in the plane of the base axis and the target,
+    /// bending towards the target (a straight line when the target is at full reach).
+    fn arc(&mut self) {
+        let n = self.buf.lengths.len();
+        let m = self.m();
+        let lengths = &self.buf.lengths[..m];
+        let reach: f64 = lengths.iter().sum();
+        let t = self.target;
+        let d = t.norm();
+        // The plane: base axis and target (any plane through z for a target on the axis).
+        let radial = Vec3::new(t.x, t.y, 0.0);
+        let e_r = if radial.norm() > 1e-12 * self.buf.total {
+            radial / radial.norm()
+        } else {
+            Vec3::x()
+        };
+        // Chord end distance for curvature k: directions at angle k * (arc length to the
+        // chord's middle), which for a circle puts every chord of length r at its place.
+        let chord_end = |k: f64| -> (f64, f64) {
+            let (mut x, mut z, mut s) = (0.0, 0.0, 0.0);
+            for &r in lengths {
+                // The chord of an arc of length r and curvature k has length 2 sin(k r/2)/k;
+                // the link has length r, so the arc is longer: its angle 2 asin(k r / 2).
+                let half = (0.5 * k * r).clamp(-1.0, 1.0).asin();
+                let theta = s + half;
+                x += r * theta.sin();
+                z += r * theta.cos();
+                s += 2.0 * half;
+            }
+            (x, z)
+        };
+        // Bisection on the curvature for the end distance d (decreasing from `reach` at k = 0
+        // while the arc is less than a full turn).
+        let (mut lo, mut hi) = (0.0, 2.0 / lengths.iter().cloned().fold(0.0, f64::max));
+        let dist = |k: f64| {
+            let (x, z) = chord_end(k);
+            x.hypot(z)
+        };
+        if dist(hi) > d {
+            lo = hi;
+        }
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if dist(mid) > d {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let k = if d >= reach { 0.0 } else { 0.5 * (lo + hi) };
+        // Turn the arc in its plane so that its end points at the target.
+        let (x, z) = chord_end(k);
+        let want = t.dot(&e_r).atan2(t.z);
+        let turn = want - x.atan2(z);
+        let mut s = 0.0;
+        for (u, &r) in self.buf.u[..m].iter_mut().zip(lengths) {
+            let half = (0.5 * k * r).clamp(-1.0, 1.0).asin();
+            let theta = turn + s + half;
+            *u = e_r * theta.sin() + Vec3::z() * theta.cos();
+            s += 2.0 * half;
+        }
+        if let Some(dir) = self.direction {
+            self.buf.u[n - 1] = dir;
+        }
+    }
+}

@@ -1,0 +1,298 @@
+//! Step II of the default method: every link turned onto its direction, with a chosen roll.
+//!
+//! A link's direction fixes two of its actuator's three angles; the turn of the link about
+//! its own kinematic line (its *roll*, for a curved link about the chord) moves no link end,
+//! and the child's rotation absorbs it (see "The free roll" in `docs/kinematics.md`). The
+//! paper's correction `C R` fixes the roll implicitly by carrying the old one along; around a
+//! closed path that accumulates, and the distal angles wind up. Here the roll is chosen, link
+//! by link from the base, among the local rotations `R(psi) = S Rot(l, psi)` that point the
+//! link's unit line `l` along its wanted direction `d` in the parent's frame, where
+//! `S = swing(l -> d)` is the smallest rotation taking `l` onto `d` (the *rest roll*: a pure
+//! function of the shape, equal to the identity for the straight, unbent link):
+//!
+//! * `psi` maximises `tr((S + K R_old)^T R(psi))` ([`ROLL_MEMORY`] = `K`): the rotation nearest
+//!   to a blend of the rest roll and the start's rotation `R_old`, in closed form
+//!   (`psi = atan2(beta, alpha)`, no search). The pull towards the rest roll keeps the roll
+//!   from drifting over long or closed paths; the memory of the start keeps each step's turn
+//!   small;
+//! * when the resulting activation angles break the link's angle limits, the roll nearest to
+//!   that choice whose angles fit is taken instead (a scan of the circle, then bisection
+//!   towards the unconstrained choice);
+//! * the angles are the activation-order decomposition of the rotation (of its transpose for
+//!   an inverse action) nearest to the start's angles: of the two Euler solutions, whole turns
+//!   shifted towards the start, or into the limits.
+//!
+//! The rotation that an actuator's ball really makes between the start and the answer,
+//! `R_old^T R`, is then as small as the rule allows, and every angle is a continuous function
+//! of the goal along a path (while no link bends by 90 degrees about the axis where its
+//! activation order locks; the gimbal lock of the decomposition is the only place it can jump,
+//! and the measured continuity of the feasibility benchmark shows where).
+//!
+//! The correction table that a solve returns keeps the paper's meaning for the change of
+//! direction: for each link, the `(fx, fy, S)` of the paper's step from the start's rotation
+//! to the new direction (S = 1 whenever it has a root, the root of the smaller rotation), and
+//! [`Correction::roll`] the turn about the link's line applied after it: `R = C R_old Rot(l,
+//! roll)` for a direct action, `R = R_old C^T Rot(l, roll)` for an inverse one.
+
+use std::f64::consts::{PI, TAU};
+
+use crate::geometric::{Correction, Sequence};
+use crate::robot::{Action, Robot, Vec3};
+use crate::rotation::{Mat3, wrap};
+
+/// Weight of the start's rotation against the rest roll in the choice of the roll.
+pub const ROLL_MEMORY: f64 = 1.0;
+
+/// Samples of the roll circle scanned when the chosen roll breaks an angle limit.
+const SCAN: usize = 48;
+
+/// The smallest rotation taking the unit vector `l` onto the unit vector `d` (a half turn
+/// about a vector perpendicular to `l` when `d = -l`).
+#[inline]
+pub(crate) fn swing(l: &Vec3, d: &Vec3) -> Mat3 {
+    let v = l.cross(d);
+    let c = l.dot(d);
+    if c > -1.0 + 1e-12 {
+        let k = Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0);
+        Mat3::identity() + k + k * k * (1.0 / (1.0 + c))
+    } else {
+        let helper = if l.x.abs() < 0.6 {
+            Vec3::x()
+        } else {
+            Vec3::y()
+        };
+        let p = l.cross(&helper).normalize();
+        // Rot(p, pi) = 2 p p^T - I.
+        p * p.transpose() * 2.0 - Mat3::identity()
+    }
+}
+
+/// Rotation by `(cos, sin)` of an angle about the unit axis `l` (Rodrigues).
+#[inline]
+fn about(l: &Vec3, cos: f64, sin: f64) -> Mat3 {
+    let k = Mat3::new(0.0, -l.z, l.y, l.z, 0.0, -l.x, -l.y, l.x, 0.0);
+    Mat3::identity() * cos + k * sin + l * l.transpose() * (1.0 - cos)
+}
+
+/// The angle of `w`, a rotation about the unit axis `l`, signed about `l`.
+#[inline]
+fn angle_about(w: &Mat3, l: &Vec3) -> f64 {
+    let axial = Vec3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)]);
+    (0.5 * axial.dot(l)).atan2(0.5 * (w.trace() - 1.0))
+}
+
+/// The paper's correction that turns the unit `a` onto the unit `b` (`C a = b`): S = 1
+/// whenever eq. 6 has a root, else S = 2, and of the two roots the one whose `C` has the
+/// larger trace (the smaller rotation). Angles in `(-pi, pi]`.
+pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> Correction {
+    // S = 1: C = Ry(fy) Rx(fx); Rx keeps x and must bring the y component to b.y.
+    let rho = a.y.hypot(a.z);
+    if rho > 0.0 && b.y.abs() <= rho {
+        let base = -a.z.atan2(a.y);
+        let spread = (b.y / rho).clamp(-1.0, 1.0).acos();
+        return smaller(
+            [base + spread, base - spread].map(|fx| {
+                let z = fx.sin() * a.y + fx.cos() * a.z;
+                let fy = b.x.atan2(b.z) - a.x.atan2(z);
+                (wrap(fx), wrap(fy))
+            }),
+            Sequence::XY,
+        );
+    }
+    // S = 2: C = Rx(fx) Ry(fy); Ry keeps y and must bring the x component to b.x.
+    let rho = a.x.hypot(a.z);
+    let base = a.z.atan2(a.x);
+    let spread = (b.x / rho.max(1e-300)).clamp(-1.0, 1.0).acos();
+    smaller(
+        [base + spread, base - spread].map(|fy| {
+            let z = -fy.sin() * a.x + fy.cos() * a.z;
+            let fx = b.z.atan2(b.y) - z.atan2(a.y);
+            (wrap(fx), wrap(fy))
+        }),
+        Sequence::YX,
+    )
+}
+
+fn smaller(roots: [(f64, f64); 2], sequence: Sequence) -> Correction {
+    let trace = |(fx, fy): (f64, f64)| {
+        let (cx, cy) = (fx.cos(), fy.cos());
+        cx + cy + cx * cy
+    };
+    let (fx, fy) = if trace(roots[1]) > trace(roots[0]) {
+        roots[1]
+    } else {
+        roots[0]
+    };
+    Correction {
+        fx,
+        fy,
+        sequence,
+        roll: 0.0,
+    }
+}
+
+/// How far the angles `t` lie outside `lims` (0 inside, with the measurement's `1e-9`).
+#[inline]
+fn excess(t: &[f64; 3], lims: &[[f64; 2]; 3]) -> f64 {
+    let mut e = 0.0f64;
+    for (t, [lo, hi]) in t.iter().zip(lims) {
+        e = e.max(lo - 1e-10 - t).max(t - hi - 1e-10);
+    }
+    e
+}
+
+/// `t` with each angle shifted by whole turns into `lims` where that brings it inside.
+#[inline]
+fn into_limits(mut t: [f64; 3], lims: &[[f64; 2]; 3]) -> [f64; 3] {
+    for (t, [lo, hi]) in t.iter_mut().zip(lims) {
+        if *t < *lo {
+            let k = ((*lo - *t) / TAU).ceil();
+            if *t + k * TAU <= *hi {
+                *t += k * TAU;
+            }
+        } else if *t > *hi {
+            let k = ((*t - *hi) / TAU).ceil();
+            if *t - k * TAU >= *lo {
+                *t -= k * TAU;
+            }
+        }
+    }
+    t
+}
+
+/// The rows a placement writes.
+pub(crate) struct Placement<'a> {
+    pub angles: &'a mut [[f64; 3]],
+    pub corrections: &'a mut [Correction],
+}
+
+impl Robot {
+    /// Activation angles that point every link along `directions` (unit, base frame), the
+    /// rolls chosen as in the [module docs](crate::roll), from the start's angles and local
+    /// rotations; returns whether every link's angles fit its angle limits.
+    pub(crate) fn place_links(
+        &self,
+        start: &[[f64; 3]],
+        start_locals: &[Mat3],
+        directions: &[Vec3],
+        out: Placement<'_>,
+    ) -> bool {
+        let order = self.order();
+        let mut frame = Mat3::identity();
+        let mut within = true;
+        for (i, link) in self.links().iter().enumerate() {
+            let l = link.line() / link.length();
+            let old = &start_locals[i];
+            let d = frame.transpose() * directions[i];
+            let rest = swing(&l, &d);
+            // The roll: psi maximising tr((rest + K old)^T rest Rot(l, psi)).
+            let q = rest.transpose() * old;
+            let alpha = 2.0 + ROLL_MEMORY * (q.trace() - l.dot(&(q * l)));
+            let beta = ROLL_MEMORY
+                * (l.x * (q[(2, 1)] - q[(1, 2)])
+                    + l.y * (q[(0, 2)] - q[(2, 0)])
+                    + l.z * (q[(1, 0)] - q[(0, 1)]));
+            let h = alpha.hypot(beta);
+            let (c, s) = if h > 1e-12 {
+                (alpha / h, beta / h)
+            } else {
+                (1.0, 0.0)
+            };
+            let mut local = rest * about(&l, c, s);
+            let reference = &start[i];
+            let mut t = order.decompose_near(&link.action().orient(&local), reference);
+            if let Some(lims) = link.angle_limits() {
+                t = into_limits(t, lims);
+                if excess(&t, lims) > 0.0 {
+                    let psi = s.atan2(c);
+                    let angles_at = |psi: f64| {
+                        let r = rest * about(&l, psi.cos(), psi.sin());
+                        let t = order.decompose_near(&link.action().orient(&r), reference);
+                        (r, into_limits(t, lims))
+                    };
+                    (local, t) = fit_roll(psi, angles_at, lims);
+                    within &= excess(&t, lims) <= 0.0;
+                }
+            }
+            out.angles[i] = t;
+            out.corrections[i] = correction_of(link.action(), old, &l, &d, &local);
+            frame *= local;
+            if let Some(e) = link.end_face() {
+                frame *= e;
+            }
+        }
+        within
+    }
+}
+
+/// The paper's correction from the local rotation `old` to the direction `d` (unit, in the
+/// parent's frame) of a link with unit line `l`, and the roll about `l` that completes it to
+/// the new local rotation `local`.
+fn correction_of(action: Action, old: &Mat3, l: &Vec3, d: &Vec3, local: &Mat3) -> Correction {
+    let (correction, w) = match action {
+        Action::Direct => {
+            let c = turn_onto(&(old * l), d);
+            (c, old.transpose() * c.matrix().transpose() * local)
+        }
+        Action::Inverse => {
+            let c = turn_onto(&(old.transpose() * d), l);
+            (c, c.matrix() * old.transpose() * local)
+        }
+    };
+    Correction {
+        roll: angle_about(&w, l),
+        ..correction
+    }
+}
+
+impl Robot {
+    /// The correction table (as [`Robot::place_links`] writes it) from the angles `start` to
+    /// the angles `angles`.
+    pub(crate) fn corrections_between(
+        &self,
+        start: &[[f64; 3]],
+        angles: &[[f64; 3]],
+        corrections: &mut [Correction],
+    ) {
+        for (i, link) in self.links().iter().enumerate() {
+            let l = link.line() / link.length();
+            let old = self.local_rotation(i, &start[i]);
+            let local = self.local_rotation(i, &angles[i]);
+            corrections[i] = correction_of(link.action(), &old, &l, &(local * l), &local);
+        }
+    }
+}
+
+/// The roll nearest to `psi` whose angles fit `lims` (or, when none does, the one that breaks
+/// them least), from a scan of the circle refined by bisection towards `psi`.
+#[inline(never)]
+fn fit_roll(
+    psi: f64,
+    angles_at: impl Fn(f64) -> (Mat3, [f64; 3]),
+    lims: &[[f64; 2]; 3],
+) -> (Mat3, [f64; 3]) {
+    let mut best: Option<(f64, f64)> = None; // (offset, excess) of the best sample so far
+    for k in 1..=SCAN / 2 {
+        for sign in [1.0, -1.0] {
+            let offset = sign * PI * k as f64 / (SCAN / 2) as f64;
+            let e = excess(&angles_at(psi + offset).1, lims);
+            if e <= 0.0 {
+                // Bisect between the last infeasible offset (towards psi) and this one.
+                let (mut bad, mut good) = (offset - sign * PI / (SCAN / 2) as f64, offset);
+                for _ in 0..20 {
+                    let mid = 0.5 * (bad + good);
+                    if excess(&angles_at(psi + mid).1, lims) <= 0.0 {
+                        good = mid;
+                    } else {
+                        bad = mid;
+                    }
+                }
+                return angles_at(psi + good);
+            }
+            if best.is_none_or(|(_, b)| e < b) {
+                best = Some((offset, e));
+            }
+        }
+    }
+    angles_at(psi + best.map_or(0.0, |(o, _)| o))
+}
