@@ -48,8 +48,14 @@
 use crate::robot::{Robot, Vec3};
 use crate::rotation::Axis;
 
-/// Weight of the pull towards the start's directions, relative to the joints' stiffness.
-pub const MU: f64 = 1e-3;
+/// A start whose end misses the goal by at most this fraction of the reach is tracked (a
+/// trajectory step); a start farther away is replaced by the arc seed.
+pub const NEAR: f64 = 0.2;
+
+/// Relaxation length of a tracked path, in reaches: a step whose goal moves by `delta` takes
+/// `delta / (RELAX * reach)` of the energy's descent, so that the shape relaxes towards the
+/// least bending over this much path, however finely the path is sampled.
+pub const RELAX: f64 = 4.0;
 
 /// Largest turn (radians) of one link's direction in one iteration.
 pub const MAX_TURN: f64 = 0.4;
@@ -263,17 +269,21 @@ impl Bending<'_> {
         // From the start if it is near the goal (a trajectory), else from the arc.
         let (u, v) = (&mut self.buf.u, &self.buf.v);
         u.copy_from_slice(v);
-        let near = self.miss().norm() <= 0.2 * self.buf.total;
+        let miss = self.miss().norm();
         let mut iterations = 0;
-        if near {
-            let run = self.minimise(true);
+        if miss <= NEAR * self.buf.total {
+            let run = self.minimise(Some(miss / (RELAX * self.buf.total)));
             iterations += run.iterations;
             if run.ok {
-                return BendingRun { iterations, ok: true };
+                return BendingRun {
+                    iterations,
+                    ok: true,
+                };
             }
+            self.buf.u.copy_from_slice(&self.buf.v);
         }
         self.arc();
-        let run = self.minimise(false);
+        let run = self.minimise(None);
         BendingRun {
             iterations: iterations + run.iterations,
             ok: run.ok,
@@ -296,37 +306,49 @@ impl Bending<'_> {
         None
     }
 
-    /// Gauss–Newton iterations with stiffening of broken cones, from the current directions.
-    /// `warm`: the start is near the goal (a trajectory step), and the iterations stop once the
-    /// goal is reached and every cone kept; the energy, already near its minimum, goes on
-    /// falling over the next steps. Else they go on until the steps are small too.
-    fn minimise(&mut self, warm: bool) -> BendingRun {
+    /// Stiffen every joint over its cone, in proportion to how far over it is; returns
+    /// whether any was.
+    fn stiffen_broken(&mut self) -> bool {
+        let mut broken = false;
+        let mut prev = Vec3::z();
+        for i in 0..self.buf.u.len() {
+            let (u, c) = (self.buf.u[i], self.buf.cone_cos[i]);
+            let cos = u.dot(&prev);
+            if cos < c {
+                broken = true;
+                let over = (1.0 - cos) / (1.0 - c).max(1e-300);
+                self.buf.w[i] *= over.max(1.5).powi(2);
+            }
+            prev = u;
+        }
+        broken
+    }
+
+    /// Iterations from the current directions, with stiffening of broken cones.
+    ///
+    /// `track`: a trajectory step from a start near the goal, with the fraction of the
+    /// energy's descent to take in its first step (the rest of each step is the smallest
+    /// joint motion that reaches the goal, see the module docs); once the goal is reached
+    /// (the first step, then the closure) and every cone kept, it stops. `None`: Newton on the
+    /// energy until its steps are small.
+    fn minimise(&mut self, track: Option<f64>) -> BendingRun {
         self.buf.w.copy_from_slice(&self.buf.stiffness);
         let inner_tol = 0.1 * self.tol;
         let mut iterations = 0;
         let mut rounds = 0;
         let mut small = false;
+        let mut descent = track.map_or(1.0, |f| f.min(1.0));
         loop {
-            let miss = self.miss();
-            if miss.norm() <= inner_tol && (small || (warm && iterations > 0)) {
-                if !self.buf.any_cone {
-                    return BendingRun { iterations, ok: true };
-                }
-                // Stiffen every joint over its cone, in proportion to how far over it is.
-                let mut broken = false;
-                let mut prev = Vec3::z();
-                for i in 0..self.buf.u.len() {
-                    let (u, c) = (self.buf.u[i], self.buf.cone_cos[i]);
-                    let cos = u.dot(&prev);
-                    if cos < c {
-                        broken = true;
-                        let over = (1.0 - cos) / (1.0 - c).max(1e-300);
-                        self.buf.w[i] *= over.max(1.5).powi(2);
-                    }
-                    prev = u;
-                }
-                if !broken {
-                    return BendingRun { iterations, ok: true };
+            let mut miss = self.miss();
+            if track.is_some() && iterations > 0 && miss.norm() > inner_tol && self.close() {
+                miss = self.miss();
+            }
+            if miss.norm() <= inner_tol && (small || track.is_some() && iterations > 0) {
+                if !self.buf.any_cone || !self.stiffen_broken() {
+                    return BendingRun {
+                        iterations,
+                        ok: true,
+                    };
                 }
                 rounds += 1;
                 if rounds > MAX_ROUNDS {
@@ -335,6 +357,8 @@ impl Bending<'_> {
                         ok: false,
                     };
                 }
+                // Move the bending out of the stiffened joints.
+                descent = 1.0;
             }
             if iterations >= MAX_ITER {
                 return BendingRun {
@@ -342,8 +366,11 @@ impl Bending<'_> {
                     ok: false,
                 };
             }
-            let step = self.step(&miss);
+            let step = self.step(&miss, descent);
             iterations += 1;
+            if track.is_some() {
+                descent = 0.0;
+            }
             if !step.is_finite() {
                 return BendingRun {
                     iterations,
@@ -354,8 +381,42 @@ impl Bending<'_> {
         }
     }
 
+    /// Put the end of the free links on the target by turning the last two about the line
+    /// from the start of the pair to the target (their joint on its circle, nearest where it
+    /// was); `false` when the pair cannot span that distance or there is no pair.
+    fn close(&mut self) -> bool {
+        let m = self.m();
+        if m < 2 {
+            return false;
+        }
+        let (r1, r2) = (self.buf.lengths[m - 2], self.buf.lengths[m - 1]);
+        let mut a = Vec3::zeros();
+        for (u, r) in self.buf.u[..m - 2].iter().zip(&self.buf.lengths) {
+            a += u * *r;
+        }
+        let to = self.target - a;
+        let d = to.norm();
+        if !(d > 0.0 && d < r1 + r2 && d > (r1 - r2).abs()) {
+            return false;
+        }
+        let e = to / d;
+        let x = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
+        let h = (r1 * r1 - x * x).max(0.0).sqrt();
+        let old = self.buf.u[m - 2] * r1;
+        let side = old - e * old.dot(&e);
+        let sn = side.norm();
+        if sn <= 1e-300 {
+            return false;
+        }
+        let joint = e * x + side * (h / sn);
+        self.buf.u[m - 2] = joint / r1;
+        self.buf.u[m - 1] = (to - joint) / r2;
+        true
+    }
+
     /// One constrained Gauss–Newton step (see the module docs); returns the largest turn.
-    fn step(&mut self, miss: &Vec3) -> f64 {
+    #[inline(never)]
+    fn step(&mut self, miss: &Vec3, descent: f64) -> f64 {
         let n = self.buf.lengths.len();
         let m = self.m();
         let b = &mut *self.buf;
@@ -371,12 +432,13 @@ impl Bending<'_> {
             b.a[i] = ta;
             b.b[i] = tb;
             let prev = if i == 0 { Vec3::z() } else { b.u[i - 1] };
-            let mut grad = (u - prev) * b.w[i] + (u - b.v[i]) * MU * b.w[i];
-            let mut h = b.w[i] * (1.0 + MU);
+            let mut grad = (u - prev) * b.w[i];
+            let mut h = b.w[i];
             if i + 1 < n {
                 grad -= (b.u[i + 1] - u) * b.w[i + 1];
                 h += b.w[i + 1];
             }
+            let grad = grad * descent;
             let r = b.lengths[i];
             let gt = [ta.dot(&grad), tb.dot(&grad)];
             cg += (ta * gt[0] + tb * gt[1]) * r;

@@ -36,9 +36,10 @@
 
 use std::f64::consts::{PI, TAU};
 
+use crate::fastmath;
 use crate::geometric::{Correction, Sequence};
 use crate::robot::{Action, Robot, Vec3};
-use crate::rotation::{Mat3, wrap};
+use crate::rotation::Mat3;
 
 /// Weight of the start's rotation against the rest roll in the choice of the roll.
 pub const ROLL_MEMORY: f64 = 1.0;
@@ -78,57 +79,89 @@ fn about(l: &Vec3, cos: f64, sin: f64) -> Mat3 {
 #[inline]
 fn angle_about(w: &Mat3, l: &Vec3) -> f64 {
     let axial = Vec3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)]);
-    (0.5 * axial.dot(l)).atan2(0.5 * (w.trace() - 1.0))
+    fastmath::atan2(0.5 * axial.dot(l), 0.5 * (w.trace() - 1.0))
 }
 
-/// The paper's correction that turns the unit `a` onto the unit `b` (`C a = b`): S = 1
-/// whenever eq. 6 has a root, else S = 2, and of the two roots the one whose `C` has the
-/// larger trace (the smaller rotation). Angles in `(-pi, pi]`.
-pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> Correction {
-    // S = 1: C = Ry(fy) Rx(fx); Rx keeps x and must bring the y component to b.y.
-    let rho = a.y.hypot(a.z);
-    if rho > 0.0 && b.y.abs() <= rho {
-        let base = -a.z.atan2(a.y);
-        let spread = (b.y / rho).clamp(-1.0, 1.0).acos();
-        return smaller(
-            [base + spread, base - spread].map(|fx| {
-                let z = fx.sin() * a.y + fx.cos() * a.z;
-                let fy = b.x.atan2(b.z) - a.x.atan2(z);
-                (wrap(fx), wrap(fy))
-            }),
-            Sequence::XY,
-        );
-    }
-    // S = 2: C = Rx(fx) Ry(fy); Ry keeps y and must bring the x component to b.x.
-    let rho = a.x.hypot(a.z);
-    let base = a.z.atan2(a.x);
-    let spread = (b.x / rho.max(1e-300)).clamp(-1.0, 1.0).acos();
-    smaller(
-        [base + spread, base - spread].map(|fy| {
-            let z = -fy.sin() * a.x + fy.cos() * a.z;
-            let fx = b.z.atan2(b.y) - z.atan2(a.y);
-            (wrap(fx), wrap(fy))
-        }),
-        Sequence::YX,
-    )
-}
-
-fn smaller(roots: [(f64, f64); 2], sequence: Sequence) -> Correction {
-    let trace = |(fx, fy): (f64, f64)| {
-        let (cx, cy) = (fx.cos(), fy.cos());
-        cx + cy + cx * cy
-    };
-    let (fx, fy) = if trace(roots[1]) > trace(roots[0]) {
-        roots[1]
+/// The paper's correction that turns the unit `a` onto the unit `b` (`C a = b`), and its
+/// matrix `C`: S = 1 whenever eq. 6 has a root, else S = 2, and of the two roots the one whose
+/// `C` has the larger trace (the smaller rotation). Angles in `(-pi, pi]`. The roots are
+/// found as `(cos, sin)` pairs (angle sums and quotients, no trigonometry); only the chosen
+/// root's two angles are taken with `atan2`.
+pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> (Correction, Mat3) {
+    // S = 1: C = Ry(fy) Rx(fx). Rx keeps x and must bring the y component to b.y, so
+    // fx = base +- spread with base = -atan2(a.z, a.y), cos(spread) = b.y / rho; then Ry
+    // turns (x, z') = (a.x, sin fx a.y + cos fx a.z) onto (b.x, b.z), of the same length.
+    let rho2 = a.y * a.y + a.z * a.z;
+    let (sequence, first, second) = if rho2 > 0.0 && b.y * b.y <= rho2 {
+        let (p, q) = roots(a.y, -a.z, b.y, rho2, |c, s| s * a.y + c * a.z, a.x, b.x, b.z);
+        (Sequence::XY, p, q)
     } else {
-        roots[0]
+        // S = 2: C = Rx(fx) Ry(fy), the roles of x and y exchanged: Ry keeps y and brings
+        // the x component to b.x (fy = atan2(a.z, a.x) +- spread); Rx turns
+        // (y, z'') = (a.y, -sin fy a.x + cos fy a.z) onto (b.y, b.z), the sense reversed.
+        let rho2 = (a.x * a.x + a.z * a.z).max(1e-300);
+        let (p, q) = roots(a.x, a.z, b.x, rho2, |c, s| -s * a.x + c * a.z, a.y, b.y, b.z);
+        (Sequence::YX, p, q)
     };
-    Correction {
-        fx,
-        fy,
+    let trace = |(c1, _, c2, _): (f64, f64, f64, f64)| c1 + c2 + c1 * c2;
+    let (c1, s1, c2, s2) = if trace(second) > trace(first) {
+        second
+    } else {
+        first
+    };
+    // (c1, s1) is the first correction's angle, (c2, s2) the second's.
+    let (cx, sx, cy, sy) = match sequence {
+        Sequence::XY => (c1, s1, c2, s2),
+        Sequence::YX => (c2, -s2, c1, s1),
+    };
+    let rx = Mat3::new(1.0, 0.0, 0.0, 0.0, cx, -sx, 0.0, sx, cx);
+    let ry = Mat3::new(cy, 0.0, sy, 0.0, 1.0, 0.0, -sy, 0.0, cy);
+    let matrix = match sequence {
+        Sequence::XY => ry * rx,
+        Sequence::YX => rx * ry,
+    };
+    let correction = Correction {
+        fx: fastmath::atan2(sx, cx),
+        fy: fastmath::atan2(sy, cy),
         sequence,
         roll: 0.0,
-    }
+    };
+    (correction, matrix)
+}
+
+/// The two roots of one sequence as `(cos, sin)` pairs of its first and second angle: the
+/// first angle `base +- spread` with `(cos base, sin base) = (cb, sb) / rho` and
+/// `cos spread = kept / rho`; the second the angle from `(u, z(first))` to `(bu, bz)` (both
+/// of length `sqrt(1 - kept^2)`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn roots(
+    cb: f64,
+    sb: f64,
+    kept: f64,
+    rho2: f64,
+    z: impl Fn(f64, f64) -> f64,
+    u: f64,
+    bu: f64,
+    bz: f64,
+) -> ((f64, f64, f64, f64), (f64, f64, f64, f64)) {
+    let inv = 1.0 / rho2.sqrt();
+    let (cb, sb, cs) = (cb * inv, sb * inv, kept * inv);
+    let ss = (1.0 - cs * cs).max(0.0).sqrt();
+    let norm = 1.0 - kept * kept;
+    let root = |c: f64, s: f64| {
+        let z = z(c, s);
+        let (c2, s2) = if norm > 1e-300 {
+            ((bz * z + bu * u) / norm, (bu * z - bz * u) / norm)
+        } else {
+            (1.0, 0.0)
+        };
+        (c, s, c2, s2)
+    };
+    (
+        root(cb * cs - sb * ss, sb * cs + cb * ss),
+        root(cb * cs + sb * ss, sb * cs - cb * ss),
+    )
 }
 
 /// How far the angles `t` lie outside `lims` (0 inside, with the measurement's `1e-9`).
@@ -170,6 +203,7 @@ impl Robot {
     /// Activation angles that point every link along `directions` (unit, base frame), the
     /// rolls chosen as in the [module docs](crate::roll), from the start's angles and local
     /// rotations; returns whether every link's angles fit its angle limits.
+    #[inline(never)]
     pub(crate) fn place_links(
         &self,
         start: &[[f64; 3]],
@@ -192,7 +226,7 @@ impl Robot {
                 * (l.x * (q[(2, 1)] - q[(1, 2)])
                     + l.y * (q[(0, 2)] - q[(2, 0)])
                     + l.z * (q[(1, 0)] - q[(0, 1)]));
-            let h = alpha.hypot(beta);
+            let h = (alpha * alpha + beta * beta).sqrt();
             let (c, s) = if h > 1e-12 {
                 (alpha / h, beta / h)
             } else {
@@ -228,15 +262,16 @@ impl Robot {
 /// The paper's correction from the local rotation `old` to the direction `d` (unit, in the
 /// parent's frame) of a link with unit line `l`, and the roll about `l` that completes it to
 /// the new local rotation `local`.
+#[inline(never)]
 fn correction_of(action: Action, old: &Mat3, l: &Vec3, d: &Vec3, local: &Mat3) -> Correction {
     let (correction, w) = match action {
         Action::Direct => {
-            let c = turn_onto(&(old * l), d);
-            (c, old.transpose() * c.matrix().transpose() * local)
+            let (c, m) = turn_onto(&(old * l), d);
+            (c, old.transpose() * m.transpose() * local)
         }
         Action::Inverse => {
-            let c = turn_onto(&(old.transpose() * d), l);
-            (c, c.matrix() * old.transpose() * local)
+            let (c, m) = turn_onto(&(old.transpose() * d), l);
+            (c, m * old.transpose() * local)
         }
     };
     Correction {
