@@ -47,25 +47,38 @@ pub const ROLL_MEMORY: f64 = 1.0;
 /// Samples of the roll circle scanned when the chosen roll breaks an angle limit.
 const SCAN: usize = 48;
 
-/// The smallest rotation taking the unit vector `l` onto the unit vector `d` (a half turn
-/// about a vector perpendicular to `l` when `d = -l`).
+/// The smallest rotation taking the unit vector `l` onto the unit vector `d`. Past a
+/// quarter-turn it is composed of a half turn about its own axis (taking `l` to `-l`) and the
+/// short swing from `-l` to `d`, which keeps it exact to rounding up to the fold `d = -l`
+/// (where the axis is any perpendicular of `l`).
 #[inline]
 pub(crate) fn swing(l: &Vec3, d: &Vec3) -> Mat3 {
-    let v = l.cross(d);
     let c = l.dot(d);
-    if c > -1.0 + 1e-12 {
-        let k = Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0);
-        Mat3::identity() + k + k * k * (1.0 / (1.0 + c))
+    if c >= -0.5 {
+        return short_swing(l, d, c);
+    }
+    let v = l.cross(d);
+    let vn = v.norm();
+    let p = if vn > 1e-150 {
+        v / vn
     } else {
         let helper = if l.x.abs() < 0.6 {
             Vec3::x()
         } else {
             Vec3::y()
         };
-        let p = l.cross(&helper).normalize();
-        // Rot(p, pi) = 2 p p^T - I.
-        p * p.transpose() * 2.0 - Mat3::identity()
-    }
+        l.cross(&helper).normalize()
+    };
+    // Rot(p, pi) = 2 p p^T - I.
+    short_swing(&-l, d, -c) * (p * p.transpose() * 2.0 - Mat3::identity())
+}
+
+/// [`swing`] for `l . d = c >= -1/2` (Rodrigues with `|l x d| = sin`, `c = cos`).
+#[inline]
+fn short_swing(l: &Vec3, d: &Vec3, c: f64) -> Mat3 {
+    let v = l.cross(d);
+    let k = Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0);
+    Mat3::identity() + k + k * k * (1.0 / (1.0 + c))
 }
 
 /// Rotation by `(cos, sin)` of an angle about the unit axis `l` (Rodrigues).
@@ -218,6 +231,7 @@ impl Robot {
             let l = link.line() / link.length();
             let old = &start_locals[i];
             let d = frame.transpose() * directions[i];
+            let d = d / d.norm();
             let rest = swing(&l, &d);
             // The roll: psi maximising tr((rest + K old)^T rest Rot(l, psi)).
             let q = rest.transpose() * old;
@@ -331,3 +345,40 @@ fn fit_roll(
     }
     angles_at(psi + best.map_or(0.0, |(o, _)| o))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometric::NO_CORRECTION;
+
+    fn place(robot: &Robot, start: &[[f64; 3]], dirs: &[Vec3]) -> (Vec<[f64; 3]>, Vec<Correction>) {
+        let n = robot.len();
+        let locals: Vec<Mat3> = (0..n).map(|i| robot.local_rotation(i, &start[i])).collect();
+        let mut angles = vec![[0.0; 3]; n];
+        let mut corrections = vec![NO_CORRECTION; n];
+        robot.place_links(
+            start,
+            &locals,
+            dirs,
+            Placement {
+                angles: &mut angles,
+                corrections: &mut corrections,
+            },
+        );
+        (angles, corrections)
+    }
+
+    #[test]
+    fn folds_are_placed() {
+        let robot = Robot::straight(&[1.0; 4], Action::Direct).unwrap();
+        let z = Vec3::z();
+        let e = Vec3::new(1e-4, 0.0, 0.0);
+        let dirs = [z, (-z + e).normalize(), (-z - e).normalize(), (z + e).normalize()];
+        let (angles, _) = place(&robot, &[[0.0; 3]; 4], &dirs);
+        let pose = robot.fk(&angles).unwrap();
+        for (t, u) in pose.projections.iter().zip(&dirs) {
+            assert!((t - u).norm() < 1e-12, "{t} {u}");
+        }
+    }
+}
+
