@@ -237,6 +237,20 @@ impl PySolution {
         array(py, v, &[n, 3])
     }
 
+    /// The roll of each link (n,): the turn about its own line after the paper's correction
+    /// (see the README); NaN for the Jacobian baselines, 0 for the paper's method.
+    #[getter]
+    fn rolls<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+        let n = self.inner.angles.len();
+        let c = &self.inner.corrections;
+        let v = if c.len() == n {
+            c.iter().map(|c| c.roll).collect()
+        } else {
+            vec![f64::NAN; n]
+        };
+        array(py, v, &[n])
+    }
+
     /// Measured error (a length): end-effector distance to the goal, plus the direction error.
     #[getter]
     fn error(&self) -> f64 {
@@ -249,7 +263,7 @@ impl PySolution {
         self.inner.iterations
     }
 
-    /// "converged", "unreachable", "max_iter" or "blocked".
+    /// "converged", "unreachable", "max_iter", "blocked" or "outside_limits".
     #[getter]
     fn status(&self) -> &'static str {
         self.inner.status.as_str()
@@ -274,15 +288,18 @@ impl PySolution {
 /// The result of `Robot.solve_trajectory` / `Robot.solve_batch`: arrays, created once.
 ///
 /// ``angles`` (..., n, 3), ``corrections`` (..., n, 3) (fx, fy, S from the previous step; NaN
-/// for the Jacobian baselines), ``error`` (...,), ``iterations`` (...,) uint32 and ``status``
-/// (...,) uint8 with codes 0 converged, 1 unreachable, 2 max_iter, 3 blocked
-/// (``STATUS_NAMES``); ``...`` is (T,), (B,) or (B, T).
+/// for the Jacobian baselines), ``rolls`` (..., n) (the roll after each correction),
+/// ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8 with codes 0
+/// converged, 1 unreachable, 2 max_iter, 3 blocked, 4 outside_limits (``STATUS_NAMES``);
+/// ``...`` is (T,), (B,) or (B, T).
 #[pyclass(name = "Trajectory", module = "trunk_kinematics", frozen)]
 pub struct PyTrajectory {
     #[pyo3(get)]
     angles: Py<PyArrayDyn<f64>>,
     #[pyo3(get)]
     corrections: Py<PyArrayDyn<f64>>,
+    #[pyo3(get)]
+    rolls: Py<PyArrayDyn<f64>>,
     #[pyo3(get)]
     error: Py<PyArrayDyn<f64>>,
     #[pyo3(get)]
@@ -315,9 +332,11 @@ impl PyTrajectory {
     /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
     fn zeros(py: Python<'_>, lead: &[usize], n: usize) -> PyTrajectory {
         let rows: Vec<usize> = lead.iter().copied().chain([n, 3]).collect();
+        let links: Vec<usize> = lead.iter().copied().chain([n]).collect();
         PyTrajectory {
             angles: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
             corrections: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
+            rolls: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
             error: PyArrayDyn::zeros(py, lead, false).unbind(),
             iterations: PyArrayDyn::zeros(py, lead, false).unbind(),
             status: PyArrayDyn::zeros(py, lead, false).unbind(),
@@ -327,9 +346,10 @@ impl PyTrajectory {
     /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
     /// if it likes: the arrays are new, no Python code sees them yet).
     fn fill<R>(&self, py: Python<'_>, fill: impl FnOnce(TrajectoryOut<'_>) -> R) -> R {
-        let (mut angles, mut corrections) = (
+        let (mut angles, mut corrections, mut rolls) = (
             self.angles.bind(py).readwrite(),
             self.corrections.bind(py).readwrite(),
+            self.rolls.bind(py).readwrite(),
         );
         let (mut error, mut iterations, mut status) = (
             self.error.bind(py).readwrite(),
@@ -344,6 +364,7 @@ impl PyTrajectory {
                 .expect(contiguous)
                 .as_chunks_mut()
                 .0,
+            rolls: rolls.as_slice_mut().expect(contiguous),
             error: error.as_slice_mut().expect(contiguous),
             iterations: iterations.as_slice_mut().expect(contiguous),
             status: status.as_slice_mut().expect(contiguous),
@@ -354,8 +375,10 @@ impl PyTrajectory {
 #[pymethods]
 impl PyRobot {
     /// Inverse kinematics for an end-effector ``goal`` (3,) from activation angles ``angles0``
-    /// (n, 3). ``method``: "geometric" (backbone + one geometric step, default), "rm"
-    /// (pseudo-inverse resolved motion) or "dls" (damped least squares). ``direction`` (3,):
+    /// (n, 3). ``method``: "geometric" (the backbone of least bending, then every link turned
+    /// onto it with its roll chosen; default), "paper" (FABRIK and the paper's step, which
+    /// carries each roll along), "rm" (pseudo-inverse resolved motion) or "dls" (damped least
+    /// squares). ``direction`` (3,):
     /// the last link's kinematic line must point that way. ``obstacles`` (k, 4): spheres
     /// (centre xyz, radius) no link may enter. ``tol`` defaults to 1e-9 of the total length.
     /// An unreachable goal is a status, not an exception.

@@ -142,7 +142,9 @@ impl BendingBuffers {
             }
             // Stiffness: inverse square of the room a joint has (a quarter turn at most), so
             // that bending spreads in proportion to it.
-            let room = cone.unwrap_or(f64::INFINITY).min(std::f64::consts::FRAC_PI_2);
+            let room = cone
+                .unwrap_or(f64::INFINITY)
+                .min(std::f64::consts::FRAC_PI_2);
             stiffness[i] = 1.0 / (room * room).max(1e-6);
         }
         BendingBuffers {
@@ -254,7 +256,11 @@ impl Bending<'_> {
         if m == 0 || far >= reach - 0.5 * self.tol {
             // At or beyond full reach: every free link straight at the target (the nearest
             // reachable configuration without cones).
-            let aim = if far > 0.0 { self.target / far } else { Vec3::z() };
+            let aim = if far > 0.0 {
+                self.target / far
+            } else {
+                Vec3::z()
+            };
             for u in &mut self.buf.u[..m] {
                 *u = aim;
             }
@@ -441,8 +447,10 @@ impl Bending<'_> {
             let grad = grad * descent;
             let r = b.lengths[i];
             let gt = [ta.dot(&grad), tb.dot(&grad)];
-            cg += (ta * gt[0] + tb * gt[1]) * r;
-            cct += (nalgebra::Matrix3::identity() - u * u.transpose()) * (r * r);
+            if descent >= 0.5 {
+                cg += (ta * gt[0] + tb * gt[1]) * r;
+                cct += (nalgebra::Matrix3::identity() - u * u.transpose()) * (r * r);
+            }
             b.rhs[i] = [
                 gt,
                 [r * ta.x, r * tb.x],
@@ -453,19 +461,27 @@ impl Bending<'_> {
             // is known.)
             b.dinv[i] = [h, grad.dot(&u), 0.0, h];
         }
-        let damping = 1e-9 * cct.trace().max(1e-300);
-        for k in 0..3 {
-            cct[(k, k)] += damping;
-        }
-        let nu = match cct.cholesky() {
-            Some(ch) => -ch.solve(&cg),
-            None => Vec3::zeros(),
-        };
-        for i in 0..m {
-            let [h, normal, _, _] = b.dinv[i];
-            // Second-order terms of the retraction `u -> (u + B x) / |u + B x|`.
-            let h = (h - normal - b.lengths[i] * nu.dot(&b.u[i])).max(0.2 * h);
-            b.dinv[i] = [h, 0.0, 0.0, h];
+        // (With little descent the gradient, and so the estimate and its terms, are small:
+        // a tracking step is a Gauss–Newton step.)
+        if descent >= 0.5 {
+            let damping = 1e-9 * cct.trace().max(1e-300);
+            for k in 0..3 {
+                cct[(k, k)] += damping;
+            }
+            let nu = match cct.cholesky() {
+                Some(ch) => -ch.solve(&cg),
+                None => Vec3::zeros(),
+            };
+            for i in 0..m {
+                let [h, normal, _, _] = b.dinv[i];
+                // Second-order terms of the retraction `u -> (u + B x) / |u + B x|`.
+                let h = (h - normal - b.lengths[i] * nu.dot(&b.u[i])).max(0.2 * h);
+                b.dinv[i] = [h, 0.0, 0.0, h];
+            }
+        } else {
+            for d in &mut b.dinv[..m] {
+                d[1] = 0.0;
+            }
         }
         for i in 0..m.saturating_sub(1) {
             let (a0, b0, a1, b1) = (b.a[i], b.b[i], b.a[i + 1], b.b[i + 1]);
@@ -541,7 +557,7 @@ impl Bending<'_> {
                 -y[1] + zx[1] * lambda.x + zy[1] * lambda.y + zz[1] * lambda.z,
             ];
             b.rhs[i][0] = x;
-            largest = largest.max(x[0].hypot(x[1]));
+            largest = largest.max((x[0] * x[0] + x[1] * x[1]).sqrt());
         }
         let scale = if largest > MAX_TURN {
             MAX_TURN / largest

@@ -51,7 +51,7 @@ const SCAN: usize = 48;
 /// quarter-turn it is composed of a half turn about its own axis (taking `l` to `-l`) and the
 /// short swing from `-l` to `d`, which keeps it exact to rounding up to the fold `d = -l`
 /// (where the axis is any perpendicular of `l`).
-#[inline]
+#[inline(always)]
 pub(crate) fn swing(l: &Vec3, d: &Vec3) -> Mat3 {
     let c = l.dot(d);
     if c >= -0.5 {
@@ -74,7 +74,7 @@ pub(crate) fn swing(l: &Vec3, d: &Vec3) -> Mat3 {
 }
 
 /// [`swing`] for `l . d = c >= -1/2` (Rodrigues with `|l x d| = sin`, `c = cos`).
-#[inline]
+#[inline(always)]
 fn short_swing(l: &Vec3, d: &Vec3, c: f64) -> Mat3 {
     let v = l.cross(d);
     let k = Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0);
@@ -91,32 +91,58 @@ fn about(l: &Vec3, cos: f64, sin: f64) -> Mat3 {
 /// The angle of `w`, a rotation about the unit axis `l`, signed about `l`.
 #[inline]
 fn angle_about(w: &Mat3, l: &Vec3) -> f64 {
-    let axial = Vec3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)]);
+    let axial = Vec3::new(
+        w[(2, 1)] - w[(1, 2)],
+        w[(0, 2)] - w[(2, 0)],
+        w[(1, 0)] - w[(0, 1)],
+    );
     fastmath::atan2(0.5 * axial.dot(l), 0.5 * (w.trace() - 1.0))
 }
 
-/// The paper's correction that turns the unit `a` onto the unit `b` (`C a = b`), and its
-/// matrix `C`: S = 1 whenever eq. 6 has a root, else S = 2, and of the two roots the one whose
-/// `C` has the larger trace (the smaller rotation). Angles in `(-pi, pi]`. The roots are
-/// found as `(cos, sin)` pairs (angle sums and quotients, no trigonometry); only the chosen
-/// root's two angles are taken with `atan2`.
-pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> (Correction, Mat3) {
+/// `(cos, sin)` of the first angle of a root and of its second.
+type Root = (f64, f64, f64, f64);
+
+/// The paper's correction that turns the unit `a` onto the unit `b` (`C a = b`): its sequence,
+/// the `(cos, sin)` pairs of `fx` and `fy`, and its matrix `C`. S = 1 whenever eq. 6 has a
+/// root, else S = 2, and of the two roots the one whose `C` has the larger trace (the smaller
+/// rotation). The roots are found as `(cos, sin)` pairs (angle sums and quotients, no
+/// trigonometry), so the caller takes the two angles with one `atan2` each.
+#[inline(always)]
+pub(crate) fn turn_onto_pairs(a: &Vec3, b: &Vec3) -> (Sequence, [(f64, f64); 2], Mat3) {
     // S = 1: C = Ry(fy) Rx(fx). Rx keeps x and must bring the y component to b.y, so
     // fx = base +- spread with base = -atan2(a.z, a.y), cos(spread) = b.y / rho; then Ry
     // turns (x, z') = (a.x, sin fx a.y + cos fx a.z) onto (b.x, b.z), of the same length.
     let rho2 = a.y * a.y + a.z * a.z;
     let (sequence, first, second) = if rho2 > 0.0 && b.y * b.y <= rho2 {
-        let (p, q) = roots(a.y, -a.z, b.y, rho2, |c, s| s * a.y + c * a.z, a.x, b.x, b.z);
+        let (p, q) = roots(
+            a.y,
+            -a.z,
+            b.y,
+            rho2,
+            |c, s| s * a.y + c * a.z,
+            a.x,
+            b.x,
+            b.z,
+        );
         (Sequence::XY, p, q)
     } else {
         // S = 2: C = Rx(fx) Ry(fy), the roles of x and y exchanged: Ry keeps y and brings
         // the x component to b.x (fy = atan2(a.z, a.x) +- spread); Rx turns
         // (y, z'') = (a.y, -sin fy a.x + cos fy a.z) onto (b.y, b.z), the sense reversed.
         let rho2 = (a.x * a.x + a.z * a.z).max(1e-300);
-        let (p, q) = roots(a.x, a.z, b.x, rho2, |c, s| -s * a.x + c * a.z, a.y, b.y, b.z);
+        let (p, q) = roots(
+            a.x,
+            a.z,
+            b.x,
+            rho2,
+            |c, s| -s * a.x + c * a.z,
+            a.y,
+            b.y,
+            b.z,
+        );
         (Sequence::YX, p, q)
     };
-    let trace = |(c1, _, c2, _): (f64, f64, f64, f64)| c1 + c2 + c1 * c2;
+    let trace = |(c1, _, c2, _): Root| c1 + c2 + c1 * c2;
     let (c1, s1, c2, s2) = if trace(second) > trace(first) {
         second
     } else {
@@ -127,12 +153,18 @@ pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> (Correction, Mat3) {
         Sequence::XY => (c1, s1, c2, s2),
         Sequence::YX => (c2, -s2, c1, s1),
     };
-    let rx = Mat3::new(1.0, 0.0, 0.0, 0.0, cx, -sx, 0.0, sx, cx);
-    let ry = Mat3::new(cy, 0.0, sy, 0.0, 1.0, 0.0, -sy, 0.0, cy);
     let matrix = match sequence {
-        Sequence::XY => ry * rx,
-        Sequence::YX => rx * ry,
+        // Ry(fy) Rx(fx) and Rx(fx) Ry(fy), written out.
+        Sequence::XY => Mat3::new(cy, sy * sx, sy * cx, 0.0, cx, -sx, -sy, cy * sx, cy * cx),
+        Sequence::YX => Mat3::new(cy, 0.0, sy, sx * sy, cx, -sx * cy, -cx * sy, sx, cx * cy),
     };
+    (sequence, [(cx, sx), (cy, sy)], matrix)
+}
+
+/// [`turn_onto_pairs`] as a [`Correction`] (angles in `(-pi, pi]`, no roll) and its matrix.
+#[cfg(test)]
+pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> (Correction, Mat3) {
+    let (sequence, [(cx, sx), (cy, sy)], matrix) = turn_onto_pairs(a, b);
     let correction = Correction {
         fx: fastmath::atan2(sx, cx),
         fy: fastmath::atan2(sy, cy),
@@ -157,12 +189,12 @@ fn roots(
     u: f64,
     bu: f64,
     bz: f64,
-) -> ((f64, f64, f64, f64), (f64, f64, f64, f64)) {
+) -> (Root, Root) {
     let inv = 1.0 / rho2.sqrt();
     let (cb, sb, cs) = (cb * inv, sb * inv, kept * inv);
     let ss = (1.0 - cs * cs).max(0.0).sqrt();
     let norm = 1.0 - kept * kept;
-    let root = |c: f64, s: f64| {
+    let root = |c: f64, s: f64| -> Root {
         let z = z(c, s);
         let (c2, s2) = if norm > 1e-300 {
             ((bz * z + bu * u) / norm, (bu * z - bz * u) / norm)
@@ -212,89 +244,214 @@ pub(crate) struct Placement<'a> {
     pub corrections: &'a mut [Correction],
 }
 
-impl Robot {
-    /// Activation angles that point every link along `directions` (unit, base frame), the
-    /// rolls chosen as in the [module docs](crate::roll), from the start's angles and local
-    /// rotations; returns whether every link's angles fit its angle limits.
-    #[inline(never)]
-    pub(crate) fn place_links(
-        &self,
-        start: &[[f64; 3]],
-        start_locals: &[Mat3],
-        directions: &[Vec3],
-        out: Placement<'_>,
-    ) -> bool {
-        let order = self.order();
+/// Per-link scratch of a placement: the `atan2` arguments of every angle it outputs (three
+/// activation angles, `fx`, `fy` and the roll), evaluated in one vectorised pass.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PlaceScratch {
+    y: Vec<f64>,
+    x: Vec<f64>,
+    atan: Vec<f64>,
+    /// Per link: the decomposition's free angle at gimbal lock, or the final angles when the
+    /// link's angle limits made them be decided at once.
+    locked: Vec<Option<f64>>,
+    decided: Vec<Option<[f64; 3]>>,
+    sequence: Vec<Sequence>,
+}
+
+/// `atan2` arguments per link.
+const ARGS: usize = 6;
+
+/// [`Robot::place_links`] as work for [`fastmath::dispatch`].
+struct Place<'a> {
+    robot: &'a Robot,
+    start: &'a [[f64; 3]],
+    start_locals: &'a [Mat3],
+    directions: &'a [Vec3],
+    out: Placement<'a>,
+    scratch: &'a mut PlaceScratch,
+}
+
+impl fastmath::Kernel for Place<'_> {
+    type Output = bool;
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> bool {
+        let Place {
+            robot,
+            start,
+            start_locals,
+            directions,
+            out,
+            scratch: sc,
+        } = self;
+        let n = robot.len();
+        let order = robot.order();
+        for v in [&mut sc.y, &mut sc.x, &mut sc.atan] {
+            v.resize(ARGS * n, 0.0);
+        }
+        sc.locked.resize(n, None);
+        sc.decided.resize(n, None);
+        sc.sequence.resize(n, Sequence::XY);
         let mut frame = Mat3::identity();
         let mut within = true;
-        for (i, link) in self.links().iter().enumerate() {
+        for (i, link) in robot.links().iter().enumerate() {
             let l = link.line() / link.length();
             let old = &start_locals[i];
             let d = frame.transpose() * directions[i];
             let d = d / d.norm();
-            let rest = swing(&l, &d);
-            // The roll: psi maximising tr((rest + K old)^T rest Rot(l, psi)).
-            let q = rest.transpose() * old;
-            let alpha = 2.0 + ROLL_MEMORY * (q.trace() - l.dot(&(q * l)));
-            let beta = ROLL_MEMORY
-                * (l.x * (q[(2, 1)] - q[(1, 2)])
-                    + l.y * (q[(0, 2)] - q[(2, 0)])
-                    + l.z * (q[(1, 0)] - q[(0, 1)]));
-            let h = (alpha * alpha + beta * beta).sqrt();
-            let (c, s) = if h > 1e-12 {
-                (alpha / h, beta / h)
-            } else {
-                (1.0, 0.0)
-            };
-            let mut local = rest * about(&l, c, s);
+            let mut local = chosen_roll(&l, &d, old, link.along_z());
             let reference = &start[i];
-            let mut t = order.decompose_near(&link.action().orient(&local), reference);
+            sc.decided[i] = None;
             if let Some(lims) = link.angle_limits() {
-                t = into_limits(t, lims);
+                let t = order.decompose_near(&link.action().orient(&local), reference);
+                let mut t = into_limits(t, lims);
                 if excess(&t, lims) > 0.0 {
-                    let psi = s.atan2(c);
+                    let rest = swing(&l, &d);
+                    let psi = angle_about(&(rest.transpose() * local), &l);
                     let angles_at = |psi: f64| {
-                        let r = rest * about(&l, psi.cos(), psi.sin());
+                        let (s, c) = fastmath::sin_cos(psi);
+                        let r = rest * about(&l, c, s);
                         let t = order.decompose_near(&link.action().orient(&r), reference);
                         (r, into_limits(t, lims))
                     };
                     (local, t) = fit_roll(psi, angles_at, lims);
                     within &= excess(&t, lims) <= 0.0;
                 }
+                sc.decided[i] = Some(t);
+            } else {
+                let args = order.near_arguments(&link.action().orient(&local), reference);
+                sc.y[ARGS * i..ARGS * i + 3].copy_from_slice(&args.y);
+                sc.x[ARGS * i..ARGS * i + 3].copy_from_slice(&args.x);
+                sc.locked[i] = args.locked();
             }
-            out.angles[i] = t;
-            out.corrections[i] = correction_of(link.action(), old, &l, &d, &local);
+            // The paper's correction for the change of direction, then the roll.
+            let (sequence, [(cx, sx), (cy, sy)], roll) =
+                correction_args(link.action(), old, &l, &d, &local);
+            let k = ARGS * i + 3;
+            sc.y[k..k + 3].copy_from_slice(&[sx, sy, roll.1]);
+            sc.x[k..k + 3].copy_from_slice(&[cx, cy, roll.0]);
+            sc.sequence[i] = sequence;
             frame *= local;
             if let Some(e) = link.end_face() {
                 frame *= e;
             }
         }
+        fastmath::atan2_into::<FMA>(&sc.y, &sc.x, &mut sc.atan);
+        for i in 0..n {
+            let a = &sc.atan[ARGS * i..ARGS * i + ARGS];
+            out.angles[i] = match sc.decided[i] {
+                Some(t) => t,
+                None => order.near_from(sc.locked[i], [a[0], a[1], a[2]], &start[i]),
+            };
+            out.corrections[i] = Correction {
+                fx: a[3],
+                fy: a[4],
+                sequence: sc.sequence[i],
+                roll: a[5],
+            };
+        }
         within
     }
 }
 
-/// The paper's correction from the local rotation `old` to the direction `d` (unit, in the
-/// parent's frame) of a link with unit line `l`, and the roll about `l` that completes it to
-/// the new local rotation `local`.
-#[inline(never)]
-fn correction_of(action: Action, old: &Mat3, l: &Vec3, d: &Vec3, local: &Mat3) -> Correction {
-    let (correction, w) = match action {
-        Action::Direct => {
-            let (c, m) = turn_onto(&(old * l), d);
-            (c, old.transpose() * m.transpose() * local)
-        }
-        Action::Inverse => {
-            let (c, m) = turn_onto(&(old.transpose() * d), l);
-            (c, m * old.transpose() * local)
-        }
+/// The local rotation that points the unit line `l` along the unit `d` with the roll of the
+/// [module docs](crate::roll), from the start's local rotation `old`; `along_z`: `l` is the
+/// z axis (every straight link), for which the products reduce to columns.
+#[inline(always)]
+fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
+    let rest = swing(l, d);
+    // The roll: psi maximising tr((rest + K old)^T rest Rot(l, psi)), with Q = rest^T old:
+    // alpha = 2 + K (tr Q - l.Q l), beta = K (axial part of Q along l).
+    let (alpha, beta) = if along_z {
+        let (r0, r1) = (rest.column(0), rest.column(1));
+        let (o0, o1) = (old.column(0), old.column(1));
+        (
+            2.0 + ROLL_MEMORY * (r0.dot(&o0) + r1.dot(&o1)),
+            ROLL_MEMORY * (r1.dot(&o0) - r0.dot(&o1)),
+        )
+    } else {
+        let q = rest.transpose() * old;
+        (
+            2.0 + ROLL_MEMORY * (q.trace() - l.dot(&(q * l))),
+            ROLL_MEMORY
+                * (l.x * (q[(2, 1)] - q[(1, 2)])
+                    + l.y * (q[(0, 2)] - q[(2, 0)])
+                    + l.z * (q[(1, 0)] - q[(0, 1)])),
+        )
     };
-    Correction {
-        roll: angle_about(&w, l),
-        ..correction
+    let h = (alpha * alpha + beta * beta).sqrt();
+    let (c, s) = if h > 1e-12 {
+        (alpha / h, beta / h)
+    } else {
+        (1.0, 0.0)
+    };
+    if along_z {
+        let (r0, r1) = (rest.column(0).into_owned(), rest.column(1).into_owned());
+        Mat3::from_columns(&[
+            r0 * c + r1 * s,
+            r1 * c - r0 * s,
+            rest.column(2).into_owned(),
+        ])
+    } else {
+        rest * about(l, c, s)
     }
 }
 
+/// The `(cos, sin)` arguments of the paper's correction from the local rotation `old` to the
+/// direction `d` (unit, in the parent's frame) of a link with unit line `l` (`fx` and `fy`),
+/// and of the roll about `l` that completes it to the new local rotation `local`.
+#[inline(always)]
+fn correction_args(
+    action: Action,
+    old: &Mat3,
+    l: &Vec3,
+    d: &Vec3,
+    local: &Mat3,
+) -> (Sequence, [(f64, f64); 2], (f64, f64)) {
+    // The roll is the angle about l of W = A^T local, A the rotation before the roll: of its
+    // trace and axial vector only, from columns (W_jk = A_j . local_k).
+    let (sequence, [fx, fy], a) = match action {
+        Action::Direct => {
+            let (sequence, pairs, m) = turn_onto_pairs(&(old * l), d);
+            (sequence, pairs, m * old)
+        }
+        Action::Inverse => {
+            let (sequence, pairs, m) = turn_onto_pairs(&(old.transpose() * d), l);
+            (sequence, pairs, old * m.transpose())
+        }
+    };
+    let w = |j: usize, k: usize| a.column(j).dot(&local.column(k));
+    let trace = a.component_mul(local).sum();
+    let axial = Vec3::new(w(2, 1) - w(1, 2), w(0, 2) - w(2, 0), w(1, 0) - w(0, 1));
+    (
+        sequence,
+        [fx, fy],
+        (0.5 * (trace - 1.0), 0.5 * axial.dot(l)),
+    )
+}
+
 impl Robot {
+    /// Activation angles that point every link along `directions` (unit, base frame), the
+    /// rolls chosen as in the [module docs](crate::roll), from the start's angles and local
+    /// rotations, with the correction table; returns whether every link's angles fit its
+    /// angle limits.
+    pub(crate) fn place_links(
+        &self,
+        start: &[[f64; 3]],
+        start_locals: &[Mat3],
+        directions: &[Vec3],
+        out: Placement<'_>,
+        scratch: &mut PlaceScratch,
+    ) -> bool {
+        fastmath::dispatch(Place {
+            robot: self,
+            start,
+            start_locals,
+            directions,
+            out,
+            scratch,
+        })
+    }
+
     /// The correction table (as [`Robot::place_links`] writes it) from the angles `start` to
     /// the angles `angles`.
     pub(crate) fn corrections_between(
@@ -307,7 +464,14 @@ impl Robot {
             let l = link.line() / link.length();
             let old = self.local_rotation(i, &start[i]);
             let local = self.local_rotation(i, &angles[i]);
-            corrections[i] = correction_of(link.action(), &old, &l, &(local * l), &local);
+            let (sequence, [(cx, sx), (cy, sy)], (c, s)) =
+                correction_args(link.action(), &old, &l, &(local * l), &local);
+            corrections[i] = Correction {
+                fx: fastmath::atan2(sx, cx),
+                fy: fastmath::atan2(sy, cy),
+                sequence,
+                roll: fastmath::atan2(s, c),
+            };
         }
     }
 }
@@ -364,6 +528,7 @@ mod tests {
                 angles: &mut angles,
                 corrections: &mut corrections,
             },
+            &mut PlaceScratch::default(),
         );
         (angles, corrections)
     }
@@ -373,7 +538,12 @@ mod tests {
         let robot = Robot::straight(&[1.0; 4], Action::Direct).unwrap();
         let z = Vec3::z();
         let e = Vec3::new(1e-4, 0.0, 0.0);
-        let dirs = [z, (-z + e).normalize(), (-z - e).normalize(), (z + e).normalize()];
+        let dirs = [
+            z,
+            (-z + e).normalize(),
+            (-z - e).normalize(),
+            (z + e).normalize(),
+        ];
         let (angles, _) = place(&robot, &[[0.0; 3]; 4], &dirs);
         let pose = robot.fk(&angles).unwrap();
         for (t, u) in pose.projections.iter().zip(&dirs) {
@@ -381,4 +551,3 @@ mod tests {
         }
     }
 }
-

@@ -25,13 +25,13 @@
 //! allocates nothing); it holds no state that changes a result.
 
 use crate::backbone::BackboneBuffers;
-use crate::bending::BendingBuffers;
-use crate::rotation::Mat3;
-use crate::error::{Error, Result};
 use crate::bending::Bending;
+use crate::bending::BendingBuffers;
+use crate::error::{Error, Result};
 use crate::geometric::{ChainScratch, Correction, Step};
-use crate::roll::Placement;
 use crate::robot::{Robot, Vec3};
+use crate::roll::{PlaceScratch, Placement};
+use crate::rotation::Mat3;
 
 /// Default relative tolerance: `tol = DEFAULT_RELATIVE_TOL * total_length`.
 pub const DEFAULT_RELATIVE_TOL: f64 = 1e-9;
@@ -116,9 +116,7 @@ impl std::str::FromStr for Method {
             "dls" => Ok(Method::DampedLeastSquares),
             _ => Err(Error::InvalidArgument {
                 name: "method",
-                what: format!(
-                    "expected \"geometric\", \"paper\", \"rm\" or \"dls\", got {s:?}"
-                ),
+                what: format!("expected \"geometric\", \"paper\", \"rm\" or \"dls\", got {s:?}"),
             }),
         }
     }
@@ -348,6 +346,7 @@ impl StartCache {
 pub(crate) struct SolveWorkspace {
     pub(crate) backbone: BackboneBuffers,
     pub(crate) bending: BendingBuffers,
+    pub(crate) place: PlaceScratch,
     /// The geometric step: the last answer's angles and corrections.
     pub(crate) step: Step,
     /// The geometric step's scratch arrays.
@@ -362,6 +361,7 @@ impl SolveWorkspace {
         SolveWorkspace {
             backbone: BackboneBuffers::new(robot),
             bending: BendingBuffers::new(robot),
+            place: PlaceScratch::default(),
             step: Step::with_links(robot.len()),
             chain: ChainScratch::new(),
             measure: Measure::new(robot),
@@ -486,7 +486,9 @@ impl Robot {
             &ws.start.locals
         };
         ws.step.angles.resize(n, [0.0; 3]);
-        ws.step.corrections.resize(n, crate::geometric::NO_CORRECTION);
+        ws.step
+            .corrections
+            .resize(n, crate::geometric::NO_CORRECTION);
         self.place_links(
             problem.start,
             locals,
@@ -495,6 +497,7 @@ impl Robot {
                 angles: &mut ws.step.angles,
                 corrections: &mut ws.step.corrections,
             },
+            &mut ws.place,
         );
         let outcome = self.measure(problem, &ws.step.angles, &mut ws.measure, iterations);
         if outcome.status == Status::Converged || !ws.measure.angle_limits {

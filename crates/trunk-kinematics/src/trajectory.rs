@@ -100,6 +100,9 @@ pub struct TrajectoryOut<'a> {
     /// `T * n` rows of `(fx, fy, S)` from the previous step (NaN for the Jacobian baselines,
     /// which produce no correction table).
     pub corrections: &'a mut [[f64; 3]],
+    /// `T * n` rolls ([`Correction::roll`](crate::Correction::roll)) from the previous step
+    /// (NaN for the Jacobian baselines).
+    pub rolls: &'a mut [f64],
     /// `T` measured errors.
     pub error: &'a mut [f64],
     /// `T` iteration counts.
@@ -114,6 +117,7 @@ impl<'a> TrajectoryOut<'a> {
         TrajectoryOut {
             angles: self.angles,
             corrections: self.corrections,
+            rolls: self.rolls,
             error: self.error,
             iterations: self.iterations,
             status: self.status,
@@ -135,10 +139,12 @@ impl<'a> TrajectoryOut<'a> {
     /// let goals: Vec<Vec3> = (0..20).map(|k| Vec3::new(1.0, 0.05 * k as f64, 4.0)).collect();
     /// let (n, steps) = (robot.len(), goals.len());
     /// let (mut angles, mut corrections) = (vec![[0.0; 3]; steps * n], vec![[0.0; 3]; steps * n]);
+    /// let mut rolls = vec![0.0; steps * n];
     /// let (mut error, mut iterations, mut status) = (vec![0.0; steps], vec![0; steps], vec![0; steps]);
     /// let mut out = TrajectoryOut {
     ///     angles: &mut angles,
     ///     corrections: &mut corrections,
+    ///     rolls: &mut rolls,
     ///     error: &mut error,
     ///     iterations: &mut iterations,
     ///     status: &mut status,
@@ -177,7 +183,8 @@ impl<'a> TrajectoryOut<'a> {
             iterations: &mut self.iterations[range.clone()],
             status: &mut self.status[range],
             angles: &mut self.angles[rows.clone()],
-            corrections: &mut self.corrections[rows],
+            corrections: &mut self.corrections[rows.clone()],
+            rolls: &mut self.rolls[rows],
         }
     }
 
@@ -186,13 +193,15 @@ impl<'a> TrajectoryOut<'a> {
         self.angles
             .chunks_mut(steps * n)
             .zip(self.corrections.chunks_mut(steps * n))
+            .zip(self.rolls.chunks_mut(steps * n))
             .zip(self.error.chunks_mut(steps))
             .zip(self.iterations.chunks_mut(steps))
             .zip(self.status.chunks_mut(steps))
             .map(
-                |((((angles, corrections), error), iterations), status)| TrajectoryOut {
+                |(((((angles, corrections), rolls), error), iterations), status)| TrajectoryOut {
                     angles,
                     corrections,
+                    rolls,
                     error,
                     iterations,
                     status,
@@ -214,6 +223,7 @@ impl<'a> TrajectoryOut<'a> {
         }
         touch(self.angles);
         touch(self.corrections);
+        touch(self.rolls);
         touch(self.error);
         touch(self.iterations);
         touch(self.status);
@@ -223,6 +233,7 @@ impl<'a> TrajectoryOut<'a> {
     fn split_at(self, steps: usize, n: usize) -> (TrajectoryOut<'a>, TrajectoryOut<'a>) {
         let (angles, angles_rest) = self.angles.split_at_mut(steps * n);
         let (corrections, corrections_rest) = self.corrections.split_at_mut(steps * n);
+        let (rolls, rolls_rest) = self.rolls.split_at_mut(steps * n);
         let (error, error_rest) = self.error.split_at_mut(steps);
         let (iterations, iterations_rest) = self.iterations.split_at_mut(steps);
         let (status, status_rest) = self.status.split_at_mut(steps);
@@ -230,6 +241,7 @@ impl<'a> TrajectoryOut<'a> {
             TrajectoryOut {
                 angles,
                 corrections,
+                rolls,
                 error,
                 iterations,
                 status,
@@ -237,6 +249,7 @@ impl<'a> TrajectoryOut<'a> {
             TrajectoryOut {
                 angles: angles_rest,
                 corrections: corrections_rest,
+                rolls: rolls_rest,
                 error: error_rest,
                 iterations: iterations_rest,
                 status: status_rest,
@@ -248,6 +261,7 @@ impl<'a> TrajectoryOut<'a> {
         let sizes = [
             ("angles", self.angles.len(), steps * n),
             ("corrections", self.corrections.len(), steps * n),
+            ("rolls", self.rolls.len(), steps * n),
             ("error", self.error.len(), steps),
             ("iterations", self.iterations.len(), steps),
             ("status", self.status.len(), steps),
@@ -272,6 +286,8 @@ pub struct Trajectory {
     pub angles: Vec<[f64; 3]>,
     /// `T * n` rows of `(fx, fy, S)`.
     pub corrections: Vec<[f64; 3]>,
+    /// `T * n` rolls.
+    pub rolls: Vec<f64>,
     /// `T` errors.
     pub error: Vec<f64>,
     /// `T` iteration counts.
@@ -286,6 +302,7 @@ impl Trajectory {
         Trajectory {
             angles: vec![[0.0; 3]; steps * n],
             corrections: vec![[0.0; 3]; steps * n],
+            rolls: vec![0.0; steps * n],
             error: vec![0.0; steps],
             iterations: vec![0; steps],
             status: vec![0; steps],
@@ -297,6 +314,7 @@ impl Trajectory {
         TrajectoryOut {
             angles: &mut self.angles,
             corrections: &mut self.corrections,
+            rolls: &mut self.rolls,
             error: &mut self.error,
             iterations: &mut self.iterations,
             status: &mut self.status,
@@ -607,8 +625,13 @@ impl Robot {
                 method @ (Method::Geometric | Method::Paper) => {
                     let o = self.solve_geometric(&problem, method, ws, start_measured)?;
                     rest[..n].copy_from_slice(&ws.step.angles);
-                    for (dst, c) in out.corrections[rows].iter_mut().zip(&ws.step.corrections) {
+                    for ((dst, roll), c) in out.corrections[rows.clone()]
+                        .iter_mut()
+                        .zip(&mut out.rolls[rows])
+                        .zip(&ws.step.corrections)
+                    {
                         *dst = [c.fx, c.fy, f64::from(c.sequence.index())];
+                        *roll = c.roll;
                     }
                     start_measured = true;
                     o
@@ -616,7 +639,8 @@ impl Robot {
                 method => {
                     let sol = self.solve_baseline(&problem, method)?;
                     rest[..n].copy_from_slice(&sol.angles);
-                    out.corrections[rows].fill([f64::NAN; 3]);
+                    out.corrections[rows.clone()].fill([f64::NAN; 3]);
+                    out.rolls[rows].fill(f64::NAN);
                     crate::solve::Outcome {
                         error: sol.error,
                         iterations: sol.iterations,
@@ -1394,11 +1418,17 @@ mod tests {
         }
         // Buffers that do not hold n rows for every step: the first such buffer named.
         let (mut angles, mut corrections) = (vec![[0.0; 3]; 13], vec![[0.0; 3]; 12]);
+        let mut rolls = vec![0.0; 13];
         let (mut error, mut iterations, mut status) = (vec![0.0; 4], vec![0; 4], vec![0; 4]);
-        for (rows, statuses, name) in [(13, 4, "angles"), (12, 3, "status")] {
+        for (rows, roll_rows, statuses, name) in [
+            (13, 12, 4, "angles"),
+            (12, 13, 4, "rolls"),
+            (12, 12, 3, "status"),
+        ] {
             let mut bad = TrajectoryOut {
                 angles: &mut angles[..rows],
                 corrections: &mut corrections,
+                rolls: &mut rolls[..roll_rows],
                 error: &mut error,
                 iterations: &mut iterations,
                 status: &mut status[..statuses],
