@@ -336,11 +336,11 @@ impl fastmath::Kernel for Place<'_> {
             }
         }
         fastmath::atan2_into::<FMA>(&sc.y, &sc.x, &mut sc.atan);
-        for i in 0..n {
+        for (i, reference) in start.iter().enumerate().take(n) {
             let a = &sc.atan[ARGS * i..ARGS * i + ARGS];
             out.angles[i] = match sc.decided[i] {
                 Some(t) => t,
-                None => order.near_from(sc.locked[i], [a[0], a[1], a[2]], &start[i]),
+                None => order.near_from(sc.locked[i], [a[0], a[1], a[2]], reference),
             };
             out.corrections[i] = Correction {
                 fx: a[3],
@@ -548,6 +548,95 @@ mod tests {
         let pose = robot.fk(&angles).unwrap();
         for (t, u) in pose.projections.iter().zip(&dirs) {
             assert!((t - u).norm() < 1e-12, "{t} {u}");
+        }
+    }
+
+    fn rng_unit(state: &mut u64) -> Vec3 {
+        loop {
+            let mut c = [0.0; 3];
+            for v in &mut c {
+                *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                *v = ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0;
+            }
+            let v = Vec3::from(c);
+            if v.norm() > 0.1 && v.norm() < 1.0 {
+                return v.normalize();
+            }
+        }
+    }
+
+    #[test]
+    fn turn_onto_turns_a_onto_b_with_the_smaller_root() {
+        let mut state = 7;
+        for _ in 0..2000 {
+            let (a, b) = (rng_unit(&mut state), rng_unit(&mut state));
+            let (c, m) = turn_onto(&a, &b);
+            assert!((m * a - b).norm() < 1e-12, "{a} {b}");
+            // The matrix is the correction's own, from its angles.
+            assert!((c.matrix() - m).abs().max() < 1e-12);
+            // S = 1 whenever it has a root (eq. 9), and then the root of the larger trace.
+            let s1 = b.y * b.y <= a.y * a.y + a.z * a.z;
+            assert_eq!(c.sequence == Sequence::XY, s1);
+        }
+    }
+
+    #[test]
+    fn the_roll_is_the_nearest_to_the_blend_of_rest_and_start() {
+        // Brute force over the circle: the chosen local rotation maximises
+        // tr((rest + K old)^T R(psi)).
+        let mut state = 11;
+        for along_z in [true, false] {
+            for _ in 0..300 {
+                let l = if along_z { Vec3::z() } else { rng_unit(&mut state) };
+                let d = rng_unit(&mut state);
+                let old = swing(&l, &rng_unit(&mut state)) * about(&l, 0.3f64.cos(), 0.3f64.sin());
+                let rest = swing(&l, &d);
+                let chosen = chosen_roll(&l, &d, &old, along_z);
+                assert!((chosen * l - d).norm() < 1e-12);
+                let score = |r: &Mat3| (rest + old * ROLL_MEMORY).component_mul(r).sum();
+                let best = (0..3600)
+                    .map(|k| {
+                        let psi = k as f64 * TAU / 3600.0;
+                        score(&(rest * about(&l, psi.cos(), psi.sin())))
+                    })
+                    .fold(f64::MIN, f64::max);
+                assert!(score(&chosen) >= best - 1e-6, "{} < {best}", score(&chosen));
+            }
+        }
+    }
+
+    #[test]
+    fn corrections_compose_to_the_new_rotation() {
+        // R = C R_old Rot(l, roll) (direct), R = R_old C^T Rot(l, roll) (inverse).
+        let mut state = 3;
+        for action in [Action::Direct, Action::Inverse] {
+            let robot = Robot::new(vec![
+                crate::Link::curved(Vec3::new(0.2, -0.1, 1.0)).with_action(action),
+                crate::Link::straight(1.0).with_action(action),
+            ])
+            .unwrap();
+            for _ in 0..200 {
+                let dirs = [rng_unit(&mut state), rng_unit(&mut state)];
+                let start = [[0.3, -0.2, 0.5], [-0.4, 0.1, 0.2]];
+                let (angles, corrections) = place(&robot, &start, &dirs);
+                for i in 0..2 {
+                    let link = &robot.links()[i];
+                    let l = link.line() / link.length();
+                    let old = robot.local_rotation(i, &start[i]);
+                    let new = robot.local_rotation(i, &angles[i]);
+                    let c = corrections[i];
+                    let roll = about(&l, c.roll.cos(), c.roll.sin());
+                    let composed = match action {
+                        Action::Direct => c.matrix() * old * roll,
+                        Action::Inverse => old * c.matrix().transpose() * roll,
+                    };
+                    assert!((composed - new).abs().max() < 1e-9, "{action:?} link {i}");
+                }
+                let pose = robot.fk(&angles).unwrap();
+                for (t, u) in pose.projections.iter().zip(&dirs) {
+                    assert!((t.normalize() - u).norm() < 1e-12);
+                }
+            }
         }
     }
 }

@@ -1418,7 +1418,7 @@ mod tests {
         }
         // Buffers that do not hold n rows for every step: the first such buffer named.
         let (mut angles, mut corrections) = (vec![[0.0; 3]; 13], vec![[0.0; 3]; 12]);
-        let mut rolls = vec![0.0; 13];
+        let mut rolls = [0.0; 13];
         let (mut error, mut iterations, mut status) = (vec![0.0; 4], vec![0; 4], vec![0; 4]);
         for (rows, roll_rows, statuses, name) in [
             (13, 12, 4, "angles"),
