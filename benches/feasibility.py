@@ -112,7 +112,9 @@ def limited_row(label: str, robot: tk.Robot, configurations: np.ndarray) -> str:
     tr = robot.solve_trajectory(path, robot.solve(path[0], np.zeros((n, 3))).angles)
     step = np.linalg.norm(np.diff(path, axis=0), axis=1).max() / robot.total_length
     turn = ball_turns(robot, tr.angles).max() / step
-    inside = sum(robot.solve(g, q).within_limits for g, q in zip(path[::40], tr.angles[::40]))
+    inside = sum(
+        robot.solve(g, q).within_limits for g, q in zip(path[::40], tr.angles[::40], strict=True)
+    )
     k = len(goals)
     return (
         f"| {label} | {solved['geometric']}/{k} | {solved['dls']}/{k} | {solved['rm']}/{k} | "

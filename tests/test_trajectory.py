@@ -71,7 +71,13 @@ def test_trajectory_equals_step_by_step_solves() -> None:
         assert traj.error[k] == sol.error
         assert tk.STATUS_NAMES[traj.status[k]] == sol.status
         prev = sol.angles
-    assert traj.status_names == ["converged", "unreachable", "max_iter", "blocked", "outside_limits"]
+    assert traj.status_names == [
+        "converged",
+        "unreachable",
+        "max_iter",
+        "blocked",
+        "outside_limits",
+    ]
 
 
 def test_failed_steps_are_reported_and_do_not_abort() -> None:

@@ -95,7 +95,7 @@ def _demo_goal(robot: Robot, angles: npt.NDArray[np.float64]) -> None:
     sol = robot.solve(DEMO_GOAL, angles)
     goal = ", ".join(f"{v:g}" for v in DEMO_GOAL)
     print(f"\nEnd-effector IK for the Table 1 robot: goal ({goal}) from the tightened position")
-    print("(geometric method: backbone, then one geometric step)\n")
+    print("(geometric method: the backbone of least bending, then each link with its roll)\n")
     print(f"status {sol.status}, error {sol.error:.1e}, iterations {sol.iterations}")
     c = sol.corrections
     rows = [
@@ -510,7 +510,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         p.add_argument(
             "--method",
-            choices=["geometric", "rm", "dls"],
+            choices=["geometric", "paper", "rm", "dls"],
             default="geometric",
             help="solver (default: geometric)",
         )

@@ -555,7 +555,9 @@ mod tests {
         loop {
             let mut c = [0.0; 3];
             for v in &mut c {
-                *state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                *state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
                 *v = ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0;
             }
             let v = Vec3::from(c);
@@ -587,7 +589,11 @@ mod tests {
         let mut state = 11;
         for along_z in [true, false] {
             for _ in 0..300 {
-                let l = if along_z { Vec3::z() } else { rng_unit(&mut state) };
+                let l = if along_z {
+                    Vec3::z()
+                } else {
+                    rng_unit(&mut state)
+                };
                 let d = rng_unit(&mut state);
                 let old = swing(&l, &rng_unit(&mut state)) * about(&l, 0.3f64.cos(), 0.3f64.sin());
                 let rest = swing(&l, &d);
