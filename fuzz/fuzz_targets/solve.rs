@@ -34,6 +34,7 @@ fuzz_target!(|input: Input| {
     let goal = Vector3::from(v3(&input.goal));
     for method in [
         Method::Geometric,
+        Method::Paper,
         Method::ResolvedMotion,
         Method::DampedLeastSquares,
     ] {

@@ -58,7 +58,7 @@ const STALL_LIMIT: usize = 12;
 
 /// A unit vector perpendicular to the unit vector `a` (deterministic).
 #[inline]
-fn perpendicular(a: &Vec3) -> Vec3 {
+pub(crate) fn perpendicular(a: &Vec3) -> Vec3 {
     let helper = if a.x.abs() < 0.9 {
         Vec3::x()
     } else {

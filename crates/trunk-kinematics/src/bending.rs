@@ -45,6 +45,7 @@
 //! The solver reports failure (it does not converge, a cone stays broken) and the caller falls
 //! back to FABRIK, which keeps cones by projection.
 
+use crate::backbone::perpendicular;
 use crate::robot::{Robot, Vec3};
 use crate::rotation::Axis;
 
@@ -163,18 +164,6 @@ impl BendingBuffers {
             upper: vec![[0.0; 4]; n],
         }
     }
-}
-
-/// A unit vector perpendicular to the unit vector `a` (deterministic).
-#[inline]
-fn perpendicular(a: &Vec3) -> Vec3 {
-    let helper = if a.x.abs() < 0.6 {
-        Vec3::x()
-    } else {
-        Vec3::y()
-    };
-    let p = a.cross(&helper);
-    p / p.norm()
 }
 
 #[inline]

@@ -62,12 +62,7 @@ pub(crate) fn swing(l: &Vec3, d: &Vec3) -> Mat3 {
     let p = if vn > 1e-150 {
         v / vn
     } else {
-        let helper = if l.x.abs() < 0.6 {
-            Vec3::x()
-        } else {
-            Vec3::y()
-        };
-        l.cross(&helper).normalize()
+        crate::backbone::perpendicular(l)
     };
     // Rot(p, pi) = 2 p p^T - I.
     short_swing(&-l, d, -c) * (p * p.transpose() * 2.0 - Mat3::identity())
