@@ -410,7 +410,6 @@ impl Bending<'_> {
     }
 
     /// One constrained Gauss–Newton step (see the module docs); returns the largest turn.
-    #[inline(never)]
     fn step(&mut self, miss: &Vec3, descent: f64) -> f64 {
         let n = self.buf.lengths.len();
         let m = self.m();
