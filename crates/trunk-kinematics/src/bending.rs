@@ -5,18 +5,22 @@
 //! shape a trunk takes: the one of least bending energy
 //!
 //! ```text
-//! E(u) = sum_i w_i |u_i - u_{i-1}|^2  +  mu sum_i |u_i - v_i|^2
+//! E(u) = sum_i w_i |u_i - u_{i-1}|^2
 //! ```
 //!
 //! where `|u_i - u_{i-1}|^2 = 2 - 2 cos(bend_i)` (joint `i`'s bend between consecutive
-//! kinematic lines, the base joint included), `w_i` is joint `i`'s stiffness and `v_i` the
-//! start's directions (a small pull, `mu = MU`, that keeps a trajectory on the branch it is on
-//! where the energy alone does not decide, for example a goal on the base axis). This is the
-//! discrete elastica, the shape of a uniformly stiff rod clamped at the base: bending is
-//! spread along the whole chain, the base included, and a goal in open space never folds a
-//! link back. Between consecutive goals of a path the minimiser moves continuously, and it
-//! depends on the goal (not on the path that led there), so closed paths do not drift.
+//! kinematic lines, the base joint included) and `w_i` is joint `i`'s stiffness (the inverse
+//! square of its room: a quarter turn, or its cone). This is the discrete elastica, the shape
+//! of a uniformly stiff rod clamped at the base: bending is spread along the whole chain, the
+//! base included, and a goal in open space never folds a link back.
 //!
+//! Along a path, a step from a start near the goal *tracks* it instead: the smallest joint
+//! motion (`sum w_i |du_i - du_{i-1}|^2`, the same quadratic form) that reaches the new goal,
+//! plus the fraction `|goal step| / (RELAX reach)` of the energy's descent, so that the shape
+//! relaxes towards least bending over [`RELAX`] reaches of path however finely the path is
+//! sampled, and a goal that circles moves the joints a little rather than turning the whole
+//! shape with it (which would cost every actuator the goal's full turn).
+
 //! The alternatives (FABRIK, which the paper's robots were first solved with and which is kept
 //! for obstacles, see [`crate::backbone`]; cones tightened until the chain spreads; a constant
 //! curvature arc) either put the motion in the distal links or cannot reach every goal with a
@@ -30,8 +34,10 @@
 //! to the three constraint columns by one forward and one backward sweep, and the multiplier
 //! comes from a 3x3 system (Levenberg–Marquardt damped, which the straight chain needs: it
 //! cannot shorten at first order). The step is capped at [`MAX_TURN`] radians per link, then
-//! each direction is renormalised. From a start near the goal (a trajectory) two iterations
-//! land on it to rounding; from afar (a start that is straight, or far from the goal) the seed
+//! each direction is renormalised. The curvature terms of the Lagrangian (from the
+//! retraction onto the unit sphere, with a least-squares estimate of the multiplier) make it
+//! Newton's method. A tracking step is one such step, then the last two links are turned
+//! about the line to the goal to land on it to rounding; from afar (a start that is straight, or far from the goal) the seed
 //! is a planar arc of constant curvature through the base and the goal, the same for every
 //! start, so independent solves of one goal agree.
 //!

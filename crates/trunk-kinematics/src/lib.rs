@@ -4,8 +4,9 @@
 //! # Crate layout
 //! One concept per module: [`rotation`] (elementary rotations, activation sequences, Euler
 //! decomposition), [`robot`] (links, actions, limits), [`fk`] (forward kinematics),
-//! [`geometric`] (the paper's geometric IK step), [`backbone`] (step I: the geometric
-//! backbone solver), [`jacobian`] (the analytic end-effector Jacobian), [`baselines`] (the
+//! [`geometric`] (the paper's geometric IK step), [`bending`] (step I of the default method:
+//! the backbone of least bending), [`roll`] (its step II: each link placed with its roll
+//! chosen), [`backbone`] (step I by FABRIK: the paper's method, obstacles), [`jacobian`] (the analytic end-effector Jacobian), [`baselines`] (the
 //! Jacobian methods the paper argues against), [`solve`] (the full IK entry point
 //! [`Robot::solve`], its options and honest status), [`error`] (the one error type),
 //! [`format`](mod@format) (robot description files in TOML and JSON, feature `serde`, on by default),

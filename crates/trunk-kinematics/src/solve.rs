@@ -1,8 +1,10 @@
 //! Full inverse kinematics: from an end-effector goal to joint angles.
 //!
 //! [`Robot::solve`] is the one entry point. It validates its inputs, runs the chosen
-//! [`Method`] — the geometric backbone solver of [`crate::backbone`] (paper step I followed by
-//! one geometric step II) or one of the Jacobian baselines of [`crate::baselines`] — and then
+//! [`Method`] — the default geometric method (the backbone of least bending of
+//! [`crate::bending`], then each link placed with its roll by [`crate::roll`]), the paper's
+//! method (FABRIK of [`crate::backbone`] and the paper's step) or one of the Jacobian baselines
+//! of [`crate::baselines`] — and then
 //! decides the [`Status`] by *measuring* forward kinematics of the returned angles against the
 //! goal, never by trusting the method's own bookkeeping:
 //!
@@ -11,7 +13,8 @@
 //!   that both terms are lengths and one tolerance applies);
 //! * [`Status::Blocked`] if any link segment `p_{i-1} p_i` enters an obstacle (segment–sphere
 //!   distance below the radius), whatever the error;
-//! * else [`Status::Converged`] iff `error <= tol`;
+//! * else, if `error <= tol`, [`Status::Converged`] when every angle and bend lies within the
+//!   robot's limits, [`Status::OutsideLimits`] when one does not;
 //! * else [`Status::Unreachable`] iff the goal is provably out of reach by more than `tol`:
 //!   farther than the total length, or closer than the chain's inner radius
 //!   `max(0, 2 r_max - sum r)` (with a direction, the same bounds for `goal - r_n direction`
