@@ -382,37 +382,49 @@ impl Bending<'_> {
         }
     }
 
-    /// Put the end of the free links on the target by turning the last two about the line
-    /// from the start of the pair to the target (their joint on its circle, nearest where it
-    /// was); `false` when the pair cannot span that distance or there is no pair.
+    /// Put the end of the free links on the target by turning one pair of consecutive links
+    /// `k, k+1` about the line from the pair's start to where its end must go (their joint on
+    /// its circle, nearest where it was; the links after the pair keep their directions). The
+    /// pairs are tried from the end towards the base, skipping pairs too straight to move their
+    /// end well (the free end of an elastica is straight); `false` when none can.
     fn close(&mut self) -> bool {
         let m = self.m();
         if m < 2 {
             return false;
         }
-        let (r1, r2) = (self.buf.lengths[m - 2], self.buf.lengths[m - 1]);
+        let (u, lengths) = (&mut self.buf.u, &self.buf.lengths);
+        // `a`: the start of the pair; `after`: what the links after it add.
         let mut a = Vec3::zeros();
-        for (u, r) in self.buf.u[..m - 2].iter().zip(&self.buf.lengths) {
+        for (u, r) in u[..m - 2].iter().zip(lengths) {
             a += u * *r;
         }
-        let to = self.target - a;
-        let d = to.norm();
-        if !(d > 0.0 && d < r1 + r2 && d > (r1 - r2).abs()) {
-            return false;
+        let mut after = Vec3::zeros();
+        for k in (0..m - 1).rev() {
+            let (r1, r2) = (lengths[k], lengths[k + 1]);
+            let to = self.target - after - a;
+            let d = to.norm();
+            let old = u[k] * r1;
+            let span = (old + u[k + 1] * r2).norm();
+            if d > 0.0 && span < 0.999 * (r1 + r2) && d < r1 + r2 && d > (r1 - r2).abs() {
+                let e = to / d;
+                let x = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
+                let h = (r1 * r1 - x * x).max(0.0).sqrt();
+                let side = old - e * old.dot(&e);
+                let sn = side.norm();
+                if sn > 1e-300 {
+                    let joint = e * x + side * (h / sn);
+                    u[k] = joint / r1;
+                    u[k + 1] = (to - joint) / r2;
+                    return true;
+                }
+            }
+            if k == 0 {
+                break;
+            }
+            after += u[k + 1] * r2;
+            a -= u[k - 1] * lengths[k - 1];
         }
-        let e = to / d;
-        let x = (d * d + r1 * r1 - r2 * r2) / (2.0 * d);
-        let h = (r1 * r1 - x * x).max(0.0).sqrt();
-        let old = self.buf.u[m - 2] * r1;
-        let side = old - e * old.dot(&e);
-        let sn = side.norm();
-        if sn <= 1e-300 {
-            return false;
-        }
-        let joint = e * x + side * (h / sn);
-        self.buf.u[m - 2] = joint / r1;
-        self.buf.u[m - 1] = (to - joint) / r2;
-        true
+        false
     }
 
     /// One constrained Gauss–Newton step (see the module docs); returns the largest turn.

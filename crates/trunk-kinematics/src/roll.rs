@@ -236,11 +236,10 @@ fn into_limits(mut t: [f64; 3], lims: &[[f64; 2]; 3]) -> [f64; 3] {
 /// The rows a placement writes.
 pub(crate) struct Placement<'a> {
     pub angles: &'a mut [[f64; 3]],
-    pub corrections: &'a mut [Correction],
 }
 
-/// Per-link scratch of a placement: the `atan2` arguments of every angle it outputs (three
-/// activation angles, `fx`, `fy` and the roll), evaluated in one vectorised pass.
+/// Per-link scratch of a placement: the `atan2` arguments of every activation angle it
+/// outputs, evaluated in one vectorised pass.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct PlaceScratch {
     y: Vec<f64>,
@@ -250,11 +249,10 @@ pub(crate) struct PlaceScratch {
     /// link's angle limits made them be decided at once.
     locked: Vec<Option<f64>>,
     decided: Vec<Option<[f64; 3]>>,
-    sequence: Vec<Sequence>,
 }
 
-/// `atan2` arguments per link.
-const ARGS: usize = 6;
+/// `atan2` arguments per link (the three activation angles).
+const ARGS: usize = 3;
 
 /// [`Robot::place_links`] as work for [`fastmath::dispatch`].
 struct Place<'a> {
@@ -285,7 +283,6 @@ impl fastmath::Kernel for Place<'_> {
         }
         sc.locked.resize(n, None);
         sc.decided.resize(n, None);
-        sc.sequence.resize(n, Sequence::XY);
         let mut frame = Mat3::identity();
         let mut within = true;
         for (i, link) in robot.links().iter().enumerate() {
@@ -318,13 +315,6 @@ impl fastmath::Kernel for Place<'_> {
                 sc.x[ARGS * i..ARGS * i + 3].copy_from_slice(&args.x);
                 sc.locked[i] = args.locked();
             }
-            // The paper's correction for the change of direction, then the roll.
-            let (sequence, [(cx, sx), (cy, sy)], roll) =
-                correction_args(link.action(), old, &l, &d, &local);
-            let k = ARGS * i + 3;
-            sc.y[k..k + 3].copy_from_slice(&[sx, sy, roll.1]);
-            sc.x[k..k + 3].copy_from_slice(&[cx, cy, roll.0]);
-            sc.sequence[i] = sequence;
             frame *= local;
             if let Some(e) = link.end_face() {
                 frame *= e;
@@ -336,12 +326,6 @@ impl fastmath::Kernel for Place<'_> {
             out.angles[i] = match sc.decided[i] {
                 Some(t) => t,
                 None => order.near_from(sc.locked[i], [a[0], a[1], a[2]], reference),
-            };
-            out.corrections[i] = Correction {
-                fx: a[3],
-                fy: a[4],
-                sequence: sc.sequence[i],
-                roll: a[5],
             };
         }
         within
@@ -447,26 +431,96 @@ impl Robot {
         })
     }
 
-    /// The correction table (as [`Robot::place_links`] writes it) from the angles `start` to
-    /// the angles `angles`.
-    pub(crate) fn corrections_between(
+    /// The correction table of every step of `angles` (`n` rows a step) from the step before
+    /// (`start` for the first): for each link the paper's `(fx, fy, S)` from the old local
+    /// rotation to the new direction, and the roll (see the [module docs](crate::roll));
+    /// `write(k, i, correction)` receives link `i` of step `k`. A pure function of the angles,
+    /// so that a trajectory can fill its table apart from solving it, with the same bits as a
+    /// solve of each step.
+    pub(crate) fn tabulate(
         &self,
         start: &[[f64; 3]],
         angles: &[[f64; 3]],
-        corrections: &mut [Correction],
+        write: impl FnMut(usize, usize, Correction),
     ) {
-        for (i, link) in self.links().iter().enumerate() {
-            let l = link.line() / link.length();
-            let old = self.local_rotation(i, &start[i]);
-            let local = self.local_rotation(i, &angles[i]);
-            let (sequence, [(cx, sx), (cy, sy)], (c, s)) =
-                correction_args(link.action(), &old, &l, &(local * l), &local);
-            corrections[i] = Correction {
-                fx: fastmath::atan2(sx, cx),
-                fy: fastmath::atan2(sy, cy),
-                sequence,
-                roll: fastmath::atan2(s, c),
-            };
+        fastmath::dispatch(Tabulate {
+            robot: self,
+            start,
+            angles,
+            write,
+        })
+    }
+}
+
+/// [`Robot::tabulate`] as work for [`fastmath::dispatch`].
+struct Tabulate<'a, W> {
+    robot: &'a Robot,
+    start: &'a [[f64; 3]],
+    angles: &'a [[f64; 3]],
+    write: W,
+}
+
+impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
+    type Output = ();
+    #[inline(always)]
+    fn run<const FMA: bool>(self) {
+        let Tabulate {
+            robot,
+            start,
+            angles,
+            mut write,
+        } = self;
+        let n = robot.len();
+        if n == 0 {
+            return;
+        }
+        let (mut s, mut c) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
+        let locals_of = |t: &[[f64; 3]], out: &mut Vec<Mat3>, s: &mut [f64], c: &mut [f64]| {
+            out.clear();
+            if robot.order().is_xyz() {
+                fastmath::sin_cos_into::<FMA>(t.as_flattened(), s, c);
+                for (i, link) in robot.links().iter().enumerate() {
+                    let k = 3 * i;
+                    let a = crate::rotation::rpy_from(
+                        [s[k], s[k + 1], s[k + 2]],
+                        [c[k], c[k + 1], c[k + 2]],
+                    );
+                    out.push(link.action().orient(&a));
+                }
+            } else {
+                out.extend((0..n).map(|i| robot.local_rotation(i, &t[i])));
+            }
+        };
+        let (mut old, mut new) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        locals_of(start, &mut old, &mut s, &mut c);
+        let (mut y, mut x, mut atan) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
+        let mut sequences = vec![Sequence::XY; n];
+        for (k, step) in angles.chunks_exact(n).enumerate() {
+            locals_of(step, &mut new, &mut s, &mut c);
+            for (i, link) in robot.links().iter().enumerate() {
+                let l = link.line() / link.length();
+                let local = &new[i];
+                let (sequence, [(cx, sx), (cy, sy)], (cr, sr)) =
+                    correction_args(link.action(), &old[i], &l, &(local * l), local);
+                y[3 * i..3 * i + 3].copy_from_slice(&[sx, sy, sr]);
+                x[3 * i..3 * i + 3].copy_from_slice(&[cx, cy, cr]);
+                sequences[i] = sequence;
+            }
+            fastmath::atan2_into::<FMA>(&y, &x, &mut atan);
+            for (i, &sequence) in sequences.iter().enumerate() {
+                let a = &atan[3 * i..3 * i + 3];
+                write(
+                    k,
+                    i,
+                    Correction {
+                        fx: a[0],
+                        fy: a[1],
+                        sequence,
+                        roll: a[2],
+                    },
+                );
+            }
+            std::mem::swap(&mut old, &mut new);
         }
     }
 }
@@ -521,10 +575,10 @@ mod tests {
             dirs,
             Placement {
                 angles: &mut angles,
-                corrections: &mut corrections,
             },
             &mut PlaceScratch::default(),
         );
+        robot.tabulate(start, &angles, |_, i, c| corrections[i] = c);
         (angles, corrections)
     }
 

@@ -415,6 +415,10 @@ impl Robot {
             Method::Geometric | Method::Paper => {
                 let mut ws = SolveWorkspace::new(self);
                 let o = self.solve_geometric(&problem, options.method, &mut ws, false)?;
+                if options.method == Method::Geometric {
+                    let corrections = &mut ws.step.corrections;
+                    self.tabulate(start, &ws.step.angles, |_, i, c| corrections[i] = c);
+                }
                 Ok(Solution {
                     angles: std::mem::take(&mut ws.step.angles),
                     corrections: std::mem::take(&mut ws.step.corrections),
@@ -431,8 +435,9 @@ impl Robot {
     }
 
     /// A geometric method ([`Method::Geometric`] or [`Method::Paper`]) on the buffers of `ws`:
-    /// the answer is left in `ws.step` (angles and corrections), the measurement of its FK in
-    /// `ws.measure`. `start_measured`: `ws.measure` holds the measurement of `problem.start`
+    /// the answer is left in `ws.step` (the angles; for the paper's method the corrections
+    /// too, the default's are [`Robot::tabulate`]d by the caller), the measurement of its FK
+    /// in `ws.measure`. `start_measured`: `ws.measure` holds the measurement of `problem.start`
     /// (a trajectory step from the previous answer).
     pub(crate) fn solve_geometric(
         &self,
@@ -498,7 +503,6 @@ impl Robot {
             &ws.bending.u,
             Placement {
                 angles: &mut ws.step.angles,
-                corrections: &mut ws.step.corrections,
             },
             &mut ws.place,
         );
@@ -517,7 +521,6 @@ impl Robot {
             return Ok(outcome);
         }
         ws.step.angles.copy_from_slice(&fallback.angles);
-        self.corrections_between(problem.start, &ws.step.angles, &mut ws.step.corrections);
         Ok(self.measure(
             problem,
             &ws.step.angles,

@@ -59,7 +59,7 @@ fn start_of_step<'a>(
 
 /// `solve()` on this thread while, with the `rayon` feature, a task on rayon's pool runs
 /// `prepare` (only from outside the pool, with two or more threads in it: from inside, the
-/// task would likely wait for `solve` on this thread's own queue).
+/// task would likely wait for `solve` on this thread's own queue); else `prepare()` after it.
 fn alongside<R>(solve: impl FnOnce() -> R, prepare: impl FnOnce() + Send) -> R {
     #[cfg(feature = "rayon")]
     if rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1 {
@@ -68,8 +68,9 @@ fn alongside<R>(solve: impl FnOnce() -> R, prepare: impl FnOnce() + Send) -> R {
             solve()
         });
     }
-    drop(prepare);
-    solve()
+    let r = solve();
+    prepare();
+    r
 }
 
 /// Small integer code of a [`Status`] in batch outputs: the index in [`STATUS_NAMES`].
@@ -509,7 +510,10 @@ impl Robot {
     /// pool meanwhile writes once to every memory page of the next piece's outputs: fresh
     /// buffers (a new numpy array, [`Trajectory::zeros`]) are mapped and zeroed by the kernel
     /// on their first write, about 5 % of the time of a six-link step, and the steps need not
-    /// wait for it.
+    /// wait for it; and it fills the default method's correction table (`corrections`,
+    /// `rolls`) of the piece before (a pure function of the angles),
+    /// a third of a six-link step's work. So when `between` sees a piece, its table may still
+    /// be unfilled; every solved step's table is filled when the call returns.
     ///
     /// ```
     /// use std::ops::ControlFlow;
@@ -564,20 +568,51 @@ impl Robot {
         };
         let piece = piece.max(1);
         let mut ws = SolveWorkspace::new(self);
+        let defer = settings.method == Method::Geometric;
+        // The steps whose correction table is still to fill: the previous piece.
+        let mut untabulated = 0..0;
         let mut lo = 0;
         while lo < steps {
             let hi = lo.saturating_add(piece).min(steps);
             let ahead = hi.saturating_add(piece).min(steps);
             let (before, rest) = out.reborrow().split_at(lo, n);
-            let from = start_of_step(lo, start, before.angles, n);
+            let (older, last) = before.split_at(untabulated.start, n);
+            let TrajectoryOut {
+                angles: last_angles,
+                corrections: last_corrections,
+                rolls: last_rolls,
+                ..
+            } = last;
+            let last_angles: &[[f64; 3]] = last_angles;
+            // The previous piece starts from the step before it, and this one from its end.
+            let last_from = start_of_step(untabulated.start, start, older.angles, n);
+            let from = if untabulated.is_empty() {
+                start_of_step(lo, start, older.angles, n)
+            } else {
+                &last_angles[last_angles.len() - n..]
+            };
             let (part, next) = rest.into_steps(0..ahead - lo).split_at(hi - lo, n);
             let (goals, dirs) = (&goals[lo..hi], directions.map(|d| &d[lo..hi]));
-            let solve = || self.run_trajectory(goals, dirs, from, lo > 0, &settings, &mut ws, part);
-            alongside(solve, || next.touch_pages())?;
+            let solve =
+                || self.run_trajectory(goals, dirs, from, lo > 0, defer, &settings, &mut ws, part);
+            // Beside the solve: the next piece's pages, and the last piece's correction table.
+            alongside(solve, || {
+                next.touch_pages();
+                if defer {
+                    self.tabulate_rows(last_from, last_angles, last_corrections, last_rolls);
+                }
+            })?;
+            untabulated = lo..hi;
             let done = std::mem::replace(&mut lo, hi)..hi;
             if between(done).is_break() {
                 break;
             }
+        }
+        if defer && !untabulated.is_empty() {
+            let (before, rest) = out.split_at(untabulated.start, n);
+            let from = start_of_step(untabulated.start, start, before.angles, n);
+            let last = rest.into_steps(0..untabulated.len());
+            self.tabulate_rows(from, last.angles, last.corrections, last.rolls);
         }
         Ok(lo)
     }
@@ -592,6 +627,8 @@ impl Robot {
     ///
     /// `continued`: these steps continue those that `ws` last solved, whose last answer is
     /// `start` (a later piece of one trajectory, with the same results as in one run).
+    /// `defer`: the default method's correction table is left to the caller
+    /// ([`tabulate_rows`](Robot::tabulate_rows)), which fills it beside the next piece.
     #[allow(clippy::too_many_arguments)]
     fn run_trajectory(
         &self,
@@ -599,6 +636,7 @@ impl Robot {
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
         continued: bool,
+        defer: bool,
         settings: &Settings<'_>,
         ws: &mut SolveWorkspace,
         out: TrajectoryOut<'_>,
@@ -625,13 +663,15 @@ impl Robot {
                 method @ (Method::Geometric | Method::Paper) => {
                     let o = self.solve_geometric(&problem, method, ws, start_measured)?;
                     rest[..n].copy_from_slice(&ws.step.angles);
-                    for ((dst, roll), c) in out.corrections[rows.clone()]
-                        .iter_mut()
-                        .zip(&mut out.rolls[rows])
-                        .zip(&ws.step.corrections)
-                    {
-                        *dst = [c.fx, c.fy, f64::from(c.sequence.index())];
-                        *roll = c.roll;
+                    if method == Method::Paper {
+                        for ((dst, roll), c) in out.corrections[rows.clone()]
+                            .iter_mut()
+                            .zip(&mut out.rolls[rows])
+                            .zip(&ws.step.corrections)
+                        {
+                            *dst = [c.fx, c.fy, f64::from(c.sequence.index())];
+                            *roll = c.roll;
+                        }
                     }
                     start_measured = true;
                     o
@@ -653,7 +693,32 @@ impl Robot {
             out.iterations[k] = u32::try_from(outcome.iterations).unwrap_or(u32::MAX);
             out.status[k] = status_code(outcome.status);
         }
+        if settings.method == Method::Geometric && !defer {
+            self.tabulate_into(start, out);
+        }
         Ok(())
+    }
+
+    /// The default method's correction table of the steps of `out` ([`Robot::tabulate`]),
+    /// from `start` for the first.
+    fn tabulate_into(&self, start: &[[f64; 3]], out: TrajectoryOut<'_>) {
+        self.tabulate_rows(start, out.angles, out.corrections, out.rolls);
+    }
+
+    /// [`tabulate_into`](Robot::tabulate_into) of the rows of steps: `angles`, and the
+    /// `corrections` and `rolls` it fills.
+    fn tabulate_rows(
+        &self,
+        start: &[[f64; 3]],
+        angles: &[[f64; 3]],
+        corrections: &mut [[f64; 3]],
+        rolls: &mut [f64],
+    ) {
+        let n = self.len();
+        self.tabulate(start, angles, |k, i, c| {
+            corrections[k * n + i] = [c.fx, c.fy, f64::from(c.sequence.index())];
+            rolls[k * n + i] = c.roll;
+        });
     }
 
     /// Independent trajectories: `goals` holds `B` trajectories of `steps` goals each, one after
@@ -828,7 +893,16 @@ impl Robot {
                 let (within, _) = rest.split_at(range.len(), n);
                 let from = start_of_step(range.start, start, before.angles, n);
                 let goals = &goals[rows(t)];
-                self.run_trajectory(goals, dirs(t), from, false, &settings, &mut ws, within)?;
+                self.run_trajectory(
+                    goals,
+                    dirs(t),
+                    from,
+                    false,
+                    false,
+                    &settings,
+                    &mut ws,
+                    within,
+                )?;
             }
             Ok(())
         };
