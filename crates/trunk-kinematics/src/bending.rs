@@ -51,7 +51,6 @@
 //! The solver reports failure (it does not converge, a cone stays broken) and the caller falls
 //! back to FABRIK, which keeps cones by projection.
 
-use crate::backbone::perpendicular;
 use crate::robot::{Robot, Vec3};
 use crate::rotation::Axis;
 
@@ -172,6 +171,19 @@ impl BendingBuffers {
     }
 }
 
+/// An orthonormal basis `(a, b)` of the plane perpendicular to the unit `u` (`a x b = u`).
+#[inline(always)]
+fn tangents(u: &Vec3) -> (Vec3, Vec3) {
+    let helper = if u.x.abs() < 0.9 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
+    let a = u.cross(&helper);
+    let a = a * (1.0 / a.norm());
+    (a, u.cross(&a))
+}
+
 #[inline]
 fn inv2(m: [f64; 4]) -> [f64; 4] {
     let det = m[0] * m[3] - m[1] * m[2];
@@ -220,12 +232,14 @@ pub(crate) struct Bending<'a> {
 
 impl Bending<'_> {
     /// Number of free links.
+    #[inline(always)]
     fn m(&self) -> usize {
         let n = self.buf.lengths.len();
         if self.direction.is_some() { n - 1 } else { n }
     }
 
     /// `target - sum_{i < m} r_i u_i`.
+    #[inline(always)]
     fn miss(&self) -> Vec3 {
         let m = self.m();
         let mut end = Vec3::zeros();
@@ -235,8 +249,18 @@ impl Bending<'_> {
         self.target - end
     }
 
-    /// Solve from the start's link ends `p_0 .. p_n`.
+    /// Solve from the start's link ends `p_0 .. p_n`, in the clone of
+    /// [`fastmath::dispatch`](crate::fastmath::dispatch) for this CPU (it uses no fused
+    /// operations, so both clones give the same bits).
     pub(crate) fn solve(&mut self, start: &[Vec3]) -> BendingRun {
+        crate::fastmath::dispatch(Solve {
+            bending: self,
+            start,
+        })
+    }
+
+    #[inline(always)]
+    fn solve_here(&mut self, start: &[Vec3]) -> BendingRun {
         let n = self.buf.lengths.len();
         let m = self.m();
         for i in 0..n {
@@ -273,7 +297,17 @@ impl Bending<'_> {
         let miss = self.miss().norm();
         let mut iterations = 0;
         if miss <= NEAR * self.buf.total {
-            let run = self.minimise(Some(miss / (RELAX * self.buf.total)));
+            let descent = miss / (RELAX * self.buf.total);
+            if self.track(descent) {
+                return BendingRun {
+                    iterations: 1,
+                    ok: true,
+                };
+            }
+            // A step too large for one joint-space step, or a cone broken: Newton's method
+            // from the start, with stiffening.
+            self.buf.u.copy_from_slice(&self.buf.v);
+            let run = self.minimise(Some(descent));
             iterations += run.iterations;
             if run.ok {
                 return BendingRun {
@@ -292,10 +326,12 @@ impl Bending<'_> {
     }
 
     /// Whether every bend of the current directions lies in its cone.
+    #[inline(always)]
     fn cones_hold(&self) -> bool {
         !self.buf.any_cone || self.first_broken_cone().is_none()
     }
 
+    #[inline(always)]
     fn first_broken_cone(&self) -> Option<usize> {
         let mut prev = Vec3::z();
         for (i, u) in self.buf.u.iter().enumerate() {
@@ -309,6 +345,7 @@ impl Bending<'_> {
 
     /// Stiffen every joint over its cone, in proportion to how far over it is; returns
     /// whether any was.
+    #[inline(always)]
     fn stiffen_broken(&mut self) -> bool {
         let mut broken = false;
         let mut prev = Vec3::z();
@@ -332,6 +369,7 @@ impl Bending<'_> {
     /// joint motion that reaches the goal, see the module docs); once the goal is reached
     /// (the first step, then the closure) and every cone kept, it stops. `None`: Newton on the
     /// energy until its steps are small.
+    #[inline(always)]
     fn minimise(&mut self, track: Option<f64>) -> BendingRun {
         self.buf.w.copy_from_slice(&self.buf.stiffness);
         let inner_tol = 0.1 * self.tol;
@@ -382,11 +420,78 @@ impl Bending<'_> {
         }
     }
 
+    /// One tracking step in joint space from the start (see the module docs): the joint
+    /// rotations `omega_j` (each turning links `j..m` rigidly about the start of link `j`)
+    /// of least weighted size `sum w_j |omega_j|^2` that move the end by the miss, after the
+    /// fraction `descent` of a preconditioned descent step of the bending energy (`-tau_j /
+    /// w_j`, `tau_j` the energy's torque about joint `j`); then the closure lands the end on the
+    /// target to rounding. `false` (the directions then meaningless) when the step is too
+    /// large for its first-order form, the closure fails or a cone breaks.
+    #[inline(always)]
+    fn track(&mut self, descent: f64) -> bool {
+        let n = self.buf.lengths.len();
+        let m = self.m();
+        let b = &mut *self.buf;
+        b.w.copy_from_slice(&b.stiffness);
+        // Torques, from the tip: tau_j = sum_{i >= j} u_i x G_i; joint starts p_{j-1}.
+        let mut end = Vec3::zeros();
+        for (u, r) in b.u[..m].iter().zip(&b.lengths) {
+            end += u * *r;
+        }
+        let miss = self.target - end;
+        // (`a` holds each joint's arm `W_j = p_m - p_{j-1}`, `b` its descent rotation.)
+        let mut tau = Vec3::zeros();
+        let mut arm = Vec3::zeros();
+        let mut moved = Vec3::zeros();
+        let mut metric = nalgebra::Matrix3::<f64>::zeros();
+        for j in (0..m).rev() {
+            let u = b.u[j];
+            let prev = if j == 0 { Vec3::z() } else { b.u[j - 1] };
+            let mut grad = (u - prev) * b.w[j];
+            if j + 1 < n {
+                grad -= (b.u[j + 1] - u) * b.w[j + 1];
+            }
+            tau += u.cross(&grad);
+            arm += u * b.lengths[j];
+            let inv_w = 1.0 / b.w[j];
+            let omega = tau * (-descent * inv_w);
+            moved += omega.cross(&arm);
+            metric += (nalgebra::Matrix3::identity() * arm.norm_squared() - arm * arm.transpose())
+                * inv_w;
+            b.a[j] = arm;
+            b.b[j] = omega;
+        }
+        let damping = 1e-12 * metric.trace().max(1e-300);
+        for k in 0..3 {
+            metric[(k, k)] += damping;
+        }
+        let Some(inv) = metric.try_inverse() else {
+            return false;
+        };
+        let mu = inv * (miss - moved);
+        // Rotations accumulate from the base: link i turns by sum_{j <= i} omega_j.
+        let mut turn = Vec3::zeros();
+        for j in 0..m {
+            turn += b.b[j] + b.a[j].cross(&mu) * (1.0 / b.w[j]);
+            if turn.norm_squared() > MAX_TURN * MAX_TURN {
+                return false;
+            }
+            let u = b.u[j] + turn.cross(&b.u[j]);
+            b.u[j] = u * (1.0 / u.norm());
+        }
+        let inner_tol = 0.1 * self.tol;
+        if self.miss().norm() > inner_tol && !(self.close() && self.miss().norm() <= inner_tol) {
+            return false;
+        }
+        self.cones_hold()
+    }
+
     /// Put the end of the free links on the target by turning one pair of consecutive links
     /// `k, k+1` about the line from the pair's start to where its end must go (their joint on
     /// its circle, nearest where it was; the links after the pair keep their directions). The
     /// pairs are tried from the end towards the base, skipping pairs too straight to move their
     /// end well (the free end of an elastica is straight); `false` when none can.
+    #[inline(always)]
     fn close(&mut self) -> bool {
         let m = self.m();
         if m < 2 {
@@ -428,6 +533,7 @@ impl Bending<'_> {
     }
 
     /// One constrained Gauss–Newton step (see the module docs); returns the largest turn.
+    #[inline(always)]
     fn step(&mut self, miss: &Vec3, descent: f64) -> f64 {
         let n = self.buf.lengths.len();
         let m = self.m();
@@ -439,8 +545,7 @@ impl Bending<'_> {
         let mut cg = Vec3::zeros();
         for i in 0..m {
             let u = b.u[i];
-            let ta = perpendicular(&u);
-            let tb = u.cross(&ta);
+            let (ta, tb) = tangents(&u);
             b.a[i] = ta;
             b.b[i] = tb;
             let prev = if i == 0 { Vec3::z() } else { b.u[i - 1] };
@@ -538,10 +643,8 @@ impl Bending<'_> {
             let [y, zx, zy, zz] = b.rhs[i];
             let (ta, tb) = (b.a[i] * r, b.b[i] * r);
             q += ta * y[0] + tb * y[1];
-            for (c, z) in [zx, zy, zz].iter().enumerate() {
-                let col = ta * z[0] + tb * z[1];
-                s.set_column(c, &(s.column(c) + col));
-            }
+            s += ta * Vec3::new(zx[0], zy[0], zz[0]).transpose()
+                + tb * Vec3::new(zx[1], zy[1], zz[1]).transpose();
         }
         let damping = 1e-12 * s.trace().max(1e-300);
         for k in 0..3 {
@@ -549,9 +652,9 @@ impl Bending<'_> {
         }
         let rhs = miss + q;
         // (With the curvature terms `H` need not be positive definite, only on the tangent
-        // space of the reach; `S` is then symmetric but may be indefinite.)
-        let lambda = match s.lu().solve(&rhs) {
-            Some(l) => l,
+        // space of the reach; `S` is then symmetric but may be indefinite: a cofactor inverse.)
+        let lambda = match s.try_inverse() {
+            Some(inv) => inv * rhs,
             None => return f64::NAN,
         };
         // x_i = -y_i + Z_i lambda, the turn of each link in its tangent plane.
@@ -573,7 +676,7 @@ impl Bending<'_> {
         for i in 0..m {
             let x = b.rhs[i][0];
             let u = b.u[i] + (b.a[i] * x[0] + b.b[i] * x[1]) * scale;
-            b.u[i] = u / u.norm();
+            b.u[i] = u * (1.0 / u.norm());
         }
         largest
     }
@@ -643,5 +746,19 @@ impl Bending<'_> {
         if let Some(dir) = self.direction {
             self.buf.u[n - 1] = dir;
         }
+    }
+}
+
+/// [`Bending::solve`] as work for the dispatcher.
+struct Solve<'s, 'a> {
+    bending: &'s mut Bending<'a>,
+    start: &'s [Vec3],
+}
+
+impl crate::fastmath::Kernel for Solve<'_, '_> {
+    type Output = BendingRun;
+    #[inline(always)]
+    fn run<const FMA: bool>(self) -> BendingRun {
+        self.bending.solve_here(self.start)
     }
 }

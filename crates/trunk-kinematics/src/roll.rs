@@ -286,10 +286,10 @@ impl fastmath::Kernel for Place<'_> {
         let mut frame = Mat3::identity();
         let mut within = true;
         for (i, link) in robot.links().iter().enumerate() {
-            let l = link.line() / link.length();
+            let l = unit_line(link);
             let old = &start_locals[i];
             let d = frame.transpose() * directions[i];
-            let d = d / d.norm();
+            let d = d * (1.0 / d.norm());
             let mut local = chosen_roll(&l, &d, old, link.along_z());
             let reference = &start[i];
             sc.decided[i] = None;
@@ -332,12 +332,29 @@ impl fastmath::Kernel for Place<'_> {
     }
 }
 
+/// The unit kinematic line of a link (exactly `z` for a straight link).
+#[inline(always)]
+fn unit_line(link: &crate::Link) -> Vec3 {
+    if link.along_z() {
+        Vec3::z()
+    } else {
+        link.line() * (1.0 / link.length())
+    }
+}
+
 /// The local rotation that points the unit line `l` along the unit `d` with the roll of the
 /// [module docs](crate::roll), from the start's local rotation `old`; `along_z`: `l` is the
 /// z axis (every straight link), for which the products reduce to columns.
 #[inline(always)]
 fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
-    let rest = swing(l, d);
+    let rest = if along_z && d.z >= -0.5 {
+        // swing(z, d) written out: I + K + K^2 / (1 + d.z), K the cross matrix of z x d.
+        let f = 1.0 / (1.0 + d.z);
+        let (xx, xy, yy) = (d.x * d.x * f, d.x * d.y * f, d.y * d.y * f);
+        Mat3::new(1.0 - xx, -xy, d.x, -xy, 1.0 - yy, d.y, -d.x, -d.y, d.z)
+    } else {
+        swing(l, d)
+    };
     // The roll: psi maximising tr((rest + K old)^T rest Rot(l, psi)), with Q = rest^T old:
     // alpha = 2 + K (tr Q - l.Q l), beta = K (axial part of Q along l).
     let (alpha, beta) = if along_z {
@@ -498,7 +515,7 @@ impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
         for (k, step) in angles.chunks_exact(n).enumerate() {
             locals_of(step, &mut new, &mut s, &mut c);
             for (i, link) in robot.links().iter().enumerate() {
-                let l = link.line() / link.length();
+                let l = unit_line(link);
                 let local = &new[i];
                 let (sequence, [(cx, sx), (cy, sy)], (cr, sr)) =
                     correction_args(link.action(), &old[i], &l, &(local * l), local);
