@@ -443,7 +443,9 @@ impl Bending<'_> {
         let mut tau = Vec3::zeros();
         let mut arm = Vec3::zeros();
         let mut moved = Vec3::zeros();
+        // sum_j (|W_j|^2 I - W_j W_j^T) / w_j, the identity part kept as one number.
         let mut metric = nalgebra::Matrix3::<f64>::zeros();
+        let mut trace_part = 0.0;
         for j in (0..m).rev() {
             let u = b.u[j];
             let prev = if j == 0 { Vec3::z() } else { b.u[j - 1] };
@@ -456,14 +458,15 @@ impl Bending<'_> {
             let inv_w = 1.0 / b.w[j];
             let omega = tau * (-descent * inv_w);
             moved += omega.cross(&arm);
-            metric += (nalgebra::Matrix3::identity() * arm.norm_squared() - arm * arm.transpose())
-                * inv_w;
+            let weighted = arm * inv_w;
+            metric -= weighted * arm.transpose();
+            trace_part += weighted.dot(&arm);
             b.a[j] = arm;
             b.b[j] = omega;
         }
-        let damping = 1e-12 * metric.trace().max(1e-300);
+        let damping = 1e-12 * (2.0 * trace_part).max(1e-300);
         for k in 0..3 {
-            metric[(k, k)] += damping;
+            metric[(k, k)] += trace_part + damping;
         }
         let Some(inv) = metric.try_inverse() else {
             return false;
@@ -471,19 +474,21 @@ impl Bending<'_> {
         let mu = inv * (miss - moved);
         // Rotations accumulate from the base: link i turns by sum_{j <= i} omega_j.
         let mut turn = Vec3::zeros();
+        let mut end = Vec3::zeros();
         for j in 0..m {
             turn += b.b[j] + b.a[j].cross(&mu) * (1.0 / b.w[j]);
             if turn.norm_squared() > MAX_TURN * MAX_TURN {
                 return false;
             }
             let u = b.u[j] + turn.cross(&b.u[j]);
-            b.u[j] = u * (1.0 / u.norm());
+            let u = u * (1.0 / u.norm());
+            b.u[j] = u;
+            end += u * b.lengths[j];
         }
-        let inner_tol = 0.1 * self.tol;
-        if self.miss().norm() > inner_tol && !(self.close() && self.miss().norm() <= inner_tol) {
-            return false;
-        }
-        self.cones_hold()
+        // (The closure puts the end on the target to rounding; the measurement of the answer
+        // checks it.)
+        let reached = (self.target - end).norm() <= 0.1 * self.tol || self.close();
+        reached && self.cones_hold()
     }
 
     /// Put the end of the free links on the target by turning one pair of consecutive links

@@ -285,11 +285,14 @@ impl fastmath::Kernel for Place<'_> {
         sc.decided.resize(n, None);
         let mut frame = Mat3::identity();
         let mut within = true;
+        let mut faces = false;
         for (i, link) in robot.links().iter().enumerate() {
             let l = unit_line(link);
             let old = &start_locals[i];
-            let d = frame.transpose() * directions[i];
-            let d = d * (1.0 / d.norm());
+            // (Unit to rounding while the frame is a product of the rotations made here; a
+            // robot's end faces are rotations only to their validation's tolerance.)
+            let d = frame.tr_mul(&directions[i]);
+            let d = if faces { d * (1.0 / d.norm()) } else { d };
             let mut local = chosen_roll(&l, &d, old, link.along_z());
             let reference = &start[i];
             sc.decided[i] = None;
@@ -318,6 +321,7 @@ impl fastmath::Kernel for Place<'_> {
             frame *= local;
             if let Some(e) = link.end_face() {
                 frame *= e;
+                faces = true;
             }
         }
         fastmath::atan2_into::<FMA>(&sc.y, &sc.x, &mut sc.atan);
@@ -374,9 +378,10 @@ fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
                     + l.z * (q[(1, 0)] - q[(0, 1)])),
         )
     };
-    let h = (alpha * alpha + beta * beta).sqrt();
-    let (c, s) = if h > 1e-12 {
-        (alpha / h, beta / h)
+    let h2 = alpha * alpha + beta * beta;
+    let (c, s) = if h2 > 1e-24 {
+        let k = 1.0 / h2.sqrt();
+        (alpha * k, beta * k)
     } else {
         (1.0, 0.0)
     };
