@@ -108,6 +108,7 @@ pub fn inscribed_cone(robot: &Robot, index: usize) -> Option<f64> {
 #[derive(Debug, Clone)]
 pub(crate) struct BendingBuffers {
     lengths: Vec<f64>,
+    inverse_lengths: Vec<f64>,
     /// Stiffness of each joint before any reweighting.
     stiffness: Vec<f64>,
     /// Cosine of each joint's cone (bend limit, or the angle limits' inscribed cone), shrunk by
@@ -155,6 +156,7 @@ impl BendingBuffers {
         }
         BendingBuffers {
             lengths: robot.links().iter().map(|l| l.length()).collect(),
+            inverse_lengths: robot.links().iter().map(|l| 1.0 / l.length()).collect(),
             any_cone: cone_cos.iter().any(|&c| c > -1.0),
             cone_cos,
             stiffness,
@@ -265,12 +267,16 @@ impl Bending<'_> {
         let m = self.m();
         for i in 0..n {
             let d = start[i + 1] - start[i];
-            self.buf.v[i] = d / self.buf.lengths[i];
+            self.buf.v[i] = d * self.buf.inverse_lengths[i];
         }
         if let Some(d) = self.direction {
             self.buf.v[n - 1] = d;
         }
-        let reach: f64 = self.buf.lengths[..m].iter().sum();
+        let reach = if m == n {
+            self.buf.total
+        } else {
+            self.buf.total - self.buf.lengths[n - 1]
+        };
         let far = self.target.norm();
         if m == 0 || far >= reach - 0.5 * self.tol {
             // At or beyond full reach: every free link straight at the target (the nearest
@@ -294,11 +300,12 @@ impl Bending<'_> {
         // From the start if it is near the goal (a trajectory), else from the arc.
         let (u, v) = (&mut self.buf.u, &self.buf.v);
         u.copy_from_slice(v);
-        let miss = self.miss().norm();
+        let miss_vector = self.miss();
+        let miss = miss_vector.norm();
         let mut iterations = 0;
         if miss <= NEAR * self.buf.total {
             let descent = miss / (RELAX * self.buf.total);
-            if self.track(descent) {
+            if self.track(descent, &miss_vector) {
                 return BendingRun {
                     iterations: 1,
                     ok: true,
@@ -428,17 +435,12 @@ impl Bending<'_> {
     /// target to rounding. `false` (the directions then meaningless) when the step is too
     /// large for its first-order form, the closure fails or a cone breaks.
     #[inline(always)]
-    fn track(&mut self, descent: f64) -> bool {
+    fn track(&mut self, descent: f64, miss: &Vec3) -> bool {
         let n = self.buf.lengths.len();
         let m = self.m();
         let b = &mut *self.buf;
         b.w.copy_from_slice(&b.stiffness);
         // Torques, from the tip: tau_j = sum_{i >= j} u_i x G_i; joint starts p_{j-1}.
-        let mut end = Vec3::zeros();
-        for (u, r) in b.u[..m].iter().zip(&b.lengths) {
-            end += u * *r;
-        }
-        let miss = self.target - end;
         // (`a` holds each joint's arm `W_j = p_m - p_{j-1}`, `b` its descent rotation.)
         let mut tau = Vec3::zeros();
         let mut arm = Vec3::zeros();
