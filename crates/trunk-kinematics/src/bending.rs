@@ -688,16 +688,18 @@ impl Bending<'_> {
         largest
     }
 
-    /// The seed for a goal far from the start: the free links' chords inscribed in a circular
-    /// arc through the base and the target, in the plane of the base axis and the target,
-    /// bending towards the target (a straight line when the target is at full reach).
+    /// The seed for a goal far from the start: the free links laid along a circular arc through
+    /// the base and the target, in the plane of the base axis and the target, bending towards
+    /// the target (a straight line when the target is at full reach). The arc's curvature
+    /// solves `sin(x) / x = |target| / reach` for `x` half its turn (Newton's method on
+    /// `[0, pi]`); each link takes the arc's direction at its middle, so the chords fall a
+    /// little short of the target, which the iterations after the seed make up.
     fn arc(&mut self) {
         let n = self.buf.lengths.len();
         let m = self.m();
         let lengths = &self.buf.lengths[..m];
         let reach: f64 = lengths.iter().sum();
         let t = self.target;
-        let d = t.norm();
         // The plane: base axis and target (any plane through z for a target on the axis).
         let radial = Vec3::new(t.x, t.y, 0.0);
         let e_r = if radial.norm() > 1e-12 * self.buf.total {
@@ -705,50 +707,40 @@ impl Bending<'_> {
         } else {
             Vec3::x()
         };
-        // Chord end distance for curvature k: directions at angle k * (arc length to the
-        // chord's middle), which for a circle puts every chord of length r at its place.
-        let chord_end = |k: f64| -> (f64, f64) {
-            let (mut x, mut z, mut s) = (0.0, 0.0, 0.0);
-            for &r in lengths {
-                // The chord of an arc of length r and curvature k has length 2 sin(k r/2)/k;
-                // the link has length r, so the arc is longer: its angle 2 asin(k r / 2).
-                let half = (0.5 * k * r).clamp(-1.0, 1.0).asin();
-                let theta = s + half;
-                x += r * theta.sin();
-                z += r * theta.cos();
-                s += 2.0 * half;
-            }
-            (x, z)
-        };
-        // Bisection on the curvature for the end distance d (decreasing from `reach` at k = 0
-        // while the arc is less than a full turn).
-        let (mut lo, mut hi) = (0.0, 2.0 / lengths.iter().cloned().fold(0.0, f64::max));
-        let dist = |k: f64| {
-            let (x, z) = chord_end(k);
-            x.hypot(z)
-        };
-        if dist(hi) > d {
-            lo = hi;
-        }
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if dist(mid) > d {
-                lo = mid;
+        let rho = (t.norm() / reach).clamp(0.0, 1.0);
+        let mut x = (6.0 * (1.0 - rho)).sqrt().min(std::f64::consts::PI);
+        let (mut lo, mut hi) = (0.0, std::f64::consts::PI);
+        for _ in 0..12 {
+            let (s, c) = x.sin_cos();
+            let f = s - rho * x;
+            if f > 0.0 {
+                lo = x;
             } else {
-                hi = mid;
+                hi = x;
             }
+            let step = f / (c - rho);
+            let next = x - step;
+            x = if next.is_finite() && next > lo && next < hi {
+                next
+            } else {
+                0.5 * (lo + hi)
+            };
         }
-        let k = if d >= reach { 0.0 } else { 0.5 * (lo + hi) };
+        let k = 2.0 * x / reach;
         // Turn the arc in its plane so that its end points at the target.
-        let (x, z) = chord_end(k);
-        let want = t.dot(&e_r).atan2(t.z);
-        let turn = want - x.atan2(z);
+        let (mut ex, mut ez, mut s) = (0.0, 0.0, 0.0);
+        for &r in lengths {
+            let (sin, cos) = (k * (s + 0.5 * r)).sin_cos();
+            ex += r * sin;
+            ez += r * cos;
+            s += r;
+        }
+        let turn = t.dot(&e_r).atan2(t.z) - ex.atan2(ez);
         let mut s = 0.0;
         for (u, &r) in self.buf.u[..m].iter_mut().zip(lengths) {
-            let half = (0.5 * k * r).clamp(-1.0, 1.0).asin();
-            let theta = turn + s + half;
-            *u = e_r * theta.sin() + Vec3::z() * theta.cos();
-            s += 2.0 * half;
+            let (sin, cos) = (turn + k * (s + 0.5 * r)).sin_cos();
+            *u = e_r * sin + Vec3::z() * cos;
+            s += r;
         }
         if let Some(dir) = self.direction {
             self.buf.u[n - 1] = dir;

@@ -249,6 +249,13 @@ pub(crate) struct PlaceScratch {
     /// link's angle limits made them be decided at once.
     locked: Vec<Option<f64>>,
     decided: Vec<Option<[f64; 3]>>,
+    /// [`Robot::tabulate`]'s: sines and cosines of a step's angles, the old and new local
+    /// rotations, the sequences.
+    sines: Vec<f64>,
+    cosines: Vec<f64>,
+    old: Vec<Mat3>,
+    new: Vec<Mat3>,
+    sequences: Vec<Sequence>,
 }
 
 /// `atan2` arguments per link (the three activation angles).
@@ -463,12 +470,14 @@ impl Robot {
         &self,
         start: &[[f64; 3]],
         angles: &[[f64; 3]],
+        scratch: &mut PlaceScratch,
         write: impl FnMut(usize, usize, Correction),
     ) {
         fastmath::dispatch(Tabulate {
             robot: self,
             start,
             angles,
+            scratch,
             write,
         })
     }
@@ -479,6 +488,7 @@ struct Tabulate<'a, W> {
     robot: &'a Robot,
     start: &'a [[f64; 3]],
     angles: &'a [[f64; 3]],
+    scratch: &'a mut PlaceScratch,
     write: W,
 }
 
@@ -490,13 +500,26 @@ impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
             robot,
             start,
             angles,
+            scratch: sc,
             mut write,
         } = self;
         let n = robot.len();
         if n == 0 {
             return;
         }
-        let (mut s, mut c) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
+        for v in [
+            &mut sc.sines,
+            &mut sc.cosines,
+            &mut sc.y,
+            &mut sc.x,
+            &mut sc.atan,
+        ] {
+            v.resize(3 * n, 0.0);
+        }
+        sc.sequences.resize(n, Sequence::XY);
+        let (s, c) = (&mut sc.sines, &mut sc.cosines);
+        let (old, new) = (&mut sc.old, &mut sc.new);
+        let (y, x, atan, sequences) = (&mut sc.y, &mut sc.x, &mut sc.atan, &mut sc.sequences);
         let locals_of = |t: &[[f64; 3]], out: &mut Vec<Mat3>, s: &mut [f64], c: &mut [f64]| {
             out.clear();
             if robot.order().is_xyz() {
@@ -513,12 +536,9 @@ impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
                 out.extend((0..n).map(|i| robot.local_rotation(i, &t[i])));
             }
         };
-        let (mut old, mut new) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        locals_of(start, &mut old, &mut s, &mut c);
-        let (mut y, mut x, mut atan) = (vec![0.0; 3 * n], vec![0.0; 3 * n], vec![0.0; 3 * n]);
-        let mut sequences = vec![Sequence::XY; n];
+        locals_of(start, old, s, c);
         for (k, step) in angles.chunks_exact(n).enumerate() {
-            locals_of(step, &mut new, &mut s, &mut c);
+            locals_of(step, new, s, c);
             for (i, link) in robot.links().iter().enumerate() {
                 let l = unit_line(link);
                 let local = &new[i];
@@ -528,7 +548,7 @@ impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
                 x[3 * i..3 * i + 3].copy_from_slice(&[cx, cy, cr]);
                 sequences[i] = sequence;
             }
-            fastmath::atan2_into::<FMA>(&y, &x, &mut atan);
+            fastmath::atan2_into::<FMA>(y, x, atan);
             for (i, &sequence) in sequences.iter().enumerate() {
                 let a = &atan[3 * i..3 * i + 3];
                 write(
@@ -542,7 +562,7 @@ impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
                     },
                 );
             }
-            std::mem::swap(&mut old, &mut new);
+            std::mem::swap(old, new);
         }
     }
 }
@@ -600,7 +620,9 @@ mod tests {
             },
             &mut PlaceScratch::default(),
         );
-        robot.tabulate(start, &angles, |_, i, c| corrections[i] = c);
+        robot.tabulate(start, &angles, &mut PlaceScratch::default(), |_, i, c| {
+            corrections[i] = c
+        });
         (angles, corrections)
     }
 

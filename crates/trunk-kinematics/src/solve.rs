@@ -417,7 +417,10 @@ impl Robot {
                 let o = self.solve_geometric(&problem, options.method, &mut ws, false)?;
                 if options.method == Method::Geometric {
                     let corrections = &mut ws.step.corrections;
-                    self.tabulate(start, &ws.step.angles, |_, i, c| corrections[i] = c);
+                    let scratch = &mut ws.place;
+                    self.tabulate(start, &ws.step.angles, scratch, |_, i, c| {
+                        corrections[i] = c
+                    });
                 }
                 Ok(Solution {
                     angles: std::mem::take(&mut ws.step.angles),

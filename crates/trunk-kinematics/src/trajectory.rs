@@ -30,7 +30,9 @@
 use std::ops::{ControlFlow, Range};
 
 use crate::error::{Error, Result};
+use crate::geometric::Correction;
 use crate::robot::{Robot, Vec3};
+use crate::roll::PlaceScratch;
 use crate::solve::{Method, Settings, SolveOptions, SolveWorkspace, Status, unit_direction};
 
 /// Work handed to one parallel task, in steps times links (256 six-link steps, a few hundred
@@ -569,6 +571,7 @@ impl Robot {
         let piece = piece.max(1);
         let mut ws = SolveWorkspace::new(self);
         let defer = settings.method == Method::Geometric;
+        let mut beside = PlaceScratch::default();
         // The steps whose correction table is still to fill: the previous piece.
         let mut untabulated = 0..0;
         let mut lo = 0;
@@ -599,7 +602,8 @@ impl Robot {
             alongside(solve, || {
                 next.touch_pages();
                 if defer {
-                    self.tabulate_rows(last_from, last_angles, last_corrections, last_rolls);
+                    let (corrections, rolls) = (last_corrections, last_rolls);
+                    self.tabulate_rows(last_from, last_angles, corrections, rolls, &mut beside);
                 }
             })?;
             untabulated = lo..hi;
@@ -612,7 +616,8 @@ impl Robot {
             let (before, rest) = out.split_at(untabulated.start, n);
             let from = start_of_step(untabulated.start, start, before.angles, n);
             let last = rest.into_steps(0..untabulated.len());
-            self.tabulate_rows(from, last.angles, last.corrections, last.rolls);
+            let scratch = &mut beside;
+            self.tabulate_rows(from, last.angles, last.corrections, last.rolls, scratch);
         }
         Ok(lo)
     }
@@ -694,15 +699,20 @@ impl Robot {
             out.status[k] = status_code(outcome.status);
         }
         if settings.method == Method::Geometric && !defer {
-            self.tabulate_into(start, out);
+            self.tabulate_into(start, out, &mut ws.place);
         }
         Ok(())
     }
 
     /// The default method's correction table of the steps of `out` ([`Robot::tabulate`]),
     /// from `start` for the first.
-    fn tabulate_into(&self, start: &[[f64; 3]], out: TrajectoryOut<'_>) {
-        self.tabulate_rows(start, out.angles, out.corrections, out.rolls);
+    fn tabulate_into(
+        &self,
+        start: &[[f64; 3]],
+        out: TrajectoryOut<'_>,
+        scratch: &mut PlaceScratch,
+    ) {
+        self.tabulate_rows(start, out.angles, out.corrections, out.rolls, scratch);
     }
 
     /// [`tabulate_into`](Robot::tabulate_into) of the rows of steps: `angles`, and the
@@ -713,9 +723,10 @@ impl Robot {
         angles: &[[f64; 3]],
         corrections: &mut [[f64; 3]],
         rolls: &mut [f64],
+        scratch: &mut PlaceScratch,
     ) {
         let n = self.len();
-        self.tabulate(start, angles, |k, i, c| {
+        self.tabulate(start, angles, scratch, |k, i, c: Correction| {
             corrections[k * n + i] = [c.fx, c.fy, f64::from(c.sequence.index())];
             rolls[k * n + i] = c.roll;
         });
