@@ -69,6 +69,10 @@ pub const MAX_TURN: f64 = 0.4;
 /// The largest step (radians, any link) below which the energy counts as minimised.
 const STEP_TOL: f64 = 1e-4;
 
+/// The largest miss (a fraction of the reach) that the closure of a pair makes up: it is
+/// for the rounding-sized rest of a step, not for moving the end.
+const CLOSE: f64 = 1e-3;
+
 /// Iterations of one run before it counts as failed.
 const MAX_ITER: usize = 60;
 
@@ -386,7 +390,13 @@ impl Bending<'_> {
         let mut descent = track.map_or(1.0, |f| f.min(1.0));
         loop {
             let mut miss = self.miss();
-            if track.is_some() && iterations > 0 && miss.norm() > inner_tol && self.close() {
+            let small_miss = miss.norm() <= CLOSE * self.buf.total;
+            if track.is_some()
+                && iterations > 0
+                && miss.norm() > inner_tol
+                && small_miss
+                && self.close()
+            {
                 miss = self.miss();
             }
             if miss.norm() <= inner_tol && (small || track.is_some() && iterations > 0) {
@@ -489,7 +499,8 @@ impl Bending<'_> {
         }
         // (The closure puts the end on the target to rounding; the measurement of the answer
         // checks it.)
-        let reached = (self.target - end).norm() <= 0.1 * self.tol || self.close();
+        let left = (self.target - end).norm();
+        let reached = left <= 0.1 * self.tol || (left <= CLOSE * self.buf.total && self.close());
         reached && self.cones_hold()
     }
 

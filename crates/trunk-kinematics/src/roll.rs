@@ -292,14 +292,13 @@ impl fastmath::Kernel for Place<'_> {
         sc.decided.resize(n, None);
         let mut frame = Mat3::identity();
         let mut within = true;
-        let mut faces = false;
         for (i, link) in robot.links().iter().enumerate() {
             let l = unit_line(link);
             let old = &start_locals[i];
-            // (Unit to rounding while the frame is a product of the rotations made here; a
-            // robot's end faces are rotations only to their validation's tolerance.)
+            // (Normalised: each local rotation is orthonormal only to rounding, and the chain
+            // of them would carry the error on.)
             let d = frame.tr_mul(&directions[i]);
-            let d = if faces { d * (1.0 / d.norm()) } else { d };
+            let d = d * (1.0 / d.norm());
             let mut local = chosen_roll(&l, &d, old, link.along_z());
             let reference = &start[i];
             sc.decided[i] = None;
@@ -328,7 +327,6 @@ impl fastmath::Kernel for Place<'_> {
             frame *= local;
             if let Some(e) = link.end_face() {
                 frame *= e;
-                faces = true;
             }
         }
         fastmath::atan2_into::<FMA>(&sc.y, &sc.x, &mut sc.atan);
@@ -734,6 +732,32 @@ mod tests {
                 let pose = robot.fk(&angles).unwrap();
                 for (t, u) in pose.projections.iter().zip(&dirs) {
                     assert!((t.normalize() - u).norm() < 1e-12);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn long_wild_chains_are_placed_exactly() {
+        let mut state = 99;
+        for action in [Action::Direct, Action::Inverse] {
+            let robot = Robot::straight(&[1.0; 100], action).unwrap();
+            for _ in 0..20 {
+                let dirs: Vec<Vec3> = (0..100).map(|_| rng_unit(&mut state)).collect();
+                let start: Vec<[f64; 3]> = (0..100)
+                    .map(|_| {
+                        let v = rng_unit(&mut state) * 3.0;
+                        [v.x, v.y, v.z]
+                    })
+                    .collect();
+                let (angles, _) = place(&robot, &start, &dirs);
+                let pose = robot.fk(&angles).unwrap();
+                for (i, (t, u)) in pose.projections.iter().zip(&dirs).enumerate() {
+                    assert!(
+                        (t - u).norm() < 1e-12,
+                        "{action:?} link {i}: {}",
+                        (t - u).norm()
+                    );
                 }
             }
         }
