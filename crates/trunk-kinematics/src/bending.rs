@@ -14,12 +14,15 @@
 //! of a uniformly stiff rod clamped at the base: bending is spread along the whole chain, the
 //! base included, and a goal in open space never folds a link back.
 //!
-//! Along a path, a step from a start near the goal *tracks* it instead: the smallest joint
-//! motion (`sum w_i |du_i - du_{i-1}|^2`, the same quadratic form) that reaches the new goal,
-//! plus the fraction `|goal step| / (RELAX reach)` of the energy's descent, so that the shape
-//! relaxes towards least bending over [`RELAX`] reaches of path however finely the path is
-//! sampled, and a goal that circles moves the joints a little rather than turning the whole
-//! shape with it (which would cost every actuator the goal's full turn).
+//! Along a path, a step from a start near the goal *tracks* it instead: the joint rotations
+//! `omega_j` (each turning links `j..n` rigidly about the start of link `j`) of least weighted
+//! size `sum w_j |omega_j|^2` that move the end onto the new goal, after the fraction
+//! `|goal step| / (RELAX reach)` of a descent step of the energy, so that the shape relaxes
+//! towards least bending over [`RELAX`] reaches of path however finely the path is sampled,
+//! and a goal that circles moves the joints a little rather than turning the whole shape with
+//! it (which would cost every actuator the goal's full turn). That step is one pass along the
+//! chain and a 3x3 system; the pair closure below makes up its rounding-sized rest. Where it
+//! cannot (a large step, a broken cone) the Newton iterations below take over.
 
 //! The alternatives (FABRIK, which the paper's robots were first solved with and which is kept
 //! for obstacles, see [`crate::backbone`]; cones tightened until the chain spreads; a constant
