@@ -324,9 +324,12 @@ impl fastmath::Kernel for Place<'_> {
                 sc.x[ARGS * i..ARGS * i + 3].copy_from_slice(&args.x);
                 sc.locked[i] = args.locked();
             }
-            frame *= local;
-            if let Some(e) = link.end_face() {
-                frame *= e;
+            // (The last link's frame has no child to serve.)
+            if i + 1 < n {
+                frame *= local;
+                if let Some(e) = link.end_face() {
+                    frame *= e;
+                }
             }
         }
         fastmath::atan2_into::<FMA>(&sc.y, &sc.x, &mut sc.atan);

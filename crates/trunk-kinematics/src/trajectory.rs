@@ -613,11 +613,34 @@ impl Robot {
             }
         }
         if defer && !untabulated.is_empty() {
+            // The last piece's table, in two halves side by side (each half starts from the
+            // step before it: the table is a pure function of the angles).
             let (before, rest) = out.split_at(untabulated.start, n);
             let from = start_of_step(untabulated.start, start, before.angles, n);
-            let last = rest.into_steps(0..untabulated.len());
-            let scratch = &mut beside;
-            self.tabulate_rows(from, last.angles, last.corrections, last.rolls, scratch);
+            let half = untabulated.len() / 2;
+            let (first, second) = rest.into_steps(0..untabulated.len()).split_at(half, n);
+            let TrajectoryOut {
+                angles: first_angles,
+                corrections: first_corrections,
+                rolls: first_rolls,
+                ..
+            } = first;
+            let first_angles: &[[f64; 3]] = first_angles;
+            let second_from = match half {
+                0 => from,
+                _ => &first_angles[(half - 1) * n..half * n],
+            };
+            let place = &mut ws.place;
+            alongside(
+                || {
+                    let (c, r) = (second.corrections, second.rolls);
+                    self.tabulate_rows(second_from, second.angles, c, r, place);
+                },
+                || {
+                    let (c, r) = (first_corrections, first_rolls);
+                    self.tabulate_rows(from, first_angles, c, r, &mut beside);
+                },
+            );
         }
         Ok(lo)
     }
