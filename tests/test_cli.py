@@ -317,6 +317,7 @@ def test_trajectory_matches_solve_trajectory(
     with np.load(tmp_path / "t.npz") as out:
         np.testing.assert_array_equal(out["angles"], want.angles)
         np.testing.assert_array_equal(out["corrections"], want.corrections)
+        np.testing.assert_array_equal(out["rolls"], want.rolls)
 
 
 def test_trajectory_progress_without_tqdm_is_a_note(

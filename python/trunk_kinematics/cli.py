@@ -308,6 +308,7 @@ def _write_solutions(
             goals=goals,
             angles=result.angles,
             corrections=result.corrections,
+            rolls=result.rolls,
             error=result.error,
             iterations=result.iterations,
             status=result.status,
@@ -498,8 +499,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             "Writes CSV rows "
             + ("step, " if name == "trajectory" else "")
             + "goal_x, goal_y, goal_z, status, error, iterations, t1_x, ..., tn_z (standard "
-            "output or -o OUT.csv), or arrays goals, angles, corrections, error, iterations, "
-            "status (codes into status_names) to -o OUT.npz.",
+            "output or -o OUT.csv), or arrays goals, angles, corrections, rolls, error, "
+            "iterations, status (codes into status_names) to -o OUT.npz.",
         )
         p.add_argument("--robot", required=True, metavar="FILE", help="robot file, .toml or .json")
         p.add_argument("--goals", required=True, metavar="FILE", help="goals, .npy or .csv")
