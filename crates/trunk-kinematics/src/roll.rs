@@ -233,11 +233,6 @@ fn into_limits(mut t: [f64; 3], lims: &[[f64; 2]; 3]) -> [f64; 3] {
     t
 }
 
-/// The rows a placement writes.
-pub(crate) struct Placement<'a> {
-    pub angles: &'a mut [[f64; 3]],
-}
-
 /// Per-link scratch of a placement: the `atan2` arguments of every activation angle it
 /// outputs, evaluated in one vectorised pass.
 #[derive(Debug, Clone, Default)]
@@ -267,7 +262,8 @@ struct Place<'a> {
     start: &'a [[f64; 3]],
     start_locals: &'a [Mat3],
     directions: &'a [Vec3],
-    out: Placement<'a>,
+    /// The activation angles written, a row per link.
+    out: &'a mut [[f64; 3]],
     scratch: &'a mut PlaceScratch,
 }
 
@@ -335,7 +331,7 @@ impl fastmath::Kernel for Place<'_> {
         fastmath::atan2_into::<FMA>(&sc.y, &sc.x, &mut sc.atan);
         for (i, reference) in start.iter().enumerate().take(n) {
             let a = &sc.atan[ARGS * i..ARGS * i + ARGS];
-            out.angles[i] = match sc.decided[i] {
+            out[i] = match sc.decided[i] {
                 Some(t) => t,
                 None => order.near_from(sc.locked[i], [a[0], a[1], a[2]], reference),
             };
@@ -439,16 +435,16 @@ fn correction_args(
 }
 
 impl Robot {
-    /// Activation angles that point every link along `directions` (unit, base frame), the
-    /// rolls chosen as in the [module docs](crate::roll), from the start's angles and local
-    /// rotations, with the correction table; returns whether every link's angles fit its
-    /// angle limits.
+    /// Activation angles (into `out`) that point every link along `directions` (unit, base
+    /// frame), the rolls chosen as in the [module docs](crate::roll), from the start's angles
+    /// and local rotations; returns whether every link's angles fit its angle limits. (The
+    /// correction table is [`Robot::tabulate`]'s, from the angles alone.)
     pub(crate) fn place_links(
         &self,
         start: &[[f64; 3]],
         start_locals: &[Mat3],
         directions: &[Vec3],
-        out: Placement<'_>,
+        out: &mut [[f64; 3]],
         scratch: &mut PlaceScratch,
     ) -> bool {
         fastmath::dispatch(Place {
@@ -616,9 +612,7 @@ mod tests {
             start,
             &locals,
             dirs,
-            Placement {
-                angles: &mut angles,
-            },
+            &mut angles,
             &mut PlaceScratch::default(),
         );
         robot.tabulate(start, &angles, &mut PlaceScratch::default(), |_, i, c| {

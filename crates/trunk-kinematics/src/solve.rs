@@ -33,7 +33,7 @@ use crate::bending::BendingBuffers;
 use crate::error::{Error, Result};
 use crate::geometric::{ChainScratch, Correction, Step};
 use crate::robot::{Robot, Vec3};
-use crate::roll::{PlaceScratch, Placement};
+use crate::roll::PlaceScratch;
 use crate::rotation::Mat3;
 
 /// Default relative tolerance: `tol = DEFAULT_RELATIVE_TOL * total_length`.
@@ -504,9 +504,7 @@ impl Robot {
             problem.start,
             locals,
             &ws.bending.u,
-            Placement {
-                angles: &mut ws.step.angles,
-            },
+            &mut ws.step.angles,
             &mut ws.place,
         );
         let outcome = self.measure(problem, &ws.step.angles, &mut ws.measure, iterations);
