@@ -268,9 +268,9 @@ struct Place<'a> {
 }
 
 impl fastmath::Kernel for Place<'_> {
-    type Output = bool;
+    type Output = ();
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> bool {
+    fn run<const FMA: bool>(self) {
         let Place {
             robot,
             start,
@@ -287,7 +287,6 @@ impl fastmath::Kernel for Place<'_> {
         sc.locked.resize(n, None);
         sc.decided.resize(n, None);
         let mut frame = Mat3::identity();
-        let mut within = true;
         for (i, link) in robot.links().iter().enumerate() {
             let l = unit_line(link);
             let old = &start_locals[i];
@@ -311,7 +310,6 @@ impl fastmath::Kernel for Place<'_> {
                         (r, into_limits(t, lims))
                     };
                     (local, t) = fit_roll(psi, angles_at, lims);
-                    within &= excess(&t, lims) <= 0.0;
                 }
                 sc.decided[i] = Some(t);
             } else {
@@ -336,7 +334,6 @@ impl fastmath::Kernel for Place<'_> {
                 None => order.near_from(sc.locked[i], [a[0], a[1], a[2]], reference),
             };
         }
-        within
     }
 }
 
@@ -437,7 +434,7 @@ fn correction_args(
 impl Robot {
     /// Activation angles (into `out`) that point every link along `directions` (unit, base
     /// frame), the rolls chosen as in the [module docs](crate::roll), from the start's angles
-    /// and local rotations; returns whether every link's angles fit its angle limits. (The
+    /// and local rotations (the measurement of the answer says whether they fit the limits). (The
     /// correction table is [`Robot::tabulate`]'s, from the angles alone.)
     pub(crate) fn place_links(
         &self,
@@ -446,7 +443,7 @@ impl Robot {
         directions: &[Vec3],
         out: &mut [[f64; 3]],
         scratch: &mut PlaceScratch,
-    ) -> bool {
+    ) {
         fastmath::dispatch(Place {
             robot: self,
             start,

@@ -95,6 +95,18 @@ pub const STATUS_NAMES: [&str; 5] = [
     "outside_limits",
 ];
 
+/// A correction as a row of a trajectory's table: `(fx, fy, S)`.
+fn correction_row(c: &Correction) -> [f64; 3] {
+    [c.fx, c.fy, f64::from(c.sequence.index())]
+}
+
+/// The solved angles of some steps and the correction table they fill.
+struct Table<'a> {
+    angles: &'a [[f64; 3]],
+    corrections: &'a mut [[f64; 3]],
+    rolls: &'a mut [f64],
+}
+
 /// Output buffers of `T` solved steps of an `n`-link robot.
 #[derive(Debug)]
 pub struct TrajectoryOut<'a> {
@@ -174,6 +186,15 @@ impl<'a> TrajectoryOut<'a> {
             });
         }
         Ok(self.reborrow().into_steps(range))
+    }
+
+    /// The steps' angles (read) and their correction table (to fill).
+    fn into_table(self) -> Table<'a> {
+        Table {
+            angles: self.angles,
+            corrections: self.corrections,
+            rolls: self.rolls,
+        }
     }
 
     /// The steps in `range` of buffers of [`Trajectory::zeros`]' sizes (panics outside them,
@@ -580,19 +601,13 @@ impl Robot {
             let ahead = hi.saturating_add(piece).min(steps);
             let (before, rest) = out.reborrow().split_at(lo, n);
             let (older, last) = before.split_at(untabulated.start, n);
-            let TrajectoryOut {
-                angles: last_angles,
-                corrections: last_corrections,
-                rolls: last_rolls,
-                ..
-            } = last;
-            let last_angles: &[[f64; 3]] = last_angles;
+            let last = last.into_table();
             // The previous piece starts from the step before it, and this one from its end.
             let last_from = start_of_step(untabulated.start, start, older.angles, n);
             let from = if untabulated.is_empty() {
                 start_of_step(lo, start, older.angles, n)
             } else {
-                &last_angles[last_angles.len() - n..]
+                &last.angles[last.angles.len() - n..]
             };
             let (part, next) = rest.into_steps(0..ahead - lo).split_at(hi - lo, n);
             let (goals, dirs) = (&goals[lo..hi], directions.map(|d| &d[lo..hi]));
@@ -602,8 +617,7 @@ impl Robot {
             alongside(solve, || {
                 next.touch_pages();
                 if defer {
-                    let (corrections, rolls) = (last_corrections, last_rolls);
-                    self.tabulate_rows(last_from, last_angles, corrections, rolls, &mut beside);
+                    self.fill_table(last_from, last, &mut beside);
                 }
             })?;
             untabulated = lo..hi;
@@ -619,27 +633,15 @@ impl Robot {
             let from = start_of_step(untabulated.start, start, before.angles, n);
             let half = untabulated.len() / 2;
             let (first, second) = rest.into_steps(0..untabulated.len()).split_at(half, n);
-            let TrajectoryOut {
-                angles: first_angles,
-                corrections: first_corrections,
-                rolls: first_rolls,
-                ..
-            } = first;
-            let first_angles: &[[f64; 3]] = first_angles;
+            let first = first.into_table();
             let second_from = match half {
                 0 => from,
-                _ => &first_angles[(half - 1) * n..half * n],
+                _ => &first.angles[(half - 1) * n..half * n],
             };
             let place = &mut ws.place;
             alongside(
-                || {
-                    let (c, r) = (second.corrections, second.rolls);
-                    self.tabulate_rows(second_from, second.angles, c, r, place);
-                },
-                || {
-                    let (c, r) = (first_corrections, first_rolls);
-                    self.tabulate_rows(from, first_angles, c, r, &mut beside);
-                },
+                || self.fill_table(second_from, second.into_table(), place),
+                || self.fill_table(from, first, &mut beside),
             );
         }
         Ok(lo)
@@ -656,7 +658,7 @@ impl Robot {
     /// `continued`: these steps continue those that `ws` last solved, whose last answer is
     /// `start` (a later piece of one trajectory, with the same results as in one run).
     /// `defer`: the default method's correction table is left to the caller
-    /// ([`tabulate_rows`](Robot::tabulate_rows)), which fills it beside the next piece.
+    /// ([`fill_table`](Robot::fill_table)), which fills it beside the next piece.
     #[allow(clippy::too_many_arguments)]
     fn run_trajectory(
         &self,
@@ -697,7 +699,7 @@ impl Robot {
                             .zip(&mut out.rolls[rows])
                             .zip(&ws.step.corrections)
                         {
-                            *dst = [c.fx, c.fy, f64::from(c.sequence.index())];
+                            *dst = correction_row(c);
                             *roll = c.roll;
                         }
                     }
@@ -722,35 +724,22 @@ impl Robot {
             out.status[k] = status_code(outcome.status);
         }
         if settings.method == Method::Geometric && !defer {
-            self.tabulate_into(start, out, &mut ws.place);
+            self.fill_table(start, out.into_table(), &mut ws.place);
         }
         Ok(())
     }
 
-    /// The default method's correction table of the steps of `out` ([`Robot::tabulate`]),
+    /// The default method's correction table of the steps of `table` ([`Robot::tabulate`]),
     /// from `start` for the first.
-    fn tabulate_into(
-        &self,
-        start: &[[f64; 3]],
-        out: TrajectoryOut<'_>,
-        scratch: &mut PlaceScratch,
-    ) {
-        self.tabulate_rows(start, out.angles, out.corrections, out.rolls, scratch);
-    }
-
-    /// [`tabulate_into`](Robot::tabulate_into) of the rows of steps: `angles`, and the
-    /// `corrections` and `rolls` it fills.
-    fn tabulate_rows(
-        &self,
-        start: &[[f64; 3]],
-        angles: &[[f64; 3]],
-        corrections: &mut [[f64; 3]],
-        rolls: &mut [f64],
-        scratch: &mut PlaceScratch,
-    ) {
+    fn fill_table(&self, start: &[[f64; 3]], table: Table<'_>, scratch: &mut PlaceScratch) {
         let n = self.len();
+        let Table {
+            angles,
+            corrections,
+            rolls,
+        } = table;
         self.tabulate(start, angles, scratch, |k, i, c: Correction| {
-            corrections[k * n + i] = [c.fx, c.fy, f64::from(c.sequence.index())];
+            corrections[k * n + i] = correction_row(&c);
             rolls[k * n + i] = c.roll;
         });
     }
