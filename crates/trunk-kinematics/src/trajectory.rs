@@ -44,6 +44,17 @@ const GROUP_LINK_STEPS: usize = 256 * 6;
 /// of its callback, and what another thread prepares ahead. Results do not depend on it.
 const PIECE_LINK_STEPS: usize = 32 * 1024;
 
+/// The length of the piece of a trajectory that starts with `left` steps to go, in pieces of
+/// at most `piece` steps: towards the end each is a third of the steps left, down to a 32nd
+/// of `piece`, so that the last piece's correction table (filled after the last solve) is
+/// short while each piece's solve still outlasts the table of the piece before it.
+#[inline]
+fn piece_len(left: usize, piece: usize) -> usize {
+    piece
+        .min(left.div_ceil(3).max(piece.div_ceil(32)))
+        .min(left)
+}
+
 /// The angles step `k` of a trajectory starts from: `start` for step 0, else the answer of
 /// step `k - 1`, in `done`, the trajectory's angles of its steps before `k` (`n` rows a step).
 #[inline]
@@ -590,6 +601,7 @@ impl Robot {
             return Ok(0);
         };
         let piece = piece.max(1);
+        let size_at = |lo: usize| piece_len(steps - lo, piece);
         let mut ws = SolveWorkspace::new(self);
         let defer = settings.method == Method::Geometric;
         let mut beside = PlaceScratch::default();
@@ -597,8 +609,8 @@ impl Robot {
         let mut untabulated = 0..0;
         let mut lo = 0;
         while lo < steps {
-            let hi = lo.saturating_add(piece).min(steps);
-            let ahead = hi.saturating_add(piece).min(steps);
+            let hi = lo.saturating_add(size_at(lo)).min(steps);
+            let ahead = hi.saturating_add(size_at(hi)).min(steps);
             let (before, rest) = out.reborrow().split_at(lo, n);
             let (older, last) = before.split_at(untabulated.start, n);
             let last = last.into_table();
@@ -1078,6 +1090,41 @@ mod tests {
         out
     }
 
+    /// The pieces of a trajectory of `steps` steps, from [`piece_len`].
+    fn piece_ranges(steps: usize, piece: usize) -> Vec<Range<usize>> {
+        let mut ranges = Vec::new();
+        let mut lo = 0;
+        while lo < steps {
+            let hi = lo + piece_len(steps - lo, piece);
+            ranges.push(lo..hi);
+            lo = hi;
+        }
+        ranges
+    }
+
+    #[test]
+    fn pieces_cover_the_steps_and_shrink_towards_the_end() {
+        for (steps, piece) in [(0, 5), (1, 1), (7, 3), (3000, 1000), (20_000, 5462)] {
+            let ranges = piece_ranges(steps, piece);
+            assert_eq!(ranges.first().map_or(0, |r| r.start), 0);
+            assert_eq!(ranges.last().map_or(0, |r| r.end), steps);
+            assert!(ranges.windows(2).all(|w| w[0].end == w[1].start));
+            assert!(ranges.iter().all(|r| !r.is_empty() && r.len() <= piece));
+            // Each but the last at least two thirds of the one before, the last at most a
+            // 32nd of a piece.
+            let but_last = &ranges[..ranges.len().saturating_sub(1)];
+            assert!(
+                but_last
+                    .windows(2)
+                    .all(|w| 3 * w[1].len() + 3 >= 2 * w[0].len())
+            );
+            if let Some(last) = ranges.last() {
+                assert!(last.len() <= piece.div_ceil(32).max(1), "{ranges:?}");
+            }
+        }
+        assert_eq!(piece_ranges(3000, 1000)[..2], [0..1000, 1000..1667]);
+    }
+
     /// The trajectory solved in pieces of `piece` steps (each piece's next one touched
     /// alongside it, as in every long trajectory).
     fn in_pieces(
@@ -1105,11 +1152,7 @@ mod tests {
             )
             .unwrap();
         assert_eq!(solved, goals.len());
-        let want: Vec<Range<usize>> = (0..goals.len())
-            .step_by(piece)
-            .map(|lo| lo..(lo + piece).min(goals.len()))
-            .collect();
-        assert_eq!(pieces, want);
+        assert_eq!(pieces, piece_ranges(goals.len(), piece));
         out
     }
 
@@ -1594,21 +1637,25 @@ mod tests {
                 }
             })
             .unwrap();
-        assert_eq!((solved, calls), (2000, vec![0..1000, 1000..2000]));
-        assert_eq!(out.angles[..2000 * 6], whole.angles[..2000 * 6]);
-        assert_eq!(out.error[..2000], whole.error[..2000]);
+        // Pieces of 1000, 667 and 445 steps: stopped after the one that passes step 2000.
+        assert_eq!(
+            (solved, calls),
+            (2112, vec![0..1000, 1000..1667, 1667..2112])
+        );
+        assert_eq!(out.angles[..2112 * 6], whole.angles[..2112 * 6]);
+        assert_eq!(out.error[..2112], whole.error[..2112]);
         let bits = |t: &Trajectory| -> Vec<u64> {
-            let rows = t.angles[2000 * 6..]
+            let rows = t.angles[2112 * 6..]
                 .iter()
-                .chain(&t.corrections[2000 * 6..]);
+                .chain(&t.corrections[2112 * 6..]);
             rows.flatten()
-                .chain(&t.error[2000..])
+                .chain(&t.error[2112..])
                 .map(|v| v.to_bits())
                 .collect()
         };
         assert_eq!(bits(&out), bits(&before));
-        assert_eq!(out.iterations[2000..], before.iterations[2000..]);
-        assert_eq!(out.status[2000..], before.status[2000..]);
+        assert_eq!(out.iterations[2112..], before.iterations[2112..]);
+        assert_eq!(out.status[2112..], before.status[2112..]);
 
         let mut never = |_: Range<usize>| -> ControlFlow<()> { panic!("nothing to solve") };
         let mut empty = Trajectory::zeros(0, 6);
