@@ -75,7 +75,8 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use trunk_kinematics::{SolveOptions, Vec3, helix};
+use trunk_kinematics::data::helix;
+use trunk_kinematics::{SolveOptions, Vec3};
 use trunk_kinematics_benches::{SIZES, problems, robot};
 
 fn bench_trajectory(c: &mut Criterion) {

@@ -145,14 +145,14 @@ impl PyRobot {
     fn paper_six_link(length: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let length = length.map_or(Ok(1.0), |l| float_arg(l, "length"))?;
         Ok(PyRobot {
-            inner: Robot::paper_six_link(length).map_err(to_py)?,
+            inner: trunk_kinematics::data::paper_six_link(length).map_err(to_py)?,
         })
     }
 
     /// The tightened position of paper Table 1, (6, 3) radians.
     #[staticmethod]
     fn table1_angles(py: Python<'_>) -> Bound<'_, PyArrayDyn<f64>> {
-        let a = Robot::table1_angles();
+        let a = trunk_kinematics::data::table1_angles();
         array(py, a.iter().flatten().copied().collect(), &[6, 3])
     }
 

@@ -512,7 +512,7 @@ impl PyRobot {
         // Parts of about CHUNK steps: whole trajectories when they are short, else as many
         // trajectories as there are threads (so that they run in parallel), a range of their
         // steps at a time (so that Ctrl-C and the bar need not wait for whole trajectories).
-        let threads = trunk_kinematics::batch::threads();
+        let threads = trunk_kinematics::run::threads();
         let per_part = (CHUNK / steps.max(1)).max(threads).min(problems).max(1);
         let range = (CHUNK / per_part).clamp(1, steps.max(1));
         let dirs = req.directions.as_deref();
@@ -565,7 +565,7 @@ pub fn helix<'py>(
     let steps = count_arg(steps, "steps")?;
     let points = detached(py, || {
         // Same memory as (steps, 3) float64: reinterpret, do not copy.
-        trunk_kinematics::helix(reach, steps).map(bytemuck::allocation::cast_vec::<Vec3, f64>)
+        trunk_kinematics::data::helix(reach, steps).map(bytemuck::allocation::cast_vec::<Vec3, f64>)
     })?;
     Ok(array(py, points, &[steps, 3]))
 }

@@ -5,7 +5,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBool;
 use trunk_kinematics::Vec3;
-use trunk_kinematics::workspace::MAX_POINTS;
+use trunk_kinematics::reach::MAX_POINTS;
 
 use crate::convert::{bool_arg, rows3};
 use crate::errors::detached;

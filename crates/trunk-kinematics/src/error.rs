@@ -119,7 +119,7 @@ pub enum Error {
         extension: String,
     },
     /// A robot description does not parse or does not follow the schema (see
-    /// [`crate::format`]). The message carries the line and column, or the field, at fault.
+    /// [`crate::io::format`]). The message carries the line and column, or the field, at fault.
     #[error("{}: invalid {format} robot description: {message}", source_name(path))]
     Parse {
         /// The file, or `None` for a description given as a string.

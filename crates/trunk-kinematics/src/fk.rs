@@ -43,11 +43,11 @@ impl Pose {
     ///
     /// ```
     /// use trunk_kinematics::{Policy, Robot};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let pose = robot.fk(&[[0.1, -0.2, 0.3]; 6]).unwrap();
     /// let rows = pose.projection_rows();
     /// assert_eq!(rows[2], [pose.projections[2].x, pose.projections[2].y, pose.projections[2].z]);
-    /// let step = robot.correct(&Robot::table1_angles(), &rows, Policy::Smallest).unwrap();
+    /// let step = robot.correct(&trunk_kinematics::data::table1_angles(), &rows, Policy::Smallest).unwrap();
     /// let reached = robot.fk(&step.angles).unwrap();
     /// assert!((reached.end() - pose.end()).norm() < 1e-12);
     /// ```
@@ -451,8 +451,8 @@ impl Robot {
     ///
     /// ```
     /// use trunk_kinematics::Robot;
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
-    /// let pose = robot.fk(&Robot::table1_angles()).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    /// let pose = robot.fk(&trunk_kinematics::data::table1_angles()).unwrap();
     /// assert_eq!(pose.positions.len(), 7);
     /// // Tightened: the links zig-zag at +-77 degrees, so the end rises 6 cos(77 deg) on z.
     /// let rise = 6.0 * 77f64.to_radians().cos();

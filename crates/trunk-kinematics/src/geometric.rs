@@ -80,7 +80,7 @@ pub struct Correction {
     pub sequence: Sequence,
     /// Turn (radians) about the link's kinematic line after `C`: always 0 in the paper's step
     /// ([`Robot::correct`]), which carries the old roll along; the roll that the default solver
-    /// chose in a solve's table (see [`crate::roll`]).
+    /// chose in a solve's table (see [`crate::ik::roll`]).
     pub roll: f64,
 }
 

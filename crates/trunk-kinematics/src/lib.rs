@@ -2,42 +2,44 @@
 #![warn(missing_docs)]
 //!
 //! # Crate layout
-//! One concept per module: [`rotation`] (elementary rotations, activation sequences, Euler
-//! decomposition), [`robot`] (links, actions, limits), [`fk`] (forward kinematics),
-//! [`geometric`] (the paper's geometric IK step), [`bending`] (step I of the default method:
-//! the backbone of least bending), [`roll`] (its step II: each link placed with its roll
-//! chosen), [`backbone`] (step I by FABRIK: the paper's method, obstacles), [`jacobian`] (the analytic end-effector Jacobian), [`baselines`] (the
-//! Jacobian methods the paper argues against), [`solve`] (the full IK entry point
-//! [`Robot::solve`], its options and honest status), [`error`] (the one error type),
-//! [`format`](mod@format) (robot description files in TOML and JSON, feature `serde`, on by default),
-//! [`urdf`] (export to URDF), [`batch`] (many configurations at once, in parallel with the
-//! `rayon` feature, on by default), [`trajectory`] (warm-started trajectories and parallel
-//! batches of goals), [`workspace`] (sampled workspace and reachability of goal sets).
+//! One concept per module:
+//! - [`model`]: [`rotation`](mod@model::rotation) (elementary rotations, activation orders, Euler
+//!   decomposition), [`link`](model::link) (a link, its actuator's action, its limits),
+//!   [`robot`](model::robot) (the validated chain);
+//! - [`fk`]: forward kinematics;
+//! - [`geometric`]: the paper's geometric IK step (correction angles and axis sequence per
+//!   link, every branch);
+//! - [`ik`]: [`Robot::solve`] and its measured status ([`solve`](ik::solve)), the default
+//!   method's backbone of least bending ([`bending`](ik::bending)) and placement with a chosen
+//!   roll ([`roll`](ik::roll)), FABRIK ([`backbone`](ik::backbone)), the Jacobian
+//!   ([`jacobian`](ik::jacobian)) and the iterative baselines ([`baselines`](ik::baselines));
+//! - [`run`]: warm-started trajectories, batches in parallel (feature `rayon`, on by
+//!   default), their threads and output buffers;
+//! - [`reach`]: the sampled workspace and the reachability of goal sets;
+//! - [`io`]: robot files in TOML and JSON (feature `serde`, on by default) and URDF export;
+//! - [`data`]: the paper's robot and the helix path of the examples and tests;
+//! - [`error`]: the one error type.
 
-pub mod backbone;
-pub mod baselines;
-pub mod batch;
-pub mod bending;
+pub mod data;
 pub mod error;
 mod fastmath;
 pub mod fk;
-#[cfg(feature = "serde")]
-pub mod format;
 pub mod geometric;
-pub mod jacobian;
-pub mod robot;
-pub mod roll;
-pub mod rotation;
-pub mod solve;
-pub mod trajectory;
-pub mod urdf;
-pub mod workspace;
+pub mod ik;
+pub mod io;
+pub mod model;
+pub mod reach;
+pub mod run;
+
+// Short paths inside the crate.
+pub(crate) use ik::solve;
+pub(crate) use model as robot;
+pub(crate) use model::rotation;
 
 pub use error::{Error, MAX_MAGNITUDE, MIN_LENGTH, Result};
 pub use fk::Pose;
 pub use geometric::{Correction, Policy, Sequence, Step};
-pub use robot::{Action, Link, Robot, Vec3};
-pub use rotation::{ActivationOrder, Axis, Mat3};
+pub use model::{Action, ActivationOrder, Axis, Link, Mat3, Robot, Vec3};
+pub use reach::Workspace;
+pub use run::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryOut, status_code};
 pub use solve::{Method, Solution, SolveOptions, Sphere, Status};
-pub use trajectory::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryOut, helix, status_code};
-pub use workspace::Workspace;

@@ -101,8 +101,8 @@ fn tilted_end_face_turns_the_children() {
 #[test]
 fn table1_pose_two_ways() {
     for length in [1.0, 10.0, 37.5] {
-        let robot = Robot::paper_six_link(length).unwrap();
-        let angles = Robot::table1_angles();
+        let robot = trunk_kinematics::data::paper_six_link(length).unwrap();
+        let angles = trunk_kinematics::data::table1_angles();
         let pose = robot.fk(&angles).unwrap();
         let reference = reference_positions(&robot, &angles);
         for (p, q) in pose.positions.iter().zip(&reference) {

@@ -210,7 +210,7 @@ fn example_files() {
     let table1 = Robot::load(example("table1.toml")).unwrap();
     assert_eq!(
         table1,
-        Robot::paper_six_link(1.0)
+        trunk_kinematics::data::paper_six_link(1.0)
             .unwrap()
             .with_name("paper-table1")
             .with_units("m")
@@ -404,7 +404,7 @@ fn unreadable_path_and_unknown_extension() {
     // A directory cannot be written as a file.
     let dir = temp_path("robot.toml");
     std::fs::create_dir_all(&dir).unwrap();
-    let robot = Robot::paper_six_link(1.0).unwrap();
+    let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     let err = robot.save(&dir).unwrap_err();
     assert!(matches!(err, Error::Io { .. }), "{err:?}");
     assert_contains(&err.to_string(), &["robot.toml", "cannot write"]);

@@ -454,8 +454,8 @@ proptest! {
 #[test]
 fn correct_into_checks_its_inputs_and_reuses_its_step() {
     use trunk_kinematics::Error;
-    let robot = Robot::paper_six_link(1.0).unwrap();
-    let start = Robot::table1_angles();
+    let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    let start = trunk_kinematics::data::table1_angles();
     let goal = [[0.1, -0.2, 0.3]; 6];
     let target = robot.fk(&goal).unwrap().projection_rows();
     let mut step = Step::with_links(2);

@@ -166,7 +166,7 @@ fn link_lengths_are_bounded() {
 /// Huge and tiny (but finite, non-zero) goal directions normalize exactly.
 #[test]
 fn directions_of_any_finite_scale() {
-    let robot = Robot::paper_six_link(1.0).unwrap();
+    let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     let goal = Vec3::new(1.0, 1.0, 3.0);
     let mut solutions = Vec::new();
     for scale in [1.0, 1e-300, 5e-324 / 0.3, 1e300, f64::MAX / 2.0] {
@@ -210,7 +210,7 @@ fn huge_previous_angles_still_give_exact_steps() {
                 step.angles
                     .iter()
                     .flatten()
-                    .all(|t| t.abs() <= trunk_kinematics::rotation::MAX_UNWRAPPED_ANGLE),
+                    .all(|t| t.abs() <= trunk_kinematics::model::rotation::MAX_UNWRAPPED_ANGLE),
                 "{big}: {:?}",
                 step.angles
             );

@@ -524,7 +524,7 @@ fn solve_is_deterministic() {
 
 #[test]
 fn bad_inputs_are_errors() {
-    let robot = Robot::paper_six_link(1.0).unwrap();
+    let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     let start = [[0.0; 3]; 6];
     let goal = Vec3::new(1.0, 1.0, 1.0);
     let d = SolveOptions::default();

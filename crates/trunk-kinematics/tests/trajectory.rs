@@ -1,8 +1,9 @@
 //! Trajectories and batches: equal to step-by-step solves, continuous, deterministic. The goal
 //! path is [`helix`]: two turns at 57 % to 74 % of the reach of `n` unit links.
 
-use trunk_kinematics::rotation::rotation_angle;
-use trunk_kinematics::{Action, Link, Method, Robot, SolveOptions, Vec3, helix, status_code};
+use trunk_kinematics::data::helix;
+use trunk_kinematics::model::rotation::rotation_angle;
+use trunk_kinematics::{Action, Link, Method, Robot, SolveOptions, Vec3, status_code};
 
 fn robot(n: usize) -> Robot {
     let mut links: Vec<Link> = (0..n).map(|_| Link::straight(1.0)).collect();

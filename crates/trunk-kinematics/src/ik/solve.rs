@@ -2,9 +2,9 @@
 //!
 //! [`Robot::solve`] is the one entry point. It validates its inputs, runs the chosen
 //! [`Method`] — the default geometric method (the backbone of least bending of
-//! [`crate::bending`], then each link placed with its roll by [`crate::roll`]), the paper's
-//! method (FABRIK of [`crate::backbone`] and the paper's step) or one of the Jacobian baselines
-//! of [`crate::baselines`] — and then
+//! [`crate::ik::bending`], then each link placed with its roll by [`crate::ik::roll`]), the paper's
+//! method (FABRIK of [`crate::ik::backbone`] and the paper's step) or one of the Jacobian baselines
+//! of [`crate::ik::baselines`] — and then
 //! decides the [`Status`] by *measuring* forward kinematics of the returned angles against the
 //! goal, never by trusting the method's own bookkeeping:
 //!
@@ -27,14 +27,14 @@
 //! [`Robot::solve`] and kept per task by the trajectory and batch runners (so that a step
 //! allocates nothing); it holds no state that changes a result.
 
-use crate::backbone::BackboneBuffers;
-use crate::bending::Bending;
-use crate::bending::BendingBuffers;
 use crate::error::{Error, Result};
 use crate::geometric::{ChainScratch, Correction, Step};
-use crate::robot::{Robot, Vec3};
-use crate::roll::PlaceScratch;
-use crate::rotation::Mat3;
+use crate::ik::backbone::BackboneBuffers;
+use crate::ik::bending::Bending;
+use crate::ik::bending::BendingBuffers;
+use crate::ik::roll::PlaceScratch;
+use crate::model::rotation::Mat3;
+use crate::model::{Robot, Vec3};
 
 /// Default relative tolerance: `tol = DEFAULT_RELATIVE_TOL * total_length`.
 pub const DEFAULT_RELATIVE_TOL: f64 = 1e-9;
@@ -81,19 +81,19 @@ impl Sphere {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[non_exhaustive]
 pub enum Method {
-    /// The default: the backbone of least bending ([`crate::bending`]; FABRIK with obstacles
+    /// The default: the backbone of least bending ([`crate::ik::bending`]; FABRIK with obstacles
     /// or where it fails), then every link turned onto it with its roll chosen for continuity
-    /// and limits ([`crate::roll`]); damped least squares from that answer when it breaks an
+    /// and limits ([`crate::ik::roll`]); damped least squares from that answer when it breaks an
     /// angle limit.
     #[default]
     Geometric,
-    /// The paper's method as it stands: FABRIK's backbone ([`crate::backbone`]) and the
+    /// The paper's method as it stands: FABRIK's backbone ([`crate::ik::backbone`]) and the
     /// paper's geometric step ([`Robot::correct`], nearest branch), which carries each link's
     /// roll along.
     Paper,
-    /// Resolved motion: Newton steps with the Jacobian pseudo-inverse ([`crate::baselines`]).
+    /// Resolved motion: Newton steps with the Jacobian pseudo-inverse ([`crate::ik::baselines`]).
     ResolvedMotion,
-    /// Damped least squares with a Levenberg–Marquardt adaptive damping ([`crate::baselines`]).
+    /// Damped least squares with a Levenberg–Marquardt adaptive damping ([`crate::ik::baselines`]).
     DampedLeastSquares,
 }
 
@@ -397,7 +397,7 @@ impl Robot {
     ///
     /// ```
     /// use trunk_kinematics::{Robot, SolveOptions, Status, Vec3};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goal = Vec3::new(1.5, -2.0, 3.0);
     /// let sol = robot.solve(&goal, &[[0.0; 3]; 6], &SolveOptions::default()).unwrap();
     /// assert_eq!(sol.status, Status::Converged);

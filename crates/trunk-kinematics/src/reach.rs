@@ -24,8 +24,8 @@
 //! (feature `rayon`), and the first `m` samples of a larger run equal a run of `m` samples.
 
 use crate::error::{Error, Result};
-use crate::robot::{Robot, Vec3};
-use crate::solve::{SolveOptions, Status};
+use crate::ik::solve::{SolveOptions, Status};
+use crate::model::{Robot, Vec3};
 
 /// Samples per generator chunk (and per parallel task). Part of the sampling definition:
 /// changing it changes the samples of a seed.
@@ -147,7 +147,7 @@ impl Robot {
         } = piece;
         let mut rng = SplitMix64::for_chunk(seed, k);
         for s in 0..count {
-            let mut frame = crate::rotation::Mat3::identity();
+            let mut frame = crate::model::rotation::Mat3::identity();
             let mut prev_dir = Vec3::z();
             let mut p = Vec3::zeros();
             if let Some(pts) = links.as_deref_mut() {
@@ -236,13 +236,13 @@ impl Robot {
     }
 
     /// The activation angles of [`workspace`](Robot::workspace)'s samples for `seed`:
-    /// `samples * n` rows (sample `k` at `k * n..`). See the [module docs](crate::workspace)
+    /// `samples * n` rows (sample `k` at `k * n..`). See the [module docs](crate::reach)
     /// for the distribution and the determinism. `samples` must be positive and the
     /// `samples * n` rows at most [`MAX_POINTS`].
     ///
     /// ```
     /// use trunk_kinematics::Robot;
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let angles = robot.workspace_angles(100, 7).unwrap();
     /// assert_eq!(angles.len(), 100 * 6);
     /// assert_eq!(angles, robot.workspace_angles(100, 7).unwrap());
@@ -255,12 +255,12 @@ impl Robot {
     }
 
     /// Sample the workspace: the end effector of `samples` random configurations within the
-    /// joint limits (see the [module docs](crate::workspace)), deterministic for a `seed`
+    /// joint limits (see the [module docs](crate::reach)), deterministic for a `seed`
     /// whatever the number of threads. `samples` must be in `1..=MAX_POINTS`.
     ///
     /// ```
     /// use trunk_kinematics::Robot;
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let ws = robot.workspace(1000, 0).unwrap();
     /// assert_eq!(ws.ends.len(), 1000);
     /// assert!(ws.ends.iter().all(|p| p.norm() <= robot.total_length() + 1e-12));
@@ -314,7 +314,7 @@ impl Robot {
     ///
     /// ```
     /// use trunk_kinematics::{Robot, SolveOptions, Vec3};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goals = [Vec3::new(1.5, -2.0, 3.0), Vec3::new(0.0, 0.0, 7.0)];
     /// let ok = robot.reachable(&goals, &SolveOptions::default()).unwrap();
     /// assert_eq!(ok, vec![true, false]);
@@ -322,7 +322,7 @@ impl Robot {
     pub fn reachable(&self, goals: &[Vec3], options: &SolveOptions) -> Result<Vec<bool>> {
         let start = self.neutral_angles();
         let out = self.solve_batch(goals, None, &start, options)?;
-        let converged = crate::trajectory::status_code(Status::Converged);
+        let converged = crate::run::output::status_code(Status::Converged);
         Ok(out.status.iter().map(|&s| s == converged).collect())
     }
 }
@@ -423,7 +423,7 @@ mod tests {
         for (config, end) in angles.chunks_exact(n).zip(&ws.ends) {
             assert!(end.norm() <= reach * (1.0 + 1e-12));
             // finish() re-checks angle and bend limits independently.
-            let problem = crate::solve::Problem {
+            let problem = crate::ik::solve::Problem {
                 goal: *end,
                 start: config,
                 tol: 1e-9,
@@ -451,7 +451,7 @@ mod tests {
 
     #[test]
     fn unlimited_angles_are_uniform_in_minus_pi_pi() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let angles = robot.workspace_angles(4000, 5).unwrap();
         let all: Vec<f64> = angles.iter().flatten().copied().collect();
         let pi = std::f64::consts::PI;
@@ -464,7 +464,7 @@ mod tests {
 
     #[test]
     fn bad_input_is_an_error() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let err = robot.workspace(0, 0).unwrap_err();
         assert!(
             err.to_string().contains("samples: must be positive"),
@@ -499,7 +499,7 @@ mod tests {
 
     #[test]
     fn reachable_agrees_with_solve() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let goals: Vec<Vec3> = (0..40)
             .map(|k| {
                 let s = k as f64 * 0.37;

@@ -50,8 +50,8 @@
 use crate::error::Result;
 use crate::fastmath;
 use crate::geometric::Policy;
-use crate::robot::{Robot, Vec3};
-use crate::solve::{Outcome, Problem, SolveWorkspace, Sphere};
+use crate::ik::solve::{Outcome, Problem, SolveWorkspace, Sphere};
+use crate::model::{Robot, Vec3};
 
 /// Iterations without improvement after which the backbone solver gives up.
 const STALL_LIMIT: usize = 12;

@@ -16,8 +16,8 @@
 use nalgebra::Matrix3xX;
 
 use crate::error::Result;
-use crate::robot::{Action, Robot, Vec3};
-use crate::rotation::{Mat3, rot};
+use crate::model::rotation::{Mat3, rot};
+use crate::model::{Action, Robot, Vec3};
 
 impl Robot {
     /// Global rotation axes `w` of every activation angle (`axes[3 i + k]`) and the pivots
@@ -68,7 +68,7 @@ impl Robot {
     ///
     /// ```
     /// use trunk_kinematics::Robot;
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let j = robot.jacobian(&[[0.0; 3]; 6]).unwrap();
     /// assert_eq!(j.shape(), (3, 18));
     /// // Straight chain: tx of joint 1 swings the 6-long chain about x: dp/dt = (0, -6, 0).

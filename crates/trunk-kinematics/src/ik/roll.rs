@@ -38,8 +38,8 @@ use std::f64::consts::{PI, TAU};
 
 use crate::fastmath;
 use crate::geometric::{Correction, Sequence};
-use crate::robot::{Action, Robot, Vec3};
-use crate::rotation::Mat3;
+use crate::model::rotation::Mat3;
+use crate::model::{Action, Robot, Vec3};
 
 /// Weight of the start's rotation against the rest roll in the choice of the roll.
 pub const ROLL_MEMORY: f64 = 1.0;
@@ -62,7 +62,7 @@ pub(crate) fn swing(l: &Vec3, d: &Vec3) -> Mat3 {
     let p = if vn > 1e-150 {
         v / vn
     } else {
-        crate::backbone::perpendicular(l)
+        crate::ik::backbone::perpendicular(l)
     };
     // Rot(p, pi) = 2 p p^T - I.
     short_swing(&-l, d, -c) * (p * p.transpose() * 2.0 - Mat3::identity())
@@ -348,7 +348,7 @@ fn unit_line(link: &crate::Link) -> Vec3 {
 }
 
 /// The local rotation that points the unit line `l` along the unit `d` with the roll of the
-/// [module docs](crate::roll), from the start's local rotation `old`; `along_z`: `l` is the
+/// [module docs](crate::ik::roll), from the start's local rotation `old`; `along_z`: `l` is the
 /// z axis (every straight link), for which the products reduce to columns.
 #[inline(always)]
 fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
@@ -433,7 +433,7 @@ fn correction_args(
 
 impl Robot {
     /// Activation angles (into `out`) that point every link along `directions` (unit, base
-    /// frame), the rolls chosen as in the [module docs](crate::roll), from the start's angles
+    /// frame), the rolls chosen as in the [module docs](crate::ik::roll), from the start's angles
     /// and local rotations (the measurement of the answer says whether they fit the limits). (The
     /// correction table is [`Robot::tabulate`]'s, from the angles alone.)
     pub(crate) fn place_links(
@@ -456,7 +456,7 @@ impl Robot {
 
     /// The correction table of every step of `angles` (`n` rows a step) from the step before
     /// (`start` for the first): for each link the paper's `(fx, fy, S)` from the old local
-    /// rotation to the new direction, and the roll (see the [module docs](crate::roll));
+    /// rotation to the new direction, and the roll (see the [module docs](crate::ik::roll));
     /// `write(k, i, correction)` receives link `i` of step `k`. A pure function of the angles,
     /// so that a trajectory can fill its table apart from solving it, with the same bits as a
     /// solve of each step.
@@ -520,7 +520,7 @@ impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
                 fastmath::sin_cos_into::<FMA>(t.as_flattened(), s, c);
                 for (i, link) in robot.links().iter().enumerate() {
                     let k = 3 * i;
-                    let a = crate::rotation::rpy_from(
+                    let a = crate::model::rotation::rpy_from(
                         [s[k], s[k + 1], s[k + 2]],
                         [c[k], c[k + 1], c[k + 2]],
                     );

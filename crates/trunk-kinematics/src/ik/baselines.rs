@@ -2,7 +2,7 @@
 //!
 //! Both work on all `3n` activation angles and the residual `e = goal - p_n` (3 rows), plus
 //! `r_n (direction - u_n)` (3 more rows) when a goal direction is given, with the Jacobian of
-//! [`crate::jacobian`]:
+//! [`crate::ik::jacobian`]:
 //!
 //! * **resolved motion** ([`Method::ResolvedMotion`], `"rm"`): Newton steps `dq = J^+ e`,
 //!   `J^+ = J^T (J J^T)^+`, the pseudo-inverse of the small symmetric matrix `J J^T` taken from
@@ -20,13 +20,13 @@
 //! bend limit has `within_limits = false`. They stop when the measured error is within `tol`
 //! or after `max_iter` iterations.
 //!
-//! [`Status::Blocked`]: crate::solve::Status::Blocked
+//! [`Status::Blocked`]: crate::ik::solve::Status::Blocked
 
 use nalgebra::{Matrix6, Vector6};
 
 use crate::error::Result;
-use crate::robot::{Robot, Vec3};
-use crate::solve::{Method, Problem, Solution};
+use crate::ik::solve::{Method, Problem, Solution};
+use crate::model::{Robot, Vec3};
 
 /// Cap (radians) on the largest component of one resolved-motion step.
 pub const MAX_STEP: f64 = 0.5;

@@ -1,43 +1,33 @@
-//! Trajectories and batches of end-effector goals.
+//! Warm-started trajectories of end-effector goals.
 //!
-//! A trajectory is solved step by step, each step starting from the previous step's solution
-//! (the paper's framing: correction angles from the previous configuration to the next). A
-//! step that does not converge is reported in its status and the next step starts from the
-//! configuration it returned, the nearest one found; the trajectory never aborts.
+//! A trajectory is solved step by step, each step starting from the previous step's answer
+//! (the paper's framing: corrections from the previous configuration to the next). A step that
+//! does not converge is reported in its status and the next step starts from the configuration
+//! it returned, the nearest one found; the trajectory never aborts. Each step is
+//! [`Robot::solve`] of its goal from the previous step's angles, bit for bit.
 //!
 //! Results are written into caller-provided flat buffers ([`TrajectoryOut`]) so that a million
-//! goals cost the output arrays and nothing more. Independent problems and independent
-//! trajectories run in parallel with the `rayon` feature, with results bit-identical to the
-//! sequential ones whatever the number of threads (each problem is a pure function of its
-//! inputs).
+//! goals cost the output arrays and nothing more; [`helix`](crate::data::helix) is the smooth
+//! goal path of the tests, benchmarks and examples.
 //!
-//! [`helix`] is the smooth goal path of the tests, benchmarks and examples (also
-//! `trunk_kinematics.helix` in Python).
-//!
-//! # Continuity, and where the paper's correction is ill-conditioned
-//! The backbone moves little from step to step and the geometric step picks, per link, the root
-//! nearest the previous angles (unwrapped, so no joint flips by 2 pi and no jump to the mirrored
-//! root while the chosen root exists): on a smooth path well inside the workspace consecutive
-//! configurations stay on one branch (tested: largest per-step joint rotation 0.03 rad for six
-//! links, 0.2 rad for 24, on a helix at 57-74 % of the reach). The paper's correction turns a
-//! link only about its parent's x and y axes, so moving a link *around* its parent's axis needs
-//! a roll whose size grows like `1 / cos(bend)`, and the roll of one link becomes a move around
-//! the axis for the next. Near bends of 90 degrees (the correction's singularity: both axis
-//! sequences lose rank there) and along paths that swing the distal links around, activation
-//! angles can therefore change by much more than the goal; the link *directions* stay
-//! continuous. Bend limits well below 90 degrees keep the chain away from the singularity.
+//! # Continuity
+//! The default method moves each actuator as little as its roll rule allows (see
+//! [`roll`](crate::ik::roll)): on smooth paths its angles change in proportion to the goal and
+//! do not wind up (`benches/feasibility.py` measures it). The paper's method
+//! ([`Method::Paper`]) carries each link's roll along in its correction `C R`: the roll
+//! accumulates around closed paths, and near bends of 90 degrees (where both axis sequences of
+//! the correction lose rank) the angles can change by much more than the goal, while the link
+//! directions stay continuous.
 
 use std::ops::{ControlFlow, Range};
 
 use crate::error::{Error, Result};
 use crate::geometric::Correction;
-use crate::robot::{Robot, Vec3};
-use crate::roll::PlaceScratch;
-use crate::solve::{Method, Settings, SolveOptions, SolveWorkspace, Status, unit_direction};
-
-/// Work handed to one parallel task, in steps times links (256 six-link steps, a few hundred
-/// microseconds; trajectories are never split between tasks). Results do not depend on it.
-const GROUP_LINK_STEPS: usize = 256 * 6;
+use crate::ik::roll::PlaceScratch;
+use crate::ik::solve::{Method, Settings, SolveOptions, SolveWorkspace, unit_direction};
+use crate::model::{Robot, Vec3};
+use crate::run::output::{Table, Trajectory, TrajectoryOut, correction_row, status_code};
+use crate::run::pool::alongside;
 
 /// Work of one piece of a trajectory in [`Robot::solve_trajectory_with`], in steps times links
 /// (5462 six-link steps, a few milliseconds; 1.5 MB of outputs): the steps between two calls
@@ -58,7 +48,7 @@ fn piece_len(left: usize, piece: usize) -> usize {
 /// The angles step `k` of a trajectory starts from: `start` for step 0, else the answer of
 /// step `k - 1`, in `done`, the trajectory's angles of its steps before `k` (`n` rows a step).
 #[inline]
-fn start_of_step<'a>(
+pub(super) fn start_of_step<'a>(
     k: usize,
     start: &'a [[f64; 3]],
     done: &'a [[f64; 3]],
@@ -70,333 +60,6 @@ fn start_of_step<'a>(
     }
 }
 
-/// `solve()` on this thread while, with the `rayon` feature, a task on rayon's pool runs
-/// `prepare` (only from outside the pool, with two or more threads in it: from inside, the
-/// task would likely wait for `solve` on this thread's own queue); else `prepare()` after it.
-fn alongside<R>(solve: impl FnOnce() -> R, prepare: impl FnOnce() + Send) -> R {
-    #[cfg(feature = "rayon")]
-    if rayon::current_thread_index().is_none() && rayon::current_num_threads() > 1 {
-        return rayon::in_place_scope(|s| {
-            s.spawn(|_| prepare());
-            solve()
-        });
-    }
-    let r = solve();
-    prepare();
-    r
-}
-
-/// Small integer code of a [`Status`] in batch outputs: the index in [`STATUS_NAMES`].
-pub fn status_code(status: Status) -> u8 {
-    match status {
-        Status::Converged => 0,
-        Status::Unreachable => 1,
-        Status::MaxIter => 2,
-        Status::Blocked => 3,
-        Status::OutsideLimits => 4,
-    }
-}
-
-/// Names of the status codes of [`status_code`], by code.
-pub const STATUS_NAMES: [&str; 5] = [
-    "converged",
-    "unreachable",
-    "max_iter",
-    "blocked",
-    "outside_limits",
-];
-
-/// A correction as a row of a trajectory's table: `(fx, fy, S)`.
-fn correction_row(c: &Correction) -> [f64; 3] {
-    [c.fx, c.fy, f64::from(c.sequence.index())]
-}
-
-/// The solved angles of some steps and the correction table they fill.
-struct Table<'a> {
-    angles: &'a [[f64; 3]],
-    corrections: &'a mut [[f64; 3]],
-    rolls: &'a mut [f64],
-}
-
-/// Output buffers of `T` solved steps of an `n`-link robot.
-#[derive(Debug)]
-pub struct TrajectoryOut<'a> {
-    /// `T * n` rows of activation angles.
-    pub angles: &'a mut [[f64; 3]],
-    /// `T * n` rows of `(fx, fy, S)` from the previous step (NaN for the Jacobian baselines,
-    /// which produce no correction table).
-    pub corrections: &'a mut [[f64; 3]],
-    /// `T * n` rolls ([`Correction::roll`](crate::Correction::roll)) from the previous step
-    /// (NaN for the Jacobian baselines).
-    pub rolls: &'a mut [f64],
-    /// `T` measured errors.
-    pub error: &'a mut [f64],
-    /// `T` iteration counts.
-    pub iterations: &'a mut [u32],
-    /// `T` status codes ([`status_code`]).
-    pub status: &'a mut [u8],
-}
-
-impl<'a> TrajectoryOut<'a> {
-    /// All the buffers, reborrowed (to hand them to a solver and keep them).
-    pub fn reborrow(&mut self) -> TrajectoryOut<'_> {
-        TrajectoryOut {
-            angles: self.angles,
-            corrections: self.corrections,
-            rolls: self.rolls,
-            error: self.error,
-            iterations: self.iterations,
-            status: self.status,
-        }
-    }
-
-    /// The buffers of the steps in `range` only, reborrowed (rows `range.start * n ..
-    /// range.end * n` of `angles` and `corrections`): what [`Trajectory::steps_mut`] gives, for
-    /// buffers the caller owns (a binding's arrays, say). The number of links `n` is that of
-    /// the buffers, `angles.len() / error.len()`.
-    ///
-    /// Errors ([`Error::WrongLength`], [`Error::InvalidArgument`]) if the buffers do not hold
-    /// `n` rows of `angles` and `corrections` for every step, or `range` does not lie within
-    /// the steps.
-    ///
-    /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, TrajectoryOut, Vec3};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
-    /// let goals: Vec<Vec3> = (0..20).map(|k| Vec3::new(1.0, 0.05 * k as f64, 4.0)).collect();
-    /// let (n, steps) = (robot.len(), goals.len());
-    /// let (mut angles, mut corrections) = (vec![[0.0; 3]; steps * n], vec![[0.0; 3]; steps * n]);
-    /// let mut rolls = vec![0.0; steps * n];
-    /// let (mut error, mut iterations, mut status) = (vec![0.0; steps], vec![0; steps], vec![0; steps]);
-    /// let mut out = TrajectoryOut {
-    ///     angles: &mut angles,
-    ///     corrections: &mut corrections,
-    ///     rolls: &mut rolls,
-    ///     error: &mut error,
-    ///     iterations: &mut iterations,
-    ///     status: &mut status,
-    /// };
-    /// let opts = SolveOptions::default();
-    /// // In two chunks, the second from the first's last answer.
-    /// let first = out.steps_mut(0..8).unwrap();
-    /// robot.solve_trajectory_into(&goals[..8], None, &[[0.0; 3]; 6], &opts, first).unwrap();
-    /// let last = out.angles[7 * n..8 * n].to_vec();
-    /// let second = out.steps_mut(8..20).unwrap();
-    /// robot.solve_trajectory_into(&goals[8..], None, &last, &opts, second).unwrap();
-    /// assert!(out.steps_mut(8..21).is_err());
-    /// let whole = robot.solve_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).unwrap();
-    /// assert_eq!(angles, whole.angles);
-    /// ```
-    pub fn steps_mut(&mut self, range: Range<usize>) -> Result<TrajectoryOut<'_>> {
-        let steps = self.error.len();
-        let n = self.angles.len().checked_div(steps).unwrap_or(0);
-        self.check(steps, n)?;
-        if range.start > range.end || range.end > steps {
-            return Err(Error::InvalidArgument {
-                name: "range",
-                what: format!("steps {range:?} do not lie within the {steps} steps"),
-            });
-        }
-        Ok(self.reborrow().into_steps(range))
-    }
-
-    /// The steps' angles (read) and their correction table (to fill).
-    fn into_table(self) -> Table<'a> {
-        Table {
-            angles: self.angles,
-            corrections: self.corrections,
-            rolls: self.rolls,
-        }
-    }
-
-    /// The steps in `range` of buffers of [`Trajectory::zeros`]' sizes (panics outside them,
-    /// as slice indexing).
-    fn into_steps(self, range: Range<usize>) -> TrajectoryOut<'a> {
-        let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
-        let rows = range.start * n..range.end * n;
-        TrajectoryOut {
-            error: &mut self.error[range.clone()],
-            iterations: &mut self.iterations[range.clone()],
-            status: &mut self.status[range],
-            angles: &mut self.angles[rows.clone()],
-            corrections: &mut self.corrections[rows.clone()],
-            rolls: &mut self.rolls[rows],
-        }
-    }
-
-    /// Consecutive pieces of `steps` steps each (the last may be shorter).
-    fn split(self, steps: usize, n: usize) -> Vec<TrajectoryOut<'a>> {
-        self.angles
-            .chunks_mut(steps * n)
-            .zip(self.corrections.chunks_mut(steps * n))
-            .zip(self.rolls.chunks_mut(steps * n))
-            .zip(self.error.chunks_mut(steps))
-            .zip(self.iterations.chunks_mut(steps))
-            .zip(self.status.chunks_mut(steps))
-            .map(
-                |(((((angles, corrections), rolls), error), iterations), status)| TrajectoryOut {
-                    angles,
-                    corrections,
-                    rolls,
-                    error,
-                    iterations,
-                    status,
-                },
-            )
-            .collect()
-    }
-
-    /// Write once to every page of the buffers, the value it holds (nothing changes): fresh
-    /// memory (a new numpy array, [`Trajectory::zeros`]) is mapped and zeroed by the kernel on
-    /// its first write, which then need not wait for it.
-    fn touch_pages(self) {
-        fn touch<T: Copy>(v: &mut [T]) {
-            let stride = (4096 / size_of::<T>()).max(1);
-            for x in v.iter_mut().step_by(stride) {
-                // (`black_box`: a store of the value just loaded would be optimised out.)
-                *x = std::hint::black_box(*x);
-            }
-        }
-        touch(self.angles);
-        touch(self.corrections);
-        touch(self.rolls);
-        touch(self.error);
-        touch(self.iterations);
-        touch(self.status);
-    }
-
-    /// The first `steps` steps and the rest.
-    fn split_at(self, steps: usize, n: usize) -> (TrajectoryOut<'a>, TrajectoryOut<'a>) {
-        let (angles, angles_rest) = self.angles.split_at_mut(steps * n);
-        let (corrections, corrections_rest) = self.corrections.split_at_mut(steps * n);
-        let (rolls, rolls_rest) = self.rolls.split_at_mut(steps * n);
-        let (error, error_rest) = self.error.split_at_mut(steps);
-        let (iterations, iterations_rest) = self.iterations.split_at_mut(steps);
-        let (status, status_rest) = self.status.split_at_mut(steps);
-        (
-            TrajectoryOut {
-                angles,
-                corrections,
-                rolls,
-                error,
-                iterations,
-                status,
-            },
-            TrajectoryOut {
-                angles: angles_rest,
-                corrections: corrections_rest,
-                rolls: rolls_rest,
-                error: error_rest,
-                iterations: iterations_rest,
-                status: status_rest,
-            },
-        )
-    }
-
-    fn check(&self, steps: usize, n: usize) -> Result<()> {
-        let sizes = [
-            ("angles", self.angles.len(), steps * n),
-            ("corrections", self.corrections.len(), steps * n),
-            ("rolls", self.rolls.len(), steps * n),
-            ("error", self.error.len(), steps),
-            ("iterations", self.iterations.len(), steps),
-            ("status", self.status.len(), steps),
-        ];
-        for (name, got, expected) in sizes {
-            if got != expected {
-                return Err(Error::WrongLength {
-                    name,
-                    expected,
-                    got,
-                });
-            }
-        }
-        Ok(())
-    }
-}
-
-/// An owned trajectory result (see [`TrajectoryOut`] for the layout).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
-    /// `T * n` rows of activation angles.
-    pub angles: Vec<[f64; 3]>,
-    /// `T * n` rows of `(fx, fy, S)`.
-    pub corrections: Vec<[f64; 3]>,
-    /// `T * n` rolls.
-    pub rolls: Vec<f64>,
-    /// `T` errors.
-    pub error: Vec<f64>,
-    /// `T` iteration counts.
-    pub iterations: Vec<u32>,
-    /// `T` status codes.
-    pub status: Vec<u8>,
-}
-
-impl Trajectory {
-    /// A zeroed result for `steps` steps of an `n`-link robot.
-    pub fn zeros(steps: usize, n: usize) -> Trajectory {
-        Trajectory {
-            angles: vec![[0.0; 3]; steps * n],
-            corrections: vec![[0.0; 3]; steps * n],
-            rolls: vec![0.0; steps * n],
-            error: vec![0.0; steps],
-            iterations: vec![0; steps],
-            status: vec![0; steps],
-        }
-    }
-
-    /// Mutable views of the buffers.
-    pub fn as_out(&mut self) -> TrajectoryOut<'_> {
-        TrajectoryOut {
-            angles: &mut self.angles,
-            corrections: &mut self.corrections,
-            rolls: &mut self.rolls,
-            error: &mut self.error,
-            iterations: &mut self.iterations,
-            status: &mut self.status,
-        }
-    }
-
-    /// Mutable views of the buffers of the steps in `range` only (rows `range.start * n ..
-    /// range.end * n` of `angles` and `corrections`): the output of a part of the steps, for
-    /// example a chunk solved with [`Robot::solve_trajectory_into`] or
-    /// [`Robot::solve_trajectories_into`], borrowed in place instead of solved into a new
-    /// result and copied.
-    ///
-    /// The number of links `n` is that of the buffers (`angles.len() / error.len()`).
-    ///
-    /// # Panics
-    /// If `range` does not lie within `0..error.len()` (as slice indexing), or the buffers do
-    /// not have the sizes of [`Trajectory::zeros`].
-    ///
-    /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
-    /// let goals: Vec<Vec3> = (0..3).map(|k| Vec3::new(1.5, -2.0, 3.0 + 0.1 * k as f64)).collect();
-    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = Trajectory::zeros(3, 6);
-    /// // Steps 0..2, then step 2 warm-started from step 1, each straight into `out`.
-    /// let first = out.steps_mut(0..2);
-    /// robot.solve_trajectory_into(&goals[..2], None, &start, &opts, first).unwrap();
-    /// let previous = out.angles[6..12].to_vec();
-    /// let second = out.steps_mut(2..3);
-    /// robot.solve_trajectory_into(&goals[2..], None, &previous, &opts, second).unwrap();
-    /// assert_eq!(out, robot.solve_trajectory(&goals, None, &start, &opts).unwrap());
-    /// ```
-    pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
-        self.as_out().into_steps(range)
-    }
-}
-
-/// Which part of a batch of trajectories [`Robot::solve_trajectories_part_into`] solves: the
-/// steps `steps` of each of the trajectories `trajectories`.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct BatchPart {
-    /// The trajectories, by their index in the batch.
-    pub trajectories: Range<usize>,
-    /// The steps, the same for each of those trajectories.
-    pub steps: Range<usize>,
-}
-
 impl Robot {
     /// Check the inputs of [`solve_trajectory`](Robot::solve_trajectory) or
     /// [`solve_batch`](Robot::solve_batch) without solving: for callers that hand the work to
@@ -404,7 +67,7 @@ impl Robot {
     ///
     /// ```
     /// use trunk_kinematics::{Robot, SolveOptions, Vec3};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let mut goals = vec![Vec3::new(1.0, 1.0, 3.0); 10];
     /// let opts = SolveOptions::default();
     /// assert!(robot.validate_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).is_ok());
@@ -430,7 +93,7 @@ impl Robot {
     /// these again.
     ///
     /// `first` is the row of `goals[0]` in the caller's goals (for the row numbers of errors).
-    fn validate_goals<'o>(
+    pub(super) fn validate_goals<'o>(
         &self,
         first: usize,
         goals: &[Vec3],
@@ -473,7 +136,11 @@ impl Robot {
         }
     }
 
-    fn check_directions(&self, goals: &[Vec3], directions: Option<&[Vec3]>) -> Result<()> {
+    pub(super) fn check_directions(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+    ) -> Result<()> {
         if let Some(d) = directions
             && d.len() != goals.len()
         {
@@ -492,7 +159,7 @@ impl Robot {
     ///
     /// ```
     /// use trunk_kinematics::{Robot, SolveOptions, Vec3};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goals: Vec<Vec3> = (0..50)
     ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
     ///     .collect();
@@ -551,8 +218,9 @@ impl Robot {
     ///
     /// ```
     /// use std::ops::ControlFlow;
-    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, helix};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
+    /// use trunk_kinematics::data::helix;
+    /// use trunk_kinematics::{SolveOptions, Trajectory};
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goals = helix(robot.total_length(), 20_000).unwrap();
     /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
     /// let mut out = Trajectory::zeros(goals.len(), robot.len());
@@ -672,7 +340,7 @@ impl Robot {
     /// `defer`: the default method's correction table is left to the caller
     /// ([`fill_table`](Robot::fill_table)), which fills it beside the next piece.
     #[allow(clippy::too_many_arguments)]
-    fn run_trajectory(
+    pub(super) fn run_trajectory(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
@@ -723,7 +391,7 @@ impl Robot {
                     rest[..n].copy_from_slice(&sol.angles);
                     out.corrections[rows.clone()].fill([f64::NAN; 3]);
                     out.rolls[rows].fill(f64::NAN);
-                    crate::solve::Outcome {
+                    crate::ik::solve::Outcome {
                         error: sol.error,
                         iterations: sol.iterations,
                         status: sol.status,
@@ -755,302 +423,16 @@ impl Robot {
             rolls[k * n + i] = c.roll;
         });
     }
-
-    /// Independent trajectories: `goals` holds `B` trajectories of `steps` goals each, one after
-    /// the other; every trajectory starts from `start`. With the `rayon` feature they run in
-    /// parallel (identical results). Every input is validated once, before anything is
-    /// computed; then the trajectories run without validating again.
-    pub fn solve_trajectories(
-        &self,
-        goals: &[Vec3],
-        steps: usize,
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<Trajectory> {
-        let mut out = Trajectory::zeros(goals.len(), self.len());
-        self.solve_trajectories_into(goals, steps, directions, start, options, out.as_out())?;
-        Ok(out)
-    }
-
-    /// [`solve_trajectories`](Robot::solve_trajectories) into caller-provided buffers (one row
-    /// block per goal, trajectory after trajectory). Every input is validated once, before
-    /// anything is computed; then the trajectories run, unchecked, in parallel with the
-    /// `rayon` feature (identical results whatever the number of threads).
-    ///
-    /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
-    /// let goals: Vec<Vec3> = (0..40) // 4 trajectories of 10 steps
-    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
-    ///     .collect();
-    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
-    /// // The last two trajectories only, straight into their part of `out` (steps 20..40).
-    /// robot
-    ///     .solve_trajectories_into(&goals[20..], 10, None, &start, &opts, out.steps_mut(20..40))
-    ///     .unwrap();
-    /// let third = robot.solve_trajectory(&goals[20..30], None, &start, &opts).unwrap();
-    /// assert_eq!(&out.angles[20 * 6..30 * 6], third.angles.as_slice());
-    /// ```
-    pub fn solve_trajectories_into(
-        &self,
-        goals: &[Vec3],
-        steps: usize,
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-        out: TrajectoryOut<'_>,
-    ) -> Result<()> {
-        let whole = BatchPart {
-            trajectories: 0..goals.len().checked_div(steps).unwrap_or(0),
-            steps: 0..steps,
-        };
-        self.solve_trajectories_part_into(goals, steps, whole, directions, start, options, out)
-    }
-
-    /// A part of [`solve_trajectories_into`](Robot::solve_trajectories_into): the steps
-    /// `part.steps` of the trajectories `part.trajectories` of the batch `goals` (`B`
-    /// trajectories of `steps` goals, one after the other), into their rows of `out` (the
-    /// whole batch's buffers). Each trajectory continues from the angles `out` holds for the
-    /// step before `part.steps.start`, or from `start` when that is 0.
-    ///
-    /// Solving a batch part by part, each trajectory's steps in order, gives the results of
-    /// one [`solve_trajectories_into`](Robot::solve_trajectories_into) bit for bit: a driver
-    /// uses it to report progress or to stop between parts. The trajectories of a part run in
-    /// parallel with the `rayon` feature, so a part of long trajectories should hold at least
-    /// [`threads`](crate::batch::threads) of them (or all there are).
-    ///
-    /// The inputs of the part are validated before anything is computed (the goals and
-    /// directions of its steps, the start of each of its trajectories, the options).
-    ///
-    /// ```
-    /// use trunk_kinematics::{BatchPart, Robot, SolveOptions, Trajectory, Vec3};
-    /// let robot = Robot::paper_six_link(1.0).unwrap();
-    /// let goals: Vec<Vec3> = (0..40) // 2 trajectories of 20 steps
-    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
-    ///     .collect();
-    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
-    /// for steps in [0..8, 8..16, 16..20] {
-    ///     let part = BatchPart { trajectories: 0..2, steps };
-    ///     robot
-    ///         .solve_trajectories_part_into(&goals, 20, part, None, &start, &opts, out.as_out())
-    ///         .unwrap();
-    /// }
-    /// assert_eq!(out, robot.solve_trajectories(&goals, 20, None, &start, &opts).unwrap());
-    /// ```
-    ///
-    /// # Errors
-    /// As [`solve_trajectories_into`](Robot::solve_trajectories_into), and
-    /// [`Error::InvalidArgument`] for a part beyond the batch.
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve_trajectories_part_into(
-        &self,
-        goals: &[Vec3],
-        steps: usize,
-        part: BatchPart,
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-        out: TrajectoryOut<'_>,
-    ) -> Result<()> {
-        let n = self.len();
-        if steps == 0 || !goals.len().is_multiple_of(steps) {
-            return Err(Error::InvalidArgument {
-                name: "goals",
-                what: format!(
-                    "{} goals is not a whole number of {steps}-step trajectories",
-                    goals.len()
-                ),
-            });
-        }
-        let count = goals.len() / steps;
-        let BatchPart {
-            trajectories,
-            steps: range,
-        } = part;
-        if trajectories.start > trajectories.end
-            || trajectories.end > count
-            || range.start > range.end
-            || range.end > steps
-        {
-            return Err(Error::InvalidArgument {
-                name: "part",
-                what: format!(
-                    "trajectories {trajectories:?} and steps {range:?} do not lie within a batch \
-                     of {count} trajectories of {steps} steps"
-                ),
-            });
-        }
-        out.check(goals.len(), n)?;
-        self.check_directions(goals, directions)?;
-        // The rows of the part's steps of trajectory `t`, and their directions.
-        let rows = |t: usize| t * steps + range.start..t * steps + range.end;
-        let dirs = |t: usize| directions.map(|d| &d[rows(t)]);
-        // Validate everything (cheaply) before the parallel part, so that errors are reported
-        // once and nothing is half-computed; the trajectories then run unchecked. Whole
-        // trajectories are contiguous goals: one pass over all of them.
-        let settings = if range == (0..steps) {
-            let all = trajectories.start * steps..trajectories.end * steps;
-            let dirs = directions.map(|d| &d[all.clone()]);
-            self.validate_goals(all.start, &goals[all], dirs, start, options)?
-        } else {
-            let mut settings = None;
-            for t in trajectories.clone() {
-                let done = &out.angles[t * steps * n..(t * steps + range.start) * n];
-                let from = start_of_step(range.start, start, done, n);
-                let first = rows(t).start;
-                settings = self.validate_goals(first, &goals[rows(t)], dirs(t), from, options)?;
-            }
-            settings
-        };
-        let Some(settings) = settings else {
-            return self.check_rows("start", start);
-        };
-        // Groups of trajectories per task, about GROUP_LINK_STEPS of work each. The groups are
-        // fixed by the part (not by the scheduling), and a group keeps one workspace for all
-        // its steps.
-        let group = GROUP_LINK_STEPS.div_ceil(range.len().max(1) * n);
-        let (_, rest) = out.split_at(trajectories.start * steps, n);
-        let (mine, _) = rest.split_at(trajectories.len() * steps, n);
-        let tasks: Vec<(usize, TrajectoryOut<'_>)> = mine
-            .split(group * steps, n)
-            .into_iter()
-            .enumerate()
-            .map(|(g, out)| (trajectories.start + g * group, out))
-            .collect();
-        let run = |(first, out): (usize, TrajectoryOut<'_>)| -> Result<()> {
-            let mut ws = SolveWorkspace::new(self);
-            for (j, whole) in out.split(steps, n).into_iter().enumerate() {
-                let t = first + j;
-                let (before, rest) = whole.split_at(range.start, n);
-                let (within, _) = rest.split_at(range.len(), n);
-                let from = start_of_step(range.start, start, before.angles, n);
-                let goals = &goals[rows(t)];
-                self.run_trajectory(
-                    goals,
-                    dirs(t),
-                    from,
-                    false,
-                    false,
-                    &settings,
-                    &mut ws,
-                    within,
-                )?;
-            }
-            Ok(())
-        };
-        #[cfg(feature = "rayon")]
-        {
-            use rayon::prelude::*;
-            tasks.into_par_iter().try_for_each(run)?;
-        }
-        #[cfg(not(feature = "rayon"))]
-        tasks.into_iter().try_for_each(run)?;
-        Ok(())
-    }
-
-    /// Independent problems: every goal solved from `start` (a trajectory of one step each),
-    /// in parallel with the `rayon` feature.
-    pub fn solve_batch(
-        &self,
-        goals: &[Vec3],
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<Trajectory> {
-        if goals.is_empty() {
-            self.check_rows("start", start)?;
-            return Ok(Trajectory::zeros(0, self.len()));
-        }
-        self.solve_trajectories(goals, 1, directions, start, options)
-    }
-}
-
-/// The smooth test path of the trajectory tests, benchmarks and examples: two turns of a helix
-/// about the base z axis, `steps` goals for a chain of total length `reach` (`n` for `n` unit
-/// links, [`Robot::total_length`] in general).
-///
-/// Goal `k` is at the path parameter `s = k / (steps - 1)` (both ends included, the values of
-/// `numpy.linspace(0, 1, steps)` up to rounding; `s = 0` for a single goal), angle
-/// `a = 4 pi s`:
-///
-/// ```text
-/// (0.35 reach cos a,  0.35 reach sin a,  reach (0.45 + 0.2 s))
-/// ```
-///
-/// so the path rises from `0.45 reach` to `0.65 reach` on a cylinder of radius `0.35 reach`,
-/// and every goal lies at 57 % to 74 % of `reach` from the base: well inside the workspace of
-/// a chain of equal links, away from its boundary (the stretched chain) and its centre.
-/// Consecutive goals are about `0.35 reach * 4 pi / (steps - 1)` apart.
-///
-/// ```
-/// use trunk_kinematics::{Robot, SolveOptions, helix};
-/// let robot = Robot::paper_six_link(1.0).unwrap();
-/// let goals = helix(robot.total_length(), 500).unwrap();
-/// assert_eq!(goals.len(), 500);
-/// let traj = robot
-///     .solve_trajectory(&goals, None, &[[0.0; 3]; 6], &SolveOptions::default())
-///     .unwrap();
-/// assert!(traj.status.iter().all(|&s| s == 0)); // all converged
-/// ```
-///
-/// # Errors
-/// [`Error::InvalidArgument`] if `reach` is not positive and at most
-/// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) (so NaN and infinities are refused), below
-/// [`MIN_LENGTH`](crate::MIN_LENGTH) (the shortest link length), or `steps`
-/// exceeds [`MAX_POINTS`](crate::workspace::MAX_POINTS) (the largest point set one call
-/// returns).
-pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
-    if !(reach > 0.0 && reach <= crate::error::MAX_MAGNITUDE) {
-        return Err(Error::InvalidArgument {
-            name: "reach",
-            what: format!(
-                "must be positive and at most {:e}, got {reach:?}",
-                crate::error::MAX_MAGNITUDE
-            ),
-        });
-    }
-    if reach < crate::error::MIN_LENGTH {
-        // Smaller goals would lose their shape to underflow (and their squared distances too).
-        return Err(Error::InvalidArgument {
-            name: "reach",
-            what: format!(
-                "must be at least {:e} (the shortest link length), got {reach:?}",
-                crate::error::MIN_LENGTH
-            ),
-        });
-    }
-    if steps > crate::workspace::MAX_POINTS {
-        return Err(Error::InvalidArgument {
-            name: "steps",
-            what: format!(
-                "at most {} goals, got {steps}",
-                crate::workspace::MAX_POINTS
-            ),
-        });
-    }
-    let last = steps.saturating_sub(1).max(1) as f64;
-    Ok((0..steps)
-        .map(|k| {
-            let s = k as f64 / last;
-            let (sin, cos) = (4.0 * std::f64::consts::PI * s).sin_cos();
-            Vec3::new(
-                0.35 * reach * cos,
-                0.35 * reach * sin,
-                reach * (0.45 + 0.2 * s),
-            )
-        })
-        .collect())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::data::helix;
     use crate::fastmath;
-    use crate::robot::{Action, Link};
-    use crate::solve::Sphere;
+    use crate::ik::solve::Sphere;
+    use crate::model::{Action, Link};
+    use crate::run::output::BatchPart;
 
     fn goals(count: usize) -> Vec<Vec3> {
         (0..count)
@@ -1178,7 +560,7 @@ mod tests {
     /// goals out of reach (statuses other than converged).
     #[test]
     fn runner_equals_solve_per_step_bit_for_bit() {
-        let plain = Robot::paper_six_link(1.0).unwrap();
+        let plain = crate::data::paper_six_link(1.0).unwrap();
         let bent = Robot::new(
             (0..6)
                 .map(|i| Link::straight(1.0 + 0.1 * i as f64).with_bend_limit(0.6))
@@ -1308,7 +690,7 @@ mod tests {
     /// not `-0.0` for `0.0`), with the results of a fresh workspace.
     #[test]
     fn start_cache_is_keyed_by_the_bits_of_the_start() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let opts = SolveOptions::default();
         let settings = robot.validate_options(&opts).unwrap();
         let goal = Vec3::new(0.5, 0.3, 2.0);
@@ -1392,7 +774,7 @@ mod tests {
     /// [`Robot::positions_into`] (the next trajectory step starts from them).
     #[test]
     fn measured_positions_are_those_of_positions_into() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let opts = SolveOptions::default();
         let mut ws = SolveWorkspace::new(&robot);
         let settings = robot.validate_options(&opts).unwrap();
@@ -1416,91 +798,6 @@ mod tests {
                     .collect::<Vec<_>>()
             };
             assert_eq!(bits(&ws.measure.positions), bits(&p));
-        }
-    }
-
-    #[test]
-    fn helix_is_the_documented_path() {
-        let reach = 6.0;
-        let path = helix(reach, 201).unwrap();
-        assert_eq!(path.len(), 201);
-        // Both ends included: s = 0 and s = 1 (two whole turns).
-        assert_eq!(path[0], Vec3::new(0.35 * reach, 0.0, 0.45 * reach));
-        let last = path[200];
-        assert!((last - Vec3::new(0.35 * reach, 0.0, 0.65 * reach)).norm() < 1e-14);
-        // Half-way: one turn, half the rise.
-        assert!((path[100] - Vec3::new(2.1, 0.0, 3.3)).norm() < 1e-14);
-        for (k, p) in path.iter().enumerate() {
-            let s = k as f64 / 200.0;
-            let a = 4.0 * std::f64::consts::PI * s;
-            let want = Vec3::new(2.1 * a.cos(), 2.1 * a.sin(), reach * (0.45 + 0.2 * s));
-            assert!((p - want).norm() < 1e-14, "goal {k}");
-            let d = p.norm() / reach;
-            assert!((0.569..0.739).contains(&d), "goal {k} at {d} of the reach");
-        }
-        // Equal spacing along the path, about the documented arc length per step.
-        let gaps: Vec<f64> = path.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
-        let (lo, hi) = gaps
-            .iter()
-            .fold((f64::MAX, 0.0f64), |(l, h), g| (l.min(*g), h.max(*g)));
-        let arc = 0.35 * reach * 4.0 * std::f64::consts::PI / 200.0;
-        assert!(
-            hi - lo < 1e-12 && (hi / arc - 1.0).abs() < 0.01,
-            "{lo} {hi} {arc}"
-        );
-        assert_eq!(helix(2.0, 1).unwrap(), vec![Vec3::new(0.7, 0.0, 0.9)]);
-        assert!(helix(2.0, 0).unwrap().is_empty());
-        assert_eq!(helix(1e150, 3).unwrap().len(), 3);
-    }
-
-    #[test]
-    fn helix_refuses_bad_reach_and_huge_step_counts() {
-        for bad in [
-            0.0,
-            -1.0,
-            -0.0,
-            f64::NAN,
-            f64::INFINITY,
-            1.0000001e150,
-            f64::MAX,
-        ] {
-            let err = helix(bad, 10).unwrap_err();
-            assert!(
-                matches!(err, Error::InvalidArgument { name: "reach", .. }),
-                "{bad}: {err}"
-            );
-        }
-        let err = helix(1.0, crate::workspace::MAX_POINTS + 1).unwrap_err();
-        assert!(
-            matches!(err, Error::InvalidArgument { name: "steps", .. }),
-            "{err}"
-        );
-        assert!(
-            err.to_string().contains("steps: at most 100000000 goals"),
-            "{err}"
-        );
-        let err = helix(1.0, usize::MAX).unwrap_err();
-        assert!(
-            matches!(err, Error::InvalidArgument { name: "steps", .. }),
-            "{err}"
-        );
-        let err = helix(f64::NAN, 1).unwrap_err();
-        assert_eq!(
-            err.to_string(),
-            "reach: must be positive and at most 1e150, got NaN"
-        );
-        // Positive but below the shortest link length: the goals would underflow.
-        for tiny in [5e-324, 1e-310, 1e-151] {
-            let err = helix(tiny, 1).unwrap_err();
-            assert_eq!(
-                err.to_string(),
-                format!("reach: must be at least 1e-150 (the shortest link length), got {tiny:?}")
-            );
-        }
-        // The shortest accepted reach keeps the helix's shape.
-        for p in helix(crate::MIN_LENGTH, 5).unwrap() {
-            let d = p.norm() / crate::MIN_LENGTH;
-            assert!(d > 0.569 && d < 0.739, "{d}");
         }
     }
 
@@ -1583,7 +880,7 @@ mod tests {
 
     #[test]
     fn chunks_solved_into_steps_mut_equal_one_solve() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let (goals, start, opts) = (goals(30), [[0.1; 3]; 6], SolveOptions::default());
         let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
         let mut out = Trajectory::zeros(30, 6);
@@ -1615,7 +912,7 @@ mod tests {
     /// nothing runs at all for a bad input.
     #[test]
     fn a_trajectory_stops_between_pieces() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let (start, opts) = ([[0.1; 3]; 6], SolveOptions::default());
         let goals = helix(6.0, 3000).unwrap();
         let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
@@ -1691,7 +988,7 @@ mod tests {
 
     #[test]
     fn a_batch_solved_part_by_part_equals_one_solve() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let (goals, start, opts) = (goals(60), [[0.1; 3]; 6], SolveOptions::default());
         // Goal directions change the problems (and must be sliced with their goals).
         let directions: Vec<Vec3> = (0..60)
@@ -1730,7 +1027,7 @@ mod tests {
     #[test]
     #[allow(clippy::reversed_empty_ranges)] // reversed ranges are among the refused parts
     fn a_part_is_checked_before_anything_is_computed() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let (goals, start, opts) = (goals(12), [[0.0; 3]; 6], SolveOptions::default());
         let mut out = Trajectory::zeros(12, 6);
         let solve = |part: BatchPart, goals: &[Vec3], out: &mut Trajectory| {
@@ -1772,7 +1069,7 @@ mod tests {
 
     #[test]
     fn solve_trajectories_into_checks_its_buffers_and_inputs_first() {
-        let robot = Robot::paper_six_link(1.0).unwrap();
+        let robot = crate::data::paper_six_link(1.0).unwrap();
         let (goals, start, opts) = (goals(6), [[0.0; 3]; 6], SolveOptions::default());
         let mut out = Trajectory::zeros(6, 6);
         let err = robot

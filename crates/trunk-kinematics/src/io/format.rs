@@ -60,8 +60,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::robot::{Action, Link, Robot, Vec3};
-use crate::rotation::{ActivationOrder, Mat3, rpy};
+use crate::model::rotation::{ActivationOrder, Mat3, rpy};
+use crate::model::{Action, Link, Robot, Vec3};
 
 /// The file formats, chosen by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -292,12 +292,12 @@ fn write(robot: &Robot, format: Format) -> Result<String> {
 }
 
 impl Robot {
-    /// Parse a robot description in TOML (schema in [`crate::format`]).
+    /// Parse a robot description in TOML (schema in [`crate::io::format`]).
     pub fn from_toml_str(text: &str) -> Result<Robot> {
         parse(text, Format::Toml, None)
     }
 
-    /// Parse a robot description in JSON (schema in [`crate::format`]).
+    /// Parse a robot description in JSON (schema in [`crate::io::format`]).
     pub fn from_json_str(text: &str) -> Result<Robot> {
         parse(text, Format::Json, None)
     }

@@ -36,8 +36,8 @@ use std::fmt::Write;
 
 use nalgebra::Rotation3;
 
-use crate::robot::{Action, Robot, Vec3};
-use crate::rotation::{Mat3, rot_x, rpy_decompose};
+use crate::model::rotation::{Mat3, rot_x, rpy_decompose};
+use crate::model::{Action, Robot, Vec3};
 
 /// A number in full precision (shortest representation that reads back exactly).
 fn num(x: f64) -> String {
@@ -119,13 +119,13 @@ fn massless_link(out: &mut String, name: &str) {
 }
 
 impl Robot {
-    /// The robot as a URDF document named `name` (see [`crate::urdf`] for the mapping). The
+    /// The robot as a URDF document named `name` (see [`crate::io::urdf`] for the mapping). The
     /// name is escaped; characters XML cannot hold (control characters other than tab and
     /// line breaks) become U+FFFD, so that the document is always well-formed.
     ///
     /// ```
     /// use trunk_kinematics::Robot;
-    /// let urdf = Robot::paper_six_link(1.0).unwrap().to_urdf("six");
+    /// let urdf = trunk_kinematics::data::paper_six_link(1.0).unwrap().to_urdf("six");
     /// assert!(urdf.contains(r#"<robot name="six">"#));
     /// assert!(urdf.contains(r#"<joint name="j6_z" type="revolute">"#));
     /// ```

@@ -1,0 +1,183 @@
+//! Example data: the paper's six-link robot and its tightened position (Table 1), and the
+//! helix path used by the examples, the benchmarks and the tests.
+
+use crate::error::{Error, Result};
+use crate::model::{Action, Robot, Vec3};
+
+/// The paper's six-link robot (Table 1) with equal straight links of length `length`.
+/// Use [`table1_angles`] for its tightened position.
+pub fn paper_six_link(length: f64) -> Result<Robot> {
+    Robot::straight(&[length; 6], Action::Direct)
+}
+
+/// The tightened position of paper Table 1 (radians): x-angles 77, -154, 154, -154, 154,
+/// -154 degrees, all other angles zero.
+pub fn table1_angles() -> [[f64; 3]; 6] {
+    let deg = [77.0f64, -154.0, 154.0, -154.0, 154.0, -154.0];
+    deg.map(|d| [d.to_radians(), 0.0, 0.0])
+}
+
+/// The smooth test path of the trajectory tests, benchmarks and examples: two turns of a helix
+/// about the base z axis, `steps` goals for a chain of total length `reach` (`n` for `n` unit
+/// links, [`Robot::total_length`] in general).
+///
+/// Goal `k` is at the path parameter `s = k / (steps - 1)` (both ends included, the values of
+/// `numpy.linspace(0, 1, steps)` up to rounding; `s = 0` for a single goal), angle
+/// `a = 4 pi s`:
+///
+/// ```text
+/// (0.35 reach cos a,  0.35 reach sin a,  reach (0.45 + 0.2 s))
+/// ```
+///
+/// so the path rises from `0.45 reach` to `0.65 reach` on a cylinder of radius `0.35 reach`,
+/// and every goal lies at 57 % to 74 % of `reach` from the base: well inside the workspace of
+/// a chain of equal links, away from its boundary (the stretched chain) and its centre.
+/// Consecutive goals are about `0.35 reach * 4 pi / (steps - 1)` apart.
+///
+/// ```
+/// use trunk_kinematics::data::helix;
+/// use trunk_kinematics::{Robot, SolveOptions};
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let goals = helix(robot.total_length(), 500).unwrap();
+/// assert_eq!(goals.len(), 500);
+/// let traj = robot
+///     .solve_trajectory(&goals, None, &[[0.0; 3]; 6], &SolveOptions::default())
+///     .unwrap();
+/// assert!(traj.status.iter().all(|&s| s == 0)); // all converged
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidArgument`] if `reach` is not positive and at most
+/// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) (so NaN and infinities are refused), below
+/// [`MIN_LENGTH`](crate::MIN_LENGTH) (the shortest link length), or `steps`
+/// exceeds [`MAX_POINTS`](crate::reach::MAX_POINTS) (the largest point set one call
+/// returns).
+pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
+    if !(reach > 0.0 && reach <= crate::error::MAX_MAGNITUDE) {
+        return Err(Error::InvalidArgument {
+            name: "reach",
+            what: format!(
+                "must be positive and at most {:e}, got {reach:?}",
+                crate::error::MAX_MAGNITUDE
+            ),
+        });
+    }
+    if reach < crate::error::MIN_LENGTH {
+        // Smaller goals would lose their shape to underflow (and their squared distances too).
+        return Err(Error::InvalidArgument {
+            name: "reach",
+            what: format!(
+                "must be at least {:e} (the shortest link length), got {reach:?}",
+                crate::error::MIN_LENGTH
+            ),
+        });
+    }
+    if steps > crate::reach::MAX_POINTS {
+        return Err(Error::InvalidArgument {
+            name: "steps",
+            what: format!("at most {} goals, got {steps}", crate::reach::MAX_POINTS),
+        });
+    }
+    let last = steps.saturating_sub(1).max(1) as f64;
+    Ok((0..steps)
+        .map(|k| {
+            let s = k as f64 / last;
+            let (sin, cos) = (4.0 * std::f64::consts::PI * s).sin_cos();
+            Vec3::new(
+                0.35 * reach * cos,
+                0.35 * reach * sin,
+                reach * (0.45 + 0.2 * s),
+            )
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn helix_is_the_documented_path() {
+        let reach = 6.0;
+        let path = helix(reach, 201).unwrap();
+        assert_eq!(path.len(), 201);
+        // Both ends included: s = 0 and s = 1 (two whole turns).
+        assert_eq!(path[0], Vec3::new(0.35 * reach, 0.0, 0.45 * reach));
+        let last = path[200];
+        assert!((last - Vec3::new(0.35 * reach, 0.0, 0.65 * reach)).norm() < 1e-14);
+        // Half-way: one turn, half the rise.
+        assert!((path[100] - Vec3::new(2.1, 0.0, 3.3)).norm() < 1e-14);
+        for (k, p) in path.iter().enumerate() {
+            let s = k as f64 / 200.0;
+            let a = 4.0 * std::f64::consts::PI * s;
+            let want = Vec3::new(2.1 * a.cos(), 2.1 * a.sin(), reach * (0.45 + 0.2 * s));
+            assert!((p - want).norm() < 1e-14, "goal {k}");
+            let d = p.norm() / reach;
+            assert!((0.569..0.739).contains(&d), "goal {k} at {d} of the reach");
+        }
+        // Equal spacing along the path, about the documented arc length per step.
+        let gaps: Vec<f64> = path.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+        let (lo, hi) = gaps
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(l, h), g| (l.min(*g), h.max(*g)));
+        let arc = 0.35 * reach * 4.0 * std::f64::consts::PI / 200.0;
+        assert!(
+            hi - lo < 1e-12 && (hi / arc - 1.0).abs() < 0.01,
+            "{lo} {hi} {arc}"
+        );
+        assert_eq!(helix(2.0, 1).unwrap(), vec![Vec3::new(0.7, 0.0, 0.9)]);
+        assert!(helix(2.0, 0).unwrap().is_empty());
+        assert_eq!(helix(1e150, 3).unwrap().len(), 3);
+    }
+
+    #[test]
+    fn helix_refuses_bad_reach_and_huge_step_counts() {
+        for bad in [
+            0.0,
+            -1.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            1.0000001e150,
+            f64::MAX,
+        ] {
+            let err = helix(bad, 10).unwrap_err();
+            assert!(
+                matches!(err, Error::InvalidArgument { name: "reach", .. }),
+                "{bad}: {err}"
+            );
+        }
+        let err = helix(1.0, crate::reach::MAX_POINTS + 1).unwrap_err();
+        assert!(
+            matches!(err, Error::InvalidArgument { name: "steps", .. }),
+            "{err}"
+        );
+        assert!(
+            err.to_string().contains("steps: at most 100000000 goals"),
+            "{err}"
+        );
+        let err = helix(1.0, usize::MAX).unwrap_err();
+        assert!(
+            matches!(err, Error::InvalidArgument { name: "steps", .. }),
+            "{err}"
+        );
+        let err = helix(f64::NAN, 1).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "reach: must be positive and at most 1e150, got NaN"
+        );
+        // Positive but below the shortest link length: the goals would underflow.
+        for tiny in [5e-324, 1e-310, 1e-151] {
+            let err = helix(tiny, 1).unwrap_err();
+            assert_eq!(
+                err.to_string(),
+                format!("reach: must be at least 1e-150 (the shortest link length), got {tiny:?}")
+            );
+        }
+        // The shortest accepted reach keeps the helix's shape.
+        for p in helix(crate::MIN_LENGTH, 5).unwrap() {
+            let d = p.norm() / crate::MIN_LENGTH;
+            assert!(d > 0.569 && d < 0.739, "{d}");
+        }
+    }
+}

@@ -1,0 +1,202 @@
+//! The robot: a validated chain of links joined by spherical actuators.
+
+use crate::error::{Error, Result};
+use crate::model::link::{Action, Link};
+use crate::model::rotation::{ActivationOrder, Mat3};
+
+/// A trunk-like robot: links 1..n joined by spherical actuators, validated on construction.
+///
+/// ```
+/// use trunk_kinematics::{Action, Link, Robot};
+/// let robot = Robot::new(vec![
+///     Link::straight(10.0).with_action(Action::Inverse),
+///     Link::straight(15.0),
+/// ]).unwrap();
+/// assert_eq!(robot.len(), 2);
+/// assert_eq!(robot.total_length(), 25.0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    links: Vec<Link>,
+    order: ActivationOrder,
+    name: Option<String>,
+    units: Option<String>,
+    /// Every link's line along its local z and no end face (straight links, the common case):
+    /// FK then walks without looking at each link's kind.
+    along_z: bool,
+    /// Some link has a bend limit (the geometric step checks its desired projections then).
+    any_bend_limit: bool,
+}
+
+impl Robot {
+    /// A robot with the default x-y-z activation sequence.
+    pub fn new(links: Vec<Link>) -> Result<Robot> {
+        Robot::with_order(links, ActivationOrder::default())
+    }
+
+    /// A robot with the given activation sequence (shared by every actuator).
+    pub fn with_order(links: Vec<Link>, order: ActivationOrder) -> Result<Robot> {
+        if links.is_empty() {
+            return Err(Error::NoLinks);
+        }
+        for (i, link) in links.iter().enumerate() {
+            link.validate(i + 1)?;
+        }
+        let along_z = links.iter().all(|l| l.along_z() && l.end_face().is_none());
+        let any_bend_limit = links.iter().any(|l| l.bend_limit().is_some());
+        Ok(Robot {
+            links,
+            order,
+            name: None,
+            units: None,
+            along_z,
+            any_bend_limit,
+        })
+    }
+
+    /// Whether every link's line lies along its local z and no link has an end face (every
+    /// robot of straight links; a curved link whose line happens to lie on z counts too).
+    #[inline]
+    pub(crate) fn all_along_z(&self) -> bool {
+        self.along_z
+    }
+
+    /// Whether some link has a bend limit.
+    #[inline]
+    pub(crate) fn any_bend_limit(&self) -> bool {
+        self.any_bend_limit
+    }
+
+    /// The same robot with a name (metadata only, written to and read from robot files).
+    pub fn with_name(mut self, name: impl Into<String>) -> Robot {
+        self.name = Some(name.into());
+        self
+    }
+
+    /// The same robot with a unit of length for its link lengths (metadata only: nothing is
+    /// converted; `"m"` is the convention when none is given).
+    pub fn with_units(mut self, units: impl Into<String>) -> Robot {
+        self.units = Some(units.into());
+        self
+    }
+
+    /// The robot's name, if it has one.
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// The unit of length of the link lengths, if one was given (`"m"` by convention otherwise).
+    pub fn units(&self) -> Option<&str> {
+        self.units.as_deref()
+    }
+
+    /// Straight links of the given lengths, all with the same action.
+    pub fn straight(lengths: &[f64], action: Action) -> Result<Robot> {
+        Robot::new(
+            lengths
+                .iter()
+                .map(|&r| Link::straight(r).with_action(action))
+                .collect(),
+        )
+    }
+
+    /// Number of links `n`.
+    pub fn len(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Always `false`: a robot has at least one link.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// The links, base first.
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+
+    /// The activation sequence.
+    pub fn order(&self) -> ActivationOrder {
+        self.order
+    }
+
+    /// Sum of the link lengths (the reach of the straight chain).
+    pub fn total_length(&self) -> f64 {
+        self.links.iter().map(Link::length).sum()
+    }
+
+    /// Local rotation `R_i^{i-1}` of link `i` (0-based index) for activation angles `t`.
+    #[inline]
+    pub fn local_rotation(&self, index: usize, t: &[f64; 3]) -> Mat3 {
+        self.links[index].action().orient(&self.order.matrix(t))
+    }
+
+    /// Activation angles of link `i` (0-based) that give the local rotation `r`
+    /// (inverse actions decompose the transpose).
+    pub fn activation_angles(&self, index: usize, r: &Mat3) -> [f64; 3] {
+        self.order.decompose(&self.links[index].action().orient(r))
+    }
+
+    /// Check that `rows` has one finite row per link.
+    pub(crate) fn check_rows(&self, name: &'static str, rows: &[[f64; 3]]) -> Result<()> {
+        if rows.len() != self.len() {
+            return Err(Error::WrongLength {
+                name,
+                expected: self.len(),
+                got: rows.len(),
+            });
+        }
+        crate::error::check_finite_rows(name, rows)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Vec3;
+
+    #[test]
+    fn construction_validates() {
+        assert_eq!(Robot::new(vec![]), Err(Error::NoLinks));
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let err = Robot::straight(&[1.0, bad], Action::Direct).unwrap_err();
+            assert!(matches!(err, Error::InvalidLink { link: 2, .. }), "{err}");
+        }
+        let err = Robot::new(vec![Link::curved(Vec3::new(1.0, f64::NAN, 0.0))]).unwrap_err();
+        assert!(err.to_string().contains("link 1"), "{err}");
+        let err = Robot::new(vec![Link::straight(1.0).with_bend_limit(-0.1)]).unwrap_err();
+        assert!(matches!(err, Error::InvalidLimit { link: 1, .. }));
+        let lims = [[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]];
+        let err = Robot::new(vec![Link::straight(1.0).with_angle_limits(lims)]).unwrap_err();
+        assert!(err.to_string().contains("lower <= upper"), "{err}");
+        let skew = Mat3::new(1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
+        assert!(Robot::new(vec![Link::straight(1.0).with_end_face(skew)]).is_err());
+    }
+
+    #[test]
+    fn metadata_is_kept_and_compared() {
+        let plain = crate::data::paper_six_link(1.0).unwrap();
+        assert_eq!((plain.name(), plain.units()), (None, None));
+        let named = plain.clone().with_name("six").with_units("mm");
+        assert_eq!((named.name(), named.units()), (Some("six"), Some("mm")));
+        assert_ne!(plain, named);
+        assert_eq!(named, plain.with_name("six").with_units("mm"));
+        assert!(Link::straight(1.0).is_straight());
+        assert!(!Link::curved(Vec3::new(0.0, 0.0, 1.0)).is_straight());
+    }
+
+    #[test]
+    fn inverse_action_is_transpose() {
+        let t = [0.3, -0.7, 1.9];
+        let robot = Robot::new(vec![
+            Link::straight(1.0),
+            Link::straight(1.0).with_action(Action::Inverse),
+        ])
+        .unwrap();
+        let d = robot.local_rotation(0, &t);
+        let i = robot.local_rotation(1, &t);
+        assert!((d.transpose() - i).abs().max() < 1e-15);
+        let back = robot.activation_angles(1, &i);
+        assert!((robot.local_rotation(1, &back) - i).abs().max() < 1e-14);
+    }
+}

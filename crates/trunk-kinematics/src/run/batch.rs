@@ -1,0 +1,351 @@
+//! Many configurations at once: flat row-major buffers in, flat buffers out, no allocation
+//! per configuration, and (feature `rayon`) the same in parallel with bit-identical results.
+//!
+//! A batch of `B` configurations of an `n`-link robot is `B * n` rows of `[tx, ty, tz]`; link
+//! ends come out as `B * (n + 1)` points.
+
+use crate::error::{Error, Result};
+use crate::ik::solve::{SolveOptions, SolveWorkspace};
+use crate::model::{Robot, Vec3};
+use crate::run::output::{BatchPart, Trajectory, TrajectoryOut};
+use crate::run::trajectory::start_of_step;
+
+/// Configurations handed to one rayon task: large enough to amortise scheduling, small enough
+/// to balance two to dozens of cores. Results do not depend on it.
+#[cfg(feature = "rayon")]
+const CHUNK: usize = 1024;
+
+/// Work handed to one parallel task, in steps times links (256 six-link steps, a few hundred
+/// microseconds; trajectories are never split between tasks). Results do not depend on it.
+const GROUP_LINK_STEPS: usize = 256 * 6;
+
+impl Robot {
+    /// The lengths of a batch (finiteness is checked chunk by chunk, next to the work).
+    fn check_batch_shape(&self, angles: &[[f64; 3]], out: &[Vec3]) -> Result<usize> {
+        let n = self.len();
+        if !angles.len().is_multiple_of(n) {
+            return Err(Error::InvalidArgument {
+                name: "angles",
+                what: format!(
+                    "{} rows is not a whole number of {n}-link configurations",
+                    angles.len()
+                ),
+            });
+        }
+        let b = angles.len() / n;
+        if out.len() != b * (n + 1) {
+            return Err(Error::WrongLength {
+                name: "out",
+                expected: b * (n + 1),
+                got: out.len(),
+            });
+        }
+        Ok(b)
+    }
+
+    /// Link ends of every configuration: `angles` is `B * n` rows, `out` receives `B * (n + 1)`
+    /// points (configuration k at `out[k * (n + 1)..]`).
+    ///
+    /// ```
+    /// use trunk_kinematics::{Action, Robot, Vec3};
+    /// let robot = Robot::straight(&[1.0, 2.0], Action::Direct).unwrap();
+    /// let angles = vec![[0.0; 3]; 2 * 5];
+    /// let mut out = vec![Vec3::zeros(); 3 * 5];
+    /// robot.fk_batch(&angles, &mut out).unwrap();
+    /// assert_eq!(out[3 * 4 + 2], Vec3::new(0.0, 0.0, 3.0));
+    /// ```
+    pub fn fk_batch(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+        self.check_batch_shape(angles, out)?;
+        self.fk_batch_chunk(0, angles, out)
+    }
+
+    /// Check the rows of one chunk (starting at row `first` of the batch, for the error's row
+    /// number) and compute it: the rows are checked while they are in cache anyway.
+    fn fk_batch_chunk(&self, first: usize, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+        crate::error::check_finite_rows("angles", angles).map_err(|e| e.at_rows_from(first))?;
+        self.positions_batch_unchecked(angles, out);
+        Ok(())
+    }
+
+    /// [`fk_batch`](Robot::fk_batch) on rayon's thread pool; the result is bit-identical to the
+    /// sequential one whatever the number of threads.
+    #[cfg(feature = "rayon")]
+    pub fn par_fk_batch(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+        use rayon::prelude::*;
+        self.check_batch_shape(angles, out)?;
+        let n = self.len();
+        // Every chunk is checked and computed; the first error in batch order is reported
+        // (so the error, like the result, does not depend on the number of threads).
+        let errors: Vec<Error> = angles
+            .par_chunks(n * CHUNK)
+            .zip(out.par_chunks_mut((n + 1) * CHUNK))
+            .enumerate()
+            .filter_map(|(k, (a, o))| self.fk_batch_chunk(k * n * CHUNK, a, o).err())
+            .collect();
+        match errors.into_iter().next() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+impl Robot {
+    /// Independent trajectories: `goals` holds `B` trajectories of `steps` goals each, one after
+    /// the other; every trajectory starts from `start`. With the `rayon` feature they run in
+    /// parallel (identical results). Every input is validated once, before anything is
+    /// computed; then the trajectories run without validating again.
+    pub fn solve_trajectories(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<Trajectory> {
+        let mut out = Trajectory::zeros(goals.len(), self.len());
+        self.solve_trajectories_into(goals, steps, directions, start, options, out.as_out())?;
+        Ok(out)
+    }
+
+    /// [`solve_trajectories`](Robot::solve_trajectories) into caller-provided buffers (one row
+    /// block per goal, trajectory after trajectory). Every input is validated once, before
+    /// anything is computed; then the trajectories run, unchecked, in parallel with the
+    /// `rayon` feature (identical results whatever the number of threads).
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..40) // 4 trajectories of 10 steps
+    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
+    ///     .collect();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
+    /// // The last two trajectories only, straight into their part of `out` (steps 20..40).
+    /// robot
+    ///     .solve_trajectories_into(&goals[20..], 10, None, &start, &opts, out.steps_mut(20..40))
+    ///     .unwrap();
+    /// let third = robot.solve_trajectory(&goals[20..30], None, &start, &opts).unwrap();
+    /// assert_eq!(&out.angles[20 * 6..30 * 6], third.angles.as_slice());
+    /// ```
+    pub fn solve_trajectories_into(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        out: TrajectoryOut<'_>,
+    ) -> Result<()> {
+        let whole = BatchPart {
+            trajectories: 0..goals.len().checked_div(steps).unwrap_or(0),
+            steps: 0..steps,
+        };
+        self.solve_trajectories_part_into(goals, steps, whole, directions, start, options, out)
+    }
+
+    /// A part of [`solve_trajectories_into`](Robot::solve_trajectories_into): the steps
+    /// `part.steps` of the trajectories `part.trajectories` of the batch `goals` (`B`
+    /// trajectories of `steps` goals, one after the other), into their rows of `out` (the
+    /// whole batch's buffers). Each trajectory continues from the angles `out` holds for the
+    /// step before `part.steps.start`, or from `start` when that is 0.
+    ///
+    /// Solving a batch part by part, each trajectory's steps in order, gives the results of
+    /// one [`solve_trajectories_into`](Robot::solve_trajectories_into) bit for bit: a driver
+    /// uses it to report progress or to stop between parts. The trajectories of a part run in
+    /// parallel with the `rayon` feature, so a part of long trajectories should hold at least
+    /// [`threads`](crate::run::threads) of them (or all there are).
+    ///
+    /// The inputs of the part are validated before anything is computed (the goals and
+    /// directions of its steps, the start of each of its trajectories, the options).
+    ///
+    /// ```
+    /// use trunk_kinematics::{BatchPart, Robot, SolveOptions, Trajectory, Vec3};
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..40) // 2 trajectories of 20 steps
+    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
+    ///     .collect();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
+    /// for steps in [0..8, 8..16, 16..20] {
+    ///     let part = BatchPart { trajectories: 0..2, steps };
+    ///     robot
+    ///         .solve_trajectories_part_into(&goals, 20, part, None, &start, &opts, out.as_out())
+    ///         .unwrap();
+    /// }
+    /// assert_eq!(out, robot.solve_trajectories(&goals, 20, None, &start, &opts).unwrap());
+    /// ```
+    ///
+    /// # Errors
+    /// As [`solve_trajectories_into`](Robot::solve_trajectories_into), and
+    /// [`Error::InvalidArgument`] for a part beyond the batch.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_trajectories_part_into(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        part: BatchPart,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        out: TrajectoryOut<'_>,
+    ) -> Result<()> {
+        let n = self.len();
+        if steps == 0 || !goals.len().is_multiple_of(steps) {
+            return Err(Error::InvalidArgument {
+                name: "goals",
+                what: format!(
+                    "{} goals is not a whole number of {steps}-step trajectories",
+                    goals.len()
+                ),
+            });
+        }
+        let count = goals.len() / steps;
+        let BatchPart {
+            trajectories,
+            steps: range,
+        } = part;
+        if trajectories.start > trajectories.end
+            || trajectories.end > count
+            || range.start > range.end
+            || range.end > steps
+        {
+            return Err(Error::InvalidArgument {
+                name: "part",
+                what: format!(
+                    "trajectories {trajectories:?} and steps {range:?} do not lie within a batch \
+                     of {count} trajectories of {steps} steps"
+                ),
+            });
+        }
+        out.check(goals.len(), n)?;
+        self.check_directions(goals, directions)?;
+        // The rows of the part's steps of trajectory `t`, and their directions.
+        let rows = |t: usize| t * steps + range.start..t * steps + range.end;
+        let dirs = |t: usize| directions.map(|d| &d[rows(t)]);
+        // Validate everything (cheaply) before the parallel part, so that errors are reported
+        // once and nothing is half-computed; the trajectories then run unchecked. Whole
+        // trajectories are contiguous goals: one pass over all of them.
+        let settings = if range == (0..steps) {
+            let all = trajectories.start * steps..trajectories.end * steps;
+            let dirs = directions.map(|d| &d[all.clone()]);
+            self.validate_goals(all.start, &goals[all], dirs, start, options)?
+        } else {
+            let mut settings = None;
+            for t in trajectories.clone() {
+                let done = &out.angles[t * steps * n..(t * steps + range.start) * n];
+                let from = start_of_step(range.start, start, done, n);
+                let first = rows(t).start;
+                settings = self.validate_goals(first, &goals[rows(t)], dirs(t), from, options)?;
+            }
+            settings
+        };
+        let Some(settings) = settings else {
+            return self.check_rows("start", start);
+        };
+        // Groups of trajectories per task, about GROUP_LINK_STEPS of work each. The groups are
+        // fixed by the part (not by the scheduling), and a group keeps one workspace for all
+        // its steps.
+        let group = GROUP_LINK_STEPS.div_ceil(range.len().max(1) * n);
+        let (_, rest) = out.split_at(trajectories.start * steps, n);
+        let (mine, _) = rest.split_at(trajectories.len() * steps, n);
+        let tasks: Vec<(usize, TrajectoryOut<'_>)> = mine
+            .split(group * steps, n)
+            .into_iter()
+            .enumerate()
+            .map(|(g, out)| (trajectories.start + g * group, out))
+            .collect();
+        let run = |(first, out): (usize, TrajectoryOut<'_>)| -> Result<()> {
+            let mut ws = SolveWorkspace::new(self);
+            for (j, whole) in out.split(steps, n).into_iter().enumerate() {
+                let t = first + j;
+                let (before, rest) = whole.split_at(range.start, n);
+                let (within, _) = rest.split_at(range.len(), n);
+                let from = start_of_step(range.start, start, before.angles, n);
+                let goals = &goals[rows(t)];
+                self.run_trajectory(
+                    goals,
+                    dirs(t),
+                    from,
+                    false,
+                    false,
+                    &settings,
+                    &mut ws,
+                    within,
+                )?;
+            }
+            Ok(())
+        };
+        #[cfg(feature = "rayon")]
+        {
+            use rayon::prelude::*;
+            tasks.into_par_iter().try_for_each(run)?;
+        }
+        #[cfg(not(feature = "rayon"))]
+        tasks.into_iter().try_for_each(run)?;
+        Ok(())
+    }
+
+    /// Independent problems: every goal solved from `start` (a trajectory of one step each),
+    /// in parallel with the `rayon` feature.
+    pub fn solve_batch(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<Trajectory> {
+        if goals.is_empty() {
+            self.check_rows("start", start)?;
+            return Ok(Trajectory::zeros(0, self.len()));
+        }
+        self.solve_trajectories(goals, 1, directions, start, options)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Action;
+
+    #[test]
+    fn batch_equals_loop_and_parallel_is_identical() {
+        let robot = Robot::straight(&[1.0, 0.5, 2.0], Action::Inverse).unwrap();
+        let b = 3000;
+        let angles: Vec<[f64; 3]> = (0..b * 3)
+            .map(|k| {
+                let x = k as f64;
+                [(x * 0.37).sin() * 3.0, (x * 0.11).cos(), x.sqrt().sin()]
+            })
+            .collect();
+        let mut out = vec![Vec3::zeros(); b * 4];
+        robot.fk_batch(&angles, &mut out).unwrap();
+        for k in [0, 1, 1234, b - 1] {
+            let pose = robot.fk(&angles[k * 3..k * 3 + 3]).unwrap();
+            assert_eq!(&out[k * 4..k * 4 + 4], pose.positions.as_slice());
+        }
+        #[cfg(feature = "rayon")]
+        for threads in [1, 2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut par = vec![Vec3::zeros(); b * 4];
+            pool.install(|| robot.par_fk_batch(&angles, &mut par))
+                .unwrap();
+            assert_eq!(par, out);
+        }
+    }
+
+    #[test]
+    fn bad_batches_are_errors() {
+        let robot = Robot::straight(&[1.0, 2.0], Action::Direct).unwrap();
+        let mut out = vec![Vec3::zeros(); 3];
+        assert!(robot.fk_batch(&[[0.0; 3]; 3], &mut out).is_err());
+        assert!(robot.fk_batch(&[[0.0; 3]; 4], &mut out).is_err());
+        let mut out = vec![Vec3::zeros(); 3];
+        let err = robot
+            .fk_batch(&[[0.0; 3], [f64::NAN, 0.0, 0.0]], &mut out)
+            .unwrap_err();
+        assert!(err.to_string().contains("not finite"));
+    }
+}

@@ -1,0 +1,11 @@
+//! Running many solves: warm-started trajectories ([`trajectory`]), batches of configurations,
+//! goals and trajectories ([`batch`], in parallel with the `rayon` feature), the threads they
+//! use ([`pool`]) and their output buffers ([`output`]).
+
+pub mod batch;
+pub mod output;
+pub mod pool;
+pub mod trajectory;
+
+pub use output::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryOut, status_code};
+pub use pool::threads;

@@ -1,0 +1,319 @@
+//! Output buffers of trajectories and batches: flat row-major arrays that the caller owns
+//! ([`TrajectoryOut`], e.g. numpy arrays) or that [`Trajectory`] allocates.
+
+use std::ops::Range;
+
+use crate::error::{Error, Result};
+use crate::geometric::Correction;
+use crate::ik::solve::Status;
+
+/// Small integer code of a [`Status`] in batch outputs: the index in [`STATUS_NAMES`].
+pub fn status_code(status: Status) -> u8 {
+    match status {
+        Status::Converged => 0,
+        Status::Unreachable => 1,
+        Status::MaxIter => 2,
+        Status::Blocked => 3,
+        Status::OutsideLimits => 4,
+    }
+}
+
+/// Names of the status codes of [`status_code`], by code.
+pub const STATUS_NAMES: [&str; 5] = [
+    "converged",
+    "unreachable",
+    "max_iter",
+    "blocked",
+    "outside_limits",
+];
+
+/// A correction as a row of a trajectory's table: `(fx, fy, S)`.
+pub(crate) fn correction_row(c: &Correction) -> [f64; 3] {
+    [c.fx, c.fy, f64::from(c.sequence.index())]
+}
+
+/// The solved angles of some steps and the correction table they fill.
+pub(crate) struct Table<'a> {
+    pub(crate) angles: &'a [[f64; 3]],
+    pub(crate) corrections: &'a mut [[f64; 3]],
+    pub(crate) rolls: &'a mut [f64],
+}
+
+/// Output buffers of `T` solved steps of an `n`-link robot.
+#[derive(Debug)]
+pub struct TrajectoryOut<'a> {
+    /// `T * n` rows of activation angles.
+    pub angles: &'a mut [[f64; 3]],
+    /// `T * n` rows of `(fx, fy, S)` from the previous step (NaN for the Jacobian baselines,
+    /// which produce no correction table).
+    pub corrections: &'a mut [[f64; 3]],
+    /// `T * n` rolls ([`Correction::roll`](crate::Correction::roll)) from the previous step
+    /// (NaN for the Jacobian baselines).
+    pub rolls: &'a mut [f64],
+    /// `T` measured errors.
+    pub error: &'a mut [f64],
+    /// `T` iteration counts.
+    pub iterations: &'a mut [u32],
+    /// `T` status codes ([`status_code`]).
+    pub status: &'a mut [u8],
+}
+
+impl<'a> TrajectoryOut<'a> {
+    /// All the buffers, reborrowed (to hand them to a solver and keep them).
+    pub fn reborrow(&mut self) -> TrajectoryOut<'_> {
+        TrajectoryOut {
+            angles: self.angles,
+            corrections: self.corrections,
+            rolls: self.rolls,
+            error: self.error,
+            iterations: self.iterations,
+            status: self.status,
+        }
+    }
+
+    /// The buffers of the steps in `range` only, reborrowed (rows `range.start * n ..
+    /// range.end * n` of `angles` and `corrections`): what [`Trajectory::steps_mut`] gives, for
+    /// buffers the caller owns (a binding's arrays, say). The number of links `n` is that of
+    /// the buffers, `angles.len() / error.len()`.
+    ///
+    /// Errors ([`Error::WrongLength`], [`Error::InvalidArgument`]) if the buffers do not hold
+    /// `n` rows of `angles` and `corrections` for every step, or `range` does not lie within
+    /// the steps.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, TrajectoryOut, Vec3};
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..20).map(|k| Vec3::new(1.0, 0.05 * k as f64, 4.0)).collect();
+    /// let (n, steps) = (robot.len(), goals.len());
+    /// let (mut angles, mut corrections) = (vec![[0.0; 3]; steps * n], vec![[0.0; 3]; steps * n]);
+    /// let mut rolls = vec![0.0; steps * n];
+    /// let (mut error, mut iterations, mut status) = (vec![0.0; steps], vec![0; steps], vec![0; steps]);
+    /// let mut out = TrajectoryOut {
+    ///     angles: &mut angles,
+    ///     corrections: &mut corrections,
+    ///     rolls: &mut rolls,
+    ///     error: &mut error,
+    ///     iterations: &mut iterations,
+    ///     status: &mut status,
+    /// };
+    /// let opts = SolveOptions::default();
+    /// // In two chunks, the second from the first's last answer.
+    /// let first = out.steps_mut(0..8).unwrap();
+    /// robot.solve_trajectory_into(&goals[..8], None, &[[0.0; 3]; 6], &opts, first).unwrap();
+    /// let last = out.angles[7 * n..8 * n].to_vec();
+    /// let second = out.steps_mut(8..20).unwrap();
+    /// robot.solve_trajectory_into(&goals[8..], None, &last, &opts, second).unwrap();
+    /// assert!(out.steps_mut(8..21).is_err());
+    /// let whole = robot.solve_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).unwrap();
+    /// assert_eq!(angles, whole.angles);
+    /// ```
+    pub fn steps_mut(&mut self, range: Range<usize>) -> Result<TrajectoryOut<'_>> {
+        let steps = self.error.len();
+        let n = self.angles.len().checked_div(steps).unwrap_or(0);
+        self.check(steps, n)?;
+        if range.start > range.end || range.end > steps {
+            return Err(Error::InvalidArgument {
+                name: "range",
+                what: format!("steps {range:?} do not lie within the {steps} steps"),
+            });
+        }
+        Ok(self.reborrow().into_steps(range))
+    }
+
+    /// The steps' angles (read) and their correction table (to fill).
+    pub(crate) fn into_table(self) -> Table<'a> {
+        Table {
+            angles: self.angles,
+            corrections: self.corrections,
+            rolls: self.rolls,
+        }
+    }
+
+    /// The steps in `range` of buffers of [`Trajectory::zeros`]' sizes (panics outside them,
+    /// as slice indexing).
+    pub(crate) fn into_steps(self, range: Range<usize>) -> TrajectoryOut<'a> {
+        let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
+        let rows = range.start * n..range.end * n;
+        TrajectoryOut {
+            error: &mut self.error[range.clone()],
+            iterations: &mut self.iterations[range.clone()],
+            status: &mut self.status[range],
+            angles: &mut self.angles[rows.clone()],
+            corrections: &mut self.corrections[rows.clone()],
+            rolls: &mut self.rolls[rows],
+        }
+    }
+
+    /// Consecutive pieces of `steps` steps each (the last may be shorter).
+    pub(crate) fn split(self, steps: usize, n: usize) -> Vec<TrajectoryOut<'a>> {
+        self.angles
+            .chunks_mut(steps * n)
+            .zip(self.corrections.chunks_mut(steps * n))
+            .zip(self.rolls.chunks_mut(steps * n))
+            .zip(self.error.chunks_mut(steps))
+            .zip(self.iterations.chunks_mut(steps))
+            .zip(self.status.chunks_mut(steps))
+            .map(
+                |(((((angles, corrections), rolls), error), iterations), status)| TrajectoryOut {
+                    angles,
+                    corrections,
+                    rolls,
+                    error,
+                    iterations,
+                    status,
+                },
+            )
+            .collect()
+    }
+
+    /// Write once to every page of the buffers, the value it holds (nothing changes): fresh
+    /// memory (a new numpy array, [`Trajectory::zeros`]) is mapped and zeroed by the kernel on
+    /// its first write, which then need not wait for it.
+    pub(crate) fn touch_pages(self) {
+        fn touch<T: Copy>(v: &mut [T]) {
+            let stride = (4096 / size_of::<T>()).max(1);
+            for x in v.iter_mut().step_by(stride) {
+                // (`black_box`: a store of the value just loaded would be optimised out.)
+                *x = std::hint::black_box(*x);
+            }
+        }
+        touch(self.angles);
+        touch(self.corrections);
+        touch(self.rolls);
+        touch(self.error);
+        touch(self.iterations);
+        touch(self.status);
+    }
+
+    /// The first `steps` steps and the rest.
+    pub(crate) fn split_at(self, steps: usize, n: usize) -> (TrajectoryOut<'a>, TrajectoryOut<'a>) {
+        let (angles, angles_rest) = self.angles.split_at_mut(steps * n);
+        let (corrections, corrections_rest) = self.corrections.split_at_mut(steps * n);
+        let (rolls, rolls_rest) = self.rolls.split_at_mut(steps * n);
+        let (error, error_rest) = self.error.split_at_mut(steps);
+        let (iterations, iterations_rest) = self.iterations.split_at_mut(steps);
+        let (status, status_rest) = self.status.split_at_mut(steps);
+        (
+            TrajectoryOut {
+                angles,
+                corrections,
+                rolls,
+                error,
+                iterations,
+                status,
+            },
+            TrajectoryOut {
+                angles: angles_rest,
+                corrections: corrections_rest,
+                rolls: rolls_rest,
+                error: error_rest,
+                iterations: iterations_rest,
+                status: status_rest,
+            },
+        )
+    }
+
+    pub(crate) fn check(&self, steps: usize, n: usize) -> Result<()> {
+        let sizes = [
+            ("angles", self.angles.len(), steps * n),
+            ("corrections", self.corrections.len(), steps * n),
+            ("rolls", self.rolls.len(), steps * n),
+            ("error", self.error.len(), steps),
+            ("iterations", self.iterations.len(), steps),
+            ("status", self.status.len(), steps),
+        ];
+        for (name, got, expected) in sizes {
+            if got != expected {
+                return Err(Error::WrongLength {
+                    name,
+                    expected,
+                    got,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// An owned trajectory result (see [`TrajectoryOut`] for the layout).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// `T * n` rows of activation angles.
+    pub angles: Vec<[f64; 3]>,
+    /// `T * n` rows of `(fx, fy, S)`.
+    pub corrections: Vec<[f64; 3]>,
+    /// `T * n` rolls.
+    pub rolls: Vec<f64>,
+    /// `T` errors.
+    pub error: Vec<f64>,
+    /// `T` iteration counts.
+    pub iterations: Vec<u32>,
+    /// `T` status codes.
+    pub status: Vec<u8>,
+}
+
+impl Trajectory {
+    /// A zeroed result for `steps` steps of an `n`-link robot.
+    pub fn zeros(steps: usize, n: usize) -> Trajectory {
+        Trajectory {
+            angles: vec![[0.0; 3]; steps * n],
+            corrections: vec![[0.0; 3]; steps * n],
+            rolls: vec![0.0; steps * n],
+            error: vec![0.0; steps],
+            iterations: vec![0; steps],
+            status: vec![0; steps],
+        }
+    }
+
+    /// Mutable views of the buffers.
+    pub fn as_out(&mut self) -> TrajectoryOut<'_> {
+        TrajectoryOut {
+            angles: &mut self.angles,
+            corrections: &mut self.corrections,
+            rolls: &mut self.rolls,
+            error: &mut self.error,
+            iterations: &mut self.iterations,
+            status: &mut self.status,
+        }
+    }
+
+    /// Mutable views of the buffers of the steps in `range` only (rows `range.start * n ..
+    /// range.end * n` of `angles` and `corrections`): the output of a part of the steps, for
+    /// example a chunk solved with [`Robot::solve_trajectory_into`](crate::Robot::solve_trajectory_into) or
+    /// [`Robot::solve_trajectories_into`](crate::Robot::solve_trajectories_into), borrowed in place instead of solved into a new
+    /// result and copied.
+    ///
+    /// The number of links `n` is that of the buffers (`angles.len() / error.len()`).
+    ///
+    /// # Panics
+    /// If `range` does not lie within `0..error.len()` (as slice indexing), or the buffers do
+    /// not have the sizes of [`Trajectory::zeros`].
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    /// let goals: Vec<Vec3> = (0..3).map(|k| Vec3::new(1.5, -2.0, 3.0 + 0.1 * k as f64)).collect();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(3, 6);
+    /// // Steps 0..2, then step 2 warm-started from step 1, each straight into `out`.
+    /// let first = out.steps_mut(0..2);
+    /// robot.solve_trajectory_into(&goals[..2], None, &start, &opts, first).unwrap();
+    /// let previous = out.angles[6..12].to_vec();
+    /// let second = out.steps_mut(2..3);
+    /// robot.solve_trajectory_into(&goals[2..], None, &previous, &opts, second).unwrap();
+    /// assert_eq!(out, robot.solve_trajectory(&goals, None, &start, &opts).unwrap());
+    /// ```
+    pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
+        self.as_out().into_steps(range)
+    }
+}
+
+/// Which part of a batch of trajectories [`Robot::solve_trajectories_part_into`](crate::Robot::solve_trajectories_part_into) solves: the
+/// steps `steps` of each of the trajectories `trajectories`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BatchPart {
+    /// The trajectories, by their index in the batch.
+    pub trajectories: Range<usize>,
+    /// The steps, the same for each of those trajectories.
+    pub steps: Range<usize>,
+}
