@@ -32,14 +32,13 @@ pub mod reach;
 pub mod run;
 
 // Short paths inside the crate.
-pub(crate) use ik::solve;
 pub(crate) use model as robot;
 pub(crate) use model::rotation;
 
 pub use error::{Error, MAX_MAGNITUDE, MIN_LENGTH, Result};
 pub use fk::Pose;
 pub use geometric::{Correction, Policy, Sequence, Step};
+pub use ik::solve::{Method, Solution, SolveOptions, Solver, Sphere, Status};
 pub use model::{Action, ActivationOrder, Axis, Link, Mat3, Robot, Vec3};
 pub use reach::Workspace;
 pub use run::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryOut, status_code};
-pub use solve::{Method, Solution, SolveOptions, Sphere, Status};

@@ -373,6 +373,88 @@ impl SolveWorkspace {
     }
 }
 
+/// A reusable solver for one robot: [`Robot::solve`] on buffers kept from call to call, so that
+/// repeated solves by the geometric methods allocate nothing once the first has sized them
+/// (the iterative baselines allocate their own). The answer of the last call is borrowed from
+/// the solver; results are those of [`Robot::solve`] bit for bit, whatever the solver solved
+/// before.
+///
+/// ```
+/// use trunk_kinematics::{SolveOptions, Solver, Status, Vec3};
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let mut solver = Solver::new(&robot);
+/// let (mut angles, options) = (vec![[0.0; 3]; 6], SolveOptions::default());
+/// for k in 0..100 {
+///     let goal = Vec3::new(1.5, -2.0 + 0.01 * k as f64, 3.0);
+///     let sol = solver.solve(&goal, &angles, &options).unwrap();
+///     assert_eq!(sol.status, Status::Converged);
+///     angles.copy_from_slice(&sol.angles);
+/// }
+/// ```
+#[derive(Debug, Clone)]
+pub struct Solver<'r> {
+    robot: &'r Robot,
+    ws: SolveWorkspace,
+    solution: Solution,
+}
+
+impl<'r> Solver<'r> {
+    /// A solver for `robot`, its buffers sized for it.
+    pub fn new(robot: &'r Robot) -> Solver<'r> {
+        Solver {
+            robot,
+            ws: SolveWorkspace::new(robot),
+            solution: Solution {
+                angles: Vec::with_capacity(robot.len()),
+                corrections: Vec::with_capacity(robot.len()),
+                error: 0.0,
+                iterations: 0,
+                status: Status::Converged,
+                within_limits: true,
+            },
+        }
+    }
+
+    /// The robot this solver solves for.
+    pub fn robot(&self) -> &'r Robot {
+        self.robot
+    }
+
+    /// [`Robot::solve`] of `goal` from `start`; the answer stays in the solver until the next
+    /// call.
+    pub fn solve(
+        &mut self,
+        goal: &Vec3,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<&Solution> {
+        let robot = self.robot;
+        let problem = robot.validate_problem(goal, start, options)?;
+        let (ws, sol) = (&mut self.ws, &mut self.solution);
+        match options.method {
+            Method::Geometric | Method::Paper => {
+                let o = robot.solve_geometric(&problem, options.method, ws, false)?;
+                if options.method == Method::Geometric {
+                    let corrections = &mut ws.step.corrections;
+                    robot.tabulate(start, &ws.step.angles, &mut ws.place, |_, i, c| {
+                        corrections[i] = c
+                    });
+                }
+                sol.angles.clear();
+                sol.angles.extend_from_slice(&ws.step.angles);
+                sol.corrections.clear();
+                sol.corrections.extend_from_slice(&ws.step.corrections);
+                (sol.error, sol.iterations) = (o.error, o.iterations);
+                (sol.status, sol.within_limits) = (o.status, o.within_limits);
+            }
+            Method::ResolvedMotion | Method::DampedLeastSquares => {
+                *sol = robot.solve_baseline(&problem, options.method)?;
+            }
+        }
+        Ok(sol)
+    }
+}
+
 /// Distance from `d` (a distance from the chain's base) to the interval of distances a chain
 /// with these lengths can reach, `[max(0, 2 r_max - sum), sum]`.
 pub(crate) fn shell_distance(lengths: impl Iterator<Item = f64>, d: f64) -> f64 {
@@ -410,31 +492,9 @@ impl Robot {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<Solution> {
-        let problem = self.validate_problem(goal, start, options)?;
-        match options.method {
-            Method::Geometric | Method::Paper => {
-                let mut ws = SolveWorkspace::new(self);
-                let o = self.solve_geometric(&problem, options.method, &mut ws, false)?;
-                if options.method == Method::Geometric {
-                    let corrections = &mut ws.step.corrections;
-                    let scratch = &mut ws.place;
-                    self.tabulate(start, &ws.step.angles, scratch, |_, i, c| {
-                        corrections[i] = c
-                    });
-                }
-                Ok(Solution {
-                    angles: std::mem::take(&mut ws.step.angles),
-                    corrections: std::mem::take(&mut ws.step.corrections),
-                    error: o.error,
-                    iterations: o.iterations,
-                    status: o.status,
-                    within_limits: o.within_limits,
-                })
-            }
-            Method::ResolvedMotion | Method::DampedLeastSquares => {
-                self.solve_baseline(&problem, options.method)
-            }
-        }
+        let mut solver = Solver::new(self);
+        solver.solve(goal, start, options)?;
+        Ok(solver.solution)
     }
 
     /// A geometric method ([`Method::Geometric`] or [`Method::Paper`]) on the buffers of `ws`:
@@ -728,6 +788,74 @@ impl Robot {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Link;
+
+    /// A reused solver answers as a fresh one, bit for bit, whatever it solved before: random
+    /// goals and starts, every method, limits, a direction and obstacles, interleaved.
+    #[test]
+    fn a_reused_solver_answers_as_robot_solve() {
+        let mut state = 5;
+        let mut u = |lo: f64, hi: f64| crate::fastmath::tests::uniform(&mut state, lo, hi);
+        let lims = [[-0.6, 0.6]; 3];
+        let links = (0..7)
+            .map(|i| {
+                let link = Link::straight(1.0 + 0.1 * i as f64);
+                match i % 3 {
+                    0 => link.with_bend_limit(0.5),
+                    1 => link.with_angle_limits(lims),
+                    _ => link,
+                }
+            })
+            .collect();
+        let robot = Robot::new(links).unwrap();
+        let n = robot.len();
+        let mut solver = Solver::new(&robot);
+        let methods = [
+            Method::Geometric,
+            Method::Paper,
+            Method::DampedLeastSquares,
+            Method::ResolvedMotion,
+        ];
+        let mut start = vec![[0.0; 3]; n];
+        for k in 0..120 {
+            let angles: Vec<[f64; 3]> = (0..n)
+                .map(|_| [u(-0.5, 0.5), u(-0.5, 0.5), u(-0.5, 0.5)])
+                .collect();
+            let goal = robot.end_effector(&angles).unwrap();
+            let mut options = SolveOptions {
+                method: methods[k % 4],
+                ..SolveOptions::default()
+            };
+            if k % 5 == 0 {
+                options.direction = Some(Vec3::new(u(-1.0, 1.0), u(-1.0, 1.0), 1.0));
+            }
+            if k % 7 == 0 {
+                options.obstacles = vec![Sphere::new(goal * 0.5 + Vec3::x() * 2.0, 0.3)];
+            }
+            if k % 3 == 0 {
+                start = (0..n)
+                    .map(|_| [u(-0.3, 0.3), u(-0.3, 0.3), u(-0.3, 0.3)])
+                    .collect();
+            }
+            let want = robot.solve(&goal, &start, &options).unwrap();
+            let got = solver.solve(&goal, &start, &options).unwrap();
+            let bits = |s: &Solution| -> Vec<u64> {
+                let c = s.corrections.iter().flat_map(|c| [c.fx, c.fy, c.roll]);
+                let a = s.angles.as_flattened().iter().copied();
+                a.chain(c).chain([s.error]).map(f64::to_bits).collect()
+            };
+            assert_eq!(bits(got), bits(&want), "solve {k}");
+            assert_eq!(
+                (got.status, got.iterations, got.within_limits),
+                (want.status, want.iterations, want.within_limits),
+                "solve {k}"
+            );
+            if k % 2 == 0 {
+                start.copy_from_slice(&got.angles);
+            }
+        }
+        assert!(std::ptr::eq(solver.robot(), &robot));
+    }
 
     #[test]
     fn shell() {
