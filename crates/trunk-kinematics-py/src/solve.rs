@@ -21,10 +21,6 @@ use crate::convert::{
 use crate::errors::{detached, guard};
 use crate::robot::{PyRobot, array};
 
-/// Problems, or steps of trajectories, of a batch between two checks for Ctrl-C and progress
-/// updates (a single trajectory's pieces are the core's, `Robot::solve_trajectory_with`).
-const CHUNK: usize = 8192;
-
 fn parse_method(method: Option<&Bound<'_, PyAny>>) -> PyResult<Method> {
     match method.filter(|m| !m.is_none()) {
         None => Ok(Method::Geometric),
@@ -509,38 +505,33 @@ impl PyRobot {
             ("problem", problems)
         };
         let bar = Progress::new(py, req.progress, total, unit)?;
-        // Parts of about CHUNK steps: whole trajectories when they are short, else as many
-        // trajectories as there are threads (so that they run in parallel), a range of their
-        // steps at a time (so that Ctrl-C and the bar need not wait for whole trajectories).
-        let threads = trunk_kinematics::run::threads();
-        let per_part = (CHUNK / steps.max(1)).max(threads).min(problems).max(1);
-        let range = (CHUNK / per_part).clamp(1, steps.max(1));
         let dirs = req.directions.as_deref();
-        result.fill(py, |mut out| {
-            for lo in (0..problems).step_by(per_part) {
-                let hi = (lo + per_part).min(problems);
-                for s0 in (0..steps).step_by(range) {
-                    let s1 = (s0 + range).min(steps);
-                    let part = BatchPart {
-                        trajectories: lo..hi,
-                        steps: s0..s1,
-                    };
-                    let whole = out.reborrow();
-                    detached(py, || {
-                        robot.solve_trajectories_part_into(
-                            &req.goals,
-                            steps,
-                            part,
-                            dirs,
-                            &req.start,
-                            &req.options,
-                            whole,
-                        )
-                    })?;
-                    bar.advance(py, (hi - lo) * (s1 - s0))?;
-                }
-            }
-            PyResult::Ok(())
+        result.fill(py, |out| {
+            // The core solves a part at a time and calls back in between, on this thread: the
+            // GIL taken back there for Ctrl-C and the bar.
+            let mut stopped = None;
+            let between = |part: &BatchPart| {
+                let done = part.trajectories.len() * part.steps.len();
+                Python::attach(|py| match bar.advance(py, done) {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        stopped = Some(e);
+                        ControlFlow::Break(())
+                    }
+                })
+            };
+            detached(py, || {
+                robot.solve_trajectories_with(
+                    &req.goals,
+                    steps,
+                    dirs,
+                    &req.start,
+                    &req.options,
+                    out,
+                    between,
+                )
+            })?;
+            stopped.map_or(Ok(()), Err)
         })?;
         bar.close(py)?;
         Ok(result)

@@ -4,6 +4,8 @@
 //! A batch of `B` configurations of an `n`-link robot is `B * n` rows of `[tx, ty, tz]`; link
 //! ends come out as `B * (n + 1)` points.
 
+use std::ops::ControlFlow;
+
 use crate::error::{Error, Result};
 use crate::ik::solve::{SolveOptions, SolveWorkspace};
 use crate::model::{Robot, Vec3};
@@ -89,7 +91,25 @@ impl Robot {
     }
 }
 
+/// Steps of one part of [`Robot::solve_trajectories_with`] (a few milliseconds of six-link
+/// steps on two threads). Results do not depend on it.
+pub const PART_STEPS: usize = 8192;
+
 impl Robot {
+    /// `goals` is a whole number (at least one) of `steps`-step trajectories.
+    fn check_whole_trajectories(&self, goals: &[Vec3], steps: usize) -> Result<()> {
+        if steps == 0 || !goals.len().is_multiple_of(steps) {
+            return Err(Error::InvalidArgument {
+                name: "goals",
+                what: format!(
+                    "{} goals is not a whole number of {steps}-step trajectories",
+                    goals.len()
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// Independent trajectories: `goals` holds `B` trajectories of `steps` goals each, one after
     /// the other; every trajectory starts from `start`. With the `rayon` feature they run in
     /// parallel (identical results). Every input is validated once, before anything is
@@ -150,36 +170,19 @@ impl Robot {
     /// step before `part.steps.start`, or from `start` when that is 0.
     ///
     /// Solving a batch part by part, each trajectory's steps in order, gives the results of
-    /// one [`solve_trajectories_into`](Robot::solve_trajectories_into) bit for bit: a driver
-    /// uses it to report progress or to stop between parts. The trajectories of a part run in
+    /// one [`solve_trajectories_into`](Robot::solve_trajectories_into) bit for bit
+    /// ([`solve_trajectories_with`](Robot::solve_trajectories_with) drives it). The trajectories of a part run in
     /// parallel with the `rayon` feature, so a part of long trajectories should hold at least
     /// [`threads`](crate::run::threads) of them (or all there are).
     ///
     /// The inputs of the part are validated before anything is computed (the goals and
     /// directions of its steps, the start of each of its trajectories, the options).
     ///
-    /// ```
-    /// use trunk_kinematics::{BatchPart, Robot, SolveOptions, Trajectory, Vec3};
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let goals: Vec<Vec3> = (0..40) // 2 trajectories of 20 steps
-    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
-    ///     .collect();
-    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
-    /// for steps in [0..8, 8..16, 16..20] {
-    ///     let part = BatchPart { trajectories: 0..2, steps };
-    ///     robot
-    ///         .solve_trajectories_part_into(&goals, 20, part, None, &start, &opts, out.as_out())
-    ///         .unwrap();
-    /// }
-    /// assert_eq!(out, robot.solve_trajectories(&goals, 20, None, &start, &opts).unwrap());
-    /// ```
-    ///
     /// # Errors
     /// As [`solve_trajectories_into`](Robot::solve_trajectories_into), and
     /// [`Error::InvalidArgument`] for a part beyond the batch.
     #[allow(clippy::too_many_arguments)]
-    pub fn solve_trajectories_part_into(
+    pub(crate) fn solve_trajectories_part_into(
         &self,
         goals: &[Vec3],
         steps: usize,
@@ -190,15 +193,7 @@ impl Robot {
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
         let n = self.len();
-        if steps == 0 || !goals.len().is_multiple_of(steps) {
-            return Err(Error::InvalidArgument {
-                name: "goals",
-                what: format!(
-                    "{} goals is not a whole number of {steps}-step trajectories",
-                    goals.len()
-                ),
-            });
-        }
+        self.check_whole_trajectories(goals, steps)?;
         let count = goals.len() / steps;
         let BatchPart {
             trajectories,
@@ -285,6 +280,80 @@ impl Robot {
         Ok(())
     }
 
+    /// [`solve_trajectories_into`](Robot::solve_trajectories_into) a part at a time, calling
+    /// `between` with each part once it is solved (to report progress, or to stop: return
+    /// [`ControlFlow::Break`]). A part is about [`PART_STEPS`] steps: whole trajectories when
+    /// they are short, else as many trajectories as the pool has threads (so that they run in
+    /// parallel), a range of their steps at a time (so that `between` need not wait for whole
+    /// trajectories). Returns the number of steps solved (all of them, or those of the parts
+    /// before the stop). Results are those of
+    /// [`solve_trajectories_into`](Robot::solve_trajectories_into) bit for bit; every input is
+    /// validated before anything is computed.
+    ///
+    /// ```
+    /// use std::ops::ControlFlow;
+    /// use trunk_kinematics::{SolveOptions, Trajectory};
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    /// let goals = trunk_kinematics::data::helix(6.0, 4 * 5000).unwrap();
+    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+    /// let mut out = Trajectory::zeros(goals.len(), 6);
+    /// let mut parts = 0;
+    /// let solved = robot
+    ///     .solve_trajectories_with(&goals, 5000, None, &start, &opts, out.as_out(), |part| {
+    ///         parts += 1;
+    ///         assert!(part.steps.len() * part.trajectories.len() > 0);
+    ///         ControlFlow::Continue(())
+    ///     })
+    ///     .unwrap();
+    /// assert_eq!((solved, parts > 1), (goals.len(), true));
+    /// let all = robot.solve_trajectories(&goals, 5000, None, &start, &opts).unwrap();
+    /// assert_eq!(out.angles, all.angles);
+    /// ```
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve_trajectories_with(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        mut out: TrajectoryOut<'_>,
+        mut between: impl FnMut(&BatchPart) -> ControlFlow<()>,
+    ) -> Result<usize> {
+        out.check(goals.len(), self.len())?;
+        self.check_whole_trajectories(goals, steps)?;
+        // Every goal and direction before any part is solved.
+        self.validate_trajectory(goals, directions, start, options)?;
+        let problems = goals.len() / steps;
+        let threads = crate::run::threads();
+        let per_part = (PART_STEPS / steps).max(threads).min(problems).max(1);
+        let range = (PART_STEPS / per_part).clamp(1, steps);
+        let mut solved = 0;
+        for lo in (0..problems).step_by(per_part) {
+            let hi = (lo + per_part).min(problems);
+            for s0 in (0..steps).step_by(range) {
+                let part = BatchPart {
+                    trajectories: lo..hi,
+                    steps: s0..(s0 + range).min(steps),
+                };
+                self.solve_trajectories_part_into(
+                    goals,
+                    steps,
+                    part.clone(),
+                    directions,
+                    start,
+                    options,
+                    out.reborrow(),
+                )?;
+                solved += part.trajectories.len() * part.steps.len();
+                if between(&part).is_break() {
+                    return Ok(solved);
+                }
+            }
+        }
+        Ok(solved)
+    }
+
     /// Independent problems: every goal solved from `start` (a trajectory of one step each),
     /// in parallel with the `rayon` feature.
     pub fn solve_batch(
@@ -306,6 +375,60 @@ impl Robot {
 mod tests {
     use super::*;
     use crate::Action;
+
+    #[test]
+    fn a_batch_of_trajectories_stops_between_parts() {
+        let robot = crate::data::paper_six_link(1.0).unwrap();
+        let goals = crate::data::helix(6.0, 3 * 9000).unwrap();
+        let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
+        let all = robot
+            .solve_trajectories(&goals, 9000, None, &start, &opts)
+            .unwrap();
+        let mut out = Trajectory::zeros(goals.len(), 6);
+        let mut parts = Vec::new();
+        let solved = robot
+            .solve_trajectories_with(&goals, 9000, None, &start, &opts, out.as_out(), |p| {
+                parts.push(p.clone());
+                ControlFlow::Break(())
+            })
+            .unwrap();
+        let part = &parts[0];
+        assert_eq!(parts.len(), 1);
+        assert_eq!(solved, part.trajectories.len() * part.steps.len());
+        assert_eq!(part.steps.start, 0);
+        assert!(solved > 0 && solved < goals.len(), "{part:?}");
+        for t in 0..3 {
+            for k in 0..9000 {
+                let row = (t * 9000 + k) * 6..(t * 9000 + k + 1) * 6;
+                let inside = part.trajectories.contains(&t) && part.steps.contains(&k);
+                let want: &[[f64; 3]] = if inside {
+                    &all.angles[row.clone()]
+                } else {
+                    &[[0.0; 3]; 6]
+                };
+                assert_eq!(&out.angles[row], want, "trajectory {t}, step {k}");
+            }
+        }
+        // Bad shapes before anything is solved.
+        let mut calls = 0;
+        let mut short = Trajectory::zeros(goals.len() - 1, 6);
+        let err = robot
+            .solve_trajectories_with(
+                &goals[1..],
+                9000,
+                None,
+                &start,
+                &opts,
+                short.as_out(),
+                |_| {
+                    calls += 1;
+                    ControlFlow::Continue(())
+                },
+            )
+            .unwrap_err();
+        assert!(matches!(err, Error::InvalidArgument { .. }), "{err}");
+        assert_eq!(calls, 0);
+    }
 
     #[test]
     fn batch_equals_loop_and_parallel_is_identical() {
