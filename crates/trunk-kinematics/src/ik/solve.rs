@@ -475,7 +475,7 @@ impl Robot {
     ///
     /// Input errors (non-finite goal or start, wrong start length, non-positive tolerance, zero
     /// direction, negative obstacle radius) are `Err`; an unreachable goal is not an error but a
-    /// [`Status`]. See the [module docs](crate::solve) for how the status is measured.
+    /// [`Status`]. See the [module docs](crate::ik::solve) for how the status is measured.
     ///
     /// ```
     /// use trunk_kinematics::{Robot, SolveOptions, Status, Vec3};

@@ -308,8 +308,9 @@ impl Trajectory {
     }
 }
 
-/// Which part of a batch of trajectories [`Robot::solve_trajectories_part_into`](crate::Robot::solve_trajectories_part_into) solves: the
-/// steps `steps` of each of the trajectories `trajectories`.
+/// A part of a batch of trajectories that
+/// [`Robot::solve_trajectories_with`](crate::Robot::solve_trajectories_with) solved: the steps
+/// `steps` of each of the trajectories `trajectories`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BatchPart {
     /// The trajectories, by their index in the batch.
