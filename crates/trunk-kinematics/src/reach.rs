@@ -160,11 +160,7 @@ impl Robot {
                     let turned = frame * self.local_rotation(i, &t);
                     let projection = turned * link.line();
                     draws += 1;
-                    let fits = link.bend_limit().is_none_or(|limit| {
-                        let cos = prev_dir.dot(&projection) / (prev_dir.norm() * projection.norm());
-                        cos.clamp(-1.0, 1.0).acos() <= limit
-                    });
-                    if fits {
+                    if link.bend_fits(&prev_dir, &projection) {
                         break (t, turned, projection);
                     }
                     if draws == MAX_DRAWS {

@@ -705,10 +705,7 @@ impl Robot {
         if m.bends {
             let mut prev_dir = Vec3::z();
             for (link, projection) in links.iter().zip(&m.projections) {
-                if let Some(limit) = link.bend_limit() {
-                    let cos = prev_dir.dot(projection) / (prev_dir.norm() * projection.norm());
-                    within_limits &= cos.clamp(-1.0, 1.0).acos() <= limit + 1e-9;
-                }
+                within_limits &= link.bend_fits(&prev_dir, projection);
                 prev_dir = *projection;
             }
         }

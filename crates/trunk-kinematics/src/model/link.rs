@@ -55,6 +55,16 @@ impl std::str::FromStr for Action {
     }
 }
 
+/// Slack (radians) of [`Link::bend_fits`]: a bend this far past its limit still fits, so that
+/// an answer placed on the cone's boundary is not refused for its rounding.
+pub const BEND_SLACK: f64 = 1e-9;
+
+/// The angle (radians, in `[0, pi]`) between two non-zero vectors.
+#[inline]
+pub fn bend_angle(a: &Vec3, b: &Vec3) -> f64 {
+    (a.dot(b) / (a.norm() * b.norm())).clamp(-1.0, 1.0).acos()
+}
+
 /// One link: its kinematic line, actuator action, optional end-face rotation and limits.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link {
@@ -160,6 +170,16 @@ impl Link {
     /// Activation-angle limits `[[lo, hi]; 3]`, if any.
     pub fn angle_limits(&self) -> Option<&[[f64; 2]; 3]> {
         self.angle_limits.as_ref()
+    }
+
+    /// Whether the bend from `parent`, the direction of the parent's kinematic line (the base z
+    /// axis for the first link), to `projection`, this link's, fits the link's bend limit (to
+    /// [`BEND_SLACK`]); `true` without a limit. The one bend test of the crate: the solvers'
+    /// candidates, the measured status and the workspace sampler all use it.
+    #[inline]
+    pub fn bend_fits(&self, parent: &Vec3, projection: &Vec3) -> bool {
+        self.bend_limit
+            .is_none_or(|limit| bend_angle(parent, projection) <= limit + BEND_SLACK)
     }
 
     pub(crate) fn validate(&self, link: usize) -> Result<()> {
