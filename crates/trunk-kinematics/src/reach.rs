@@ -177,10 +177,7 @@ impl Robot {
                 };
                 p += projection;
                 prev_dir = projection;
-                frame = match link.end_face() {
-                    Some(e) => turned * e,
-                    None => turned,
-                };
+                frame = link.child_frame(&turned);
                 if let Some(a) = angles.as_deref_mut() {
                     a[s * n + i] = t;
                 }

@@ -54,10 +54,7 @@ impl Robot {
             let turned = frame * self.local_rotation(i, t);
             last = turned * link.line();
             p += last;
-            frame = match link.end_face() {
-                Some(e) => turned * e,
-                None => turned,
-            };
+            frame = link.child_frame(&turned);
         }
         debug_assert!(axes.iter().all(|w| (w.norm() - 1.0).abs() < 1e-9));
         (p, last)

@@ -320,10 +320,7 @@ impl fastmath::Kernel for Place<'_> {
             }
             // (The last link's frame has no child to serve.)
             if i + 1 < n {
-                frame *= local;
-                if let Some(e) = link.end_face() {
-                    frame *= e;
-                }
+                frame = link.child_frame(&(frame * local));
             }
         }
         fastmath::atan2_into::<FMA>(&sc.y, &sc.x, &mut sc.atan);

@@ -182,6 +182,16 @@ impl Link {
             .is_none_or(|limit| bend_angle(parent, projection) <= limit + BEND_SLACK)
     }
 
+    /// The frame of the next link from this link's frame `turned` (its parent's frame times its
+    /// local rotation): `turned` times the end face, if any.
+    #[inline(always)]
+    pub fn child_frame(&self, turned: &Mat3) -> Mat3 {
+        match &self.end_face {
+            Some(e) => turned * e,
+            None => *turned,
+        }
+    }
+
     pub(crate) fn validate(&self, link: usize) -> Result<()> {
         let bad = |what: String| Error::InvalidLink { link, what };
         if !self.line.iter().all(|v| v.is_finite()) {
