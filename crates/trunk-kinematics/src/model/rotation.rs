@@ -403,8 +403,8 @@ impl ActivationOrder {
         d: &[[f64; N]; 3],
         reference: &[[f64; N]; 3],
     ) -> Option<[[f64; N]; 3]> {
-        // (Loops, not `map`, `fold` or `array::from_fn` with closures: those were compiled out
-        // of line, outside the dispatched clone, at a tenth of a geometric step's time.)
+        // (Loops, not `map`, `fold` or `array::from_fn` with closures, so that everything is
+        // inlined into the SIMD-dispatched clone.)
         let mut alternate = [[0.0; N]; 3];
         for l in 0..N {
             alternate[0][l] = d[0][l] + PI;
@@ -537,8 +537,7 @@ fn near3(t: &[f64; 3], r: &[f64; 3]) -> ([f64; 3], f64) {
 }
 
 /// [`near3`] of `N` lanes (`t[k][l]` angle `k` of lane `l`), the clamp known not to bite.
-/// (A function, not a closure: a closure was compiled out of line, outside the dispatched
-/// clone.)
+/// (A function, not a closure, so that it is inlined into the SIMD-dispatched clone.)
 #[inline(always)]
 fn near3_lanes<const N: usize>(t: &[[f64; N]; 3], r: &[[f64; N]; 3]) -> ([[f64; N]; 3], [f64; N]) {
     let mut out = [[0.0; N]; 3];
