@@ -218,14 +218,9 @@ impl Robot {
                 ends: ends.pop().flatten(),
             })
             .collect();
-        let run = |piece: Piece<'_>| self.sample_chunk(&ranges, seed, piece);
-        #[cfg(feature = "rayon")]
-        {
-            use rayon::prelude::*;
-            tasks.into_par_iter().try_for_each(run)
-        }
-        #[cfg(not(feature = "rayon"))]
-        tasks.into_iter().try_for_each(run)
+        crate::run::pool::try_for_each(tasks, |piece: Piece<'_>| {
+            self.sample_chunk(&ranges, seed, piece)
+        })
     }
 
     /// The activation angles of [`workspace`](Robot::workspace)'s samples for `seed`:

@@ -74,6 +74,9 @@ impl Robot {
     #[cfg(feature = "rayon")]
     pub fn par_fk_batch(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
         use rayon::prelude::*;
+        if !crate::run::pool::pool_usable() {
+            return self.fk_batch(angles, out);
+        }
         self.check_batch_shape(angles, out)?;
         let n = self.len();
         // Every chunk is checked and computed; the first error in batch order is reported
@@ -270,14 +273,7 @@ impl Robot {
             }
             Ok(())
         };
-        #[cfg(feature = "rayon")]
-        {
-            use rayon::prelude::*;
-            tasks.into_par_iter().try_for_each(run)?;
-        }
-        #[cfg(not(feature = "rayon"))]
-        tasks.into_iter().try_for_each(run)?;
-        Ok(())
+        crate::run::pool::try_for_each(tasks, run)
     }
 
     /// [`solve_trajectories_into`](Robot::solve_trajectories_into) a part at a time, calling

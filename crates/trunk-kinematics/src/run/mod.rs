@@ -8,4 +8,4 @@ pub mod pool;
 pub mod trajectory;
 
 pub use output::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryOut, status_code};
-pub use pool::threads;
+pub use pool::{pool_usable, threads};
