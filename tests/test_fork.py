@@ -48,4 +48,3 @@ def test_a_child_forked_after_parallel_calls_works() -> None:
         assert len(child) == len(want)
         for a, b in zip(child, want, strict=True):
             np.testing.assert_array_equal(a, b)
-
