@@ -439,3 +439,103 @@ fn matrix_end_face_is_written_exactly() {
     let back = Robot::from_toml_str(&robot.to_toml_string().unwrap()).unwrap();
     assert_eq!(back.links()[0].end_face(), Some(&face));
 }
+
+/// Fixed-size arrays take exactly their size, in both formats: an extra or a missing value is
+/// an error with the count, never a silent truncation.
+#[test]
+fn fixed_size_arrays_refuse_extra_and_missing_values() {
+    let cases = [
+        (
+            "line = [0.0, 1.0, 1.0, 99.0]",
+            r#""line": [0.0, 1.0, 1.0, 99.0]"#,
+            4,
+            3,
+        ),
+        ("line = [0.0, 1.0]", r#""line": [0.0, 1.0]"#, 2, 3),
+        (
+            "length = 1.0\nend_face_rpy = [0.1, 0.0, 0.0, 0.0]",
+            r#""length": 1.0, "end_face_rpy": [0.1, 0.0, 0.0, 0.0]"#,
+            4,
+            3,
+        ),
+        (
+            "length = 1.0\nend_face = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0, 0.0]]",
+            r#""length": 1.0, "end_face": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0, 0.0]]"#,
+            4,
+            3,
+        ),
+        (
+            "length = 1.0\nangle_limits = [[-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]]",
+            r#""length": 1.0, "angle_limits": [[-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]]"#,
+            4,
+            3,
+        ),
+        (
+            "length = 1.0\nangle_limits = [[-1.0, 1.0, 2.0], [-1.0, 1.0], [-1.0, 1.0]]",
+            r#""length": 1.0, "angle_limits": [[-1.0, 1.0, 2.0], [-1.0, 1.0], [-1.0, 1.0]]"#,
+            3,
+            2,
+        ),
+    ];
+    for (toml_link, json_link, found, want) in cases {
+        let toml = format!("[[links]]\n{toml_link}\n");
+        let json = format!(r#"{{"links": [{{{json_link}}}]}}"#);
+        for err in [
+            Robot::from_toml_str(&toml).unwrap_err(),
+            Robot::from_json_str(&json).unwrap_err(),
+        ] {
+            assert!(matches!(err, Error::Parse { .. }), "{err}");
+            let text = err.to_string();
+            assert!(
+                text.contains(&format!(
+                    "invalid length {found}, expected an array of exactly {want}"
+                )),
+                "{toml_link}: {text}"
+            );
+        }
+    }
+    // The right sizes still load.
+    let ok = "[[links]]\nline = [0.0, 1.0, 1.0]\nangle_limits = [[-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]]\n";
+    assert_eq!(
+        Robot::from_toml_str(ok).unwrap().links()[0].line(),
+        &Vec3::new(0.0, 1.0, 1.0)
+    );
+}
+
+/// `save` replaces a file whole and leaves nothing else behind; a write that fails leaves the
+/// old entry as it was and no temporary file.
+#[test]
+fn save_replaces_atomically_and_cleans_up_after_a_failure() {
+    let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    let path = temp_path("robot.toml");
+    std::fs::write(&*path, "old contents").unwrap();
+    robot.save(&*path).unwrap();
+    assert_eq!(Robot::load(&*path).unwrap(), robot);
+    let dir = path.parent().unwrap();
+    let entries = |d: &Path| -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    };
+    assert_eq!(entries(dir), ["robot.toml"]);
+    // A directory in the way: the rename fails, the directory and its contents stay, and the
+    // temporary file is gone.
+    let blocked = dir.join("blocked.json");
+    std::fs::create_dir(&blocked).unwrap();
+    std::fs::write(blocked.join("inside"), "kept").unwrap();
+    let err = robot.save(&blocked).unwrap_err();
+    assert!(matches!(err, Error::Io { .. }), "{err}");
+    assert!(err.to_string().contains("blocked.json"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(blocked.join("inside")).unwrap(),
+        "kept"
+    );
+    assert_eq!(entries(dir), ["blocked.json", "robot.toml"]);
+    // A missing folder: an error naming the path, nothing created.
+    let err = robot.save(dir.join("missing").join("r.toml")).unwrap_err();
+    assert!(matches!(err, Error::Io { .. }), "{err}");
+    assert_eq!(entries(dir), ["blocked.json", "robot.toml"]);
+}

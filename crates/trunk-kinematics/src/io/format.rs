@@ -134,6 +134,30 @@ enum ActionField {
     Inverse,
 }
 
+/// A fixed-size array in a file: exactly `N` values, else an error with the count found (the
+/// formats' own fixed-size arrays would drop extra values silently, or report them unclearly).
+#[derive(Clone, Copy)]
+struct Exactly<T, const N: usize>([T; N]);
+
+impl<T: Serialize, const N: usize> Serialize for Exactly<T, N> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.collect_seq(&self.0)
+    }
+}
+
+impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exactly<T, N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let values = Vec::<T>::deserialize(d)?;
+        let found = values.len();
+        <[T; N]>::try_from(values).map(Exactly).map_err(|_| {
+            serde::de::Error::invalid_length(found, &format!("an array of exactly {N}").as_str())
+        })
+    }
+}
+
+/// A 3-vector in a file.
+type Row3 = Exactly<f64, 3>;
+
 /// One entry of `links` as written in the file.
 #[derive(Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -141,17 +165,17 @@ struct RawLink {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     length: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    line: Option<[f64; 3]>,
+    line: Option<Row3>,
     #[serde(default)]
     action: ActionField,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    end_face_rpy: Option<[f64; 3]>,
+    end_face_rpy: Option<Row3>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    end_face: Option<[[f64; 3]; 3]>,
+    end_face: Option<Exactly<Row3, 3>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     bend_limit: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    angle_limits: Option<[[f64; 2]; 3]>,
+    angle_limits: Option<Exactly<Exactly<f64, 2>, 3>>,
 }
 
 impl RawLink {
@@ -159,7 +183,7 @@ impl RawLink {
     fn to_link(&self) -> Result<Link, &'static str> {
         let mut link = match (self.length, self.line) {
             (Some(length), None) => Link::straight(length),
-            (None, Some(line)) => Link::curved(Vec3::from(line)),
+            (None, Some(Exactly(line))) => Link::curved(Vec3::from(line)),
             (None, None) => {
                 return Err(
                     "needs `length` (straight link) or `line` (curved link), found neither",
@@ -175,15 +199,17 @@ impl RawLink {
         });
         match (self.end_face_rpy, self.end_face) {
             (Some(_), Some(_)) => return Err("takes `end_face_rpy` or `end_face`, not both"),
-            (Some([tx, ty, tz]), None) => link = link.with_end_face(rpy(tx, ty, tz)),
-            (None, Some(rows)) => link = link.with_end_face(Mat3::from_fn(|i, j| rows[i][j])),
+            (Some(Exactly([tx, ty, tz])), None) => link = link.with_end_face(rpy(tx, ty, tz)),
+            (None, Some(Exactly(rows))) => {
+                link = link.with_end_face(Mat3::from_fn(|i, j| rows[i].0[j]));
+            }
             (None, None) => {}
         }
         if let Some(limit) = self.bend_limit {
             link = link.with_bend_limit(limit);
         }
-        if let Some(limits) = self.angle_limits {
-            link = link.with_angle_limits(limits);
+        if let Some(Exactly(limits)) = self.angle_limits {
+            link = link.with_angle_limits(limits.map(|l| l.0));
         }
         Ok(link)
     }
@@ -192,17 +218,19 @@ impl RawLink {
         let straight = link.is_straight();
         RawLink {
             length: straight.then(|| link.line().z),
-            line: (!straight).then(|| (*link.line()).into()),
+            line: (!straight).then(|| Exactly((*link.line()).into())),
             action: match link.action() {
                 Action::Direct => ActionField::Direct,
                 Action::Inverse => ActionField::Inverse,
             },
             end_face_rpy: None,
-            end_face: link
-                .end_face()
-                .map(|e| std::array::from_fn(|i| std::array::from_fn(|j| e[(i, j)]))),
+            end_face: link.end_face().map(|e| {
+                Exactly(std::array::from_fn(|i| {
+                    Exactly(std::array::from_fn(|j| e[(i, j)]))
+                }))
+            }),
             bend_limit: link.bend_limit(),
-            angle_limits: link.angle_limits().copied(),
+            angle_limits: link.angle_limits().map(|l| Exactly(l.map(Exactly))),
         }
     }
 }
@@ -329,14 +357,39 @@ impl Robot {
     }
 
     /// Write the robot to a file, TOML or JSON by its extension (`.toml` or `.json`, any case);
-    /// [`Robot::load`] gives it back identically. The file is replaced if it exists.
+    /// [`Robot::load`] gives it back identically. The file is replaced atomically if it exists:
+    /// the text goes to a temporary file beside it, flushed to disk, then renamed over it, so
+    /// that a failed or interrupted write leaves the old file whole (and no temporary file).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let text = write(self, Format::of_path(path)?)?;
-        std::fs::write(path, text).map_err(|e| Error::Io {
+        let io = |e: std::io::Error| Error::Io {
             path: path.display().to_string(),
             message: format!("cannot write robot file: {e}"),
             kind: e.kind(),
-        })
+        };
+        let name = path.file_name().ok_or_else(|| {
+            io(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "the path names no file",
+            ))
+        })?;
+        let mut temporary = name.to_os_string();
+        // (Unique to this process and call: saves from several threads do not collide.)
+        static SAVES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let call = SAVES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        temporary.push(format!(".{}-{call}.tmp", std::process::id()));
+        let temporary = path.with_file_name(temporary);
+        let written = (|| {
+            use std::io::Write;
+            let mut file = std::fs::File::create(&temporary)?;
+            file.write_all(text.as_bytes())?;
+            file.sync_all()?;
+            std::fs::rename(&temporary, path)
+        })();
+        if written.is_err() {
+            let _ = std::fs::remove_file(&temporary);
+        }
+        written.map_err(io)
     }
 }
