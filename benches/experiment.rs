@@ -1,12 +1,15 @@
-//! The issue-4 experiment: geometric vs resolved motion vs damped least squares on the same
-//! 1,000 reachable goals per n (6, 24, 100), from a random start and from the straight
-//! (singular, all-zero) start. Prints a Markdown table.
+//! Geometric IK against the Jacobian baselines (resolved motion, damped least squares): the
+//! table of `docs/experiment.md`. Each method solves the same 1,000 reachable goals per n from
+//! a random start and from the straight (singular, all-zero) start; prints a Markdown table.
 //!
-//! Run: `cargo run --release -p trunk-kinematics-benches --bin experiment`
+//! Robot: the benchmark robot of `lib.rs` (n straight unit links, link 1 inverse), n = 6, 24,
+//! 100. Goals: FK of random angles, seed `2024 + n`.
 //!
 //! Success means status `converged` *and* an independent FK check of the returned angles within
 //! the tolerance (`1e-9 * total_length`). Errors are relative to the total length. Times are
 //! wall-clock per `Robot::solve` call (one thread, `Instant` around each call).
+//!
+//! Run: `cargo run --release -p trunk-kinematics-benches --bin experiment`
 
 use std::time::Instant;
 

@@ -1,6 +1,9 @@
-//! Criterion benchmarks of trunk-kinematics live in this crate's bench targets; the
-//! `experiment` binary compares the IK methods. This library holds what they share: a seeded
-//! generator and the benchmark problems, so that every figure is reproducible.
+//! What the benchmarks of trunk-kinematics share: a seeded generator, the benchmark robot and
+//! its problems, so that every figure is reproducible. The criterion benches are this crate's
+//! bench targets (`fk`, `correct`, `solve`, `trajectory`); the `experiment` binary compares the
+//! IK methods and the `probe` binary checks that the machine is quiet.
+//!
+//! Run: `cargo bench -p trunk-kinematics-benches` (all benches)
 
 use trunk_kinematics::{Action, Robot, Vec3};
 

@@ -1,10 +1,8 @@
-//! The host probe: how fast this machine runs right now, to tell a shared host's quiet phases
-//! from its slow ones before and after a benchmark (the figures in the README were measured
-//! between quiet probes; see `benches/quiet.sh`).
-//!
-//! Prints the six-link `end_effector` in ns per call: the best of `ROUNDS` (default 200)
-//! batches of 10,000 calls, about 0.1 s. On the project's 2-core machine it reads 50-58 ns in
-//! a quiet phase and 75-100 ns in a slow one.
+//! Checks how fast the machine runs right now, before and after a measurement: prints the
+//! six-link `end_effector` (the benchmark robot of `lib.rs`, random angles, seed 1) in ns per
+//! call, the best of `ROUNDS` (default 200) batches of 10,000 calls, about 0.1 s. The reading
+//! rises when other work competes for the cores or the clock drops; `benches/quiet.sh` uses it
+//! to run a benchmark only while the machine is quiet.
 //!
 //! Run: `cargo run --release -q -p trunk-kinematics-benches --bin probe [ROUNDS]`
 
