@@ -1,12 +1,20 @@
-"""Python-side benchmarks: call overhead of the binding and batch throughput.
+"""Python benchmarks: the binding's call overhead and the throughput of batches and trajectories.
 
-Run after `pip install .` (a release build):
+Run after a release install (`pip install .`):
 
     python benches/bench_python.py [--quick]
 
-Prints a Markdown table of medians over repeated runs (the machines are shared and noisy:
-medians and ratios, not single timings). Compare the single-call rows with the criterion
-figures of `cargo bench -p trunk-kinematics-benches` for the same n.
+Robot: n straight unit links with alternating direct and inverse actions, n = 6, 24, 100.
+Columns: one `fk` call and `fk(...).end` at random angles; `fk_batch` of 200,000 random
+configurations (50,000 for n = 100) into a new array and into a reused one (`out=`); one
+`solve` call (a reachable goal from a random start); `solve_trajectory` along `tk.helix` from
+the zero start (100,000, 20,000 and 5,000 steps), `solve_batch` of the helix's two halves as
+two trajectories, and `solve_batch` of as many random reachable goals. `--quick` runs a tenth
+of the batches and steps, with fewer repetitions.
+
+Prints a Markdown table of medians over repeated runs (single timings vary with the machine's
+load, see docs/performance.md). Compare the single-call rows with the criterion figures of
+`cargo bench -p trunk-kinematics-benches` for the same n.
 """
 
 from __future__ import annotations

@@ -4,7 +4,9 @@ Run after `pip install .` (a release build):
 
     python benches/feasibility.py [--steps 20000]
 
-For each case it prints one Markdown row. Trajectory cases (solved from a converged first step):
+Robots: six straight unit links (direct actions), six curved links with mixed actions, 24
+straight links of length 0.25; paths: `tk.helix` and a 10-turn circle. For each case it prints
+one Markdown row. Trajectory cases (solved from a converged first step):
 
 - turn: the largest turn of any actuator's ball between two steps (the angle of
   `R_old^T R_new` of its local rotation), over the largest goal step relative to the reach; in

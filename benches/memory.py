@@ -1,9 +1,13 @@
 """Peak memory of a 1,000,000-goal trajectory solve for six links.
 
+Run after a release install (`pip install .`):
+
     python benches/memory.py [--goals N]
 
-Prints the output-array bytes, the resident set size before, the peak (`ru_maxrss`) and the
-growth, so that "little more than the output arrays" is measured, not assumed.
+Robot: six straight unit links, the first inverse, the others direct; goals `tk.helix` from
+the zero start, default method. Prints the output-array bytes, the resident set size before,
+the peak (`ru_maxrss`) and the growth, so that "little more than the output arrays" is
+measured, not assumed.
 """
 
 from __future__ import annotations

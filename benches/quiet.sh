@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
-# Run a benchmark command between two quiet probes of a shared host.
+# Run a benchmark command only while the machine is quiet.
 #
 #   benches/quiet.sh [-t NS] [-n TRIES] -- COMMAND [ARGS...]
 #
-# Waits until the probe (`cargo run -p trunk-kinematics-benches --bin probe`, the six-link
-# `end_effector` in ns) reads below NS (default 58), runs COMMAND, and probes again. If the
-# probe after is not quiet too, the run crossed into a slow phase: it is run again, up to
-# TRIES times (default 4). Each run's output goes to standard output, the probes to standard
-# error. COMMAND runs in the repository's root. The README's tables were measured so, e.g.:
+# Waits until the probe (`cargo run --release -p trunk-kinematics-benches --bin probe`, the
+# six-link `end_effector` in ns per call) reads below NS (default 58; set it a little above
+# what the probe reads on this machine when idle), runs COMMAND, and probes again. If the probe
+# after the run is not below NS too, the machine got busy during the run, and COMMAND is run
+# again, up to TRIES times (default 4); exits 1 if no run had a quiet probe on both sides.
+# Each run's output goes to standard output, the probes to standard error. COMMAND runs in the
+# repository's root. For example:
 #
 #   benches/quiet.sh -- cargo bench -p trunk-kinematics-benches --bench fk -- 'fk/.*/6$'
-#   benches/quiet.sh -- python benches/bench_python.py
+#   benches/quiet.sh -t 70 -- python benches/bench_python.py
 set -euo pipefail
 threshold=58
 tries=4

@@ -1,19 +1,19 @@
 """Soak test: millions of random problems across the API, checking every output and the memory.
 
+Run after a release install (`pip install .`):
+
     python benches/soak.py [N] [--seed S] [--every SECONDS]
 
-Runs N problems (default 10,000,000; a batch call counts each of its problems) in a loop over a
-mix of ``fk``, ``fk_batch``, ``correct``, ``solve`` and ``solve_batch`` (all methods, with and
-without directions and obstacles) on random robots, new robots now and then, and hostile inputs
-(NaN, wrong shapes, bad options) that must raise ``ValueError``. Every output is checked for NaN
-and infinities, ``correct`` for reproducing its projections, ``solve`` for its reported error.
-The resident set size is sampled from ``/proc/self/statm`` every few seconds; the summary gives
-problems, time, RSS at start, maximum and end, and the growth. Exits 1 on any failure.
-
-Measured on the 2-core development machine (release build, shared with other builds), seed 0:
-10,002,377 problems in 194.8 s (51,348/s); RSS start 35.6 MiB, max 43.4 MiB, end 43.4 MiB
-(+2.5 MiB after warm-up, within the sample-to-sample noise of the batch arrays); no failure.
-Details in ``benches/README.md``.
+Runs N problems (default 10,000,000; a batch call or a trajectory counts each of its problems)
+in a loop over a mix of ``fk``, ``fk_batch``, ``correct`` (every policy), ``solve``,
+``solve_batch`` and ``solve_trajectory`` (the geometric, rm and dls methods, with and without
+obstacles, single solves also with goal directions) on random robots (1-12 links, straight or
+curved, with or without limits, any activation order; replaced now and then), and hostile
+inputs (NaN, wrong shapes, bad options) that must raise ``ValueError``. Every output is checked
+for NaN and infinities, ``correct`` for reproducing its projections, the solves for their
+reported error. The resident set size is sampled from ``/proc/self/statm`` every few seconds;
+the summary gives problems, time, RSS at start, maximum and end, and the growth. Exits 1 on
+any failure.
 """
 
 from __future__ import annotations
