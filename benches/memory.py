@@ -7,7 +7,8 @@ Run after a release install (`pip install .`):
 Robot: six straight unit links, the first inverse, the others direct; goals `tk.helix` from
 the zero start, default method. Prints the output-array bytes, the resident set size before,
 the peak (`ru_maxrss`) and the growth, so that "little more than the output arrays" is
-measured, not assumed.
+measured, not assumed. The output bytes it prints leave out `rolls` (8 bytes per link and
+step, 46 MiB for the default million goals), which the "overhead" line therefore includes.
 """
 
 from __future__ import annotations
