@@ -1,6 +1,6 @@
 //! Elementary rotations, activation sequences and their inverse (Euler decomposition).
 //!
-//! Conventions (see `shared/design/kinematics.md`): rotations are right-handed and active,
+//! Conventions (see `docs/kinematics.md`): rotations are right-handed and active,
 //! `Rx(a) = [[1,0,0],[0,c,-s],[0,s,c]]` and so on. A spherical actuator with activation angles
 //! `(tx, ty, tz)` and activation sequence `a-b-c` has the orientation
 //! `A = R_c(t_c) R_b(t_b) R_a(t_a)` (the first axis is applied first); the default sequence
