@@ -1,13 +1,20 @@
-//! Conversion and validation of numpy input: any numeric dtype, any contiguity; shapes and
-//! finiteness checked here, once, with messages that name the argument.
+//! Every conversion between Python and the core, in one place.
+//!
+//! In: numpy input of any numeric dtype and any contiguity, shapes and finiteness checked once
+//! with messages that name the argument; scalar, string, path and option arguments taken as
+//! Python objects and converted here, so that a wrong type is a `ValueError` (the policy of
+//! [`crate::errors`]), not pyo3's `TypeError`. Out: numpy arrays owning their numbers.
 
-use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use std::path::PathBuf;
+
+use numpy::ndarray::{ArrayD, IxDyn};
+use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyBytes, PyString};
 
-fn value_error(msg: String) -> PyErr {
-    PyValueError::new_err(msg)
-}
+use crate::errors::{invalid, to_py};
+
+// --- arrays in ---------------------------------------------------------------------------
 
 /// `obj` as a float64 numpy array: zero-copy when it already is one, otherwise converted
 /// through `numpy.asarray` after checking that its dtype is numeric (integer or float).
@@ -22,11 +29,11 @@ pub fn f64_array<'py>(
     let numpy = py.import("numpy")?;
     let array = numpy
         .call_method1("asarray", (obj,))
-        .map_err(|e| value_error(format!("{name}: cannot be read as an array ({e})")))?;
+        .map_err(|e| invalid(format!("{name}: cannot be read as an array ({e})")))?;
     let dtype = array.getattr("dtype")?;
     let kind: String = dtype.getattr("kind")?.extract()?;
     if !matches!(kind.as_str(), "f" | "i" | "u") {
-        return Err(value_error(format!(
+        return Err(invalid(format!(
             "{name}: expected a numeric (integer or float) array, got dtype {}",
             dtype.str()?
         )));
@@ -55,7 +62,7 @@ pub fn check_shape(
         .enumerate()
         .map(|(k, e)| e.map_or_else(|| ["B", "T", "K"][k.min(2)].to_string(), |v| v.to_string()))
         .collect();
-    Err(value_error(format!(
+    Err(invalid(format!(
         "{name}: expected shape ({}), got {:?}",
         want.join(", "),
         shape
@@ -69,29 +76,6 @@ pub fn values<'a>(array: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a
         Ok(slice) if array.is_c_contiguous() => std::borrow::Cow::Borrowed(slice),
         _ => std::borrow::Cow::Owned(array.as_array().iter().copied().collect()),
     }
-}
-
-/// An output array the caller passes (`out=`): float64, C-contiguous, of exactly `shape`;
-/// anything else is a `ValueError` naming what is wrong (nothing is converted). Whether it is
-/// writeable and not an input's memory is checked when it is borrowed for writing.
-pub fn out_array<'py>(
-    obj: &Bound<'py, PyAny>,
-    name: &str,
-    shape: &[usize],
-) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-    let array = obj
-        .cast::<PyArrayDyn<f64>>()
-        .map_err(|_| value_error(format!("{name}: expected a float64 numpy array")))?;
-    if array.shape() != shape {
-        return Err(value_error(format!(
-            "{name}: expected shape {shape:?}, got {:?}",
-            array.shape()
-        )));
-    }
-    if !array.is_c_contiguous() {
-        return Err(value_error(format!("{name}: must be C-contiguous")));
-    }
-    Ok(array.clone())
 }
 
 /// Reject NaN and infinities, naming the first bad index.
@@ -108,7 +92,7 @@ pub fn check_finite(values: &[f64], shape: &[usize], name: &str) -> PyResult<()>
             rest /= dim.max(&1);
         }
         index.reverse();
-        return Err(value_error(format!(
+        return Err(invalid(format!(
             "{name}: value at index {index:?} is not finite ({})",
             values[pos]
         )));
@@ -116,22 +100,177 @@ pub fn check_finite(values: &[f64], shape: &[usize], name: &str) -> PyResult<()>
     Ok(())
 }
 
-/// A finite `(rows, 3)` table (rows given or free) as `[f64; 3]` rows.
-pub fn rows3(obj: &Bound<'_, PyAny>, name: &str, rows: Option<usize>) -> PyResult<Vec<[f64; 3]>> {
+/// A finite numeric array of the `expected` shape (`None` = any size on that axis), its
+/// row-major numbers handed to `read`.
+pub fn finite<R>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    expected: &[Option<usize>],
+    read: impl FnOnce(&[f64]) -> R,
+) -> PyResult<R> {
     let array = f64_array(obj, name)?;
-    check_shape(&array, name, &[rows, Some(3)])?;
+    check_shape(&array, name, expected)?;
     let v = values(&array);
     check_finite(&v, array.shape(), name)?;
-    Ok(v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    Ok(read(&v))
+}
+
+/// A finite `(rows, 3)` table (rows given or free) as `[f64; 3]` rows.
+pub fn rows3(obj: &Bound<'_, PyAny>, name: &str, rows: Option<usize>) -> PyResult<Vec<[f64; 3]>> {
+    finite(obj, name, &[rows, Some(3)], |v| {
+        v.as_chunks::<3>().0.to_vec()
+    })
+}
+
+/// One finite 3-vector.
+pub fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
+    finite(obj, name, &[Some(3)], |v| [v[0], v[1], v[2]])
 }
 
 /// A finite 1-D vector of `len` numbers (or any length).
 pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: Option<usize>) -> PyResult<Vec<f64>> {
-    let array = f64_array(obj, name)?;
-    check_shape(&array, name, &[len])?;
-    let v = values(&array).into_owned();
-    check_finite(&v, array.shape(), name)?;
-    Ok(v)
+    finite(obj, name, &[len], <[f64]>::to_vec)
+}
+
+/// An output array the caller passes (`out=`): float64, C-contiguous, of exactly `shape`;
+/// anything else is a `ValueError` naming what is wrong (nothing is converted). Whether it is
+/// writeable and not an input's memory is checked when it is borrowed for writing.
+pub fn out_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let array = obj
+        .cast::<PyArrayDyn<f64>>()
+        .map_err(|_| invalid(format!("{name}: expected a float64 numpy array")))?;
+    if array.shape() != shape {
+        return Err(invalid(format!(
+            "{name}: expected shape {shape:?}, got {:?}",
+            array.shape()
+        )));
+    }
+    if !array.is_c_contiguous() {
+        return Err(invalid(format!("{name}: must be C-contiguous")));
+    }
+    Ok(array.clone())
+}
+
+// --- scalars, strings and paths in ---------------------------------------------------------
+
+/// The Python type name of `obj`, for messages.
+pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map_or_else(|_| "?".into(), |n| n.to_string())
+}
+
+/// `repr(obj)` (its type name if even that fails), for messages.
+fn shown(obj: &Bound<'_, PyAny>) -> String {
+    obj.repr()
+        .map_or_else(|_| type_name(obj), |r| r.to_string_lossy().into_owned())
+}
+
+/// A number argument (anything with `__float__`; not a str or bytes, and not a bool), or a
+/// `ValueError` naming it: Python would raise `TypeError` here, but the binding's one policy
+/// is `ValueError` for every bad argument value or type.
+pub fn float_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    let bad = || invalid(format!("{name}: expected a number, got {}", type_name(obj)));
+    if obj.is_instance_of::<PyBool>()
+        || obj.is_instance_of::<PyString>()
+        || obj.is_instance_of::<PyBytes>()
+    {
+        return Err(bad());
+    }
+    obj.extract::<f64>().map_err(|_| bad())
+}
+
+/// An optional number argument (`None` is the default).
+pub fn opt_float_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
+    obj.filter(|o| !o.is_none())
+        .map(|o| float_arg(o, name))
+        .transpose()
+}
+
+/// An integer argument (a Python or numpy integer, anything with `__index__`, not a bool)
+/// that fits `T`, or a `ValueError` "`name`: expected `what`, got ..." (also for values out of
+/// `T`'s range).
+pub fn integer_arg<'py, T: FromPyObjectOwned<'py>>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    what: &str,
+) -> PyResult<T> {
+    let bad = || invalid(format!("{name}: expected {what}, got {}", shown(obj)));
+    if obj.is_instance_of::<PyBool>() {
+        return Err(bad());
+    }
+    let index = obj.call_method0("__index__").map_err(|_| bad())?;
+    index.extract::<T>().map_err(|_| bad())
+}
+
+/// A non-negative integer argument (see [`integer_arg`]).
+pub fn count_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
+    integer_arg(obj, name, "a non-negative integer")
+}
+
+/// An optional non-negative integer argument (`None` is the default).
+pub fn opt_count_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<usize>> {
+    obj.filter(|o| !o.is_none())
+        .map(|o| count_arg(o, name))
+        .transpose()
+}
+
+/// A `str` argument, or a `ValueError` naming it.
+pub fn str_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    obj.cast::<PyString>()
+        .map_err(|_| invalid(format!("{name}: expected a str, got {}", type_name(obj))))?
+        .to_str()
+        .map(str::to_owned)
+        .map_err(|e| invalid(format!("{name}: {e}")))
+}
+
+/// An optional `str` argument naming a choice the core parses (a method, a policy, an
+/// activation order): `default` for `None`, else the core's `ValueError` for an unknown name.
+pub fn choice_arg<T>(obj: Option<&Bound<'_, PyAny>>, name: &str, default: T) -> PyResult<T>
+where
+    T: std::str::FromStr<Err = trunk_kinematics::Error>,
+{
+    match obj.filter(|o| !o.is_none()) {
+        None => Ok(default),
+        Some(o) => str_arg(o, name)?.parse().map_err(to_py),
+    }
+}
+
+/// A `bool` argument (Python or numpy bool), or a `ValueError` naming it.
+pub fn bool_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
+    obj.extract::<bool>()
+        .map_err(|_| invalid(format!("{name}: expected a bool, got {}", type_name(obj))))
+}
+
+/// A non-empty path argument (`str` or `os.PathLike`), or a `ValueError` naming it.
+pub fn path_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PathBuf> {
+    let path: PathBuf = obj.extract().map_err(|_| {
+        invalid(format!(
+            "{name}: expected a str or os.PathLike, got {}",
+            type_name(obj)
+        ))
+    })?;
+    if path.as_os_str().is_empty() {
+        return Err(invalid(format!("{name}: must not be empty")));
+    }
+    Ok(path)
+}
+
+// --- arrays out ----------------------------------------------------------------------------
+
+/// A numpy array of `shape` owning `v` (no copy).
+pub fn array<'py, T: numpy::Element>(
+    py: Python<'py>,
+    v: Vec<T>,
+    shape: &[usize],
+) -> Bound<'py, PyArrayDyn<T>> {
+    ArrayD::from_shape_vec(IxDyn(shape), v)
+        .expect("shape matches the data")
+        .into_pyarray(py)
 }
 
 /// Row-major `(k, 3)` numbers of 3-vectors.
@@ -146,69 +285,7 @@ pub fn flat_matrices(m: &[trunk_kinematics::Mat3]) -> Vec<f64> {
         .collect()
 }
 
-/// The Python type name of `obj`, for messages.
-pub fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map_or_else(|_| "?".into(), |n| n.to_string())
-}
-
-/// A number argument (anything with `__float__`; not a str or bytes, and not a bool), or a
-/// `ValueError` naming it: Python would raise `TypeError` here, but the binding's one policy
-/// is `ValueError` for every bad argument value or type.
-pub fn float_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
-    let bad = || value_error(format!("{name}: expected a number, got {}", type_name(obj)));
-    if obj.is_instance_of::<pyo3::types::PyBool>()
-        || obj.is_instance_of::<pyo3::types::PyString>()
-        || obj.is_instance_of::<pyo3::types::PyBytes>()
-    {
-        return Err(bad());
-    }
-    obj.extract::<f64>().map_err(|_| bad())
-}
-
-/// An optional number argument (`None` is the default).
-pub fn opt_float_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<f64>> {
-    obj.filter(|o| !o.is_none())
-        .map(|o| float_arg(o, name))
-        .transpose()
-}
-
-/// A non-negative integer argument (a Python or numpy integer, not a bool), or a `ValueError`
-/// naming it (also for negative or too large values).
-pub fn count_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
-    let bad = || {
-        value_error(format!(
-            "{name}: expected a non-negative integer, got {}",
-            obj.repr()
-                .map_or_else(|_| type_name(obj), |r| r.to_string_lossy().into_owned())
-        ))
-    };
-    if obj.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(bad());
-    }
-    let index = obj.call_method0("__index__").map_err(|_| bad())?;
-    index.extract::<usize>().map_err(|_| bad())
-}
-
-/// An optional non-negative integer argument (`None` is the default).
-pub fn opt_count_arg(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Option<usize>> {
-    obj.filter(|o| !o.is_none())
-        .map(|o| count_arg(o, name))
-        .transpose()
-}
-
-/// A `str` argument, or a `ValueError` naming it.
-pub fn str_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
-    obj.cast::<pyo3::types::PyString>()
-        .map_err(|_| value_error(format!("{name}: expected a str, got {}", type_name(obj))))?
-        .to_str()
-        .map(str::to_owned)
-        .map_err(|e| value_error(format!("{name}: {e}")))
-}
-
-/// A `bool` argument (Python or numpy bool), or a `ValueError` naming it.
-pub fn bool_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
-    obj.extract::<bool>()
-        .map_err(|_| value_error(format!("{name}: expected a bool, got {}", type_name(obj))))
+/// Row-major `(k, 3)` numbers of rows of activation angles.
+pub fn flat_rows(rows: &[[f64; 3]]) -> Vec<f64> {
+    rows.as_flattened().to_vec()
 }

@@ -9,11 +9,11 @@
 //!   never an abort.
 //!
 //! Validation done in the binding itself (shapes, dtypes, argument types) raises `ValueError`
-//! too, from [`crate::convert`] (`f64_array`, `float_arg`, `count_arg`, `str_arg`, `bool_arg`:
-//! scalar options are taken as Python objects and converted there, so that a str for `tol` or
-//! a negative `max_iter` is a `ValueError`, not pyo3's `TypeError`/`OverflowError`) and the
-//! helpers of each binding file. Only a wrong keyword or number of arguments raises
-//! `TypeError`, from Python's own call machinery.
+//! too, made by [`invalid`]: the extractors of [`crate::convert`] (`f64_array`, `float_arg`,
+//! `integer_arg`, `str_arg`, `choice_arg`, `bool_arg`, `path_arg`, ...) take every argument as
+//! a Python object and convert it there, so that a str for `tol` or a negative `max_iter` is a
+//! `ValueError`, not pyo3's `TypeError`/`OverflowError`. Only a wrong keyword or number of
+//! arguments raises `TypeError`, from Python's own call machinery.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -28,12 +28,18 @@ pyo3::create_exception!(
     "An internal failure of trunk-kinematics (a bug: please report it). Bad input raises ValueError instead."
 );
 
+/// A bad argument found by the binding itself: `ValueError` with `message`, which starts with
+/// the argument's name.
+pub fn invalid(message: impl Into<String>) -> PyErr {
+    PyValueError::new_err(message.into())
+}
+
 /// Map a core error to a Python exception: `OSError` (or the subclass for its kind) for
 /// [`Error::Io`], `ValueError` for everything else.
 pub fn to_py(err: Error) -> PyErr {
     match &err {
         Error::Io { kind, .. } => PyErr::from(std::io::Error::new(*kind, err.to_string())),
-        _ => PyValueError::new_err(err.to_string()),
+        _ => invalid(err.to_string()),
     }
 }
 

@@ -5,45 +5,13 @@
 //! be read or written raises `OSError` (`FileNotFoundError` when it is missing), everything
 //! else about the input raises `ValueError`.
 
-use std::path::PathBuf;
-
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyString, PyTuple};
+use pyo3::types::PyTuple;
 use trunk_kinematics::Robot;
 
-use crate::errors::guard;
+use crate::convert::{path_arg, str_arg};
+use crate::errors::{guard, invalid};
 use crate::robot::PyRobot;
-
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map_or_else(|_| "?".into(), |n| n.to_string())
-}
-
-/// A `str` argument, or a `ValueError` naming it.
-pub(crate) fn text(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
-    obj.cast::<PyString>()
-        .map_err(|_| {
-            PyValueError::new_err(format!("{name}: expected a str, got {}", type_name(obj)))
-        })?
-        .to_str()
-        .map(str::to_owned)
-}
-
-/// A path argument (`str` or `os.PathLike`), or a `ValueError` naming it.
-fn path(obj: &Bound<'_, PyAny>) -> PyResult<PathBuf> {
-    let path: PathBuf = obj.extract().map_err(|_| {
-        PyValueError::new_err(format!(
-            "path: expected a str or os.PathLike, got {}",
-            type_name(obj)
-        ))
-    })?;
-    if path.as_os_str().is_empty() {
-        return Err(PyValueError::new_err("path: must not be empty"));
-    }
-    Ok(path)
-}
 
 fn wrap(inner: Robot) -> PyRobot {
     PyRobot { inner }
@@ -59,28 +27,28 @@ impl PyRobot {
     /// ``ValueError`` naming the file.
     #[staticmethod]
     fn load(path: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let path = self::path(path)?;
+        let path = path_arg(path, "path")?;
         guard(|| Robot::load(&path)).map(wrap)
     }
 
     /// Write the robot to a file, TOML or JSON by its extension (``.toml`` or ``.json``);
     /// ``Robot.load`` gives it back identically. An existing file is replaced.
     fn save(&self, path: &Bound<'_, PyAny>) -> PyResult<()> {
-        let path = self::path(path)?;
+        let path = path_arg(path, "path")?;
         guard(|| self.inner.save(&path))
     }
 
     /// Parse a robot description in TOML (schema in docs/robot-format.md).
     #[staticmethod]
     fn from_toml(text: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let text = self::text(text, "text")?;
+        let text = str_arg(text, "text")?;
         guard(|| Robot::from_toml_str(&text)).map(wrap)
     }
 
     /// Parse a robot description in JSON (schema in docs/robot-format.md).
     #[staticmethod]
     fn from_json(text: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let text = self::text(text, "text")?;
+        let text = str_arg(text, "text")?;
         guard(|| Robot::from_json_str(&text)).map(wrap)
     }
 
@@ -101,11 +69,11 @@ impl PyRobot {
     #[pyo3(signature = (name=None), text_signature = "($self, name='trunk')")]
     fn to_urdf(&self, name: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
         let name = match name {
-            Some(name) => self::text(name, "name")?,
+            Some(name) => str_arg(name, "name")?,
             None => "trunk".to_string(),
         };
         if name.trim().is_empty() {
-            return Err(PyValueError::new_err("name: must not be empty"));
+            return Err(invalid("name: must not be empty"));
         }
         guard(|| Ok(self.inner.to_urdf(&name)))
     }

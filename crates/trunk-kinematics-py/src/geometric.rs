@@ -4,9 +4,9 @@ use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use trunk_kinematics::{Policy, Step};
 
-use crate::convert::{count_arg, flat_matrices, rows3, str_arg};
-use crate::errors::{detached, guard, to_py};
-use crate::robot::{PyRobot, array};
+use crate::convert::{array, choice_arg, count_arg, flat_matrices, flat_rows, rows3};
+use crate::errors::{detached, guard};
+use crate::robot::PyRobot;
 
 #[pymethods]
 impl PyRobot {
@@ -27,10 +27,7 @@ impl PyRobot {
         let n = self.inner.len();
         let angles = rows3(angles, "angles", Some(n))?;
         let projections = rows3(projections, "projections", Some(n))?;
-        let policy: Policy = match policy.filter(|p| !p.is_none()) {
-            None => Policy::Smallest,
-            Some(p) => str_arg(p, "policy")?.parse().map_err(to_py)?,
-        };
+        let policy = choice_arg(policy, "policy", Policy::Smallest)?;
         let step = guard(|| self.inner.correct(&angles, &projections, policy))?;
         Ok(PyStep { inner: step })
     }
@@ -86,7 +83,7 @@ impl PyStep {
     #[getter]
     fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let a = &self.inner.angles;
-        array(py, a.iter().flatten().copied().collect(), &[a.len(), 3])
+        array(py, flat_rows(a), &[a.len(), 3])
     }
 
     /// Local rotations R_i^{i-1} after the correction, (n, 3, 3).

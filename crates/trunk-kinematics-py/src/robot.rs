@@ -1,29 +1,16 @@
 //! `trunk_kinematics.Robot` and its result types: conversion in, core call, conversion out.
 
-use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use numpy::ndarray::IxDyn;
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
-use trunk_kinematics::{Action, ActivationOrder, Link, Pose, Robot, Vec3};
+use trunk_kinematics::{Action, Link, Pose, Robot, Vec3};
 
 use crate::convert::{
-    check_finite, check_shape, f64_array, flat_matrices, flat_vectors, float_arg, out_array, rows3,
-    str_arg, values, vector,
+    array, check_finite, check_shape, choice_arg, f64_array, finite, flat_matrices, flat_rows,
+    flat_vectors, float_arg, out_array, rows3, str_arg, values, vector,
 };
-use crate::errors::{detached, guard, to_py};
-use crate::files::text;
-
-/// A numpy array of `shape` owning `v` (no copy).
-pub fn array<'py, T: numpy::Element>(
-    py: Python<'py>,
-    v: Vec<T>,
-    shape: &[usize],
-) -> Bound<'py, PyArrayDyn<T>> {
-    ArrayD::from_shape_vec(IxDyn(shape), v)
-        .expect("shape matches the data")
-        .into_pyarray(py)
-}
+use crate::errors::{detached, guard, invalid, to_py};
 
 fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> {
     let parse = |s: &str| s.parse::<Action>().map_err(to_py);
@@ -33,9 +20,9 @@ fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> 
     }
     let list: Vec<String> = actions
         .extract()
-        .map_err(|_| PyValueError::new_err("actions: expected a str or a sequence of str"))?;
+        .map_err(|_| invalid("actions: expected a str or a sequence of str"))?;
     if list.len() != n {
-        return Err(PyValueError::new_err(format!(
+        return Err(invalid(format!(
             "actions: expected {n} entries (one per link), got {}",
             list.len()
         )));
@@ -88,9 +75,7 @@ impl PyRobot {
                 .map(|r| Link::curved(Vec3::from(r)))
                 .collect(),
             _ => {
-                return Err(PyValueError::new_err(
-                    "give exactly one of lengths or lines",
-                ));
+                return Err(invalid("give exactly one of lengths or lines"));
             }
         };
         let n = links.len();
@@ -110,14 +95,15 @@ impl PyRobot {
                 .collect();
         }
         if let Some(a) = angle_limits {
-            let array = f64_array(a, "angle_limits")?;
-            check_shape(&array, "angle_limits", &[Some(n), Some(3), Some(2)])?;
-            let v = values(&array);
-            check_finite(&v, array.shape(), "angle_limits")?;
+            let limits = finite(a, "angle_limits", &[Some(n), Some(3), Some(2)], |v| {
+                v.chunks_exact(6)
+                    .map(|c| [[c[0], c[1]], [c[2], c[3]], [c[4], c[5]]])
+                    .collect::<Vec<_>>()
+            })?;
             links = links
                 .into_iter()
-                .zip(v.chunks_exact(6))
-                .map(|(l, c)| l.with_angle_limits([[c[0], c[1]], [c[2], c[3]], [c[4], c[5]]]))
+                .zip(limits)
+                .map(|(l, lim)| l.with_angle_limits(lim))
                 .collect();
         }
         let links = links
@@ -125,16 +111,13 @@ impl PyRobot {
             .zip(acts)
             .map(|(l, a)| l.with_action(a))
             .collect();
-        let order: ActivationOrder = match order {
-            Some(o) => str_arg(o, "order")?.parse().map_err(to_py)?,
-            None => ActivationOrder::default(),
-        };
+        let order = choice_arg(order, "order", Default::default())?;
         let mut robot = Robot::with_order(links, order).map_err(to_py)?;
         if let Some(name) = name {
-            robot = robot.with_name(text(name, "name")?);
+            robot = robot.with_name(str_arg(name, "name")?);
         }
         if let Some(units) = units {
-            robot = robot.with_units(text(units, "units")?);
+            robot = robot.with_units(str_arg(units, "units")?);
         }
         Ok(PyRobot { inner: robot })
     }
@@ -152,8 +135,7 @@ impl PyRobot {
     /// The tightened position of paper Table 1, (6, 3) radians.
     #[staticmethod]
     fn table1_angles(py: Python<'_>) -> Bound<'_, PyArrayDyn<f64>> {
-        let a = Robot::table1_angles();
-        array(py, a.iter().flatten().copied().collect(), &[6, 3])
+        array(py, flat_rows(&Robot::table1_angles()), &[6, 3])
     }
 
     /// Number of links n.
@@ -266,12 +248,12 @@ impl PyRobot {
             Some(out) => out_array(&out, "out", &[b, n + 1, 3])?,
             None => PyArrayDyn::<f64>::zeros(py, IxDyn(&[b, n + 1, 3]), false),
         };
-        let mut target = out.try_readwrite().map_err(|e| {
-            PyValueError::new_err(format!("out: not writeable or shared with an input ({e})"))
-        })?;
+        let mut target = out
+            .try_readwrite()
+            .map_err(|e| invalid(format!("out: not writeable or shared with an input ({e})")))?;
         let slice = target
             .as_slice_mut()
-            .map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
+            .map_err(|e| invalid(format!("out: {e}")))?;
         let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
         detached(py, || robot.par_fk_batch(rows, points)).map_err(explain)?;
         drop(target);

@@ -7,7 +7,7 @@
 use std::ops::ControlFlow;
 
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyImportError, PyValueError};
+use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use trunk_kinematics::{
@@ -15,24 +15,15 @@ use trunk_kinematics::{
 };
 
 use crate::convert::{
-    bool_arg, check_finite, check_shape, count_arg, f64_array, float_arg, opt_count_arg,
-    opt_float_arg, rows3, str_arg, values,
+    array, bool_arg, check_finite, choice_arg, count_arg, f64_array, finite, flat_rows, float_arg,
+    opt_count_arg, opt_float_arg, rows3, values, vec3,
 };
-use crate::errors::{detached, guard};
-use crate::robot::{PyRobot, array};
+use crate::errors::{detached, guard, invalid};
+use crate::robot::PyRobot;
 
 /// Problems, or steps of trajectories, of a batch between two checks for Ctrl-C and progress
 /// updates (a single trajectory's pieces are the core's, `Robot::solve_trajectory_with`).
 const CHUNK: usize = 8192;
-
-fn parse_method(method: Option<&Bound<'_, PyAny>>) -> PyResult<Method> {
-    match method.filter(|m| !m.is_none()) {
-        None => Ok(Method::Geometric),
-        Some(m) => str_arg(m, "method")?
-            .parse::<Method>()
-            .map_err(crate::errors::to_py),
-    }
-}
 
 /// Build [`SolveOptions`] from the keyword arguments shared by every solve entry point.
 pub(crate) fn options(
@@ -45,37 +36,24 @@ pub(crate) fn options(
     let tol = opt_float_arg(tol, "tol")?;
     let max_iter = opt_count_arg(max_iter, "max_iter")?;
     let direction = match direction {
-        Some(d) => Some(Vec3::from(rows3_one(d, "direction")?)),
+        Some(d) => Some(Vec3::from(vec3(d, "direction")?)),
         None => None,
     };
     let obstacles = match obstacles {
         None => Vec::new(),
-        Some(o) => {
-            let array = f64_array(o, "obstacles")?;
-            check_shape(&array, "obstacles", &[None, Some(4)])?;
-            let v = values(&array);
-            check_finite(&v, array.shape(), "obstacles")?;
+        Some(o) => finite(o, "obstacles", &[None, Some(4)], |v| {
             v.chunks_exact(4)
                 .map(|c| Sphere::new(Vec3::new(c[0], c[1], c[2]), c[3]))
                 .collect()
-        }
+        })?,
     };
     Ok(SolveOptions {
         tol,
         max_iter,
         direction,
         obstacles,
-        method: parse_method(method)?,
+        method: choice_arg(method, "method", Method::Geometric)?,
     })
-}
-
-/// One finite 3-vector.
-fn rows3_one(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
-    let array = f64_array(obj, name)?;
-    check_shape(&array, name, &[Some(3)])?;
-    let v = values(&array);
-    check_finite(&v, array.shape(), name)?;
-    Ok([v[0], v[1], v[2]])
 }
 
 /// Goals (or directions) of shape `(lead..., 3)` as points, with their leading shape.
@@ -88,7 +66,7 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
         } else {
             "(T, 3)"
         };
-        return Err(PyValueError::new_err(format!(
+        return Err(invalid(format!(
             "{name}: expected shape {want}, got {shape:?}"
         )));
     }
@@ -178,7 +156,7 @@ impl Request {
             Some(d) => {
                 let (d, dl) = points(d, "directions", ndim)?;
                 if dl != lead {
-                    return Err(PyValueError::new_err(format!(
+                    return Err(invalid(format!(
                         "directions: expected the shape of goals {:?}, got {:?}",
                         [lead.clone(), vec![3]].concat(),
                         [dl, vec![3]].concat()
@@ -218,7 +196,7 @@ impl PySolution {
     #[getter]
     fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let a = &self.inner.angles;
-        array(py, a.iter().flatten().copied().collect(), &[a.len(), 3])
+        array(py, flat_rows(a), &[a.len(), 3])
     }
 
     /// The paper's correction table from the start angles, (n, 3): fx, fy, S; NaN for the
@@ -397,7 +375,7 @@ impl PyRobot {
         tol: Option<&Bound<'_, PyAny>>,
         max_iter: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PySolution> {
-        let goal = Vec3::from(rows3_one(goal, "goal")?);
+        let goal = Vec3::from(vec3(goal, "goal")?);
         let start = rows3(angles0, "angles0", Some(self.inner.len()))?;
         let opts = options(method, direction, obstacles, tol, max_iter)?;
         let sol = guard(|| self.inner.solve(&goal, &start, &opts))?;

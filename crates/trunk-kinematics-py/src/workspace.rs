@@ -1,32 +1,14 @@
 //! Workspace analysis from Python: `Robot.workspace` (sampled end effectors or link ends) and
 //! `Robot.reachable` (which goals of a set the solver reaches). Both release the GIL.
 
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyBool;
 use trunk_kinematics::Vec3;
 use trunk_kinematics::workspace::MAX_POINTS;
 
-use crate::convert::{bool_arg, rows3};
-use crate::errors::detached;
-use crate::robot::{PyRobot, array};
+use crate::convert::{array, bool_arg, flat_vectors, integer_arg, rows3};
+use crate::errors::{detached, invalid};
+use crate::robot::PyRobot;
 use crate::solve::options;
-
-/// A non-negative integer argument (not a bool), as `u64`, with a `ValueError` otherwise.
-fn integer(obj: &Bound<'_, PyAny>, name: &str, what: &str) -> PyResult<u64> {
-    let bad = || {
-        let shown = obj
-            .repr()
-            .map(|r| r.to_string())
-            .unwrap_or_else(|_| "?".into());
-        PyValueError::new_err(format!("{name}: expected {what}, got {shown}"))
-    };
-    if obj.is_instance_of::<PyBool>() {
-        return Err(bad());
-    }
-    let index = obj.call_method0("__index__").map_err(|_| bad())?;
-    index.extract::<u64>().map_err(|_| bad())
-}
 
 #[pymethods]
 impl PyRobot {
@@ -48,28 +30,23 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyAny>> {
         let links = links.map_or(Ok(false), |l| bool_arg(l, "links"))?;
         let what = format!("a positive integer of at most {MAX_POINTS}");
-        let count = integer(samples, "samples", &what)?;
-        if count == 0 || count > MAX_POINTS as u64 {
-            return Err(PyValueError::new_err(format!(
-                "samples: expected {what}, got {count}"
-            )));
+        let count: usize = integer_arg(samples, "samples", &what)?;
+        if count == 0 || count > MAX_POINTS {
+            return Err(invalid(format!("samples: expected {what}, got {count}")));
         }
-        let count = count as usize;
         let seed = match seed {
             None => 0,
-            Some(s) => integer(s, "seed", "an integer in [0, 2**64) or None")?,
+            Some(s) => integer_arg::<u64>(s, "seed", "an integer in [0, 2**64) or None")?,
         };
         let robot = &self.inner;
         let n = robot.len();
         if links {
             let ws = detached(py, || robot.workspace_links(count, seed))?;
             let flat = ws.links.unwrap_or_default();
-            let flat: Vec<f64> = flat.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-            Ok(array(py, flat, &[count, n + 1, 3]).into_any())
+            Ok(array(py, flat_vectors(&flat), &[count, n + 1, 3]).into_any())
         } else {
             let ws = detached(py, || robot.workspace(count, seed))?;
-            let flat: Vec<f64> = ws.ends.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
-            Ok(array(py, flat, &[count, 3]).into_any())
+            Ok(array(py, flat_vectors(&ws.ends), &[count, 3]).into_any())
         }
     }
 
