@@ -57,15 +57,23 @@ def test_table2_rows_among_branches(a1, a2, p1, p2, expected) -> None:  # type: 
     for s in steps:
         points, _ = ref_fk(lines, robot.actions, "xyz", s.angles)
         np.testing.assert_allclose(np.diff(points, axis=0), desired, rtol=0, atol=1e-12 * 26)
-        assert s.corrections.shape == (2, 3) and s.rotations.shape == (2, 2 + 1, 3)
+        assert s.corrections.shape == (2, 3) and s.local_rotations.shape == (2, 3, 3)
 
 
-def test_step_rotations_are_the_fk_local_rotations() -> None:
+def test_step_local_rotations_are_the_fk_local_rotations() -> None:
     robot = tk.Robot(lengths=[1.0, 2.0, 3.0], actions=["direct", "inverse", "direct"], order="yzx")
     rng = np.random.default_rng(3)
     start, goal = rng.uniform(-3, 3, (2, 3, 3))
     step = robot.correct(start, robot.fk(goal).projections)
-    np.testing.assert_allclose(step.rotations, robot.fk(step.angles).local_rotations, atol=1e-12)
+    pose = robot.fk(step.angles)
+    np.testing.assert_allclose(step.local_rotations, pose.local_rotations, atol=1e-12)
+    # Independently: the numpy reference's global frames, each relative to its parent's.
+    _, frames = ref_fk(robot.lines, robot.actions, robot.order, step.angles)
+    parents = np.concatenate([np.eye(3)[None], frames[:-1]])
+    local = np.swapaxes(parents, -1, -2) @ frames
+    np.testing.assert_allclose(step.local_rotations, local, atol=1e-12)
+    np.testing.assert_allclose(pose.rotations, frames, atol=1e-12)
+    assert not hasattr(step, "rotations")
     assert step.within_limits
 
 

@@ -86,9 +86,11 @@ impl PyStep {
         array(py, flat_rows(a), &[a.len(), 3])
     }
 
-    /// Local rotations R_i^{i-1} after the correction, (n, 3, 3).
+    /// Local rotations R_i^{i-1} after the correction (each link relative to its parent, as
+    /// ``Pose.local_rotations``; ``robot.fk(step.angles).rotations`` are the global ones),
+    /// (n, 3, 3).
     #[getter]
-    fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn local_rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let r = &self.inner.local;
         array(py, flat_matrices(r), &[r.len(), 3, 3])
     }
