@@ -67,7 +67,7 @@ def test_obstacles_are_avoided_or_reported() -> None:
     robot = chain(n)
     obstacles = np.array([[0.0, 0.0, 2.5, 0.6], [1.5, 0.0, 4.0, 0.4]])
     rng = np.random.default_rng(2)
-    seen = {"converged": 0, "blocked": 0}
+    seen = {tk.Status.CONVERGED: 0, tk.Status.BLOCKED: 0}
     for _ in range(30):
         goal = np.array([rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(2.5, 4.5)])
         if min(np.linalg.norm(goal - o[:3]) - o[3] for o in obstacles) < 0.1:
@@ -79,13 +79,13 @@ def test_obstacles_are_avoided_or_reported() -> None:
             for i in range(n)
             for o in obstacles
         )
-        if sol.status == "converged":
+        if sol.status is tk.Status.CONVERGED:
             assert clear
             assert np.linalg.norm(pts[-1] - goal) <= 1e-9 * n
         if not clear:
-            assert sol.status == "blocked"
+            assert sol.status is tk.Status.BLOCKED
         seen[sol.status] = seen.get(sol.status, 0) + 1
-    assert seen["converged"] >= 15
+    assert seen[tk.Status.CONVERGED] >= 15
 
 
 def test_unreachable_straight_out_is_the_closest_boundary_point() -> None:

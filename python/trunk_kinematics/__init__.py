@@ -1,6 +1,8 @@
 """Kinematics of trunk-like robots with spherical piezo actuators.
 
 The classes come from the compiled core (``trunk_kinematics._core``); see ``Robot``.
+``Status`` (an ``IntEnum``) is how a solve ended: ``Solution.status`` is one, and
+``Trajectory.status`` holds their codes (``Status(code)``; ``STATUS_NAMES[code]`` is the name).
 ``helix`` is the smooth goal path of the trajectory tests and benchmarks.
 ``plot``, ``animate`` and ``plot_workspace`` draw a robot or its workspace with matplotlib
 (``pip install trunk-kinematics[plot]``).
@@ -22,6 +24,7 @@ from trunk_kinematics._core import (
     __version__,
     helix,
 )
+from trunk_kinematics._status import Status
 from trunk_kinematics.plot import animate, plot, plot_workspace
 
 __all__ = [
@@ -29,6 +32,7 @@ __all__ = [
     "Pose",
     "Robot",
     "Solution",
+    "Status",
     "Step",
     "Trajectory",
     "TrunkKinematicsError",

@@ -14,6 +14,8 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import disjoint_base
 
+from trunk_kinematics._status import Status
+
 __all__ = [
     "STATUS_NAMES",
     "Pose",
@@ -48,7 +50,7 @@ class Solution:
     @property
     def iterations(self) -> int: ...
     @property
-    def status(self) -> str: ...
+    def status(self) -> Status: ...
     @property
     def within_limits(self) -> bool: ...
 

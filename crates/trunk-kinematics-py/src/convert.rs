@@ -10,7 +10,8 @@ use std::path::PathBuf;
 use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyBytes, PyString};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBool, PyBytes, PyString, PyTuple};
 
 use crate::errors::{invalid, to_py};
 
@@ -288,4 +289,23 @@ pub fn flat_matrices(m: &[trunk_kinematics::Mat3]) -> Vec<f64> {
 /// Row-major `(k, 3)` numbers of rows of activation angles.
 pub fn flat_rows(rows: &[[f64; 3]]) -> Vec<f64> {
     rows.as_flattened().to_vec()
+}
+
+/// The `trunk_kinematics.Status` member (a Python `IntEnum`) of a core status: the member of
+/// its code ([`trunk_kinematics::status_code`]), the members looked up once.
+pub fn status<'py>(
+    py: Python<'py>,
+    status: trunk_kinematics::Status,
+) -> PyResult<Bound<'py, PyAny>> {
+    static MEMBERS: PyOnceLock<Py<PyTuple>> = PyOnceLock::new();
+    let members = MEMBERS.get_or_try_init(py, || {
+        let class = py.import("trunk_kinematics._status")?.getattr("Status")?;
+        let members = (0..trunk_kinematics::STATUS_NAMES.len())
+            .map(|code| class.call1((code,)))
+            .collect::<PyResult<Vec<_>>>()?;
+        PyResult::Ok(PyTuple::new(py, members)?.unbind())
+    })?;
+    members
+        .bind(py)
+        .get_item(usize::from(trunk_kinematics::status_code(status)))
 }

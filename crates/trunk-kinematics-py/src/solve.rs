@@ -241,10 +241,12 @@ impl PySolution {
         self.inner.iterations
     }
 
-    /// "converged", "unreachable", "max_iter", "blocked" or "outside_limits".
+    /// How the solve ended: a ``trunk_kinematics.Status`` (an ``IntEnum``: CONVERGED,
+    /// UNREACHABLE, MAX_ITER, BLOCKED or OUTSIDE_LIMITS, codes 0 to 4), whose ``str()`` is the
+    /// lowercase name ("converged", ...) and which also compares equal to that name.
     #[getter]
-    fn status(&self) -> &'static str {
-        self.inner.status.as_str()
+    fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::convert::status(py, self.inner.status)
     }
 
     /// Whether the angles and bends lie within the robot's limits.
@@ -267,9 +269,11 @@ impl PySolution {
 ///
 /// ``angles`` (..., n, 3), ``corrections`` (..., n, 3) (fx, fy, S from the previous step; NaN
 /// for the Jacobian baselines), ``rolls`` (..., n) (the roll after each correction),
-/// ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8 with codes 0
-/// converged, 1 unreachable, 2 max_iter, 3 blocked, 4 outside_limits (``STATUS_NAMES``);
-/// ``...`` is (T,), (B,) or (B, T).
+/// ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8, the codes of
+/// ``trunk_kinematics.Status`` (0 converged, 1 unreachable, 2 max_iter, 3 blocked, 4
+/// outside_limits: ``tk.Status(code)`` is the member, ``STATUS_NAMES[code]`` its name; the
+/// array compares with a member, ``traj.status == tk.Status.CONVERGED``); ``...`` is (T,), (B,)
+/// or (B, T).
 #[pyclass(name = "Trajectory", module = "trunk_kinematics", frozen)]
 pub struct PyTrajectory {
     #[pyo3(get)]
@@ -288,7 +292,8 @@ pub struct PyTrajectory {
 
 #[pymethods]
 impl PyTrajectory {
-    /// The status names, by code.
+    /// The status names by code, ``STATUS_NAMES``: ``status_names[code] ==
+    /// str(tk.Status(code))``.
     #[getter]
     fn status_names(&self) -> Vec<&'static str> {
         STATUS_NAMES.to_vec()
