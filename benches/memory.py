@@ -35,9 +35,8 @@ def main() -> None:
     traj = robot.solve_trajectory(goals, np.zeros((n, 3)))
     seconds = time.perf_counter() - t0
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    out = sum(
-        x.nbytes for x in (traj.angles, traj.corrections, traj.error, traj.iterations, traj.status)
-    )
+    arrays = (traj.angles, traj.corrections, traj.sequences, traj.rolls, traj.error)
+    out = sum(x.nbytes for x in (*arrays, traj.iterations, traj.status))
     print(
         f"goals: {args.goals:,}  n: {n}  time: {seconds:.1f} s "
         f"({args.goals / seconds / 1e3:.0f} k steps/s)"

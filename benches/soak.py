@@ -158,7 +158,7 @@ def soak(total: int, seed: int, every: float) -> int:
                     goals = np.cumsum(rng.normal(size=(k, 3)) * 0.02 * reach, axis=0)
                     out = robot.solve_trajectory(goals, np.zeros((n, 3)), **kwargs)
                 check(finite(out.angles) and finite(out.error), f"{op}: not finite")
-                check(bool((out.status <= 3).all()), f"{op}: bad status")
+                check(bool((out.status < len(tk.Status)).all()), f"{op}: bad status")
                 ends = robot.fk_batch(out.angles.reshape(-1, n, 3))[:, -1]
                 slack = 1e-9 * (reach + np.linalg.norm(goals, axis=1))
                 gap = np.linalg.norm(ends - goals, axis=1)

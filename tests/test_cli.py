@@ -317,6 +317,8 @@ def test_trajectory_matches_solve_trajectory(
     with np.load(tmp_path / "t.npz") as out:
         np.testing.assert_array_equal(out["angles"], want.angles)
         np.testing.assert_array_equal(out["corrections"], want.corrections)
+        np.testing.assert_array_equal(out["sequences"], want.sequences)
+        assert out["corrections"].shape == (50, 6, 2) and out["sequences"].dtype == np.uint8
         np.testing.assert_array_equal(out["rolls"], want.rolls)
 
 

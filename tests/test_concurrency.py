@@ -46,7 +46,7 @@ def work(robot: tk.Robot, d: dict[str, Any], k: int) -> list[bytes]:
     paths = robot.solve_batch(d["paths"], d["start"])
     out += [paths.angles.tobytes(), paths.iterations.tobytes()]
     step = robot.correct(d["angles"][k], d["projections"], ["smallest", "nearest", "limits"][k % 3])
-    out += [step.angles.tobytes(), step.corrections.tobytes()]
+    out += [step.angles.tobytes(), step.corrections.tobytes(), step.sequences.tobytes()]
     out.append(robot.solve(d["goals"][k], d["start"]).angles.tobytes())
     return out
 
@@ -90,7 +90,7 @@ SCRIPT = textwrap.dedent(
     goals = robot.fk_batch(rng.uniform(-0.5, 0.5, (3000, n, 3)))[:, -1]
     for method in ("geometric", "rm", "dls"):
         b = robot.solve_batch(goals[:1000], np.zeros((n, 3)), method=method)
-        for a in (b.angles, b.corrections, b.error, b.iterations, b.status):
+        for a in (b.angles, b.corrections, b.sequences, b.error, b.iterations, b.status):
             h.update(a.tobytes())
     paths = robot.solve_batch(goals.reshape(30, 100, 3), np.zeros((n, 3)))
     h.update(paths.angles.tobytes())

@@ -48,8 +48,7 @@ def test_table2_rows_among_branches(a1, a2, p1, p2, expected) -> None:  # type: 
     hits = [
         s
         for s in steps
-        if np.array_equal(s.corrections[:, 2], want[:, 0])
-        and same_angle(s.corrections[:, :2], want[:, 1:], 1e-3)
+        if np.array_equal(s.sequences, want[:, 0]) and same_angle(s.corrections, want[:, 1:], 1e-3)
     ]
     assert hits, [s.corrections.round(3).tolist() for s in steps]
     lines = np.zeros((2, 3))
@@ -57,7 +56,8 @@ def test_table2_rows_among_branches(a1, a2, p1, p2, expected) -> None:  # type: 
     for s in steps:
         points, _ = ref_fk(lines, robot.actions, "xyz", s.angles)
         np.testing.assert_allclose(np.diff(points, axis=0), desired, rtol=0, atol=1e-12 * 26)
-        assert s.corrections.shape == (2, 3) and s.local_rotations.shape == (2, 3, 3)
+        assert s.corrections.shape == (2, 2) and s.local_rotations.shape == (2, 3, 3)
+        assert s.sequences.shape == (2,) and s.sequences.dtype == np.uint8
 
 
 def test_step_local_rotations_are_the_fk_local_rotations() -> None:
@@ -90,7 +90,49 @@ def test_correct_lands_for_every_policy(case, seed) -> None:  # type: ignore[no-
         points, _ = ref_fk(lines, actions, order, step.angles)
         err = np.linalg.norm(np.diff(points, axis=0) - target, axis=1, keepdims=True) / lengths
         assert err.max() < 1e-10, (policy, err.max())
-        assert set(np.unique(step.corrections[:, 2])) <= {1.0, 2.0}
+        assert set(np.unique(step.sequences)) <= {1, 2}
+
+
+def rx(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def ry(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def local_frames(lines: np.ndarray, actions: list[str], order: str, angles: np.ndarray):  # type: ignore[no-untyped-def]
+    """Local rotations R_i^{i-1} from the numpy reference's global frames."""
+    _, frames = ref_fk(lines, actions, order, angles)
+    parents = np.concatenate([np.eye(3)[None], frames[:-1]])
+    return np.swapaxes(parents, -1, -2) @ frames
+
+
+@settings(max_examples=100, deadline=None)
+@given(robots(max_links=12), st.integers(0, 2**32 - 1))
+def test_corrections_and_sequences_compose_to_the_new_rotations(case, seed) -> None:  # type: ignore[no-untyped-def]
+    # The table's meaning (docs/kinematics.md): C = Ry(fy) Rx(fx) for S = 1, Rx(fx) Ry(fy) for
+    # S = 2; the new local rotation is C R_old (direct action) or R_old C^T (inverse).
+    robot, lines, actions, order = case
+    rng = np.random.default_rng(seed)
+    start, goal = rng.uniform(-3.5, 3.5, size=(2, robot.n, 3))
+    target = robot.fk(goal).projections
+    old = local_frames(lines, actions, order, start)
+    steps = [robot.correct(start, target, policy=p) for p in POLICIES]
+    if robot.n <= 4:
+        steps += robot.correct_all(start, target)
+    for step in steps:
+        assert step.corrections.shape == (robot.n, 2) and step.corrections.dtype == np.float64
+        assert step.sequences.shape == (robot.n,) and step.sequences.dtype == np.uint8
+        new = local_frames(lines, actions, order, step.angles)
+        rows = zip(step.corrections, step.sequences, actions, strict=True)
+        for i, ((fx, fy), seq, action) in enumerate(rows):
+            assert seq in (1, 2)
+            c = ry(fy) @ rx(fx) if seq == 1 else rx(fx) @ ry(fy)
+            composed = c @ old[i] if action == "direct" else old[i] @ c.T
+            np.testing.assert_allclose(composed, new[i], atol=1e-9)
 
 
 @settings(max_examples=60, deadline=None)

@@ -144,7 +144,8 @@ def test_the_correction_table_composes_to_the_new_rotations() -> None:
     sol = robot.solve([0.8, -0.5, 2.0], start)
     assert sol.status == "converged" and sol.rolls.shape == (3,)
     old, new = local_rotations(robot, np.array([start, sol.angles]))
-    for i, ((fx, fy, seq), roll) in enumerate(zip(sol.corrections, sol.rolls, strict=True)):
+    rows = zip(sol.corrections, sol.sequences, sol.rolls, strict=True)
+    for i, ((fx, fy), seq, roll) in enumerate(rows):
         c = ry(fy) @ rx(fx) if seq == 1 else rx(fx) @ ry(fy)
         composed = c @ old[i] if i == 1 else old[i] @ c.T  # link 2 direct, the others inverse
         np.testing.assert_allclose(composed @ rz(roll), new[i], atol=1e-9)

@@ -31,8 +31,8 @@ def test_random_reachable_goals_converge(n: int) -> None:
         err = np.linalg.norm(ends(robot, sol.angles)[-1] - goal)
         assert err <= 1e-9 * robot.total_length
         assert sol.error == pytest.approx(err, abs=1e-12 * n)
-        assert sol.corrections.shape == (n, 3)
-        assert set(np.unique(sol.corrections[:, 2])) <= {1.0, 2.0}
+        assert sol.corrections.shape == (n, 2) and sol.sequences.shape == (n,)
+        assert sol.sequences.dtype == np.uint8 and set(np.unique(sol.sequences)) <= {1, 2}
 
 
 def test_bend_limits_hold() -> None:
@@ -128,7 +128,8 @@ def test_baselines_converge_or_say_so(method: str) -> None:
             converged += 1
         else:
             assert err > 1e-9 * robot.total_length
-        assert np.isnan(sol.corrections).all()
+        assert np.isnan(sol.corrections).all() and sol.corrections.shape == (6, 2)
+        assert (sol.sequences == 0).all() and sol.sequences.shape == (6,)
     assert converged >= 18
 
 

@@ -60,7 +60,8 @@ def test_trajectory_equals_step_by_step_solves() -> None:
     r = robot()
     goals = tk.helix(6, 300)
     traj = r.solve_trajectory(goals, np.zeros((6, 3)))
-    assert traj.angles.shape == (300, 6, 3) and traj.corrections.shape == (300, 6, 3)
+    assert traj.angles.shape == (300, 6, 3) and traj.corrections.shape == (300, 6, 2)
+    assert traj.sequences.shape == (300, 6) and traj.sequences.dtype == np.uint8
     assert traj.error.shape == traj.iterations.shape == traj.status.shape == (300,)
     assert traj.status.dtype == np.uint8 and traj.iterations.dtype == np.uint32
     prev = np.zeros((6, 3))
@@ -68,6 +69,7 @@ def test_trajectory_equals_step_by_step_solves() -> None:
         sol = r.solve(goal, prev)
         np.testing.assert_array_equal(traj.angles[k], sol.angles)
         np.testing.assert_array_equal(traj.corrections[k], sol.corrections)
+        np.testing.assert_array_equal(traj.sequences[k], sol.sequences)
         assert traj.error[k] == sol.error
         assert tk.STATUS_NAMES[traj.status[k]] == sol.status
         prev = sol.angles
@@ -78,6 +80,43 @@ def test_trajectory_equals_step_by_step_solves() -> None:
         "blocked",
         "outside_limits",
     ]
+
+
+def test_correction_tables_of_trajectories_and_batches() -> None:
+    # corrections (..., n, 2) float and sequences (..., n) uint8, step for step those of solve;
+    # NaN and 0 for the Jacobian baselines, which produce no table.
+    r = robot()
+    goals = tk.helix(6, 12)
+    a0 = np.full((6, 3), 0.05)
+    for method in ("geometric", "paper", "dls", "rm"):
+        traj = r.solve_trajectory(goals, a0, method=method)
+        trajs = r.solve_batch(goals.reshape(3, 4, 3), a0, method=method)
+        batch = r.solve_batch(goals, a0, method=method)
+        assert traj.corrections.shape == (12, 6, 2) and traj.sequences.shape == (12, 6)
+        assert trajs.corrections.shape == (3, 4, 6, 2) and trajs.sequences.shape == (3, 4, 6)
+        assert batch.corrections.shape == (12, 6, 2) and batch.sequences.shape == (12, 6)
+        for t in (traj, trajs, batch):
+            assert t.corrections.dtype == np.float64 and t.sequences.dtype == np.uint8
+            assert t.corrections.flags.c_contiguous and t.sequences.flags.c_contiguous
+        prev = a0
+        for k, goal in enumerate(goals):
+            sol = r.solve(goal, prev, method=method)
+            np.testing.assert_array_equal(traj.corrections[k], sol.corrections)
+            np.testing.assert_array_equal(traj.sequences[k], sol.sequences)
+            one = r.solve(goal, a0, method=method)
+            np.testing.assert_array_equal(batch.corrections[k], one.corrections)
+            np.testing.assert_array_equal(batch.sequences[k], one.sequences)
+            prev = sol.angles
+        np.testing.assert_array_equal(
+            trajs.corrections[1], r.solve_trajectory(goals[4:8], a0, method=method).corrections
+        )
+        if method in ("dls", "rm"):
+            assert np.isnan(traj.corrections).all() and (traj.sequences == 0).all()
+            assert np.isnan(trajs.corrections).all() and (trajs.sequences == 0).all()
+        else:
+            assert np.isfinite(traj.corrections).all()
+            assert set(np.unique(traj.sequences)) <= {1, 2}
+            assert set(np.unique(trajs.sequences)) <= {1, 2}
 
 
 def test_failed_steps_are_reported_and_do_not_abort() -> None:
@@ -128,7 +167,7 @@ def test_long_trajectories_of_a_batch_equal_solve_trajectory() -> None:
         assert trajs.angles.shape == (3, 9000, 6, 3)
         for b in range(3):
             one = r.solve_trajectory(goals[b], a0, None if dirs is None else dirs[b])
-            for name in ("angles", "corrections", "error", "iterations", "status"):
+            for name in ("angles", "corrections", "sequences", "error", "iterations", "status"):
                 np.testing.assert_array_equal(getattr(trajs, name)[b], getattr(one, name))
 
 

@@ -62,8 +62,8 @@ def demo(args: argparse.Namespace) -> int:
     step = two.correct(np.zeros((2, 3)), desired)
     print("\nGeometric IK step, paper Table 2 row 1 (link 1 inverse, link 2 direct)")
     print("from zero angles to desired projections (10,10,10) and (15,15,15):\n")
-    c = step.corrections
-    rows = [(i + 1, int(c[i, 2]), float(c[i, 0]), float(c[i, 1])) for i in range(2)]
+    c, seq = step.corrections, step.sequences
+    rows = [(i + 1, int(seq[i]), float(c[i, 0]), float(c[i, 1])) for i in range(2)]
     print(_table(["link", "S", "fx (rad)", "fy (rad)"], rows))
     reached = two.fk(step.angles).projections
     print(f"\nFK of the new angles: {np.array2string(reached, precision=6)}")
@@ -71,8 +71,8 @@ def demo(args: argparse.Namespace) -> int:
     branches = two.correct_all(np.zeros((2, 3)), desired)
     paper = np.array([[0.785, -0.616], [3.142, 3.142]])
     for k, b in enumerate(branches):
-        d = np.mod(b.corrections[:, :2] - paper + np.pi, 2 * np.pi) - np.pi
-        if np.abs(d).max() < 1e-3 and (b.corrections[:, 2] == 1).all():
+        d = np.mod(b.corrections - paper + np.pi, 2 * np.pi) - np.pi
+        if np.abs(d).max() < 1e-3 and (b.sequences == 1).all():
             print(f"the paper's printed branch (link 2: fx = fy = pi) is branch {k + 1} of")
             print(f"{len(branches)} (correct_all); its FK error is also at rounding level:")
             err = np.abs(two.fk(b.angles).projections - desired).max()
@@ -97,9 +97,9 @@ def _demo_goal(robot: Robot, angles: npt.NDArray[np.float64]) -> None:
     print(f"\nEnd-effector IK for the Table 1 robot: goal ({goal}) from the tightened position")
     print("(geometric method: the backbone of least bending, then each link with its roll)\n")
     print(f"status {sol.status}, error {sol.error:.1e}, iterations {sol.iterations}")
-    c = sol.corrections
+    c, seq = sol.corrections, sol.sequences
     rows = [
-        (i + 1, *np.degrees(sol.angles[i]).tolist(), int(c[i, 2]), float(c[i, 0]), float(c[i, 1]))
+        (i + 1, *np.degrees(sol.angles[i]).tolist(), int(seq[i]), float(c[i, 0]), float(c[i, 1]))
         for i in range(robot.n)
     ]
     print(_table(["joint", "tx (deg)", "ty (deg)", "tz (deg)", "S", "fx (rad)", "fy (rad)"], rows))
@@ -308,6 +308,7 @@ def _write_solutions(
             goals=goals,
             angles=result.angles,
             corrections=result.corrections,
+            sequences=result.sequences,
             rolls=result.rolls,
             error=result.error,
             iterations=result.iterations,
@@ -499,8 +500,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             "Writes CSV rows "
             + ("step, " if name == "trajectory" else "")
             + "goal_x, goal_y, goal_z, status, error, iterations, t1_x, ..., tn_z (standard "
-            "output or -o OUT.csv), or arrays goals, angles, corrections, rolls, error, "
-            "iterations, status (codes into status_names) to -o OUT.npz.",
+            "output or -o OUT.csv), or arrays goals, angles, corrections (fx, fy), sequences "
+            "(S), rolls, error, iterations, status (codes into status_names) to -o OUT.npz.",
         )
         p.add_argument("--robot", required=True, metavar="FILE", help="robot file, .toml or .json")
         p.add_argument("--goals", required=True, metavar="FILE", help="goals, .npy or .csv")

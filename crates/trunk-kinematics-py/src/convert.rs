@@ -12,6 +12,7 @@ use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntyp
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBool, PyBytes, PyString, PyTuple};
+use trunk_kinematics::Correction;
 
 use crate::errors::{invalid, to_py};
 
@@ -289,6 +290,35 @@ pub fn flat_matrices(m: &[trunk_kinematics::Mat3]) -> Vec<f64> {
 /// Row-major `(k, 3)` numbers of rows of activation angles.
 pub fn flat_rows(rows: &[[f64; 3]]) -> Vec<f64> {
     rows.as_flattened().to_vec()
+}
+
+/// The correction table of `n` links as `(fx, fy)` pairs, `(n, 2)` row-major, and sequence
+/// codes S, `(n,)` (1: x then y, 2: y then x; [`trunk_kinematics::Sequence::index`]); NaN
+/// pairs and code 0 without a table (`corrections` empty: the Jacobian baselines).
+pub fn correction_table(corrections: &[Correction], n: usize) -> (Vec<f64>, Vec<u8>) {
+    if corrections.len() != n {
+        return (vec![f64::NAN; 2 * n], vec![0; n]);
+    }
+    let pairs = corrections.iter().flat_map(|c| [c.fx, c.fy]).collect();
+    let sequences = corrections.iter().map(|c| c.sequence.index()).collect();
+    (pairs, sequences)
+}
+
+/// Rows `(fx, fy, S)` of a correction table as the core writes them into a trajectory's
+/// buffers, split into the `(fx, fy)` pairs and the sequence codes (1 or 2; 0 where S is
+/// neither, the NaN rows of the Jacobian baselines).
+pub fn split_corrections(rows: &[[f64; 3]], pairs: &mut [[f64; 2]], sequences: &mut [u8]) {
+    debug_assert!(rows.len() == pairs.len() && rows.len() == sequences.len());
+    for ((row, pair), sequence) in rows.iter().zip(pairs).zip(sequences) {
+        *pair = [row[0], row[1]];
+        *sequence = if row[2] == 1.0 {
+            1
+        } else if row[2] == 2.0 {
+            2
+        } else {
+            0
+        };
+    }
 }
 
 /// The `trunk_kinematics.Status` member (a Python `IntEnum`) of a core status: the member of

@@ -4,7 +4,9 @@ use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use trunk_kinematics::{Policy, Step};
 
-use crate::convert::{array, choice_arg, count_arg, flat_matrices, flat_rows, rows3};
+use crate::convert::{
+    array, choice_arg, correction_table, count_arg, flat_matrices, flat_rows, rows3,
+};
 use crate::errors::{detached, guard};
 use crate::robot::PyRobot;
 
@@ -68,15 +70,20 @@ pub struct PyStep {
 
 #[pymethods]
 impl PyStep {
-    /// The paper's correction table, (n, 3): fx, fy (radians) and S (1.0 or 2.0).
+    /// The correction angles of the paper's table, (n, 2): fx, fy (radians) of each link,
+    /// applied in the order of ``sequences``.
     #[getter]
     fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        let c = &self.inner.corrections;
-        let v = c
-            .iter()
-            .flat_map(|c| [c.fx, c.fy, f64::from(c.sequence.index())])
-            .collect();
-        array(py, v, &[c.len(), 3])
+        let n = self.inner.corrections.len();
+        array(py, correction_table(&self.inner.corrections, n).0, &[n, 2])
+    }
+
+    /// The axis sequence S of each link's correction, (n,) uint8: 1 = x then y (``C = Ry(fy)
+    /// Rx(fx)``), 2 = y then x (``C = Rx(fx) Ry(fy)``).
+    #[getter]
+    fn sequences<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+        let n = self.inner.corrections.len();
+        array(py, correction_table(&self.inner.corrections, n).1, &[n])
     }
 
     /// Activation angles after the correction, (n, 3).

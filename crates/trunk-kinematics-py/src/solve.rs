@@ -15,8 +15,8 @@ use trunk_kinematics::{
 };
 
 use crate::convert::{
-    array, bool_arg, check_finite, choice_arg, count_arg, f64_array, finite, flat_rows, float_arg,
-    opt_count_arg, opt_float_arg, rows3, values, vec3,
+    array, bool_arg, check_finite, choice_arg, correction_table, count_arg, f64_array, finite,
+    flat_rows, float_arg, opt_count_arg, opt_float_arg, rows3, split_corrections, values, vec3,
 };
 use crate::errors::{detached, guard, invalid};
 use crate::robot::PyRobot;
@@ -199,20 +199,21 @@ impl PySolution {
         array(py, flat_rows(a), &[a.len(), 3])
     }
 
-    /// The paper's correction table from the start angles, (n, 3): fx, fy, S; NaN for the
-    /// Jacobian baselines, which produce none.
+    /// The correction angles of the paper's table from the start angles, (n, 2): fx, fy
+    /// (radians) of each link, in the order of ``sequences``; NaN for the Jacobian baselines,
+    /// which produce no table.
     #[getter]
     fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let n = self.inner.angles.len();
-        let c = &self.inner.corrections;
-        let v = if c.len() == n {
-            c.iter()
-                .flat_map(|c| [c.fx, c.fy, f64::from(c.sequence.index())])
-                .collect()
-        } else {
-            vec![f64::NAN; n * 3]
-        };
-        array(py, v, &[n, 3])
+        array(py, correction_table(&self.inner.corrections, n).0, &[n, 2])
+    }
+
+    /// The axis sequence S of each link's correction, (n,) uint8: 1 = x then y, 2 = y then x;
+    /// 0 for the Jacobian baselines, which produce no table.
+    #[getter]
+    fn sequences<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+        let n = self.inner.angles.len();
+        array(py, correction_table(&self.inner.corrections, n).1, &[n])
     }
 
     /// The roll of each link (n,): the turn about its own line after the paper's correction
@@ -267,8 +268,9 @@ impl PySolution {
 
 /// The result of `Robot.solve_trajectory` / `Robot.solve_batch`: arrays, created once.
 ///
-/// ``angles`` (..., n, 3), ``corrections`` (..., n, 3) (fx, fy, S from the previous step; NaN
-/// for the Jacobian baselines), ``rolls`` (..., n) (the roll after each correction),
+/// ``angles`` (..., n, 3), ``corrections`` (..., n, 2) (fx, fy from the previous step; NaN for
+/// the Jacobian baselines), ``sequences`` (..., n) uint8 (their axis sequence S: 1 = x then y,
+/// 2 = y then x; 0 for the baselines), ``rolls`` (..., n) (the roll after each correction),
 /// ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8, the codes of
 /// ``trunk_kinematics.Status`` (0 converged, 1 unreachable, 2 max_iter, 3 blocked, 4
 /// outside_limits: ``tk.Status(code)`` is the member, ``STATUS_NAMES[code]`` its name; the
@@ -280,6 +282,8 @@ pub struct PyTrajectory {
     angles: Py<PyArrayDyn<f64>>,
     #[pyo3(get)]
     corrections: Py<PyArrayDyn<f64>>,
+    #[pyo3(get)]
+    sequences: Py<PyArrayDyn<u8>>,
     #[pyo3(get)]
     rolls: Py<PyArrayDyn<f64>>,
     #[pyo3(get)]
@@ -315,10 +319,12 @@ impl PyTrajectory {
     /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
     fn zeros(py: Python<'_>, lead: &[usize], n: usize) -> PyTrajectory {
         let rows: Vec<usize> = lead.iter().copied().chain([n, 3]).collect();
+        let pairs: Vec<usize> = lead.iter().copied().chain([n, 2]).collect();
         let links: Vec<usize> = lead.iter().copied().chain([n]).collect();
         PyTrajectory {
             angles: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
-            corrections: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
+            corrections: PyArrayDyn::zeros(py, pairs.as_slice(), false).unbind(),
+            sequences: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
             rolls: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
             error: PyArrayDyn::zeros(py, lead, false).unbind(),
             iterations: PyArrayDyn::zeros(py, lead, false).unbind(),
@@ -327,11 +333,14 @@ impl PyTrajectory {
     }
 
     /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
-    /// if it likes: the arrays are new, no Python code sees them yet).
+    /// if it likes: the arrays are new, no Python code sees them yet). The core writes the
+    /// correction table as rows `(fx, fy, S)`: into a buffer of its own here, split into
+    /// `corrections` and `sequences` afterwards, in one pass with the GIL released.
     fn fill<R>(&self, py: Python<'_>, fill: impl FnOnce(TrajectoryOut<'_>) -> R) -> R {
-        let (mut angles, mut corrections, mut rolls) = (
+        let (mut angles, mut corrections, mut sequences, mut rolls) = (
             self.angles.bind(py).readwrite(),
             self.corrections.bind(py).readwrite(),
+            self.sequences.bind(py).readwrite(),
             self.rolls.bind(py).readwrite(),
         );
         let (mut error, mut iterations, mut status) = (
@@ -340,18 +349,21 @@ impl PyTrajectory {
             self.status.bind(py).readwrite(),
         );
         let contiguous = "a new array is contiguous";
-        fill(TrajectoryOut {
+        let sequences = sequences.as_slice_mut().expect(contiguous);
+        // Zeroed (calloc) like numpy's arrays: its pages are mapped as the core first writes
+        // them.
+        let mut table = vec![[0.0; 3]; sequences.len()];
+        let result = fill(TrajectoryOut {
             angles: angles.as_slice_mut().expect(contiguous).as_chunks_mut().0,
-            corrections: corrections
-                .as_slice_mut()
-                .expect(contiguous)
-                .as_chunks_mut()
-                .0,
+            corrections: &mut table,
             rolls: rolls.as_slice_mut().expect(contiguous),
             error: error.as_slice_mut().expect(contiguous),
             iterations: iterations.as_slice_mut().expect(contiguous),
             status: status.as_slice_mut().expect(contiguous),
-        })
+        });
+        let pairs = corrections.as_slice_mut().expect(contiguous);
+        py.detach(|| split_corrections(&table, pairs.as_chunks_mut().0, sequences));
+        result
     }
 }
 
