@@ -8,7 +8,7 @@ keyword or number of arguments; ``TrunkKinematicsError`` for an internal failure
 
 import os
 from collections.abc import Callable, Sequence
-from typing import final
+from typing import Literal, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
@@ -78,6 +78,9 @@ class Trajectory:
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
+# The names the binding accepts (the core's `Method` and `Policy`); any other str is a ValueError.
+_Method: TypeAlias = Literal["geometric", "paper", "rm", "dls"]
+_Policy: TypeAlias = Literal["smallest", "nearest", "limits"]
 
 @final
 class Pose:
@@ -154,7 +157,7 @@ class Robot:
     def fk(self, angles: _ArrayLike) -> Pose: ...
     def fk_batch(self, angles: _ArrayLike, out: _Array | None = None) -> _Array: ...
     def correct(
-        self, angles: _ArrayLike, projections: _ArrayLike, policy: str = "smallest"
+        self, angles: _ArrayLike, projections: _ArrayLike, policy: _Policy = "smallest"
     ) -> Step: ...
     def correct_all(
         self, angles: _ArrayLike, projections: _ArrayLike, max_branches: int = 4096
@@ -163,7 +166,7 @@ class Robot:
         self,
         goal: _ArrayLike,
         angles0: _ArrayLike,
-        method: str = "geometric",
+        method: _Method = "geometric",
         direction: _ArrayLike | None = None,
         obstacles: _ArrayLike | None = None,
         tol: float | None = None,
@@ -184,7 +187,7 @@ class Robot:
         angles0: _ArrayLike,
         directions: _ArrayLike | None = None,
         *,
-        method: str = "geometric",
+        method: _Method = "geometric",
         obstacles: _ArrayLike | None = None,
         tol: float | None = None,
         max_iter: int | None = None,
@@ -196,7 +199,7 @@ class Robot:
         angles0: _ArrayLike,
         directions: _ArrayLike | None = None,
         *,
-        method: str = "geometric",
+        method: _Method = "geometric",
         obstacles: _ArrayLike | None = None,
         tol: float | None = None,
         max_iter: int | None = None,

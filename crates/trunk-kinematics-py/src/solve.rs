@@ -278,18 +278,28 @@ impl PySolution {
 /// or (B, T).
 #[pyclass(name = "Trajectory", module = "trunk_kinematics", frozen)]
 pub struct PyTrajectory {
+    /// Activation angles of every step, (..., n, 3).
     #[pyo3(get)]
     angles: Py<PyArrayDyn<f64>>,
+    /// The correction angles fx, fy of every link from the previous step, (..., n, 2); NaN for
+    /// the Jacobian baselines, which produce no table.
     #[pyo3(get)]
     corrections: Py<PyArrayDyn<f64>>,
+    /// The axis sequence S of every correction, (..., n) uint8: 1 = x then y, 2 = y then x; 0
+    /// for the Jacobian baselines.
     #[pyo3(get)]
     sequences: Py<PyArrayDyn<u8>>,
+    /// The roll of every link after its correction, (..., n); NaN for the Jacobian baselines.
     #[pyo3(get)]
     rolls: Py<PyArrayDyn<f64>>,
+    /// Measured error of every step (a length), (...,).
     #[pyo3(get)]
     error: Py<PyArrayDyn<f64>>,
+    /// Iterations of every step, (...,) uint32.
     #[pyo3(get)]
     iterations: Py<PyArrayDyn<u32>>,
+    /// Status code of every step, (...,) uint8: the codes of ``trunk_kinematics.Status``
+    /// (``tk.Status(code)``, ``STATUS_NAMES[code]``).
     #[pyo3(get)]
     status: Py<PyArrayDyn<u8>>,
 }

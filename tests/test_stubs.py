@@ -1,0 +1,70 @@
+"""The type stubs against the binding: the ``Literal`` names of ``method`` and ``policy`` are
+exactly the names the binding accepts, and every public item has a docstring at run time."""
+
+from __future__ import annotations
+
+import ast
+import inspect
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import trunk_kinematics as tk
+
+STUB = Path(tk.__file__).with_name("_core.pyi")
+
+
+def literal_names(alias: str) -> list[str]:
+    """The strings of ``alias: TypeAlias = Literal[...]`` in the stub."""
+    for node in ast.parse(STUB.read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.AnnAssign) and ast.unparse(node.target) == alias:
+            assert isinstance(node.value, ast.Subscript)
+            assert ast.unparse(node.value.value) == "Literal"
+            elements = node.value.slice
+            items = elements.elts if isinstance(elements, ast.Tuple) else [elements]
+            return [ast.literal_eval(e) for e in items]
+    raise AssertionError(f"{alias} not in {STUB}")
+
+
+def names_in_message(call: object) -> list[str]:
+    """The quoted names of the ValueError of an unknown name."""
+    with pytest.raises(ValueError) as err:
+        call()  # type: ignore[operator]
+    listed = str(err.value).split("expected", 1)[1].split(", got", 1)[0]
+    return re.findall(r'"([a-z_]+)"', listed)
+
+
+def test_method_literal_is_what_the_binding_accepts() -> None:
+    methods = literal_names("_Method")
+    robot = tk.Robot(lengths=[1.0, 1.0, 1.0])
+    start = np.zeros((3, 3))
+    for method in methods:
+        assert robot.solve([0.5, 0.5, 2.0], start, method=method).status == tk.Status.CONVERGED
+        robot.solve_trajectory(tk.helix(3.0, 3), start, method=method)
+        robot.solve_batch(tk.helix(3.0, 3), start, method=method)
+    rejected = names_in_message(lambda: robot.solve([0.5, 0.5, 2.0], start, method="newton"))
+    assert rejected == methods
+
+
+def test_policy_literal_is_what_the_binding_accepts() -> None:
+    policies = literal_names("_Policy")
+    robot = tk.Robot(lengths=[1.0, 1.0])
+    start, target = np.zeros((2, 3)), np.array([[0.0, 0.6, 0.8], [0.0, 0.0, 1.0]])
+    for policy in policies:
+        robot.correct(start, target, policy=policy)
+    assert names_in_message(lambda: robot.correct(start, target, policy="best")) == policies
+
+
+def test_every_public_item_has_a_docstring() -> None:
+    for name in tk.__all__:
+        item = getattr(tk, name)
+        if name in ("__version__", "STATUS_NAMES"):
+            continue
+        assert inspect.getdoc(item), name
+        if inspect.isclass(item) and not issubclass(item, BaseException):
+            for attr, value in vars(item).items():
+                if attr.startswith("_") or name == "Status":
+                    continue
+                assert inspect.getdoc(value), f"{name}.{attr}"
