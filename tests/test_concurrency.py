@@ -40,7 +40,8 @@ def problems(seed: int) -> tuple[tk.Robot, dict[str, Any]]:
 
 def work(robot: tk.Robot, d: dict[str, Any], k: int) -> list[bytes]:
     """One thread's calls, as raw bytes (bit-for-bit comparison)."""
-    out = [robot.fk_batch(d["angles"]).tobytes()]
+    out = [robot.fk_batch(d["angles"]).tobytes(), robot.end_effector_batch(d["angles"]).tobytes()]
+    out.append(robot.jacobian(d["angles"][k]).tobytes())
     batch = robot.solve_batch(d["goals"], d["start"], method=["geometric", "dls"][k % 2])
     out += [batch.angles.tobytes(), batch.error.tobytes(), batch.status.tobytes()]
     paths = robot.solve_batch(d["paths"], d["start"])
@@ -87,6 +88,7 @@ SCRIPT = textwrap.dedent(
     h = hashlib.sha256()
     angles = rng.uniform(-np.pi, np.pi, (5000, n, 3))
     h.update(robot.fk_batch(angles).tobytes())
+    h.update(robot.end_effector_batch(rng.uniform(-np.pi, np.pi, (30000, n, 3))).tobytes())
     goals = robot.fk_batch(rng.uniform(-0.5, 0.5, (3000, n, 3)))[:, -1]
     for method in ("geometric", "rm", "dls"):
         b = robot.solve_batch(goals[:1000], np.zeros((n, 3)), method=method)

@@ -44,7 +44,9 @@ class Solution:
     @property
     def corrections(self) -> _Array: ...
     @property
-    def sequences(self) -> npt.NDArray[np.uint8]: ...
+    def sequences(self) -> npt.NDArray[np.uint8]:
+        """The axis sequence S of each link's correction, (n,): 1 = x then y, 2 = y then x; 0
+        for the Jacobian baselines, which produce no table."""
     @property
     def rolls(self) -> _Array: ...
     @property
@@ -52,7 +54,8 @@ class Solution:
     @property
     def iterations(self) -> int: ...
     @property
-    def status(self) -> Status: ...
+    def status(self) -> Status:
+        """How the solve ended, a ``Status`` (``str()`` is its lowercase name)."""
     @property
     def within_limits(self) -> bool: ...
 
@@ -63,7 +66,9 @@ class Trajectory:
     @property
     def corrections(self) -> _Array: ...
     @property
-    def sequences(self) -> npt.NDArray[np.uint8]: ...
+    def sequences(self) -> npt.NDArray[np.uint8]:
+        """The axis sequence S of every correction, (..., n): 1 = x then y, 2 = y then x; 0 for
+        the Jacobian baselines."""
     @property
     def rolls(self) -> _Array: ...
     @property
@@ -100,11 +105,15 @@ class Step:
     @property
     def corrections(self) -> _Array: ...
     @property
-    def sequences(self) -> npt.NDArray[np.uint8]: ...
+    def sequences(self) -> npt.NDArray[np.uint8]:
+        """The axis sequence S of each link's correction, (n,): 1 = x then y
+        (``C = Ry(fy) Rx(fx)``), 2 = y then x (``C = Rx(fx) Ry(fy)``)."""
     @property
     def angles(self) -> _Array: ...
     @property
-    def local_rotations(self) -> _Array: ...
+    def local_rotations(self) -> _Array:
+        """Local rotations R_i^{i-1} after the correction, (n, 3, 3): each link relative to its
+        parent, as ``Pose.local_rotations``."""
     @property
     def within_limits(self) -> bool: ...
 
@@ -156,6 +165,17 @@ class Robot:
     def __reduce__(self) -> tuple[Callable[[str], Robot], tuple[str]]: ...
     def fk(self, angles: _ArrayLike) -> Pose: ...
     def fk_batch(self, angles: _ArrayLike, out: _Array | None = None) -> _Array: ...
+    def end_effector(self, angles: _ArrayLike) -> _Array:
+        """The end effector p_n for activation angles (n, 3): a (3,) array, ``fk(angles).end``
+        without the rest of the pose."""
+    def end_effector_batch(self, angles: _ArrayLike) -> _Array:
+        """The end effectors of a batch, angles (B, n, 3) -> (B, 3) (``fk_batch(angles)[:, -1]``),
+        in parallel with the GIL released."""
+    def jacobian(self, angles: _ArrayLike) -> _Array:
+        """The positional Jacobian d p_n / d angles at angles (n, 3): a (3, 3n) array whose
+        column ``3 i + k`` is the derivative with respect to ``angles[i, k]`` (angle k = tx, ty,
+        tz of joint i, whatever the activation order), so that ``jacobian(angles) @
+        dq.ravel()`` is the first-order move of the end effector for a change ``dq`` (n, 3)."""
     def correct(
         self, angles: _ArrayLike, projections: _ArrayLike, policy: _Policy = "smallest"
     ) -> Step: ...

@@ -1,5 +1,5 @@
 //! Python bindings of `trunk-kinematics`: conversion ([`convert`]), error mapping
-//! ([`errors`]), one file per concept: [`robot`] (construction, forward kinematics),
+//! ([`errors`]), one file per concept: [`robot`] (construction, forward kinematics, the end effector and its Jacobian),
 //! [`geometric`] (the geometric step), [`files`] (robot files, URDF, pickling),
 //! [`solve`] (end-effector IK, trajectories, parallel batches, the test path `helix`),
 //! [`workspace`] (sampled workspace, reachability of goal sets). Each adds its own

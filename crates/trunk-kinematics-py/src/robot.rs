@@ -259,6 +259,83 @@ impl PyRobot {
         drop(target);
         Ok(out.into_any())
     }
+
+    /// The end effector p_n for activation angles (n, 3): a (3,) array, equal to
+    /// ``fk(angles).end`` without computing the rest of the pose.
+    fn end_effector<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let angles = rows3(angles, "angles", Some(self.inner.len()))?;
+        let end = guard(|| self.inner.end_effector(&angles))?;
+        Ok(array(py, vec![end.x, end.y, end.z], &[3]))
+    }
+
+    /// The end effectors of a batch: angles (B, n, 3) -> (B, 3), row k equal to
+    /// ``end_effector(angles[k])`` and to ``fk_batch(angles)[:, -1]``; in parallel with the GIL
+    /// released (results identical whatever the number of threads), without holding every link
+    /// end of the batch at once.
+    fn end_effector_batch<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.inner.len();
+        let array_in = f64_array(angles, "angles")?;
+        check_shape(&array_in, "angles", &[None, Some(n), Some(3)])?;
+        let b = array_in.shape()[0];
+        let v = values(&array_in);
+        let (rows, _) = v.as_chunks::<3>();
+        let robot = &self.inner;
+        // As in `fk_batch`: the core checks finiteness next to the work, the binding names the
+        // bad value by its (B, n, 3) index.
+        let explain = |e: PyErr| {
+            check_finite(&v, array_in.shape(), "angles")
+                .err()
+                .unwrap_or(e)
+        };
+        let ends = detached(py, || {
+            // The core's parallel batch FK a block of configurations at a time (enough of them
+            // to keep every thread busy), into one reused buffer of their link ends.
+            let block = 4096 * trunk_kinematics::batch::threads().max(1);
+            let mut points = vec![Vec3::zeros(); block.min(b) * (n + 1)];
+            let mut ends = Vec::with_capacity(3 * b);
+            for configs in rows.chunks(block * n) {
+                let links = &mut points[..configs.len() / n * (n + 1)];
+                robot.par_fk_batch(configs, links)?;
+                ends.extend(links.chunks_exact(n + 1).flat_map(|p| {
+                    let e = p[n];
+                    [e.x, e.y, e.z]
+                }));
+            }
+            Ok(ends)
+        })
+        .map_err(explain)?;
+        Ok(array(py, ends, &[b, 3]))
+    }
+
+    /// The positional Jacobian of the end effector at activation angles (n, 3): a (3, 3n)
+    /// array, d p_n / d angles. Column ``3 i + k`` is the derivative with respect to
+    /// ``angles[i, k]``, angle k (0 = tx, 1 = ty, 2 = tz) of joint i (0-based), whatever the
+    /// activation order: the columns follow the row-major order of ``angles``, so that
+    /// ``jacobian(angles) @ dq.ravel()`` is the first-order move of ``end_effector`` for a
+    /// change ``dq`` (n, 3).
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.inner.len();
+        let angles = rows3(angles, "angles", Some(n))?;
+        let j = guard(|| self.inner.jacobian(&angles))?;
+        // nalgebra stores columns first; the array is row-major.
+        let v = (0..3)
+            .flat_map(|r| (0..3 * n).map(move |c| (r, c)))
+            .map(|rc| j[rc])
+            .collect();
+        Ok(array(py, v, &[3, 3 * n]))
+    }
 }
 
 /// The result of forward kinematics.
