@@ -2,22 +2,29 @@
 
 Every call either raises ``ValueError`` (``OSError`` for files; ``TypeError`` only where Python
 itself raises it, for a wrong keyword or number of arguments) or returns finite numbers that pass
-the call's own postcondition, checked here independently. ``TrunkKinematicsError`` (an internal
-failure) and any other exception fail the test.
+the call's own postcondition, checked here independently. Which it must be is decided here,
+independently of the binding, from the documented rules: a call whose every argument is valid
+(numeric arrays of the right shape, finite, within the documented ranges; known names; numbers
+and integers in range) must succeed, a call with an argument that breaks a rule must raise
+``ValueError``, and only the few cases the rules do not decide here (a robot description's
+text, a file's content, a 1-element array where a number is expected) may do either.
+``TrunkKinematicsError`` (an internal failure) and any other exception fail the test.
 """
 
 from __future__ import annotations
 
 import math
+import string
+import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
 import hypothesis.extra.numpy as hnp
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 from reference import fk as ref_fk
 
@@ -65,6 +72,39 @@ def shaped(shape: tuple[int, ...]) -> st.SearchStrategy[Any]:
     return hnp.arrays(np.float64, shape, elements=hostile_float())
 
 
+def good(shape: tuple[int, ...], bound: float = 1e150) -> st.SearchStrategy[Any]:
+    """Valid arrays: the right shape, finite values of magnitude at most ``bound`` (subnormal
+    and extreme ones included), in any numeric dtype or as nested lists."""
+    elements = st.one_of(
+        st.floats(-bound, bound, allow_nan=False),
+        st.floats(-10, 10),
+        st.sampled_from([0.0, -0.0, 5e-324, 1e-310, bound, -bound]),
+    )
+    arrays = hnp.arrays(np.float64, shape, elements=elements)
+    small = hnp.arrays(
+        st.sampled_from([np.float32, np.int64, np.uint8]), shape, elements=st.integers(0, 100)
+    )
+    return st.one_of(arrays, arrays.map(lambda a: a.tolist()), small)
+
+
+def positive(shape: tuple[int, ...], low: float, high: float) -> st.SearchStrategy[Any]:
+    """Valid arrays of values in [low, high], as arrays or nested lists."""
+    arrays = hnp.arrays(np.float64, shape, elements=st.floats(low, high))
+    return st.one_of(arrays, arrays.map(lambda a: a.tolist()))
+
+
+class Draws:
+    """Arguments of one example: in half the examples only valid ones (so that valid calls,
+    which must succeed, are common), in the others hostile ones, valid ones among them."""
+
+    def __init__(self, data: st.DataObject) -> None:
+        self.data = data
+        self.honest = data.draw(st.booleans(), label="only valid arguments")
+
+    def __call__(self, valid: st.SearchStrategy[Any], hostile: st.SearchStrategy[Any]) -> Any:
+        return self.data.draw(valid if self.honest else st.one_of(valid, hostile))
+
+
 def anything() -> st.SearchStrategy[Any]:
     """Any argument at all: arrays, lists, None, scalars, strings, bytes, objects."""
     return st.one_of(
@@ -82,14 +122,127 @@ def anything() -> st.SearchStrategy[Any]:
     )
 
 
-def outcome(f: Callable[..., T], *args: Any, **kwargs: Any) -> T | None:
-    """The result of ``f(...)``, or ``None`` when it raises a documented ``ValueError``."""
+# --- what a call must do -----------------------------------------------------------------
+
+# True: every argument is valid, the call must succeed; False: an argument breaks a documented
+# rule, the call must raise ValueError; None: not decided here, either is fine.
+Verdict = bool | None
+
+
+def outcome(verdict: Verdict, f: Callable[..., T], *args: Any, **kwargs: Any) -> T | None:
+    """The result of ``f(...)``, or ``None`` when it raises ``ValueError``; a valid call that
+    raises, or an invalid one that returns, fails the test."""
+    event(f"{f.__name__}: {'valid' if verdict else 'invalid' if verdict is False else 'either'}")
     try:
-        return f(*args, **kwargs)
+        result = f(*args, **kwargs)
     except tk.TrunkKinematicsError as e:  # an internal failure: always a bug
         pytest.fail(f"TrunkKinematicsError from {f.__name__}: {e}")
-    except ValueError:
+    except ValueError as e:
+        if verdict is True:
+            pytest.fail(f"{f.__name__} rejected valid input: {e}\nargs: {args!r} {kwargs!r}")
         return None
+    if verdict is False:
+        pytest.fail(f"{f.__name__} accepted invalid input\nargs: {args!r} {kwargs!r}")
+    return result
+
+
+def all_of(*verdicts: Verdict) -> Verdict:
+    """Valid if every part is, invalid if any part is."""
+    if any(v is False for v in verdicts):
+        return False
+    return True if all(v is True for v in verdicts) else None
+
+
+def numbers(x: Any) -> np.ndarray | None:
+    """``x`` as the binding reads an array argument (``numpy.asarray``, float64), or ``None``
+    when it is refused: not an array of integers or floats."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            a = np.asarray(x)
+    except Exception:
+        return None
+    if a.dtype.kind not in "fiu":
+        return None
+    return a.astype(np.float64)
+
+
+def array_ok(
+    x: Any,
+    shape: tuple[int | None, ...],
+    bound: float | None = None,
+    rows: Callable[[np.ndarray], Verdict] | None = None,
+) -> Verdict:
+    """A numeric array of ``shape`` (None: any size), finite, at most ``bound`` in magnitude,
+    passing ``rows``."""
+    a = numbers(x)
+    if a is None or a.ndim != len(shape):
+        return False
+    if any(want is not None and got != want for got, want in zip(a.shape, shape, strict=True)):
+        return False
+    if not np.isfinite(a).all() or (bound is not None and (np.abs(a) > bound).any()):
+        return False
+    return True if rows is None else rows(a)
+
+
+def real(x: Any) -> float | bool | None:
+    """The float of a number argument, ``False`` for what the binding refuses as one, ``None``
+    for an array (numpy arrays of one element convert, with a warning)."""
+    if isinstance(x, np.ndarray):
+        return None
+    if isinstance(x, bool | np.bool_) or not isinstance(x, int | float | np.integer | np.floating):
+        return False
+    try:
+        return float(x)
+    except OverflowError:
+        return False
+
+
+def number_ok(x: Any, valid: Callable[[float], Verdict]) -> Verdict:
+    v = real(x)
+    return v if v is None or v is False else valid(v)
+
+
+def integer_ok(x: Any, low: int, high: int) -> Verdict:
+    """An integer argument (``__index__``, not a bool) in ``[low, high]``."""
+    if isinstance(x, np.ndarray):
+        return None
+    if isinstance(x, bool | np.bool_) or not isinstance(x, int | np.integer):
+        return False
+    return low <= int(x) <= high
+
+
+def bool_ok(x: Any) -> Verdict:
+    """A bool argument (Python or numpy bool), or None for the default."""
+    if isinstance(x, np.ndarray):
+        return None
+    return x is None or isinstance(x, bool | np.bool_)
+
+
+def name_ok(x: Any, names: Sequence[str]) -> Verdict:
+    """One of ``names``, or None for the default."""
+    return x is None or (isinstance(x, str) and x in names)
+
+
+MAX = 1e150  # the largest length or coordinate accepted
+MIN_LENGTH = 1e-150
+U64 = 2**64 - 1
+
+
+def robust_norm(rows: np.ndarray) -> np.ndarray:
+    m = np.abs(rows).max(axis=-1, keepdims=True)
+    with np.errstate(all="ignore"):
+        return np.where(m[..., 0] > 0, m[..., 0] * np.linalg.norm(rows / m, axis=-1), 0.0)
+
+
+def lengths_ok(lengths: np.ndarray) -> Verdict:
+    """Link lengths in [1e-150, 1e150] (None within rounding of a bound)."""
+    near = np.isclose(lengths, MIN_LENGTH, rtol=1e-12, atol=0) | np.isclose(
+        lengths, MAX, rtol=1e-12, atol=0
+    )
+    if near.any():
+        return None
+    return bool(((lengths >= MIN_LENGTH) & (lengths <= MAX)).all())
 
 
 def finite(a: Any) -> bool:
@@ -131,20 +284,77 @@ def reference_ends(robot: tk.Robot, angles: np.ndarray) -> np.ndarray:
 
 # --- constructor -------------------------------------------------------------------------
 
+ACTIONS = ("direct", "inverse")
+
+
+def actions_ok(actions: Any, n: int) -> Verdict:
+    if actions is None or isinstance(actions, str):
+        return name_ok(actions, ACTIONS)
+    if isinstance(actions, list):
+        return len(actions) == n and all(name_ok(a, ACTIONS) is True for a in actions)
+    return None if isinstance(actions, np.ndarray | tuple) else False
+
+
+def order_ok(order: Any) -> Verdict:
+    """None, or a permutation of "xyz" in either case (ASCII)."""
+    if order is None:
+        return True
+    if not isinstance(order, str):
+        return False
+    lower = order.translate(str.maketrans(string.ascii_uppercase, string.ascii_lowercase))
+    return sorted(lower) == ["x", "y", "z"]
+
+
+def limits_ok(bend_limits: Any, angle_limits: Any, n: int) -> Verdict:
+    bends = bend_limits is None or array_ok(
+        bend_limits, (n,), rows=lambda b: bool(((b >= 0) & (b <= math.pi)).all())
+    )
+    angles = angle_limits is None or array_ok(
+        angle_limits, (n, 3, 2), rows=lambda a: bool((a[..., 0] <= a[..., 1]).all())
+    )
+    return all_of(bends, angles)
+
+
+def valid_orders() -> st.SearchStrategy[str | None]:
+    orders = st.permutations("xyz").map("".join)
+    return st.one_of(st.none(), orders, orders.map(str.upper))
+
 
 @SETTINGS
-@given(
-    lengths=st.one_of(anything(), shaped((3,))),
-    actions=st.one_of(anything(), st.sampled_from(["direct", "inverse", ["direct"] * 3, "up"])),
-    order=st.one_of(anything(), st.sampled_from(["xyz", "zyx", "xxy", "XYZ", ""])),
-    bend_limits=st.one_of(anything(), shaped((3,))),
-    angle_limits=st.one_of(anything(), shaped((3, 3, 2))),
-    name=st.one_of(st.none(), st.text(max_size=8), st.integers()),
-)
-def test_constructor(
-    lengths: Any, actions: Any, order: Any, bend_limits: Any, angle_limits: Any, name: Any
-) -> None:
+@given(data=st.data())
+def test_constructor(data: st.DataObject) -> None:
+    draw = Draws(data)
+    k = data.draw(st.integers(1, 4))
+    lengths = draw(positive((k,), 1e-3, 1e3), st.one_of(anything(), shaped((3,)), good((3,), 1e4)))
+    actions = draw(
+        st.one_of(
+            st.none(),
+            st.sampled_from(ACTIONS),
+            st.lists(st.sampled_from(ACTIONS), min_size=k, max_size=k),
+        ),
+        st.one_of(anything(), st.sampled_from(["direct", "inverse", ["direct"] * 3, "up"])),
+    )
+    order = draw(valid_orders(), st.one_of(anything(), st.sampled_from(["xxy", "xy", "xyzz", ""])))
+    bend_limits = draw(
+        st.one_of(st.none(), positive((k,), 0, math.pi)),
+        st.one_of(anything(), shaped((3,)), good((3,), 3.2)),
+    )
+    angle_limits = draw(
+        st.one_of(st.none(), good((k, 3, 2), 1e3).map(lambda a: np.sort(np.asarray(a), axis=-1))),
+        st.one_of(anything(), shaped((3, 3, 2)), good((3, 3, 2))),
+    )
+    name = draw(st.one_of(st.none(), st.text(max_size=8)), st.integers())
+    a = numbers(lengths)
+    n = a.shape[0] if a is not None and a.ndim == 1 else -1
+    valid = all_of(
+        array_ok(lengths, (None,), rows=lambda v: len(v) > 0 and lengths_ok(v)),
+        n > 0 and actions_ok(actions, n),
+        order_ok(order),
+        n > 0 and limits_ok(bend_limits, angle_limits, n),
+        name is None or isinstance(name, str),
+    )
     robot = outcome(
+        valid,
         tk.Robot,
         lengths,
         actions,
@@ -155,17 +365,36 @@ def test_constructor(
     )
     if robot is not None:
         assert finite(robot.lengths) and (robot.lengths > 0).all()
+        np.testing.assert_array_equal(robot.lengths, numbers(lengths))
         assert np.isfinite(robot.total_length)
         assert finite(robot.fk(np.zeros((robot.n, 3))).positions)
 
 
+def lines_ok(lines: Any) -> Verdict:
+    def rows(v: np.ndarray) -> Verdict:
+        return len(v) > 0 and lengths_ok(robust_norm(v))
+
+    return array_ok(lines, (None, 3), rows=rows)
+
+
 @SETTINGS
-@given(lines=st.one_of(anything(), shaped((2, 3))), length=st.one_of(anything(), hostile_float()))
-def test_constructor_lines_and_paper_robot(lines: Any, length: Any) -> None:
-    robot = outcome(tk.Robot, lines=lines)
+@given(data=st.data())
+def test_constructor_lines_and_paper_robot(data: st.DataObject) -> None:
+    draw = Draws(data)
+    lines = draw(
+        positive((data.draw(st.integers(1, 4)), 3), 0.1, 1e3),
+        st.one_of(anything(), shaped((2, 3)), good((2, 3), 1e4)),
+    )
+    length = draw(
+        st.one_of(st.none(), st.floats(1e-150, 1e150), st.integers(1, 10**6)),
+        st.one_of(anything(), hostile_float()),
+    )
+    robot = outcome(lines_ok(lines), tk.Robot, lines=lines)
     if robot is not None:
         assert finite(robot.fk(np.zeros((robot.n, 3))).positions)
-    six = outcome(tk.Robot.paper_six_link, length)
+        np.testing.assert_array_equal(robot.lines, numbers(lines))
+    valid = length is None or number_ok(length, lambda v: v == v and lengths_ok(np.array([v])))
+    six = outcome(valid, tk.Robot.paper_six_link, length)
     if six is not None:
         assert finite(six.fk(tk.Robot.table1_angles()).positions)
 
@@ -177,22 +406,39 @@ def test_constructor_lines_and_paper_robot(lines: Any, length: Any) -> None:
 @given(robot=robots(), data=st.data())
 def test_fk_and_fk_batch(robot: tk.Robot, data: st.DataObject) -> None:
     n = robot.n
-    angles = data.draw(st.one_of(anything(), shaped((n, 3))))
-    pose = outcome(robot.fk, angles)
+    draw = Draws(data)
+    angles = draw(good((n, 3), 1e300), st.one_of(anything(), shaped((n, 3))))
+    valid = array_ok(angles, (n, 3))
+    pose = outcome(valid, robot.fk, angles)
     if pose is not None:
         assert finite(pose.positions) and finite(pose.rotations)
         np.testing.assert_array_equal(pose.end, pose.positions[-1])
         a = np.asarray(angles, dtype=np.float64)
         scale = robot.total_length
         np.testing.assert_allclose(pose.positions, reference_ends(robot, a), atol=1e-9 * scale)
-    batch = data.draw(st.one_of(anything(), shaped((data.draw(st.integers(0, 3)), n, 3))))
-    out = outcome(robot.fk_batch, batch)
+    end = outcome(valid, robot.end_effector, angles)
+    if end is not None:
+        assert pose is not None and end.shape == (3,)
+        np.testing.assert_allclose(end, pose.end, rtol=0, atol=1e-12 * robot.total_length)
+    jac = outcome(valid, robot.jacobian, angles)
+    if jac is not None:
+        assert jac.shape == (3, 3 * n) and finite(jac)
+        # Column j is w x (p_n - p_i) for a unit axis w: at most the reach in length.
+        assert (np.linalg.norm(jac, axis=0) <= robot.total_length * (1 + 1e-9)).all()
+    b = data.draw(st.integers(0, 3))
+    batch = draw(good((b, n, 3), 1e300), st.one_of(anything(), shaped((b, n, 3))))
+    valid = array_ok(batch, (None, n, 3))
+    out = outcome(valid, robot.fk_batch, batch)
     if out is not None:
         b = np.asarray(batch, dtype=np.float64)
         assert out.shape == (b.shape[0], n + 1, 3)
         assert finite(out)
         for k in range(b.shape[0]):
             np.testing.assert_array_equal(out[k], robot.fk(b[k]).positions)
+    ends = outcome(valid, robot.end_effector_batch, batch)
+    if ends is not None:
+        assert out is not None
+        np.testing.assert_array_equal(ends, out[:, -1])
 
 
 # --- the geometric step ------------------------------------------------------------------
@@ -200,6 +446,7 @@ def test_fk_and_fk_batch(robot: tk.Robot, data: st.DataObject) -> None:
 
 def check_step(robot: tk.Robot, projections: Any, step: tk.Step) -> None:
     assert finite(step.angles) and finite(step.corrections)
+    assert set(np.unique(step.sequences)) <= {1, 2}
     got = robot.fk(step.angles).projections
     want = np.asarray(projections, dtype=np.float64)
     err = np.linalg.norm(got - want, axis=1)
@@ -213,49 +460,127 @@ def projections_for(robot: tk.Robot, directions: np.ndarray) -> np.ndarray:
     return np.where(np.isfinite(out), out, directions)
 
 
+def projections_ok(robot: tk.Robot, projections: Any) -> Verdict:
+    """Finite rows of the links' lengths (relative tolerance 1e-9; None near it)."""
+
+    def rows(p: np.ndarray) -> Verdict:
+        off = np.abs(robust_norm(p) - robot.lengths) / robot.lengths
+        if (off > 1e-8).any():
+            return False
+        return True if (off <= 1e-11).all() else None
+
+    return array_ok(projections, (robot.n, 3), rows=rows)
+
+
+POLICIES = ("smallest", "nearest", "limits")
+
+
 @SETTINGS
 @given(robot=robots(), data=st.data())
 def test_correct_and_correct_all(robot: tk.Robot, data: st.DataObject) -> None:
     n = robot.n
-    angles = data.draw(st.one_of(anything(), shaped((n, 3))))
-    directions = data.draw(shaped((n, 3)))
-    projections = data.draw(st.one_of(anything(), st.just(projections_for(robot, directions))))
-    policy = data.draw(st.one_of(st.sampled_from(["smallest", "nearest", "limits"]), anything()))
-    step = outcome(robot.correct, angles, projections, policy)
+    draw = Draws(data)
+    angles = draw(good((n, 3), 1e3), st.one_of(anything(), shaped((n, 3))))
+    directions = draw(
+        positive((n, 3), -10, 10).filter(lambda d: (np.abs(d).max(axis=1) > 1e-3).all()),
+        st.one_of(shaped((n, 3)), good((n, 3))),
+    )
+    projections = draw(st.just(projections_for(robot, np.asarray(directions))), anything())
+    policy = draw(st.one_of(st.none(), st.sampled_from(POLICIES)), anything())
+    arrays = all_of(array_ok(angles, (n, 3)), projections_ok(robot, projections))
+    step = outcome(
+        all_of(arrays, name_ok(policy, POLICIES)), robot.correct, angles, projections, policy
+    )
     if step is not None:
         check_step(robot, projections, step)
-    bound = data.draw(st.one_of(st.integers(-2, 64), st.sampled_from([2**70, 1.5, "4"]), st.none()))
-    steps = outcome(robot.correct_all, angles, projections, bound) if bound is not None else None
+    bound = draw(
+        st.one_of(st.integers(0, 64), st.just(4**n)), st.sampled_from([-1, 2**70, 1.5, "4", None])
+    )
+    if bound is None:
+        return
+    # Valid arguments may still ask for fewer branches than there are: then a ValueError, and
+    # the unbounded enumeration must show that there are more.
+    valid = all_of(arrays, integer_ok(bound, 0, U64))
+    steps = outcome(None if valid else valid, robot.correct_all, angles, projections, bound)
     if steps is not None:
         assert len(steps) <= bound
         for s in steps:
             check_step(robot, projections, s)
+    elif valid:
+        assert len(robot.correct_all(angles, projections, 4**n)) > bound
 
 
 # --- solvers -----------------------------------------------------------------------------
 
 
 def check_solution(
-    robot: tk.Robot, goal: np.ndarray, angles: np.ndarray, error: float, status: str, tol: Any
+    robot: tk.Robot,
+    goal: np.ndarray,
+    angles: np.ndarray,
+    error: float,
+    status: tk.Status,
+    tol: Any,
 ) -> None:
+    assert isinstance(status, tk.Status)
     assert finite(angles), angles
     assert np.isfinite(error) and error >= 0
     end = reference_ends(robot, angles)[-1]
     slack = 1e-9 * (robot.total_length + np.linalg.norm(goal))
     assert np.linalg.norm(end - goal) <= error + slack
-    if status == "converged":
+    if status is tk.Status.CONVERGED:
         assert error <= (1e-9 * robot.total_length if tol is None else tol)
 
 
-def options() -> st.SearchStrategy[dict[str, Any]]:
-    return st.fixed_dictionaries(
+METHODS = ("geometric", "paper", "rm", "dls")
+
+
+def options(draw: Draws) -> dict[str, Any]:
+    valid = st.fixed_dictionaries(
         {},
         optional={
-            "method": st.one_of(st.sampled_from(["geometric", "rm", "dls"]), anything()),
+            "method": st.one_of(st.none(), st.sampled_from(METHODS)),
+            "tol": st.one_of(st.none(), st.floats(1e-12, 1e3), st.sampled_from([1, 1e300])),
+            "max_iter": st.one_of(st.none(), st.integers(0, 300)),
+            "obstacles": st.one_of(
+                st.none(),
+                hnp.arrays(np.float64, (2, 4), elements=st.floats(-10, 10)).map(np.abs),
+            ),
+        },
+    )
+    hostile = st.fixed_dictionaries(
+        {},
+        optional={
+            "method": st.one_of(st.sampled_from(METHODS), anything()),
             "tol": st.one_of(st.none(), hostile_float(), anything()),
             "max_iter": st.one_of(st.none(), st.integers(-1, 300), st.just(2**70), anything()),
-            "obstacles": st.one_of(st.none(), shaped((1, 4)), anything()),
+            "obstacles": st.one_of(st.none(), shaped((1, 4)), good((1, 4), 1e3), anything()),
         },
+    )
+    result: dict[str, Any] = draw(valid, hostile)
+    return result
+
+
+def options_ok(kwargs: dict[str, Any], goals: bool = True) -> Verdict:
+    """The solve options: their types always, their values only where there are goals (the
+    core checks the values of a trajectory's options only when it has steps to solve)."""
+    tol = kwargs.get("tol")
+    obstacles = kwargs.get("obstacles")
+    typed = all_of(
+        name_ok(kwargs.get("method"), METHODS),
+        tol is None or number_ok(tol, lambda v: True),
+        kwargs.get("max_iter") is None or integer_ok(kwargs.get("max_iter"), 0, U64),
+        obstacles is None or array_ok(obstacles, (None, 4)),
+    )
+    if not goals or typed is False:
+        return typed
+
+    def spheres(o: np.ndarray) -> bool:
+        return bool(((np.abs(o[:, :3]) <= MAX).all() and (o[:, 3] >= 0) & (o[:, 3] <= MAX)).all())
+
+    return all_of(
+        typed,
+        tol is None or number_ok(tol, lambda v: 0 < v < math.inf),
+        obstacles is None or array_ok(obstacles, (None, 4), rows=spheres),
     )
 
 
@@ -263,12 +588,21 @@ def options() -> st.SearchStrategy[dict[str, Any]]:
 @given(robot=robots(), data=st.data())
 def test_solve(robot: tk.Robot, data: st.DataObject) -> None:
     n = robot.n
-    goal = data.draw(st.one_of(shaped((3,)), anything()))
-    angles0 = data.draw(st.one_of(shaped((n, 3)), st.just(np.zeros((n, 3))), anything()))
-    kwargs = data.draw(options())
+    draw = Draws(data)
+    goal = draw(good((3,)), st.one_of(shaped((3,)), anything()))
+    angles0 = draw(
+        st.one_of(good((n, 3), 1e3), st.just(np.zeros((n, 3)))),
+        st.one_of(shaped((n, 3)), anything()),
+    )
+    kwargs = options(draw)
+    valid = all_of(array_ok(goal, (3,), MAX), array_ok(angles0, (n, 3)), options_ok(kwargs))
     if data.draw(st.booleans()):
-        kwargs["direction"] = data.draw(st.one_of(shaped((3,)), anything()))
-    sol = outcome(robot.solve, goal, angles0, **kwargs)
+        kwargs["direction"] = direction = draw(
+            positive((3,), 0.01, 10), st.one_of(shaped((3,)), good((3,)), anything())
+        )
+        direction_ok = array_ok(direction, (3,), rows=lambda d: bool(d.any()))
+        valid = all_of(valid, direction is None or direction_ok)
+    sol = outcome(valid, robot.solve, goal, angles0, **kwargs)
     if sol is not None:
         assert sol.status in tk.STATUS_NAMES
         g = np.asarray(goal, dtype=np.float64)
@@ -280,53 +614,103 @@ def test_solve(robot: tk.Robot, data: st.DataObject) -> None:
 def test_solve_trajectory_and_batch(robot: tk.Robot, data: st.DataObject) -> None:
     n = robot.n
     steps = data.draw(st.integers(0, 3))
-    goals = data.draw(st.one_of(shaped((steps, 3)), anything()))
-    angles0 = data.draw(st.one_of(st.just(np.zeros((n, 3))), shaped((n, 3)), anything()))
-    kwargs = data.draw(options())
+    lead = data.draw(st.sampled_from([(steps,), (2, steps)]))
+    draw = Draws(data)
+    goals = draw(good((*lead, 3)), st.one_of(shaped((*lead, 3)), anything()))
+    angles0 = draw(
+        st.one_of(st.just(np.zeros((n, 3))), good((n, 3), 1e3)),
+        st.one_of(shaped((n, 3)), anything()),
+    )
+    kwargs = options(draw)
     kwargs.pop("obstacles", None)
     if data.draw(st.booleans()):
-        kwargs["progress"] = data.draw(st.one_of(st.booleans(), anything()))
+        kwargs["progress"] = draw(st.sampled_from([None, False, np.False_]), anything())
         if kwargs["progress"] is True:
             kwargs["progress"] = False  # no bars in the test output
-    for call in (robot.solve_trajectory, robot.solve_batch):
-        out = outcome(call, goals, angles0, **kwargs)
+    g = numbers(goals)
+    some = g is not None and g.size > 0
+    common = all_of(
+        array_ok(angles0, (n, 3)), options_ok(kwargs, some), bool_ok(kwargs.get("progress"))
+    )
+    for call, shapes in (
+        (robot.solve_trajectory, [(None, 3)]),
+        (robot.solve_batch, [(None, 3), (None, None, 3)]),
+    ):
+        shaped_ok = max(
+            (array_ok(goals, s, MAX) for s in shapes), key=lambda v: {False: 0, None: 1, True: 2}[v]
+        )
+        out = outcome(all_of(shaped_ok, common), call, goals, angles0, **kwargs)
         if out is None:
             continue
-        g = np.asarray(goals, dtype=np.float64).reshape(-1, 3)
+        flat = np.asarray(goals, dtype=np.float64).reshape(-1, 3)
         angles = out.angles.reshape(-1, n, 3)
         names = out.status_names
-        for k in range(len(g)):
-            status = names[int(out.status.reshape(-1)[k])]
+        for k in range(len(flat)):
+            code = int(out.status.reshape(-1)[k])
+            assert names[code] == str(tk.Status(code))
             error = float(out.error.reshape(-1)[k])
-            check_solution(robot, g[k], angles[k], error, status, kwargs.get("tol"))
+            check_solution(robot, flat[k], angles[k], error, tk.Status(code), kwargs.get("tol"))
 
 
 @SETTINGS
 @given(robot=robots(), data=st.data())
 def test_workspace_and_reachable(robot: tk.Robot, data: st.DataObject) -> None:
-    samples = data.draw(st.one_of(st.integers(-2, 50), st.sampled_from([2**70, 2.0, "3"])))
-    seed = data.draw(st.one_of(st.none(), st.integers(-1, 2**64), anything()))
-    links = data.draw(st.one_of(st.booleans(), anything()))
-    ws = outcome(robot.workspace, samples, seed, links)
+    draw = Draws(data)
+    samples = draw(
+        st.integers(1, 50).map(lambda k: data.draw(st.sampled_from([k, np.int64(k)]))),
+        st.one_of(st.integers(-2, 50), st.sampled_from([2**70, 2.0, "3"])),
+    )
+    seed = draw(
+        st.one_of(st.none(), st.integers(0, 2**64 - 1)),
+        st.one_of(st.integers(-1, 2**64), anything()),
+    )
+    links = draw(st.one_of(st.none(), st.booleans()), anything())
+    valid = all_of(
+        integer_ok(samples, 1, 10**8),
+        seed is None or integer_ok(seed, 0, U64),
+        bool_ok(links),
+    )
+    # A bend limit the sampler cannot meet by rejection (a curved link's, say) is the one
+    # documented ValueError of valid arguments.
+    cones = "bend_limit" in robot.to_toml()
+    ws = outcome(None if cones and valid else valid, robot.workspace, samples, seed, links)
+    if ws is None and valid and cones:
+        with pytest.raises(ValueError, match="too tight to sample"):
+            robot.workspace(samples, seed, links)
     if ws is not None:
         assert finite(ws) and len(ws) == samples
         reach = np.linalg.norm(ws.reshape(-1, 3), axis=1)
         assert (reach <= robot.total_length * (1 + 1e-12)).all()
-    goals = data.draw(st.one_of(shaped((data.draw(st.integers(0, 3)), 3)), anything()))
-    kwargs = data.draw(options())
+    k = data.draw(st.integers(0, 3))
+    goals = draw(good((k, 3)), st.one_of(shaped((k, 3)), anything()))
+    kwargs = options(draw)
     kwargs.pop("method", None)
-    ok = outcome(robot.reachable, goals, **kwargs)
+    g = numbers(goals)
+    valid = all_of(
+        array_ok(goals, (None, 3), MAX), options_ok(kwargs, g is not None and g.size > 0)
+    )
+    ok = outcome(valid, robot.reachable, goals, **kwargs)
     if ok is not None:
         assert ok.dtype == np.bool_ and ok.shape == (len(np.asarray(goals)),)
 
 
 @SETTINGS
-@given(
-    reach=st.one_of(hostile_float(), anything()),
-    steps=st.one_of(st.integers(-2, 50), st.sampled_from([10**8 + 1, 2**70, 2.0, "3"]), anything()),
-)
-def test_helix(reach: Any, steps: Any) -> None:
-    path = outcome(tk.helix, reach, steps)
+@given(data=st.data())
+def test_helix(data: st.DataObject) -> None:
+    draw = Draws(data)
+    reach = draw(
+        st.one_of(st.floats(1e-150, 1e150), st.integers(1, 10**6), st.just(np.float32(6.0))),
+        st.one_of(hostile_float(), anything()),
+    )
+    steps = draw(
+        st.one_of(st.integers(0, 50), st.just(np.int64(3))),
+        st.one_of(st.integers(-2, 50), st.sampled_from([10**8 + 1, 2**70, 2.0, "3"]), anything()),
+    )
+    valid = all_of(
+        number_ok(reach, lambda v: MIN_LENGTH <= v <= MAX),
+        integer_ok(steps, 0, 10**8),
+    )
+    path = outcome(valid, tk.helix, reach, steps)
     if path is not None:
         assert path.shape == (steps, 3) and path.dtype == np.float64 and finite(path)
         d = np.linalg.norm(path, axis=1) / float(reach)
@@ -384,13 +768,20 @@ def test_argument_types_raise_value_error(call: str, arg: Any) -> None:
 @SETTINGS
 @given(text=st.one_of(st.text(max_size=200), anything()), data=st.data())
 def test_from_toml_and_json(text: Any, data: st.DataObject) -> None:
+    # A str's content is the parser's to judge; anything else is refused.
+    valid = None if isinstance(text, str) else False
     for parse, write in ((tk.Robot.from_toml, "to_toml"), (tk.Robot.from_json, "to_json")):
-        robot = outcome(parse, text)
+        robot = outcome(valid, parse, text)
         if robot is not None:
-            again = outcome(getattr(robot, write))
+            again = outcome(None, getattr(robot, write))  # JSON cannot hold infinite limits
             if again is not None:
                 assert parse(again) == robot
             assert finite(robot.fk(np.zeros((robot.n, 3))).positions)
+    # Descriptions of valid robots (finite limits) are written and read back in both formats.
+    robot = data.draw(robots())
+    for parse, write in ((tk.Robot.from_toml, "to_toml"), (tk.Robot.from_json, "to_json")):
+        text = outcome(True, getattr(robot, write))
+        assert outcome(True, parse, text) == robot
 
 
 @pytest.fixture(scope="module")
@@ -412,18 +803,33 @@ def test_load(files: Path, content: bytes | str, data: st.DataObject) -> None:
             [path, str(path), files, files / "missing.toml", "", None, 3, b"robot.toml"]
         )
     )
+    # A path's file is the loader's to judge; an empty path or a non-path is refused.
+    valid = None if isinstance(arg, Path | bytes) or (isinstance(arg, str) and arg) else False
     try:
-        robot = outcome(tk.Robot.load, arg)
+        robot = outcome(valid, tk.Robot.load, arg)
     except OSError:
+        assert valid is None
         return
     if robot is not None:
         assert finite(robot.fk(np.zeros((robot.n, 3))).positions)
 
 
 @SETTINGS
-@given(robot=robots(), name=st.one_of(st.text(max_size=10), anything()))
-def test_to_urdf(robot: tk.Robot, name: Any) -> None:
-    urdf = outcome(robot.to_urdf, name)
+@given(robot=robots(), data=st.data())
+def test_to_urdf(robot: tk.Robot, data: st.DataObject) -> None:
+    name = Draws(data)(
+        st.one_of(st.none(), st.text(st.characters(exclude_categories=["Z", "Cc"]), min_size=1)),
+        st.one_of(st.text(max_size=10), anything()),
+    )
+    # None is the default name; a name of only white space is refused (as white space is
+    # defined in Rust, which Python's str.strip covers but does not equal).
+    if name is None:
+        valid: Verdict = True
+    elif isinstance(name, str):
+        valid = True if name.strip() else None
+    else:
+        valid = False
+    urdf = outcome(valid, robot.to_urdf, name)
     if urdf is not None:
         root = ET.fromstring(urdf)  # always well-formed XML
         assert root.tag == "robot"
@@ -485,5 +891,6 @@ def test_gimbal_lock_in_the_decomposition(order: str, sign: float) -> None:
     traj = robot.solve_trajectory(goals, angles * 0.9)
     assert finite(traj.angles)
     for k in range(len(goals)):
-        check_solution(robot, goals[k], traj.angles[k], traj.error[k], "", None)
+        status = tk.Status(traj.status[k])
+        check_solution(robot, goals[k], traj.angles[k], traj.error[k], status, None)
     assert (traj.status == 0).all()
