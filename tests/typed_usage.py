@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import numpy.typing as npt
+import pytest
 
 import trunk_kinematics as tk
 
@@ -18,14 +19,36 @@ def one_step(robot: tk.Robot, goal_angles: npt.NDArray[np.float64]) -> tk.Step:
     return robot.correct(np.zeros((robot.n, 3)), target, policy="nearest")
 
 
+def converged(sol: tk.Solution) -> bool:
+    status: tk.Status = sol.status
+    return status is tk.Status.CONVERGED
+
+
 def test_typed_usage() -> None:
     robot = tk.Robot(lengths=[1.0, 2.0], actions=["inverse", "direct"])
     angles = np.full((2, 3), 0.25)
     assert end_effector(robot, angles).shape == (3,)
     step = one_step(robot, angles)
     np.testing.assert_allclose(robot.fk(step.angles).end, end_effector(robot, angles), atol=1e-12)
+    corrections: npt.NDArray[np.float64] = step.corrections
+    sequences: npt.NDArray[np.uint8] = step.sequences
+    local: npt.NDArray[np.float64] = step.local_rotations
+    assert corrections.shape == (2, 2) and sequences.shape == (2,) and local.shape == (2, 3, 3)
     batch: npt.NDArray[np.float64] = robot.fk_batch(np.zeros((4, 2, 3)))
     assert batch.shape == (4, 3, 3)
+    end: npt.NDArray[np.float64] = robot.end_effector(angles)
+    ends: npt.NDArray[np.float64] = robot.end_effector_batch(np.zeros((4, 2, 3)))
+    jacobian: npt.NDArray[np.float64] = robot.jacobian(angles)
+    assert end.shape == (3,) and ends.shape == (4, 3) and jacobian.shape == (3, 6)
     path: npt.NDArray[np.float64] = tk.helix(robot.total_length, 10)
-    traj: tk.Trajectory = robot.solve_trajectory(path, np.zeros((2, 3)))
+    traj: tk.Trajectory = robot.solve_trajectory(path, np.zeros((2, 3)), method="geometric")
     assert traj.angles.shape == (10, 2, 3)
+    codes: npt.NDArray[np.uint8] = traj.status
+    first: tk.Status = tk.Status(int(codes[0]))
+    assert str(first) in tk.STATUS_NAMES
+    sol = robot.solve(path[0], np.zeros((2, 3)), method="dls")
+    assert converged(sol) == (sol.status == "converged")
+    with pytest.raises(ValueError, match="method"):
+        robot.solve(path[0], np.zeros((2, 3)), method="newton")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="policy"):
+        robot.correct(angles, robot.fk(angles).projections, policy="best")  # type: ignore[arg-type]
