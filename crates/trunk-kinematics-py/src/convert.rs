@@ -134,6 +134,23 @@ pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: Option<usize>) -> PyResul
     finite(obj, name, &[len], <[f64]>::to_vec)
 }
 
+/// A batch of configurations, `name` of shape `(B, n, 3)`, handed to `work` as `B * n` rows
+/// with `B`. Finiteness is left to the core, which checks it next to the work (in parallel,
+/// chunk by chunk); when `work` fails on a non-finite value, the error names it by its
+/// `(B, n, 3)` index instead.
+pub fn configurations<R>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    n: usize,
+    work: impl FnOnce(&[[f64; 3]], usize) -> PyResult<R>,
+) -> PyResult<R> {
+    let array = f64_array(obj, name)?;
+    check_shape(&array, name, &[None, Some(n), Some(3)])?;
+    let v = values(&array);
+    work(v.as_chunks::<3>().0, array.shape()[0])
+        .map_err(|e| check_finite(&v, array.shape(), name).err().unwrap_or(e))
+}
+
 /// An output array the caller passes (`out=`): float64, C-contiguous, of exactly `shape`;
 /// anything else is a `ValueError` naming what is wrong (nothing is converted). Whether it is
 /// writeable and not an input's memory is checked when it is borrowed for writing.

@@ -1,14 +1,14 @@
 //! `trunk_kinematics.Robot` and its result types: conversion in, core call, conversion out.
 
 use numpy::ndarray::IxDyn;
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 use trunk_kinematics::{Action, Link, Pose, Robot, Vec3};
 
 use crate::convert::{
-    array, check_finite, check_shape, choice_arg, f64_array, finite, flat_matrices, flat_rows,
-    flat_vectors, float_arg, out_array, rows3, str_arg, values, vector,
+    array, choice_arg, configurations, finite, flat_matrices, flat_rows, flat_vectors, float_arg,
+    out_array, rows3, str_arg, vector,
 };
 use crate::errors::{detached, guard, invalid, to_py};
 
@@ -227,37 +227,26 @@ impl PyRobot {
         angles: &Bound<'py, PyAny>,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.inner.len();
-        let array_in = f64_array(angles, "angles")?;
-        check_shape(&array_in, "angles", &[None, Some(n), Some(3)])?;
-        let b = array_in.shape()[0];
-        let v = values(&array_in);
-        let (rows, _) = v.as_chunks::<3>();
-        let robot = &self.inner;
-        // The core checks finiteness chunk by chunk in parallel, next to the work; on an error
-        // the binding's own check names the bad value by its (B, n, 3) index.
-        let explain = |e: PyErr| {
-            check_finite(&v, array_in.shape(), "angles")
-                .err()
-                .unwrap_or(e)
-        };
-        // A fresh result is numpy's zeroed allocation (calloc: pages mapped on first touch),
-        // first written by the worker threads, in parallel, instead of zeroed by one thread
-        // and then written again.
-        let out = match out {
-            Some(out) => out_array(&out, "out", &[b, n + 1, 3])?,
-            None => PyArrayDyn::<f64>::zeros(py, IxDyn(&[b, n + 1, 3]), false),
-        };
-        let mut target = out
-            .try_readwrite()
-            .map_err(|e| invalid(format!("out: not writeable or shared with an input ({e})")))?;
-        let slice = target
-            .as_slice_mut()
-            .map_err(|e| invalid(format!("out: {e}")))?;
-        let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
-        detached(py, || robot.par_fk_batch(rows, points)).map_err(explain)?;
-        drop(target);
-        Ok(out.into_any())
+        let (robot, n) = (&self.inner, self.inner.len());
+        configurations(angles, "angles", n, |rows, b| {
+            // A fresh result is numpy's zeroed allocation (calloc: pages mapped on first
+            // touch), first written by the worker threads, in parallel, instead of zeroed by one
+            // thread and then written again.
+            let out = match out {
+                Some(out) => out_array(&out, "out", &[b, n + 1, 3])?,
+                None => PyArrayDyn::<f64>::zeros(py, IxDyn(&[b, n + 1, 3]), false),
+            };
+            let mut target = out.try_readwrite().map_err(|e| {
+                invalid(format!("out: not writeable or shared with an input ({e})"))
+            })?;
+            let slice = target
+                .as_slice_mut()
+                .map_err(|e| invalid(format!("out: {e}")))?;
+            let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
+            detached(py, || robot.par_fk_batch(rows, points))?;
+            drop(target);
+            Ok(out.into_any())
+        })
     }
 
     /// The end effector p_n for activation angles (n, 3): a (3,) array, equal to
@@ -281,37 +270,26 @@ impl PyRobot {
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let n = self.inner.len();
-        let array_in = f64_array(angles, "angles")?;
-        check_shape(&array_in, "angles", &[None, Some(n), Some(3)])?;
-        let b = array_in.shape()[0];
-        let v = values(&array_in);
-        let (rows, _) = v.as_chunks::<3>();
-        let robot = &self.inner;
-        // As in `fk_batch`: the core checks finiteness next to the work, the binding names the
-        // bad value by its (B, n, 3) index.
-        let explain = |e: PyErr| {
-            check_finite(&v, array_in.shape(), "angles")
-                .err()
-                .unwrap_or(e)
-        };
-        let ends = detached(py, || {
-            // The core's parallel batch FK a block of configurations at a time (enough of them
-            // to keep every thread busy), into one reused buffer of their link ends.
-            let block = 4096 * trunk_kinematics::batch::threads().max(1);
-            let mut points = vec![Vec3::zeros(); block.min(b) * (n + 1)];
-            let mut ends = Vec::with_capacity(3 * b);
-            for configs in rows.chunks(block * n) {
-                let links = &mut points[..configs.len() / n * (n + 1)];
-                robot.par_fk_batch(configs, links)?;
-                ends.extend(links.chunks_exact(n + 1).flat_map(|p| {
-                    let e = p[n];
-                    [e.x, e.y, e.z]
-                }));
-            }
-            Ok(ends)
-        })
-        .map_err(explain)?;
+        let (robot, n) = (&self.inner, self.inner.len());
+        let ends = configurations(angles, "angles", n, |rows, b| {
+            detached(py, || {
+                // The core's parallel batch FK a block of configurations at a time (enough of
+                // them to keep every thread busy), into one reused buffer of their link ends.
+                let block = 4096 * trunk_kinematics::batch::threads().max(1);
+                let mut points = vec![Vec3::zeros(); block.min(b) * (n + 1)];
+                let mut ends = Vec::with_capacity(3 * b);
+                for configs in rows.chunks(block * n) {
+                    let links = &mut points[..configs.len() / n * (n + 1)];
+                    robot.par_fk_batch(configs, links)?;
+                    ends.extend(links.chunks_exact(n + 1).flat_map(|p| {
+                        let e = p[n];
+                        [e.x, e.y, e.z]
+                    }));
+                }
+                Ok(ends)
+            })
+        })?;
+        let b = ends.len() / 3;
         Ok(array(py, ends, &[b, 3]))
     }
 
