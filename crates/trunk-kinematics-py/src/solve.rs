@@ -6,6 +6,7 @@
 
 use std::ops::ControlFlow;
 
+use numpy::ndarray::IxDyn;
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
@@ -329,11 +330,11 @@ impl PyTrajectory {
     /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
     fn zeros(py: Python<'_>, lead: &[usize], n: usize) -> PyTrajectory {
         let rows: Vec<usize> = lead.iter().copied().chain([n, 3]).collect();
-        let pairs: Vec<usize> = lead.iter().copied().chain([n, 2]).collect();
         let links: Vec<usize> = lead.iter().copied().chain([n]).collect();
         PyTrajectory {
             angles: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
-            corrections: PyArrayDyn::zeros(py, pairs.as_slice(), false).unbind(),
+            // Rows (fx, fy, S) as the core writes them, until `fill` splits them.
+            corrections: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
             sequences: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
             rolls: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
             error: PyArrayDyn::zeros(py, lead, false).unbind(),
@@ -344,35 +345,43 @@ impl PyTrajectory {
 
     /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
     /// if it likes: the arrays are new, no Python code sees them yet). The core writes the
-    /// correction table as rows `(fx, fy, S)`: into a buffer of its own here, split into
-    /// `corrections` and `sequences` afterwards, in one pass with the GIL released.
+    /// correction table as rows `(fx, fy, S)`; afterwards, in one pass with the GIL released,
+    /// the sequences go to `sequences` and the `(fx, fy)` pairs to the front of the same
+    /// buffer, which then shrinks to `(..., n, 2)` in place (no second table, no new pages).
     fn fill<R>(&self, py: Python<'_>, fill: impl FnOnce(TrajectoryOut<'_>) -> R) -> R {
-        let (mut angles, mut corrections, mut sequences, mut rolls) = (
-            self.angles.bind(py).readwrite(),
-            self.corrections.bind(py).readwrite(),
-            self.sequences.bind(py).readwrite(),
-            self.rolls.bind(py).readwrite(),
-        );
-        let (mut error, mut iterations, mut status) = (
-            self.error.bind(py).readwrite(),
-            self.iterations.bind(py).readwrite(),
-            self.status.bind(py).readwrite(),
-        );
-        let contiguous = "a new array is contiguous";
-        let sequences = sequences.as_slice_mut().expect(contiguous);
-        // Zeroed (calloc) like numpy's arrays: its pages are mapped as the core first writes
-        // them.
-        let mut table = vec![[0.0; 3]; sequences.len()];
-        let result = fill(TrajectoryOut {
-            angles: angles.as_slice_mut().expect(contiguous).as_chunks_mut().0,
-            corrections: &mut table,
-            rolls: rolls.as_slice_mut().expect(contiguous),
-            error: error.as_slice_mut().expect(contiguous),
-            iterations: iterations.as_slice_mut().expect(contiguous),
-            status: status.as_slice_mut().expect(contiguous),
-        });
-        let pairs = corrections.as_slice_mut().expect(contiguous);
-        py.detach(|| split_corrections(&table, pairs.as_chunks_mut().0, sequences));
+        let result = {
+            let (mut angles, mut corrections, mut sequences, mut rolls) = (
+                self.angles.bind(py).readwrite(),
+                self.corrections.bind(py).readwrite(),
+                self.sequences.bind(py).readwrite(),
+                self.rolls.bind(py).readwrite(),
+            );
+            let (mut error, mut iterations, mut status) = (
+                self.error.bind(py).readwrite(),
+                self.iterations.bind(py).readwrite(),
+                self.status.bind(py).readwrite(),
+            );
+            let contiguous = "a new array is contiguous";
+            let table = corrections.as_slice_mut().expect(contiguous);
+            let result = fill(TrajectoryOut {
+                angles: angles.as_slice_mut().expect(contiguous).as_chunks_mut().0,
+                corrections: table.as_chunks_mut().0,
+                rolls: rolls.as_slice_mut().expect(contiguous),
+                error: error.as_slice_mut().expect(contiguous),
+                iterations: iterations.as_slice_mut().expect(contiguous),
+                status: status.as_slice_mut().expect(contiguous),
+            });
+            let sequences = sequences.as_slice_mut().expect(contiguous);
+            py.detach(|| split_corrections(table, sequences));
+            result
+        };
+        let table = self.corrections.bind(py);
+        let mut pairs = table.shape().to_vec();
+        *pairs.last_mut().expect("(..., n, 3)") = 2;
+        // SAFETY: nothing else refers to the array or its memory (it is new, no Python code
+        // has seen it, and the borrows above have ended); numpy keeps the first `2 / 3` of
+        // the numbers, the pairs, and gives the rest back.
+        unsafe { table.resize(IxDyn(&pairs)) }.expect("an unshared array resizes");
         result
     }
 }
