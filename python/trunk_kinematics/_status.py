@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import enum
 
+from trunk_kinematics._core import STATUS_NAMES
+
+# The core's names by code (one tuple lookup: str() of a status is on the path of every solve
+# whose result is checked).
+_NAMES = tuple(STATUS_NAMES)
+
 
 class Status(enum.IntEnum):
     """How a solve ended, decided by measuring FK of the returned angles.
@@ -40,21 +46,21 @@ class Status(enum.IntEnum):
     OUTSIDE_LIMITS = 4
 
     def __str__(self) -> str:
-        return self.name.lower()
+        return _NAMES[self]
 
     def __format__(self, format_spec: str) -> str:
-        return format(str(self), format_spec)
+        return format(_NAMES[self], format_spec)
 
     def __eq__(self, other: object) -> bool:
         if isinstance(other, str):
-            return str(self) == other
+            return _NAMES[self] == other
         # NotImplemented for other types: Python then asks ``other`` (a numpy array compares
         # element by element).
         return int.__eq__(self, other)
 
     def __ne__(self, other: object) -> bool:
         if isinstance(other, str):
-            return str(self) != other
+            return _NAMES[self] != other
         return int.__ne__(self, other)
 
     def __hash__(self) -> int:
@@ -62,8 +68,6 @@ class Status(enum.IntEnum):
 
     @classmethod
     def _missing_(cls, value: object) -> Status | None:
-        if isinstance(value, str):
-            for member in cls:
-                if str(member) == value:
-                    return member
+        if isinstance(value, str) and value in _NAMES:
+            return cls(_NAMES.index(value))
         return None
