@@ -40,13 +40,14 @@ def problems(seed: int) -> tuple[tk.Robot, dict[str, Any]]:
 
 def work(robot: tk.Robot, d: dict[str, Any], k: int) -> list[bytes]:
     """One thread's calls, as raw bytes (bit-for-bit comparison)."""
-    out = [robot.fk_batch(d["angles"]).tobytes()]
+    out = [robot.fk_batch(d["angles"]).tobytes(), robot.end_effector_batch(d["angles"]).tobytes()]
+    out.append(robot.jacobian(d["angles"][k]).tobytes())
     batch = robot.solve_batch(d["goals"], d["start"], method=["geometric", "dls"][k % 2])
     out += [batch.angles.tobytes(), batch.error.tobytes(), batch.status.tobytes()]
     paths = robot.solve_batch(d["paths"], d["start"])
     out += [paths.angles.tobytes(), paths.iterations.tobytes()]
     step = robot.correct(d["angles"][k], d["projections"], ["smallest", "nearest", "limits"][k % 3])
-    out += [step.angles.tobytes(), step.corrections.tobytes()]
+    out += [step.angles.tobytes(), step.corrections.tobytes(), step.sequences.tobytes()]
     out.append(robot.solve(d["goals"][k], d["start"]).angles.tobytes())
     return out
 
@@ -87,10 +88,11 @@ SCRIPT = textwrap.dedent(
     h = hashlib.sha256()
     angles = rng.uniform(-np.pi, np.pi, (5000, n, 3))
     h.update(robot.fk_batch(angles).tobytes())
+    h.update(robot.end_effector_batch(rng.uniform(-np.pi, np.pi, (30000, n, 3))).tobytes())
     goals = robot.fk_batch(rng.uniform(-0.5, 0.5, (3000, n, 3)))[:, -1]
     for method in ("geometric", "rm", "dls"):
         b = robot.solve_batch(goals[:1000], np.zeros((n, 3)), method=method)
-        for a in (b.angles, b.corrections, b.error, b.iterations, b.status):
+        for a in (b.angles, b.corrections, b.sequences, b.error, b.iterations, b.status):
             h.update(a.tobytes())
     paths = robot.solve_batch(goals.reshape(30, 100, 3), np.zeros((n, 3)))
     h.update(paths.angles.tobytes())

@@ -8,11 +8,13 @@ keyword or number of arguments; ``TrunkKinematicsError`` for an internal failure
 
 import os
 from collections.abc import Callable, Sequence
-from typing import final
+from typing import Literal, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
 from typing_extensions import disjoint_base
+
+from trunk_kinematics._status import Status
 
 __all__ = [
     "STATUS_NAMES",
@@ -42,13 +44,18 @@ class Solution:
     @property
     def corrections(self) -> _Array: ...
     @property
+    def sequences(self) -> npt.NDArray[np.uint8]:
+        """The axis sequence S of each link's correction, (n,): 1 = x then y, 2 = y then x; 0
+        for the Jacobian baselines, which produce no table."""
+    @property
     def rolls(self) -> _Array: ...
     @property
     def error(self) -> float: ...
     @property
     def iterations(self) -> int: ...
     @property
-    def status(self) -> str: ...
+    def status(self) -> Status:
+        """How the solve ended, a ``Status`` (``str()`` is its lowercase name)."""
     @property
     def within_limits(self) -> bool: ...
 
@@ -58,6 +65,10 @@ class Trajectory:
     def angles(self) -> _Array: ...
     @property
     def corrections(self) -> _Array: ...
+    @property
+    def sequences(self) -> npt.NDArray[np.uint8]:
+        """The axis sequence S of every correction, (..., n): 1 = x then y, 2 = y then x; 0 for
+        the Jacobian baselines."""
     @property
     def rolls(self) -> _Array: ...
     @property
@@ -72,6 +83,9 @@ class Trajectory:
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
+# The names the binding accepts (the core's `Method` and `Policy`); any other str is a ValueError.
+_Method: TypeAlias = Literal["geometric", "paper", "rm", "dls"]
+_Policy: TypeAlias = Literal["smallest", "nearest", "limits"]
 
 @final
 class Pose:
@@ -91,9 +105,15 @@ class Step:
     @property
     def corrections(self) -> _Array: ...
     @property
+    def sequences(self) -> npt.NDArray[np.uint8]:
+        """The axis sequence S of each link's correction, (n,): 1 = x then y
+        (``C = Ry(fy) Rx(fx)``), 2 = y then x (``C = Rx(fx) Ry(fy)``)."""
+    @property
     def angles(self) -> _Array: ...
     @property
-    def rotations(self) -> _Array: ...
+    def local_rotations(self) -> _Array:
+        """Local rotations R_i^{i-1} after the correction, (n, 3, 3): each link relative to its
+        parent, as ``Pose.local_rotations``."""
     @property
     def within_limits(self) -> bool: ...
 
@@ -145,8 +165,19 @@ class Robot:
     def __reduce__(self) -> tuple[Callable[[str], Robot], tuple[str]]: ...
     def fk(self, angles: _ArrayLike) -> Pose: ...
     def fk_batch(self, angles: _ArrayLike, out: _Array | None = None) -> _Array: ...
+    def end_effector(self, angles: _ArrayLike) -> _Array:
+        """The end effector p_n for activation angles (n, 3): a (3,) array, ``fk(angles).end``
+        without the rest of the pose."""
+    def end_effector_batch(self, angles: _ArrayLike) -> _Array:
+        """The end effectors of a batch, angles (B, n, 3) -> (B, 3) (``fk_batch(angles)[:, -1]``),
+        in parallel with the GIL released."""
+    def jacobian(self, angles: _ArrayLike) -> _Array:
+        """The positional Jacobian d p_n / d angles at angles (n, 3): a (3, 3n) array whose
+        column ``3 i + k`` is the derivative with respect to ``angles[i, k]`` (angle k = tx, ty,
+        tz of joint i, whatever the activation order), so that ``jacobian(angles) @
+        dq.ravel()`` is the first-order move of the end effector for a change ``dq`` (n, 3)."""
     def correct(
-        self, angles: _ArrayLike, projections: _ArrayLike, policy: str = "smallest"
+        self, angles: _ArrayLike, projections: _ArrayLike, policy: _Policy = "smallest"
     ) -> Step: ...
     def correct_all(
         self, angles: _ArrayLike, projections: _ArrayLike, max_branches: int = 4096
@@ -155,7 +186,7 @@ class Robot:
         self,
         goal: _ArrayLike,
         angles0: _ArrayLike,
-        method: str = "geometric",
+        method: _Method = "geometric",
         direction: _ArrayLike | None = None,
         obstacles: _ArrayLike | None = None,
         tol: float | None = None,
@@ -176,7 +207,7 @@ class Robot:
         angles0: _ArrayLike,
         directions: _ArrayLike | None = None,
         *,
-        method: str = "geometric",
+        method: _Method = "geometric",
         obstacles: _ArrayLike | None = None,
         tol: float | None = None,
         max_iter: int | None = None,
@@ -188,7 +219,7 @@ class Robot:
         angles0: _ArrayLike,
         directions: _ArrayLike | None = None,
         *,
-        method: str = "geometric",
+        method: _Method = "geometric",
         obstacles: _ArrayLike | None = None,
         tol: float | None = None,
         max_iter: int | None = None,

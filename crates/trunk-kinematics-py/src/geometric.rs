@@ -4,9 +4,11 @@ use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use trunk_kinematics::{Policy, Step};
 
-use crate::convert::{count_arg, flat_matrices, rows3, str_arg};
-use crate::errors::{detached, guard, to_py};
-use crate::robot::{PyRobot, array};
+use crate::convert::{
+    array, choice_arg, correction_table, count_arg, flat_matrices, flat_rows, rows3,
+};
+use crate::errors::{detached, guard};
+use crate::robot::PyRobot;
 
 #[pymethods]
 impl PyRobot {
@@ -27,10 +29,7 @@ impl PyRobot {
         let n = self.inner.len();
         let angles = rows3(angles, "angles", Some(n))?;
         let projections = rows3(projections, "projections", Some(n))?;
-        let policy: Policy = match policy.filter(|p| !p.is_none()) {
-            None => Policy::Smallest,
-            Some(p) => str_arg(p, "policy")?.parse().map_err(to_py)?,
-        };
+        let policy = choice_arg(policy, "policy", Policy::Smallest)?;
         let step = guard(|| self.inner.correct(&angles, &projections, policy))?;
         Ok(PyStep { inner: step })
     }
@@ -71,27 +70,34 @@ pub struct PyStep {
 
 #[pymethods]
 impl PyStep {
-    /// The paper's correction table, (n, 3): fx, fy (radians) and S (1.0 or 2.0).
+    /// The correction angles of the paper's table, (n, 2): fx, fy (radians) of each link,
+    /// applied in the order of ``sequences``.
     #[getter]
     fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        let c = &self.inner.corrections;
-        let v = c
-            .iter()
-            .flat_map(|c| [c.fx, c.fy, f64::from(c.sequence.index())])
-            .collect();
-        array(py, v, &[c.len(), 3])
+        let n = self.inner.corrections.len();
+        array(py, correction_table(&self.inner.corrections, n).0, &[n, 2])
+    }
+
+    /// The axis sequence S of each link's correction, (n,) uint8: 1 = x then y (``C = Ry(fy)
+    /// Rx(fx)``), 2 = y then x (``C = Rx(fx) Ry(fy)``).
+    #[getter]
+    fn sequences<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+        let n = self.inner.corrections.len();
+        array(py, correction_table(&self.inner.corrections, n).1, &[n])
     }
 
     /// Activation angles after the correction, (n, 3).
     #[getter]
     fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let a = &self.inner.angles;
-        array(py, a.iter().flatten().copied().collect(), &[a.len(), 3])
+        array(py, flat_rows(a), &[a.len(), 3])
     }
 
-    /// Local rotations R_i^{i-1} after the correction, (n, 3, 3).
+    /// Local rotations R_i^{i-1} after the correction (each link relative to its parent, as
+    /// ``Pose.local_rotations``; ``robot.fk(step.angles).rotations`` are the global ones),
+    /// (n, 3, 3).
     #[getter]
-    fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn local_rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let r = &self.inner.local;
         array(py, flat_matrices(r), &[r.len(), 3, 3])
     }

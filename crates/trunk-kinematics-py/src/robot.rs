@@ -1,29 +1,16 @@
 //! `trunk_kinematics.Robot` and its result types: conversion in, core call, conversion out.
 
-use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::PyValueError;
+use numpy::ndarray::IxDyn;
+use numpy::{PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
-use trunk_kinematics::{Action, ActivationOrder, Link, Pose, Robot, Vec3};
+use trunk_kinematics::{Action, Link, Pose, Robot, Vec3};
 
 use crate::convert::{
-    check_finite, check_shape, f64_array, flat_matrices, flat_vectors, float_arg, out_array, rows3,
-    str_arg, values, vector,
+    array, choice_arg, configurations, finite, flat_matrices, flat_rows, flat_vectors, float_arg,
+    out_array, rows3, str_arg, vector,
 };
-use crate::errors::{detached, guard, to_py};
-use crate::files::text;
-
-/// A numpy array of `shape` owning `v` (no copy).
-pub fn array<'py, T: numpy::Element>(
-    py: Python<'py>,
-    v: Vec<T>,
-    shape: &[usize],
-) -> Bound<'py, PyArrayDyn<T>> {
-    ArrayD::from_shape_vec(IxDyn(shape), v)
-        .expect("shape matches the data")
-        .into_pyarray(py)
-}
+use crate::errors::{detached, guard, invalid, to_py};
 
 fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> {
     let parse = |s: &str| s.parse::<Action>().map_err(to_py);
@@ -33,9 +20,9 @@ fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> 
     }
     let list: Vec<String> = actions
         .extract()
-        .map_err(|_| PyValueError::new_err("actions: expected a str or a sequence of str"))?;
+        .map_err(|_| invalid("actions: expected a str or a sequence of str"))?;
     if list.len() != n {
-        return Err(PyValueError::new_err(format!(
+        return Err(invalid(format!(
             "actions: expected {n} entries (one per link), got {}",
             list.len()
         )));
@@ -88,9 +75,7 @@ impl PyRobot {
                 .map(|r| Link::curved(Vec3::from(r)))
                 .collect(),
             _ => {
-                return Err(PyValueError::new_err(
-                    "give exactly one of lengths or lines",
-                ));
+                return Err(invalid("give exactly one of lengths or lines"));
             }
         };
         let n = links.len();
@@ -110,14 +95,15 @@ impl PyRobot {
                 .collect();
         }
         if let Some(a) = angle_limits {
-            let array = f64_array(a, "angle_limits")?;
-            check_shape(&array, "angle_limits", &[Some(n), Some(3), Some(2)])?;
-            let v = values(&array);
-            check_finite(&v, array.shape(), "angle_limits")?;
+            let limits = finite(a, "angle_limits", &[Some(n), Some(3), Some(2)], |v| {
+                v.chunks_exact(6)
+                    .map(|c| [[c[0], c[1]], [c[2], c[3]], [c[4], c[5]]])
+                    .collect::<Vec<_>>()
+            })?;
             links = links
                 .into_iter()
-                .zip(v.chunks_exact(6))
-                .map(|(l, c)| l.with_angle_limits([[c[0], c[1]], [c[2], c[3]], [c[4], c[5]]]))
+                .zip(limits)
+                .map(|(l, lim)| l.with_angle_limits(lim))
                 .collect();
         }
         let links = links
@@ -125,16 +111,13 @@ impl PyRobot {
             .zip(acts)
             .map(|(l, a)| l.with_action(a))
             .collect();
-        let order: ActivationOrder = match order {
-            Some(o) => str_arg(o, "order")?.parse().map_err(to_py)?,
-            None => ActivationOrder::default(),
-        };
+        let order = choice_arg(order, "order", Default::default())?;
         let mut robot = Robot::with_order(links, order).map_err(to_py)?;
         if let Some(name) = name {
-            robot = robot.with_name(text(name, "name")?);
+            robot = robot.with_name(str_arg(name, "name")?);
         }
         if let Some(units) = units {
-            robot = robot.with_units(text(units, "units")?);
+            robot = robot.with_units(str_arg(units, "units")?);
         }
         Ok(PyRobot { inner: robot })
     }
@@ -152,8 +135,11 @@ impl PyRobot {
     /// The tightened position of paper Table 1, (6, 3) radians.
     #[staticmethod]
     fn table1_angles(py: Python<'_>) -> Bound<'_, PyArrayDyn<f64>> {
-        let a = trunk_kinematics::data::table1_angles();
-        array(py, a.iter().flatten().copied().collect(), &[6, 3])
+        array(
+            py,
+            flat_rows(&trunk_kinematics::data::table1_angles()),
+            &[6, 3],
+        )
     }
 
     /// Number of links n.
@@ -245,37 +231,92 @@ impl PyRobot {
         angles: &Bound<'py, PyAny>,
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let n = self.inner.len();
-        let array_in = f64_array(angles, "angles")?;
-        check_shape(&array_in, "angles", &[None, Some(n), Some(3)])?;
-        let b = array_in.shape()[0];
-        let v = values(&array_in);
-        let (rows, _) = v.as_chunks::<3>();
-        let robot = &self.inner;
-        // The core checks finiteness chunk by chunk in parallel, next to the work; on an error
-        // the binding's own check names the bad value by its (B, n, 3) index.
-        let explain = |e: PyErr| {
-            check_finite(&v, array_in.shape(), "angles")
-                .err()
-                .unwrap_or(e)
-        };
-        // A fresh result is numpy's zeroed allocation (calloc: pages mapped on first touch),
-        // first written by the worker threads, in parallel, instead of zeroed by one thread
-        // and then written again.
-        let out = match out {
-            Some(out) => out_array(&out, "out", &[b, n + 1, 3])?,
-            None => PyArrayDyn::<f64>::zeros(py, IxDyn(&[b, n + 1, 3]), false),
-        };
-        let mut target = out.try_readwrite().map_err(|e| {
-            PyValueError::new_err(format!("out: not writeable or shared with an input ({e})"))
+        let (robot, n) = (&self.inner, self.inner.len());
+        configurations(angles, "angles", n, |rows, b| {
+            // A fresh result is numpy's zeroed allocation (calloc: pages mapped on first
+            // touch), first written by the worker threads, in parallel, instead of zeroed by one
+            // thread and then written again.
+            let out = match out {
+                Some(out) => out_array(&out, "out", &[b, n + 1, 3])?,
+                None => PyArrayDyn::<f64>::zeros(py, IxDyn(&[b, n + 1, 3]), false),
+            };
+            let mut target = out.try_readwrite().map_err(|e| {
+                invalid(format!("out: not writeable or shared with an input ({e})"))
+            })?;
+            let slice = target
+                .as_slice_mut()
+                .map_err(|e| invalid(format!("out: {e}")))?;
+            let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
+            detached(py, || robot.par_fk_batch(rows, points))?;
+            drop(target);
+            Ok(out.into_any())
+        })
+    }
+
+    /// The end effector p_n for activation angles (n, 3): a (3,) array, equal to
+    /// ``fk(angles).end`` without computing the rest of the pose.
+    fn end_effector<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let angles = rows3(angles, "angles", Some(self.inner.len()))?;
+        let end = guard(|| self.inner.end_effector(&angles))?;
+        Ok(array(py, vec![end.x, end.y, end.z], &[3]))
+    }
+
+    /// The end effectors of a batch: angles (B, n, 3) -> (B, 3), row k equal to
+    /// ``end_effector(angles[k])`` and to ``fk_batch(angles)[:, -1]``; in parallel with the GIL
+    /// released (results identical whatever the number of threads), without holding every link
+    /// end of the batch at once.
+    fn end_effector_batch<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let (robot, n) = (&self.inner, self.inner.len());
+        let ends = configurations(angles, "angles", n, |rows, b| {
+            detached(py, || {
+                // The core's parallel batch FK a block of configurations at a time (enough of
+                // them to keep every thread busy), into one reused buffer of their link ends.
+                let block = 4096 * trunk_kinematics::run::threads().max(1);
+                let mut points = vec![Vec3::zeros(); block.min(b) * (n + 1)];
+                let mut ends = Vec::with_capacity(3 * b);
+                for configs in rows.chunks(block * n) {
+                    let links = &mut points[..configs.len() / n * (n + 1)];
+                    robot.par_fk_batch(configs, links)?;
+                    ends.extend(links.chunks_exact(n + 1).flat_map(|p| {
+                        let e = p[n];
+                        [e.x, e.y, e.z]
+                    }));
+                }
+                Ok(ends)
+            })
         })?;
-        let slice = target
-            .as_slice_mut()
-            .map_err(|e| PyValueError::new_err(format!("out: {e}")))?;
-        let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
-        detached(py, || robot.par_fk_batch(rows, points)).map_err(explain)?;
-        drop(target);
-        Ok(out.into_any())
+        let b = ends.len() / 3;
+        Ok(array(py, ends, &[b, 3]))
+    }
+
+    /// The positional Jacobian of the end effector at activation angles (n, 3): a (3, 3n)
+    /// array, d p_n / d angles. Column ``3 i + k`` is the derivative with respect to
+    /// ``angles[i, k]``, angle k (0 = tx, 1 = ty, 2 = tz) of joint i (0-based), whatever the
+    /// activation order: the columns follow the row-major order of ``angles``, so that
+    /// ``jacobian(angles) @ dq.ravel()`` is the first-order move of ``end_effector`` for a
+    /// change ``dq`` (n, 3).
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.inner.len();
+        let angles = rows3(angles, "angles", Some(n))?;
+        let j = guard(|| self.inner.jacobian(&angles))?;
+        // nalgebra stores columns first; the array is row-major.
+        let v = (0..3)
+            .flat_map(|r| (0..3 * n).map(move |c| (r, c)))
+            .map(|rc| j[rc])
+            .collect();
+        Ok(array(py, v, &[3, 3 * n]))
     }
 }
 

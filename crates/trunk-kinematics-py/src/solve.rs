@@ -6,8 +6,9 @@
 
 use std::ops::ControlFlow;
 
+use numpy::ndarray::IxDyn;
 use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
-use pyo3::exceptions::{PyImportError, PyValueError};
+use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use trunk_kinematics::{
@@ -15,20 +16,11 @@ use trunk_kinematics::{
 };
 
 use crate::convert::{
-    bool_arg, check_finite, check_shape, count_arg, f64_array, float_arg, opt_count_arg,
-    opt_float_arg, rows3, str_arg, values,
+    array, bool_arg, check_finite, choice_arg, correction_table, count_arg, f64_array, finite,
+    flat_rows, float_arg, opt_count_arg, opt_float_arg, rows3, split_corrections, values, vec3,
 };
-use crate::errors::{detached, guard};
-use crate::robot::{PyRobot, array};
-
-fn parse_method(method: Option<&Bound<'_, PyAny>>) -> PyResult<Method> {
-    match method.filter(|m| !m.is_none()) {
-        None => Ok(Method::Geometric),
-        Some(m) => str_arg(m, "method")?
-            .parse::<Method>()
-            .map_err(crate::errors::to_py),
-    }
-}
+use crate::errors::{detached, guard, invalid};
+use crate::robot::PyRobot;
 
 /// Build [`SolveOptions`] from the keyword arguments shared by every solve entry point.
 pub(crate) fn options(
@@ -41,37 +33,24 @@ pub(crate) fn options(
     let tol = opt_float_arg(tol, "tol")?;
     let max_iter = opt_count_arg(max_iter, "max_iter")?;
     let direction = match direction {
-        Some(d) => Some(Vec3::from(rows3_one(d, "direction")?)),
+        Some(d) => Some(Vec3::from(vec3(d, "direction")?)),
         None => None,
     };
     let obstacles = match obstacles {
         None => Vec::new(),
-        Some(o) => {
-            let array = f64_array(o, "obstacles")?;
-            check_shape(&array, "obstacles", &[None, Some(4)])?;
-            let v = values(&array);
-            check_finite(&v, array.shape(), "obstacles")?;
+        Some(o) => finite(o, "obstacles", &[None, Some(4)], |v| {
             v.chunks_exact(4)
                 .map(|c| Sphere::new(Vec3::new(c[0], c[1], c[2]), c[3]))
                 .collect()
-        }
+        })?,
     };
     Ok(SolveOptions {
         tol,
         max_iter,
         direction,
         obstacles,
-        method: parse_method(method)?,
+        method: choice_arg(method, "method", Method::Geometric)?,
     })
-}
-
-/// One finite 3-vector.
-fn rows3_one(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
-    let array = f64_array(obj, name)?;
-    check_shape(&array, name, &[Some(3)])?;
-    let v = values(&array);
-    check_finite(&v, array.shape(), name)?;
-    Ok([v[0], v[1], v[2]])
 }
 
 /// Goals (or directions) of shape `(lead..., 3)` as points, with their leading shape.
@@ -84,7 +63,7 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
         } else {
             "(T, 3)"
         };
-        return Err(PyValueError::new_err(format!(
+        return Err(invalid(format!(
             "{name}: expected shape {want}, got {shape:?}"
         )));
     }
@@ -174,7 +153,7 @@ impl Request {
             Some(d) => {
                 let (d, dl) = points(d, "directions", ndim)?;
                 if dl != lead {
-                    return Err(PyValueError::new_err(format!(
+                    return Err(invalid(format!(
                         "directions: expected the shape of goals {:?}, got {:?}",
                         [lead.clone(), vec![3]].concat(),
                         [dl, vec![3]].concat()
@@ -214,23 +193,24 @@ impl PySolution {
     #[getter]
     fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let a = &self.inner.angles;
-        array(py, a.iter().flatten().copied().collect(), &[a.len(), 3])
+        array(py, flat_rows(a), &[a.len(), 3])
     }
 
-    /// The paper's correction table from the start angles, (n, 3): fx, fy, S; NaN for the
-    /// Jacobian baselines, which produce none.
+    /// The correction angles of the paper's table from the start angles, (n, 2): fx, fy
+    /// (radians) of each link, in the order of ``sequences``; NaN for the Jacobian baselines,
+    /// which produce no table.
     #[getter]
     fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
         let n = self.inner.angles.len();
-        let c = &self.inner.corrections;
-        let v = if c.len() == n {
-            c.iter()
-                .flat_map(|c| [c.fx, c.fy, f64::from(c.sequence.index())])
-                .collect()
-        } else {
-            vec![f64::NAN; n * 3]
-        };
-        array(py, v, &[n, 3])
+        array(py, correction_table(&self.inner.corrections, n).0, &[n, 2])
+    }
+
+    /// The axis sequence S of each link's correction, (n,) uint8: 1 = x then y, 2 = y then x;
+    /// 0 for the Jacobian baselines, which produce no table.
+    #[getter]
+    fn sequences<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+        let n = self.inner.angles.len();
+        array(py, correction_table(&self.inner.corrections, n).1, &[n])
     }
 
     /// The roll of each link (n,): the turn about its own line after the paper's correction
@@ -259,10 +239,12 @@ impl PySolution {
         self.inner.iterations
     }
 
-    /// "converged", "unreachable", "max_iter", "blocked" or "outside_limits".
+    /// How the solve ended: a ``trunk_kinematics.Status`` (an ``IntEnum``: CONVERGED,
+    /// UNREACHABLE, MAX_ITER, BLOCKED or OUTSIDE_LIMITS, codes 0 to 4), whose ``str()`` is the
+    /// lowercase name ("converged", ...) and which also compares equal to that name.
     #[getter]
-    fn status(&self) -> &'static str {
-        self.inner.status.as_str()
+    fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::convert::status(py, self.inner.status)
     }
 
     /// Whether the angles and bends lie within the robot's limits.
@@ -283,30 +265,46 @@ impl PySolution {
 
 /// The result of `Robot.solve_trajectory` / `Robot.solve_batch`: arrays, created once.
 ///
-/// ``angles`` (..., n, 3), ``corrections`` (..., n, 3) (fx, fy, S from the previous step; NaN
-/// for the Jacobian baselines), ``rolls`` (..., n) (the roll after each correction),
-/// ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8 with codes 0
-/// converged, 1 unreachable, 2 max_iter, 3 blocked, 4 outside_limits (``STATUS_NAMES``);
-/// ``...`` is (T,), (B,) or (B, T).
+/// ``angles`` (..., n, 3), ``corrections`` (..., n, 2) (fx, fy from the previous step; NaN for
+/// the Jacobian baselines), ``sequences`` (..., n) uint8 (their axis sequence S: 1 = x then y,
+/// 2 = y then x; 0 for the baselines), ``rolls`` (..., n) (the roll after each correction),
+/// ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8, the codes of
+/// ``trunk_kinematics.Status`` (0 converged, 1 unreachable, 2 max_iter, 3 blocked, 4
+/// outside_limits: ``tk.Status(code)`` is the member, ``STATUS_NAMES[code]`` its name; the
+/// array compares with a member, ``traj.status == tk.Status.CONVERGED``); ``...`` is (T,), (B,)
+/// or (B, T).
 #[pyclass(name = "Trajectory", module = "trunk_kinematics", frozen)]
 pub struct PyTrajectory {
+    /// Activation angles of every step, (..., n, 3).
     #[pyo3(get)]
     angles: Py<PyArrayDyn<f64>>,
+    /// The correction angles fx, fy of every link from the previous step, (..., n, 2); NaN for
+    /// the Jacobian baselines, which produce no table.
     #[pyo3(get)]
     corrections: Py<PyArrayDyn<f64>>,
+    /// The axis sequence S of every correction, (..., n) uint8: 1 = x then y, 2 = y then x; 0
+    /// for the Jacobian baselines.
+    #[pyo3(get)]
+    sequences: Py<PyArrayDyn<u8>>,
+    /// The roll of every link after its correction, (..., n); NaN for the Jacobian baselines.
     #[pyo3(get)]
     rolls: Py<PyArrayDyn<f64>>,
+    /// Measured error of every step (a length), (...,).
     #[pyo3(get)]
     error: Py<PyArrayDyn<f64>>,
+    /// Iterations of every step, (...,) uint32.
     #[pyo3(get)]
     iterations: Py<PyArrayDyn<u32>>,
+    /// Status code of every step, (...,) uint8: the codes of ``trunk_kinematics.Status``
+    /// (``tk.Status(code)``, ``STATUS_NAMES[code]``).
     #[pyo3(get)]
     status: Py<PyArrayDyn<u8>>,
 }
 
 #[pymethods]
 impl PyTrajectory {
-    /// The status names, by code.
+    /// The status names by code, ``STATUS_NAMES``: ``status_names[code] ==
+    /// str(tk.Status(code))``.
     #[getter]
     fn status_names(&self) -> Vec<&'static str> {
         STATUS_NAMES.to_vec()
@@ -331,7 +329,9 @@ impl PyTrajectory {
         let links: Vec<usize> = lead.iter().copied().chain([n]).collect();
         PyTrajectory {
             angles: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
+            // Rows (fx, fy, S) as the core writes them, until `fill` splits them.
             corrections: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
+            sequences: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
             rolls: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
             error: PyArrayDyn::zeros(py, lead, false).unbind(),
             iterations: PyArrayDyn::zeros(py, lead, false).unbind(),
@@ -340,31 +340,45 @@ impl PyTrajectory {
     }
 
     /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
-    /// if it likes: the arrays are new, no Python code sees them yet).
+    /// if it likes: the arrays are new, no Python code sees them yet). The core writes the
+    /// correction table as rows `(fx, fy, S)`; afterwards, in one pass with the GIL released,
+    /// the sequences go to `sequences` and the `(fx, fy)` pairs to the front of the same
+    /// buffer, which then shrinks to `(..., n, 2)` in place (no second table, no new pages).
     fn fill<R>(&self, py: Python<'_>, fill: impl FnOnce(TrajectoryOut<'_>) -> R) -> R {
-        let (mut angles, mut corrections, mut rolls) = (
-            self.angles.bind(py).readwrite(),
-            self.corrections.bind(py).readwrite(),
-            self.rolls.bind(py).readwrite(),
-        );
-        let (mut error, mut iterations, mut status) = (
-            self.error.bind(py).readwrite(),
-            self.iterations.bind(py).readwrite(),
-            self.status.bind(py).readwrite(),
-        );
-        let contiguous = "a new array is contiguous";
-        fill(TrajectoryOut {
-            angles: angles.as_slice_mut().expect(contiguous).as_chunks_mut().0,
-            corrections: corrections
-                .as_slice_mut()
-                .expect(contiguous)
-                .as_chunks_mut()
-                .0,
-            rolls: rolls.as_slice_mut().expect(contiguous),
-            error: error.as_slice_mut().expect(contiguous),
-            iterations: iterations.as_slice_mut().expect(contiguous),
-            status: status.as_slice_mut().expect(contiguous),
-        })
+        let result = {
+            let (mut angles, mut corrections, mut sequences, mut rolls) = (
+                self.angles.bind(py).readwrite(),
+                self.corrections.bind(py).readwrite(),
+                self.sequences.bind(py).readwrite(),
+                self.rolls.bind(py).readwrite(),
+            );
+            let (mut error, mut iterations, mut status) = (
+                self.error.bind(py).readwrite(),
+                self.iterations.bind(py).readwrite(),
+                self.status.bind(py).readwrite(),
+            );
+            let contiguous = "a new array is contiguous";
+            let table = corrections.as_slice_mut().expect(contiguous);
+            let result = fill(TrajectoryOut {
+                angles: angles.as_slice_mut().expect(contiguous).as_chunks_mut().0,
+                corrections: table.as_chunks_mut().0,
+                rolls: rolls.as_slice_mut().expect(contiguous),
+                error: error.as_slice_mut().expect(contiguous),
+                iterations: iterations.as_slice_mut().expect(contiguous),
+                status: status.as_slice_mut().expect(contiguous),
+            });
+            let sequences = sequences.as_slice_mut().expect(contiguous);
+            py.detach(|| split_corrections(table, sequences));
+            result
+        };
+        let table = self.corrections.bind(py);
+        let mut pairs = table.shape().to_vec();
+        *pairs.last_mut().expect("(..., n, 3)") = 2;
+        // SAFETY: nothing else refers to the array or its memory (it is new, no Python code
+        // has seen it, and the borrows above have ended); numpy keeps the first `2 / 3` of
+        // the numbers, the pairs, and gives the rest back.
+        unsafe { table.resize(IxDyn(&pairs)) }.expect("an unshared array resizes");
+        result
     }
 }
 
@@ -393,7 +407,7 @@ impl PyRobot {
         tol: Option<&Bound<'_, PyAny>>,
         max_iter: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PySolution> {
-        let goal = Vec3::from(rows3_one(goal, "goal")?);
+        let goal = Vec3::from(vec3(goal, "goal")?);
         let start = rows3(angles0, "angles0", Some(self.inner.len()))?;
         let opts = options(method, direction, obstacles, tol, max_iter)?;
         let sol = guard(|| self.inner.solve(&goal, &start, &opts))?;

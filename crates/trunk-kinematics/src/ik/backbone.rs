@@ -699,8 +699,22 @@ impl Robot {
         };
         // (The buffers may have swapped roles: the points are those of `bone`'s slices.)
         let best = if best_in_p { bone.p } else { bone.best };
-        for (t, w) in bb.projections.iter_mut().zip(best.windows(2)) {
-            *t = (w[1] - w[0]).into();
+        for ((t, w), r) in bb
+            .projections
+            .iter_mut()
+            .zip(best.windows(2))
+            .zip(&bb.lengths)
+        {
+            let d = w[1] - w[0];
+            // The passes keep every link's length to rounding; points no pass has re-scaled
+            // (a cap of zero iterations after the start was nudged off a straight line) are
+            // put back on the links' lengths here.
+            let norm = d.norm();
+            *t = if (norm - r).abs() <= 1e-12 * r || norm == 0.0 {
+                d.into()
+            } else {
+                (d * (r / norm)).into()
+            };
         }
         iterations
     }

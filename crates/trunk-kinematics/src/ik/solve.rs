@@ -787,6 +787,26 @@ mod tests {
     use super::*;
     use crate::Link;
 
+    /// No iterations allowed: every method answers with a status, never an input error (the
+    /// backbone's points after the start was nudged off a straight line are put back on the
+    /// links' lengths before the paper's step reads them).
+    #[test]
+    fn a_cap_of_zero_iterations_is_a_status() {
+        let robot = Robot::straight(&[1.0, 1.0], crate::Action::Direct).unwrap();
+        for method in [Method::Paper, Method::Geometric, Method::DampedLeastSquares] {
+            for goal in [Vec3::zeros(), Vec3::new(0.3, 0.2, 1.0)] {
+                let options = SolveOptions {
+                    method,
+                    max_iter: Some(0),
+                    ..SolveOptions::default()
+                };
+                let sol = robot.solve(&goal, &[[0.0; 3]; 2], &options).unwrap();
+                assert!(sol.angles.as_flattened().iter().all(|t| t.is_finite()));
+                assert_eq!(sol.status == Status::Converged, sol.error <= 1e-9 * 2.0);
+            }
+        }
+    }
+
     /// A reused solver answers as a fresh one, bit for bit, whatever it solved before: random
     /// goals and starts, every method, limits, a direction and obstacles, interleaved.
     #[test]

@@ -317,6 +317,11 @@ impl Robot {
         mut between: impl FnMut(&BatchPart) -> ControlFlow<()>,
     ) -> Result<usize> {
         out.check(goals.len(), self.len())?;
+        if goals.is_empty() {
+            // Nothing to solve (any number of empty trajectories); the start is still checked.
+            self.check_rows("start", start)?;
+            return Ok(0);
+        }
         self.check_whole_trajectories(goals, steps)?;
         // Every goal and direction before any part is solved.
         self.validate_trajectory(goals, directions, start, options)?;
@@ -405,6 +410,22 @@ mod tests {
                 assert_eq!(&out.angles[row], want, "trajectory {t}, step {k}");
             }
         }
+        // Empty trajectories: nothing solved, the start still checked.
+        let mut none = Trajectory::zeros(0, 6);
+        let never = |_: &BatchPart| -> ControlFlow<()> { panic!("nothing to solve") };
+        let solved =
+            robot.solve_trajectories_with(&[], 0, None, &start, &opts, none.as_out(), never);
+        assert_eq!(solved.unwrap(), 0);
+        let bad = robot.solve_trajectories_with(
+            &[],
+            0,
+            None,
+            &[[f64::NAN; 3]; 6],
+            &opts,
+            none.as_out(),
+            never,
+        );
+        assert!(bad.is_err());
         // Bad shapes before anything is solved.
         let mut calls = 0;
         let mut short = Trajectory::zeros(goals.len() - 1, 6);
