@@ -71,13 +71,36 @@ pub fn check_shape(
     )))
 }
 
-/// The array's numbers in row-major (C) order, copied only if it is not contiguous.
-pub fn values<'a>(array: &'a PyReadonlyArrayDyn<'_, f64>) -> std::borrow::Cow<'a, [f64]> {
+/// The array's numbers in row-major (C) order, copied only if it is not contiguous (a view
+/// such as `np.broadcast_to` can describe more numbers than memory holds: `MemoryError`).
+pub fn values<'a>(
+    array: &'a PyReadonlyArrayDyn<'_, f64>,
+    name: &str,
+) -> PyResult<std::borrow::Cow<'a, [f64]>> {
     // `as_slice` also accepts Fortran order, whose memory order is not the logical one.
     match array.as_slice() {
-        Ok(slice) if array.is_c_contiguous() => std::borrow::Cow::Borrowed(slice),
-        _ => std::borrow::Cow::Owned(array.as_array().iter().copied().collect()),
+        Ok(slice) if array.is_c_contiguous() => Ok(std::borrow::Cow::Borrowed(slice)),
+        _ => {
+            let len = array.len();
+            let mut copy = fallible_vec(name, len)?;
+            copy.extend(array.as_array().iter().copied());
+            Ok(std::borrow::Cow::Owned(copy))
+        }
     }
+}
+
+/// An empty vector with room for `len` items, or `MemoryError` naming the argument whose size
+/// asked for it: every allocation whose size comes from the input goes through here (or
+/// through the core's, which reports [`trunk_kinematics::Error`]), never an abort.
+pub fn fallible_vec<T>(name: &str, len: usize) -> PyResult<Vec<T>> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| {
+        let bytes = (len as f64) * std::mem::size_of::<T>() as f64;
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "{name}: cannot allocate {bytes:.3e} bytes for its {len} values"
+        ))
+    })?;
+    Ok(v)
 }
 
 /// Reject NaN and infinities, naming the first bad index.
@@ -112,7 +135,7 @@ pub fn finite<R>(
 ) -> PyResult<R> {
     let array = f64_array(obj, name)?;
     check_shape(&array, name, expected)?;
-    let v = values(&array);
+    let v = values(&array, name)?;
     check_finite(&v, array.shape(), name)?;
     Ok(read(&v))
 }
@@ -120,8 +143,11 @@ pub fn finite<R>(
 /// A finite `(rows, 3)` table (rows given or free) as `[f64; 3]` rows.
 pub fn rows3(obj: &Bound<'_, PyAny>, name: &str, rows: Option<usize>) -> PyResult<Vec<[f64; 3]>> {
     finite(obj, name, &[rows, Some(3)], |v| {
-        v.as_chunks::<3>().0.to_vec()
-    })
+        let rows = v.as_chunks::<3>().0;
+        let mut out = fallible_vec(name, rows.len())?;
+        out.extend_from_slice(rows);
+        Ok(out)
+    })?
 }
 
 /// One finite 3-vector.
@@ -131,7 +157,11 @@ pub fn vec3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
 
 /// A finite 1-D vector of `len` numbers (or any length).
 pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: Option<usize>) -> PyResult<Vec<f64>> {
-    finite(obj, name, &[len], <[f64]>::to_vec)
+    finite(obj, name, &[len], |v| {
+        let mut out = fallible_vec(name, v.len())?;
+        out.extend_from_slice(v);
+        Ok(out)
+    })?
 }
 
 /// A batch of configurations, `name` of shape `(B, n, 3)`, handed to `work` as `B * n` rows
@@ -146,7 +176,7 @@ pub fn configurations<R>(
 ) -> PyResult<R> {
     let array = f64_array(obj, name)?;
     check_shape(&array, name, &[None, Some(n), Some(3)])?;
-    let v = values(&array);
+    let v = values(&array, name)?;
     work(v.as_chunks::<3>().0, array.shape()[0])
         .map_err(|e| check_finite(&v, array.shape(), name).err().unwrap_or(e))
 }

@@ -67,12 +67,10 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
             "{name}: expected shape {want}, got {shape:?}"
         )));
     }
-    let v = values(&array);
+    let v = values(&array, name)?;
     check_finite(&v, &shape, name)?;
-    let pts = v
-        .chunks_exact(3)
-        .map(|c| Vec3::new(c[0], c[1], c[2]))
-        .collect();
+    let mut pts = crate::convert::fallible_vec(name, v.len() / 3)?;
+    pts.extend(v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
     Ok((pts, shape[..shape.len() - 1].to_vec()))
 }
 
