@@ -3,7 +3,8 @@
 The classes come from the compiled core (``trunk_kinematics._core``); see ``Robot``.
 ``helix`` is the smooth goal path of the trajectory tests and benchmarks.
 ``plot``, ``animate`` and ``plot_workspace`` draw a robot or its workspace with matplotlib
-(``pip install trunk-kinematics[plot]``).
+(``pip install trunk-kinematics[plot]``); ``view`` shows it, and its motion, in an interactive
+3-D viewer in the browser or Jupyter (``pip install trunk-kinematics[view]``).
 
 >>> import numpy as np, trunk_kinematics as tk
 >>> robot = tk.Robot(lengths=[10.0, 15.0], actions=["inverse", "direct"])
@@ -23,6 +24,7 @@ from trunk_kinematics._core import (
     helix,
 )
 from trunk_kinematics.plot import animate, plot, plot_workspace
+from trunk_kinematics.view import view
 
 __all__ = [
     "STATUS_NAMES",
@@ -37,4 +39,5 @@ __all__ = [
     "helix",
     "plot",
     "plot_workspace",
+    "view",
 ]
