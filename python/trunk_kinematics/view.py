@@ -56,6 +56,18 @@ TOUCH = 0.01
 
 _TEMPLATE = "plotly_white"
 _CONFIG = {"responsive": True, "displaylogo": False}
+# plotly.js rejects the promise of an interrupted animation with no reason (the pause button,
+# or the slider moved while playing); a button's rejection is never handled, so the browser
+# would log "Uncaught (in promise) undefined". The interruption is what was asked for: such
+# rejections, right after plotly says it interrupted an animation, are marked handled.
+_QUIET_INTERRUPTIONS = """
+var gd = document.getElementById('{plot_id}');
+var interrupted = -Infinity;
+gd.on('plotly_animationinterrupted', function () { interrupted = Date.now(); });
+window.addEventListener('unhandledrejection', function (event) {
+    if (event.reason === undefined && Date.now() - interrupted < 2000) event.preventDefault();
+});
+"""
 _LINK = "#2c3e50"
 _TOUCHING = "#e31a1c"
 _GOAL = "#ff7f0e"
@@ -351,6 +363,7 @@ class View:
             div_id=None if not full_html else "trunk-kinematics-view",
             default_height="100vh" if full_html else "640px",
             config=_CONFIG,
+            post_script=_QUIET_INTERRUPTIONS,
         )
         return html
 
@@ -358,16 +371,9 @@ class View:
         """The view as one self-contained HTML page (plotly.js embedded, no network needed)."""
         html = self._html(full_html=True)
         title = self._spec["layout"]["meta"]["title"]
-        escaped = title.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-        head = '<head><meta charset="utf-8" />'
-        if head in html:
-            html = html.replace(
-                head,
-                f"{head}<title>{escaped}</title>"
-                "<style>html, body { margin: 0; height: 100%; }</style>",
-                1,
-            )
-        return html
+        escaped = _escape(title)
+        extra = f"<title>{escaped}</title><style>html, body {{ margin: 0; }}</style>"
+        return html.replace("<head>", f"<head>\n    {extra}", 1)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the view to ``path`` (.html or .htm), one self-contained file; return it."""
@@ -511,14 +517,18 @@ class _Builder:
         return out
 
     def _title(self, step: int, nearness: _Array) -> str:
+        """The title: the name, then a line on the step (its status for a ``Trajectory``) and
+        the joint nearest a limit."""
         total = len(self.angles)
-        text = f"{self.title}: step {step} of {total - 1}" if total > 1 else self.title
+        parts = [f"step {step} of {total - 1}"] if total > 1 else []
         if self.notes is not None:
-            text += f" ({self.notes[step]})"
+            parts.append(self.notes[step])
         if self.limited.any():
             i = int(np.nanargmax(nearness))
-            text += f"; nearest a limit: link {i + 1} at {nearness[i]:.0%}"
-        return text
+            parts.append(f"nearest a limit: link {i + 1} at {nearness[i]:.0%}")
+        if not parts:
+            return _escape(self.title)
+        return f"{_escape(self.title)}<br><span style='font-size:13px'>{' · '.join(parts)}</span>"
 
     def frame_size(self, step: int) -> int:
         """Bytes of one frame's JSON and its slider step (an estimate for the budget)."""
@@ -753,8 +763,8 @@ class _Builder:
         total = len(self.angles)
         if len(steps) < total:
             note = (
-                f"{total:,} steps; {len(steps):,} embedded, evenly sampled (about every "
-                f"{(total - 1) / (len(steps) - 1):.3g}th step, the first and the last included)"
+                f"{total:,} steps; {len(steps):,} embedded, evenly sampled (one in "
+                f"{(total - 1) / (len(steps) - 1):.3g}, the first and the last included)"
             )
         else:
             note = f"{total:,} step{'s' if total > 1 else ''}, all embedded"
@@ -763,7 +773,7 @@ class _Builder:
         layout: dict[str, Any] = {
             "title": {"text": title, "x": 0.02, "xanchor": "left", "y": 0.98, "yanchor": "top"},
             "scene": scene,
-            "margin": {"l": 0, "r": 0, "t": 70, "b": 0},
+            "margin": {"l": 0, "r": 0, "t": 90, "b": 0},
             "legend": {"x": 0.01, "y": 0.92, "bgcolor": "rgba(255,255,255,0.6)"},
             "uirevision": "view",
             "meta": {"title": self.title, "total_steps": total, "embedded": len(steps)},
@@ -839,6 +849,11 @@ class _Builder:
                 }
             ]
         return layout
+
+
+def _escape(text: str) -> str:
+    """``text`` for HTML (plotly's titles take HTML tags)."""
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
 def _slider_step(step: int) -> dict[str, Any]:
