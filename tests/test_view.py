@@ -405,8 +405,7 @@ def browser() -> Iterator[Any]:
 
 class Page:
     """One page with the network blocked (any request but file:, data: and blob: is aborted and
-    recorded) and
-    its console errors and uncaught exceptions recorded."""
+    recorded) and its console errors and uncaught exceptions recorded."""
 
     def __init__(self, browser: Any) -> None:
         self.page = browser.new_page(viewport={"width": 1000, "height": 760})
@@ -604,3 +603,179 @@ def test_the_embedded_frames_can_be_read_back_as_json(tmp_path: Path) -> None:
     names = re.findall(r'"name": ?"(\d+)", ?"data"', html)
     assert names == [str(k) for k in range(12)]
     json.dumps(tk.view(LIMITED, wavy(LIMITED, 3)).spec)  # no numpy object left
+
+
+# --- the command line -------------------------------------------------------------------------
+
+
+def cli(argv: list[str]) -> int:
+    from trunk_kinematics.cli import main
+
+    return main(argv)
+
+
+def one_error_line(capsys: pytest.CaptureFixture[str], *parts: str) -> None:
+    err = capsys.readouterr().err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("trunk-kinematics: error: "), err
+    for part in parts:
+        assert part in lines[0], err
+
+
+def test_cli_view_of_a_solved_trajectory_is_the_python_view(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot_file = ROOT / "robots" / "table1.toml"
+    robot = tk.Robot.load(robot_file)
+    goals = tk.helix(robot.total_length, 50)
+    np.save(tmp_path / "goals.npy", goals)
+    solved_file = tmp_path / "out.npz"
+    assert (
+        cli(
+            [
+                "trajectory",
+                "--robot",
+                str(robot_file),
+                "--goals",
+                str(tmp_path / "goals.npy"),
+                "-o",
+                str(solved_file),
+            ]
+        )
+        == 0
+    )
+    out = tmp_path / "view.html"
+    assert (
+        cli(["view", "--robot", str(robot_file), "--trajectory", str(solved_file), "-o", str(out)])
+        == 0
+    )
+    assert f"view of 50 step(s): {out}" in capsys.readouterr().out
+    with np.load(solved_file) as saved:
+        angles = saved["angles"]
+    assert out.read_text(encoding="utf-8") == tk.view(robot, angles, goals=goals).to_html()
+
+
+def test_cli_view_of_angles_and_of_one_configuration(tmp_path: Path) -> None:
+    robot_file = ROOT / "robots" / "table1.toml"
+    robot = tk.Robot.load(robot_file)
+    np.save(tmp_path / "one.npy", tk.Robot.table1_angles())
+    np.save(tmp_path / "many.npy", wavy(robot, 30))
+    for name, steps in [("one", 1), ("many", 30)]:
+        out = tmp_path / f"{name}.html"
+        assert (
+            cli(
+                [
+                    "view",
+                    "--robot",
+                    str(robot_file),
+                    "--angles",
+                    str(tmp_path / f"{name}.npy"),
+                    "-o",
+                    str(out),
+                ]
+            )
+            == 0
+        )
+        html = out.read_text(encoding="utf-8")
+        assert f"{steps} step{'s' if steps > 1 else ''}, all embedded" in html
+        assert bool(re.search(r'"prefix": ?"step "', html)) == (steps > 1)  # the slider
+
+
+def test_cli_view_refuses_a_trajectory_of_another_robot_before_writing(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    three = tmp_path / "three.toml"
+    tk.Robot(lengths=[1.0, 1.0, 1.0]).save(three)
+    np.save(tmp_path / "goals.npy", tk.helix(3.0, 5))
+    solved_file = tmp_path / "three.npz"
+    assert (
+        cli(
+            [
+                "trajectory",
+                "--robot",
+                str(three),
+                "--goals",
+                str(tmp_path / "goals.npy"),
+                "-o",
+                str(solved_file),
+            ]
+        )
+        == 0
+    )
+    capsys.readouterr()
+    out = tmp_path / "view.html"
+    table1 = str(ROOT / "robots" / "table1.toml")
+    assert cli(["view", "--robot", table1, "--trajectory", str(solved_file), "-o", str(out)]) == 2
+    one_error_line(capsys, "three.npz: angles of shape (5, 3, 3) do not fit a robot of 6 links")
+    np.save(tmp_path / "bad.npy", np.full((6, 3), np.nan))
+    assert (
+        cli(["view", "--robot", table1, "--angles", str(tmp_path / "bad.npy"), "-o", str(out)]) == 2
+    )
+    one_error_line(capsys, "angles: the angle at index [0, 0, 0] is not finite")
+    assert (
+        cli(
+            ["view", "--robot", table1, "--trajectory", str(tmp_path / "goals.npy"), "-o", str(out)]
+        )
+        == 2
+    )
+    one_error_line(capsys, "--trajectory", "expected the .npz")
+    assert (
+        cli(["view", "--robot", table1, "--trajectory", str(tmp_path / "none.npz"), "-o", str(out)])
+        == 2
+    )
+    one_error_line(capsys, "none.npz: no such trajectory file")
+    assert (
+        cli(["view", "--robot", table1, "--angles", str(tmp_path / "bad.npy"), "-o", "v.png"]) == 2
+    )
+    one_error_line(capsys, "-o: v.png: expected an .html file name")
+    np.savez(tmp_path / "other.npz", goals=np.zeros((3, 3)))
+    assert (
+        cli(
+            ["view", "--robot", table1, "--trajectory", str(tmp_path / "other.npz"), "-o", str(out)]
+        )
+        == 2
+    )
+    one_error_line(capsys, "no array 'angles'")
+    with pytest.raises(SystemExit) as exc:
+        cli(["view", "--robot", table1, "--angles", "a.npy", "--trajectory", "t.npz"])
+    assert exc.value.code == 2
+    assert not out.exists()
+
+
+def test_the_demo_writes_demo_html(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    assert cli(["demo"]) == 0
+    assert "interactive 3-D view of the trajectory: demo.html" in capsys.readouterr().out
+    html = (tmp_path / "demo.html").read_text(encoding="utf-8")
+    assert "200 steps, all embedded" in html and "<title>The paper&#x27;s" not in html
+    assert "The paper's six-link robot (Table 1) along a helix of goals" in html
+
+
+def test_the_demo_without_plotly_prints_a_note(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import importlib.util
+
+    monkeypatch.chdir(tmp_path)
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "plotly" else real(name, *a)
+    )
+    assert cli(["demo"]) == 0
+    notes = [line for line in capsys.readouterr().out.splitlines() if "demo.html" in line]
+    assert notes == [
+        "note: demo.html not written: pip install trunk-kinematics[view] for the viewer"
+    ]
+    assert not (tmp_path / "demo.html").exists()
+    assert cli(["view", "--robot", str(ROOT / "robots" / "table1.toml"), "--angles", "a.npy"]) == 1
+    one_error_line(capsys, "the viewer needs plotly: pip install trunk-kinematics[view]")
+
+
+def test_cli_view_has_help(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        cli(["view", "--help"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert "usage: trunk-kinematics view" in out and "--trajectory OUT.npz" in out

@@ -83,6 +83,7 @@ def demo(args: argparse.Namespace) -> int:
     _demo_goal(robot, angles)
     goals, motion = _demo_trajectory(robot, angles)
     _demo_picture(robot, motion, goals, output, args.animate)
+    _demo_view(robot, motion, goals, output.with_suffix(".html"))
     return 0
 
 
@@ -181,6 +182,70 @@ def _demo_picture(
         frames = motion[:: max(1, len(motion) // 60)]
         animate(robot, frames, movie, fps=20, goal=goals[-1])
         print(f"animation of the trajectory: {movie}")
+
+
+def _demo_view(
+    robot: Robot, motion: npt.NDArray[np.float64], goals: npt.NDArray[np.float64], output: Path
+) -> None:
+    """The trajectory in the interactive 3-D viewer (``tk.view``); a note without plotly."""
+    if importlib.util.find_spec("plotly") is None:
+        print(f"note: {output} not written: pip install trunk-kinematics[view] for the viewer")
+        return
+    from trunk_kinematics.view import view as make_view
+
+    title = "The paper's six-link robot (Table 1) along a helix of goals"
+    make_view(robot, motion, goals=goals, title=title).save(output)
+    print(f"interactive 3-D view of the trajectory: {output} (open it in a browser)")
+
+
+def view(args: argparse.Namespace) -> int:
+    """Write the interactive 3-D view (``tk.view``) of a robot at the angles of ``--angles``
+    (one configuration or a trajectory, as for ``fk``) or along a trajectory solved by
+    ``trunk-kinematics trajectory -o OUT.npz`` (its angles and goals) to ``args.output``."""
+    output = Path(args.output)
+    if output.suffix.lower() not in (".html", ".htm"):
+        raise ValueError(f"-o: {output}: expected an .html file name")
+    if importlib.util.find_spec("plotly") is None:
+        print(
+            f"{PROG}: error: the viewer needs plotly: pip install trunk-kinematics[view]",
+            file=sys.stderr,
+        )
+        return 1
+    robot = Robot.load(args.robot)
+    goals = None
+    if args.angles is not None:
+        angles = read_angles(Path(args.angles), robot.n)
+    else:
+        path = Path(args.trajectory)
+        if path.suffix.lower() != ".npz":
+            raise ValueError(
+                f"--trajectory: {path}: expected the .npz of trunk-kinematics trajectory"
+            )
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no such trajectory file")
+        try:
+            with np.load(path, allow_pickle=False) as saved:
+                arrays = {key: saved[key] for key in ("angles", "goals") if key in saved}
+        except Exception as err:
+            raise ValueError(f"{path}: not a numpy .npz file ({err})") from None
+        if "angles" not in arrays:
+            raise ValueError(f"{path}: no array 'angles' (written by trunk-kinematics trajectory?)")
+        angles = np.asarray(arrays["angles"], dtype=np.float64)
+        if angles.ndim != 3 or angles.shape[1:] != (robot.n, 3):
+            raise ValueError(
+                f"{path}: angles of shape {angles.shape} do not fit a robot of {robot.n} links "
+                f"(expected (T, {robot.n}, 3): a trajectory of another robot?)"
+            )
+        goals = arrays.get("goals")
+        if goals is not None and goals.shape != (len(angles), 3):
+            raise ValueError(f"{path}: goals of shape {goals.shape} for {len(angles)} steps")
+    from trunk_kinematics.view import view as make_view
+
+    shown = make_view(robot, angles if len(angles) > 1 else angles[0], goals=goals)
+    shown.save(output)
+    embedded = "" if len(shown.steps) == shown.total_steps else f", {len(shown.steps)} embedded"
+    print(f"view of {shown.total_steps} step(s){embedded}: {output}")
+    return 0
 
 
 def export_urdf(args: argparse.Namespace) -> int:
@@ -532,6 +597,25 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "--progress", action="store_true", help="show a progress bar (needs tqdm)"
             )
         p.set_defaults(func=func)
+
+    p = commands.add_parser(
+        "view",
+        help="write an interactive 3-D view of a robot's motion (HTML)",
+        description="Write one self-contained HTML file (no network needed) with the robot in "
+        "3-D: at the angles of --angles (a .npy or .csv, as for fk: one configuration or a "
+        "trajectory) or along the .npz that trunk-kinematics trajectory writes (with its goals), "
+        "with a slider and a play button over the steps (needs plotly).",
+    )
+    p.add_argument("--robot", required=True, metavar="FILE", help="robot file, .toml or .json")
+    source = p.add_mutually_exclusive_group(required=True)
+    source.add_argument("--angles", metavar="FILE", help="angles, .npy or .csv")
+    source.add_argument(
+        "--trajectory", metavar="OUT.npz", help="the .npz of trunk-kinematics trajectory -o"
+    )
+    p.add_argument(
+        "-o", "--output", default="view.html", metavar="HTML", help="(default: view.html)"
+    )
+    p.set_defaults(func=view)
 
     args = parser.parse_args(argv)
     try:
