@@ -19,7 +19,8 @@ are drawn red.
 Long trajectories are thinned: at most ``max_frames`` steps (2000 by default, fewer for robots
 of many links so that the frames take at most about 4 MB) are embedded, evenly sampled with the
 first and the last step included; the page says how many. A saved view of 100,000 steps of a
-six-link robot is about 7 MB, nearly 5 MB of which is plotly.js.
+six-link robot is 7 to 8 MB (with goals, an obstacle and a workspace cloud), 4.8 MB of which
+is plotly.js; of a 40-link robot, 8.6 MB (747 frames).
 """
 
 from __future__ import annotations
