@@ -5,7 +5,8 @@ The classes come from the compiled core (``trunk_kinematics._core``); see ``Robo
 ``Trajectory.status`` holds their codes (``Status(code)``; ``STATUS_NAMES[code]`` is the name).
 ``helix`` is the smooth goal path of the trajectory tests and benchmarks.
 ``plot``, ``animate`` and ``plot_workspace`` draw a robot or its workspace with matplotlib
-(``pip install trunk-kinematics[plot]``).
+(``pip install trunk-kinematics[plot]``); ``view`` shows it, and its motion, in an interactive
+3-D viewer in the browser or Jupyter (``pip install trunk-kinematics[view]``).
 
 >>> import numpy as np, trunk_kinematics as tk
 >>> robot = tk.Robot(lengths=[10.0, 15.0], actions=["inverse", "direct"])
@@ -26,6 +27,7 @@ from trunk_kinematics._core import (
 )
 from trunk_kinematics._status import Status
 from trunk_kinematics.plot import animate, plot, plot_workspace
+from trunk_kinematics.view import view
 
 __all__ = [
     "STATUS_NAMES",
@@ -41,4 +43,5 @@ __all__ = [
     "helix",
     "plot",
     "plot_workspace",
+    "view",
 ]
