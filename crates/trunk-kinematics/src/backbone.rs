@@ -48,9 +48,9 @@
 //! step, so that a step allocates nothing (and no iteration ever does).
 
 use crate::error::Result;
-use crate::fastmath;
 use crate::geometric::Policy;
 use crate::robot::{Robot, Vec3};
+use crate::simd;
 use crate::solve::{Outcome, Problem, SolveWorkspace, Sphere};
 
 /// Iterations without improvement after which the backbone solver gives up.
@@ -563,7 +563,7 @@ impl Backbone<'_> {
     }
 }
 
-/// [`Backbone::run`] as work for [`fastmath::dispatch`], so that it is also compiled for CPUs
+/// [`Backbone::run`] as work for [`simd::dispatch`], so that it is also compiled for CPUs
 /// with AVX2 (everything it calls is `#[inline(always)]`, bar the cold fallbacks): the
 /// three-operand encoding saves the register copies of the baseline target. It uses no fused
 /// operations, so both clones compute the same points bit for bit.
@@ -575,10 +575,10 @@ struct Iterate<'s, 'a, const FREE: bool> {
     max_iter: usize,
 }
 
-impl<const FREE: bool> fastmath::Kernel for Iterate<'_, '_, FREE> {
+impl<const FREE: bool> simd::Kernel for Iterate<'_, '_, FREE> {
     type Output = (usize, bool);
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> (usize, bool) {
+    fn run<S: simd::Isa>(self, _: S) -> (usize, bool) {
         self.bone
             .run::<FREE>(self.far, self.total, self.inner_tol, self.max_iter)
     }
@@ -681,7 +681,7 @@ impl Robot {
         // One branch per solve: without cones and obstacles the passes only re-scale links.
         let max_iter = problem.max_iter;
         let (iterations, best_in_p) = if bb.any_cone || !problem.obstacles.is_empty() {
-            fastmath::dispatch(Iterate::<false> {
+            simd::dispatch(Iterate::<false> {
                 bone: &mut bone,
                 far,
                 total,
@@ -689,7 +689,7 @@ impl Robot {
                 max_iter,
             })
         } else {
-            fastmath::dispatch(Iterate::<true> {
+            simd::dispatch(Iterate::<true> {
                 bone: &mut bone,
                 far,
                 total,

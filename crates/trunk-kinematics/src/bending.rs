@@ -259,10 +259,10 @@ impl Bending<'_> {
     }
 
     /// Solve from the start's link ends `p_0 .. p_n`, in the clone of
-    /// [`fastmath::dispatch`](crate::fastmath::dispatch) for this CPU (it uses no fused
+    /// [`simd::dispatch`](crate::simd::dispatch) for this CPU (it uses no fused
     /// operations, so both clones give the same bits).
     pub(crate) fn solve(&mut self, start: &[Vec3]) -> BendingRun {
-        crate::fastmath::dispatch(Solve {
+        crate::simd::dispatch(Solve {
             bending: self,
             start,
         })
@@ -768,10 +768,10 @@ struct Solve<'s, 'a> {
     start: &'s [Vec3],
 }
 
-impl crate::fastmath::Kernel for Solve<'_, '_> {
+impl crate::simd::Kernel for Solve<'_, '_> {
     type Output = BendingRun;
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> BendingRun {
+    fn run<S: crate::simd::Isa>(self, _: S) -> BendingRun {
         self.bending.solve_here(self.start)
     }
 }

@@ -234,7 +234,7 @@ pub(crate) fn robust_norm(v: &nalgebra::Vector3<f64>) -> f64 {
 pub(crate) fn check_finite_rows(name: &'static str, rows: &[[f64; 3]]) -> Result<()> {
     // One pass without early exit, four lanes at a time (`v 0` is zero for a finite `v`); the
     // search for the culprit only on failure.
-    if crate::fastmath::all_finite::<false>(rows.as_flattened()) {
+    if crate::simd::all_finite(crate::simd::Baseline, rows.as_flattened()) {
         return Ok(());
     }
     for (row, r) in rows.iter().enumerate() {

@@ -5,12 +5,11 @@
 //! projection is `T_i^0 = p_i - p_{i-1}`, the end effector is `p_n`.
 
 use crate::error::Result;
-use crate::fastmath::{
-    F4, Kernel, add4, all_below_limit, all_finite, dispatch, fma4, mul4, sin_cos_beyond_limit,
-    sin_cos4,
-};
+use crate::math::{all_below_limit, sin_cos_beyond_limit, sin_cos4};
 use crate::robot::{Action, Link, Robot, Vec3};
 use crate::rotation::Mat3;
+use crate::simd::mat3::{self, Columns};
+use crate::simd::{F4, Isa, Kernel, add4, all_finite, dispatch, mul4};
 
 /// The full result of forward kinematics. Reuse one with [`Robot::fk_into`] to avoid
 /// allocating on a hot path.
@@ -75,36 +74,23 @@ struct Frame {
     position: F4,
 }
 
-/// Columns `(a, b)` of a frame times the rotation by the angle of sine `s` and cosine `c` in
-/// their plane: `(c a + s b, c b - s a)`. Both products with `a` come first and `b` enters
-/// through the fused multiply-adds: in the walk `b` is the column finished last, so the chain
-/// of three turns per link is only as long as one `mul` and three `fma`s (the latency of a
-/// product with the 3x3 matrix).
-#[inline(always)]
-fn turn_pair<const FMA: bool>(a: F4, b: F4, c: f64, s: f64) -> (F4, F4) {
-    (
-        fma4::<FMA>(b, s, mul4(a, c)),
-        fma4::<FMA>(b, c, mul4(a, -s)),
-    )
-}
-
 /// The local rotation `R_i^{i-1}` of a joint with `action` and activation sines `s` and
 /// cosines `c`, as columns in lanes: `A = Rz(tz) Ry(ty) Rx(tx)` (direct) or its transpose
 /// (inverse), each column one or two lane-wise products (the values of `rpy_from`, to
 /// rounding).
 #[inline(always)]
-fn local_columns<const FMA: bool>(action: Action, s: [f64; 3], c: [f64; 3]) -> Columns {
+fn local_columns<S: Isa>(simd: S, action: Action, s: [f64; 3], c: [f64; 3]) -> Columns {
     let ([sx, sy, sz], [cx, cy, cz]) = (s, c);
     match action {
         Action::Direct => {
             let w = [cz, sz, 0.0, 0.0];
             let w_perp = [-sz, cz, 0.0, 0.0];
             // [cz sy, sz sy, cy]
-            let v = fma4::<FMA>(w, sy, [0.0, 0.0, cy, 0.0]);
+            let v = simd.fma4(w, sy, [0.0, 0.0, cy, 0.0]);
             [
-                fma4::<FMA>(w, cy, [0.0, 0.0, -sy, 0.0]),
-                fma4::<FMA>(w_perp, cx, mul4(v, sx)),
-                fma4::<FMA>(w_perp, -sx, mul4(v, cx)),
+                simd.fma4(w, cy, [0.0, 0.0, -sy, 0.0]),
+                simd.fma4(w_perp, cx, mul4(v, sx)),
+                simd.fma4(w_perp, -sx, mul4(v, cx)),
             ]
         }
         // The rows of A.
@@ -112,11 +98,11 @@ fn local_columns<const FMA: bool>(action: Action, s: [f64; 3], c: [f64; 3]) -> C
             let e = [0.0, sx, cx, 0.0];
             let e_perp = [0.0, -cx, sx, 0.0];
             // [cy, sy sx, sy cx]
-            let q = fma4::<FMA>(e, sy, [cy, 0.0, 0.0, 0.0]);
+            let q = simd.fma4(e, sy, [cy, 0.0, 0.0, 0.0]);
             [
-                fma4::<FMA>(e_perp, sz, mul4(q, cz)),
-                fma4::<FMA>(e_perp, -cz, mul4(q, sz)),
-                fma4::<FMA>(e, cy, [-sy, 0.0, 0.0, 0.0]),
+                simd.fma4(e_perp, sz, mul4(q, cz)),
+                simd.fma4(e_perp, -cz, mul4(q, sz)),
+                simd.fma4(e, cy, [-sy, 0.0, 0.0, 0.0]),
             ]
         }
     }
@@ -141,30 +127,30 @@ impl Frame {
     /// Through joint `r` and along `link`: the frame becomes `R_i^0` and the position `p_i`;
     /// returns the projection `T_i^0`.
     #[inline(always)]
-    fn advance<const FMA: bool>(&mut self, link: &Link, r: &Mat3) -> F4 {
-        *self = self.times::<FMA>(r);
-        self.travel::<FMA, false>(link)
+    fn advance<S: Isa>(&mut self, simd: S, link: &Link, r: &Mat3) -> F4 {
+        *self = self.times(simd, r);
+        self.travel::<S, false>(simd, link)
     }
 
     /// Through the joint of activation sines `s` and cosines `c` with `action`: the frame
     /// becomes `R_i^0 = R_{i-1}^0 A` (direct) or `R_{i-1}^0 A^T` (inverse), as three
     /// elementary rotations of pairs of its columns instead of a product with the matrix.
     #[inline(always)]
-    fn turn<const FMA: bool>(&mut self, action: Action, s: [f64; 3], c: [f64; 3]) {
+    fn turn<S: Isa>(&mut self, simd: S, action: Action, s: [f64; 3], c: [f64; 3]) {
         let [c0, c1, c2] = self.cols;
         self.cols = match action {
             // R Rz(tz) Ry(ty) Rx(tx): Rz turns columns (0, 1), Ry (2, 0), Rx (1, 2).
             Action::Direct => {
-                let (c0, c1) = turn_pair::<FMA>(c0, c1, c[2], s[2]);
-                let (c2, c0) = turn_pair::<FMA>(c2, c0, c[1], s[1]);
-                let (c1, c2) = turn_pair::<FMA>(c1, c2, c[0], s[0]);
+                let (c0, c1) = mat3::turn_columns(simd, c0, c1, c[2], s[2]);
+                let (c2, c0) = mat3::turn_columns(simd, c2, c0, c[1], s[1]);
+                let (c1, c2) = mat3::turn_columns(simd, c1, c2, c[0], s[0]);
                 [c0, c1, c2]
             }
             // R (Rz Ry Rx)^T = R Rx(-tx) Ry(-ty) Rz(-tz).
             Action::Inverse => {
-                let (c1, c2) = turn_pair::<FMA>(c1, c2, c[0], -s[0]);
-                let (c2, c0) = turn_pair::<FMA>(c2, c0, c[1], -s[1]);
-                let (c0, c1) = turn_pair::<FMA>(c0, c1, c[2], -s[2]);
+                let (c1, c2) = mat3::turn_columns(simd, c1, c2, c[0], -s[0]);
+                let (c2, c0) = mat3::turn_columns(simd, c2, c0, c[1], -s[1]);
+                let (c0, c1) = mat3::turn_columns(simd, c0, c1, c[2], -s[2]);
                 [c0, c1, c2]
             }
         };
@@ -175,40 +161,27 @@ impl Frame {
     /// along its local z and no link has an end face ([`Robot::all_along_z`]), so neither is
     /// looked at.
     #[inline(always)]
-    fn travel<const FMA: bool, const ALONG_Z: bool>(&mut self, link: &Link) -> F4 {
+    fn travel<S: Isa, const ALONG_Z: bool>(&mut self, simd: S, link: &Link) -> F4 {
         let line = link.line();
         let projection = if ALONG_Z || link.along_z() {
-            // A line along z (every straight link): the same value as `apply`, which would
-            // add the exact zeros `c0 0` and `c1 0`.
+            // A line along z (every straight link): the same value as `columns_apply`, which
+            // would add the exact zeros `c0 0` and `c1 0`.
             mul4(self.cols[2], line.z)
         } else {
-            self.apply::<FMA>(line)
+            mat3::columns_apply(simd, &self.cols, line)
         };
         self.position = add4(self.position, projection);
         if !ALONG_Z && let Some(e) = link.end_face() {
-            *self = self.times::<FMA>(e);
+            *self = self.times(simd, e);
         }
         projection
     }
 
-    /// `self v`, lane by lane.
-    #[inline(always)]
-    fn apply<const FMA: bool>(&self, v: &Vec3) -> F4 {
-        let c = &self.cols;
-        fma4::<FMA>(c[2], v.z, fma4::<FMA>(c[1], v.y, mul4(c[0], v.x)))
-    }
-
     /// `self m`: column `j` is `self` applied to column `j` of `m`.
     #[inline(always)]
-    fn times<const FMA: bool>(&self, m: &Mat3) -> Frame {
-        let c = &self.cols;
-        let m = m.as_slice(); // column-major
+    fn times<S: Isa>(&self, simd: S, m: &Mat3) -> Frame {
         Frame {
-            cols: [
-                fma4::<FMA>(c[2], m[2], fma4::<FMA>(c[1], m[1], mul4(c[0], m[0]))),
-                fma4::<FMA>(c[2], m[5], fma4::<FMA>(c[1], m[4], mul4(c[0], m[3]))),
-                fma4::<FMA>(c[2], m[8], fma4::<FMA>(c[1], m[7], mul4(c[0], m[6]))),
-            ],
+            cols: mat3::columns_times(simd, &self.cols, m),
             ..*self
         }
     }
@@ -218,8 +191,9 @@ impl Frame {
     /// constant), then the chain link by link. (Walking each group right after its sines cost
     /// more time: the next group's kernel then lies too far ahead for the CPU to overlap.)
     #[inline(always)]
-    fn groups<const FMA: bool, const SMALL: bool, const ALONG_Z: bool>(
+    fn groups<S: Isa, const SMALL: bool, const ALONG_Z: bool>(
         &mut self,
+        simd: S,
         angles: &[[f64; 3]],
         links: &[Link],
         visit: &mut impl Visit,
@@ -234,13 +208,13 @@ impl Frame {
             let block = &angles[start..start + m];
             let whole = m / GROUP;
             for g in 0..whole {
-                (s[g], c[g]) = sin_cos_group::<FMA, SMALL, GROUP, 3>(&block[GROUP * g..]);
+                (s[g], c[g]) = sin_cos_group::<S, SMALL, GROUP, 3>(simd, &block[GROUP * g..]);
             }
             let rest = &block[GROUP * whole..];
             match rest.len() {
-                1 => (s[whole], c[whole]) = sin_cos_group::<FMA, SMALL, 1, 1>(rest),
-                2 => (s[whole], c[whole]) = sin_cos_group::<FMA, SMALL, 2, 2>(rest),
-                3 => (s[whole], c[whole]) = sin_cos_group::<FMA, SMALL, 3, 3>(rest),
+                1 => (s[whole], c[whole]) = sin_cos_group::<S, SMALL, 1, 1>(simd, rest),
+                2 => (s[whole], c[whole]) = sin_cos_group::<S, SMALL, 2, 2>(simd, rest),
+                3 => (s[whole], c[whole]) = sin_cos_group::<S, SMALL, 3, 3>(simd, rest),
                 _ => {}
             }
             let (s, c) = (s.as_flattened(), c.as_flattened());
@@ -254,10 +228,10 @@ impl Frame {
                     [s[3 * k], s[3 * k + 1], s[3 * k + 2]],
                     [c[3 * k], c[3 * k + 1], c[3 * k + 2]],
                 );
-                self.turn::<FMA>(link.action(), sk, ck);
-                let projection = self.travel::<FMA, ALONG_Z>(link);
+                self.turn(simd, link.action(), sk, ck);
+                let projection = self.travel::<S, ALONG_Z>(simd, link);
                 // The local rotation only for visits that read it (else it is dead code).
-                let local = local_columns::<FMA>(link.action(), sk, ck);
+                let local = local_columns(simd, link.action(), sk, ck);
                 visit.visit(start + k, &local, &self.cols, projection, self.position);
             }
         }
@@ -268,7 +242,8 @@ impl Frame {
 /// `L = ceil(3 M / 4)` vectorised lanes: with `SMALL` every angle is known to be in the fast
 /// range; else the library's values for those that are not, as `sin_cos_into`.
 #[inline(always)]
-fn sin_cos_group<const FMA: bool, const SMALL: bool, const M: usize, const L: usize>(
+fn sin_cos_group<S: Isa, const SMALL: bool, const M: usize, const L: usize>(
+    simd: S,
     angles: &[[f64; 3]],
 ) -> ([f64; 3 * GROUP], [f64; 3 * GROUP]) {
     let x = angles[..M].as_flattened();
@@ -278,7 +253,7 @@ fn sin_cos_group<const FMA: bool, const SMALL: bool, const M: usize, const L: us
     for (l, lane) in lanes.iter_mut().enumerate() {
         *lane = padded[4 * l..4 * l + 4].try_into().expect("four lanes");
     }
-    let (ls, lc) = sin_cos4::<FMA, L>(lanes);
+    let (ls, lc) = sin_cos4::<S, L>(simd, lanes);
     let (mut s, mut c) = ([0.0; 3 * GROUP], [0.0; 3 * GROUP]);
     s[..4 * L].copy_from_slice(ls.as_flattened());
     c[..4 * L].copy_from_slice(lc.as_flattened());
@@ -353,11 +328,6 @@ impl Visit for PoseOut<'_> {
     }
 }
 
-/// A rotation as its columns in the walk's lanes (the fourth lane zero). A walk hands its visit
-/// for link `i` the local rotation `R_i^{i-1}`, the columns of `R_i^0`, and `T_i^0` and `p_i`
-/// in lanes.
-type Columns = [F4; 3];
-
 /// [`Robot::walk`] as work for [`dispatch`].
 /// With `CHECK`, the walk also says whether every angle was finite.
 struct Walk<'a, V, const CHECK: bool = false> {
@@ -373,8 +343,9 @@ impl<V: Visit, const CHECK: bool> Kernel for Walk<'_, V, CHECK> {
     /// was finite (only with `CHECK`, else `true`).
     type Output = (F4, bool);
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> (F4, bool) {
-        self.robot.walk_in::<FMA, CHECK>(self.angles, self.visit)
+    fn run<S: Isa>(self, simd: S) -> (F4, bool) {
+        self.robot
+            .walk_in::<S, CHECK>(simd, self.angles, self.visit)
     }
 }
 
@@ -504,7 +475,7 @@ impl Robot {
 
     /// [`Robot::walk`] that also writes the sines and cosines of `angles` into `s` and `c`
     /// (three per link, [`sines_len`] long), if the robot's order is x-y-z (else it leaves them
-    /// alone): the values [`fastmath::sin_cos_into`](crate::fastmath::sin_cos_into) gives, bit
+    /// alone): the values [`math::sin_cos_into`](crate::math::sin_cos_into) gives, bit
     /// for bit.
     #[inline]
     pub(crate) fn walk_keeping_sines<V>(
@@ -527,8 +498,9 @@ impl Robot {
     /// all are in the fast sine's range; with `CHECK`, if one is not finite, the walk returns
     /// `false` without a visit.
     #[inline(always)]
-    fn walk_in<const FMA: bool, const CHECK: bool>(
+    fn walk_in<S: Isa, const CHECK: bool>(
         &self,
+        simd: S,
         angles: &[[f64; 3]],
         mut visit: impl Visit,
     ) -> (F4, bool) {
@@ -537,22 +509,22 @@ impl Robot {
         // (No closures with arithmetic here: they need not be inlined into the clone.)
         let mut frame = Frame::IDENTITY;
         // One pass for the common case: every angle in the fast sine's range (so finite too).
-        let small = all_below_limit::<FMA>(angles.as_flattened());
-        if CHECK && !small && !all_finite::<FMA>(angles.as_flattened()) {
+        let small = all_below_limit(simd, angles.as_flattened());
+        if CHECK && !small && !all_finite(simd, angles.as_flattened()) {
             return (frame.position, false);
         }
         if self.order().is_xyz() {
             // (The rare library path its own code, so that the common one has no call to
             // spill registers around.)
             match (small, self.all_along_z()) {
-                (true, true) => frame.groups::<FMA, true, true>(angles, links, &mut visit),
-                (true, false) => frame.groups::<FMA, true, false>(angles, links, &mut visit),
-                (false, _) => frame.groups::<FMA, false, false>(angles, links, &mut visit),
+                (true, true) => frame.groups::<S, true, true>(simd, angles, links, &mut visit),
+                (true, false) => frame.groups::<S, true, false>(simd, angles, links, &mut visit),
+                (false, _) => frame.groups::<S, false, false>(simd, angles, links, &mut visit),
             }
         } else {
             for (i, t) in angles.iter().enumerate() {
                 let r = self.local_rotation(i, t);
-                let projection = frame.advance::<FMA>(&links[i], &r);
+                let projection = frame.advance(simd, &links[i], &r);
                 visit.visit(i, &columns(&r), &frame.cols, projection, frame.position);
             }
         }
@@ -615,7 +587,7 @@ impl Robot {
         impl Kernel for Batch<'_> {
             type Output = ();
             #[inline(always)]
-            fn run<const FMA: bool>(self) {
+            fn run<S: Isa>(self, simd: S) {
                 let n = self.robot.len();
                 for (config, points) in self
                     .angles
@@ -624,7 +596,8 @@ impl Robot {
                 {
                     points[0] = Vec3::zeros();
                     let ends = &mut points[1..];
-                    self.robot.walk_in::<FMA, false>(
+                    self.robot.walk_in::<S, false>(
+                        simd,
                         config,
                         |i: usize, _: &Columns, _: &Columns, _: F4, p: F4| {
                             store_vec3(&mut ends[i], p)
@@ -673,8 +646,9 @@ impl Robot {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fastmath::tests::uniform;
+    use crate::math::tests::uniform;
     use crate::rotation::{ActivationOrder, rpy};
+    use crate::simd::Baseline;
 
     /// Links along z without end faces take the walk that skips the per-link checks; the same
     /// links with identity end faces take the general one: the same poses (the identity
@@ -798,7 +772,7 @@ mod tests {
                         plain.positions[i + 1] = vec3(p);
                     },
                 }
-                .run::<false>();
+                .run(Baseline);
                 let fast = robot.fk(&angles).unwrap();
                 // The plain product of the paper's matrices, nalgebra's own arithmetic.
                 let mut frame = Mat3::identity();
@@ -884,21 +858,21 @@ mod tests {
     /// clones.
     #[test]
     fn walk_sin_cos_is_sin_cos_into() {
-        use crate::fastmath::{all_below_limit, sin_cos_beyond_limit, sin_cos_into, sin_cos4};
+        use crate::math::{all_below_limit, sin_cos_beyond_limit, sin_cos_into, sin_cos4};
         struct Check(Vec<f64>);
         impl Kernel for Check {
             type Output = ();
-            fn run<const FMA: bool>(self) {
+            fn run<S: Isa>(self, simd: S) {
                 let x = self.0;
                 let below = x.iter().all(|v| v.abs() < 1.0e6);
-                assert_eq!(all_below_limit::<FMA>(&x), below, "{x:?}");
+                assert_eq!(all_below_limit(simd, &x), below, "{x:?}");
                 let mut lanes = [[0.0; 4]; 3];
                 lanes.as_flattened_mut()[..x.len().min(12)].copy_from_slice(&x[..x.len().min(12)]);
-                let (mut s, mut c) = sin_cos4::<FMA, 3>(lanes);
+                let (mut s, mut c) = sin_cos4::<S, 3>(simd, lanes);
                 let (s, c) = (s.as_flattened_mut(), c.as_flattened_mut());
                 sin_cos_beyond_limit(lanes.as_flattened(), s, c);
                 let (mut s2, mut c2) = ([0.0; 12], [0.0; 12]);
-                sin_cos_into::<FMA>(lanes.as_flattened(), &mut s2, &mut c2);
+                sin_cos_into(simd, lanes.as_flattened(), &mut s2, &mut c2);
                 for k in 0..12 {
                     assert_eq!(
                         s[k].to_bits(),
@@ -928,14 +902,14 @@ mod tests {
         ];
         for len in 0..=13 {
             let base: Vec<f64> = (0..len).map(|_| uniform(&mut state, -7.0, 7.0)).collect();
-            Check(base.clone()).run::<false>();
-            crate::fastmath::dispatch(Check(base.clone()));
+            Check(base.clone()).run(Baseline);
+            crate::simd::dispatch(Check(base.clone()));
             for at in 0..len {
                 for &v in &specials {
                     let mut x = base.clone();
                     x[at] = v;
-                    Check(x.clone()).run::<false>();
-                    crate::fastmath::dispatch(Check(x));
+                    Check(x.clone()).run(Baseline);
+                    crate::simd::dispatch(Check(x));
                 }
             }
         }

@@ -20,7 +20,7 @@
 //! S = 2 root when no S = 1 root fits the joint limits.
 //!
 //! # How `correct` computes it
-//! The chain (`Robot::chain`) runs in the clone that `fastmath::dispatch` picks for the CPU,
+//! The chain (`Robot::chain`) runs in the clone that `simd::dispatch` picks for the CPU,
 //! links in blocks of eight: one vectorised pass of the sines and cosines of the current angles
 //! (`OldRotations`; a solver's step takes them from the FK walk that measured those angles,
 //! through `Robot::correct_with`, and keeps the chain's scratch arrays in its workspace), then
@@ -36,11 +36,13 @@
 //! `correct` is one branch of [`Robot::correct_all`]; `chain_nearest_changes_nothing`).
 
 use crate::error::{Error, Result};
-use crate::fastmath::{self, F4};
+use crate::math;
 use crate::robot::{Action, Robot, Vec3};
 use crate::rotation::{
     ActivationOrder, EulerArguments, Mat3, rot_x, rot_y, rpy_arguments_lanes, rpy_from, unwrap_near,
 };
+use crate::simd::mat3::{self, mul3, times, tr_times};
+use crate::simd::{self, F4, Isa, all_finite};
 
 /// Relative tolerance on `|T_i^0| = |T_i^pr|` (paper eq. 11); above it is an error.
 pub const LENGTH_TOLERANCE: f64 = 1e-9;
@@ -206,10 +208,10 @@ fn turn_with(u: (f64, f64), v: (f64, f64), uu: f64, vv: f64) -> Turn {
     // overflows (components near 1e-158, say): the same angle from the short ones scaled up by
     // a power of two (exactly); no overflow, as `|u| |v|` is tiny. (A zero vector stays zero:
     // no turn.)
-    let h = fastmath::hypot(s, c);
+    let h = math::hypot(s, c);
     if h < 1e-290 {
         let (s, c) = sine_cosine(lift(u), lift(v));
-        return turn_of(s, c, fastmath::hypot(s, c));
+        return turn_of(s, c, math::hypot(s, c));
     }
     turn_of(s, c, h)
 }
@@ -276,7 +278,7 @@ impl Turn {
     /// The angle, in `[-pi, pi]`.
     #[inline]
     fn angle(&self) -> f64 {
-        fastmath::atan2(self.s, self.c)
+        math::atan2(self.s, self.c)
     }
 }
 
@@ -443,30 +445,20 @@ impl Candidate {
     /// `Rx(fx) (Ry(fy) A)`): each turn mixes two rows, 24 products where `C` times `A` takes
     /// 27 and `C` itself 6 more (the same matrix to rounding).
     #[inline(always)]
-    fn activation<const FMA: bool>(&self, old: &Mat3) -> Mat3 {
+    fn activation<S: Isa>(&self, simd: S, old: &Mat3) -> Mat3 {
         let row = |r: usize| [old[(r, 0)], old[(r, 1)], old[(r, 2)]];
-        // Rows `(a, b)` turned by the angle of sine `s` and cosine `c` in their plane:
-        // `(c a - s b, s a + c b)`.
-        let turn = |a: [f64; 3], b: [f64; 3], s: f64, c: f64| {
-            let mut p = [[0.0; 3]; 2];
-            for k in 0..3 {
-                p[0][k] = fma::<FMA>(c, a[k], -(s * b[k]));
-                p[1][k] = fma::<FMA>(s, a[k], c * b[k]);
-            }
-            (p[0], p[1])
-        };
         let (sx, cx, sy, cy) = (self.fx.sin, self.fx.cos, self.fy.sin, self.fy.cos);
         let (r0, r1, r2) = (row(0), row(1), row(2));
         let (r0, r1, r2) = match self.sequence {
             // Rx turns rows (1, 2); Ry turns rows (2, 0).
             Sequence::XY => {
-                let (r1, r2) = turn(r1, r2, sx, cx);
-                let (r2, r0) = turn(r2, r0, sy, cy);
+                let (r1, r2) = mat3::turn_rows(simd, r1, r2, sx, cx);
+                let (r2, r0) = mat3::turn_rows(simd, r2, r0, sy, cy);
                 (r0, r1, r2)
             }
             Sequence::YX => {
-                let (r2, r0) = turn(r2, r0, sy, cy);
-                let (r1, r2) = turn(r1, r2, sx, cx);
+                let (r2, r0) = mat3::turn_rows(simd, r2, r0, sy, cy);
+                let (r1, r2) = mat3::turn_rows(simd, r1, r2, sx, cx);
                 (r0, r1, r2)
             }
         };
@@ -477,8 +469,8 @@ impl Candidate {
 
     /// The new local rotation `R_i^{i-1}` of a joint with `action` and activation matrix `old`.
     #[inline(always)]
-    fn local<const FMA: bool>(&self, action: Action, old: &Mat3) -> Mat3 {
-        action.orient(&self.activation::<FMA>(old))
+    fn local<S: Isa>(&self, simd: S, action: Action, old: &Mat3) -> Mat3 {
+        action.orient(&self.activation(simd, old))
     }
 
     /// The correction as output (the only place its angles are computed).
@@ -573,44 +565,6 @@ impl Candidates {
     }
 }
 
-/// `a b + c`, fused in the FMA clone (every 3x3 product of the step goes through here, so
-/// [`Robot::correct`] and [`Robot::correct_all`], both run in the clone [`fastmath::dispatch`]
-/// picks, compute the same bits; parts of `correct_all` that are not inlined into the clone
-/// call the correctly rounded library `fma`, the same bits again).
-#[inline(always)]
-fn fma<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-    if FMA { a.mul_add(b, c) } else { a * b + c }
-}
-
-/// `x0 y0 + x1 y1 + x2 y2`, in that order, fused in the FMA clone.
-#[inline(always)]
-fn dot3<const FMA: bool>(x: [f64; 3], y: [f64; 3]) -> f64 {
-    fma::<FMA>(x[2], y[2], fma::<FMA>(x[1], y[1], x[0] * y[0]))
-}
-
-/// `a b`, written out (nalgebra's generic product is not unrolled in the hot loop); each entry
-/// summed in the order of the index.
-#[inline(always)]
-fn mul3<const FMA: bool>(a: &Mat3, b: &Mat3) -> Mat3 {
-    let e = |r: usize, c: usize| {
-        dot3::<FMA>(
-            [a[(r, 0)], a[(r, 1)], a[(r, 2)]],
-            [b[(0, c)], b[(1, c)], b[(2, c)]],
-        )
-    };
-    Mat3::new(
-        e(0, 0),
-        e(0, 1),
-        e(0, 2),
-        e(1, 0),
-        e(1, 1),
-        e(1, 2),
-        e(2, 0),
-        e(2, 1),
-        e(2, 2),
-    )
-}
-
 /// Whether a desired projection of length `got` fits a link of `length` (eq. 11, within
 /// [`LENGTH_TOLERANCE`] relative).
 #[inline(always)]
@@ -622,20 +576,6 @@ fn length_within(got: f64, length: f64) -> bool {
 #[inline(always)]
 fn norm3(v: &[f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
-}
-
-/// `m v`, written out.
-#[inline(always)]
-fn times<const FMA: bool>(m: &Mat3, v: &Vec3) -> Vec3 {
-    let e = |r: usize| dot3::<FMA>([m[(r, 0)], m[(r, 1)], m[(r, 2)]], [v.x, v.y, v.z]);
-    Vec3::new(e(0), e(1), e(2))
-}
-
-/// `m^T v`, written out.
-#[inline(always)]
-fn tr_times<const FMA: bool>(m: &Mat3, v: &Vec3) -> Vec3 {
-    let e = |c: usize| dot3::<FMA>([m[(0, c)], m[(1, c)], m[(2, c)]], [v.x, v.y, v.z]);
-    Vec3::new(e(0), e(1), e(2))
 }
 
 /// Links per block of [`Robot::correct`]'s vectorised passes (the FK walk's, whose sines a
@@ -689,8 +629,10 @@ impl Deferred {
     /// `angles` (their slots 0 .. count); `previous` are the block's activation angles before
     /// the step, as lanes ([`previous_lanes`]).
     #[inline(always)]
-    fn finish<const FMA: bool>(
+    #[allow(clippy::too_many_arguments)] // the token is one of them
+    fn finish<S: Isa>(
         &self,
+        simd: S,
         robot: &Robot,
         first: usize,
         count: usize,
@@ -702,7 +644,7 @@ impl Deferred {
         // Whole registers: the slots past the block's hold arguments of earlier blocks or
         // calls (or `Deferred::new`'s), computed and dropped.
         let lanes = (5 * count).next_multiple_of(4);
-        fastmath::atan2_into::<FMA>(&self.y[..lanes], &self.x[..lanes], &mut atan[..lanes]);
+        math::atan2_into(simd, &self.y[..lanes], &self.x[..lanes], &mut atan[..lanes]);
         // The x-y-z decompositions all at once (lanes of padding or of known angles are
         // computed and dropped).
         let lanes = if robot.order().is_xyz() {
@@ -755,11 +697,12 @@ impl OldRotations {
     }
 
     /// The activation matrices of the links of `angles` (at most `BLOCK`); `given`, if any,
-    /// are the sines and cosines of `angles` as [`fastmath::sin_cos_into`] computes them (x-y-z
+    /// are the sines and cosines of `angles` as [`math::sin_cos_into`] computes them (x-y-z
     /// order only), for a whole block (`3 BLOCK` values each, the last past the links ignored).
     #[inline(always)]
-    fn fill<const FMA: bool>(
+    fn fill<S: Isa>(
         &mut self,
+        simd: S,
         robot: &Robot,
         angles: &[[f64; 3]],
         given: Option<(&[f64], &[f64])>,
@@ -776,7 +719,7 @@ impl OldRotations {
                 self.s.copy_from_slice(s);
                 self.c.copy_from_slice(c);
             }
-            None => fastmath::sin_cos_into::<FMA>(angles.as_flattened(), &mut self.s, &mut self.c),
+            None => math::sin_cos_into(simd, angles.as_flattened(), &mut self.s, &mut self.c),
         }
         for k in 0..m {
             let (s, c) = self.sin_cos(k);
@@ -792,7 +735,7 @@ impl OldRotations {
     }
 }
 
-/// [`OldRotations::fill`] for all links, as work for [`fastmath::dispatch`] (what
+/// [`OldRotations::fill`] for all links, as work for [`simd::dispatch`] (what
 /// [`Robot::correct_all`] starts from: the activation matrices [`Robot::correct`] computes,
 /// bit for bit).
 struct AllOldRotations<'a> {
@@ -801,13 +744,13 @@ struct AllOldRotations<'a> {
     out: &'a mut [Mat3],
 }
 
-impl fastmath::Kernel for AllOldRotations<'_> {
+impl simd::Kernel for AllOldRotations<'_> {
     type Output = ();
     #[inline(always)]
-    fn run<const FMA: bool>(self) {
+    fn run<S: Isa>(self, simd: S) {
         let mut old = OldRotations::new();
         for (angles, out) in self.angles.chunks(BLOCK).zip(self.out.chunks_mut(BLOCK)) {
-            old.fill::<FMA>(self.robot, angles, None);
+            old.fill(simd, self.robot, angles, None);
             out.copy_from_slice(&old.rotations[..out.len()]);
         }
     }
@@ -872,7 +815,7 @@ impl BlockChoices {
     }
 }
 
-/// [`Robot::correct_all_bounded`] after validation, as work for [`fastmath::dispatch`]: in the
+/// [`Robot::correct_all_bounded`] after validation, as work for [`simd::dispatch`]: in the
 /// clone [`Robot::correct`] runs in, so that its result is one branch exactly, bit for bit.
 struct AllBranches<'a> {
     robot: &'a Robot,
@@ -881,9 +824,9 @@ struct AllBranches<'a> {
     max_branches: usize,
 }
 
-impl fastmath::Kernel for AllBranches<'_> {
+impl simd::Kernel for AllBranches<'_> {
     type Output = Result<Vec<Step>>;
-    fn run<const FMA: bool>(self) -> Result<Vec<Step>> {
+    fn run<S: Isa>(self, simd: S) -> Result<Vec<Step>> {
         let robot = self.robot;
         // The same activation matrices as `correct` computes.
         let mut olds = vec![Mat3::identity(); robot.len()];
@@ -892,7 +835,7 @@ impl fastmath::Kernel for AllBranches<'_> {
             angles: self.angles,
             out: &mut olds,
         }
-        .run::<FMA>();
+        .run(simd);
         let mut partial = Step {
             corrections: Vec::new(),
             local: Vec::new(),
@@ -900,7 +843,8 @@ impl fastmath::Kernel for AllBranches<'_> {
             within_limits: true,
         };
         let mut out = Vec::new();
-        robot.branch::<FMA>(
+        robot.branch(
+            simd,
             0,
             &Mat3::identity(),
             &Vec3::z(),
@@ -932,7 +876,7 @@ const fn policy_of(p: u8) -> Policy {
 /// A candidate, its new local rotation and the arguments of its decomposition.
 type Pick = (usize, Mat3, EulerArguments);
 
-/// [`Robot::chain`] as work for [`fastmath::dispatch`].
+/// [`Robot::chain`] as work for [`simd::dispatch`].
 struct Chain<'a> {
     robot: &'a Robot,
     angles: &'a [[f64; 3]],
@@ -947,10 +891,10 @@ struct Chain<'a> {
     sines: Option<(&'a [f64], &'a [f64])>,
 }
 
-impl fastmath::Kernel for Chain<'_> {
+impl simd::Kernel for Chain<'_> {
     type Output = Result<()>;
     #[inline(always)]
-    fn run<const FMA: bool>(self) -> Result<()> {
+    fn run<S: Isa>(self, simd: S) -> Result<()> {
         let Chain {
             robot,
             angles,
@@ -965,9 +909,9 @@ impl fastmath::Kernel for Chain<'_> {
         // One compiled chain per policy: each carries only its own choosing (fewer values
         // live across a link, so fewer spills).
         match policy {
-            Policy::Smallest => robot.chain::<FMA, SMALLEST>(a, p, bound, step, scratch, sines),
-            Policy::Nearest => robot.chain::<FMA, NEAREST>(a, p, bound, step, scratch, sines),
-            Policy::Limits => robot.chain::<FMA, LIMITS>(a, p, bound, step, scratch, sines),
+            Policy::Smallest => robot.chain::<S, SMALLEST>(simd, a, p, bound, step, scratch, sines),
+            Policy::Nearest => robot.chain::<S, NEAREST>(simd, a, p, bound, step, scratch, sines),
+            Policy::Limits => robot.chain::<S, LIMITS>(simd, a, p, bound, step, scratch, sines),
         }
     }
 }
@@ -1071,8 +1015,9 @@ impl Robot {
     /// `scale` is [`Robot::target_scale`] of `target`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn link_candidates<const FMA: bool>(
+    fn link_candidates<S: Isa>(
         &self,
+        simd: S,
         i: usize,
         parent: &Mat3,
         old: &Mat3,
@@ -1085,7 +1030,7 @@ impl Robot {
         let line = link.line();
         // T_D (eq. 29), rescaled to the exact length so that eq. 11 holds to rounding (the
         // target rescaled first: its product is not on the chain of links).
-        let desired = tr_times::<FMA>(parent, &(target * scale));
+        let desired = tr_times(simd, parent, &(target * scale));
         let (a, b) = match link.action() {
             // C T_F = T_D with T_F = R T^pr = A T^pr (eq. 28); for a line along z (every
             // straight link) one column of `A` (`times` would add the products with zero).
@@ -1093,9 +1038,9 @@ impl Robot {
                 Vec3::new(old[(0, 2)], old[(1, 2)], old[(2, 2)]) * line.z,
                 desired,
             ),
-            Action::Direct => (times::<FMA>(old, line), desired),
+            Action::Direct => (times(simd, old, line), desired),
             // R C^T T^pr || T_D  <=>  C (R^T T_D) = T^pr, and R^T = A.
-            Action::Inverse => (times::<FMA>(old, &desired), *line),
+            Action::Inverse => (times(simd, old, &desired), *line),
         };
         out.count = 0;
         solve_pair(&a, &b, Sequence::XY, out);
@@ -1254,7 +1199,7 @@ impl Robot {
     /// [`Robot::correct_into`] with the chain's `scratch` kept by the caller, and the sines
     /// and cosines of `angles` (three per link in whole blocks, [`crate::fk::sines_len`] long,
     /// x-y-z order only) if the caller has them: they must be what
-    /// [`fastmath::sin_cos_into`] gives for `angles`, bit for bit (what
+    /// [`math::sin_cos_into`] gives for `angles`, bit for bit (what
     /// [`Robot::walk_keeping_sines`] keeps), and then the result is `correct_into`'s bit for
     /// bit.
     pub(crate) fn correct_with(
@@ -1275,7 +1220,7 @@ impl Robot {
             let len = crate::fk::sines_len(self.len());
             self.order().is_xyz() && s.len() == len && c.len() == len
         }));
-        fastmath::dispatch(Chain {
+        simd::dispatch(Chain {
             robot: self,
             angles,
             projections,
@@ -1296,14 +1241,16 @@ impl Robot {
         self.check_rows("projections", projections)
     }
 
-    /// [`Robot::correct_into`] after validation, in one clone of [`fastmath::dispatch`]
+    /// [`Robot::correct_into`] after validation, in one clone of [`simd::dispatch`]
     /// (`#[inline(always)]` throughout, so that it is compiled for that clone). Its 3x3
-    /// products are fused in the FMA clone ([`fma`]); [`Robot::correct_all`] runs in the same
-    /// clone with the same functions, so its rotations are those of the chain bit for bit (the
-    /// sines and cosines are shared too, through [`OldRotations`]).
+    /// products are fused in the AVX2 + FMA clone ([`mat3`]); [`Robot::correct_all`] runs in
+    /// the same clone with the same functions, so its rotations are those of the chain bit for
+    /// bit (the sines and cosines are shared too, through [`OldRotations`]).
     #[inline(always)]
-    fn chain<const FMA: bool, const POLICY: u8>(
+    #[allow(clippy::too_many_arguments)] // the token is one of them
+    fn chain<S: Isa, const POLICY: u8>(
         &self,
+        simd: S,
         angles: &[[f64; 3]],
         projections: &[[f64; 3]],
         bound: bool,
@@ -1312,8 +1259,7 @@ impl Robot {
         sines: Option<(&[f64], &[f64])>,
     ) -> Result<()> {
         let policy = policy_of(POLICY);
-        if !(fastmath::all_finite::<FMA>(angles.as_flattened())
-            & fastmath::all_finite::<FMA>(projections.as_flattened()))
+        if !(all_finite(simd, angles.as_flattened()) & all_finite(simd, projections.as_flattened()))
         {
             self.check_inputs(angles, projections)?;
         }
@@ -1339,7 +1285,7 @@ impl Robot {
                 angles: new_angles,
                 within_limits,
             };
-            return self.chain_nearest::<FMA>(angles, projections, out, scratch, sines);
+            return self.chain_nearest(simd, angles, projections, out, scratch, sines);
         }
         let mut parent = Mat3::identity();
         // The current local rotations and the sines and cosines of their angles, a block of
@@ -1356,21 +1302,21 @@ impl Robot {
             let slot = i % BLOCK;
             if slot == 0 {
                 let m = BLOCK.min(n - i);
-                old.fill::<FMA>(self, &angles[i..i + m], block_sines(sines, i));
+                old.fill(simd, self, &angles[i..i + m], block_sines(sines, i));
                 self.target_scales(i, &projections[i..i + m], &mut scales)?;
                 previous = previous_lanes(&angles[i..i + m]);
             }
             let r = &old.rotations[slot];
             let target = Vec3::from(projections[i]);
             let limits = policy == Policy::Limits;
-            self.link_candidates::<FMA>(i, &parent, r, &target, scales[slot], limits, cands);
+            self.link_candidates(simd, i, &parent, r, &target, scales[slot], limits, cands);
             let simple = policy == Policy::Smallest
                 || (policy == Policy::Nearest && cands.preferred().len() == 1);
             let (k, local, t, fits, args) = if simple {
-                let (k, local, args) = self.pick::<FMA>(i, cands, cands.smallest(), r, &angles[i]);
+                let (k, local, args) = self.pick(simd, i, cands, cands.smallest(), r, &angles[i]);
                 (k, local, None, true, Some(args))
             } else {
-                let (k, local, t, fits) = self.choose::<FMA>(i, cands, r, &angles[i], policy);
+                let (k, local, t, fits) = self.choose(simd, i, cands, r, &angles[i], policy);
                 (k, local, t, fits, None)
             };
             *within_limits &= fits && self.bend_ok_at(i, projections);
@@ -1391,10 +1337,10 @@ impl Robot {
                 }
             }
             locals[i] = local;
-            parent = self.child_frame::<FMA>(i, &parent, &local);
+            parent = self.child_frame(simd, i, &parent, &local);
             if slot == BLOCK - 1 || i == n - 1 {
                 let (first, count) = (i - slot, slot + 1);
-                deferred.finish::<FMA>(self, first, count, &previous, corrections, new_angles);
+                deferred.finish(simd, self, first, count, &previous, corrections, new_angles);
             }
         }
         Ok(())
@@ -1420,8 +1366,9 @@ impl Robot {
     ///
     /// [`ActivationOrder::decompose_near`]: crate::ActivationOrder::decompose_near
     #[inline(always)]
-    fn chain_nearest<const FMA: bool>(
+    fn chain_nearest<S: Isa>(
         &self,
+        simd: S,
         angles: &[[f64; 3]],
         projections: &[[f64; 3]],
         out: ChainOut<'_>,
@@ -1445,7 +1392,12 @@ impl Robot {
         let mut scales = [1.0; BLOCK];
         for first in (0..n).step_by(BLOCK) {
             let m = BLOCK.min(n - first);
-            old.fill::<FMA>(self, &angles[first..first + m], block_sines(sines, first));
+            old.fill(
+                simd,
+                self,
+                &angles[first..first + m],
+                block_sines(sines, first),
+            );
             self.target_scales(first, &projections[first..first + m], &mut scales)?;
             let previous = previous_lanes(&angles[first..first + m]);
             let mut from = 0;
@@ -1456,16 +1408,16 @@ impl Robot {
                     let r = &old.rotations[slot];
                     let target = Vec3::from(projections[i]);
                     block.parents[slot] = block.parent;
-                    self.link_candidates::<FMA>(i, &block.parent, r, &target, scale, false, cands);
+                    self.link_candidates(simd, i, &block.parent, r, &target, scale, false, cands);
                     let k = cands.nearest_first();
                     block.rival[slot] = cands.rival(k);
                     let c = &cands.items[k];
                     deferred.correction(slot, c);
                     corrections[i].sequence = c.sequence;
-                    let a = c.activation::<FMA>(r);
+                    let a = c.activation(simd, r);
                     block.set_activation(slot, &a);
                     locals[i] = self.links()[i].action().orient(&a);
-                    block.parent = self.child_frame::<FMA>(i, &block.parent, &locals[i]);
+                    block.parent = self.child_frame(simd, i, &block.parent, &locals[i]);
                 }
                 // Pass 2.
                 let (y, x, fast) = rpy_arguments_lanes(&block.activation);
@@ -1502,7 +1454,8 @@ impl Robot {
                     let link_parent = block.parents[slot];
                     let r = &old.rotations[slot];
                     let target = Vec3::from(projections[i]);
-                    self.link_candidates::<FMA>(
+                    self.link_candidates(
+                        simd,
                         i,
                         &link_parent,
                         r,
@@ -1515,7 +1468,7 @@ impl Robot {
                     let taken = Some((k, locals[i], args));
                     let preferred = cands.preferred();
                     let (nearest, local, t) =
-                        self.nearest::<FMA>(i, cands, preferred, r, &angles[i], taken);
+                        self.nearest(simd, i, cands, preferred, r, &angles[i], taken);
                     deferred.known(slot);
                     new_angles[i] = t;
                     if nearest != k {
@@ -1525,7 +1478,7 @@ impl Robot {
                         deferred.correction(slot, c);
                         corrections[i].sequence = c.sequence;
                         locals[i] = local;
-                        block.parent = self.child_frame::<FMA>(i, &link_parent, &local);
+                        block.parent = self.child_frame(simd, i, &link_parent, &local);
                         again = Some(slot + 1);
                         break;
                     }
@@ -1535,7 +1488,7 @@ impl Robot {
                     None => break,
                 }
             }
-            deferred.finish::<FMA>(self, first, m, &previous, corrections, new_angles);
+            deferred.finish(simd, self, first, m, &previous, corrections, new_angles);
         }
         Ok(())
     }
@@ -1543,15 +1496,16 @@ impl Robot {
     /// Candidate `k` of link `i` (activation matrix `old`): its new local rotation and the
     /// arguments of its decomposition near `previous`.
     #[inline(always)]
-    fn pick<const FMA: bool>(
+    fn pick<S: Isa>(
         &self,
+        simd: S,
         i: usize,
         cands: &Candidates,
         k: usize,
         old: &Mat3,
         previous: &[f64; 3],
     ) -> Pick {
-        let activation = cands.items[k].activation::<FMA>(old);
+        let activation = cands.items[k].activation(simd, old);
         let args = self.order().near_arguments(&activation, previous);
         (k, self.links()[i].action().orient(&activation), args)
     }
@@ -1564,10 +1518,10 @@ impl Robot {
     }
 
     #[inline(always)]
-    fn child_frame<const FMA: bool>(&self, i: usize, parent: &Mat3, local: &Mat3) -> Mat3 {
-        let turned = mul3::<FMA>(parent, local);
+    fn child_frame<S: Isa>(&self, simd: S, i: usize, parent: &Mat3, local: &Mat3) -> Mat3 {
+        let turned = mul3(simd, parent, local);
         match self.links()[i].end_face() {
-            Some(e) => mul3::<FMA>(&turned, e),
+            Some(e) => mul3(simd, &turned, e),
             None => turned,
         }
     }
@@ -1578,8 +1532,9 @@ impl Robot {
     /// fit the limits.
     ///
     /// [`ActivationOrder::decompose_near`]: crate::ActivationOrder::decompose_near
-    fn choose<const FMA: bool>(
+    fn choose<S: Isa>(
         &self,
+        simd: S,
         i: usize,
         cands: &Candidates,
         old: &Mat3,
@@ -1591,24 +1546,24 @@ impl Robot {
         match policy {
             Policy::Smallest => {
                 let k = cands.smallest();
-                (k, cands.items[k].local::<FMA>(action, old), None, true)
+                (k, cands.items[k].local(simd, action, old), None, true)
             }
             Policy::Nearest if preferred.len() == 1 => {
                 let k = preferred.start;
-                (k, cands.items[k].local::<FMA>(action, old), None, true)
+                (k, cands.items[k].local(simd, action, old), None, true)
             }
             Policy::Nearest => {
-                let (k, local, t) = self.nearest::<FMA>(i, cands, preferred, old, previous, None);
+                let (k, local, t) = self.nearest(simd, i, cands, preferred, old, previous, None);
                 (k, local, Some(t), true)
             }
             Policy::Limits => {
                 if self.links()[i].angle_limits().is_none() {
-                    return self.choose::<FMA>(i, cands, old, previous, Policy::Smallest);
+                    return self.choose(simd, i, cands, old, previous, Policy::Smallest);
                 }
                 // Every candidate that fits, S = 1 first, then the smallest rotation.
                 let trace = |k: &usize| cands.items[*k].trace();
                 let fitting = (0..cands.count).filter_map(|k| {
-                    let local = cands.items[k].local::<FMA>(action, old);
+                    let local = cands.items[k].local(simd, action, old);
                     self.angles_for(i, &local, previous, true)
                         .map(|t| (k, local, t))
                 });
@@ -1621,7 +1576,7 @@ impl Robot {
                     Some((k, local, t)) => (k, local, Some(t), true),
                     None => {
                         let (k, local, t, _) =
-                            self.choose::<FMA>(i, cands, old, previous, Policy::Smallest);
+                            self.choose(simd, i, cands, old, previous, Policy::Smallest);
                         (k, local, t, false)
                     }
                 }
@@ -1638,8 +1593,10 @@ impl Robot {
     /// L2 norm of at least phi / sqrt 3: a candidate with cos phi < 1 - 1.5 d^2 <=
     /// cos(sqrt 3 d) is farther than distance d. Ties keep the candidate order, as a plain minimum over all would.
     #[inline(always)]
-    fn nearest<const FMA: bool>(
+    #[allow(clippy::too_many_arguments)] // the token is one of them
+    fn nearest<S: Isa>(
         &self,
+        simd: S,
         i: usize,
         cands: &Candidates,
         preferred: std::ops::Range<usize>,
@@ -1667,7 +1624,7 @@ impl Robot {
                 // What `chain_nearest` computed for this candidate: the same numbers.
                 Some((j, local, args)) if *j == k => (*local, self.order().near_of(args, previous)),
                 _ => {
-                    let local = cands.items[k].local::<FMA>(action, old);
+                    let local = cands.items[k].local(simd, action, old);
                     let t = self
                         .angles_for(i, &local, previous, false)
                         .unwrap_or(*previous);
@@ -1707,7 +1664,7 @@ impl Robot {
     ) -> Result<Vec<Step>> {
         self.check_rows("angles", angles)?;
         self.check_rows("projections", projections)?;
-        fastmath::dispatch(AllBranches {
+        simd::dispatch(AllBranches {
             robot: self,
             angles,
             projections,
@@ -1716,8 +1673,9 @@ impl Robot {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn branch<const FMA: bool>(
+    fn branch<S: Isa>(
         &self,
+        simd: S,
         i: usize,
         parent: &Mat3,
         parent_dir: &Vec3,
@@ -1741,10 +1699,10 @@ impl Robot {
         let scale = self.target_scale(i, &projections[i])?;
         let target = Vec3::from(projections[i]);
         let mut cands = Candidates::EMPTY;
-        self.link_candidates::<FMA>(i, parent, &old, &target, scale, true, &mut cands);
+        self.link_candidates(simd, i, parent, &old, &target, scale, true, &mut cands);
         let bend = self.bend_ok(i, parent_dir, &target);
         for c in cands.iter() {
-            let local = c.local::<FMA>(self.links()[i].action(), &old);
+            let local = c.local(simd, self.links()[i].action(), &old);
             let t = self.angles_for(i, &local, &angles[i], true);
             let fits = t.is_some();
             let t = t.unwrap_or_else(|| {
@@ -1756,8 +1714,9 @@ impl Robot {
             partial.corrections.push(c.correction());
             partial.local.push(local);
             partial.angles.push(t);
-            let frame = self.child_frame::<FMA>(i, parent, &local);
-            let result = self.branch::<FMA>(
+            let frame = self.child_frame(simd, i, parent, &local);
+            let result = self.branch(
+                simd,
                 i + 1,
                 &frame,
                 &target,
@@ -1820,7 +1779,7 @@ fn fit_limits(t: &[f64; 3], limits: &[[f64; 2]; 3], reference: &[f64; 3]) -> Opt
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fastmath::tests::uniform;
+    use crate::math::tests::uniform;
     use crate::robot::Link;
     use crate::rotation::{rot_x, rot_y, rpy};
 
@@ -2027,7 +1986,7 @@ mod tests {
             let target = robot.fk(&goal).unwrap().projection_rows();
             let run = |bound: bool| {
                 let mut step = Step::with_links(n);
-                fastmath::dispatch(Chain {
+                simd::dispatch(Chain {
                     robot: &robot,
                     angles: &start,
                     projections: &target,
@@ -2071,7 +2030,7 @@ mod tests {
                     .map(|_| std::array::from_fn(|_| uniform(&mut state, -4.0, 4.0)))
                     .collect();
                 let mut out = vec![Mat3::zeros(); n];
-                fastmath::dispatch(AllOldRotations {
+                simd::dispatch(AllOldRotations {
                     robot: &robot,
                     angles: &angles,
                     out: &mut out,
@@ -2089,6 +2048,14 @@ mod tests {
 
     #[test]
     fn candidate_matrix_and_trace_are_the_products() {
+        /// [`Candidate::activation`] in the clone `dispatch` picks.
+        struct Activation<'a>(&'a Candidate, &'a Mat3);
+        impl simd::Kernel for Activation<'_> {
+            type Output = Mat3;
+            fn run<S: Isa>(self, simd: S) -> Mat3 {
+                self.0.activation(simd, self.1)
+            }
+        }
         for (a, b) in [
             (0.3, -1.2),
             (2.9, 0.4),
@@ -2113,7 +2080,8 @@ mod tests {
                 assert!((c.trace() - product.trace()).abs() < 1e-15);
                 // `C A` by turns of the rows of `A`, in both clones' arithmetic.
                 let old = rpy(0.7 * a - 0.2, 1.1 * b + 0.3, a - b);
-                for got in [c.activation::<false>(&old), c.activation::<true>(&old)] {
+                let clone = simd::dispatch(Activation(&c, &old));
+                for got in [c.activation(simd::Baseline, &old), clone] {
                     assert!((got - product * old).norm() < 1e-15, "{a} {b} {sequence:?}");
                 }
             }

@@ -19,15 +19,16 @@ pub mod baselines;
 pub mod batch;
 pub mod bending;
 pub mod error;
-mod fastmath;
 pub mod fk;
 #[cfg(feature = "serde")]
 pub mod format;
 pub mod geometric;
 pub mod jacobian;
+mod math;
 pub mod robot;
 pub mod roll;
 pub mod rotation;
+mod simd;
 pub mod solve;
 pub mod trajectory;
 pub mod urdf;

@@ -36,10 +36,11 @@
 
 use std::f64::consts::{PI, TAU};
 
-use crate::fastmath;
 use crate::geometric::{Correction, Sequence};
+use crate::math;
 use crate::robot::{Action, Robot, Vec3};
 use crate::rotation::Mat3;
+use crate::simd::{self, Isa};
 
 /// Weight of the start's rotation against the rest roll in the choice of the roll.
 pub const ROLL_MEMORY: f64 = 1.0;
@@ -91,7 +92,7 @@ fn angle_about(w: &Mat3, l: &Vec3) -> f64 {
         w[(0, 2)] - w[(2, 0)],
         w[(1, 0)] - w[(0, 1)],
     );
-    fastmath::atan2(0.5 * axial.dot(l), 0.5 * (w.trace() - 1.0))
+    math::atan2(0.5 * axial.dot(l), 0.5 * (w.trace() - 1.0))
 }
 
 /// `(cos, sin)` of the first angle of a root and of its second.
@@ -161,8 +162,8 @@ pub(crate) fn turn_onto_pairs(a: &Vec3, b: &Vec3) -> (Sequence, [(f64, f64); 2],
 pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> (Correction, Mat3) {
     let (sequence, [(cx, sx), (cy, sy)], matrix) = turn_onto_pairs(a, b);
     let correction = Correction {
-        fx: fastmath::atan2(sx, cx),
-        fy: fastmath::atan2(sy, cy),
+        fx: math::atan2(sx, cx),
+        fy: math::atan2(sy, cy),
         sequence,
         roll: 0.0,
     };
@@ -256,7 +257,7 @@ pub(crate) struct PlaceScratch {
 /// `atan2` arguments per link (the three activation angles).
 const ARGS: usize = 3;
 
-/// [`Robot::place_links`] as work for [`fastmath::dispatch`].
+/// [`Robot::place_links`] as work for [`simd::dispatch`].
 struct Place<'a> {
     robot: &'a Robot,
     start: &'a [[f64; 3]],
@@ -267,10 +268,10 @@ struct Place<'a> {
     scratch: &'a mut PlaceScratch,
 }
 
-impl fastmath::Kernel for Place<'_> {
+impl simd::Kernel for Place<'_> {
     type Output = ();
     #[inline(always)]
-    fn run<const FMA: bool>(self) {
+    fn run<S: Isa>(self, simd: S) {
         let Place {
             robot,
             start,
@@ -304,7 +305,7 @@ impl fastmath::Kernel for Place<'_> {
                     let rest = swing(&l, &d);
                     let psi = angle_about(&(rest.transpose() * local), &l);
                     let angles_at = |psi: f64| {
-                        let (s, c) = fastmath::sin_cos(psi);
+                        let (s, c) = math::sin_cos(psi);
                         let r = rest * about(&l, c, s);
                         let t = order.decompose_near(&link.action().orient(&r), reference);
                         (r, into_limits(t, lims))
@@ -326,7 +327,7 @@ impl fastmath::Kernel for Place<'_> {
                 }
             }
         }
-        fastmath::atan2_into::<FMA>(&sc.y, &sc.x, &mut sc.atan);
+        math::atan2_into(simd, &sc.y, &sc.x, &mut sc.atan);
         for (i, reference) in start.iter().enumerate().take(n) {
             let a = &sc.atan[ARGS * i..ARGS * i + ARGS];
             out[i] = match sc.decided[i] {
@@ -444,7 +445,7 @@ impl Robot {
         out: &mut [[f64; 3]],
         scratch: &mut PlaceScratch,
     ) {
-        fastmath::dispatch(Place {
+        simd::dispatch(Place {
             robot: self,
             start,
             start_locals,
@@ -467,7 +468,7 @@ impl Robot {
         scratch: &mut PlaceScratch,
         write: impl FnMut(usize, usize, Correction),
     ) {
-        fastmath::dispatch(Tabulate {
+        simd::dispatch(Tabulate {
             robot: self,
             start,
             angles,
@@ -477,7 +478,7 @@ impl Robot {
     }
 }
 
-/// [`Robot::tabulate`] as work for [`fastmath::dispatch`].
+/// [`Robot::tabulate`] as work for [`simd::dispatch`].
 struct Tabulate<'a, W> {
     robot: &'a Robot,
     start: &'a [[f64; 3]],
@@ -486,10 +487,10 @@ struct Tabulate<'a, W> {
     write: W,
 }
 
-impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
+impl<W: FnMut(usize, usize, Correction)> simd::Kernel for Tabulate<'_, W> {
     type Output = ();
     #[inline(always)]
-    fn run<const FMA: bool>(self) {
+    fn run<S: Isa>(self, simd: S) {
         let Tabulate {
             robot,
             start,
@@ -517,7 +518,7 @@ impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
         let locals_of = |t: &[[f64; 3]], out: &mut Vec<Mat3>, s: &mut [f64], c: &mut [f64]| {
             out.clear();
             if robot.order().is_xyz() {
-                fastmath::sin_cos_into::<FMA>(t.as_flattened(), s, c);
+                math::sin_cos_into(simd, t.as_flattened(), s, c);
                 for (i, link) in robot.links().iter().enumerate() {
                     let k = 3 * i;
                     let a = crate::rotation::rpy_from(
@@ -542,7 +543,7 @@ impl<W: FnMut(usize, usize, Correction)> fastmath::Kernel for Tabulate<'_, W> {
                 x[3 * i..3 * i + 3].copy_from_slice(&[cx, cy, cr]);
                 sequences[i] = sequence;
             }
-            fastmath::atan2_into::<FMA>(y, x, atan);
+            math::atan2_into(simd, y, x, atan);
             for (i, &sequence) in sequences.iter().enumerate() {
                 let a = &atan[3 * i..3 * i + 3];
                 write(

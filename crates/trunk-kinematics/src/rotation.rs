@@ -13,7 +13,7 @@ use std::str::FromStr;
 use nalgebra::Matrix3;
 
 use crate::error::{Error, Result};
-use crate::fastmath::{self, sin_cos_n};
+use crate::math::{self, sin_cos_n};
 
 /// 3x3 matrix of `f64`, the rotation type used throughout the crate.
 pub type Mat3 = Matrix3<f64>;
@@ -104,7 +104,7 @@ pub fn rpy_decompose_hint(m: &Mat3, tx_hint: f64) -> [f64; 3] {
 
 /// What a decomposition needs of the matrix: the three `atan2(y, x)` arguments whose angles
 /// are `(tx, ty, tz)` (but for `tx` at gimbal lock), so that many decompositions can share
-/// one vectorised pass of `atan2` ([`fastmath::atan2_into`]).
+/// one vectorised pass of `atan2` ([`math::atan2_into`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct EulerArguments {
     /// The `y` arguments of `tx`, `ty`, `tz`.
@@ -140,9 +140,9 @@ impl EulerArguments {
     #[inline]
     fn atan(&self) -> [f64; 3] {
         [
-            fastmath::atan2(self.y[0], self.x[0]),
-            fastmath::atan2(self.y[1], self.x[1]),
-            fastmath::atan2(self.y[2], self.x[2]),
+            math::atan2(self.y[0], self.x[0]),
+            math::atan2(self.y[1], self.x[1]),
+            math::atan2(self.y[2], self.x[2]),
         ]
     }
 
@@ -151,12 +151,12 @@ impl EulerArguments {
     fn angles(&self) -> [f64; 3] {
         let tx = match self.locked {
             Some(t) => t,
-            None => fastmath::atan2(self.y[0], self.x[0]),
+            None => math::atan2(self.y[0], self.x[0]),
         };
         [
             tx,
-            fastmath::atan2(self.y[1], self.x[1]),
-            fastmath::atan2(self.y[2], self.x[2]),
+            math::atan2(self.y[1], self.x[1]),
+            math::atan2(self.y[2], self.x[2]),
         ]
     }
 }
@@ -165,12 +165,12 @@ impl EulerArguments {
 #[inline(always)]
 fn rpy_arguments(m: &Mat3, tx_hint: f64) -> EulerArguments {
     let (m21, m22) = (m[(2, 1)], m[(2, 2)]);
-    let cy = fastmath::hypot(m21, m22);
+    let cy = math::hypot(m21, m22);
     // (sin tx, cos tx) straight from the row (to rounding the same as from tx).
     let (locked, s1, c1) = if cy > 4.0 * f64::EPSILON {
         (None, m21 / cy, m22 / cy)
     } else {
-        let (s1, c1) = fastmath::sin_cos(tx_hint);
+        let (s1, c1) = math::sin_cos(tx_hint);
         (Some(tx_hint), s1, c1)
     };
     EulerArguments {
@@ -196,7 +196,7 @@ pub(crate) fn rpy_arguments_lanes<const N: usize>(
     let (mut y, mut x, mut fast) = ([[0.0; N]; 3], [[0.0; N]; 3], [false; N]);
     for l in 0..N {
         let (m21, m22) = (m[7][l], m[8][l]);
-        // `fastmath::hypot`'s common branch, and not at gimbal lock.
+        // `math::hypot`'s common branch, and not at gimbal lock.
         let h2 = m21 * m21 + m22 * m22;
         let cy = h2.sqrt();
         fast[l] = (h2 > 1e-290) & (h2 < 1e290) & (cy > 4.0 * f64::EPSILON);
@@ -495,7 +495,7 @@ impl fmt::Display for ActivationOrder {
 
 /// Wrap an angle to `(-pi, pi]`.
 pub fn wrap(a: f64) -> f64 {
-    let w = a - TAU * fastmath::round(a / TAU);
+    let w = a - TAU * math::round(a / TAU);
     if w <= -PI { w + TAU } else { w }
 }
 
@@ -513,8 +513,8 @@ pub fn unwrap_near(a: f64, reference: f64) -> f64 {
     if unclamped(a, reference) {
         return a + TAU * nearest_turns(reference - a);
     }
-    let turns = fastmath::round_ties_even((reference - a) * (1.0 / TAU));
-    let max_turns = fastmath::floor((MAX_UNWRAPPED_ANGLE - a.abs()) / TAU).max(0.0);
+    let turns = math::round_ties_even((reference - a) * (1.0 / TAU));
+    let max_turns = math::floor((MAX_UNWRAPPED_ANGLE - a.abs()) / TAU).max(0.0);
     a + TAU * turns.clamp(-max_turns, max_turns)
 }
 
@@ -601,7 +601,7 @@ mod tests {
     /// references far off), and `None` when a lane is near the clamp.
     #[test]
     fn near_from_xyz_is_near_from_per_lane() {
-        use crate::fastmath::tests::uniform;
+        use crate::math::tests::uniform;
         let order: ActivationOrder = "xyz".parse().unwrap();
         let mut state = 29;
         for scale in [0.1, 4.0, 100.0, 1e5] {
@@ -640,7 +640,7 @@ mod tests {
     /// tiny, zero, or below the normal range of its square).
     #[test]
     fn rpy_arguments_lanes_are_rpy_arguments() {
-        use crate::fastmath::tests::uniform;
+        use crate::math::tests::uniform;
         let mut state = 41;
         let (mut fast_lanes, mut locked_lanes) = (0, 0);
         for trial in 0..3000 {

@@ -1048,8 +1048,8 @@ pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fastmath;
     use crate::robot::{Action, Link};
+    use crate::simd;
     use crate::solve::Sphere;
 
     fn goals(count: usize) -> Vec<Vec3> {
@@ -1337,20 +1337,20 @@ mod tests {
     }
 
     /// The measurement's walk keeps the sines and cosines of the angles it measured, bit for
-    /// bit those the next geometric step would compute (`fastmath::sin_cos_into` in the same
+    /// bit those the next geometric step would compute (`math::sin_cos_into` in the same
     /// clone), for several blocks and for angles beyond the fast range.
     #[test]
     fn measured_sines_are_those_of_sin_cos_into() {
         struct SinCos<'a>(&'a [f64], &'a mut [f64], &'a mut [f64]);
-        impl fastmath::Kernel for SinCos<'_> {
+        impl simd::Kernel for SinCos<'_> {
             type Output = ();
             #[inline(always)]
-            fn run<const FMA: bool>(self) {
-                fastmath::sin_cos_into::<FMA>(self.0, self.1, self.2)
+            fn run<S: simd::Isa>(self, simd: S) {
+                crate::math::sin_cos_into(simd, self.0, self.1, self.2)
             }
         }
         let mut state = 9u64;
-        let mut next = || crate::fastmath::tests::uniform(&mut state, -4.0, 4.0);
+        let mut next = || crate::math::tests::uniform(&mut state, -4.0, 4.0);
         let opts = SolveOptions::default();
         for n in [1, 6, 8, 9, 17] {
             let robot = Robot::new(
@@ -1372,7 +1372,7 @@ mod tests {
                 let problem = settings.problem(&goal, &angles, None);
                 robot.measure(&problem, &angles, &mut ws.measure, 0);
                 let (mut s, mut c) = (vec![0.0; 3 * n], vec![0.0; 3 * n]);
-                fastmath::dispatch(SinCos(angles.as_flattened(), &mut s, &mut c));
+                simd::dispatch(SinCos(angles.as_flattened(), &mut s, &mut c));
                 let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
                 assert_eq!(
                     bits(&ws.measure.sines[..3 * n]),
