@@ -4,8 +4,9 @@
 //! Every function that may use AVX2 or FMA takes a token `S: Isa` by value and reaches those
 //! instructions only through it. There are two tokens: [`Baseline`], which any code may make
 //! (it uses nothing the target does not have), and on x86-64 [`Avx2Fma`], which only this
-//! module makes, and only once the CPU is known to have the features. Safe code without an
-//! `Avx2Fma` in hand cannot reach an AVX2 path.
+//! module makes, and only once the CPU is known to have the features (x86-64-v3: AVX2, FMA,
+//! BMI1/2, LZCNT and the SSE levels below, which every CPU with AVX2 and FMA has). Safe code
+//! without an `Avx2Fma` in hand cannot reach an AVX2 path.
 //!
 //! - [`dispatch`] runs a [`Kernel`] in one of two clones, compiled for the baseline target or
 //!   with AVX2 + FMA enabled, and hands it the matching token. The environment variable
