@@ -22,18 +22,15 @@
 
 pub mod data;
 pub mod error;
-mod fastmath;
 pub mod fk;
 pub mod geometric;
 pub mod ik;
 pub mod io;
+mod math;
 pub mod model;
 pub mod reach;
 pub mod run;
-
-// Short paths inside the crate.
-pub(crate) use model as robot;
-pub(crate) use model::rotation;
+mod simd;
 
 pub use error::{Error, MAX_MAGNITUDE, MIN_LENGTH, Result};
 pub use fk::Pose;

@@ -812,7 +812,7 @@ mod tests {
     #[test]
     fn a_reused_solver_answers_as_robot_solve() {
         let mut state = 5;
-        let mut u = |lo: f64, hi: f64| crate::fastmath::tests::uniform(&mut state, lo, hi);
+        let mut u = |lo: f64, hi: f64| crate::math::tests::uniform(&mut state, lo, hi);
         let lims = [[-0.6, 0.6]; 3];
         let links = (0..7)
             .map(|i| {
