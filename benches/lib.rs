@@ -84,3 +84,9 @@ pub fn projections(robot: &Robot, angles: &[[f64; 3]]) -> Vec<[f64; 3]> {
 
 /// The link counts every bench measures.
 pub const SIZES: [usize; 3] = [6, 24, 100];
+
+/// The README's Rust examples, compiled and run by `cargo test` (this crate is not published,
+/// so it may read the repository's README).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;

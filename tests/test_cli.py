@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 import pytest
@@ -120,8 +122,8 @@ def test_export_urdf_to_stdout_and_file(tmp_path: Path, capsys: pytest.CaptureFi
     ("argv", "parts"),
     [
         (["export-urdf"], ["the following arguments are required: --robot"]),
-        (["export-urdf", "--robot", "missing.toml"], ["missing.toml", "cannot read"]),
-        (["export-urdf", "--robot", "robot.yaml"], ["unknown robot file format"]),
+        (["export-urdf", "--robot", "missing.toml"], ["--robot: no such file: missing.toml"]),
+        (["export-urdf", "--robot", "robot.yaml"], ["--robot: robot.yaml: expected a .toml or"]),
         (["export-urdf", "--robot", str(TABLE1), "--name", ""], ["name: must not be empty"]),
         (["export-urdf", "--robot", str(TABLE1), "-o", "no/dir/x.urdf"], ["no/dir/x.urdf"]),
         (["fk", "--robot", str(TABLE1)], ["the following arguments are required: --angles"]),
@@ -209,7 +211,7 @@ def test_fk_writes_csv_and_npz_files(tmp_path: Path) -> None:
         ("a.npy", b"not a numpy file", ["not a numpy .npy file"]),
         ("a.csv", "1,2,3\n", ["shape (1, 3) do not fit"]),
         ("a.csv", "1,2\n1,2,3\n", ["line 2: 3 columns, the first row has 2"]),
-        ("a.csv", "t\nx,y\n", ["line 2: not a row of numbers"]),
+        ("a.csv", "t\nx,y\n", ["line 2, column 1: not a number: 'x'"]),
         ("a.csv", "# nothing\n", ["no rows of angles"]),
         ("a.csv", b"\xff\xfe", ["a.csv"]),
     ],
@@ -416,3 +418,166 @@ def test_demo_animate_writes_a_gif(tmp_path: Path, capsys: pytest.CaptureFixture
     assert is_png(tmp_path / "pic.png")
     assert (tmp_path / "pic.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     assert "animation of the trajectory: pic.gif" in capsys.readouterr().out
+
+
+# --- input checks, atomic outputs, --version --------------------------------------------------
+
+
+def run_cli(argv: list[str]) -> int:
+    try:
+        return main(argv)
+    except SystemExit as exc:  # usage errors and --version, from argparse
+        return int(exc.code or 0)
+
+
+@pytest.mark.parametrize(
+    ("content", "parts"),
+    [
+        ("1,2,abc\n", ["g.csv, line 1, column 3: not a number: 'abc'"]),
+        ("x,y,z\n1,2,3\n4,five,6\n", ["g.csv, line 3, column 2: not a number: 'five'"]),
+        ("x,2,z\n1,2,3\n", ["g.csv, line 1, column 1: not a number: 'x'"]),  # not all names
+        ("1 2 3\n4 5 6\n", ["g.csv, line 1, column 1: not a number", "separated by commas"]),
+        ("# goals\n\n1,2,3\n4,,6\n", ["g.csv, line 4, column 2: not a number: ''"]),
+        ("x,y,z\nx,y,z\n", ["g.csv, line 2, column 1: not a number: 'x'"]),  # one header only
+    ],
+)
+@pytest.mark.parametrize("command", ["solve", "trajectory"])
+def test_goal_rows_that_are_not_numbers_name_line_and_column(
+    command: str, content: str, parts: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "g.csv").write_text(content)
+    argv = [command, "--robot", str(TABLE1), "--goals", "g.csv", "-o", "out.csv"]
+    assert run_cli(argv) == 2
+    assert_one_error_line(capsys, *parts, f"(see trunk-kinematics {command} --help)")
+    assert not (tmp_path / "out.csv").exists()
+
+
+def test_a_header_of_names_is_skipped(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "g.csv").write_text("goal x, goal y, goal z\n1.5,-2.0,3.0\n")
+    assert main(["solve", "--robot", str(TABLE1), "--goals", "g.csv"]) == 0
+    status, numbers = read_solution_csv(capsys.readouterr().out, 6, steps=False)
+    assert status == ["converged"]
+    np.testing.assert_array_equal(numbers[:, :3], [[1.5, -2.0, 3.0]])
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["fk", "--robot", "none.toml", "--angles", "a.csv"], "--robot: no such file: none.toml"),
+        (["fk", "--robot", str(TABLE1), "--angles", "none.csv"], "--angles: no such file: none"),
+        (["fk", "--robot", str(TABLE1), "--angles", "sub"], "--angles: sub: expected a .npy or"),
+        (["fk", "--robot", str(TABLE1), "--angles", "sub.csv"], "--angles: not a file: sub.csv"),
+        (["solve", "--robot", str(TABLE1), "--goals", "x.csv"], "--goals: no such file: x.csv"),
+        (
+            ["solve", "--robot", str(TABLE1), "--goals", "g.csv", "--start", "s.npy"],
+            "--start: no such file: s.npy",
+        ),
+        (
+            ["trajectory", "--robot", "none.json", "--goals", "g.csv"],
+            "--robot: no such file: none.json",
+        ),
+        (["export-urdf", "--robot", "none.toml"], "--robot: no such file: none.toml"),
+        (
+            ["solve", "--robot", str(TABLE1), "--goals", "g.csv", "-o", "nodir/out.csv"],
+            "-o: no such folder: nodir (for nodir/out.csv)",
+        ),
+        (
+            ["trajectory", "--robot", str(TABLE1), "--goals", "g.csv", "-o", "nodir/out.npz"],
+            "-o: no such folder: nodir",
+        ),
+        (
+            ["fk", "--robot", str(TABLE1), "--angles", "a.csv", "-o", "nodir/p.csv"],
+            "-o: no such folder: nodir",
+        ),
+        (["fk", "--robot", str(TABLE1), "--angles", "a.csv", "-o", "sub.csv"], "is a folder"),
+        (
+            ["export-urdf", "--robot", str(TABLE1), "-o", "nodir/x.urdf"],
+            "-o: no such folder: nodir",
+        ),
+        (["demo", "--output", "nodir/demo.png"], "--output: no such folder: nodir"),
+    ],
+)
+def test_inputs_and_outputs_are_checked_before_any_work(
+    argv: list[str], message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    (tmp_path / "g.csv").write_text("1.5,-2.0,3.0\n")
+    (tmp_path / "a.csv").write_text(",".join(["0"] * 18) + "\n")
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub.csv").mkdir()
+    before = sorted(p.name for p in tmp_path.iterdir())
+    assert run_cli(argv) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""  # nothing was solved, drawn or printed
+    lines = captured.err.splitlines()
+    assert len(lines) == 1 and message in lines[0], captured.err
+    assert lines[0].endswith(f"(see trunk-kinematics {argv[0]} --help)"), captured.err
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".npz"])
+@pytest.mark.parametrize("command", ["fk", "solve", "trajectory"])
+def test_a_failed_write_leaves_no_partial_file(
+    command: str,
+    suffix: str,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import trunk_kinematics.cli as cli
+
+    (tmp_path / "g.csv").write_text("1.5,-2.0,3.0\n")
+    (tmp_path / "a.csv").write_text(",".join(["0"] * 18) + "\n")
+    out = tmp_path / f"out{suffix}"
+    out.write_bytes(b"old")
+
+    def failing(file: BinaryIO, *args: object, **kwargs: object) -> None:
+        file.write(b"partial")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(np, "savez", failing)
+
+    class Text(str):  # a text whose encoding fails: the CSV write stops half-way
+        def encode(self, *args: object, **kwargs: object) -> bytes:
+            raise OSError(28, "No space left on device")
+
+    if suffix == ".csv":
+        real_write = cli.write_text_atomically
+        monkeypatch.setattr(
+            cli, "write_text_atomically", lambda path, text: real_write(path, Text(text))
+        )
+    inputs = ["--angles", "a.csv"] if command == "fk" else ["--goals", "g.csv"]
+    argv = [command, "--robot", str(TABLE1), *inputs, "-o", out.name]
+    assert run_cli(argv) == 2
+    assert_one_error_line(capsys, "No space left on device")
+    assert out.read_bytes() == b"old"  # the old file untouched, no partial new one
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["g.csv", "a.csv", out.name])
+
+
+def test_outputs_are_complete_files_with_ordinary_permissions(tmp_path: Path) -> None:
+    (tmp_path / "g.csv").write_text("1.5,-2.0,3.0\n")
+    assert main(["solve", "--robot", str(TABLE1), "--goals", "g.csv", "-o", "out.npz"]) == 0
+    assert main(["export-urdf", "--robot", str(TABLE1), "-o", "t.urdf"]) == 0
+    umask = os.umask(0)
+    os.umask(umask)
+    for name in ["out.npz", "t.urdf"]:
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o666 & ~umask
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["g.csv", "out.npz", "t.urdf"]
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    assert run_cli(["--version"]) == 0
+    assert capsys.readouterr().out == f"trunk-kinematics {tk.__version__}\n"
+
+
+@pytest.mark.parametrize("command", ["fk", "solve", "trajectory", "export-urdf"])
+def test_usage_errors_point_at_the_subcommands_help(
+    command: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert run_cli([command, "--robot", str(TABLE1), "--bogus"]) == 2
+    assert_one_error_line(capsys, f"(see trunk-kinematics {command} --help)")
+
+
+def test_animate_help_names_the_file_it_writes(capsys: pytest.CaptureFixture[str]) -> None:
+    assert run_cli(["demo", "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--output name with the suffix .gif (default: demo.gif)" in out

@@ -3,25 +3,99 @@
 ``demo`` (the paper's robots, and a picture ``demo.png``), ``export-urdf`` (a robot file as
 URDF), ``fk`` (forward kinematics of angles from a .npy or .csv file), ``solve`` (independent
 end-effector goals) and ``trajectory`` (a warm-started goal trajectory). Bad input exits with
-code 2 and one line ``trunk-kinematics: error: ...`` on stderr.
+code 2 and one line ``trunk-kinematics: error: ...`` on stderr, naming the argument and pointing
+at the subcommand's ``--help``. Every input file and every output's folder is checked before any
+work starts, and outputs are written atomically (a temporary file in the same folder, then
+``os.replace``), so that a failure leaves no partial file.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib.util
+import os
 import re
 import sys
-from collections.abc import Sequence
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import IO, Any, NoReturn
 
 import numpy as np
 import numpy.typing as npt
 
-from trunk_kinematics import STATUS_NAMES, Robot, Trajectory, animate, plot
+from trunk_kinematics import STATUS_NAMES, Robot, Trajectory, __version__, animate, plot
 
 PROG = "trunk-kinematics"
+ROBOT_SUFFIXES = (".toml", ".json")
+PICTURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def _expected(suffixes: Sequence[str]) -> str:
+    return suffixes[0] if len(suffixes) == 1 else ", ".join(suffixes[:-1]) + f" or {suffixes[-1]}"
+
+
+def check_input(value: str, option: str, suffixes: Sequence[str] = ()) -> Path:
+    """The path of an input file, checked before any work: its extension (when ``suffixes``
+    are given), that it exists, is a file and can be opened for reading."""
+    path = Path(value)
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise ValueError(f"{option}: {value}: expected a {_expected(suffixes)} file")
+    if not path.exists():
+        raise ValueError(f"{option}: no such file: {value}")
+    if not path.is_file():
+        raise ValueError(f"{option}: not a file: {value}")
+    try:
+        with path.open("rb"):
+            pass
+    except OSError as err:
+        raise ValueError(f"{option}: cannot read {value}: {err.strerror or err}") from None
+    return path
+
+
+def check_output(value: str, option: str, suffixes: Sequence[str] = ()) -> Path:
+    """The path of an output file, checked before any work: its extension (when ``suffixes``
+    are given), that its folder exists and is writable, and that it is not a folder."""
+    path = Path(value)
+    if suffixes and path.suffix.lower() not in suffixes:
+        raise ValueError(f"{option}: {value}: expected a {_expected(suffixes)} file name")
+    folder = path.parent
+    if not folder.is_dir():
+        raise ValueError(f"{option}: no such folder: {folder} (for {value})")
+    if path.is_dir():
+        raise ValueError(f"{option}: {value} is a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"{option}: folder not writable: {folder} (for {value})")
+    return path
+
+
+@contextlib.contextmanager
+def atomic_path(path: Path) -> Iterator[Path]:
+    """A temporary path in ``path``'s folder (with its suffix) that replaces ``path`` when the
+    block succeeds, and is removed when it fails: readers never see a partial file."""
+    fd, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    temporary = Path(name)
+    try:
+        yield temporary
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is for the temporary only
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def write_atomically(path: Path, write: Callable[[IO[bytes]], object]) -> None:
+    """Call ``write`` on a binary file that becomes ``path`` only once it is complete."""
+    with atomic_path(path) as temporary, temporary.open("wb") as file:
+        write(file)
+
+
+def write_text_atomically(path: Path, text: str) -> None:
+    """``path.write_text(text)``, atomically."""
+    write_atomically(path, lambda file: file.write(text.encode("utf-8")))
 
 
 def _num(v: float) -> str:
@@ -43,7 +117,8 @@ def demo(args: argparse.Namespace) -> int:
     """Forward kinematics of the paper's six-link robot (Table 1), one geometric step (Table 2),
     an end-effector goal and a goal trajectory for the Table 1 robot; the robot at the end of
     the trajectory, with the goal path, goes to ``args.output`` (and an animation of the
-    trajectory next to it with ``args.animate``)."""
+    trajectory next to it with ``args.animate``: the same name with the suffix ``.gif``)."""
+    output = check_output(args.output, "--output", PICTURE_SUFFIXES)
     robot = Robot.paper_six_link(1.0)
     angles = Robot.table1_angles()
     pose = robot.fk(angles)
@@ -77,9 +152,6 @@ def demo(args: argparse.Namespace) -> int:
             print(f"{len(branches)} (correct_all); its FK error is also at rounding level:")
             err = np.abs(two.fk(b.angles).projections - desired).max()
             print(f"  corrections {np.array2string(b.corrections, precision=3)}, error {err:.2e}")
-    output = Path(args.output)
-    if output.suffix.lower() not in (".png", ".svg", ".pdf"):
-        raise ValueError(f"--output: {output}: expected a .png, .svg or .pdf file name")
     _demo_goal(robot, angles)
     goals, motion = _demo_trajectory(robot, angles)
     _demo_picture(robot, motion, goals, output, args.animate)
@@ -174,46 +246,72 @@ def _demo_picture(
     path.set_ylim(center[1] - half, center[1] + half)
     path.set_zlim(center[2] - half, center[2] + half)
     ax.set_title("The paper's six-link robot (Table 1) after a helix of goals")
-    figure.savefig(output)
+    with atomic_path(output) as temporary:
+        figure.savefig(temporary)
     print(f"\npicture of the Table 1 robot: {output} (end of the trajectory, with the goal path)")
     if animation:
         movie = output.with_suffix(".gif")
         frames = motion[:: max(1, len(motion) // 60)]
-        animate(robot, frames, movie, fps=20, goal=goals[-1])
+        with atomic_path(movie) as temporary:
+            animate(robot, frames, temporary, fps=20, goal=goals[-1])
         print(f"animation of the trajectory: {movie}")
 
 
 def export_urdf(args: argparse.Namespace) -> int:
     """Write a robot file as URDF (to ``args.output``, or standard output)."""
-    robot = Robot.load(args.robot)
+    output = None if args.output is None else check_output(args.output, "-o")
+    robot_path = check_input(args.robot, "--robot", ROBOT_SUFFIXES)
+    robot = Robot.load(robot_path)
     name = args.name if args.name is not None else (robot.name or "trunk")
     urdf = robot.to_urdf(name)
-    if args.output is None:
+    if output is None:
         sys.stdout.write(urdf)
     else:
-        Path(args.output).write_text(urdf, encoding="utf-8")
+        write_text_atomically(output, urdf)
     return 0
 
 
+def _number(cell: str) -> float | None:
+    try:
+        return float(cell)
+    except ValueError:
+        return None
+
+
+def _is_name(cell: str) -> bool:
+    """A header field: not a number, nor numbers separated by spaces (a file whose fields are
+    separated by whitespace, not commas, is an error at its first line, not a header)."""
+    words = cell.split()
+    return not words or not all(_number(word) is not None for word in words)
+
+
 def _read_csv(path: Path, what: str = "angles") -> npt.NDArray[np.float64]:
-    """Rows of numbers separated by commas; blank lines, ``#`` comments and one header skipped."""
+    """Rows of numbers separated by commas; blank lines and ``#`` comments skipped, and a first
+    row whose fields are all non-numeric (a header). Any other field that is not a number is an
+    error naming the file, line and column."""
     try:
         content = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as err:
         raise ValueError(f"{path}: not a UTF-8 text file ({err})") from None
     rows: list[list[float]] = []
-    header = False
+    first = True
     for number, line in enumerate(content.splitlines(), start=1):
         text = line.split("#", 1)[0].strip()
         if not text:
             continue
-        try:
-            rows.append([float(cell) for cell in text.split(",")])
-        except ValueError:
-            if rows or header:
-                raise ValueError(f"{path}, line {number}: not a row of numbers: {line!r}") from None
-            header = True
-            continue
+        cells = [cell.strip() for cell in text.split(",")]
+        values = [_number(cell) for cell in cells]
+        if first and all(v is None and _is_name(c) for v, c in zip(values, cells, strict=True)):
+            first = False
+            continue  # the header
+        first = False
+        for column, (value, cell) in enumerate(zip(values, cells, strict=True), start=1):
+            if value is None:
+                hint = " (fields are separated by commas)" if len(cell.split()) > 1 else ""
+                raise ValueError(
+                    f"{path}, line {number}, column {column}: not a number: {cell!r}{hint}"
+                )
+        rows.append([v for v in values if v is not None])
         if len(rows[-1]) != len(rows[0]):
             raise ValueError(
                 f"{path}, line {number}: {len(rows[-1])} columns, the first row has {len(rows[0])}"
@@ -230,8 +328,6 @@ def _read_numbers(path: Path, option: str, what: str) -> npt.NDArray[np.float64]
         return _read_csv(path, f"{what}s")
     if suffix != ".npy":
         raise ValueError(f"{option}: {path}: expected a .npy or .csv file")
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such {what} file")
     try:
         loaded = np.load(path, allow_pickle=False)
     except Exception as err:
@@ -287,10 +383,8 @@ def read_start(path: str | None, robot: Robot) -> npt.NDArray[np.float64]:
 
 
 def _output(value: str | None) -> Path | None:
-    output = None if value is None else Path(value)
-    if output is not None and output.suffix.lower() not in (".csv", ".npz"):
-        raise ValueError(f"-o: {output}: expected a .csv or .npz file name")
-    return output
+    """The ``-o`` file of fk, solve and trajectory (.csv or .npz), checked before any work."""
+    return None if value is None else check_output(value, "-o", (".csv", ".npz"))
 
 
 def _write_solutions(
@@ -303,8 +397,7 @@ def _write_solutions(
     """CSV rows ``[step,] goal_x, goal_y, goal_z, status, error, iterations, t1_x, ...`` (to
     standard output or ``output``), or the arrays to a .npz."""
     if output is not None and output.suffix.lower() == ".npz":
-        np.savez(
-            output,
+        arrays: dict[str, Any] = dict(
             goals=goals,
             angles=result.angles,
             corrections=result.corrections,
@@ -315,6 +408,7 @@ def _write_solutions(
             status=result.status,
             status_names=np.array(STATUS_NAMES),
         )
+        write_atomically(output, lambda file: np.savez(file, **arrays))
         return
     angle_names = [f"t{i + 1}_{a}" for i in range(robot.n) for a in "xyz"]
     header = ["goal_x", "goal_y", "goal_z", "status", "error", "iterations", *angle_names]
@@ -329,7 +423,7 @@ def _write_solutions(
     if output is None:
         sys.stdout.write(text)
     else:
-        output.write_text(text, encoding="utf-8")
+        write_text_atomically(output, text)
 
 
 def _summary(result: Trajectory) -> str:
@@ -342,8 +436,12 @@ def _solve_setup(
     args: argparse.Namespace,
 ) -> tuple[Path | None, Robot, npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     output = _output(args.output)
-    robot = Robot.load(args.robot)
-    goals = read_goals(Path(args.goals))
+    robot_path = check_input(args.robot, "--robot", ROBOT_SUFFIXES)
+    goals_path = check_input(args.goals, "--goals", (".npy", ".csv"))
+    if args.start is not None:
+        check_input(args.start, "--start", (".npy", ".csv"))
+    robot = Robot.load(robot_path)
+    goals = read_goals(goals_path)
     start = read_start(args.start, robot)
     return output, robot, goals, start
 
@@ -384,11 +482,16 @@ def fk(args: argparse.Namespace) -> int:
     ``positions`` (B, n+1, 3) and ``end`` (B, 3).
     """
     output = _output(args.output)
-    robot = Robot.load(args.robot)
-    angles = read_angles(Path(args.angles), robot.n)
+    robot_path = check_input(args.robot, "--robot", ROBOT_SUFFIXES)
+    angles_path = check_input(args.angles, "--angles", (".npy", ".csv"))
+    robot = Robot.load(robot_path)
+    angles = read_angles(angles_path, robot.n)
     positions = robot.fk_batch(angles)
     if output is not None and output.suffix.lower() == ".npz":
-        np.savez(output, angles=angles, positions=positions, end=positions[:, -1])
+        end = positions[:, -1]
+        write_atomically(
+            output, lambda file: np.savez(file, angles=angles, positions=positions, end=end)
+        )
         return 0
     header = ",".join(f"p{i}_{a}" for i in range(robot.n + 1) for a in "xyz")
     rows = positions.reshape(len(positions), -1)
@@ -397,7 +500,7 @@ def fk(args: argparse.Namespace) -> int:
     if output is None:
         sys.stdout.write(text)
     else:
-        output.write_text(text, encoding="utf-8")
+        write_text_atomically(output, text)
     return 0
 
 
@@ -433,6 +536,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog=PROG,
         description="Kinematics of trunk-like robots with spherical piezo actuators.",
     )
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = commands.add_parser(
         "demo",
@@ -447,7 +551,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument(
         "--animate",
         action="store_true",
-        help="also write an animation of the trajectory (demo.gif, next to --output)",
+        help="also write an animation of the trajectory as a GIF next to the picture: the "
+        "--output name with the suffix .gif (default: demo.gif)",
     )
     p.set_defaults(func=demo)
 
@@ -534,11 +639,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             )
         p.set_defaults(func=func)
 
-    args = parser.parse_args(argv)
+    args, extra = parser.parse_known_args(argv)
+    if extra:  # reported by the subcommand's parser, so that the hint is its --help
+        commands.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
     try:
         result: int = args.func(args)
     except (ValueError, OSError) as err:
-        print(f"{PROG}: error: {_one_line(err)}", file=sys.stderr)
+        hint = f" (see {PROG} {args.command} --help)"
+        print(f"{PROG}: error: {_one_line(err)}{hint}", file=sys.stderr)
         return 2
     return result
 
