@@ -1,4 +1,58 @@
-#![doc = include_str!("../../../README.md")]
+//! Kinematics of trunk-like (hyper-redundant, snake-like) robots whose links are joined by
+//! spherical piezo actuators: forward kinematics of an n-link chain (roll-pitch-yaw activation
+//! angles, direct- or inverse-action actuators, straight or curved links), the geometric
+//! inverse-kinematics step of *"Kinematics of trunk-like robots with piezo actuators"* with
+//! every branch enumerable, end-effector solvers whose status is measured by forward
+//! kinematics, warm-started trajectories and parallel batches.
+//!
+//! # Example
+//!
+//! ```
+//! use trunk_kinematics::{SolveOptions, Solver, Status, Vec3, data, status_code};
+//!
+//! // The paper's six-link robot of Table 1: six straight unit links, direct action.
+//! let robot = data::paper_six_link(1.0)?;
+//! let start = [[0.0; 3]; 6];
+//! let options = SolveOptions::default();
+//!
+//! // One end-effector goal: the backbone of least bending, then the paper's step per link.
+//! let goal = Vec3::new(1.5, -2.0, 3.0);
+//! let sol = robot.solve(&goal, &start, &options)?;
+//! assert_eq!(sol.status, Status::Converged);
+//! assert!((robot.end_effector(&sol.angles)? - goal).norm() <= 1e-9 * robot.total_length());
+//!
+//! // Beyond reach is a status, not an error.
+//! let far = robot.solve(&Vec3::new(0.0, 0.0, 10.0), &start, &options)?;
+//! assert_eq!(far.status, Status::Unreachable);
+//!
+//! // Repeated solves on reused buffers: a `Solver` allocates nothing once sized.
+//! let mut solver = Solver::new(&robot);
+//! let again = solver.solve(&goal, &start, &options)?;
+//! assert_eq!(again.angles, sol.angles);
+//!
+//! // A warm-started trajectory along the helix of the tests and benchmarks.
+//! let goals = data::helix(robot.total_length(), 200)?;
+//! let traj = robot.solve_trajectory(&goals, None, &start, &options)?;
+//! assert_eq!(traj.angles.len(), 200 * robot.len());
+//! assert!(traj.status.iter().all(|&s| s == status_code(Status::Converged)));
+//! # Ok::<(), trunk_kinematics::Error>(())
+//! ```
+//!
+//! [`Vec3`] and [`Mat3`] are re-exported `nalgebra` types, so the examples need no `nalgebra`
+//! dependency of their own.
+//!
+//! # Feature flags
+//!
+//! - `rayon` (on by default): the parallel batch APIs (`par_fk_batch`, [`Robot::solve_batch`],
+//!   [`Robot::solve_trajectories`], ...) on rayon's thread pool; results are the same bits
+//!   whatever the number of threads. Without it they run on the calling thread.
+//! - `serde` (on by default): robot description files in TOML and JSON ([`Robot::load`],
+//!   [`Robot::save`] and friends; the schema is
+//!   <https://github.com/trunk-kinematics/trunk-kinematics/blob/main/docs/robot-format.md>).
+//!
+//! The conventions (frames, activation orders, actions) are fixed in
+//! <https://github.com/trunk-kinematics/trunk-kinematics/blob/main/docs/kinematics.md>.
+//!
 #![warn(missing_docs)]
 //!
 //! # Crate layout
