@@ -826,7 +826,11 @@ def test_to_urdf(robot: tk.Robot, data: st.DataObject) -> None:
     if name is None:
         valid: Verdict = True
     elif isinstance(name, str):
-        valid = True if name.strip() else None
+        # A lone surrogate is no Unicode text: a ValueError naming `name`.
+        if any("\ud800" <= c <= "\udfff" for c in name):
+            valid = False
+        else:
+            valid = True if name.strip() else None
     else:
         valid = False
     urdf = outcome(valid, robot.to_urdf, name)
