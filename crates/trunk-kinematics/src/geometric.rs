@@ -789,8 +789,8 @@ struct BlockChoices {
     activation: [[f64; BLOCK]; 9],
     /// Per link, the largest trace of the other preferred candidates ([`Candidates::rival`]).
     rival: [f64; BLOCK],
-    /// The parent frame of the next link of the chain (in memory, read and written in place:
-    /// carried in registers, its nine values had spilled on every link).
+    /// The parent frame of the next link of the chain (kept in memory and updated in place,
+    /// which is cheaper than carrying its nine values in registers through the link).
     parent: Mat3,
     /// Per link, its parent frame.
     parents: [Mat3; BLOCK],
@@ -843,11 +843,8 @@ impl simd::Kernel for AllBranches<'_> {
             within_limits: true,
         };
         let mut out = Vec::new();
-        robot.branch(
+        robot.branches(
             simd,
-            0,
-            &Mat3::identity(),
-            &Vec3::z(),
             self.angles,
             &olds,
             self.projections,
@@ -1672,13 +1669,13 @@ impl Robot {
         })
     }
 
+    /// Every branch of [`correct_all_bounded`](Robot::correct_all_bounded), depth first from
+    /// the base in candidate order, on an explicit stack of one level per link (no recursion:
+    /// a chain of any length runs on any thread's stack).
     #[allow(clippy::too_many_arguments)]
-    fn branch<S: Isa>(
+    fn branches<S: Isa>(
         &self,
         simd: S,
-        i: usize,
-        parent: &Mat3,
-        parent_dir: &Vec3,
         angles: &[[f64; 3]],
         olds: &[Mat3],
         projections: &[[f64; 3]],
@@ -1686,22 +1683,48 @@ impl Robot {
         out: &mut Vec<Step>,
         max_branches: usize,
     ) -> Result<()> {
-        if i == self.len() {
-            if out.len() == max_branches {
-                return Err(Error::TooManyBranches {
-                    limit: max_branches,
-                });
-            }
-            out.push(partial.clone());
-            return Ok(());
+        /// One link of the walk: its candidates, the next to try, and what its children need.
+        struct Level {
+            cands: Candidates,
+            next: usize,
+            parent: Mat3,
+            target: Vec3,
+            bend: bool,
+            /// `partial.within_limits` before this link's current candidate.
+            saved: bool,
         }
-        let old = olds[i];
-        let scale = self.target_scale(i, &projections[i])?;
-        let target = Vec3::from(projections[i]);
-        let mut cands = Candidates::EMPTY;
-        self.link_candidates(simd, i, parent, &old, &target, scale, true, &mut cands);
-        let bend = self.bend_ok(i, parent_dir, &target);
-        for c in cands.iter() {
+        let n = self.len();
+        let level = |i: usize, parent: Mat3, parent_dir: &Vec3| -> Result<Level> {
+            let scale = self.target_scale(i, &projections[i])?;
+            let target = Vec3::from(projections[i]);
+            let mut cands = Candidates::EMPTY;
+            self.link_candidates(simd, i, &parent, &olds[i], &target, scale, true, &mut cands);
+            Ok(Level {
+                bend: self.bend_ok(i, parent_dir, &target),
+                cands,
+                next: 0,
+                parent,
+                target,
+                saved: true,
+            })
+        };
+        let mut stack = Vec::with_capacity(n);
+        stack.push(level(0, Mat3::identity(), &Vec3::z())?);
+        while let Some(i) = stack.len().checked_sub(1) {
+            let top = &mut stack[i];
+            if top.next > 0 {
+                // Back from this link's previous candidate: undo it.
+                partial.corrections.pop();
+                partial.local.pop();
+                partial.angles.pop();
+                partial.within_limits = top.saved;
+            }
+            let Some(c) = top.cands.iter().nth(top.next).copied() else {
+                stack.pop();
+                continue;
+            };
+            top.next += 1;
+            let old = olds[i];
             let local = c.local(simd, self.links()[i].action(), &old);
             let t = self.angles_for(i, &local, &angles[i], true);
             let fits = t.is_some();
@@ -1709,29 +1732,23 @@ impl Robot {
                 self.angles_for(i, &local, &angles[i], false)
                     .unwrap_or(angles[i])
             });
-            let saved = partial.within_limits;
-            partial.within_limits &= fits && bend;
+            top.saved = partial.within_limits;
+            partial.within_limits &= fits && top.bend;
             partial.corrections.push(c.correction());
             partial.local.push(local);
             partial.angles.push(t);
-            let frame = self.child_frame(simd, i, parent, &local);
-            let result = self.branch(
-                simd,
-                i + 1,
-                &frame,
-                &target,
-                angles,
-                olds,
-                projections,
-                partial,
-                out,
-                max_branches,
-            );
-            partial.corrections.pop();
-            partial.local.pop();
-            partial.angles.pop();
-            partial.within_limits = saved;
-            result?;
+            if i + 1 == n {
+                if out.len() == max_branches {
+                    return Err(Error::TooManyBranches {
+                        limit: max_branches,
+                    });
+                }
+                out.push(partial.clone());
+                continue;
+            }
+            let frame = self.child_frame(simd, i, &top.parent, &local);
+            let target = top.target;
+            stack.push(level(i + 1, frame, &target)?);
         }
         Ok(())
     }

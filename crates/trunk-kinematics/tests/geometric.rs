@@ -543,3 +543,28 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
         );
     }
 }
+
+/// Every branch is walked on an explicit stack: 100,000 links on a thread with a 256 KB stack
+/// (a common size for worker threads) end with their branches or at the bound, never in a
+/// stack overflow.
+#[test]
+fn correct_all_of_a_long_chain_runs_on_a_small_stack() {
+    let n = 100_000;
+    let robot = Robot::straight(&vec![1.0; n], Action::Direct).unwrap();
+    let angles = vec![[0.0; 3]; n];
+    let mut projections = vec![[0.0, 0.0, 1.0]; n];
+    projections[n - 1] = [0.0, 0.6, 0.8];
+    let result = std::thread::Builder::new()
+        .stack_size(256 * 1024)
+        .spawn(move || robot.correct_all_bounded(&angles, &projections, 3))
+        .unwrap()
+        .join()
+        .expect("no panic");
+    match result {
+        Ok(steps) => assert!(!steps.is_empty() && steps.iter().all(|s| s.angles.len() == n)),
+        Err(e) => assert!(
+            matches!(e, trunk_kinematics::Error::TooManyBranches { limit: 3 }),
+            "{e}"
+        ),
+    }
+}
