@@ -373,7 +373,7 @@ pub fn split_corrections(table: &mut [f64], sequences: &mut [u8]) {
 }
 
 /// The `trunk_kinematics.Status` member (a Python `IntEnum`) of a core status: the member of
-/// its code ([`trunk_kinematics::status_code`]), the members looked up once.
+/// its code ([`trunk_kinematics::Status::code`]), the members looked up once.
 pub fn status<'py>(
     py: Python<'py>,
     status: trunk_kinematics::Status,
@@ -386,7 +386,5 @@ pub fn status<'py>(
             .collect::<PyResult<Vec<_>>>()?;
         PyResult::Ok(PyTuple::new(py, members)?.unbind())
     })?;
-    members
-        .bind(py)
-        .get_item(usize::from(trunk_kinematics::status_code(status)))
+    members.bind(py).get_item(usize::from(status.code()))
 }

@@ -43,7 +43,8 @@ pub fn table1_angles() -> [[f64; 3]; 6] {
 /// let traj = robot
 ///     .solve_trajectory(&goals, None, &[[0.0; 3]; 6], &SolveOptions::default())
 ///     .unwrap();
-/// assert!(traj.status.iter().all(|&s| s == 0)); // all converged
+/// assert!(traj.all_converged());
+/// assert_eq!(traj.status[0], trunk_kinematics::Status::Converged);
 /// ```
 ///
 /// # Errors

@@ -8,7 +8,7 @@
 //! # Example
 //!
 //! ```
-//! use trunk_kinematics::{SolveOptions, Solver, Status, Vec3, data, status_code};
+//! use trunk_kinematics::{SolveOptions, Solver, Status, Vec3, data};
 //!
 //! // The paper's six-link robot of Table 1: six straight unit links, direct action.
 //! let robot = data::paper_six_link(1.0)?;
@@ -34,7 +34,7 @@
 //! let goals = data::helix(robot.total_length(), 200)?;
 //! let traj = robot.solve_trajectory(&goals, None, &start, &options)?;
 //! assert_eq!(traj.angles.len(), 200 * robot.len());
-//! assert!(traj.status.iter().all(|&s| s == status_code(Status::Converged)));
+//! assert!(traj.all_converged());
 //! # Ok::<(), trunk_kinematics::Error>(())
 //! ```
 //!
@@ -92,4 +92,4 @@ pub use geometric::{Correction, Policy, Sequence, Step};
 pub use ik::solve::{Method, Solution, SolveOptions, Solver, Sphere, Status};
 pub use model::{Action, ActivationOrder, Axis, Link, Mat3, Robot, Vec3};
 pub use reach::Workspace;
-pub use run::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryOut, status_code};
+pub use run::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut};

@@ -310,8 +310,7 @@ impl Robot {
     pub fn reachable(&self, goals: &[Vec3], options: &SolveOptions) -> Result<Vec<bool>> {
         let start = self.neutral_angles();
         let out = self.solve_batch(goals, None, &start, options)?;
-        let converged = crate::run::output::status_code(Status::Converged);
-        Ok(out.status.iter().map(|&s| s == converged).collect())
+        Ok(out.status.iter().map(|&s| s == Status::Converged).collect())
     }
 }
 

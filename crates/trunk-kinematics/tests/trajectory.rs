@@ -3,7 +3,7 @@
 
 use trunk_kinematics::data::helix;
 use trunk_kinematics::model::rotation::rotation_angle;
-use trunk_kinematics::{Action, Link, Method, Robot, SolveOptions, Vec3, status_code};
+use trunk_kinematics::{Action, Link, Method, Robot, SolveOptions, Status, Vec3};
 
 fn robot(n: usize) -> Robot {
     let mut links: Vec<Link> = (0..n).map(|_| Link::straight(1.0)).collect();
@@ -31,21 +31,14 @@ fn trajectory_equals_step_by_step_solves() {
                 "step {k}"
             );
             assert_eq!(traj.error[k], sol.error);
-            assert_eq!(traj.status[k], status_code(sol.status));
+            assert_eq!(traj.status[k], sol.status);
             assert_eq!(traj.iterations[k] as usize, sol.iterations);
-            for (row, c) in traj.corrections[k * 6..(k + 1) * 6]
-                .iter()
-                .zip(&sol.corrections)
-            {
-                assert_eq!(*row, [c.fx, c.fy, f64::from(c.sequence.index())]);
-            }
-            if method != Method::Geometric {
-                assert!(
-                    traj.corrections[k * 6..(k + 1) * 6]
-                        .iter()
-                        .flatten()
-                        .all(|v| v.is_nan())
-                );
+            match &traj.corrections {
+                Some(table) => assert_eq!(&table[k * 6..(k + 1) * 6], sol.corrections.as_slice()),
+                None => {
+                    assert!(!matches!(method, Method::Geometric | Method::Paper));
+                    assert!(sol.corrections.is_empty());
+                }
             }
             previous = sol.angles;
         }
@@ -60,7 +53,7 @@ fn smooth_path_stays_on_one_branch() {
         let traj = robot
             .solve_trajectory(&goals, None, &vec![[0.0; 3]; n], &SolveOptions::default())
             .unwrap();
-        assert!(traj.status.iter().all(|&s| s == 0), "all converge");
+        assert!(traj.all_converged(), "all converge");
         let step_goal = goals
             .windows(2)
             .map(|w| (w[1] - w[0]).norm())
@@ -147,7 +140,7 @@ fn directions_per_step_and_bad_input() {
         .unwrap();
     for k in 0..20 {
         let pose = robot.fk(&traj.angles[k * 6..(k + 1) * 6]).unwrap();
-        if traj.status[k] == 0 {
+        if traj.status[k] == Status::Converged {
             let last = pose.projections[5].normalize();
             assert!((last - Vec3::z()).norm() < 1e-8);
         }

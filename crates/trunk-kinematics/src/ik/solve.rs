@@ -144,6 +144,42 @@ pub enum Status {
 }
 
 impl Status {
+    /// Every status, by [`code`](Status::code).
+    pub const ALL: [Status; 5] = [
+        Status::Converged,
+        Status::Unreachable,
+        Status::MaxIter,
+        Status::Blocked,
+        Status::OutsideLimits,
+    ];
+
+    /// The small integer code of the status in the raw buffers of [`TrajectoryOut`] and in the Python and CLI outputs: its index in
+    /// [`Status::ALL`] and in [`STATUS_NAMES`](crate::STATUS_NAMES).
+    ///
+    /// [`TrajectoryOut`]: crate::TrajectoryOut
+    pub fn code(self) -> u8 {
+        match self {
+            Status::Converged => 0,
+            Status::Unreachable => 1,
+            Status::MaxIter => 2,
+            Status::Blocked => 3,
+            Status::OutsideLimits => 4,
+        }
+    }
+
+    /// The status of a [`code`](Status::code), if it is one.
+    ///
+    /// ```
+    /// use trunk_kinematics::Status;
+    /// for s in Status::ALL {
+    ///     assert_eq!(Status::from_code(s.code()), Some(s));
+    /// }
+    /// assert_eq!(Status::from_code(5), None);
+    /// ```
+    pub fn from_code(code: u8) -> Option<Status> {
+        Status::ALL.get(usize::from(code)).copied()
+    }
+
     /// `"converged"`, `"unreachable"`, `"max_iter"`, `"blocked"` or `"outside_limits"`.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -9,7 +9,7 @@ use std::ops::ControlFlow;
 use crate::error::{Error, Result};
 use crate::ik::solve::{SolveOptions, SolveWorkspace};
 use crate::model::{Robot, Vec3};
-use crate::run::output::{BatchPart, Trajectory, TrajectoryOut};
+use crate::run::output::{BatchPart, Trajectory, TrajectoryBuffers, TrajectoryOut};
 use crate::run::trajectory::start_of_step;
 
 /// Configurations handed to one rayon task: large enough to amortise scheduling, small enough
@@ -125,9 +125,9 @@ impl Robot {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<Trajectory> {
-        let mut out = Trajectory::zeros(goals.len(), self.len());
+        let mut out = TrajectoryBuffers::zeros(goals.len(), self.len());
         self.solve_trajectories_into(goals, steps, directions, start, options, out.as_out())?;
-        Ok(out)
+        Ok(out.into_trajectory())
     }
 
     /// [`solve_trajectories`](Robot::solve_trajectories) into caller-provided buffers (one row
@@ -136,13 +136,13 @@ impl Robot {
     /// `rayon` feature (identical results whatever the number of threads).
     ///
     /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
+    /// use trunk_kinematics::{Robot, SolveOptions, TrajectoryBuffers, Vec3};
     /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goals: Vec<Vec3> = (0..40) // 4 trajectories of 10 steps
     ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
     ///     .collect();
     /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
+    /// let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
     /// // The last two trajectories only, straight into their part of `out` (steps 20..40).
     /// robot
     ///     .solve_trajectories_into(&goals[20..], 10, None, &start, &opts, out.steps_mut(20..40))
@@ -288,11 +288,11 @@ impl Robot {
     ///
     /// ```
     /// use std::ops::ControlFlow;
-    /// use trunk_kinematics::{SolveOptions, Trajectory};
+    /// use trunk_kinematics::{SolveOptions, TrajectoryBuffers};
     /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goals = trunk_kinematics::data::helix(6.0, 4 * 5000).unwrap();
     /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = Trajectory::zeros(goals.len(), 6);
+    /// let mut out = TrajectoryBuffers::zeros(goals.len(), 6);
     /// let mut parts = 0;
     /// let solved = robot
     ///     .solve_trajectories_with(&goals, 5000, None, &start, &opts, out.as_out(), |part| {
@@ -366,7 +366,7 @@ impl Robot {
     ) -> Result<Trajectory> {
         if goals.is_empty() {
             self.check_rows("start", start)?;
-            return Ok(Trajectory::zeros(0, self.len()));
+            return Ok(TrajectoryBuffers::zeros(0, self.len()).into_trajectory());
         }
         self.solve_trajectories(goals, 1, directions, start, options)
     }
@@ -385,7 +385,7 @@ mod tests {
         let all = robot
             .solve_trajectories(&goals, 9000, None, &start, &opts)
             .unwrap();
-        let mut out = Trajectory::zeros(goals.len(), 6);
+        let mut out = TrajectoryBuffers::zeros(goals.len(), 6);
         let mut parts = Vec::new();
         let solved = robot
             .solve_trajectories_with(&goals, 9000, None, &start, &opts, out.as_out(), |p| {
@@ -411,7 +411,7 @@ mod tests {
             }
         }
         // Empty trajectories: nothing solved, the start still checked.
-        let mut none = Trajectory::zeros(0, 6);
+        let mut none = TrajectoryBuffers::zeros(0, 6);
         let never = |_: &BatchPart| -> ControlFlow<()> { panic!("nothing to solve") };
         let solved =
             robot.solve_trajectories_with(&[], 0, None, &start, &opts, none.as_out(), never);
@@ -428,7 +428,7 @@ mod tests {
         assert!(bad.is_err());
         // Bad shapes before anything is solved.
         let mut calls = 0;
-        let mut short = Trajectory::zeros(goals.len() - 1, 6);
+        let mut short = TrajectoryBuffers::zeros(goals.len() - 1, 6);
         let err = robot
             .solve_trajectories_with(
                 &goals[1..],

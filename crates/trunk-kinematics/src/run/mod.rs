@@ -7,5 +7,5 @@ pub mod output;
 pub mod pool;
 pub mod trajectory;
 
-pub use output::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryOut, status_code};
+pub use output::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut};
 pub use pool::{pool_usable, threads};

@@ -1,24 +1,15 @@
 //! Output buffers of trajectories and batches: flat row-major arrays that the caller owns
-//! ([`TrajectoryOut`], e.g. numpy arrays) or that [`Trajectory`] allocates.
+//! ([`TrajectoryOut`], e.g. numpy arrays) or that [`TrajectoryBuffers`] allocates, and the
+//! typed result [`Trajectory`] that Rust callers read.
 
 use std::ops::Range;
 
 use crate::error::{Error, Result};
-use crate::geometric::Correction;
+use crate::geometric::{Correction, Sequence};
 use crate::ik::solve::Status;
 
-/// Small integer code of a [`Status`] in batch outputs: the index in [`STATUS_NAMES`].
-pub fn status_code(status: Status) -> u8 {
-    match status {
-        Status::Converged => 0,
-        Status::Unreachable => 1,
-        Status::MaxIter => 2,
-        Status::Blocked => 3,
-        Status::OutsideLimits => 4,
-    }
-}
-
-/// Names of the status codes of [`status_code`], by code.
+/// Names of the status codes ([`Status::code`]), by code: [`Status::as_str`] of
+/// [`Status::ALL`].
 pub const STATUS_NAMES: [&str; 5] = [
     "converged",
     "unreachable",
@@ -54,7 +45,7 @@ pub struct TrajectoryOut<'a> {
     pub error: &'a mut [f64],
     /// `T` iteration counts.
     pub iterations: &'a mut [u32],
-    /// `T` status codes ([`status_code`]).
+    /// `T` status codes ([`Status::code`]).
     pub status: &'a mut [u8],
 }
 
@@ -72,7 +63,7 @@ impl<'a> TrajectoryOut<'a> {
     }
 
     /// The buffers of the steps in `range` only, reborrowed (rows `range.start * n ..
-    /// range.end * n` of `angles` and `corrections`): what [`Trajectory::steps_mut`] gives, for
+    /// range.end * n` of `angles` and `corrections`): what [`TrajectoryBuffers::steps_mut`] gives, for
     /// buffers the caller owns (a binding's arrays, say). The number of links `n` is that of
     /// the buffers, `angles.len() / error.len()`.
     ///
@@ -129,7 +120,7 @@ impl<'a> TrajectoryOut<'a> {
         }
     }
 
-    /// The steps in `range` of buffers of [`Trajectory::zeros`]' sizes (panics outside them,
+    /// The steps in `range` of buffers of [`TrajectoryBuffers::zeros`]' sizes (panics outside them,
     /// as slice indexing).
     pub(crate) fn into_steps(self, range: Range<usize>) -> TrajectoryOut<'a> {
         let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
@@ -167,7 +158,7 @@ impl<'a> TrajectoryOut<'a> {
     }
 
     /// Write once to every page of the buffers, the value it holds (nothing changes): fresh
-    /// memory (a new numpy array, [`Trajectory::zeros`]) is mapped and zeroed by the kernel on
+    /// memory (a new numpy array, [`TrajectoryBuffers::zeros`]) is mapped and zeroed by the kernel on
     /// its first write, which then need not wait for it.
     pub(crate) fn touch_pages(self) {
         fn touch<T: Copy>(v: &mut [T]) {
@@ -235,9 +226,12 @@ impl<'a> TrajectoryOut<'a> {
     }
 }
 
-/// An owned trajectory result (see [`TrajectoryOut`] for the layout).
+/// Owned raw buffers of a trajectory, in the layout of [`TrajectoryOut`] (status codes,
+/// correction rows): to solve a result in parts straight into place
+/// ([`steps_mut`](TrajectoryBuffers::steps_mut)), then read it typed
+/// ([`into_trajectory`](TrajectoryBuffers::into_trajectory)).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
+pub struct TrajectoryBuffers {
     /// `T * n` rows of activation angles.
     pub angles: Vec<[f64; 3]>,
     /// `T * n` rows of `(fx, fy, S)`.
@@ -248,14 +242,14 @@ pub struct Trajectory {
     pub error: Vec<f64>,
     /// `T` iteration counts.
     pub iterations: Vec<u32>,
-    /// `T` status codes.
+    /// `T` status codes ([`Status::code`]).
     pub status: Vec<u8>,
 }
 
-impl Trajectory {
+impl TrajectoryBuffers {
     /// A zeroed result for `steps` steps of an `n`-link robot.
-    pub fn zeros(steps: usize, n: usize) -> Trajectory {
-        Trajectory {
+    pub fn zeros(steps: usize, n: usize) -> TrajectoryBuffers {
+        TrajectoryBuffers {
             angles: vec![[0.0; 3]; steps * n],
             corrections: vec![[0.0; 3]; steps * n],
             rolls: vec![0.0; steps * n],
@@ -287,24 +281,110 @@ impl Trajectory {
     ///
     /// # Panics
     /// If `range` does not lie within `0..error.len()` (as slice indexing), or the buffers do
-    /// not have the sizes of [`Trajectory::zeros`].
+    /// not have the sizes of [`TrajectoryBuffers::zeros`].
     ///
     /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, Trajectory, Vec3};
+    /// use trunk_kinematics::{Robot, SolveOptions, TrajectoryBuffers, Vec3};
     /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goals: Vec<Vec3> = (0..3).map(|k| Vec3::new(1.5, -2.0, 3.0 + 0.1 * k as f64)).collect();
     /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = Trajectory::zeros(3, 6);
+    /// let mut out = TrajectoryBuffers::zeros(3, 6);
     /// // Steps 0..2, then step 2 warm-started from step 1, each straight into `out`.
     /// let first = out.steps_mut(0..2);
     /// robot.solve_trajectory_into(&goals[..2], None, &start, &opts, first).unwrap();
     /// let previous = out.angles[6..12].to_vec();
     /// let second = out.steps_mut(2..3);
     /// robot.solve_trajectory_into(&goals[2..], None, &previous, &opts, second).unwrap();
-    /// assert_eq!(out, robot.solve_trajectory(&goals, None, &start, &opts).unwrap());
+    /// let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+    /// assert_eq!(out.into_trajectory(), whole);
     /// ```
     pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
         self.as_out().into_steps(range)
+    }
+
+    /// The result, typed: statuses as [`Status`], the correction table as [`Correction`]s
+    /// (`None` when every row is NaN, as the Jacobian baselines leave it).
+    ///
+    /// # Panics
+    /// If a status code is not one of [`Status::code`]'s, or a correction row's sequence is
+    /// neither 1 nor 2 (buffers that no solve filled).
+    pub fn into_trajectory(self) -> Trajectory {
+        let TrajectoryBuffers {
+            angles,
+            corrections,
+            rolls,
+            error,
+            iterations,
+            status,
+        } = self;
+        let table = !corrections.iter().all(|row| row[2].is_nan());
+        let corrections = table.then(|| {
+            corrections
+                .iter()
+                .zip(&rolls)
+                .map(|(row, &roll)| Correction {
+                    fx: row[0],
+                    fy: row[1],
+                    sequence: match row[2] {
+                        1.0 => Sequence::XY,
+                        2.0 => Sequence::YX,
+                        s => panic!("a correction row's sequence is 1 or 2, got {s}"),
+                    },
+                    roll,
+                })
+                .collect()
+        });
+        let status = status
+            .iter()
+            .map(|&c| Status::from_code(c).expect("a status code of Status::code"))
+            .collect();
+        Trajectory {
+            angles,
+            corrections,
+            error,
+            iterations,
+            status,
+        }
+    }
+}
+
+/// The result of a trajectory (or of a batch: its trajectories one after the other), typed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// `T * n` rows of activation angles: step `k`'s are rows `k * n .. (k + 1) * n`.
+    pub angles: Vec<[f64; 3]>,
+    /// `T * n` corrections from the previous step (see [`Correction`]), in the rows of
+    /// `angles`; `None` for the Jacobian baselines, which produce no correction table.
+    pub corrections: Option<Vec<Correction>>,
+    /// `T` measured errors (distance of FK of the answer from the goal, plus the end
+    /// direction's miss when one is asked for).
+    pub error: Vec<f64>,
+    /// `T` iteration counts.
+    pub iterations: Vec<u32>,
+    /// `T` statuses.
+    pub status: Vec<Status>,
+}
+
+impl Trajectory {
+    /// The number of steps.
+    pub fn len(&self) -> usize {
+        self.status.len()
+    }
+
+    /// Whether there are no steps.
+    pub fn is_empty(&self) -> bool {
+        self.status.is_empty()
+    }
+
+    /// The angles of step `k` (panics if `k` is not a step).
+    pub fn step_angles(&self, k: usize) -> &[[f64; 3]] {
+        let n = self.angles.len() / self.len();
+        &self.angles[k * n..(k + 1) * n]
+    }
+
+    /// Whether every step converged.
+    pub fn all_converged(&self) -> bool {
+        self.status.iter().all(|&s| s == Status::Converged)
     }
 }
 

@@ -26,7 +26,7 @@ use crate::geometric::Correction;
 use crate::ik::roll::PlaceScratch;
 use crate::ik::solve::{Method, Settings, SolveOptions, SolveWorkspace, unit_direction};
 use crate::model::{Robot, Vec3};
-use crate::run::output::{Table, Trajectory, TrajectoryOut, correction_row, status_code};
+use crate::run::output::{Table, Trajectory, TrajectoryBuffers, TrajectoryOut, correction_row};
 use crate::run::pool::alongside;
 
 /// Work of one piece of a trajectory in [`Robot::solve_trajectory_with`], in steps times links
@@ -166,7 +166,9 @@ impl Robot {
     /// let traj = robot
     ///     .solve_trajectory(&goals, None, &[[0.0; 3]; 6], &SolveOptions::default())
     ///     .unwrap();
-    /// assert!(traj.status.iter().all(|&s| s == 0)); // all converged
+    /// assert!(traj.all_converged());
+    /// let table = traj.corrections.as_ref().unwrap(); // (the default method has one)
+    /// assert_eq!(table.len(), 50 * 6);
     /// assert_eq!(traj.angles.len(), 50 * 6);
     /// ```
     pub fn solve_trajectory(
@@ -176,9 +178,9 @@ impl Robot {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<Trajectory> {
-        let mut out = Trajectory::zeros(goals.len(), self.len());
+        let mut out = TrajectoryBuffers::zeros(goals.len(), self.len());
         self.solve_trajectory_into(goals, directions, start, options, out.as_out())?;
-        Ok(out)
+        Ok(out.into_trajectory())
     }
 
     /// [`solve_trajectory`](Robot::solve_trajectory) into caller-provided buffers. Every input
@@ -209,7 +211,7 @@ impl Robot {
     /// The steps run on the calling thread (and so does `between`). With the `rayon`
     /// feature, a pool of two or more threads and a call from outside the pool, a task on the
     /// pool meanwhile writes once to every memory page of the next piece's outputs: fresh
-    /// buffers (a new numpy array, [`Trajectory::zeros`]) are mapped and zeroed by the kernel
+    /// buffers (a new numpy array, [`TrajectoryBuffers::zeros`]) are mapped and zeroed by the kernel
     /// on their first write, about 5 % of the time of a six-link step, and the steps need not
     /// wait for it; and it fills the default method's correction table (`corrections`,
     /// `rolls`) of the piece before (a pure function of the angles),
@@ -219,11 +221,11 @@ impl Robot {
     /// ```
     /// use std::ops::ControlFlow;
     /// use trunk_kinematics::data::helix;
-    /// use trunk_kinematics::{SolveOptions, Trajectory};
+    /// use trunk_kinematics::{SolveOptions, TrajectoryBuffers};
     /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goals = helix(robot.total_length(), 20_000).unwrap();
     /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = Trajectory::zeros(goals.len(), robot.len());
+    /// let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
     /// let mut pieces = Vec::new();
     /// let solved = robot
     ///     .solve_trajectory_with(&goals, None, &start, &opts, out.as_out(), |steps| {
@@ -401,7 +403,7 @@ impl Robot {
             };
             out.error[k] = outcome.error;
             out.iterations[k] = u32::try_from(outcome.iterations).unwrap_or(u32::MAX);
-            out.status[k] = status_code(outcome.status);
+            out.status[k] = outcome.status.code();
         }
         if settings.method == Method::Geometric && !defer {
             self.fill_table(start, out.into_table(), &mut ws.place);

@@ -11,6 +11,61 @@ fn goals(count: usize) -> Vec<Vec3> {
         .collect()
 }
 
+/// The owned results in their raw layout (status codes, correction rows), to compare bits.
+trait Raw {
+    fn raw_trajectory(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<TrajectoryBuffers>;
+    fn raw_trajectories(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<TrajectoryBuffers>;
+    fn raw_batch(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<TrajectoryBuffers> {
+        self.raw_trajectories(goals, 1, directions, start, options)
+    }
+}
+
+impl Raw for Robot {
+    fn raw_trajectory(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<TrajectoryBuffers> {
+        let mut out = TrajectoryBuffers::zeros(goals.len(), self.len());
+        self.solve_trajectory_into(goals, directions, start, options, out.as_out())?;
+        Ok(out)
+    }
+
+    fn raw_trajectories(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<TrajectoryBuffers> {
+        let mut out = TrajectoryBuffers::zeros(goals.len(), self.len());
+        self.solve_trajectories_into(goals, steps, directions, start, options, out.as_out())?;
+        Ok(out)
+    }
+}
+
 /// The trajectory as a loop of [`Robot::solve`] calls, each from the previous answer.
 fn step_by_step(
     robot: &Robot,
@@ -18,9 +73,9 @@ fn step_by_step(
     directions: Option<&[Vec3]>,
     start: &[[f64; 3]],
     options: &SolveOptions,
-) -> Trajectory {
+) -> TrajectoryBuffers {
     let n = robot.len();
-    let mut out = Trajectory::zeros(goals.len(), n);
+    let mut out = TrajectoryBuffers::zeros(goals.len(), n);
     let mut previous = start.to_vec();
     let mut opts = options.clone();
     for (k, goal) in goals.iter().enumerate() {
@@ -37,7 +92,7 @@ fn step_by_step(
         }
         out.error[k] = sol.error;
         out.iterations[k] = sol.iterations as u32;
-        out.status[k] = status_code(sol.status);
+        out.status[k] = sol.status.code();
         previous = sol.angles;
     }
     out
@@ -87,8 +142,8 @@ fn in_pieces(
     start: &[[f64; 3]],
     options: &SolveOptions,
     piece: usize,
-) -> Trajectory {
-    let mut out = Trajectory::zeros(goals.len(), robot.len());
+) -> TrajectoryBuffers {
+    let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
     let mut pieces = Vec::new();
     let solved = robot
         .solve_trajectory_pieces(
@@ -110,8 +165,8 @@ fn in_pieces(
 }
 
 /// Bit for bit (NaN corrections of the baselines included).
-fn assert_bits_eq(a: &Trajectory, b: &Trajectory, what: &str) {
-    let bits = |t: &Trajectory| -> Vec<u64> {
+fn assert_bits_eq(a: &TrajectoryBuffers, b: &TrajectoryBuffers, what: &str) {
+    let bits = |t: &TrajectoryBuffers| -> Vec<u64> {
         t.angles
             .iter()
             .chain(&t.corrections)
@@ -188,7 +243,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         goals[21] = Vec3::new(0.0, 0.0, 1e-3); // near the base
         goals[30] = Vec3::new(1.5, 0.0, 2.5); // inside the obstacle
         let start = vec![[0.05; 3]; n];
-        let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+        let whole = robot.raw_trajectory(&goals, None, &start, &opts).unwrap();
         let want = step_by_step(robot, &goals, None, &start, &opts);
         assert_bits_eq(&whole, &want, name);
         seen.extend(whole.status.iter().copied());
@@ -200,7 +255,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
             .map(|k| Vec3::new(0.1 * k as f64, -0.2, 1e-3 + k as f64))
             .collect();
         let whole = robot
-            .solve_trajectory(&goals, Some(&dirs), &start, &opts)
+            .raw_trajectory(&goals, Some(&dirs), &start, &opts)
             .unwrap();
         let want = step_by_step(robot, &goals, Some(&dirs), &start, &opts);
         assert_bits_eq(&whole, &want, &format!("{name}, directions"));
@@ -208,13 +263,13 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         assert_bits_eq(&got, &want, &format!("{name}, directions, pieces"));
         // Independent trajectories and problems share a workspace per group.
         let trajs = robot
-            .solve_trajectories(&goals, 10, None, &start, &opts)
+            .raw_trajectories(&goals, 10, None, &start, &opts)
             .unwrap();
-        let batch = robot.solve_batch(&goals, None, &start, &opts).unwrap();
+        let batch = robot.raw_batch(&goals, None, &start, &opts).unwrap();
         for b in 0..4 {
             let part = &goals[10 * b..10 * (b + 1)];
             let want = step_by_step(robot, part, None, &start, &opts);
-            let mut got = Trajectory::zeros(10, n);
+            let mut got = TrajectoryBuffers::zeros(10, n);
             got.angles
                 .copy_from_slice(&trajs.angles[10 * b * n..10 * (b + 1) * n]);
             got.corrections
@@ -229,7 +284,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         }
         for (k, goal) in goals.iter().enumerate() {
             let want = step_by_step(robot, &[*goal], None, &start, &opts);
-            let mut got = Trajectory::zeros(1, n);
+            let mut got = TrajectoryBuffers::zeros(1, n);
             got.angles
                 .copy_from_slice(&batch.angles[k * n..(k + 1) * n]);
             got.corrections
@@ -251,7 +306,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         let goals = helix(robot.total_length(), 30).unwrap();
         let start = vec![[3e6, -2e7, 1.5e6]; robot.len()];
         let opts = SolveOptions::default();
-        let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+        let whole = robot.raw_trajectory(&goals, None, &start, &opts).unwrap();
         let want = step_by_step(robot, &goals, None, &start, &opts);
         assert_bits_eq(&whole, &want, "huge angles");
     }
@@ -372,7 +427,7 @@ fn measured_positions_are_those_of_positions_into() {
 
 #[test]
 fn steps_mut_borrows_the_rows_of_its_steps() {
-    let mut t = Trajectory::zeros(5, 2);
+    let mut t = TrajectoryBuffers::zeros(5, 2);
     let part = t.steps_mut(1..3);
     assert_eq!(
         (part.angles.len(), part.corrections.len(), part.error.len()),
@@ -397,18 +452,23 @@ fn steps_mut_borrows_the_rows_of_its_steps() {
     // Whole and empty ranges, also of an empty result.
     assert_eq!(t.steps_mut(0..5).angles.len(), 10);
     assert!(t.steps_mut(5..5).angles.is_empty());
-    assert!(Trajectory::zeros(0, 3).steps_mut(0..0).error.is_empty());
+    assert!(
+        TrajectoryBuffers::zeros(0, 3)
+            .steps_mut(0..0)
+            .error
+            .is_empty()
+    );
 }
 
 #[test]
 #[should_panic]
 fn steps_mut_out_of_range_panics() {
-    Trajectory::zeros(3, 2).steps_mut(2..4);
+    TrajectoryBuffers::zeros(3, 2).steps_mut(2..4);
 }
 
 #[test]
 fn out_steps_mut_rejects_bad_buffers_and_ranges() {
-    let mut t = Trajectory::zeros(4, 3);
+    let mut t = TrajectoryBuffers::zeros(4, 3);
     let mut out = t.as_out();
     let part = out.steps_mut(1..3).unwrap();
     assert_eq!((part.angles.len(), part.error.len()), (6, 2));
@@ -451,8 +511,8 @@ fn out_steps_mut_rejects_bad_buffers_and_ranges() {
 fn chunks_solved_into_steps_mut_equal_one_solve() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (goals, start, opts) = (goals(30), [[0.1; 3]; 6], SolveOptions::default());
-    let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
-    let mut out = Trajectory::zeros(30, 6);
+    let whole = robot.raw_trajectory(&goals, None, &start, &opts).unwrap();
+    let mut out = TrajectoryBuffers::zeros(30, 6);
     let mut previous = start.to_vec();
     for (lo, hi) in [(0, 7), (7, 8), (8, 30)] {
         let part = out.steps_mut(lo..hi);
@@ -464,9 +524,9 @@ fn chunks_solved_into_steps_mut_equal_one_solve() {
     assert_eq!(out, whole);
 
     let whole = robot
-        .solve_trajectories(&goals, 5, None, &start, &opts)
+        .raw_trajectories(&goals, 5, None, &start, &opts)
         .unwrap();
-    let mut out = Trajectory::zeros(30, 6);
+    let mut out = TrajectoryBuffers::zeros(30, 6);
     for (lo, hi) in [(0, 10), (10, 15), (15, 30)] {
         let part = out.steps_mut(lo..hi);
         robot
@@ -484,8 +544,8 @@ fn a_trajectory_stops_between_pieces() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (start, opts) = ([[0.1; 3]; 6], SolveOptions::default());
     let goals = helix(6.0, 3000).unwrap();
-    let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
-    let mut out = Trajectory::zeros(3000, 6);
+    let whole = robot.raw_trajectory(&goals, None, &start, &opts).unwrap();
+    let mut out = TrajectoryBuffers::zeros(3000, 6);
     out.angles.fill([7.0, -0.0, f64::NAN]);
     out.corrections.fill([1e300; 3]);
     out.error.fill(-1.5);
@@ -510,7 +570,7 @@ fn a_trajectory_stops_between_pieces() {
     );
     assert_eq!(out.angles[..2112 * 6], whole.angles[..2112 * 6]);
     assert_eq!(out.error[..2112], whole.error[..2112]);
-    let bits = |t: &Trajectory| -> Vec<u64> {
+    let bits = |t: &TrajectoryBuffers| -> Vec<u64> {
         let rows = t.angles[2112 * 6..]
             .iter()
             .chain(&t.corrections[2112 * 6..]);
@@ -524,19 +584,19 @@ fn a_trajectory_stops_between_pieces() {
     assert_eq!(out.status[2112..], before.status[2112..]);
 
     let mut never = |_: Range<usize>| -> ControlFlow<()> { panic!("nothing to solve") };
-    let mut empty = Trajectory::zeros(0, 6);
+    let mut empty = TrajectoryBuffers::zeros(0, 6);
     let solved = robot.solve_trajectory_with(&[], None, &start, &opts, empty.as_out(), &mut never);
     assert_eq!(solved.unwrap(), 0);
     let mut bad = goals.clone();
     bad[2500].y = f64::NAN;
-    let mut out = Trajectory::zeros(3000, 6);
+    let mut out = TrajectoryBuffers::zeros(3000, 6);
     let err = robot
         .solve_trajectory_with(&bad, None, &start, &opts, out.as_out(), &mut never)
         .unwrap_err();
     assert!(err.to_string().contains("row 2500"), "{err}");
     assert!(out.error.iter().all(|&e| e == 0.0));
     // Buffers for another number of steps, a start of another robot, a NaN start.
-    let mut short = Trajectory::zeros(2999, 6);
+    let mut short = TrajectoryBuffers::zeros(2999, 6);
     let err = robot
         .solve_trajectory_with(&goals, None, &start, &opts, short.as_out(), &mut never)
         .unwrap_err();
@@ -564,11 +624,11 @@ fn a_batch_solved_part_by_part_equals_one_solve() {
         .collect();
     for dirs in [None, Some(directions.as_slice())] {
         let whole = robot
-            .solve_trajectories(&goals, 12, dirs, &start, &opts)
+            .raw_trajectories(&goals, 12, dirs, &start, &opts)
             .unwrap();
         // 5 trajectories of 12 steps: blocks of 2, 2 and 1 trajectories, each a few step
         // ranges at a time (one of them empty, which solves nothing).
-        let mut out = Trajectory::zeros(60, 6);
+        let mut out = TrajectoryBuffers::zeros(60, 6);
         for trajectories in [0..2, 2..4, 4..5] {
             for steps in [0..5, 5..5, 5..6, 6..12] {
                 let part = BatchPart {
@@ -597,8 +657,8 @@ fn a_batch_solved_part_by_part_equals_one_solve() {
 fn a_part_is_checked_before_anything_is_computed() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (goals, start, opts) = (goals(12), [[0.0; 3]; 6], SolveOptions::default());
-    let mut out = Trajectory::zeros(12, 6);
-    let solve = |part: BatchPart, goals: &[Vec3], out: &mut Trajectory| {
+    let mut out = TrajectoryBuffers::zeros(12, 6);
+    let solve = |part: BatchPart, goals: &[Vec3], out: &mut TrajectoryBuffers| {
         robot.solve_trajectories_part_into(goals, 4, part, None, &start, &opts, out.as_out())
     };
     for (trajectories, steps) in [(0..4, 0..4), (2..1, 0..4), (0..3, 0..5), (0..1, 3..2)] {
@@ -625,7 +685,7 @@ fn a_part_is_checked_before_anything_is_computed() {
     };
     let err = solve(part.clone(), &bad, &mut out).unwrap_err();
     assert!(err.to_string().contains("goals: value at row 9"), "{err}");
-    assert_eq!(out, Trajectory::zeros(12, 6), "nothing computed");
+    assert_eq!(out, TrajectoryBuffers::zeros(12, 6), "nothing computed");
     // A part continues from the angles in `out`: here the zeros of a step not solved yet
     // (a valid start), while a non-finite start is refused.
     solve(part.clone(), &goals, &mut out).unwrap();
@@ -639,7 +699,7 @@ fn a_part_is_checked_before_anything_is_computed() {
 fn solve_trajectories_into_checks_its_buffers_and_inputs_first() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (goals, start, opts) = (goals(6), [[0.0; 3]; 6], SolveOptions::default());
-    let mut out = Trajectory::zeros(6, 6);
+    let mut out = TrajectoryBuffers::zeros(6, 6);
     let err = robot
         .solve_trajectories_into(&goals, 3, None, &start, &opts, out.steps_mut(0..5))
         .unwrap_err();
@@ -662,5 +722,5 @@ fn solve_trajectories_into_checks_its_buffers_and_inputs_first() {
             .solve_trajectories_into(&goals, 4, None, &start, &opts, out.as_out())
             .is_err()
     );
-    assert_eq!(out, Trajectory::zeros(6, 6), "nothing computed");
+    assert_eq!(out, TrajectoryBuffers::zeros(6, 6), "nothing computed");
 }
