@@ -326,6 +326,7 @@ def test_ctrl_c_interrupts_promptly(entry: str) -> None:
 
 def test_dask_example_matches_the_direct_call() -> None:
     pytest.importorskip("dask.array")
+    pytest.importorskip("distributed")
     sys.path.insert(0, str(ROOT / "examples"))
     from dask_batch import solve_with_dask
 
