@@ -10,6 +10,7 @@ nav:
   - Python API: python-api.md
   - Performance: performance.md
   - Experiment: experiment.md
+  - Scaling out: scale-out.md
 # theme: material   # with `pip install mkdocs-material`; the built-in theme needs nothing more
 plugins:
   - search
