@@ -7,33 +7,8 @@
 
 use trunk_kinematics::{Action, Robot, Vec3};
 
-/// SplitMix64: a tiny, fast, seeded generator (no dependency, identical on every platform).
-#[derive(Debug, Clone)]
-pub struct Rng(pub u64);
-
-impl Rng {
-    /// Next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-
-    /// `n` rows of activation angles uniform in `[-pi, pi)`.
-    pub fn angles(&mut self, n: usize) -> Vec<[f64; 3]> {
-        use std::f64::consts::PI;
-        (0..n)
-            .map(|_| [0; 3].map(|_| self.uniform(-PI, PI)))
-            .collect()
-    }
-}
+/// The crate's seeded generator (SplitMix64), so that every problem is reproducible.
+pub use trunk_kinematics::data::SplitMix64 as Rng;
 
 /// The benchmark robot: `n` straight links of length 1, link 1 with an inverse action (as in
 /// the paper's Fig. 6), the others direct.
@@ -58,7 +33,7 @@ pub struct Problem {
 
 /// `count` problems for `robot`, from `seed`.
 pub fn problems(robot: &Robot, count: usize, seed: u64) -> Vec<Problem> {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     (0..count)
         .map(|_| {
             let goal = robot
@@ -74,7 +49,7 @@ pub fn problems(robot: &Robot, count: usize, seed: u64) -> Vec<Problem> {
 
 /// `n` rows of random activation angles from `seed` (shorthand for the FK and step benches).
 pub fn angles(n: usize, seed: u64) -> Vec<[f64; 3]> {
-    Rng(seed).angles(n)
+    Rng::new(seed).angles(n)
 }
 
 /// The global projections of `robot` at `angles`, as the rows `Robot::correct` takes.

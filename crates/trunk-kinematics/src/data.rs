@@ -93,6 +93,72 @@ pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
         .collect())
 }
 
+const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// The SplitMix64 output function.
+#[inline]
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// SplitMix64, the crate's one seeded generator: a tiny, fast, well-tested generator (it
+/// passes BigCrush), identical on every platform. The workspace sampler draws its angles
+/// with it, and the tests and benchmarks their random robots and configurations, so that
+/// every draw is reproducible from its seed.
+///
+/// ```
+/// use trunk_kinematics::data::SplitMix64;
+/// let mut g = SplitMix64::new(1234567);
+/// // The algorithm's reference outputs for this seed.
+/// assert_eq!(g.next_u64(), 6457827717110365317);
+/// let u = g.uniform(-1.0, 1.0);
+/// assert!((-1.0..1.0).contains(&u));
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// The generator seeded with `seed`.
+    pub fn new(seed: u64) -> SplitMix64 {
+        SplitMix64(seed)
+    }
+
+    /// The generator of stream `k` for `seed` (independent streams, e.g. one per chunk of
+    /// parallel work, so that results do not depend on the number of threads).
+    pub fn stream(seed: u64, k: usize) -> SplitMix64 {
+        SplitMix64(mix(seed.wrapping_add(GOLDEN.wrapping_mul(k as u64 + 1))))
+    }
+
+    /// The next 64 random bits.
+    #[inline]
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(GOLDEN);
+        mix(self.0)
+    }
+
+    /// Uniform in `[0, 1)`, with 53 random bits.
+    #[inline]
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform in `[lo, hi)`.
+    #[inline]
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+
+    /// `n` rows of activation angles, each uniform in `[-pi, pi)`.
+    pub fn angles(&mut self, n: usize) -> Vec<[f64; 3]> {
+        use std::f64::consts::PI;
+        (0..n)
+            .map(|_| [0; 3].map(|_| self.uniform(-PI, PI)))
+            .collect()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

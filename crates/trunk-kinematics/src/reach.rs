@@ -23,6 +23,7 @@
 //! a seed gives bit-identical samples sequentially and with any number of rayon threads
 //! (feature `rayon`), and the first `m` samples of a larger run equal a run of `m` samples.
 
+use crate::data::SplitMix64;
 use crate::error::{Error, Result};
 use crate::ik::solve::{SolveOptions, Status};
 use crate::model::{Robot, Vec3};
@@ -37,38 +38,6 @@ pub const MAX_DRAWS: usize = 10_000;
 /// Largest number of points (samples times points per sample) one workspace call returns:
 /// 2.4 GB of coordinates.
 pub const MAX_POINTS: usize = 100_000_000;
-
-const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
-
-/// The SplitMix64 output function.
-#[inline]
-fn mix(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// SplitMix64: a tiny, fast, well-tested generator (passes BigCrush), enough for sampling.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// The generator of chunk `k` for `seed`.
-    fn for_chunk(seed: u64, k: usize) -> SplitMix64 {
-        SplitMix64(mix(seed.wrapping_add(GOLDEN.wrapping_mul(k as u64 + 1))))
-    }
-
-    #[inline]
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(GOLDEN);
-        mix(self.0)
-    }
-
-    /// Uniform in `[0, 1)` with 53 random bits.
-    #[inline]
-    fn next_f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-}
 
 /// Sampled workspace of [`Robot::workspace`] / [`Robot::workspace_links`].
 #[derive(Debug, Clone, PartialEq)]
@@ -145,7 +114,7 @@ impl Robot {
             mut links,
             mut ends,
         } = piece;
-        let mut rng = SplitMix64::for_chunk(seed, k);
+        let mut rng = SplitMix64::stream(seed, k);
         for s in 0..count {
             let mut frame = crate::model::rotation::Mat3::identity();
             let mut prev_dir = Vec3::z();
@@ -335,7 +304,7 @@ mod tests {
     #[test]
     fn generator_is_splitmix64() {
         // First outputs of SplitMix64 seeded with 1234567 (reference values of the algorithm).
-        let mut g = SplitMix64(1234567);
+        let mut g = SplitMix64::new(1234567);
         let want = [
             6457827717110365317u64,
             3203168211198807973,
@@ -344,7 +313,7 @@ mod tests {
         for w in want {
             assert_eq!(g.next_u64(), w);
         }
-        let mut g = SplitMix64::for_chunk(3, 0);
+        let mut g = SplitMix64::stream(3, 0);
         for _ in 0..1000 {
             let u = g.next_f64();
             assert!((0.0..1.0).contains(&u));
@@ -358,22 +327,14 @@ mod tests {
         let reference = robot.workspace_links(samples, 42).unwrap();
         assert_ne!(reference, robot.workspace_links(samples, 43).unwrap());
         #[cfg(feature = "rayon")]
-        for threads in [1, 2, 3] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            assert_eq!(
-                pool.install(|| robot.workspace_links(samples, 42)).unwrap(),
-                reference
-            );
-            let angles = robot.workspace_angles(samples, 42).unwrap();
-            assert_eq!(
-                pool.install(|| robot.workspace_angles(samples, 42))
-                    .unwrap(),
-                angles
-            );
-        }
+        let angles = robot.workspace_angles(samples, 42).unwrap();
+        #[cfg(feature = "rayon")]
+        crate::run::pool::in_pools_of_1_2_3_threads(|threads| {
+            let links = robot.workspace_links(samples, 42).unwrap();
+            assert_eq!(links, reference, "{threads} threads");
+            let again = robot.workspace_angles(samples, 42).unwrap();
+            assert_eq!(again, angles, "{threads} threads");
+        });
         // A shorter run is a prefix of a longer one.
         let short = robot.workspace(100, 42).unwrap();
         assert_eq!(short.ends, reference.ends[..100]);

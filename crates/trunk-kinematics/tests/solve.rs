@@ -8,6 +8,7 @@ mod common;
 use common::*;
 use nalgebra::Vector3;
 use proptest::prelude::*;
+use trunk_kinematics::data::SplitMix64;
 use trunk_kinematics::{
     Action, ActivationOrder, Error, Link, Method, Robot, SolveOptions, Sphere, Status, Vec3,
 };
@@ -18,19 +19,19 @@ const METHODS: [Method; 3] = [
     Method::DampedLeastSquares,
 ];
 
-/// SplitMix64: a tiny seeded generator, so that every loop below is reproducible.
-struct Rng(u64);
+/// Random robots and configurations from the crate's seeded generator, so that every loop
+/// below is reproducible.
+struct Rng(SplitMix64);
 
 impl Rng {
+    fn new(seed: u64) -> Rng {
+        Rng(SplitMix64::new(seed))
+    }
     fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+        self.0.uniform(lo, hi)
     }
     fn coin(&mut self) -> bool {
         self.next_u64() & 1 == 1
@@ -130,7 +131,7 @@ fn opts(method: Method) -> SolveOptions {
 
 #[test]
 fn geometric_reaches_random_reachable_goals_every_time() {
-    let mut rng = Rng(2024);
+    let mut rng = Rng::new(2024);
     for (n, cases) in [(2, 400), (6, 400), (24, 120), (100, 40)] {
         for case in 0..cases {
             let robot = rng.robot(n);
@@ -159,7 +160,7 @@ fn geometric_reaches_random_reachable_goals_every_time() {
 
 #[test]
 fn geometric_reaches_goal_with_direction() {
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     for (n, cases) in [(3, 200), (6, 200), (24, 60)] {
         let mut converged = 0;
         for _ in 0..cases {
@@ -191,7 +192,7 @@ fn geometric_reaches_goal_with_direction() {
 
 #[test]
 fn straight_out_for_a_goal_beyond_reach() {
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     for n in [1, 2, 6, 24, 100] {
         for _ in 0..10 {
             let robot = rng.robot(n);
@@ -221,7 +222,7 @@ fn straight_out_for_a_goal_beyond_reach() {
 
 #[test]
 fn goal_exactly_at_full_reach_and_at_the_base() {
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for n in [2, 6, 24] {
         let robot = Robot::straight(&vec![1.0; n], Action::Direct).unwrap();
         let total = robot.total_length();
@@ -289,7 +290,7 @@ fn limited_goal(rng: &mut Rng, robot: &Robot) -> Vec3 {
 
 #[test]
 fn bend_limits_hold_in_the_result() {
-    let mut rng = Rng(99);
+    let mut rng = Rng::new(99);
     for (n, limit, cases) in [(6, 0.8, 200), (12, 0.5, 100), (24, 0.3, 40)] {
         let mut converged = 0;
         for _ in 0..cases {
@@ -330,7 +331,7 @@ fn bend_limits_hold_in_the_result() {
 
 #[test]
 fn obstacles_are_avoided_or_reported() {
-    let mut rng = Rng(31);
+    let mut rng = Rng::new(31);
     let mut converged = 0;
     let cases = 200;
     for _ in 0..cases {
@@ -406,7 +407,7 @@ fn obstacle_on_the_goal_is_blocked() {
 
 #[test]
 fn angle_limits_are_used_and_reported() {
-    let mut rng = Rng(3);
+    let mut rng = Rng::new(3);
     let lims = [[-1.0, 1.0], [-1.0, 1.0], [-0.5, 0.5]];
     for _ in 0..100 {
         let n = 6;
@@ -439,7 +440,7 @@ fn angle_limits_are_used_and_reported() {
 
 #[test]
 fn baselines_converge_on_easy_problems() {
-    let mut rng = Rng(17);
+    let mut rng = Rng::new(17);
     for n in [2, 6, 24] {
         for _ in 0..40 {
             let robot = rng.robot(n);
@@ -462,7 +463,7 @@ fn baselines_converge_on_easy_problems() {
 
 #[test]
 fn baselines_support_direction_goals() {
-    let mut rng = Rng(23);
+    let mut rng = Rng::new(23);
     for _ in 0..40 {
         let n = 6;
         let robot = rng.robot(n);
@@ -511,7 +512,7 @@ fn rm_at_the_straight_singularity_reports_honestly() {
 
 #[test]
 fn solve_is_deterministic() {
-    let mut rng = Rng(8);
+    let mut rng = Rng::new(8);
     let robot = rng.robot(12);
     let goal = robot.end_effector(&rng.angles(12)).unwrap();
     let start = rng.angles(12);

@@ -638,10 +638,7 @@ mod tests {
         loop {
             let mut c = [0.0; 3];
             for v in &mut c {
-                *state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                *v = ((*state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0;
+                *v = crate::math::tests::uniform(state, -1.0, 1.0);
             }
             let v = Vec3::from(c);
             if v.norm() > 0.1 && v.norm() < 1.0 {

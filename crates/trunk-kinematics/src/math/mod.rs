@@ -71,13 +71,14 @@ pub(crate) fn round(x: f64) -> f64 {
 pub(crate) mod tests {
     use super::*;
 
+    /// A draw uniform in `[lo, hi)` from the SplitMix64 generator whose state is `state`
+    /// ([`crate::data::SplitMix64`], the crate's one generator), for tests that keep their
+    /// generator's state in a plain integer.
     pub(crate) fn uniform(state: &mut u64, lo: f64, hi: f64) -> f64 {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
+        let mut g = crate::data::SplitMix64::new(*state);
+        let v = g.uniform(lo, hi);
+        *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        v
     }
 
     /// Arguments for the rounding functions: signed zeros, halves and the values next to them,

@@ -464,16 +464,11 @@ mod tests {
             assert_eq!(&out[k * 4..k * 4 + 4], pose.positions.as_slice());
         }
         #[cfg(feature = "rayon")]
-        for threads in [1, 2, 3] {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
+        crate::run::pool::in_pools_of_1_2_3_threads(|threads| {
             let mut par = vec![Vec3::zeros(); b * 4];
-            pool.install(|| robot.par_fk_batch(&angles, &mut par))
-                .unwrap();
-            assert_eq!(par, out);
-        }
+            robot.par_fk_batch(&angles, &mut par).unwrap();
+            assert_eq!(par, out, "{threads} threads");
+        });
     }
 
     #[test]

@@ -71,3 +71,16 @@ pub(crate) fn alongside<R>(solve: impl FnOnce() -> R, prepare: impl FnOnce() + S
     prepare();
     r
 }
+
+/// For tests: `f` run in a pool of each of 1, 2 and 3 threads (results that must not depend
+/// on the number of threads are compared across them).
+#[cfg(all(test, feature = "rayon"))]
+pub(crate) fn in_pools_of_1_2_3_threads(mut f: impl FnMut(usize) + Send) {
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a test pool");
+        pool.install(|| f(threads));
+    }
+}

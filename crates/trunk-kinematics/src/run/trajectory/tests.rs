@@ -402,13 +402,8 @@ fn measured_positions_are_those_of_positions_into() {
     let opts = SolveOptions::default();
     let mut ws = SolveWorkspace::new(&robot);
     let settings = robot.validate_options(&opts).unwrap();
-    let mut state = 5u64;
-    let mut next = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64 * 8.0 - 4.0
-    };
+    let mut rng = crate::data::SplitMix64::new(5);
+    let mut next = || rng.uniform(-4.0, 4.0);
     for _ in 0..200 {
         let angles: Vec<[f64; 3]> = (0..6).map(|_| [next(), next(), next()]).collect();
         let goal = Vec3::new(next(), next(), next());
