@@ -38,8 +38,20 @@
 //! # Ok::<(), trunk_kinematics::Error>(())
 //! ```
 //!
-//! [`Vec3`] and [`Mat3`] are re-exported `nalgebra` types, so the examples need no `nalgebra`
-//! dependency of their own.
+//! [`Vec3`] and [`Mat3`] are `nalgebra` types (`Vector3<f64>`, `Matrix3<f64>`), and the crate
+//! re-exports [`nalgebra`] itself, so that code using this crate needs no `nalgebra` line of
+//! its own in `Cargo.toml` (and cannot end up with a second, mismatched version of it):
+//!
+//! ```
+//! use trunk_kinematics::nalgebra::{Rotation3, Vector3};
+//! use trunk_kinematics::{Mat3, Vec3, data};
+//!
+//! let robot = data::paper_six_link(1.0)?;
+//! let tip: Vec3 = robot.fk(&data::table1_angles())?.end(); // the tightened position
+//! let turn: Mat3 = *Rotation3::from_axis_angle(&Vector3::z_axis(), 0.5).matrix();
+//! assert!(((turn * tip).norm() - tip.norm()).abs() < 1e-12);
+//! # Ok::<(), trunk_kinematics::Error>(())
+//! ```
 //!
 //! # Feature flags
 //!
@@ -73,6 +85,17 @@
 //! - [`io`]: robot files in TOML and JSON (feature `serde`, on by default) and URDF export;
 //! - [`data`]: the paper's robot and the helix path of the examples and tests;
 //! - [`error`]: the one error type.
+
+/// The `nalgebra` crate this crate is built on (its [`Vec3`] and [`Mat3`] are `nalgebra`
+/// types): `use trunk_kinematics::nalgebra;` gives the same version without a dependency of
+/// your own.
+pub use nalgebra;
+
+/// The examples of the crate's README (`README.md`, its page on crates.io), compiled and run
+/// by `cargo test --doc`.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeExamples;
 
 pub mod data;
 pub mod error;

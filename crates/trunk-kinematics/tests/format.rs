@@ -207,6 +207,12 @@ fn defaults_and_end_face_forms() {
 
 #[test]
 fn example_files() {
+    // The robot files live in the repository's `robots/`, outside the crate: a packaged copy
+    // of the crate (`cargo package`) has none of them.
+    if !example("table1.toml").is_file() {
+        eprintln!("example_files: skipped, no repository robots/ next to this crate");
+        return;
+    }
     let table1 = Robot::load(example("table1.toml")).unwrap();
     assert_eq!(
         table1,
