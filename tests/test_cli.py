@@ -418,6 +418,10 @@ def test_demo_animate_writes_a_gif(tmp_path: Path, capsys: pytest.CaptureFixture
     assert is_png(tmp_path / "pic.png")
     assert (tmp_path / "pic.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     assert "animation of the trajectory: pic.gif" in capsys.readouterr().out
+    from PIL import Image
+
+    with Image.open(tmp_path / "pic.gif") as gif:  # steps 1, 4, ..., 199 and the last, 200
+        assert gif.n_frames == len(range(0, 200, 3)) + 1
 
 
 # --- input checks, atomic outputs, --version --------------------------------------------------

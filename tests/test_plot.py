@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import io
 import subprocess
 import sys
@@ -108,6 +109,56 @@ def test_plot_rejects_a_bad_robot_and_2d_axes() -> None:
         tk.plot(PAPER, TABLE1, ax=plt.figure().add_subplot())
 
 
+def legend_labels(ax: Any) -> list[str]:
+    legend = ax.get_legend()
+    assert legend is not None, "the picture has no legend"
+    return [text.get_text() for text in legend.get_texts()]
+
+
+def test_plot_has_a_title_a_legend_and_axis_units() -> None:
+    robot = tk.Robot.load(Path(__file__).parents[1] / "robots" / "table1.toml")
+    assert robot.units == "m"
+    goals = tk.helix(robot.total_length, 20)
+    ax: Any = tk.plot(robot, TABLE1, goal=goals[-1], goals=goals, obstacles=[[1.0, 1.0, 1.0, 0.3]])
+    assert ax.get_title() == "paper-table1 (6 links)"
+    assert (ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()) == ("x (m)", "y (m)", "z (m)")
+    labels = legend_labels(ax)
+    for label in ["links", "joints", "end effector", "goal", "goal path", "obstacle"]:
+        assert label in labels, label
+    assert {"base frame x", "base frame y", "base frame z"} <= set(labels)
+    assert labels.count("obstacle") == 1
+    # The goal path is drawn whole and inside the limits.
+    drawn = [np.array(line.get_data_3d()).T for line in ax.get_lines()]
+    assert any(d.shape == goals.shape and np.allclose(d, goals) for d in drawn)
+    assert contains(ax, goals)
+    assert png(ax).std() > 10.0
+
+
+def test_plot_title_is_given_or_names_an_unnamed_robot() -> None:
+    assert tk.plot(PAPER, TABLE1).get_title() == "trunk robot, 6 links"
+    one = tk.Robot(lengths=[2.0], units="mm")
+    ax: Any = tk.plot(one, np.zeros((1, 3)), title="one link")
+    assert ax.get_title() == "one link"
+    assert ax.get_xlabel() == "x (mm)"
+    assert legend_labels(ax)[:3] == ["base frame x", "base frame y", "base frame z"]
+    # Without units the labels carry none.
+    assert tk.plot(PAPER, TABLE1).get_zlabel() == "z"
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"goals": [1.0, 2.0, 3.0]}, r"goals: expected shape \(m, 3\)"),
+        ({"goals": np.zeros((0, 3))}, "goals: needs at least one goal"),
+        ({"goals": [[0.0, 0.0, np.nan]]}, "goals: values must be finite"),
+        ({"title": 3}, "title: expected a str or None, got int"),
+    ],
+)
+def test_plot_rejects_a_bad_goal_path_or_title(kwargs: dict[str, Any], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        tk.plot(PAPER, TABLE1, **kwargs)
+
+
 def trajectory(frames: int) -> np.ndarray:
     return np.linspace(0.0, 1.0, frames)[:, None, None] * TABLE1[None]
 
@@ -133,6 +184,53 @@ def test_animate_takes_a_str_path_goal_and_obstacles(tmp_path: Path) -> None:
     )
     with Image.open(out) as gif:
         assert gif.n_frames == 3
+
+
+def movie_module() -> Any:
+    return importlib.import_module("trunk_kinematics.plot")
+
+
+def test_animation_frames_show_the_step_the_goal_path_and_the_current_goal() -> None:
+    goals = np.linspace([0.5, 0.0, 3.0], [1.5, 1.0, 4.0], 9)
+    fig, frame, rows = movie_module()._movie(
+        PAPER, trajectory(9), goals=goals, every=4, title="along a line"
+    )
+    try:
+        assert rows == [0, 4, 8]
+        ax = fig.axes[0]
+        labels = legend_labels(ax)
+        for label in ["links", "joints", "end effector", "goal path", "current goal"]:
+            assert label in labels, label
+        lines = {line.get_label(): line for line in ax.get_lines()}
+        assert np.allclose(np.array(lines["goal path"].get_data_3d()).T, goals)
+        for k in rows:
+            frame(k)
+            assert ax.get_title() == f"along a line\nstep {k + 1} of 9"
+            current = np.array(lines["current goal"].get_data_3d()).T
+            np.testing.assert_allclose(current, goals[k : k + 1])
+            links = np.array(lines["links"].get_data_3d()).T
+            np.testing.assert_allclose(links, PAPER.fk(trajectory(9)[k]).positions)
+        assert contains(ax, goals)
+    finally:
+        plt.close(fig)
+
+
+def test_animation_titles_name_the_robot_by_default() -> None:
+    fig, frame, rows = movie_module()._movie(PAPER, trajectory(3))
+    try:
+        assert rows == [0, 1, 2]
+        frame(2)
+        assert fig.axes[0].get_title() == "trunk robot, 6 links\nstep 3 of 3"
+        assert "current goal" not in legend_labels(fig.axes[0])  # no goals, no current goal
+    finally:
+        plt.close(fig)
+
+
+def test_animate_every_writes_every_kth_row_and_the_last(tmp_path: Path) -> None:
+    goals = np.linspace([0.5, 0.0, 3.0], [1.5, 1.0, 4.0], 10)
+    path = tk.animate(PAPER, trajectory(10), tmp_path / "m.gif", goals=goals, every=3)
+    with Image.open(path) as gif:
+        assert gif.n_frames == 4  # rows 0, 3, 6, 9
 
 
 def test_animate_mp4_needs_ffmpeg(tmp_path: Path) -> None:
@@ -164,6 +262,10 @@ def test_animate_mp4_needs_ffmpeg(tmp_path: Path) -> None:
         ({"path": ""}, "path: expected a non-empty"),
         ({"path": 3}, "path: expected a non-empty"),
         ({"obstacles": [[0.0, 0.0, 0.0, 0.0]]}, "obstacles: every radius"),
+        ({"goals": np.zeros((3, 3))}, r"goals: expected shape \(2, 3\): one goal per row"),
+        ({"every": 0}, "every: expected a positive integer"),
+        ({"every": 1.5}, "every: expected a positive integer"),
+        ({"title": ["a"]}, "title: expected a str or None"),
     ],
 )
 def test_animate_rejects_bad_input(tmp_path: Path, args: dict[str, Any], message: str) -> None:

@@ -177,6 +177,24 @@ def test_plot_workspace_cloud_renders(plt: Any) -> None:
     assert tk.plot_workspace(PAPER, samples=100, ax=given) is given
 
 
+def test_plot_workspace_has_a_title_a_legend_and_axis_units(plt: Any) -> None:
+    robot = tk.Robot(lengths=[1.0] * 3, name="three", units="cm")
+    cloud: Any = tk.plot_workspace(robot, samples=500, seed=3)
+    assert cloud.get_title() == "workspace of the three (3 links): 500 sampled end effectors"
+    assert (cloud.get_xlabel(), cloud.get_ylabel(), cloud.get_zlabel()) == (
+        "x (cm)",
+        "y (cm)",
+        "z (cm)",
+    )
+    labels = [t.get_text() for t in cloud.get_legend().get_texts()]
+    assert "sampled end effectors" in labels and "base frame z" in labels
+    flat: Any = tk.plot_workspace(robot, samples=2000, seed=3, kind="slice", plane="yz")
+    assert flat.get_title().startswith("workspace of the three (3 links)\nslice |x - 0| <= ")
+    assert (flat.get_xlabel(), flat.get_ylabel()) == ("y (cm)", "z (cm)")
+    labels = [t.get_text() for t in flat.get_legend().get_texts()]
+    assert labels == ["end effectors in the slice", "base"]
+
+
 @pytest.mark.parametrize("plane", ["xy", "xz", "yz"])
 def test_plot_workspace_slice_renders(plt: Any, plane: str) -> None:
     ax: Any = tk.plot_workspace(PAPER, samples=5000, seed=2, kind="slice", plane=plane)

@@ -237,25 +237,31 @@ def _demo_picture(
         print(f"\nnote: {output} not written: pip install trunk-kinematics[plot] for pictures")
         return
     figure = Figure(figsize=(6.0, 6.0), dpi=100)
-    ax = plot(robot, motion[-1], ax=figure.add_subplot(projection="3d"), goal=goals[-1])
-    path: Any = ax
-    path.plot(goals[:, 0], goals[:, 1], goals[:, 2], color="tab:orange", linewidth=1.0)
-    extent = np.concatenate([goals, robot.fk(motion[-1]).positions, np.zeros((1, 3))])
-    low, high = extent.min(axis=0), extent.max(axis=0)
-    center, half = (low + high) / 2.0, float((high - low).max()) / 2.0 * 1.05
-    path.set_xlim(center[0] - half, center[0] + half)
-    path.set_ylim(center[1] - half, center[1] + half)
-    path.set_zlim(center[2] - half, center[2] + half)
-    ax.set_title("The paper's six-link robot (Table 1) after a helix of goals")
+    title = "The paper's six-link robot (Table 1) after a helix of goals"
+    plot(
+        robot,
+        motion[-1],
+        ax=figure.add_subplot(projection="3d"),
+        goal=goals[-1],
+        goals=goals,
+        title=title,
+    )
     with atomic_path(output) as temporary:
         figure.savefig(temporary)
     print(f"\npicture of the Table 1 robot: {output} (end of the trajectory, with the goal path)")
     if animation:
         movie = output.with_suffix(".gif")
-        frames = motion[:: max(1, len(motion) // 60)]
         with atomic_path(movie) as temporary:
-            animate(robot, frames, temporary, fps=20, goal=goals[-1])
-        print(f"animation of the trajectory: {movie}")
+            animate(
+                robot,
+                motion,  # one row per goal
+                temporary,
+                fps=20,
+                goals=goals,
+                every=max(1, len(motion) // 60),
+                title="The paper's six-link robot (Table 1) along a helix of goals",
+            )
+        print(f"animation of the trajectory: {movie} (the goal path, the step in the title)")
 
 
 def _demo_view(

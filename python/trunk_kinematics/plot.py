@@ -5,8 +5,10 @@ a function here is called, so the rest of the package works without them.
 
 Links are drawn as segments between their ends ``p_0 .. p_n`` (the kinematic lines, so a curved
 link is drawn as its chord), joints as markers, the base frame as three short axes (x red,
-y green, z blue), an optional goal as a star and optional obstacles, rows ``(x, y, z, radius)``,
-as spheres. The three axes always have equal scales.
+y green, z blue), an optional goal as a star, an optional goal path as a line and optional
+obstacles, rows ``(x, y, z, radius)``, as spheres. The three axes always have equal scales and
+are labelled in the robot's ``units`` (when it has them); every picture has a title and a
+legend of what it draws, and every frame of an animation shows its step number in the title.
 
 ``plot_workspace`` draws a sampled workspace (``Robot.workspace``): a 3-D point cloud of end
 effectors, or a 2-D density histogram of the samples in a slab around a coordinate plane.
@@ -15,6 +17,7 @@ effectors, or a 2-D density histogram of the samples in a slab around a coordina
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -70,6 +73,37 @@ def _goal(goal: object) -> _Array | None:
     return None if goal is None else _finite(goal, "goal", (3,), "(3,)")
 
 
+def _goals(goals: object, rows: int | None = None) -> _Array | None:
+    """A goal path (m, 3), or (rows, 3) when ``rows`` is given (one goal per frame)."""
+    if goals is None:
+        return None
+    what = "(m, 3)" if rows is None else f"({rows}, 3): one goal per row of the trajectory"
+    array = _finite(goals, "goals", (rows, 3), what)
+    if len(array) == 0:
+        raise ValueError("goals: needs at least one goal")
+    return array
+
+
+def _title(title: object) -> str | None:
+    if title is None or isinstance(title, str):
+        return title
+    raise ValueError(f"title: expected a str or None, got {type(title).__name__}")
+
+
+def _name(robot: Robot) -> str:
+    """How a picture's title names the robot."""
+    links = f"{robot.n} link" + ("" if robot.n == 1 else "s")
+    return f"{robot.name} ({links})" if robot.name else f"trunk robot, {links}"
+
+
+def _unit(robot: Robot) -> str:
+    return f" ({robot.units})" if robot.units else ""
+
+
+def _legend(ax: Any) -> None:
+    ax.legend(loc="upper left", fontsize="small", framealpha=0.8)
+
+
 def _obstacles(obstacles: object) -> _Array:
     if obstacles is None:
         return np.zeros((0, 4))
@@ -92,11 +126,19 @@ def _frame_length(robot: Robot) -> float:
     return 0.15 * robot.total_length
 
 
-def _extent(robot: Robot, points: _Array, goal: _Array | None, obstacles: _Array) -> _Array:
+def _extent(
+    robot: Robot,
+    points: _Array,
+    goal: _Array | None,
+    obstacles: _Array,
+    goals: _Array | None = None,
+) -> _Array:
     """(2, 3) lower and upper corners of everything drawn."""
     boxes = [points.reshape(-1, 3), np.zeros((1, 3)), np.eye(3) * _frame_length(robot)]
     if goal is not None:
         boxes.append(goal[None, :])
+    if goals is not None:
+        boxes.append(goals)
     if len(obstacles):
         r = obstacles[:, 3:4]
         boxes += [obstacles[:, :3] - r, obstacles[:, :3] + r]
@@ -117,16 +159,28 @@ def _set_equal(ax: Axes3D, extent: _Array) -> None:
 
 
 def _scene(
-    ax: Axes3D, robot: Robot, goal: _Array | None, obstacles: _Array
+    ax: Axes3D,
+    robot: Robot,
+    goal: _Array | None,
+    obstacles: _Array,
+    goals: _Array | None = None,
 ) -> tuple[Line3D, Line3D, Line3D]:
-    """Draw what does not move; return the (empty) artists of links, joints and end effector."""
+    """Draw what does not move, with legend labels and axis labels in the robot's units;
+    return the (empty) artists of links, joints and end effector."""
     length = _frame_length(robot)
     for k, color in enumerate(["tab:red", "tab:green", "tab:blue"]):
         tip = np.zeros(3)
         tip[k] = length
-        ax.plot([0.0, tip[0]], [0.0, tip[1]], [0.0, tip[2]], color=color, linewidth=1.5)
+        ax.plot(
+            [0.0, tip[0]],
+            [0.0, tip[1]],
+            [0.0, tip[2]],
+            color=color,
+            linewidth=1.5,
+            label=f"base frame {'xyz'[k]}",
+        )
     u, v = np.meshgrid(np.linspace(0.0, 2.0 * np.pi, 24), np.linspace(0.0, np.pi, 12))
-    for x, y, z, r in obstacles:
+    for k, (x, y, z, r) in enumerate(obstacles):
         ax.plot_surface(
             x + r * np.cos(u) * np.sin(v),
             y + r * np.sin(u) * np.sin(v),
@@ -134,6 +188,16 @@ def _scene(
             color="tab:gray",
             alpha=0.35,
             linewidth=0.0,
+            label="obstacle" if k == 0 else None,
+        )
+    if goals is not None:
+        ax.plot(
+            goals[:, 0],
+            goals[:, 1],
+            goals[:, 2],
+            color="tab:orange",
+            linewidth=1.0,
+            label="goal path",
         )
     if goal is not None:
         ax.plot(
@@ -144,11 +208,25 @@ def _scene(
             marker="*",
             markersize=14,
             color="tab:orange",
+            label="goal",
         )
-    (links,) = ax.plot([], [], [], color="#2c3e50", linewidth=3.0, solid_capstyle="round")
-    (joints,) = ax.plot([], [], [], linestyle="", marker="o", markersize=6, color="black")
-    (end,) = ax.plot([], [], [], linestyle="", marker="D", markersize=7, color="tab:purple")
-    unit = f" ({robot.units})" if robot.units else ""
+    (links,) = ax.plot(
+        [], [], [], color="#2c3e50", linewidth=3.0, solid_capstyle="round", label="links"
+    )
+    (joints,) = ax.plot(
+        [], [], [], linestyle="", marker="o", markersize=6, color="black", label="joints"
+    )
+    (end,) = ax.plot(
+        [],
+        [],
+        [],
+        linestyle="",
+        marker="D",
+        markersize=7,
+        color="tab:purple",
+        label="end effector",
+    )
+    unit = _unit(robot)
     ax.set_xlabel(f"x{unit}")
     ax.set_ylabel(f"y{unit}")
     ax.set_zlabel(f"z{unit}")
@@ -168,29 +246,103 @@ def plot(
     ax: Axes | None = None,
     goal: npt.ArrayLike | None = None,
     obstacles: npt.ArrayLike | None = None,
+    *,
+    goals: npt.ArrayLike | None = None,
+    title: str | None = None,
 ) -> Axes:
     """Draw ``robot`` at activation ``angles`` (n, 3) on 3-D axes and return them.
 
     ``ax``: 3-D matplotlib Axes to draw on (a new figure when None). ``goal``: a point (3,)
-    drawn as a star. ``obstacles``: (k, 4) rows ``(x, y, z, radius)`` drawn as spheres. The
-    limits contain everything drawn, with equal scales. Bad input raises ``ValueError``;
-    a missing matplotlib raises ``ImportError``.
+    drawn as a star. ``obstacles``: (k, 4) rows ``(x, y, z, radius)`` drawn as spheres.
+    ``goals``: a goal path (m, 3) drawn as a line. ``title``: the title (default: the robot's
+    name and number of links). The limits contain everything drawn, with equal scales; the
+    axes are labelled in ``robot.units`` and a legend names what is drawn. Bad input raises
+    ``ValueError``; a missing matplotlib raises ``ImportError``.
     """
     robot = _robot(robot)
     positions = robot.fk(angles).positions
     goal_array = _goal(goal)
     obstacle_array = _obstacles(obstacles)
+    goal_path = _goals(goals)
+    heading = _title(title)
     if ax is None:
         plt = _require_matplotlib()
         ax = plt.figure(figsize=(6.0, 6.0)).add_subplot(projection="3d")
     else:
         _require_matplotlib()
         ax = _axes(ax)
-    artists = _scene(ax, robot, goal_array, obstacle_array)
+    artists = _scene(ax, robot, goal_array, obstacle_array, goal_path)
     _pose(artists, positions)
-    _set_equal(ax, _extent(robot, positions, goal_array, obstacle_array))
+    _set_equal(ax, _extent(robot, positions, goal_array, obstacle_array, goal_path))
+    ax.set_title(_name(robot) if heading is None else heading)
+    _legend(ax)
     drawn: Axes = ax
     return drawn
+
+
+def _frames(rows: int, every: object) -> list[int]:
+    """Rows 0, every, 2 every, ... of a trajectory of ``rows`` rows, and always the last."""
+    if isinstance(every, bool) or not isinstance(every, int | np.integer) or every <= 0:
+        raise ValueError(f"every: expected a positive integer, got {every!r}")
+    picked = list(range(0, rows, int(every)))
+    if picked[-1] != rows - 1:
+        picked.append(rows - 1)
+    return picked
+
+
+def _movie(
+    robot: Robot,
+    trajectory: npt.ArrayLike,
+    *,
+    goal: npt.ArrayLike | None = None,
+    goals: npt.ArrayLike | None = None,
+    obstacles: npt.ArrayLike | None = None,
+    every: int = 1,
+    title: str | None = None,
+) -> tuple[Any, Callable[[int], tuple[Line3D, Line3D, Line3D]], list[int]]:
+    """The figure of an animation, the function that draws frame ``k`` (row ``k`` of the
+    trajectory: the pose, the current goal and the title with the step number) and the rows
+    that are frames. Checks every argument before matplotlib is needed."""
+    robot = _robot(robot)
+    n = robot.n
+    angles = _finite(trajectory, "trajectory", (None, n, 3), f"(T, {n}, 3)")
+    if len(angles) == 0:
+        raise ValueError("trajectory: needs at least one frame")
+    goal_array = _goal(goal)
+    goal_path = _goals(goals, len(angles))
+    obstacle_array = _obstacles(obstacles)
+    heading = _name(robot) if _title(title) is None else title
+    rows = _frames(len(angles), every)
+    plt = _require_matplotlib()
+    positions = robot.fk_batch(angles)
+    fig = plt.figure(figsize=(5.0, 5.0))
+    ax: Axes3D = fig.add_subplot(projection="3d")
+    artists = _scene(ax, robot, goal_array, obstacle_array, goal_path)
+    current = None
+    if goal_path is not None:
+        (current,) = ax.plot(
+            [],
+            [],
+            [],
+            linestyle="",
+            marker="*",
+            markersize=12,
+            color="tab:red",
+            label="current goal",
+        )
+    _set_equal(ax, _extent(robot, positions, goal_array, obstacle_array, goal_path))
+    _legend(ax)
+
+    def frame(k: int) -> tuple[Line3D, Line3D, Line3D]:
+        _pose(artists, positions[k])
+        if current is not None and goal_path is not None:
+            current.set_data_3d(
+                goal_path[k : k + 1, 0], goal_path[k : k + 1, 1], goal_path[k : k + 1, 2]
+            )
+        ax.set_title(f"{heading}\nstep {k + 1} of {len(positions)}")
+        return artists
+
+    return fig, frame, rows
 
 
 def animate(
@@ -200,20 +352,21 @@ def animate(
     fps: float = 20,
     *,
     goal: npt.ArrayLike | None = None,
+    goals: npt.ArrayLike | None = None,
     obstacles: npt.ArrayLike | None = None,
+    every: int = 1,
+    title: str | None = None,
 ) -> Path:
     """Write an animation of ``robot`` along ``trajectory`` (T, n, 3) to ``path``; return it.
 
     A ``.gif`` path is written with pillow; an ``.mp4`` path needs ffmpeg on the PATH. One frame
-    per row of the trajectory at ``fps`` frames per second, with fixed limits that contain the
-    whole motion (and ``goal`` and ``obstacles``, as in ``plot``). Bad input raises
-    ``ValueError``.
+    per ``every``-th row of the trajectory (rows 0, every, 2 every, ... and always the last) at
+    ``fps`` frames per second, with fixed limits that contain the whole motion (and ``goal``
+    and ``obstacles``, as in ``plot``). ``goals`` (T, 3), the goal of each row: drawn as the
+    goal path, with the current goal marked in every frame. Each frame's title is ``title``
+    (default: the robot's name and number of links) and ``step k of T``, ``k`` the row's number
+    from 1. The legend and axis labels are those of ``plot``. Bad input raises ``ValueError``.
     """
-    robot = _robot(robot)
-    n = robot.n
-    angles = _finite(trajectory, "trajectory", (None, n, 3), f"(T, {n}, 3)")
-    if len(angles) == 0:
-        raise ValueError("trajectory: needs at least one frame")
     if isinstance(fps, bool) or not isinstance(fps, int | float) or not math.isfinite(fps):
         raise ValueError(f"fps: expected a positive number, got {fps!r}")
     if fps <= 0:
@@ -224,25 +377,19 @@ def animate(
     suffix = out.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise ValueError(f"path: {out}: expected a .gif or .mp4 file name")
-    goal_array = _goal(goal)
-    obstacle_array = _obstacles(obstacles)
+    # Every argument is checked (by _movie) before ffmpeg is looked for.
+    fig, frame, rows = _movie(
+        robot, trajectory, goal=goal, goals=goals, obstacles=obstacles, every=every, title=title
+    )
     plt = _require_matplotlib()
     from matplotlib import animation
 
-    if suffix == ".mp4" and not animation.writers.is_available("ffmpeg"):
-        raise ValueError(f"path: {out}: writing .mp4 needs ffmpeg, which was not found; use .gif")
-    positions = robot.fk_batch(angles)
-    fig = plt.figure(figsize=(5.0, 5.0))
     try:
-        ax: Axes3D = fig.add_subplot(projection="3d")
-        artists = _scene(ax, robot, goal_array, obstacle_array)
-        _set_equal(ax, _extent(robot, positions, goal_array, obstacle_array))
-
-        def frame(k: int) -> tuple[Line3D, Line3D, Line3D]:
-            _pose(artists, positions[k])
-            return artists
-
-        movie = animation.FuncAnimation(fig, frame, frames=len(positions), blit=False)
+        if suffix == ".mp4" and not animation.writers.is_available("ffmpeg"):
+            raise ValueError(
+                f"path: {out}: writing .mp4 needs ffmpeg, which was not found; use .gif"
+            )
+        movie = animation.FuncAnimation(fig, frame, frames=rows, blit=False)
         rate: Any = fps  # matplotlib's stubs say int; any positive rate works
         writer: animation.AbstractMovieWriter = (
             animation.PillowWriter(fps=rate)
@@ -312,9 +459,18 @@ def plot_workspace(
         cloud: Axes3D = ax
         _scene(cloud, robot, None, np.zeros((0, 4)))
         size = 1.0 if samples > 5000 else 4.0
-        cloud.scatter(ends[:, 0], ends[:, 1], ends[:, 2], s=size, alpha=0.3, c="tab:blue")
+        cloud.scatter(
+            ends[:, 0],
+            ends[:, 1],
+            ends[:, 2],
+            s=size,
+            alpha=0.3,
+            c="tab:blue",
+            label="sampled end effectors",
+        )
         _set_equal(cloud, _extent(robot, ends, None, np.zeros((0, 4))))
-        cloud.set_title(f"workspace: {samples} sampled end effectors")
+        cloud.set_title(f"workspace of the {_name(robot)}: {samples} sampled end effectors")
+        _legend(cloud)
         drawn: Axes = cloud
         return drawn
     u, v, normal = _PLANES[plane]
@@ -333,14 +489,21 @@ def plot_workspace(
         ends[inside, u], ends[inside, v], bins=[edges, edges], cmin=1, cmap="viridis"
     )
     flat.figure.colorbar(image, ax=flat, label="samples")
-    flat.plot([0.0], [0.0], marker="+", color="tab:red", markersize=10, linestyle="")
+    flat.plot([0.0], [0.0], marker="+", color="tab:red", markersize=10, linestyle="", label="base")
     flat.set_aspect("equal")
-    unit = f" ({robot.units})" if robot.units else ""
+    unit = _unit(robot)
     flat.set_xlabel(f"{plane[0]}{unit}")
     flat.set_ylabel(f"{plane[1]}{unit}")
     axis = "xyz"[normal]
     flat.set_title(
-        f"workspace slice |{axis} - {offset:g}| <= {width / 2:g}: {inside.sum()} samples"
+        f"workspace of the {_name(robot)}\nslice |{axis} - {offset:g}| <= {width / 2:g}: "
+        f"{inside.sum()} samples"
     )
+    # The histogram's colours are explained by the colour bar; the legend names the marks.
+    from matplotlib.patches import Patch
+
+    handles, _ = flat.get_legend_handles_labels()
+    density = Patch(color=image.cmap(0.6), label="end effectors in the slice")
+    flat.legend(handles=[density, *handles], loc="upper left", fontsize="small", framealpha=0.8)
     drawn = flat
     return drawn
