@@ -68,3 +68,36 @@ def test_every_public_item_has_a_docstring() -> None:
                 if attr.startswith("_") or name == "Status":
                     continue
                 assert inspect.getdoc(value), f"{name}.{attr}"
+
+
+def stub_items() -> list[tuple[str, ast.FunctionDef | ast.ClassDef]]:
+    """The public classes, functions, methods and properties of the stub, by qualified name."""
+    items: list[tuple[str, ast.FunctionDef | ast.ClassDef]] = []
+    for node in ast.parse(STUB.read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.FunctionDef | ast.ClassDef) and not node.name.startswith("_"):
+            items.append((node.name, node))
+        if isinstance(node, ast.ClassDef):
+            for item in node.body:
+                if isinstance(item, ast.FunctionDef) and not item.name.startswith("_"):
+                    items.append((f"{node.name}.{item.name}", item))
+    return items
+
+
+def test_every_public_item_of_the_stub_has_a_docstring() -> None:
+    """The API reference (mkdocstrings) is rendered from the stub: an item without a
+    docstring there would be missing from the site."""
+    items = stub_items()
+    assert len(items) > 50
+    missing = [name for name, node in items if not ast.get_docstring(node)]
+    assert missing == []
+
+
+def test_the_api_page_covers_the_public_api() -> None:
+    page = Path(__file__).parents[1] / "docs" / "python-api.md"
+    documented = set(re.findall(r"^::: (\S+)", page.read_text(encoding="utf-8"), re.MULTILINE))
+    modules = {"plot": "trunk_kinematics.plot", "animate": "trunk_kinematics.plot"}
+    modules |= {"plot_workspace": "trunk_kinematics.plot", "view": "trunk_kinematics.view"}
+    for name in tk.__all__:
+        path = f"{modules.get(name, 'trunk_kinematics')}.{name}"
+        assert path in documented, f"{path} is not on docs/python-api.md"
+    assert "trunk_kinematics.view.View" in documented  # what tk.view returns

@@ -29,6 +29,7 @@ __all__ = [
 ]
 
 __version__: str
+"""The package's version (``trunk-kinematics --version`` prints it)."""
 
 class TrunkKinematicsError(RuntimeError):
     """An internal failure (a bug). Bad input raises ``ValueError``; unreadable or unwritable
@@ -36,49 +37,82 @@ class TrunkKinematicsError(RuntimeError):
     ``TypeError``."""
 
 STATUS_NAMES: list[str]
+"""The status names by code: ``STATUS_NAMES[code] == str(tk.Status(code))`` (``"converged"``,
+``"unreachable"``, ``"max_iter"``, ``"blocked"``, ``"outside_limits"``)."""
 
 @final
 class Solution:
+    """The result of `Robot.solve`."""
     @property
-    def angles(self) -> _Array: ...
+    def angles(self) -> _Array:
+        """Activation angles, (n, 3)."""
     @property
-    def corrections(self) -> _Array: ...
+    def corrections(self) -> _Array:
+        """The correction angles of the paper's table from the start angles, (n, 2): fx, fy
+        (radians) of each link, in the order of ``sequences``; NaN for the Jacobian baselines,
+        which produce no table."""
     @property
     def sequences(self) -> npt.NDArray[np.uint8]:
         """The axis sequence S of each link's correction, (n,): 1 = x then y, 2 = y then x; 0
         for the Jacobian baselines, which produce no table."""
     @property
-    def rolls(self) -> _Array: ...
+    def rolls(self) -> _Array:
+        """The roll of each link (n,): the turn about its own line after the paper's correction
+        (see the README); NaN for the Jacobian baselines, 0 for the paper's method."""
     @property
-    def error(self) -> float: ...
+    def error(self) -> float:
+        """Measured error (a length): end-effector distance to the goal, plus the direction
+        error."""
     @property
-    def iterations(self) -> int: ...
+    def iterations(self) -> int:
+        """Iterations used."""
     @property
     def status(self) -> Status:
         """How the solve ended, a ``Status`` (``str()`` is its lowercase name)."""
     @property
-    def within_limits(self) -> bool: ...
+    def within_limits(self) -> bool:
+        """Whether the angles and bends lie within the robot's limits."""
 
 @final
 class Trajectory:
+    """The result of `Robot.solve_trajectory` / `Robot.solve_batch`: arrays, created once.
+
+    ``angles`` (..., n, 3), ``corrections`` (..., n, 2) (fx, fy from the previous step; NaN for
+    the Jacobian baselines), ``sequences`` (..., n) uint8 (their axis sequence S: 1 = x then y,
+    2 = y then x; 0 for the baselines), ``rolls`` (..., n) (the roll after each correction),
+    ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8, the codes of
+    ``trunk_kinematics.Status`` (0 converged, 1 unreachable, 2 max_iter, 3 blocked, 4
+    outside_limits: ``tk.Status(code)`` is the member, ``STATUS_NAMES[code]`` its name; the
+    array compares with a member, ``traj.status == tk.Status.CONVERGED``); ``...`` is (T,), (B,)
+    or (B, T)."""
     @property
-    def angles(self) -> _Array: ...
+    def angles(self) -> _Array:
+        """Activation angles of every step, (..., n, 3)."""
     @property
-    def corrections(self) -> _Array: ...
+    def corrections(self) -> _Array:
+        """The correction angles fx, fy of every link from the previous step, (..., n, 2); NaN for
+        the Jacobian baselines, which produce no table."""
     @property
     def sequences(self) -> npt.NDArray[np.uint8]:
         """The axis sequence S of every correction, (..., n): 1 = x then y, 2 = y then x; 0 for
         the Jacobian baselines."""
     @property
-    def rolls(self) -> _Array: ...
+    def rolls(self) -> _Array:
+        """The roll of every link after its correction, (..., n); NaN for the Jacobian baselines."""
     @property
-    def error(self) -> _Array: ...
+    def error(self) -> _Array:
+        """Measured error of every step (a length), (...,)."""
     @property
-    def iterations(self) -> npt.NDArray[np.uint32]: ...
+    def iterations(self) -> npt.NDArray[np.uint32]:
+        """Iterations of every step, (...,) uint32."""
     @property
-    def status(self) -> npt.NDArray[np.uint8]: ...
+    def status(self) -> npt.NDArray[np.uint8]:
+        """Status code of every step, (...,) uint8: the codes of ``trunk_kinematics.Status``
+        (``tk.Status(code)``, ``STATUS_NAMES[code]``)."""
     @property
-    def status_names(self) -> list[str]: ...
+    def status_names(self) -> list[str]:
+        """The status names by code, ``STATUS_NAMES``: ``status_names[code] ==
+        str(tk.Status(code))``."""
     def __len__(self) -> int: ...
 
 _Array = npt.NDArray[np.float64]
@@ -89,36 +123,59 @@ _Policy: TypeAlias = Literal["smallest", "nearest", "limits"]
 
 @final
 class Pose:
+    """The result of forward kinematics."""
     @property
-    def positions(self) -> _Array: ...
+    def positions(self) -> _Array:
+        """Link ends p_0 .. p_n, (n+1, 3); p_0 = 0."""
     @property
-    def projections(self) -> _Array: ...
+    def projections(self) -> _Array:
+        """Global projections T_i^0 = p_i - p_{i-1}, (n, 3)."""
     @property
-    def rotations(self) -> _Array: ...
+    def rotations(self) -> _Array:
+        """Global orientations R_i^0, (n, 3, 3)."""
     @property
-    def local_rotations(self) -> _Array: ...
+    def local_rotations(self) -> _Array:
+        """Local rotations R_i^{i-1}, (n, 3, 3)."""
     @property
-    def end(self) -> _Array: ...
+    def end(self) -> _Array:
+        """The end effector p_n, (3,)."""
 
 @final
 class Step:
+    """The result of one geometric IK step."""
     @property
-    def corrections(self) -> _Array: ...
+    def corrections(self) -> _Array:
+        """The correction angles of the paper's table, (n, 2): fx, fy (radians) of each link,
+        applied in the order of ``sequences``."""
     @property
     def sequences(self) -> npt.NDArray[np.uint8]:
         """The axis sequence S of each link's correction, (n,): 1 = x then y
         (``C = Ry(fy) Rx(fx)``), 2 = y then x (``C = Rx(fx) Ry(fy)``)."""
     @property
-    def angles(self) -> _Array: ...
+    def angles(self) -> _Array:
+        """Activation angles after the correction, (n, 3)."""
     @property
     def local_rotations(self) -> _Array:
         """Local rotations R_i^{i-1} after the correction, (n, 3, 3): each link relative to its
         parent, as ``Pose.local_rotations``."""
     @property
-    def within_limits(self) -> bool: ...
+    def within_limits(self) -> bool:
+        """Whether the new angles and bends are inside the robot's limits."""
 
 @disjoint_base
 class Robot:
+    """A trunk-like robot: links joined by spherical piezo actuators.
+
+    Robot(lengths=None, actions="direct", order="xyz", *, lines=None, bend_limits=None,
+          angle_limits=None, name=None, units=None)
+
+    Give either ``lengths`` (n,) for straight links along their local z axis, or ``lines``
+    (n, 3) for the kinematic-line vectors of curved links. ``actions`` is "direct" or "inverse",
+    or one of those per link. ``order`` is the activation sequence (a permutation of "xyz").
+    ``bend_limits`` (n,): largest angle in radians between the directions of link i-1 and link i
+    (link 0 is the base z axis). ``angle_limits`` (n, 3, 2): lower/upper activation angles.
+    ``name`` and ``units`` (the unit of length, e.g. "m") are metadata kept in robot files.
+    Invalid input raises ``ValueError`` naming the argument and link."""
     def __new__(
         cls,
         lengths: _ArrayLike | None = None,
@@ -132,39 +189,72 @@ class Robot:
         units: str | None = None,
     ) -> Robot: ...
     @staticmethod
-    def paper_six_link(length: float = 1.0) -> Robot: ...
+    def paper_six_link(length: float = 1.0) -> Robot:
+        """The paper's six-link robot of Table 1 (straight direct links of equal ``length``)."""
     @staticmethod
-    def table1_angles() -> _Array: ...
+    def table1_angles() -> _Array:
+        """The tightened position of paper Table 1, (6, 3) radians."""
     @property
-    def n(self) -> int: ...
+    def n(self) -> int:
+        """Number of links n."""
     def __len__(self) -> int: ...
     @property
-    def lengths(self) -> _Array: ...
+    def lengths(self) -> _Array:
+        """Link lengths, (n,)."""
     @property
-    def lines(self) -> _Array: ...
+    def lines(self) -> _Array:
+        """Kinematic-line vectors T_i^pr, (n, 3)."""
     @property
-    def actions(self) -> list[str]: ...
+    def actions(self) -> list[str]:
+        """Actuator actions, one "direct" or "inverse" per link."""
     @property
-    def order(self) -> str: ...
+    def order(self) -> str:
+        """Activation sequence, e.g. "xyz"."""
     @property
-    def total_length(self) -> float: ...
+    def total_length(self) -> float:
+        """Sum of the link lengths."""
     @property
-    def name(self) -> str | None: ...
+    def name(self) -> str | None:
+        """The robot's name (metadata from the constructor or a robot file), or None."""
     @property
-    def units(self) -> str | None: ...
+    def units(self) -> str | None:
+        """The unit of length of the link lengths (informational, e.g. "m"), or None."""
     @staticmethod
-    def load(path: str | os.PathLike[str]) -> Robot: ...
-    def save(self, path: str | os.PathLike[str]) -> None: ...
+    def load(path: str | os.PathLike[str]) -> Robot:
+        """Read a robot file, TOML or JSON by its extension (``.toml`` or ``.json``).
+
+        ``path`` is a str or os.PathLike. A file that cannot be read raises ``OSError``
+        (``FileNotFoundError`` when it does not exist); an unknown extension, a description that
+        does not follow the schema (with line and column) or an invalid robot raises
+        ``ValueError`` naming the file."""
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the robot to a file, TOML or JSON by its extension (``.toml`` or ``.json``);
+        ``Robot.load`` gives it back identically. An existing file is replaced."""
     @staticmethod
-    def from_toml(text: str) -> Robot: ...
+    def from_toml(text: str) -> Robot:
+        """Parse a robot description in TOML (schema in docs/robot-format.md)."""
     @staticmethod
-    def from_json(text: str) -> Robot: ...
-    def to_toml(self) -> str: ...
-    def to_json(self) -> str: ...
-    def to_urdf(self, name: str = "trunk") -> str: ...
+    def from_json(text: str) -> Robot:
+        """Parse a robot description in JSON (schema in docs/robot-format.md)."""
+    def to_toml(self) -> str:
+        """The robot as a TOML description; ``Robot.from_toml`` gives it back identically."""
+    def to_json(self) -> str:
+        """The robot as a JSON description; ``Robot.from_json`` gives it back identically.
+        Infinite angle limits cannot be written as JSON (``ValueError``; use TOML)."""
+    def to_urdf(self, name: str = "trunk") -> str:
+        """The robot as a URDF document whose ``<robot>`` is named ``name``. Joint
+        ``j{i}_{x|y|z}`` (i from 1) takes the activation angle t_x, t_y or t_z of actuator i
+        unchanged; ``link{i}`` is link i and ``tip`` the end effector."""
     def __reduce__(self) -> tuple[Callable[[str], Robot], tuple[str]]: ...
-    def fk(self, angles: _ArrayLike) -> Pose: ...
-    def fk_batch(self, angles: _ArrayLike, out: _Array | None = None) -> _Array: ...
+    def fk(self, angles: _ArrayLike) -> Pose:
+        """Forward kinematics for activation angles (n, 3) in radians: (tx, ty, tz) per joint."""
+    def fk_batch(self, angles: _ArrayLike, out: _Array | None = None) -> _Array:
+        """Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3), in parallel
+        with the GIL released (results identical whatever the number of threads). With `out`
+        (a writeable C-contiguous float64 array of that shape) the points go there and `out` is
+        returned: reusing one buffer saves the first-touch page faults of a fresh result (about
+        a fifth of the time on large batches). On an error (non-finite angles) `out` may have
+        been partly written."""
     def end_effector(self, angles: _ArrayLike) -> _Array:
         """The end effector p_n for activation angles (n, 3): a (3,) array, ``fk(angles).end``
         without the rest of the pose."""
@@ -178,10 +268,16 @@ class Robot:
         dq.ravel()`` is the first-order move of the end effector for a change ``dq`` (n, 3)."""
     def correct(
         self, angles: _ArrayLike, projections: _ArrayLike, policy: _Policy = "smallest"
-    ) -> Step: ...
+    ) -> Step:
+        """One geometric IK step (paper section 4): from activation ``angles`` (n, 3) to the desired
+        global ``projections`` (n, 3), one branch per link chosen by ``policy``:
+        "smallest" (default; smallest correction rotation), "nearest" (new angles nearest the
+        current ones) or "limits" (inside the angle limits; ``within_limits`` says if none fit)."""
     def correct_all(
         self, angles: _ArrayLike, projections: _ArrayLike, max_branches: int = 4096
-    ) -> list[Step]: ...
+    ) -> list[Step]:
+        """Every branch combination of the geometric step (at most 4**n, refused with ValueError
+        above ``max_branches``)."""
     def solve(
         self,
         goal: _ArrayLike,
@@ -191,8 +287,21 @@ class Robot:
         obstacles: _ArrayLike | None = None,
         tol: float | None = None,
         max_iter: int | None = None,
-    ) -> Solution: ...
-    def workspace(self, samples: int, seed: int | None = None, links: bool = False) -> _Array: ...
+    ) -> Solution:
+        """Inverse kinematics for an end-effector ``goal`` (3,) from activation angles ``angles0``
+        (n, 3). ``method``: "geometric" (the backbone of least bending, then every link turned
+        onto it with its roll chosen; default), "paper" (FABRIK and the paper's step, which
+        carries each roll along), "rm" (pseudo-inverse resolved motion) or "dls" (damped least
+        squares). ``direction`` (3,):
+        the last link's kinematic line must point that way. ``obstacles`` (k, 4): spheres
+        (centre xyz, radius) no link may enter. ``tol`` defaults to 1e-9 of the total length.
+        An unreachable goal is a status, not an exception."""
+    def workspace(self, samples: int, seed: int | None = None, links: bool = False) -> _Array:
+        """Sample the workspace: ``samples`` random configurations within the joint limits (each
+        angle uniform in its ``angle_limits``, else in [-pi, pi); a link whose bend exceeds its
+        bend limit is resampled), through forward kinematics. Returns the end effectors
+        (samples, 3), or with ``links=True`` every link end (samples, n+1, 3). Deterministic for
+        a ``seed`` (``None`` means 0) whatever the number of threads; GIL released."""
     def reachable(
         self,
         goals: _ArrayLike,
@@ -200,7 +309,12 @@ class Robot:
         tol: float | None = None,
         max_iter: int | None = None,
         obstacles: _ArrayLike | None = None,
-    ) -> npt.NDArray[np.bool_]: ...
+    ) -> npt.NDArray[np.bool_]:
+        """Which ``goals`` (k, 3) the geometric solver reaches: each solved independently, in
+        parallel, from the neutral start (zero angles, clamped into any angle limits); ``True``
+        iff the status is "converged" (FK of the solution within ``tol`` of the goal, no
+        obstacle entered). ``False``: out of reach, blocked, or not found within ``max_iter``.
+        ``obstacles`` (m, 4): spheres (centre xyz, radius). Returns a bool array (k,)."""
     def solve_trajectory(
         self,
         goals: _ArrayLike,
@@ -212,7 +326,12 @@ class Robot:
         tol: float | None = None,
         max_iter: int | None = None,
         progress: bool = False,
-    ) -> Trajectory: ...
+    ) -> Trajectory:
+        """Solve a trajectory of ``goals`` (T, 3), each step warm-started from the previous
+        solution (the first from ``angles0``); ``directions`` (T, 3) optional. Returns a
+        ``Trajectory`` of arrays. A step that fails is reported in ``status`` and the next
+        starts from the configuration it returned. ``progress=True`` shows a tqdm bar; Ctrl-C
+        interrupts between chunks with ``KeyboardInterrupt``."""
     def solve_batch(
         self,
         goals: _ArrayLike,
@@ -224,7 +343,12 @@ class Robot:
         tol: float | None = None,
         max_iter: int | None = None,
         progress: bool = False,
-    ) -> Trajectory: ...
+    ) -> Trajectory:
+        """Solve independent problems in parallel (GIL released, results identical whatever the
+        number of threads): ``goals`` (B, 3) are B problems from ``angles0``; (B, T, 3) are B
+        trajectories of T warm-started steps, each from ``angles0`` (long ones side by side, a
+        range of steps at a time; the progress bar counts their steps). ``directions`` has the
+        shape of ``goals``. Returns a ``Trajectory`` of arrays with leading shape (B,) or (B, T)."""
 
 def helix(reach: float, steps: int) -> _Array:
     """The smooth test path of trajectories: ``steps`` goals, an array (steps, 3), on two
