@@ -90,3 +90,13 @@ pub const SIZES: [usize; 3] = [6, 24, 100];
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
+
+/// The Rust examples of the documentation site's pages, compiled and run by `cargo test`.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/getting-started.md")]
+pub struct GettingStartedExamples;
+
+/// The examples of the site's page on the Rust crate.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/rust.md")]
+pub struct RustPageExamples;
