@@ -427,7 +427,7 @@ impl Robot {
     /// assert_eq!(pose.positions.len(), 7);
     /// // Tightened: the links zig-zag at +-77 degrees, so the end rises 6 cos(77 deg) on z.
     /// let rise = 6.0 * 77f64.to_radians().cos();
-    /// assert!((pose.end() - nalgebra::Vector3::new(0.0, 0.0, rise)).norm() < 1e-12);
+    /// assert!((pose.end() - trunk_kinematics::Vec3::new(0.0, 0.0, rise)).norm() < 1e-12);
     /// ```
     pub fn fk(&self, angles: &[[f64; 3]]) -> Result<Pose> {
         let mut pose = Pose::with_links(self.len());

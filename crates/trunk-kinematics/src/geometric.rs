@@ -1160,7 +1160,7 @@ impl Robot {
     /// assert!((step.corrections[0].fx - 0.785).abs() < 1e-3);
     /// assert!((step.corrections[0].fy + 0.616).abs() < 1e-3);
     /// let pose = robot.fk(&step.angles).unwrap();
-    /// assert!((pose.end() - nalgebra::Vector3::new(25.0, 25.0, 25.0)).norm() < 1e-12);
+    /// assert!((pose.end() - trunk_kinematics::Vec3::new(25.0, 25.0, 25.0)).norm() < 1e-12);
     /// ```
     pub fn correct(
         &self,
