@@ -2,7 +2,7 @@
 //! six-link `end_effector` (the benchmark robot of `lib.rs`, random angles, seed 1) in ns per
 //! call, the best of `ROUNDS` (default 200) batches of 10,000 calls, about 0.1 s. The reading
 //! rises when other work competes for the cores or the clock drops; `benches/quiet.sh` uses it
-//! to run a benchmark only while the machine is quiet.
+//! to run a benchmark only while the reading is low (the machine unloaded).
 //!
 //! Run: `cargo run --release -q -p trunk-kinematics-benches --bin probe [ROUNDS]`
 

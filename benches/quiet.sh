@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
-# Run a benchmark command only while the machine is quiet.
+# Run a benchmark command only while the machine is unloaded.
 #
 #   benches/quiet.sh [-t NS] [-n TRIES] -- COMMAND [ARGS...]
 #
-# Waits until the probe (`cargo run --release -p trunk-kinematics-benches --bin probe`, the
-# six-link `end_effector` in ns per call) reads below NS (default 58; set it a little above
-# what the probe reads on this machine when idle), runs COMMAND, and probes again. If the probe
-# after the run is not below NS too, the machine got busy during the run, and COMMAND is run
-# again, up to TRIES times (default 4); exits 1 if no run had a quiet probe on both sides.
-# Each run's output goes to standard output, the probes to standard error. COMMAND runs in the
+# Waits until the reference timing (`cargo run --release -p trunk-kinematics-benches --bin
+# probe`, the six-link `end_effector` in ns per call) is below NS (default 58; set it a little
+# above what the timing reads on this machine without other work), runs COMMAND, and takes the
+# timing again. If it is not below NS after the run too, other work competed during the run,
+# and COMMAND is run again, up to TRIES times (default 4); exits 1 if no run had the timing
+# below NS on both sides.
+# Each run's output goes to standard output, the timings to standard error. COMMAND runs in the
 # repository's root. For example:
 #
 #   benches/quiet.sh -- cargo bench -p trunk-kinematics-benches --bench fk -- 'fk/.*/6$'
@@ -41,10 +42,10 @@ for try in $(seq "$tries"); do
   done
   "$@"
   after=$("$probe")
-  echo "quiet.sh: try $try, probe $before ns before, $after ns after" >&2
+  echo "quiet.sh: try $try, reference timing $before ns before, $after ns after" >&2
   if quiet "$after"; then
     exit 0
   fi
 done
-echo "quiet.sh: no run between quiet probes in $tries tries" >&2
+echo "quiet.sh: no run had the reference timing below $threshold ns on both sides in $tries tries" >&2
 exit 1
