@@ -1,7 +1,8 @@
 //! What the benchmarks of trunk-kinematics share: a seeded generator, the benchmark robot and
 //! its problems, so that every figure is reproducible. The criterion benches are this crate's
 //! bench targets (`fk`, `correct`, `solve`, `trajectory`); the `experiment` binary compares the
-//! IK methods and the `probe` binary checks that the machine is quiet.
+//! IK methods and the `probe` binary times a reference call, to
+//! check the machine's load before and after a measurement.
 //!
 //! Run: `cargo bench -p trunk-kinematics-benches` (all benches)
 
@@ -65,3 +66,13 @@ pub const SIZES: [usize; 3] = [6, 24, 100];
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
+
+/// The Rust examples of the documentation site's pages, compiled and run by `cargo test`.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/getting-started.md")]
+pub struct GettingStartedExamples;
+
+/// The examples of the site's page on the Rust crate.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/rust.md")]
+pub struct RustPageExamples;
