@@ -4,10 +4,10 @@
 //! A batch of `B` configurations of an `n`-link robot is `B * n` rows of `[tx, ty, tz]`; link
 //! ends come out as `B * (n + 1)` points.
 
-use std::ops::ControlFlow;
+use std::ops::{ControlFlow, Range};
 
 use crate::error::{Error, Result};
-use crate::ik::solve::{SolveOptions, SolveWorkspace};
+use crate::ik::solve::{Settings, SolveOptions, SolveWorkspace};
 use crate::model::{Robot, Vec3};
 use crate::run::output::{BatchPart, Trajectory, TrajectoryBuffers, TrajectoryOut};
 use crate::run::trajectory::start_of_step;
@@ -125,9 +125,23 @@ impl Robot {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<Trajectory> {
+        Ok(self
+            .trajectories_buffers(goals, steps, directions, start, options)?
+            .into_trajectory())
+    }
+
+    /// [`solve_trajectories`](Robot::solve_trajectories) into new raw buffers.
+    pub(crate) fn trajectories_buffers(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<TrajectoryBuffers> {
         let mut out = TrajectoryBuffers::zeros(goals.len(), self.len());
         self.solve_trajectories_into(goals, steps, directions, start, options, out.as_out())?;
-        Ok(out.into_trajectory())
+        Ok(out)
     }
 
     /// [`solve_trajectories`](Robot::solve_trajectories) into caller-provided buffers (one row
@@ -240,6 +254,35 @@ impl Robot {
         let Some(settings) = settings else {
             return self.check_rows("start", start);
         };
+        self.solve_validated_part(
+            goals,
+            steps,
+            trajectories,
+            range,
+            directions,
+            start,
+            &settings,
+            out,
+        )
+    }
+
+    /// The part `trajectories` x `range` of a batch whose inputs (and `out`'s sizes) are
+    /// checked, and whose checked options are `settings`.
+    #[allow(clippy::too_many_arguments)]
+    fn solve_validated_part(
+        &self,
+        goals: &[Vec3],
+        steps: usize,
+        trajectories: Range<usize>,
+        range: Range<usize>,
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        settings: &Settings<'_>,
+        out: TrajectoryOut<'_>,
+    ) -> Result<()> {
+        let n = self.len();
+        let rows = |t: usize| t * steps + range.start..t * steps + range.end;
+        let dirs = |t: usize| directions.map(|d| &d[rows(t)]);
         // Groups of trajectories per task, about GROUP_LINK_STEPS of work each. The groups are
         // fixed by the part (not by the scheduling), and a group keeps one workspace for all
         // its steps.
@@ -266,7 +309,7 @@ impl Robot {
                     from,
                     false,
                     false,
-                    &settings,
+                    settings,
                     &mut ws,
                     within,
                 )?;
@@ -323,8 +366,11 @@ impl Robot {
             return Ok(0);
         }
         self.check_whole_trajectories(goals, steps)?;
-        // Every goal and direction before any part is solved.
-        self.validate_trajectory(goals, directions, start, options)?;
+        // Every goal and direction before any part is solved; the parts are then not checked
+        // again.
+        let Some(settings) = self.validate_goals(0, goals, directions, start, options)? else {
+            return Ok(0);
+        };
         let problems = goals.len() / steps;
         let threads = crate::run::threads();
         let per_part = (PART_STEPS / steps).max(threads).min(problems).max(1);
@@ -337,13 +383,14 @@ impl Robot {
                     trajectories: lo..hi,
                     steps: s0..(s0 + range).min(steps),
                 };
-                self.solve_trajectories_part_into(
+                self.solve_validated_part(
                     goals,
                     steps,
-                    part.clone(),
+                    part.trajectories.clone(),
+                    part.steps.clone(),
                     directions,
                     start,
-                    options,
+                    &settings,
                     out.reborrow(),
                 )?;
                 solved += part.trajectories.len() * part.steps.len();

@@ -178,9 +178,22 @@ impl Robot {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<Trajectory> {
+        Ok(self
+            .trajectory_buffers(goals, directions, start, options)?
+            .into_trajectory())
+    }
+
+    /// [`solve_trajectory`](Robot::solve_trajectory) into new raw buffers.
+    pub(crate) fn trajectory_buffers(
+        &self,
+        goals: &[Vec3],
+        directions: Option<&[Vec3]>,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<TrajectoryBuffers> {
         let mut out = TrajectoryBuffers::zeros(goals.len(), self.len());
         self.solve_trajectory_into(goals, directions, start, options, out.as_out())?;
-        Ok(out.into_trajectory())
+        Ok(out)
     }
 
     /// [`solve_trajectory`](Robot::solve_trajectory) into caller-provided buffers. Every input

@@ -11,61 +11,6 @@ fn goals(count: usize) -> Vec<Vec3> {
         .collect()
 }
 
-/// The owned results in their raw layout (status codes, correction rows), to compare bits.
-trait Raw {
-    fn raw_trajectory(
-        &self,
-        goals: &[Vec3],
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<TrajectoryBuffers>;
-    fn raw_trajectories(
-        &self,
-        goals: &[Vec3],
-        steps: usize,
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<TrajectoryBuffers>;
-    fn raw_batch(
-        &self,
-        goals: &[Vec3],
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<TrajectoryBuffers> {
-        self.raw_trajectories(goals, 1, directions, start, options)
-    }
-}
-
-impl Raw for Robot {
-    fn raw_trajectory(
-        &self,
-        goals: &[Vec3],
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<TrajectoryBuffers> {
-        let mut out = TrajectoryBuffers::zeros(goals.len(), self.len());
-        self.solve_trajectory_into(goals, directions, start, options, out.as_out())?;
-        Ok(out)
-    }
-
-    fn raw_trajectories(
-        &self,
-        goals: &[Vec3],
-        steps: usize,
-        directions: Option<&[Vec3]>,
-        start: &[[f64; 3]],
-        options: &SolveOptions,
-    ) -> Result<TrajectoryBuffers> {
-        let mut out = TrajectoryBuffers::zeros(goals.len(), self.len());
-        self.solve_trajectories_into(goals, steps, directions, start, options, out.as_out())?;
-        Ok(out)
-    }
-}
-
 /// The trajectory as a loop of [`Robot::solve`] calls, each from the previous answer.
 fn step_by_step(
     robot: &Robot,
@@ -243,7 +188,9 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         goals[21] = Vec3::new(0.0, 0.0, 1e-3); // near the base
         goals[30] = Vec3::new(1.5, 0.0, 2.5); // inside the obstacle
         let start = vec![[0.05; 3]; n];
-        let whole = robot.raw_trajectory(&goals, None, &start, &opts).unwrap();
+        let whole = robot
+            .trajectory_buffers(&goals, None, &start, &opts)
+            .unwrap();
         let want = step_by_step(robot, &goals, None, &start, &opts);
         assert_bits_eq(&whole, &want, name);
         seen.extend(whole.status.iter().copied());
@@ -255,7 +202,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
             .map(|k| Vec3::new(0.1 * k as f64, -0.2, 1e-3 + k as f64))
             .collect();
         let whole = robot
-            .raw_trajectory(&goals, Some(&dirs), &start, &opts)
+            .trajectory_buffers(&goals, Some(&dirs), &start, &opts)
             .unwrap();
         let want = step_by_step(robot, &goals, Some(&dirs), &start, &opts);
         assert_bits_eq(&whole, &want, &format!("{name}, directions"));
@@ -263,9 +210,11 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         assert_bits_eq(&got, &want, &format!("{name}, directions, pieces"));
         // Independent trajectories and problems share a workspace per group.
         let trajs = robot
-            .raw_trajectories(&goals, 10, None, &start, &opts)
+            .trajectories_buffers(&goals, 10, None, &start, &opts)
             .unwrap();
-        let batch = robot.raw_batch(&goals, None, &start, &opts).unwrap();
+        let batch = robot
+            .trajectories_buffers(&goals, 1, None, &start, &opts)
+            .unwrap();
         for b in 0..4 {
             let part = &goals[10 * b..10 * (b + 1)];
             let want = step_by_step(robot, part, None, &start, &opts);
@@ -306,7 +255,9 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         let goals = helix(robot.total_length(), 30).unwrap();
         let start = vec![[3e6, -2e7, 1.5e6]; robot.len()];
         let opts = SolveOptions::default();
-        let whole = robot.raw_trajectory(&goals, None, &start, &opts).unwrap();
+        let whole = robot
+            .trajectory_buffers(&goals, None, &start, &opts)
+            .unwrap();
         let want = step_by_step(robot, &goals, None, &start, &opts);
         assert_bits_eq(&whole, &want, "huge angles");
     }
@@ -506,7 +457,9 @@ fn out_steps_mut_rejects_bad_buffers_and_ranges() {
 fn chunks_solved_into_steps_mut_equal_one_solve() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (goals, start, opts) = (goals(30), [[0.1; 3]; 6], SolveOptions::default());
-    let whole = robot.raw_trajectory(&goals, None, &start, &opts).unwrap();
+    let whole = robot
+        .trajectory_buffers(&goals, None, &start, &opts)
+        .unwrap();
     let mut out = TrajectoryBuffers::zeros(30, 6);
     let mut previous = start.to_vec();
     for (lo, hi) in [(0, 7), (7, 8), (8, 30)] {
@@ -519,7 +472,7 @@ fn chunks_solved_into_steps_mut_equal_one_solve() {
     assert_eq!(out, whole);
 
     let whole = robot
-        .raw_trajectories(&goals, 5, None, &start, &opts)
+        .trajectories_buffers(&goals, 5, None, &start, &opts)
         .unwrap();
     let mut out = TrajectoryBuffers::zeros(30, 6);
     for (lo, hi) in [(0, 10), (10, 15), (15, 30)] {
@@ -539,7 +492,9 @@ fn a_trajectory_stops_between_pieces() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (start, opts) = ([[0.1; 3]; 6], SolveOptions::default());
     let goals = helix(6.0, 3000).unwrap();
-    let whole = robot.raw_trajectory(&goals, None, &start, &opts).unwrap();
+    let whole = robot
+        .trajectory_buffers(&goals, None, &start, &opts)
+        .unwrap();
     let mut out = TrajectoryBuffers::zeros(3000, 6);
     out.angles.fill([7.0, -0.0, f64::NAN]);
     out.corrections.fill([1e300; 3]);
@@ -619,7 +574,7 @@ fn a_batch_solved_part_by_part_equals_one_solve() {
         .collect();
     for dirs in [None, Some(directions.as_slice())] {
         let whole = robot
-            .raw_trajectories(&goals, 12, dirs, &start, &opts)
+            .trajectories_buffers(&goals, 12, dirs, &start, &opts)
             .unwrap();
         // 5 trajectories of 12 steps: blocks of 2, 2 and 1 trajectories, each a few step
         // ranges at a time (one of them empty, which solves nothing).
