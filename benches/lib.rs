@@ -1,7 +1,7 @@
 //! What the benchmarks of trunk-kinematics share: a seeded generator, the benchmark robot and
 //! its problems, so that every figure is reproducible. The criterion benches are this crate's
 //! bench targets (`fk`, `correct`, `solve`, `trajectory`); the `experiment` binary compares the
-//! IK methods and the `probe` binary times a reference call, to
+//! IK methods and the `reference_timing` binary times a reference call, to
 //! check the machine's load before and after a measurement.
 //!
 //! Run: `cargo bench -p trunk-kinematics-benches` (all benches)

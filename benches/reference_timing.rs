@@ -1,10 +1,10 @@
 //! Checks how fast the machine runs right now, before and after a measurement: prints the
 //! six-link `end_effector` (the benchmark robot of `lib.rs`, random angles, seed 1) in ns per
 //! call, the best of `ROUNDS` (default 200) batches of 10,000 calls, about 0.1 s. The reading
-//! rises when other work competes for the cores or the clock drops; `benches/quiet.sh` uses it
+//! rises when other work competes for the cores or the clock drops; `benches/when_unloaded.sh` uses it
 //! to run a benchmark only while the reading is low (the machine unloaded).
 //!
-//! Run: `cargo run --release -q -p trunk-kinematics-benches --bin probe [ROUNDS]`
+//! Run: `cargo run --release -q -p trunk-kinematics-benches --bin reference_timing [ROUNDS]`
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -16,7 +16,7 @@ fn main() {
         None => 200,
         Some(Ok(r)) if r > 0 => r,
         Some(_) => {
-            eprintln!("usage: probe [ROUNDS > 0]");
+            eprintln!("usage: reference_timing [ROUNDS > 0]");
             std::process::exit(2);
         }
     };
