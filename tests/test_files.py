@@ -97,10 +97,10 @@ def test_unwritable_file_is_os_error(tmp_path: Path) -> None:
         tk.Robot(lengths=[1.0]).save(tmp_path / "no" / "such" / "dir.toml")
 
 
-def test_non_utf8_file_is_os_error(tmp_path: Path) -> None:
+def test_non_utf8_file_is_value_error(tmp_path: Path) -> None:
     path = tmp_path / "robot.toml"
     path.write_bytes(b"\xff\xfe\x00")
-    with pytest.raises(OSError, match="robot.toml"):
+    with pytest.raises(ValueError, match=r"robot.toml: .*line 1, column 1: byte 0xff .*not UTF-8"):
         tk.Robot.load(path)
 
 

@@ -14,7 +14,10 @@ text, a file's content, a 1-element array where a number is expected) may do eit
 from __future__ import annotations
 
 import math
+import os
 import string
+import subprocess
+import sys
 import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
@@ -898,3 +901,75 @@ def test_gimbal_lock_in_the_decomposition(order: str, sign: float) -> None:
         status = tk.Status(traj.status[k])
         check_solution(robot, goals[k], traj.angles[k], traj.error[k], status, None)
     assert (traj.status == 0).all()
+
+
+# --- crashes, hangs and huge messages ----------------------------------------------------
+
+
+def run_python(code: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """``code`` in a fresh interpreter (so that an abort or a hang fails the test, not the run)."""
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout
+    )
+
+
+def test_loading_a_fifo_is_a_value_error_at_once(tmp_path: Path) -> None:
+    if not hasattr(os, "mkfifo"):
+        pytest.skip("no FIFOs here")
+    fifo = tmp_path / "robot.toml"
+    os.mkfifo(fifo)
+    code = f"""
+import trunk_kinematics as tk
+try:
+    tk.Robot.load({str(fifo)!r})
+except ValueError as e:
+    print("ValueError:", e)
+"""
+    try:
+        run = run_python(code, timeout=30)
+    except subprocess.TimeoutExpired:
+        pytest.fail("Robot.load blocked on a FIFO")
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith(f"ValueError: {fifo}: a FIFO"), run.stdout
+    assert "not a regular file" in run.stdout
+
+
+def test_a_robot_file_that_is_not_utf8_is_a_value_error_at_its_byte(tmp_path: Path) -> None:
+    for name, content, where in (
+        ("robot.toml", b'[[links]]\nlength = 1.0\nname = "r\xffb"\n', "line 3, column 10"),
+        ("robot.json", b'{"links": [{"length": 1.0}],\n "name": "\xc3"}', "line 2, column 11"),
+    ):
+        path = tmp_path / name
+        path.write_bytes(content)
+        with pytest.raises(ValueError) as info:
+            tk.Robot.load(path)
+        message = str(info.value)
+        assert message.startswith(f"{path}: "), message
+        assert where in message and "not UTF-8" in message, message
+
+
+LONG = 600_000
+
+
+@pytest.mark.parametrize(
+    ("name", "text"),
+    [
+        ("nested.toml", "a = " + "[" * LONG),
+        ("nested.json", "[" * LONG),
+        ("key.toml", "[[links]]\nlength = 1.0\n" + "k" * LONG + " = 1\n"),
+        ("key.json", '{"links": [{"length": 1.0, "' + "k" * LONG + '": 1}]}'),
+        ("order.toml", 'order = "' + "x" * LONG + '"\n[[links]]\nlength = 1.0\n'),
+        ("value.toml", "[[links]]\nlength = 1.0 " + "9" * LONG + "\n"),
+        ("tail.toml", "[[links]]\nlength = 1.0\nx = 1 " + "# " * LONG + "\n"),
+    ],
+)
+def test_robot_file_errors_quote_a_short_excerpt(tmp_path: Path, name: str, text: str) -> None:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    parse = tk.Robot.from_toml if name.endswith(".toml") else tk.Robot.from_json
+    for call, arg in ((tk.Robot.load, path), (parse, text)):
+        with pytest.raises(ValueError) as info:
+            call(arg)
+        message = str(info.value)
+        assert len(message) < 600, f"{len(message)} characters: {message[:300]}..."
+        assert "line " in message or "link" in message, message

@@ -22,9 +22,13 @@ impl PyRobot {
     /// Read a robot file, TOML or JSON by its extension (``.toml`` or ``.json``).
     ///
     /// ``path`` is a str or os.PathLike. A file that cannot be read raises ``OSError``
-    /// (``FileNotFoundError`` when it does not exist); an unknown extension, a description that
-    /// does not follow the schema (with line and column) or an invalid robot raises
-    /// ``ValueError`` naming the file.
+    /// (``FileNotFoundError`` when it does not exist, ``IsADirectoryError`` for a directory).
+    /// Raises ``ValueError`` naming the file for: an unknown extension; a path that is not a
+    /// regular file (a FIFO, a socket, a device), refused at once, before anything is read
+    /// from it, so that loading a FIFO never blocks; a byte that is not UTF-8 (with its line
+    /// and column); a description that does not follow the schema (with line and column, the
+    /// message quoting at most about 80 characters of the line); an invalid robot (with the
+    /// link).
     #[staticmethod]
     fn load(path: &Bound<'_, PyAny>) -> PyResult<Self> {
         let path = path_arg(path, "path")?;

@@ -110,6 +110,15 @@ pub enum Error {
         /// such as the Python binding can tell a missing file from other failures.
         kind: std::io::ErrorKind,
     },
+    /// A robot file is not a regular file (a FIFO, a socket, a device): refused before it is
+    /// read, since reading a FIFO blocks until something writes to it.
+    #[error("{path}: {what}, not a regular file: a robot file must be a regular file")]
+    NotAFile {
+        /// The file.
+        path: String,
+        /// What it is instead ("a FIFO (named pipe)", ...).
+        what: &'static str,
+    },
     /// A robot file's name does not end in a known extension (`.toml` or `.json`).
     #[error("{path}: unknown robot file format {extension:?} (expected a .toml or .json file)")]
     UnknownFormat {

@@ -354,7 +354,7 @@ fn syntax_errors_carry_line_and_column() {
     let (_, msg) = load_error("r.toml", "[[links]]\nlength = = 1\n");
     assert_contains(&msg, &["line 2, column"]);
     let (_, msg) = load_error("r.json", "{\"links\": [\n{\"length\": 1,}]}");
-    assert_contains(&msg, &["line 2 column"]);
+    assert_contains(&msg, &["line 2, column"]);
     let (_, msg) = load_error("r.toml", "");
     assert_contains(&msg, &["missing field `links`"]);
 }
@@ -422,14 +422,6 @@ fn unreadable_path_and_unknown_extension() {
         assert!(matches!(err, Error::UnknownFormat { .. }), "{err:?}");
         assert!(!path.exists());
     }
-}
-
-#[test]
-fn non_utf8_file_is_an_io_error() {
-    let path = temp_path("robot.toml");
-    std::fs::write(&path, [0xff, 0xfe, 0x00]).unwrap();
-    let err = Robot::load(&path).unwrap_err();
-    assert!(matches!(err, Error::Io { .. }), "{err:?}");
 }
 
 #[test]
@@ -538,4 +530,101 @@ fn save_replaces_atomically_and_cleans_up_after_a_failure() {
     let err = robot.save(dir.join("missing").join("r.toml")).unwrap_err();
     assert!(matches!(err, Error::Io { .. }), "{err}");
     assert_eq!(entries(dir), ["blocked.json", "robot.toml"]);
+}
+
+#[test]
+fn a_byte_that_is_not_utf8_is_a_parse_error_at_its_place() {
+    let path = temp_path("r.toml");
+    std::fs::write(&path, b"[[links]]\nlength = 1.0\nname = \"r\xe9\"\n").unwrap();
+    let err = Robot::load(&path).unwrap_err();
+    assert!(matches!(err, Error::Parse { .. }), "{err:?}");
+    assert_contains(
+        &err.to_string(),
+        &[
+            &path.display().to_string(),
+            "line 3, column 10: byte 0xe9 (offset 32) is not UTF-8",
+        ],
+    );
+}
+
+#[test]
+fn errors_quote_a_short_excerpt_of_a_long_line() {
+    let long = "k".repeat(600_000);
+    for (name, text, parts) in [
+        (
+            "r.toml",
+            format!("a = {}", "[".repeat(600_000)),
+            &["line 1, column"][..],
+        ),
+        (
+            "r.toml",
+            format!("[[links]]\nlength = 1.0\n{long} = 1\n"),
+            &["line 3, column 1: unknown field `kkkk", "...`"][..],
+        ),
+        (
+            "r.json",
+            format!("{{\"links\": [{{\"length\": 1.0, \"{long}\": 1}}]}}"),
+            &["line 1, column", "unknown field `kkkk"][..],
+        ),
+        (
+            "r.toml",
+            format!("order = \"{long}\"\n[[links]]\nlength = 1.0\n"),
+            &["line 1, column 9", "not a permutation"][..],
+        ),
+    ] {
+        let (_, message) = load_error(name, &text);
+        assert!(
+            message.len() < 600,
+            "{} bytes: {}",
+            message.len(),
+            &message[..300]
+        );
+        assert_contains(&message, parts);
+        // The excerpt: a line of at most about 80 characters and a caret under the fault.
+        let excerpt: Vec<&str> = message.lines().filter(|l| l.starts_with("  | ")).collect();
+        assert_eq!(excerpt.len(), 2, "{message}");
+        assert!(excerpt[0].chars().count() <= 4 + 80 + 6, "{message}");
+        assert!(excerpt[1].trim_end().ends_with('^'), "{message}");
+    }
+    // A short line is quoted whole, the caret under the fault.
+    let (_, message) = load_error("r.toml", "[[links]]\nlength = = 1\n");
+    assert_contains(
+        &message,
+        &["line 2, column 10", "\n  | length = = 1\n  |          ^"],
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn a_fifo_is_refused_without_blocking() {
+    let path = temp_path("r.toml");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&*path)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !made {
+        return; // no mkfifo here
+    }
+    let err = Robot::load(&path).unwrap_err();
+    assert!(matches!(err, Error::NotAFile { .. }), "{err:?}");
+    assert_contains(
+        &err.to_string(),
+        &[
+            &path.display().to_string(),
+            "a FIFO (named pipe), not a regular file",
+        ],
+    );
+    let dir = path.dir.join("a directory.toml");
+    std::fs::create_dir(&dir).unwrap();
+    let err = Robot::load(&dir).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::Io {
+                kind: std::io::ErrorKind::IsADirectory,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
 }

@@ -275,18 +275,202 @@ impl RobotFile {
     }
 }
 
+/// Characters of the text an error message quotes around the fault: about one line of a
+/// terminal, however long the file's line is.
+const EXCERPT_CHARS: usize = 80;
+
+/// Characters of a quoted fragment (a key, a string value) a parser's message keeps.
+const QUOTED_CHARS: usize = 40;
+
+/// Characters of a parser's message kept in an error (after shortening its quotes).
+const MESSAGE_CHARS: usize = 300;
+
+/// The line (1-based), column (1-based, in characters) and a short excerpt of `text` at byte
+/// `offset`: at most [`EXCERPT_CHARS`] characters of its line around the fault (`...` where
+/// the line is cut), and a caret line under the fault.
+fn locate(text: &str, offset: usize) -> (usize, usize, String) {
+    let mut offset = offset.min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
+    let start = text[..offset].rfind('\n').map_or(0, |k| k + 1);
+    let end = text[offset..].find('\n').map_or(text.len(), |k| offset + k);
+    let line = text[..start].bytes().filter(|&b| b == b'\n').count() + 1;
+    let before: Vec<char> = text[start..offset].chars().collect();
+    let column = before.len() + 1;
+    let left = before.len().saturating_sub(EXCERPT_CHARS / 2);
+    let shown_before: String = before[left..].iter().collect();
+    let room = EXCERPT_CHARS - (before.len() - left);
+    let mut after = text[offset..end].chars();
+    let shown_after: String = after.by_ref().take(room).collect();
+    let cut_left = if left > 0 { "..." } else { "" };
+    let cut_right = if after.next().is_some() { "..." } else { "" };
+    let excerpt = format!("{cut_left}{shown_before}{shown_after}{cut_right}")
+        .replace(|c: char| c.is_control(), " ");
+    let caret = " ".repeat(cut_left.len() + (before.len() - left));
+    (line, column, format!("\n  | {excerpt}\n  | {caret}^"))
+}
+
+/// A parser's message with every quoted fragment longer than [`QUOTED_CHARS`] cut (a key
+/// or string of the file can be megabytes long), and at most [`MESSAGE_CHARS`] long.
+fn shorten(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(MESSAGE_CHARS + 8));
+    let mut quote: Option<(char, usize)> = None; // the open quote and the characters since
+    for c in message.chars() {
+        match quote {
+            Some((q, _)) if c == q => {
+                quote = None;
+                out.push(c);
+            }
+            Some((q, k)) => {
+                if k < QUOTED_CHARS {
+                    out.push(c);
+                } else if k == QUOTED_CHARS {
+                    out.push_str("...");
+                }
+                quote = Some((q, k + 1));
+            }
+            None => {
+                if c == '`' || c == '"' {
+                    quote = Some((c, 0));
+                }
+                out.push(c);
+            }
+        }
+    }
+    if out.chars().count() > MESSAGE_CHARS {
+        out = out.chars().take(MESSAGE_CHARS).collect::<String>() + "...";
+    }
+    out
+}
+
 fn parse(text: &str, format: Format, path: Option<&Path>) -> Result<Robot> {
+    // The parsers' own messages quote the whole line at fault (megabytes for a file of one
+    // line): the message is rebuilt from the parser's description, shortened, and the place.
     let parsed: Result<RobotFile, String> = match format {
-        Format::Toml => toml::from_str(text).map_err(|e| e.to_string()),
-        Format::Json => serde_json::from_str(text).map_err(|e| e.to_string()),
+        Format::Toml => toml::from_str(text).map_err(|e| {
+            let message = shorten(e.message().trim_end());
+            match e.span() {
+                Some(span) => {
+                    let (line, column, excerpt) = locate(text, span.start);
+                    format!("line {line}, column {column}: {message}{excerpt}")
+                }
+                None => message,
+            }
+        }),
+        Format::Json => serde_json::from_str(text).map_err(|e| {
+            let full = e.to_string();
+            let place = format!(" at line {} column {}", e.line(), e.column());
+            let message = shorten(full.strip_suffix(&place).unwrap_or(&full));
+            if e.line() == 0 {
+                return message;
+            }
+            // serde_json's column counts bytes of the line.
+            let start: usize = text
+                .split_inclusive('\n')
+                .take(e.line() - 1)
+                .map(str::len)
+                .sum();
+            let offset = start + e.column().saturating_sub(1);
+            let (line, column, excerpt) = locate(text, offset);
+            format!("line {line}, column {column}: {message}{excerpt}")
+        }),
     };
     parsed
         .map_err(|message| Error::Parse {
             path: path.map(|p| p.display().to_string()),
             format: format.name(),
-            message: message.trim_end().to_string(),
+            message,
         })?
         .into_robot(format, path)
+}
+
+/// The bytes of a robot file, refusing what is not a regular file before reading from it: a
+/// FIFO would block the reader until a writer comes (and Ctrl-C with it), a device such as
+/// `/dev/zero` never ends. A directory is an [`Error::Io`] (its kind
+/// [`std::io::ErrorKind::IsADirectory`]), like any other file that cannot be read.
+fn read_file(path: &Path) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let io = |e: std::io::Error| Error::Io {
+        path: path.display().to_string(),
+        message: format!("cannot read robot file: {e}"),
+        kind: e.kind(),
+    };
+    let check = |meta: &std::fs::Metadata| -> Result<()> {
+        let kind = meta.file_type();
+        if kind.is_file() {
+            return Ok(());
+        }
+        if kind.is_dir() {
+            return Err(io(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "is a directory",
+            )));
+        }
+        Err(Error::NotAFile {
+            path: path.display().to_string(),
+            what: file_kind(&kind),
+        })
+    };
+    // The kind before opening (opening a FIFO blocks), and again of what was opened.
+    check(&std::fs::metadata(path).map_err(io)?)?;
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let meta = file.metadata().map_err(io)?;
+    check(&meta)?;
+    let mut bytes = Vec::new();
+    bytes
+        .try_reserve_exact(usize::try_from(meta.len()).unwrap_or(usize::MAX))
+        .map_err(|_| {
+            io(std::io::Error::new(
+                std::io::ErrorKind::OutOfMemory,
+                format!("{} bytes do not fit in memory", meta.len()),
+            ))
+        })?;
+    file.read_to_end(&mut bytes).map_err(io)?;
+    Ok(bytes)
+}
+
+/// What a file that is not a regular file is, for messages.
+fn file_kind(kind: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if kind.is_socket() {
+            return "a socket";
+        }
+        if kind.is_char_device() {
+            return "a character device";
+        }
+        if kind.is_block_device() {
+            return "a block device";
+        }
+    }
+    let _ = kind;
+    "not a regular file"
+}
+
+/// The text of a robot file's bytes, or an [`Error::Parse`] at the first byte that is not
+/// UTF-8 (line, column and byte offset).
+fn utf8<'a>(bytes: &'a [u8], format: Format, path: &Path) -> Result<&'a str> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        // The valid text before the bad byte: its lines and the characters of the last.
+        let valid = std::str::from_utf8(&bytes[..at]).unwrap_or_default();
+        let line = valid.bytes().filter(|&b| b == b'\n').count() + 1;
+        let column = valid.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        Error::Parse {
+            path: Some(path.display().to_string()),
+            format: format.name(),
+            message: format!(
+                "line {line}, column {column}: byte 0x{:02x} (offset {at}) is not UTF-8 text \
+                 (robot files are UTF-8)",
+                bytes[at]
+            ),
+        }
+    })
 }
 
 fn write(robot: &Robot, format: Format) -> Result<String> {
@@ -343,17 +527,16 @@ impl Robot {
 
     /// Read a robot file, TOML or JSON by its extension (`.toml` or `.json`, any case).
     ///
-    /// Errors name the file: [`Error::UnknownFormat`], [`Error::Io`], [`Error::Parse`] (with
-    /// line and column) and [`Error::InvalidRobot`] (with the link).
+    /// Errors name the file: [`Error::UnknownFormat`], [`Error::Io`], [`Error::NotAFile`] (a
+    /// FIFO, socket or device: refused before anything is read from it, so a FIFO without a
+    /// writer never blocks the call), [`Error::Parse`] (with line and column, also for a byte
+    /// that is not UTF-8; a message quotes at most a short excerpt of the line) and
+    /// [`Error::InvalidRobot`] (with the link).
     pub fn load(path: impl AsRef<Path>) -> Result<Robot> {
         let path = path.as_ref();
         let format = Format::of_path(path)?;
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.display().to_string(),
-            message: format!("cannot read robot file: {e}"),
-            kind: e.kind(),
-        })?;
-        parse(&text, format, Some(path))
+        let bytes = read_file(path)?;
+        parse(utf8(&bytes, format, path)?, format, Some(path))
     }
 
     /// Write the robot to a file, TOML or JSON by its extension (`.toml` or `.json`, any case);
