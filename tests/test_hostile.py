@@ -238,14 +238,19 @@ def robust_norm(rows: np.ndarray) -> np.ndarray:
         return np.where(m[..., 0] > 0, m[..., 0] * np.linalg.norm(rows / m, axis=-1), 0.0)
 
 
+MAX_REACH = 1e153  # the largest sum of link lengths accepted
+
+
 def lengths_ok(lengths: np.ndarray) -> Verdict:
-    """Link lengths in [1e-150, 1e150] (None within rounding of a bound)."""
+    """Link lengths in [1e-150, 1e150] whose sum is at most 1e153 (None within rounding of a
+    bound)."""
     near = np.isclose(lengths, MIN_LENGTH, rtol=1e-12, atol=0) | np.isclose(
         lengths, MAX, rtol=1e-12, atol=0
     )
-    if near.any():
+    if near.any() or math.isclose(math.fsum(lengths), MAX_REACH, rel_tol=1e-12):
         return None
-    return bool(((lengths >= MIN_LENGTH) & (lengths <= MAX)).all())
+    each = bool(((lengths >= MIN_LENGTH) & (lengths <= MAX)).all())
+    return each and math.fsum(lengths) <= MAX_REACH
 
 
 def finite(a: Any) -> bool:
@@ -973,3 +978,16 @@ def test_robot_file_errors_quote_a_short_excerpt(tmp_path: Path, name: str, text
         message = str(info.value)
         assert len(message) < 600, f"{len(message)} characters: {message[:300]}..."
         assert "line " in message or "link" in message, message
+
+
+def test_a_reach_too_large_to_square_is_an_error_about_the_link_lengths() -> None:
+    # Each length within the limit, their sum (1.35e154) above it: squared distances across
+    # the robot would overflow.
+    for kwargs in ({"lengths": [1e150] * 13_500}, {"lines": [[0.0, 0.0, 1e150]] * 13_500}):
+        with pytest.raises(ValueError, match="^link lengths: .*reach") as info:
+            tk.Robot(**kwargs)
+        assert "projections" not in str(info.value)
+    text = "[[links]]\nlength = 1e150\n" * 13_500
+    with pytest.raises(ValueError, match=r"^<string>: link lengths: .* is 1\.350e154, above"):
+        tk.Robot.from_toml(text)
+    assert tk.Robot(lengths=[1e150] * 6).total_length == 6e150

@@ -60,6 +60,19 @@ pub enum Error {
         /// The largest accepted magnitude.
         limit: f64,
     },
+    /// The link lengths are each within range, but their sum (the reach of the chain) is above
+    /// [`MAX_TOTAL_LENGTH`], so that squared distances across the robot would overflow.
+    #[error(
+        "link lengths: their sum, the reach of the {links} links, is {total:.3e}, above the largest supported reach {limit:e} (squared distances across the robot would overflow)"
+    )]
+    ReachTooLarge {
+        /// Number of links.
+        links: usize,
+        /// The sum of the link lengths.
+        total: f64,
+        /// The largest accepted sum.
+        limit: f64,
+    },
     /// A desired projection does not have the length of the link's kinematic line (paper eq. 11).
     #[error(
         "projections: link {link} has kinematic line length {expected}, but its desired projection has length {got} (relative difference above {tolerance:e})"
@@ -203,6 +216,11 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 /// centres and radii): `1e150`, so that squared distances (up to about `1e300`) stay finite.
 /// Link lengths must also be at least [`MIN_LENGTH`].
 pub const MAX_MAGNITUDE: f64 = 1e150;
+
+/// Largest sum of link lengths (the reach of a robot) the crate accepts: `1e153`, so that
+/// squared distances across the robot (up to about `1e306`) and sums of a few of them stay
+/// finite. (Each length is also at most [`MAX_MAGNITUDE`].)
+pub const MAX_TOTAL_LENGTH: f64 = 1e153;
 
 /// Smallest link length the crate accepts: `1e-150`, so that squared lengths stay normal
 /// (not subnormal) numbers.

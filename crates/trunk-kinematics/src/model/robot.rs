@@ -42,6 +42,14 @@ impl Robot {
         for (i, link) in links.iter().enumerate() {
             link.validate(i + 1)?;
         }
+        let total: f64 = links.iter().map(Link::length).sum();
+        if total > crate::error::MAX_TOTAL_LENGTH {
+            return Err(Error::ReachTooLarge {
+                links: links.len(),
+                total,
+                limit: crate::error::MAX_TOTAL_LENGTH,
+            });
+        }
         let along_z = links.iter().all(|l| l.along_z() && l.end_face().is_none());
         let any_bend_limit = links.iter().any(|l| l.bend_limit().is_some());
         Ok(Robot {
@@ -169,6 +177,14 @@ mod tests {
         let lims = [[1.0, -1.0], [0.0, 0.0], [0.0, 0.0]];
         let err = Robot::new(vec![Link::straight(1.0).with_angle_limits(lims)]).unwrap_err();
         assert!(err.to_string().contains("lower <= upper"), "{err}");
+        // Each length within range, but their sum (the reach) too large to square.
+        let err = Robot::straight(&[1e150; 13_500], Action::Direct).unwrap_err();
+        assert!(
+            matches!(err, Error::ReachTooLarge { links: 13_500, .. }),
+            "{err}"
+        );
+        assert!(err.to_string().starts_with("link lengths: "), "{err}");
+        assert!(Robot::straight(&[1e150; 6], Action::Direct).is_ok());
         let skew = Mat3::new(1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
         assert!(Robot::new(vec![Link::straight(1.0).with_end_face(skew)]).is_err());
     }
