@@ -53,6 +53,31 @@ pub fn table1_angles() -> [[f64; 3]; 6] {
 /// exceeds [`MAX_POINTS`](crate::reach::MAX_POINTS) (the largest point set one call
 /// returns).
 pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
+    check_helix(reach, steps)?;
+    let mut goals = vec![Vec3::zeros(); steps];
+    helix_into(reach, &mut goals)?;
+    Ok(goals)
+}
+
+/// [`helix`] into `out`: `out.len()` goals, the errors of [`helix`] for that many steps.
+pub fn helix_into(reach: f64, out: &mut [Vec3]) -> Result<()> {
+    check_helix(reach, out.len())?;
+    let last = out.len().saturating_sub(1).max(1) as f64;
+    for (k, goal) in out.iter_mut().enumerate() {
+        let s = k as f64 / last;
+        let (sin, cos) = (4.0 * std::f64::consts::PI * s).sin_cos();
+        *goal = Vec3::new(
+            0.35 * reach * cos,
+            0.35 * reach * sin,
+            reach * (0.45 + 0.2 * s),
+        );
+    }
+    Ok(())
+}
+
+/// The errors of [`helix`] for `reach` and `steps`, without computing anything (to check the
+/// arguments before allocating a buffer for [`helix_into`]).
+pub fn check_helix(reach: f64, steps: usize) -> Result<()> {
     if !(reach > 0.0 && reach <= crate::error::MAX_MAGNITUDE) {
         return Err(Error::InvalidArgument {
             name: "reach",
@@ -78,18 +103,7 @@ pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
             what: format!("at most {} goals, got {steps}", crate::reach::MAX_POINTS),
         });
     }
-    let last = steps.saturating_sub(1).max(1) as f64;
-    Ok((0..steps)
-        .map(|k| {
-            let s = k as f64 / last;
-            let (sin, cos) = (4.0 * std::f64::consts::PI * s).sin_cos();
-            Vec3::new(
-                0.35 * reach * cos,
-                0.35 * reach * sin,
-                reach * (0.45 + 0.2 * s),
-            )
-        })
-        .collect())
+    Ok(())
 }
 
 #[cfg(test)]

@@ -23,6 +23,8 @@
 //! a seed gives bit-identical samples sequentially and with any number of rayon threads
 //! (feature `rayon`), and the first `m` samples of a larger run equal a run of `m` samples.
 
+use std::ops::{ControlFlow, Range};
+
 use crate::error::{Error, Result};
 use crate::ik::solve::{SolveOptions, Status};
 use crate::model::{Robot, Vec3};
@@ -80,21 +82,41 @@ pub struct Workspace {
     pub links: Option<Vec<Vec3>>,
 }
 
-/// One chunk's share of the output buffers.
+/// Work (samples times links) of one piece of [`Robot::workspace_with`]: about half a
+/// million link samples, some milliseconds on two threads; the calls of its callback come
+/// between pieces. Results do not depend on it.
+pub const PIECE_LINK_SAMPLES: usize = 1 << 19;
+
+/// One task of a piece: consecutive samples of one chunk, drawn from the chunk's generator
+/// where the chunk's previous samples left it, into their share of the output buffers.
 struct Piece<'a> {
-    k: usize,
+    rng: &'a mut SplitMix64,
     count: usize,
     angles: Option<&'a mut [[f64; 3]]>,
     links: Option<&'a mut [Vec3]>,
     ends: Option<&'a mut [Vec3]>,
 }
 
-/// `buf` cut into `chunks` pieces of `size` (the last shorter), or `chunks` times `None`.
-fn pieces<T>(buf: Option<&mut [T]>, size: usize, chunks: usize) -> Vec<Option<&mut [T]>> {
-    match buf {
-        Some(b) => b.chunks_mut(size).map(Some).collect(),
-        None => (0..chunks).map(|_| None).collect(),
+/// The disjoint parts of `buf` (`per` items a sample) of the increasing, disjoint sample
+/// `ranges`, or as many `None`s.
+fn slices<'b, T>(
+    buf: Option<&'b mut [T]>,
+    per: usize,
+    ranges: &[Range<usize>],
+) -> Vec<Option<&'b mut [T]>> {
+    let Some(mut rest) = buf else {
+        return ranges.iter().map(|_| None).collect();
+    };
+    let mut at = 0;
+    let mut parts = Vec::with_capacity(ranges.len());
+    for r in ranges {
+        let (_, tail) = std::mem::take(&mut rest).split_at_mut((r.start - at) * per);
+        let (mine, tail) = tail.split_at_mut(r.len() * per);
+        parts.push(Some(mine));
+        rest = tail;
+        at = r.end;
     }
+    parts
 }
 
 /// Sampling range `[lo, hi)` of each activation angle of each link.
@@ -135,17 +157,16 @@ impl Robot {
         Ok(())
     }
 
-    /// Samples of chunk `piece.k` into its buffers.
-    fn sample_chunk(&self, ranges: &[[[f64; 2]; 3]], seed: u64, piece: Piece<'_>) -> Result<()> {
+    /// The samples of one task into its buffers.
+    fn sample_chunk(&self, ranges: &[[[f64; 2]; 3]], piece: Piece<'_>) -> Result<()> {
         let n = self.len();
         let Piece {
-            k,
+            rng,
             count,
             mut angles,
             mut links,
             mut ends,
         } = piece;
-        let mut rng = SplitMix64::for_chunk(seed, k);
         for s in 0..count {
             let mut frame = crate::model::rotation::Mat3::identity();
             let mut prev_dir = Vec3::z();
@@ -192,35 +213,77 @@ impl Robot {
         Ok(())
     }
 
-    /// Sample into whichever buffers are given (each sized for `samples`), chunk by chunk, in
-    /// parallel with the `rayon` feature.
+    /// Sample into whichever buffers are given (each sized for `samples`), a piece at a time,
+    /// calling `between` after each piece with the number of samples it drew; a piece's
+    /// tasks run in parallel with the `rayon` feature. Returns the number of samples drawn
+    /// (all, or those up to the piece after which `between` stopped).
+    ///
+    /// A piece is a window of chunks and a range of the samples of each of them: whole chunks
+    /// (at least as many as there are threads) for short robots; for long ones, as many chunks
+    /// as threads and a part of their samples, each chunk's generator kept where the part
+    /// left it. Each chunk draws its samples in order from its own generator whatever the
+    /// pieces, so the samples are those of one run over whole chunks, bit for bit.
     fn sample_into(
         &self,
         samples: usize,
         seed: u64,
-        angles: Option<&mut [[f64; 3]]>,
-        links: Option<&mut [Vec3]>,
-        ends: Option<&mut [Vec3]>,
-    ) -> Result<()> {
+        mut angles: Option<&mut [[f64; 3]]>,
+        mut links: Option<&mut [Vec3]>,
+        mut ends: Option<&mut [Vec3]>,
+        mut between: impl FnMut(usize) -> ControlFlow<()>,
+    ) -> Result<usize> {
         let n = self.len();
         let ranges = ranges(self);
         let chunks = samples.div_ceil(CHUNK);
-        let mut angles = pieces(angles, CHUNK * n, chunks);
-        let mut links = pieces(links, CHUNK * (n + 1), chunks);
-        let mut ends = pieces(ends, CHUNK, chunks);
-        let tasks: Vec<Piece<'_>> = (0..chunks)
-            .rev()
-            .map(|k| Piece {
-                k,
-                count: CHUNK.min(samples - k * CHUNK),
-                angles: angles.pop().flatten(),
-                links: links.pop().flatten(),
-                ends: ends.pop().flatten(),
-            })
-            .collect();
-        crate::run::pool::try_for_each(tasks, |piece: Piece<'_>| {
-            self.sample_chunk(&ranges, seed, piece)
-        })
+        let target = PIECE_LINK_SAMPLES.div_ceil(n.max(1));
+        let window = (target / CHUNK)
+            .max(crate::run::threads())
+            .min(chunks)
+            .max(1);
+        let span = (target / window).clamp(1, CHUNK);
+        let mut drawn = 0;
+        for first in (0..chunks).step_by(window) {
+            let last = (first + window).min(chunks);
+            let mut rngs: Vec<SplitMix64> = (first..last)
+                .map(|k| SplitMix64::for_chunk(seed, k))
+                .collect();
+            for s0 in (0..CHUNK).step_by(span) {
+                // Samples s0.. of each chunk of the window (the last chunk may be shorter).
+                let parts: Vec<Range<usize>> = (first..last)
+                    .map(|k| {
+                        let end = ((k + 1) * CHUNK).min(samples);
+                        (k * CHUNK + s0).min(end)..(k * CHUNK + s0 + span).min(end)
+                    })
+                    .collect();
+                let count: usize = parts.iter().map(Range::len).sum();
+                if count == 0 {
+                    break;
+                }
+                let mut a = slices(angles.as_deref_mut(), n, &parts).into_iter();
+                let mut l = slices(links.as_deref_mut(), n + 1, &parts).into_iter();
+                let mut e = slices(ends.as_deref_mut(), 1, &parts).into_iter();
+                let tasks: Vec<Piece<'_>> = rngs
+                    .iter_mut()
+                    .zip(&parts)
+                    .map(|(rng, r)| Piece {
+                        rng,
+                        count: r.len(),
+                        angles: a.next().flatten(),
+                        links: l.next().flatten(),
+                        ends: e.next().flatten(),
+                    })
+                    .filter(|p| p.count > 0)
+                    .collect();
+                crate::run::pool::try_for_each(tasks, |piece: Piece<'_>| {
+                    self.sample_chunk(&ranges, piece)
+                })?;
+                drawn += count;
+                if between(count).is_break() {
+                    return Ok(drawn);
+                }
+            }
+        }
+        Ok(drawn)
     }
 
     /// The activation angles of [`workspace`](Robot::workspace)'s samples for `seed`:
@@ -238,7 +301,9 @@ impl Robot {
     pub fn workspace_angles(&self, samples: usize, seed: u64) -> Result<Vec<[f64; 3]>> {
         self.check_samples(samples, self.len())?;
         let mut angles = vec![[0.0; 3]; samples * self.len()];
-        self.sample_into(samples, seed, Some(&mut angles), None, None)?;
+        self.sample_into(samples, seed, Some(&mut angles), None, None, |_| {
+            ControlFlow::Continue(())
+        })?;
         Ok(angles)
     }
 
@@ -257,7 +322,9 @@ impl Robot {
     pub fn workspace(&self, samples: usize, seed: u64) -> Result<Workspace> {
         self.check_samples(samples, 1)?;
         let mut ends = vec![Vec3::zeros(); samples];
-        self.sample_into(samples, seed, None, None, Some(&mut ends))?;
+        self.sample_into(samples, seed, None, None, Some(&mut ends), |_| {
+            ControlFlow::Continue(())
+        })?;
         Ok(Workspace { ends, links: None })
     }
 
@@ -269,11 +336,71 @@ impl Robot {
         self.check_samples(samples, n + 1)?;
         let mut ends = vec![Vec3::zeros(); samples];
         let mut links = vec![Vec3::zeros(); samples * (n + 1)];
-        self.sample_into(samples, seed, None, Some(&mut links), Some(&mut ends))?;
+        self.sample_into(
+            samples,
+            seed,
+            None,
+            Some(&mut links),
+            Some(&mut ends),
+            |_| ControlFlow::Continue(()),
+        )?;
         Ok(Workspace {
             ends,
             links: Some(links),
         })
+    }
+
+    /// [`workspace`](Robot::workspace) and [`workspace_links`](Robot::workspace_links) into
+    /// caller-provided buffers, a piece at a time (about [`PIECE_LINK_SAMPLES`] links'
+    /// worth of samples, some milliseconds), calling `between` on the calling thread after
+    /// each piece with the number of samples it drew: to report progress, or to stop (return
+    /// [`ControlFlow::Break`]). `ends` (`samples` points) receives the end effectors and
+    /// `links` (`samples * (n + 1)` points) every link end, either or both. Returns the
+    /// number of samples drawn: all of them, or those up to the piece after which `between`
+    /// stopped (which samples those are is not specified; the others are left as they
+    /// were). The samples are those of [`workspace_links`](Robot::workspace_links) bit for
+    /// bit.
+    ///
+    /// ```
+    /// use std::ops::ControlFlow;
+    /// use trunk_kinematics::Vec3;
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    /// let mut ends = vec![Vec3::zeros(); 300_000];
+    /// let mut pieces = 0;
+    /// let drawn = robot
+    ///     .workspace_with(300_000, 5, Some(&mut ends), None, |_| {
+    ///         pieces += 1;
+    ///         ControlFlow::Continue(())
+    ///     })
+    ///     .unwrap();
+    /// assert_eq!((drawn, pieces > 1), (300_000, true));
+    /// assert_eq!(ends, robot.workspace(300_000, 5).unwrap().ends);
+    /// ```
+    pub fn workspace_with(
+        &self,
+        samples: usize,
+        seed: u64,
+        ends: Option<&mut [Vec3]>,
+        links: Option<&mut [Vec3]>,
+        between: impl FnMut(usize) -> ControlFlow<()>,
+    ) -> Result<usize> {
+        let n = self.len();
+        let per_sample = if links.is_some() { n + 1 } else { 1 };
+        self.check_samples(samples, per_sample)?;
+        for (name, buf, per) in [
+            ("ends", ends.as_deref(), 1),
+            ("links", links.as_deref(), n + 1),
+        ] {
+            if let Some(buf) = buf
+                && buf.len() != samples * per
+            {
+                return Err(Error::InvalidArgument {
+                    name,
+                    what: format!("expected {} points, got {}", samples * per, buf.len()),
+                });
+            }
+        }
+        self.sample_into(samples, seed, None, links, ends, between)
     }
 
     /// The neutral start of [`reachable`](Robot::reachable): every activation angle zero, or
@@ -308,12 +435,60 @@ impl Robot {
     /// assert_eq!(ok, vec![true, false]);
     /// ```
     pub fn reachable(&self, goals: &[Vec3], options: &SolveOptions) -> Result<Vec<bool>> {
+        let mut out = vec![false; goals.len()];
+        self.reachable_with(goals, options, &mut out, |_| ControlFlow::Continue(()))?;
+        Ok(out)
+    }
+
+    /// [`reachable`](Robot::reachable) into `out` (one per goal), a piece of goals at a time
+    /// (about [`REACH_PIECE_LINK_GOALS`] goals times links, tens of milliseconds), calling
+    /// `between` on the calling thread with the range of goals of each piece once it is
+    /// solved: to report progress, or to stop (return [`ControlFlow::Break`]). Returns the
+    /// number of goals solved: all of them, or those up to the piece after which `between`
+    /// stopped (the later entries of `out` are left as they were). Every goal is validated
+    /// before any is solved; the answers are those of [`reachable`](Robot::reachable), and
+    /// only a piece's solutions are held at a time.
+    pub fn reachable_with(
+        &self,
+        goals: &[Vec3],
+        options: &SolveOptions,
+        out: &mut [bool],
+        mut between: impl FnMut(Range<usize>) -> ControlFlow<()>,
+    ) -> Result<usize> {
+        if out.len() != goals.len() {
+            return Err(Error::InvalidArgument {
+                name: "out",
+                what: format!("expected {} entries, got {}", goals.len(), out.len()),
+            });
+        }
         let start = self.neutral_angles();
-        let out = self.solve_batch(goals, None, &start, options)?;
+        self.validate_trajectory(goals, None, &start, options)?;
+        let n = self.len();
+        let piece = (REACH_PIECE_LINK_GOALS / n.max(1))
+            .max(crate::run::threads())
+            .clamp(1, goals.len().max(1));
+        let mut solutions = crate::run::Trajectory::zeros(piece.min(goals.len()), n);
         let converged = crate::run::output::status_code(Status::Converged);
-        Ok(out.status.iter().map(|&s| s == converged).collect())
+        let mut lo = 0;
+        while lo < goals.len() {
+            let hi = (lo + piece).min(goals.len());
+            let within = solutions.steps_mut(0..hi - lo);
+            self.solve_trajectories_into(&goals[lo..hi], 1, None, &start, options, within)?;
+            for (reached, &status) in out[lo..hi].iter_mut().zip(&solutions.status) {
+                *reached = status == converged;
+            }
+            let done = std::mem::replace(&mut lo, hi)..hi;
+            if between(done).is_break() {
+                break;
+            }
+        }
+        Ok(lo)
     }
 }
+
+/// Goals times links of one piece of [`Robot::reachable_with`] (4096 six-link goals, tens of
+/// milliseconds on two threads). Results do not depend on it.
+pub const REACH_PIECE_LINK_GOALS: usize = 4096 * 6;
 
 #[cfg(test)]
 mod tests {
@@ -350,6 +525,78 @@ mod tests {
             let u = g.next_f64();
             assert!((0.0..1.0).contains(&u));
         }
+    }
+
+    /// The samples chunk after whole chunk, in order, each from its own fresh generator (the
+    /// definition of the sampling, without pieces).
+    fn whole_chunks(robot: &Robot, samples: usize, seed: u64) -> Vec<Vec3> {
+        let n = robot.len();
+        let mut links = vec![Vec3::zeros(); samples * (n + 1)];
+        let ranges = ranges(robot);
+        for (k, part) in links.chunks_mut(CHUNK * (n + 1)).enumerate() {
+            let mut rng = SplitMix64::for_chunk(seed, k);
+            let piece = Piece {
+                rng: &mut rng,
+                count: part.len() / (n + 1),
+                angles: None,
+                links: Some(part),
+                ends: None,
+            };
+            robot.sample_chunk(&ranges, piece).unwrap();
+        }
+        links
+    }
+
+    #[test]
+    fn pieces_give_the_samples_of_whole_chunks_and_stop_between_them() {
+        // Short robots: pieces of whole chunks; a long one: pieces of part of each chunk.
+        let long = Robot::new(
+            (0..3000)
+                .map(|i| Link::straight(1.0 + (i % 7) as f64 * 0.1).with_bend_limit(1.2))
+                .collect(),
+        )
+        .unwrap();
+        for (robot, samples) in [(limited(), 300 * CHUNK + 5), (long, 2 * CHUNK + 3)] {
+            let n = robot.len();
+            let reference = whole_chunks(&robot, samples, 9);
+            let mut links = vec![Vec3::zeros(); samples * (n + 1)];
+            let mut ends = vec![Vec3::zeros(); samples];
+            let mut pieces = 0;
+            let drawn = robot
+                .workspace_with(samples, 9, Some(&mut ends), Some(&mut links), |count| {
+                    assert!(count > 0);
+                    pieces += 1;
+                    ControlFlow::Continue(())
+                })
+                .unwrap();
+            assert_eq!(drawn, samples);
+            assert!(pieces > 1, "{n} links: {pieces} pieces");
+            assert!(links == reference, "{n} links: samples differ");
+            let tips: Vec<Vec3> = reference.chunks(n + 1).map(|p| p[n]).collect();
+            assert_eq!(ends, tips);
+            // Stopped after the first piece: that piece's samples, the rest untouched.
+            let mut ends = vec![Vec3::zeros(); samples];
+            let drawn = robot
+                .workspace_with(
+                    samples,
+                    9,
+                    Some(&mut ends),
+                    None,
+                    |_| ControlFlow::Break(()),
+                )
+                .unwrap();
+            assert!(drawn > 0 && drawn < samples);
+            let written = ends.iter().filter(|p| **p != Vec3::zeros()).count();
+            assert_eq!(written, drawn);
+        }
+        let mut short = vec![Vec3::zeros(); 3];
+        let err = limited()
+            .workspace_with(4, 0, Some(&mut short), None, |_| ControlFlow::Continue(()))
+            .unwrap_err();
+        assert!(
+            err.to_string().contains("ends: expected 4 points, got 3"),
+            "{err}"
+        );
     }
 
     #[test]
@@ -525,6 +772,58 @@ mod tests {
                 .iter()
                 .all(|&b| b)
         );
+    }
+
+    #[test]
+    fn reachable_in_pieces_equals_one_batch_and_stops_between_pieces() {
+        let robot = crate::data::paper_six_link(1.0).unwrap();
+        // Out of reach, near the base and on the helix: both answers, several pieces.
+        let goals: Vec<Vec3> = crate::data::helix(9.0, 3 * REACH_PIECE_LINK_GOALS / 6 + 11)
+            .unwrap()
+            .into_iter()
+            .enumerate()
+            .map(|(k, g)| if k % 3 == 0 { g * 0.5 } else { g })
+            .collect();
+        let opts = SolveOptions::default();
+        let batch = robot
+            .solve_batch(&goals, None, &robot.neutral_angles(), &opts)
+            .unwrap();
+        let converged = crate::run::output::status_code(Status::Converged);
+        let want: Vec<bool> = batch.status.iter().map(|&s| s == converged).collect();
+        assert!(want.contains(&true) && want.contains(&false));
+        let mut pieces = Vec::new();
+        let mut got = vec![false; goals.len()];
+        let solved = robot
+            .reachable_with(&goals, &opts, &mut got, |r| {
+                pieces.push(r);
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+        assert_eq!((solved, got.clone()), (goals.len(), want.clone()));
+        assert!(pieces.len() > 2 && pieces.windows(2).all(|w| w[0].end == w[1].start));
+        let mut first = vec![false; goals.len()];
+        let solved = robot
+            .reachable_with(&goals, &opts, &mut first, |_| ControlFlow::Break(()))
+            .unwrap();
+        assert_eq!(solved, pieces[0].end);
+        assert_eq!(first[..solved], want[..solved]);
+        assert!(first[solved..].iter().all(|&r| !r));
+        // Every goal is checked before any is solved.
+        let mut far = goals.clone();
+        far[goals.len() - 1].x = 1e200;
+        let mut calls = 0;
+        let err = robot
+            .reachable_with(&far, &opts, &mut got, |_| {
+                calls += 1;
+                ControlFlow::Continue(())
+            })
+            .unwrap_err();
+        assert!(
+            err.to_string()
+                .contains(&format!("row {}", goals.len() - 1)),
+            "{err}"
+        );
+        assert_eq!(calls, 0);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! A batch of `B` configurations of an `n`-link robot is `B * n` rows of `[tx, ty, tz]`; link
 //! ends come out as `B * (n + 1)` points.
 
-use std::ops::ControlFlow;
+use std::ops::{ControlFlow, Range};
 
 use crate::error::{Error, Result};
 use crate::ik::solve::{SolveOptions, SolveWorkspace};
@@ -71,28 +71,90 @@ impl Robot {
 
     /// [`fk_batch`](Robot::fk_batch) on rayon's thread pool; the result is bit-identical to the
     /// sequential one whatever the number of threads.
-    #[cfg(feature = "rayon")]
     pub fn par_fk_batch(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
-        use rayon::prelude::*;
-        if !crate::run::pool::pool_usable() {
-            return self.fk_batch(angles, out);
-        }
-        self.check_batch_shape(angles, out)?;
+        self.par_fk_batch_with(angles, out, |_| ControlFlow::Continue(()))
+            .map(|_| ())
+    }
+
+    /// [`par_fk_batch`](Robot::par_fk_batch) a piece of configurations at a time (about
+    /// [`FK_PIECE_ROWS`] rows, a few milliseconds), calling `between` on the calling thread
+    /// with the range of configurations of each piece once it is computed: to report
+    /// progress, or to stop (return [`ControlFlow::Break`]). Returns the number of
+    /// configurations computed: all of them, or those up to the piece after which `between`
+    /// stopped (the later points of `out` are left as they were). The points are those of
+    /// [`fk_batch`](Robot::fk_batch) bit for bit; on a non-finite angle, the first in batch
+    /// order is the error, and the pieces after it are not computed.
+    ///
+    /// ```
+    /// use std::ops::ControlFlow;
+    /// use trunk_kinematics::{Action, Robot, Vec3};
+    /// let robot = Robot::straight(&[1.0; 6], Action::Direct).unwrap();
+    /// let b = 200_000;
+    /// let angles = vec![[0.1, 0.2, 0.3]; b * 6];
+    /// let mut out = vec![Vec3::zeros(); b * 7];
+    /// let mut pieces = Vec::new();
+    /// let done = robot
+    ///     .par_fk_batch_with(&angles, &mut out, |configs| {
+    ///         pieces.push(configs);
+    ///         ControlFlow::Break(())
+    ///     })
+    ///     .unwrap();
+    /// assert_eq!((pieces.len(), pieces[0].clone()), (1, 0..done));
+    /// assert!(done > 0 && done < b);
+    /// assert_eq!(out[7 * done - 1], robot.end_effector(&angles[..6]).unwrap());
+    /// assert_eq!(out[7 * done + 6], Vec3::zeros()); // not computed
+    /// ```
+    pub fn par_fk_batch_with(
+        &self,
+        angles: &[[f64; 3]],
+        out: &mut [Vec3],
+        mut between: impl FnMut(Range<usize>) -> ControlFlow<()>,
+    ) -> Result<usize> {
+        let b = self.check_batch_shape(angles, out)?;
         let n = self.len();
-        // Every chunk is checked and computed; the first error in batch order is reported
-        // (so the error, like the result, does not depend on the number of threads).
-        let errors: Vec<Error> = angles
-            .par_chunks(n * CHUNK)
-            .zip(out.par_chunks_mut((n + 1) * CHUNK))
-            .enumerate()
-            .filter_map(|(k, (a, o))| self.fk_batch_chunk(k * n * CHUNK, a, o).err())
-            .collect();
-        match errors.into_iter().next() {
-            Some(e) => Err(e),
-            None => Ok(()),
+        let piece = FK_PIECE_ROWS.div_ceil(n).max(1);
+        let mut lo = 0;
+        while lo < b {
+            let hi = lo.saturating_add(piece).min(b);
+            let rows = &angles[lo * n..hi * n];
+            let points = &mut out[lo * (n + 1)..hi * (n + 1)];
+            self.fk_batch_piece(lo * n, rows, points)?;
+            let done = std::mem::replace(&mut lo, hi)..hi;
+            if between(done).is_break() {
+                break;
+            }
         }
+        Ok(lo)
+    }
+
+    /// One piece of [`par_fk_batch_with`](Robot::par_fk_batch_with) (its first row `first` in
+    /// the batch), on rayon's pool where it is usable.
+    fn fk_batch_piece(&self, first: usize, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+        #[cfg(feature = "rayon")]
+        if crate::run::pool::pool_usable() {
+            use rayon::prelude::*;
+            let n = self.len();
+            // Every chunk is checked and computed; the first error in batch order is reported
+            // (so the error, like the result, does not depend on the number of threads).
+            let errors: Vec<Error> = angles
+                .par_chunks(n * CHUNK)
+                .zip(out.par_chunks_mut((n + 1) * CHUNK))
+                .enumerate()
+                .filter_map(|(k, (a, o))| self.fk_batch_chunk(first + k * n * CHUNK, a, o).err())
+                .collect();
+            return match errors.into_iter().next() {
+                Some(e) => Err(e),
+                None => Ok(()),
+            };
+        }
+        self.fk_batch_chunk(first, angles, out)
     }
 }
+
+/// Rows (configurations times links) of one piece of [`Robot::par_fk_batch_with`]: about a
+/// million, a few milliseconds of forward kinematics on two threads. Results do not depend on
+/// it.
+pub const FK_PIECE_ROWS: usize = 1 << 20;
 
 /// Steps of one part of [`Robot::solve_trajectories_with`] (a few milliseconds of six-link
 /// steps on two threads). Results do not depend on it.
@@ -474,6 +536,45 @@ mod tests {
                 .unwrap();
             assert_eq!(par, out);
         }
+    }
+
+    #[test]
+    fn fk_in_pieces_is_the_batch_and_stops_between_pieces() {
+        let robot = Robot::straight(&[1.0, 0.5, 2.0, 0.7], Action::Inverse).unwrap();
+        let n = robot.len();
+        let b = 2 * FK_PIECE_ROWS / n + 123;
+        let angles: Vec<[f64; 3]> = (0..b * n)
+            .map(|k| {
+                let x = k as f64;
+                [(x * 0.37).sin() * 3.0, (x * 0.11).cos(), (x * 0.03).sin()]
+            })
+            .collect();
+        let mut whole = vec![Vec3::zeros(); b * (n + 1)];
+        robot.fk_batch(&angles, &mut whole).unwrap();
+        let mut out = vec![Vec3::zeros(); b * (n + 1)];
+        let mut pieces = Vec::new();
+        let done = robot
+            .par_fk_batch_with(&angles, &mut out, |r| {
+                pieces.push(r);
+                ControlFlow::Continue(())
+            })
+            .unwrap();
+        assert_eq!((done, pieces.len()), (b, 3));
+        assert!(out == whole);
+        // The first error in batch order, in the second piece; the third is not computed.
+        let mut bad = angles.clone();
+        let row = FK_PIECE_ROWS + 5;
+        bad[row][1] = f64::NAN;
+        bad[b * n - 1][0] = f64::INFINITY;
+        let mut out = vec![Vec3::zeros(); b * (n + 1)];
+        let err = robot
+            .par_fk_batch_with(&bad, &mut out, |_| ControlFlow::Continue(()))
+            .unwrap_err();
+        assert!(
+            matches!(err, Error::NotFinite { row: r, col: 1, .. } if r == row),
+            "{err}"
+        );
+        assert_eq!(out[b * (n + 1) - 1], Vec3::zeros());
     }
 
     #[test]
