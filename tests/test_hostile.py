@@ -18,6 +18,7 @@ import os
 import string
 import subprocess
 import sys
+import threading
 import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
@@ -916,6 +917,127 @@ def run_python(code: str, timeout: float = 120) -> subprocess.CompletedProcess[s
     return subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout
     )
+
+
+# Each result needs more memory than the address space left to the child: numpy cannot
+# allocate it. (The inputs are allocated, and the thread pool started, before the limit.)
+RESULTS = {
+    "fk_batch": (
+        "r1 = tk.Robot(lengths=[1.0]); a = np.zeros((20_000_000, 1, 3))",
+        "r1.fk_batch(a)",
+    ),
+    "solve_batch": (
+        "g = np.ones((1_000_000, 3)); a0 = np.zeros((24, 3))",
+        "r24.solve_batch(g, a0)",
+    ),
+    "solve_trajectory": (
+        "g = np.ones((1_000_000, 3)); a0 = np.zeros((24, 3))",
+        "r24.solve_trajectory(g, a0)",
+    ),
+    "workspace": ("", "r.workspace(14_000_000, links=True)"),
+    "helix": ("", "tk.helix(6.0, 100_000_000)"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(RESULTS))
+def test_a_result_numpy_cannot_allocate_is_a_memory_error(name: str) -> None:
+    prepare, call = RESULTS[name]
+    code = f"""
+import resource, numpy as np, trunk_kinematics as tk
+r = tk.Robot(lengths=[1.0] * 6, actions="direct")
+r24 = tk.Robot(lengths=[1.0] * 24, actions="direct")
+r.fk_batch(np.zeros((5000, 6, 3))); r.workspace(5000)  # the thread pool started
+{prepare}
+with open("/proc/self/status") as f:
+    size = next(int(x.split()[1]) * 1024 for x in f if x.startswith("VmSize:"))
+resource.setrlimit(resource.RLIMIT_AS, (size + 300 * 2**20, resource.RLIM_INFINITY))
+try:
+    {call}
+    print("no error")
+except MemoryError as e:
+    print("MemoryError:", e)
+"""
+    if not sys.platform.startswith("linux"):
+        pytest.skip("reads /proc/self/status")
+    run = run_python(code)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith(f"MemoryError: {name}: cannot allocate"), run.stdout
+
+
+def test_an_input_another_call_is_writing_is_a_value_error() -> None:
+    # One thread writes into `out` with the GIL released; meanwhile every call given `out` as
+    # an input raises ValueError naming its argument (never numpy's borrow panic).
+    r = tk.Robot(lengths=[1.0] * 6, actions="direct")
+    angles = np.zeros((200_000, 6, 3))
+    out = np.zeros((200_000, 7, 3))
+    seen: list[str] = []
+    panics: list[BaseException] = []
+    done = threading.Event()
+
+    def writer() -> None:
+        for _ in range(200):
+            r.fk_batch(angles, out=out)
+            if len(seen) > 20:
+                break
+        done.set()
+
+    thread = threading.Thread(target=writer)
+    thread.start()
+    calls: list[tuple[str, Callable[[], Any]]] = [
+        ("angles", lambda: r.fk(out)),
+        ("angles", lambda: r.fk_batch(out)),
+        ("angles", lambda: r.end_effector_batch(out)),
+        ("goals", lambda: r.reachable(out)),
+        ("goals", lambda: r.solve_batch(out, np.zeros((6, 3)))),
+    ]
+    try:
+        while not done.is_set():
+            for name, call in calls:
+                try:
+                    call()
+                except ValueError as e:
+                    if "being written" in str(e):
+                        assert str(e).startswith(f"{name}: "), e
+                        seen.append(str(e))
+                except BaseException as e:  # numpy's panic is a BaseException
+                    panics.append(e)
+                    done.set()
+    finally:
+        thread.join()
+    assert not panics, panics[0]
+    assert seen, "no call overlapped the writer"
+
+
+def test_an_input_written_by_the_call_in_progress_is_a_value_error() -> None:
+    # Deterministic: a signal handler runs between two pieces of fk_batch (while it writes
+    # `out`) and passes `out` to other calls.
+    code = """
+import signal, numpy as np, trunk_kinematics as tk
+r = tk.Robot(lengths=[1.0] * 6, actions="direct")
+angles = np.zeros((2_000_000, 6, 3))
+out = np.zeros((2_000_000, 7, 3))
+inside, seen = [False], []
+def handler(signum, frame):
+    if not inside[0]:
+        return
+    for call in (lambda: r.fk(out), lambda: r.end_effector_batch(out), lambda: r.fk_batch(out)):
+        try:
+            call()
+        except ValueError as e:
+            seen.append(str(e))
+signal.signal(signal.SIGALRM, handler)
+for _ in range(20):
+    signal.setitimer(signal.ITIMER_REAL, 0.001)
+    inside[0] = True
+    r.fk_batch(angles, out=out)
+    inside[0] = False
+    if seen:
+        break
+print(seen[0] if seen else "no overlap")
+"""
+    run = run_python(code)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("angles: the array is being written"), run.stdout
 
 
 def test_loading_a_fifo_is_a_value_error_at_once(tmp_path: Path) -> None:

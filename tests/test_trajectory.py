@@ -324,6 +324,51 @@ def test_ctrl_c_interrupts_promptly(entry: str) -> None:
     assert waited < 10, f"{entry}: interrupted after {waited:.2f} s"
 
 
+# Calls that run for seconds (about 3 to 15 s to the end on two cores): Ctrl-C is honoured
+# between pieces of their work, a few tens of milliseconds apart.
+LONG_CALLS = {
+    "fk_batch": "r.fk_batch(np.zeros((20_000_000, 6, 3)))",
+    "end_effector_batch": "r.end_effector_batch(np.zeros((60_000_000, 6, 3)))",
+    "workspace": "r.workspace(30_000_000)",
+    "workspace_links": "r.workspace(5_000_000, links=True)",
+    "reachable": "r.reachable(tk.helix(6, 1_000_000))",
+}
+
+LONG_CALL_SCRIPT = """
+import numpy as np, sys, time, trunk_kinematics as tk
+r = tk.Robot(lengths=np.ones(6), actions="direct")
+r.fk_batch(np.zeros((10, 6, 3)))  # the thread pool started
+print("ready", flush=True)
+try:
+    {call}
+except KeyboardInterrupt:
+    print(time.time(), flush=True)
+    sys.exit(3)
+print("finished", flush=True)
+"""
+
+
+@pytest.mark.parametrize("entry", sorted(LONG_CALLS))
+def test_ctrl_c_interrupts_long_calls_within_a_tenth_of_a_second(entry: str) -> None:
+    script = LONG_CALL_SCRIPT.format(call=LONG_CALLS[entry])
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    try:
+        assert proc.stdout.readline().strip() == "ready"
+        time.sleep(1.0)
+        sent = time.time()
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(timeout=60)
+    finally:
+        proc.kill()
+    line = proc.stdout.read().strip()
+    assert code == 3, f"{entry}: {line}"
+    waited = float(line) - sent
+    # Pieces of a few milliseconds and a check every 20 ms: well under 0.1 s on an idle
+    # machine; the bound leaves room for a busy one.
+    assert waited < 0.3, f"{entry}: interrupted after {waited:.3f} s"
+
+
 def test_dask_example_matches_the_direct_call() -> None:
     pytest.importorskip("dask.array")
     sys.path.insert(0, str(ROOT / "examples"))

@@ -3,12 +3,19 @@
 //! In: numpy input of any numeric dtype and any contiguity, shapes and finiteness checked once
 //! with messages that name the argument; scalar, string, path and option arguments taken as
 //! Python objects and converted here, so that a wrong type is a `ValueError` (the policy of
-//! [`crate::errors`]), not pyo3's `TypeError`. Out: numpy arrays owning their numbers.
+//! [`crate::errors`]), not pyo3's `TypeError`. Every array is borrowed through [`readonly`] or
+//! [`readwrite`] (an array another call is writing is a `ValueError` naming the argument, not
+//! a panic). Out: numpy arrays owning their numbers, every one allocated by [`zeros`]
+//! (`MemoryError` when numpy cannot allocate it, not a panic).
 
 use std::path::PathBuf;
 
-use numpy::ndarray::{ArrayD, IxDyn};
-use numpy::{IntoPyArray, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::npyffi::{PY_ARRAY_API, npy_intp};
+use numpy::{
+    PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn,
+    PyUntypedArrayMethods,
+};
+use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBool, PyBytes, PyString, PyTuple};
@@ -25,7 +32,7 @@ pub fn f64_array<'py>(
     name: &str,
 ) -> PyResult<PyReadonlyArrayDyn<'py, f64>> {
     if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
-        return Ok(array.readonly());
+        return readonly(array, name);
     }
     let py = obj.py();
     let numpy = py.import("numpy")?;
@@ -41,7 +48,35 @@ pub fn f64_array<'py>(
         )));
     }
     let array = array.call_method1("astype", ("float64",))?;
-    Ok(array.cast_into::<PyArrayDyn<f64>>()?.readonly())
+    readonly(&array.cast_into::<PyArrayDyn<f64>>()?, name)
+}
+
+/// Borrow an input array for reading: a `ValueError` naming the argument while another call
+/// writes into it (an `out=` of `fk_batch` on another thread, say), instead of numpy's
+/// panic.
+pub fn readonly<'py, T: numpy::Element>(
+    array: &Bound<'py, PyArrayDyn<T>>,
+    name: &str,
+) -> PyResult<PyReadonlyArrayDyn<'py, T>> {
+    array.try_readonly().map_err(|_| {
+        invalid(format!(
+            "{name}: the array is being written by another call (the out= of a call in \
+             progress); pass a copy, or wait for that call"
+        ))
+    })
+}
+
+/// Borrow an array for writing: a `ValueError` naming the argument when it is read-only,
+/// or read or written by another call (an input of this one included).
+pub fn readwrite<'py, T: numpy::Element>(
+    array: &Bound<'py, PyArrayDyn<T>>,
+    name: &str,
+) -> PyResult<PyReadwriteArrayDyn<'py, T>> {
+    array.try_readwrite().map_err(|e| {
+        invalid(format!(
+            "{name}: not writeable or shared with an input or another call in progress ({e:?})"
+        ))
+    })
 }
 
 /// Check the shape of `array` against `expected` (`None` = any size on that axis).
@@ -177,8 +212,14 @@ pub fn configurations<R>(
     let array = f64_array(obj, name)?;
     check_shape(&array, name, &[None, Some(n), Some(3)])?;
     let v = values(&array, name)?;
-    work(v.as_chunks::<3>().0, array.shape()[0])
-        .map_err(|e| check_finite(&v, array.shape(), name).err().unwrap_or(e))
+    work(v.as_chunks::<3>().0, array.shape()[0]).map_err(|e| {
+        // Only the core's ValueError can be about a non-finite value (not a KeyboardInterrupt,
+        // which must not wait for a pass over the whole input).
+        if !e.is_instance_of::<pyo3::exceptions::PyValueError>(obj.py()) {
+            return e;
+        }
+        check_finite(&v, array.shape(), name).err().unwrap_or(e)
+    })
 }
 
 /// An output array the caller passes (`out=`): float64, C-contiguous, of exactly `shape`;
@@ -311,15 +352,64 @@ pub fn path_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<PathBuf> {
 
 // --- arrays out ----------------------------------------------------------------------------
 
-/// A numpy array of `shape` owning `v` (no copy).
-pub fn array<'py, T: numpy::Element>(
+/// A new zero-filled C-contiguous numpy array of `shape`: numpy's own allocation (calloc:
+/// pages mapped on first touch; huge pages where the kernel offers them), and `MemoryError`
+/// naming `what` (the call whose result it is) when it cannot be had, instead of numpy's
+/// panic. Every array the binding returns is made here.
+pub fn zeros<'py, T: numpy::Element>(
     py: Python<'py>,
-    v: Vec<T>,
     shape: &[usize],
-) -> Bound<'py, PyArrayDyn<T>> {
-    ArrayD::from_shape_vec(IxDyn(shape), v)
-        .expect("shape matches the data")
-        .into_pyarray(py)
+    what: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+    let items = shape.iter().try_fold(1usize, |a, &d| a.checked_mul(d));
+    let bytes = items
+        .and_then(|k| k.checked_mul(std::mem::size_of::<T>()))
+        .filter(|&b| isize::try_from(b).is_ok());
+    let fail = |detail: String| {
+        PyMemoryError::new_err(format!(
+            "{what}: cannot allocate its result of shape {shape:?}{detail}"
+        ))
+    };
+    let Some(bytes) = bytes else {
+        return Err(fail(" (more bytes than an address space holds)".into()));
+    };
+    let mut dims: Vec<npy_intp> = shape.iter().map(|&d| d as npy_intp).collect();
+    // SAFETY: `dims` holds `dims.len()` sizes whose product fits in `isize` bytes; numpy steals
+    // the reference to the descriptor; the result is a new reference to an array of `T`, or
+    // null with a Python exception set.
+    unsafe {
+        let ptr = PY_ARRAY_API.PyArray_Zeros(
+            py,
+            dims.len() as std::ffi::c_int,
+            dims.as_mut_ptr(),
+            T::get_dtype(py).into_dtype_ptr(),
+            0,
+        );
+        if ptr.is_null() {
+            let cause = PyErr::take(py).map_or_else(String::new, |e| format!(": {e}"));
+            return Err(fail(format!(
+                " ({bytes:.3e} bytes){cause}",
+                bytes = bytes as f64
+            )));
+        }
+        Ok(Bound::from_owned_ptr(py, ptr).cast_into_unchecked())
+    }
+}
+
+/// A numpy array of `shape` holding `v` (made by [`zeros`]; for the small results: a pose, a
+/// solution, a Jacobian).
+pub fn array<'py, T: numpy::Element + Copy>(
+    py: Python<'py>,
+    v: &[T],
+    shape: &[usize],
+    what: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+    let out = zeros::<T>(py, shape, what)?;
+    readwrite(&out, what)?
+        .as_slice_mut()
+        .map_err(|e| invalid(format!("{what}: {e}")))?
+        .copy_from_slice(v);
+    Ok(out)
 }
 
 /// Row-major `(k, 3)` numbers of 3-vectors.

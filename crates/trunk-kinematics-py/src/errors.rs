@@ -15,7 +15,9 @@
 //! `ValueError`, not pyo3's `TypeError`/`OverflowError`. Only a wrong keyword or number of
 //! arguments raises `TypeError`, from Python's own call machinery.
 
+use std::ops::ControlFlow;
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::time::{Duration, Instant};
 
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -73,4 +75,57 @@ pub fn detached<T: Send>(
             TrunkKinematicsError::new_err(format!("internal error: {}", panic_message(payload)))
         })?
         .map_err(to_py)
+}
+
+/// Ctrl-C during long core work: the core calls back between pieces of its work (a few
+/// milliseconds each) on the thread that released the GIL, and [`Signals::check`] takes the
+/// GIL back there to run Python's signal handlers, at most every [`Signals::EVERY`]; an
+/// exception from a handler (`KeyboardInterrupt`) stops the work, and [`Signals::result`]
+/// raises it once the core has returned.
+pub struct Signals {
+    last: Instant,
+    raised: Option<PyErr>,
+}
+
+impl Default for Signals {
+    fn default() -> Signals {
+        Signals::new()
+    }
+}
+
+impl Signals {
+    /// The longest wait between two checks for signals (and the shortest: the GIL is not taken
+    /// back more often).
+    pub const EVERY: Duration = Duration::from_millis(20);
+
+    /// No check yet; the first comes [`Signals::EVERY`] after this.
+    pub fn new() -> Signals {
+        Signals {
+            last: Instant::now(),
+            raised: None,
+        }
+    }
+
+    /// Between two pieces of the core's work: `Break` once a signal handler has raised.
+    pub fn check(&mut self) -> ControlFlow<()> {
+        if self.raised.is_some() {
+            return ControlFlow::Break(());
+        }
+        if self.last.elapsed() < Self::EVERY {
+            return ControlFlow::Continue(());
+        }
+        self.last = Instant::now();
+        match Python::attach(|py| py.check_signals()) {
+            Ok(()) => ControlFlow::Continue(()),
+            Err(e) => {
+                self.raised = Some(e);
+                ControlFlow::Break(())
+            }
+        }
+    }
+
+    /// The exception a signal handler raised during the work, if any.
+    pub fn result(self) -> PyResult<()> {
+        self.raised.map_or(Ok(()), Err)
+    }
 }

@@ -73,33 +73,43 @@ impl PyStep {
     /// The correction angles of the paper's table, (n, 2): fx, fy (radians) of each link,
     /// applied in the order of ``sequences``.
     #[getter]
-    fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn corrections<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.inner.corrections.len();
-        array(py, correction_table(&self.inner.corrections, n).0, &[n, 2])
+        array(
+            py,
+            &correction_table(&self.inner.corrections, n).0,
+            &[n, 2],
+            "corrections",
+        )
     }
 
     /// The axis sequence S of each link's correction, (n,) uint8: 1 = x then y (``C = Ry(fy)
     /// Rx(fx)``), 2 = y then x (``C = Rx(fx) Ry(fy)``).
     #[getter]
-    fn sequences<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+    fn sequences<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
         let n = self.inner.corrections.len();
-        array(py, correction_table(&self.inner.corrections, n).1, &[n])
+        array(
+            py,
+            &correction_table(&self.inner.corrections, n).1,
+            &[n],
+            "sequences",
+        )
     }
 
     /// Activation angles after the correction, (n, 3).
     #[getter]
-    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn angles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let a = &self.inner.angles;
-        array(py, flat_rows(a), &[a.len(), 3])
+        array(py, &flat_rows(a), &[a.len(), 3], "angles")
     }
 
     /// Local rotations R_i^{i-1} after the correction (each link relative to its parent, as
     /// ``Pose.local_rotations``; ``robot.fk(step.angles).rotations`` are the global ones),
     /// (n, 3, 3).
     #[getter]
-    fn local_rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn local_rotations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let r = &self.inner.local;
-        array(py, flat_matrices(r), &[r.len(), 3, 3])
+        array(py, &flat_matrices(r), &[r.len(), 3, 3], "local_rotations")
     }
 
     /// Whether the new angles and bends are inside the robot's limits.

@@ -1,16 +1,15 @@
 //! `trunk_kinematics.Robot` and its result types: conversion in, core call, conversion out.
 
-use numpy::ndarray::IxDyn;
-use numpy::{PyArrayDyn, PyArrayMethods};
+use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 use trunk_kinematics::{Action, Link, Pose, Robot, Vec3};
 
 use crate::convert::{
-    array, choice_arg, configurations, finite, flat_matrices, flat_rows, flat_vectors, float_arg,
-    out_array, rows3, str_arg, vector,
+    array, choice_arg, configurations, fallible_vec, finite, flat_matrices, flat_vectors,
+    float_arg, out_array, readwrite, rows3, str_arg, vector, zeros,
 };
-use crate::errors::{detached, guard, invalid, to_py};
+use crate::errors::{Signals, detached, guard, invalid, to_py};
 
 fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> {
     let parse = |s: &str| s.parse::<Action>().map_err(to_py);
@@ -134,12 +133,9 @@ impl PyRobot {
 
     /// The tightened position of paper Table 1, (6, 3) radians.
     #[staticmethod]
-    fn table1_angles(py: Python<'_>) -> Bound<'_, PyArrayDyn<f64>> {
-        array(
-            py,
-            flat_rows(&trunk_kinematics::data::table1_angles()),
-            &[6, 3],
-        )
+    fn table1_angles(py: Python<'_>) -> PyResult<Bound<'_, PyArrayDyn<f64>>> {
+        let angles = trunk_kinematics::data::table1_angles();
+        array(py, angles.as_flattened(), &[6, 3], "table1_angles")
     }
 
     /// Number of links n.
@@ -154,17 +150,17 @@ impl PyRobot {
 
     /// Link lengths, (n,).
     #[getter]
-    fn lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn lengths<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let v: Vec<f64> = self.inner.links().iter().map(Link::length).collect();
         let n = v.len();
-        array(py, v, &[n])
+        array(py, &v, &[n], "lengths")
     }
 
     /// Kinematic-line vectors T_i^pr, (n, 3).
     #[getter]
-    fn lines<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn lines<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let v: Vec<Vec3> = self.inner.links().iter().map(|l| *l.line()).collect();
-        array(py, flat_vectors(&v), &[v.len(), 3])
+        array(py, &flat_vectors(&v), &[v.len(), 3], "lines")
     }
 
     /// Actuator actions, one "direct" or "inverse" per link.
@@ -219,11 +215,12 @@ impl PyRobot {
     }
 
     /// Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3), in parallel
-    /// with the GIL released (results identical whatever the number of threads). With `out`
-    /// (a writeable C-contiguous float64 array of that shape) the points go there and `out` is
-    /// returned: reusing one buffer saves the first-touch page faults of a fresh result (about
-    /// a fifth of the time on large batches). On an error (non-finite angles) `out` may have
-    /// been partly written.
+    /// with the GIL released (results identical whatever the number of threads), a piece of
+    /// configurations at a time (Ctrl-C interrupts between pieces with ``KeyboardInterrupt``).
+    /// With `out` (a writeable C-contiguous float64 array of that shape) the points go there
+    /// and `out` is returned: reusing one buffer saves the first-touch page faults of a fresh
+    /// result (about a fifth of the time on large batches). On an error (non-finite angles) or
+    /// an interrupt, `out` may have been partly written.
     #[pyo3(signature = (angles, out=None))]
     fn fk_batch<'py>(
         &self,
@@ -238,16 +235,18 @@ impl PyRobot {
             // thread and then written again.
             let out = match out {
                 Some(out) => out_array(&out, "out", &[b, n + 1, 3])?,
-                None => PyArrayDyn::<f64>::zeros(py, IxDyn(&[b, n + 1, 3]), false),
+                None => zeros::<f64>(py, &[b, n + 1, 3], "fk_batch")?,
             };
-            let mut target = out.try_readwrite().map_err(|e| {
-                invalid(format!("out: not writeable or shared with an input ({e})"))
-            })?;
+            let mut target = readwrite(&out, "out")?;
             let slice = target
                 .as_slice_mut()
                 .map_err(|e| invalid(format!("out: {e}")))?;
             let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
-            detached(py, || robot.par_fk_batch(rows, points))?;
+            let mut signals = Signals::new();
+            detached(py, || {
+                robot.par_fk_batch_with(rows, points, |_| signals.check())
+            })?;
+            signals.result()?;
             drop(target);
             Ok(out.into_any())
         })
@@ -262,39 +261,50 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let angles = rows3(angles, "angles", Some(self.inner.len()))?;
         let end = guard(|| self.inner.end_effector(&angles))?;
-        Ok(array(py, vec![end.x, end.y, end.z], &[3]))
+        array(py, &[end.x, end.y, end.z], &[3], "end_effector")
     }
 
     /// The end effectors of a batch: angles (B, n, 3) -> (B, 3), row k equal to
     /// ``end_effector(angles[k])`` and to ``fk_batch(angles)[:, -1]``; in parallel with the GIL
     /// released (results identical whatever the number of threads), without holding every link
-    /// end of the batch at once.
+    /// end of the batch at once; Ctrl-C interrupts between blocks.
     fn end_effector_batch<'py>(
         &self,
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (robot, n) = (&self.inner, self.inner.len());
-        let ends = configurations(angles, "angles", n, |rows, b| {
+        configurations(angles, "angles", n, |rows, b| {
+            let out = zeros::<f64>(py, &[b, 3], "end_effector_batch")?;
+            let mut target = readwrite(&out, "end_effector_batch")?;
+            let ends: &mut [Vec3] = bytemuck::cast_slice_mut(
+                target
+                    .as_slice_mut()
+                    .map_err(|e| invalid(format!("end_effector_batch: {e}")))?,
+            );
+            // The core's parallel batch FK a block of configurations at a time (enough of
+            // them to keep every thread busy), into one reused buffer of their link ends.
+            let block = (4096 * trunk_kinematics::run::threads().max(1)).clamp(1, b.max(1));
+            let mut points = fallible_vec("angles", block * (n + 1))?;
+            points.resize(block * (n + 1), Vec3::zeros());
+            let mut signals = Signals::new();
             detached(py, || {
-                // The core's parallel batch FK a block of configurations at a time (enough of
-                // them to keep every thread busy), into one reused buffer of their link ends.
-                let block = 4096 * trunk_kinematics::run::threads().max(1);
-                let mut points = vec![Vec3::zeros(); block.min(b) * (n + 1)];
-                let mut ends = Vec::with_capacity(3 * b);
-                for configs in rows.chunks(block * n) {
+                for (configs, ends) in rows.chunks(block * n).zip(ends.chunks_mut(block)) {
                     let links = &mut points[..configs.len() / n * (n + 1)];
                     robot.par_fk_batch(configs, links)?;
-                    ends.extend(links.chunks_exact(n + 1).flat_map(|p| {
-                        let e = p[n];
-                        [e.x, e.y, e.z]
-                    }));
+                    for (end, p) in ends.iter_mut().zip(links.chunks_exact(n + 1)) {
+                        *end = p[n];
+                    }
+                    if signals.check().is_break() {
+                        break;
+                    }
                 }
-                Ok(ends)
-            })
-        })?;
-        let b = ends.len() / 3;
-        Ok(array(py, ends, &[b, 3]))
+                Ok(())
+            })?;
+            signals.result()?;
+            drop(target);
+            Ok(out)
+        })
     }
 
     /// The positional Jacobian of the end effector at activation angles (n, 3): a (3, 3n)
@@ -312,11 +322,11 @@ impl PyRobot {
         let angles = rows3(angles, "angles", Some(n))?;
         let j = guard(|| self.inner.jacobian(&angles))?;
         // nalgebra stores columns first; the array is row-major.
-        let v = (0..3)
+        let v: Vec<f64> = (0..3)
             .flat_map(|r| (0..3 * n).map(move |c| (r, c)))
             .map(|rc| j[rc])
             .collect();
-        Ok(array(py, v, &[3, 3 * n]))
+        array(py, &v, &[3, 3 * n], "jacobian")
     }
 }
 
@@ -330,36 +340,36 @@ pub struct PyPose {
 impl PyPose {
     /// Link ends p_0 .. p_n, (n+1, 3); p_0 = 0.
     #[getter]
-    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let p = &self.inner.positions;
-        array(py, flat_vectors(p), &[p.len(), 3])
+        array(py, &flat_vectors(p), &[p.len(), 3], "positions")
     }
 
     /// Global projections T_i^0 = p_i - p_{i-1}, (n, 3).
     #[getter]
-    fn projections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn projections<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let p = &self.inner.projections;
-        array(py, flat_vectors(p), &[p.len(), 3])
+        array(py, &flat_vectors(p), &[p.len(), 3], "projections")
     }
 
     /// Global orientations R_i^0, (n, 3, 3).
     #[getter]
-    fn rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn rotations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let r = &self.inner.rotations;
-        array(py, flat_matrices(r), &[r.len(), 3, 3])
+        array(py, &flat_matrices(r), &[r.len(), 3, 3], "rotations")
     }
 
     /// Local rotations R_i^{i-1}, (n, 3, 3).
     #[getter]
-    fn local_rotations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn local_rotations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let r = &self.inner.local;
-        array(py, flat_matrices(r), &[r.len(), 3, 3])
+        array(py, &flat_matrices(r), &[r.len(), 3, 3], "local_rotations")
     }
 
     /// The end effector p_n, (3,).
     #[getter]
-    fn end<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
-        array(py, self.inner.end().as_slice().to_vec(), &[3])
+    fn end<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        array(py, self.inner.end().as_slice(), &[3], "end")
     }
 
     fn __repr__(&self) -> String {

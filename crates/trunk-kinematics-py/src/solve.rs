@@ -17,7 +17,8 @@ use trunk_kinematics::{
 
 use crate::convert::{
     array, bool_arg, check_finite, choice_arg, correction_table, count_arg, f64_array, finite,
-    flat_rows, float_arg, opt_count_arg, opt_float_arg, rows3, split_corrections, values, vec3,
+    flat_rows, float_arg, opt_count_arg, opt_float_arg, readwrite, rows3, split_corrections,
+    values, vec3, zeros,
 };
 use crate::errors::{detached, guard, invalid};
 use crate::robot::PyRobot;
@@ -189,32 +190,42 @@ pub struct PySolution {
 impl PySolution {
     /// Activation angles, (n, 3).
     #[getter]
-    fn angles<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn angles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let a = &self.inner.angles;
-        array(py, flat_rows(a), &[a.len(), 3])
+        array(py, &flat_rows(a), &[a.len(), 3], "angles")
     }
 
     /// The correction angles of the paper's table from the start angles, (n, 2): fx, fy
     /// (radians) of each link, in the order of ``sequences``; NaN for the Jacobian baselines,
     /// which produce no table.
     #[getter]
-    fn corrections<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn corrections<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.inner.angles.len();
-        array(py, correction_table(&self.inner.corrections, n).0, &[n, 2])
+        array(
+            py,
+            &correction_table(&self.inner.corrections, n).0,
+            &[n, 2],
+            "corrections",
+        )
     }
 
     /// The axis sequence S of each link's correction, (n,) uint8: 1 = x then y, 2 = y then x;
     /// 0 for the Jacobian baselines, which produce no table.
     #[getter]
-    fn sequences<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<u8>> {
+    fn sequences<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
         let n = self.inner.angles.len();
-        array(py, correction_table(&self.inner.corrections, n).1, &[n])
+        array(
+            py,
+            &correction_table(&self.inner.corrections, n).1,
+            &[n],
+            "sequences",
+        )
     }
 
     /// The roll of each link (n,): the turn about its own line after the paper's correction
     /// (see the README); NaN for the Jacobian baselines, 0 for the paper's method.
     #[getter]
-    fn rolls<'py>(&self, py: Python<'py>) -> Bound<'py, PyArrayDyn<f64>> {
+    fn rolls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.inner.angles.len();
         let c = &self.inner.corrections;
         let v = if c.len() == n {
@@ -222,7 +233,7 @@ impl PySolution {
         } else {
             vec![f64::NAN; n]
         };
-        array(py, v, &[n])
+        array(py, &v, &[n], "rolls")
     }
 
     /// Measured error (a length): end-effector distance to the goal, plus the direction error.
@@ -322,19 +333,19 @@ impl PyTrajectory {
     /// filled in place: numpy backs large arrays with huge pages where the kernel offers them,
     /// so their first touch, inside the solve, costs about half of what the pages of a plain
     /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
-    fn zeros(py: Python<'_>, lead: &[usize], n: usize) -> PyTrajectory {
+    fn zeros(py: Python<'_>, lead: &[usize], n: usize, what: &str) -> PyResult<PyTrajectory> {
         let rows: Vec<usize> = lead.iter().copied().chain([n, 3]).collect();
         let links: Vec<usize> = lead.iter().copied().chain([n]).collect();
-        PyTrajectory {
-            angles: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
+        Ok(PyTrajectory {
+            angles: zeros(py, &rows, what)?.unbind(),
             // Rows (fx, fy, S) as the core writes them, until `fill` splits them.
-            corrections: PyArrayDyn::zeros(py, rows.as_slice(), false).unbind(),
-            sequences: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
-            rolls: PyArrayDyn::zeros(py, links.as_slice(), false).unbind(),
-            error: PyArrayDyn::zeros(py, lead, false).unbind(),
-            iterations: PyArrayDyn::zeros(py, lead, false).unbind(),
-            status: PyArrayDyn::zeros(py, lead, false).unbind(),
-        }
+            corrections: zeros(py, &rows, what)?.unbind(),
+            sequences: zeros(py, &links, what)?.unbind(),
+            rolls: zeros(py, &links, what)?.unbind(),
+            error: zeros(py, lead, what)?.unbind(),
+            iterations: zeros(py, lead, what)?.unbind(),
+            status: zeros(py, lead, what)?.unbind(),
+        })
     }
 
     /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
@@ -342,41 +353,47 @@ impl PyTrajectory {
     /// correction table as rows `(fx, fy, S)`; afterwards, in one pass with the GIL released,
     /// the sequences go to `sequences` and the `(fx, fy)` pairs to the front of the same
     /// buffer, which then shrinks to `(..., n, 2)` in place (no second table, no new pages).
-    fn fill<R>(&self, py: Python<'_>, fill: impl FnOnce(TrajectoryOut<'_>) -> R) -> R {
-        let result = {
+    fn fill(
+        &self,
+        py: Python<'_>,
+        fill: impl FnOnce(TrajectoryOut<'_>) -> PyResult<()>,
+    ) -> PyResult<()> {
+        let what = "Trajectory";
+        {
             let (mut angles, mut corrections, mut sequences, mut rolls) = (
-                self.angles.bind(py).readwrite(),
-                self.corrections.bind(py).readwrite(),
-                self.sequences.bind(py).readwrite(),
-                self.rolls.bind(py).readwrite(),
+                readwrite(self.angles.bind(py), what)?,
+                readwrite(self.corrections.bind(py), what)?,
+                readwrite(self.sequences.bind(py), what)?,
+                readwrite(self.rolls.bind(py), what)?,
             );
             let (mut error, mut iterations, mut status) = (
-                self.error.bind(py).readwrite(),
-                self.iterations.bind(py).readwrite(),
-                self.status.bind(py).readwrite(),
+                readwrite(self.error.bind(py), what)?,
+                readwrite(self.iterations.bind(py), what)?,
+                readwrite(self.status.bind(py), what)?,
             );
-            let contiguous = "a new array is contiguous";
-            let table = corrections.as_slice_mut().expect(contiguous);
-            let result = fill(TrajectoryOut {
-                angles: angles.as_slice_mut().expect(contiguous).as_chunks_mut().0,
+            let contiguous = |e| invalid(format!("{what}: {e}"));
+            let table = corrections.as_slice_mut().map_err(contiguous)?;
+            fill(TrajectoryOut {
+                angles: angles.as_slice_mut().map_err(contiguous)?.as_chunks_mut().0,
                 corrections: table.as_chunks_mut().0,
-                rolls: rolls.as_slice_mut().expect(contiguous),
-                error: error.as_slice_mut().expect(contiguous),
-                iterations: iterations.as_slice_mut().expect(contiguous),
-                status: status.as_slice_mut().expect(contiguous),
-            });
-            let sequences = sequences.as_slice_mut().expect(contiguous);
+                rolls: rolls.as_slice_mut().map_err(contiguous)?,
+                error: error.as_slice_mut().map_err(contiguous)?,
+                iterations: iterations.as_slice_mut().map_err(contiguous)?,
+                status: status.as_slice_mut().map_err(contiguous)?,
+            })?;
+            let sequences = sequences.as_slice_mut().map_err(contiguous)?;
             py.detach(|| split_corrections(table, sequences));
-            result
-        };
+        }
         let table = self.corrections.bind(py);
         let mut pairs = table.shape().to_vec();
-        *pairs.last_mut().expect("(..., n, 3)") = 2;
+        if let Some(last) = pairs.last_mut() {
+            *last = 2;
+        }
         // SAFETY: nothing else refers to the array or its memory (it is new, no Python code
         // has seen it, and the borrows above have ended); numpy keeps the first `2 / 3` of
         // the numbers, the pairs, and gives the rest back.
-        unsafe { table.resize(IxDyn(&pairs)) }.expect("an unshared array resizes");
-        result
+        unsafe { table.resize(IxDyn(&pairs)) }?;
+        Ok(())
     }
 }
 
@@ -448,7 +465,7 @@ impl PyRobot {
         )?;
         let (robot, n) = (&self.inner, self.inner.len());
         let steps = req.goals.len();
-        let result = PyTrajectory::zeros(py, &req.lead, n);
+        let result = PyTrajectory::zeros(py, &req.lead, n, "solve_trajectory")?;
         let bar = Progress::new(py, req.progress, steps, "step")?;
         result.fill(py, |out| {
             // The core solves a piece of steps at a time and calls back in between, on this
@@ -510,7 +527,7 @@ impl PyRobot {
         let (robot, n) = (&self.inner, self.inner.len());
         let steps = if req.lead.len() == 2 { req.lead[1] } else { 1 };
         let problems = req.goals.len() / steps.max(1);
-        let result = PyTrajectory::zeros(py, &req.lead, n);
+        let result = PyTrajectory::zeros(py, &req.lead, n, "solve_batch")?;
         let (unit, total) = if steps > 1 {
             ("step", req.goals.len())
         } else {
@@ -566,9 +583,16 @@ pub fn helix<'py>(
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let reach = float_arg(reach, "reach")?;
     let steps = count_arg(steps, "steps")?;
-    let points = detached(py, || {
-        // Same memory as (steps, 3) float64: reinterpret, do not copy.
-        trunk_kinematics::data::helix(reach, steps).map(bytemuck::allocation::cast_vec::<Vec3, f64>)
-    })?;
-    Ok(array(py, points, &[steps, 3]))
+    // The arguments checked before the result is allocated.
+    guard(|| trunk_kinematics::data::check_helix(reach, steps))?;
+    let out = zeros::<f64>(py, &[steps, 3], "helix")?;
+    let mut target = readwrite(&out, "helix")?;
+    let points: &mut [Vec3] = bytemuck::cast_slice_mut(
+        target
+            .as_slice_mut()
+            .map_err(|e| invalid(format!("helix: {e}")))?,
+    );
+    detached(py, || trunk_kinematics::data::helix_into(reach, points))?;
+    drop(target);
+    Ok(out)
 }

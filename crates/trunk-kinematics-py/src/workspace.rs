@@ -5,8 +5,8 @@ use pyo3::prelude::*;
 use trunk_kinematics::Vec3;
 use trunk_kinematics::reach::MAX_POINTS;
 
-use crate::convert::{array, bool_arg, flat_vectors, integer_arg, rows3};
-use crate::errors::{detached, invalid};
+use crate::convert::{bool_arg, integer_arg, readwrite, rows3, zeros};
+use crate::errors::{Signals, detached, invalid};
 use crate::robot::PyRobot;
 use crate::solve::options;
 
@@ -16,7 +16,8 @@ impl PyRobot {
     /// angle uniform in its ``angle_limits``, else in [-pi, pi); a link whose bend exceeds its
     /// bend limit is resampled), through forward kinematics. Returns the end effectors
     /// (samples, 3), or with ``links=True`` every link end (samples, n+1, 3). Deterministic for
-    /// a ``seed`` (``None`` means 0) whatever the number of threads; GIL released.
+    /// a ``seed`` (``None`` means 0) whatever the number of threads; GIL released, Ctrl-C
+    /// interrupts between pieces with ``KeyboardInterrupt``.
     #[pyo3(
         signature = (samples, seed=None, links=None),
         text_signature = "($self, samples, seed=None, links=False)"
@@ -40,21 +41,37 @@ impl PyRobot {
         };
         let robot = &self.inner;
         let n = robot.len();
-        if links {
-            let ws = detached(py, || robot.workspace_links(count, seed))?;
-            let flat = ws.links.unwrap_or_default();
-            Ok(array(py, flat_vectors(&flat), &[count, n + 1, 3]).into_any())
+        let shape = if links {
+            vec![count, n + 1, 3]
         } else {
-            let ws = detached(py, || robot.workspace(count, seed))?;
-            Ok(array(py, flat_vectors(&ws.ends), &[count, 3]).into_any())
-        }
+            vec![count, 3]
+        };
+        let out = zeros::<f64>(py, &shape, "workspace")?;
+        let mut target = readwrite(&out, "workspace")?;
+        let slice = target
+            .as_slice_mut()
+            .map_err(|e| invalid(format!("workspace: {e}")))?;
+        let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
+        let (ends, all) = if links {
+            (None, Some(points))
+        } else {
+            (Some(points), None)
+        };
+        let mut signals = Signals::new();
+        detached(py, || {
+            robot.workspace_with(count, seed, ends, all, |_| signals.check())
+        })?;
+        signals.result()?;
+        drop(target);
+        Ok(out.into_any())
     }
 
     /// Which ``goals`` (k, 3) the geometric solver reaches: each solved independently, in
     /// parallel, from the neutral start (zero angles, clamped into any angle limits); ``True``
     /// iff the status is "converged" (FK of the solution within ``tol`` of the goal, no
     /// obstacle entered). ``False``: out of reach, blocked, or not found within ``max_iter``.
-    /// ``obstacles`` (m, 4): spheres (centre xyz, radius). Returns a bool array (k,).
+    /// ``obstacles`` (m, 4): spheres (centre xyz, radius). Returns a bool array (k,). GIL
+    /// released; Ctrl-C interrupts between pieces of goals with ``KeyboardInterrupt``.
     #[pyo3(signature = (goals, *, tol=None, max_iter=None, obstacles=None))]
     fn reachable<'py>(
         &self,
@@ -70,8 +87,17 @@ impl PyRobot {
             .collect();
         let opts = options(None, None, obstacles, tol, max_iter)?;
         let robot = &self.inner;
-        let ok = detached(py, || robot.reachable(&goals, &opts))?;
-        let k = ok.len();
-        Ok(array(py, ok, &[k]).into_any())
+        let out = zeros::<bool>(py, &[goals.len()], "reachable")?;
+        let mut target = readwrite(&out, "reachable")?;
+        let ok = target
+            .as_slice_mut()
+            .map_err(|e| invalid(format!("reachable: {e}")))?;
+        let mut signals = Signals::new();
+        detached(py, || {
+            robot.reachable_with(&goals, &opts, ok, |_| signals.check())
+        })?;
+        signals.result()?;
+        drop(target);
+        Ok(out.into_any())
     }
 }
