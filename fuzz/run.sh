@@ -22,7 +22,10 @@ for target in "${targets[@]}"; do
     mkdir -p "corpus/$target" "artifacts/$target"
     before=$(find "artifacts/$target" -type f | wc -l)
     log="$(mktemp)"
-    cargo fuzz run "${flags[@]}" "$target" "corpus/$target" -- \
+    # New inputs go to corpus/TARGET; seeds/TARGET (kept in the repository) is read as well.
+    dirs=("corpus/$target")
+    if [ -d "seeds/$target" ]; then dirs+=("seeds/$target"); fi
+    cargo fuzz run "${flags[@]}" "$target" "${dirs[@]}" -- \
         -max_total_time="$seconds" -print_final_stats=1 -max_len=4096 >"$log" 2>&1
     rc=$?
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)

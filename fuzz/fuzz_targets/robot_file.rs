@@ -1,10 +1,42 @@
-//! Arbitrary bytes as a TOML and as a JSON robot description. Parsing may fail (with an error,
-//! never a panic); a robot that parses must write and read back identically in both formats
-//! (JSON may refuse infinite limits with an error) and have finite forward kinematics at zero.
+//! Arbitrary bytes as a TOML and as a JSON robot description, as a string (lossy UTF-8) and as
+//! the raw bytes of a robot file (`Robot::load`, so that bytes that are not UTF-8 reach the
+//! loader). Parsing may fail (with an error, never a panic), and every error message is short
+//! (at most `MAX_MESSAGE` bytes besides the file's name, however long the input's lines); a
+//! robot that parses must write and read back identically in both formats (JSON may refuse
+//! infinite limits with an error) and have finite forward kinematics at zero.
 #![no_main]
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
 use trunk_kinematics::Robot;
+
+/// The longest error message accepted: the parser's message cut to 300 characters, an excerpt
+/// of 80, the place and the format's name (characters of up to 4 bytes).
+const MAX_MESSAGE: usize = 2000;
+
+/// Files of this process (one per format), rewritten for every input.
+fn file(extension: &str) -> PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    let dir = DIR.get_or_init(|| {
+        let dir = std::env::temp_dir().join(format!("robot-file-fuzz-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("a temporary directory");
+        dir
+    });
+    dir.join(format!("robot.{extension}"))
+}
+
+fn check_error(err: &trunk_kinematics::Error, path: Option<&PathBuf>) {
+    let message = err.to_string();
+    let name = path.map_or(0, |p| p.display().to_string().len());
+    assert!(
+        message.len() <= MAX_MESSAGE + 2 * name,
+        "an error message of {} bytes: {}...",
+        message.len(),
+        &message[..message.floor_char_boundary(400)]
+    );
+}
 
 fn check(robot: &Robot) {
     let toml = robot
@@ -36,10 +68,21 @@ fn check(robot: &Robot) {
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
-    if let Ok(robot) = Robot::from_toml_str(&text) {
-        check(&robot);
+    for parsed in [Robot::from_toml_str(&text), Robot::from_json_str(&text)] {
+        match parsed {
+            Ok(robot) => check(&robot),
+            Err(e) => check_error(&e, None),
+        }
     }
-    if let Ok(robot) = Robot::from_json_str(&text) {
-        check(&robot);
+    for extension in ["toml", "json"] {
+        let path = file(extension);
+        std::fs::write(&path, data).expect("the fuzz input written");
+        match Robot::load(&path) {
+            Ok(robot) => {
+                assert!(std::str::from_utf8(data).is_ok(), "bytes not UTF-8 loaded");
+                check(&robot);
+            }
+            Err(e) => check_error(&e, Some(&path)),
+        }
     }
 });
