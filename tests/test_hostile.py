@@ -14,7 +14,11 @@ text, a file's content, a 1-element array where a number is expected) may do eit
 from __future__ import annotations
 
 import math
+import os
 import string
+import subprocess
+import sys
+import threading
 import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
@@ -235,14 +239,19 @@ def robust_norm(rows: np.ndarray) -> np.ndarray:
         return np.where(m[..., 0] > 0, m[..., 0] * np.linalg.norm(rows / m, axis=-1), 0.0)
 
 
+MAX_REACH = 1e153  # the largest sum of link lengths accepted
+
+
 def lengths_ok(lengths: np.ndarray) -> Verdict:
-    """Link lengths in [1e-150, 1e150] (None within rounding of a bound)."""
+    """Link lengths in [1e-150, 1e150] whose sum is at most 1e153 (None within rounding of a
+    bound)."""
     near = np.isclose(lengths, MIN_LENGTH, rtol=1e-12, atol=0) | np.isclose(
         lengths, MAX, rtol=1e-12, atol=0
     )
-    if near.any():
+    if near.any() or math.isclose(math.fsum(lengths), MAX_REACH, rel_tol=1e-12):
         return None
-    return bool(((lengths >= MIN_LENGTH) & (lengths <= MAX)).all())
+    each = bool(((lengths >= MIN_LENGTH) & (lengths <= MAX)).all())
+    return each and math.fsum(lengths) <= MAX_REACH
 
 
 def finite(a: Any) -> bool:
@@ -898,3 +907,209 @@ def test_gimbal_lock_in_the_decomposition(order: str, sign: float) -> None:
         status = tk.Status(traj.status[k])
         check_solution(robot, goals[k], traj.angles[k], traj.error[k], status, None)
     assert (traj.status == 0).all()
+
+
+# --- crashes, hangs and huge messages ----------------------------------------------------
+
+
+def run_python(code: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """``code`` in a fresh interpreter (so that an abort or a hang fails the test, not the run)."""
+    return subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout
+    )
+
+
+# Each result needs more memory than the address space left to the child: numpy cannot
+# allocate it. (The inputs are allocated, and the thread pool started, before the limit.)
+RESULTS = {
+    "fk_batch": (
+        "r1 = tk.Robot(lengths=[1.0]); a = np.zeros((20_000_000, 1, 3))",
+        "r1.fk_batch(a)",
+    ),
+    "solve_batch": (
+        "g = np.ones((1_000_000, 3)); a0 = np.zeros((24, 3))",
+        "r24.solve_batch(g, a0)",
+    ),
+    "solve_trajectory": (
+        "g = np.ones((1_000_000, 3)); a0 = np.zeros((24, 3))",
+        "r24.solve_trajectory(g, a0)",
+    ),
+    "workspace": ("", "r.workspace(14_000_000, links=True)"),
+    "helix": ("", "tk.helix(6.0, 100_000_000)"),
+}
+
+
+@pytest.mark.parametrize("name", sorted(RESULTS))
+def test_a_result_numpy_cannot_allocate_is_a_memory_error(name: str) -> None:
+    prepare, call = RESULTS[name]
+    code = f"""
+import resource, numpy as np, trunk_kinematics as tk
+r = tk.Robot(lengths=[1.0] * 6, actions="direct")
+r24 = tk.Robot(lengths=[1.0] * 24, actions="direct")
+r.fk_batch(np.zeros((5000, 6, 3))); r.workspace(5000)  # the thread pool started
+{prepare}
+with open("/proc/self/status") as f:
+    size = next(int(x.split()[1]) * 1024 for x in f if x.startswith("VmSize:"))
+resource.setrlimit(resource.RLIMIT_AS, (size + 300 * 2**20, resource.RLIM_INFINITY))
+try:
+    {call}
+    print("no error")
+except MemoryError as e:
+    print("MemoryError:", e)
+"""
+    if not sys.platform.startswith("linux"):
+        pytest.skip("reads /proc/self/status")
+    run = run_python(code)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith(f"MemoryError: {name}: cannot allocate"), run.stdout
+
+
+def test_an_input_another_call_is_writing_is_a_value_error() -> None:
+    # One thread writes into `out` with the GIL released; meanwhile every call given `out` as
+    # an input raises ValueError naming its argument (never numpy's borrow panic).
+    r = tk.Robot(lengths=[1.0] * 6, actions="direct")
+    angles = np.zeros((200_000, 6, 3))
+    out = np.zeros((200_000, 7, 3))
+    seen: list[str] = []
+    panics: list[BaseException] = []
+    done = threading.Event()
+
+    def writer() -> None:
+        for _ in range(200):
+            r.fk_batch(angles, out=out)
+            if len(seen) > 20:
+                break
+        done.set()
+
+    thread = threading.Thread(target=writer)
+    thread.start()
+    calls: list[tuple[str, Callable[[], Any]]] = [
+        ("angles", lambda: r.fk(out)),
+        ("angles", lambda: r.fk_batch(out)),
+        ("angles", lambda: r.end_effector_batch(out)),
+        ("goals", lambda: r.reachable(out)),
+        ("goals", lambda: r.solve_batch(out, np.zeros((6, 3)))),
+    ]
+    try:
+        while not done.is_set():
+            for name, call in calls:
+                try:
+                    call()
+                except ValueError as e:
+                    if "being written" in str(e):
+                        assert str(e).startswith(f"{name}: "), e
+                        seen.append(str(e))
+                except BaseException as e:  # numpy's panic is a BaseException
+                    panics.append(e)
+                    done.set()
+    finally:
+        thread.join()
+    assert not panics, panics[0]
+    assert seen, "no call overlapped the writer"
+
+
+def test_an_input_written_by_the_call_in_progress_is_a_value_error() -> None:
+    # Deterministic: a signal handler runs between two pieces of fk_batch (while it writes
+    # `out`) and passes `out` to other calls.
+    code = """
+import signal, numpy as np, trunk_kinematics as tk
+r = tk.Robot(lengths=[1.0] * 6, actions="direct")
+angles = np.zeros((2_000_000, 6, 3))
+out = np.zeros((2_000_000, 7, 3))
+inside, seen = [False], []
+def handler(signum, frame):
+    if not inside[0]:
+        return
+    for call in (lambda: r.fk(out), lambda: r.end_effector_batch(out), lambda: r.fk_batch(out)):
+        try:
+            call()
+        except ValueError as e:
+            seen.append(str(e))
+signal.signal(signal.SIGALRM, handler)
+for _ in range(20):
+    signal.setitimer(signal.ITIMER_REAL, 0.001)
+    inside[0] = True
+    r.fk_batch(angles, out=out)
+    inside[0] = False
+    if seen:
+        break
+print(seen[0] if seen else "no overlap")
+"""
+    run = run_python(code)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("angles: the array is being written"), run.stdout
+
+
+def test_loading_a_fifo_is_a_value_error_at_once(tmp_path: Path) -> None:
+    if not hasattr(os, "mkfifo"):
+        pytest.skip("no FIFOs here")
+    fifo = tmp_path / "robot.toml"
+    os.mkfifo(fifo)
+    code = f"""
+import trunk_kinematics as tk
+try:
+    tk.Robot.load({str(fifo)!r})
+except ValueError as e:
+    print("ValueError:", e)
+"""
+    try:
+        run = run_python(code, timeout=30)
+    except subprocess.TimeoutExpired:
+        pytest.fail("Robot.load blocked on a FIFO")
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith(f"ValueError: {fifo}: a FIFO"), run.stdout
+    assert "not a regular file" in run.stdout
+
+
+def test_a_robot_file_that_is_not_utf8_is_a_value_error_at_its_byte(tmp_path: Path) -> None:
+    for name, content, where in (
+        ("robot.toml", b'[[links]]\nlength = 1.0\nname = "r\xffb"\n', "line 3, column 10"),
+        ("robot.json", b'{"links": [{"length": 1.0}],\n "name": "\xc3"}', "line 2, column 11"),
+    ):
+        path = tmp_path / name
+        path.write_bytes(content)
+        with pytest.raises(ValueError) as info:
+            tk.Robot.load(path)
+        message = str(info.value)
+        assert message.startswith(f"{path}: "), message
+        assert where in message and "not UTF-8" in message, message
+
+
+LONG = 600_000
+
+
+@pytest.mark.parametrize(
+    ("name", "text"),
+    [
+        ("nested.toml", "a = " + "[" * LONG),
+        ("nested.json", "[" * LONG),
+        ("key.toml", "[[links]]\nlength = 1.0\n" + "k" * LONG + " = 1\n"),
+        ("key.json", '{"links": [{"length": 1.0, "' + "k" * LONG + '": 1}]}'),
+        ("order.toml", 'order = "' + "x" * LONG + '"\n[[links]]\nlength = 1.0\n'),
+        ("value.toml", "[[links]]\nlength = 1.0 " + "9" * LONG + "\n"),
+        ("tail.toml", "[[links]]\nlength = 1.0\nx = 1 " + "# " * LONG + "\n"),
+    ],
+)
+def test_robot_file_errors_quote_a_short_excerpt(tmp_path: Path, name: str, text: str) -> None:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    parse = tk.Robot.from_toml if name.endswith(".toml") else tk.Robot.from_json
+    for call, arg in ((tk.Robot.load, path), (parse, text)):
+        with pytest.raises(ValueError) as info:
+            call(arg)
+        message = str(info.value)
+        assert len(message) < 600, f"{len(message)} characters: {message[:300]}..."
+        assert "line " in message or "link" in message, message
+
+
+def test_a_reach_too_large_to_square_is_an_error_about_the_link_lengths() -> None:
+    # Each length within the limit, their sum (1.35e154) above it: squared distances across
+    # the robot would overflow.
+    for kwargs in ({"lengths": [1e150] * 13_500}, {"lines": [[0.0, 0.0, 1e150]] * 13_500}):
+        with pytest.raises(ValueError, match="^link lengths: .*reach") as info:
+            tk.Robot(**kwargs)
+        assert "projections" not in str(info.value)
+    text = "[[links]]\nlength = 1e150\n" * 13_500
+    with pytest.raises(ValueError, match=r"^<string>: link lengths: .* is 1\.350e154, above"):
+        tk.Robot.from_toml(text)
+    assert tk.Robot(lengths=[1e150] * 6).total_length == 6e150
