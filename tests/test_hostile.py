@@ -242,16 +242,25 @@ def robust_norm(rows: np.ndarray) -> np.ndarray:
 MAX_REACH = 1e153  # the largest sum of link lengths accepted
 
 
+MIN_RELATIVE = 1e-9  # the shortest link accepted, as a fraction of the reach
+
+
 def lengths_ok(lengths: np.ndarray) -> Verdict:
-    """Link lengths in [1e-150, 1e150] whose sum is at most 1e153 (None within rounding of a
-    bound)."""
+    """Link lengths in [1e-150, 1e150], each at least 1e-9 of their sum, the sum at most 1e153
+    (None within rounding of a bound)."""
     near = np.isclose(lengths, MIN_LENGTH, rtol=1e-12, atol=0) | np.isclose(
         lengths, MAX, rtol=1e-12, atol=0
     )
-    if near.any() or math.isclose(math.fsum(lengths), MAX_REACH, rel_tol=1e-12):
+    total = math.fsum(lengths)
+    if near.any() or math.isclose(total, MAX_REACH, rel_tol=1e-12):
         return None
     each = bool(((lengths >= MIN_LENGTH) & (lengths <= MAX)).all())
-    return each and math.fsum(lengths) <= MAX_REACH
+    if not (each and total <= MAX_REACH):
+        return False
+    relative = lengths / total
+    if np.isclose(relative, MIN_RELATIVE, rtol=1e-9, atol=0).any():
+        return None
+    return bool((relative >= MIN_RELATIVE).all())
 
 
 def finite(a: Any) -> bool:
@@ -1100,6 +1109,20 @@ def test_robot_file_errors_quote_a_short_excerpt(tmp_path: Path, name: str, text
         message = str(info.value)
         assert len(message) < 600, f"{len(message)} characters: {message[:300]}..."
         assert "line " in message or "link" in message, message
+
+
+def test_a_link_too_short_for_the_reach_is_an_error_naming_it() -> None:
+    # Below the rounding of its parent's end a link has no direction: the geometric method
+    # returned NaN angles for this robot (found by fuzzing `solve`).
+    with pytest.raises(ValueError, match=r"^link 2: length 7\.3e-38 is below 1e-9 of the reach"):
+        tk.Robot(lengths=[3.513671875, 7.3e-38], actions=["direct", "inverse"])
+    text = "[[links]]\nlength = 3.5\nbend_limit = 0.104\n\n[[links]]\nlength = 7.3e-38\n"
+    with pytest.raises(ValueError, match=r"^<string>: link 2: length 7\.3e-38 is below"):
+        tk.Robot.from_toml(text)
+    # At a billionth of the reach and above, links are accepted and solved finitely.
+    robot = tk.Robot(lengths=[1.0, 2e-9], actions=["direct", "inverse"])
+    sol = robot.solve(np.zeros(3), np.zeros((2, 3)))
+    assert np.isfinite(np.asarray(sol.angles)).all() and np.isfinite(sol.error)
 
 
 def test_a_reach_too_large_to_square_is_an_error_about_the_link_lengths() -> None:

@@ -73,6 +73,22 @@ pub enum Error {
         /// The largest accepted sum.
         limit: f64,
     },
+    /// A link is shorter than [`MIN_RELATIVE_LENGTH`] times the reach of the chain: its ends
+    /// would be too close for floating point at the scale of the robot to resolve its
+    /// direction (a link below the rounding of its parent's end has no direction at all).
+    #[error(
+        "link {link}: length {length:e} is below {ratio:e} of the reach {total:e} of the chain: its direction cannot be resolved in floating point at the robot's scale"
+    )]
+    LinkTooShort {
+        /// 1-based link index.
+        link: usize,
+        /// The link's length.
+        length: f64,
+        /// The sum of the link lengths.
+        total: f64,
+        /// [`MIN_RELATIVE_LENGTH`].
+        ratio: f64,
+    },
     /// A desired projection does not have the length of the link's kinematic line (paper eq. 11).
     #[error(
         "projections: link {link} has kinematic line length {expected}, but its desired projection has length {got} (relative difference above {tolerance:e})"
@@ -221,6 +237,12 @@ pub const MAX_MAGNITUDE: f64 = 1e150;
 /// squared distances across the robot (up to about `1e306`) and sums of a few of them stay
 /// finite. (Each length is also at most [`MAX_MAGNITUDE`].)
 pub const MAX_TOTAL_LENGTH: f64 = 1e153;
+
+/// Smallest ratio of a link's length to the reach of its chain that a robot accepts: `1e-9`.
+/// Link ends are known to about `2e-16` of the reach, so a link's direction, as the difference
+/// of its ends, is known to about `2e-7` at this ratio; a link below the rounding of its
+/// parent's end would have none.
+pub const MIN_RELATIVE_LENGTH: f64 = 1e-9;
 
 /// Smallest link length the crate accepts: `1e-150`, so that squared lengths stay normal
 /// (not subnormal) numbers.

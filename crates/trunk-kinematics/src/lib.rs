@@ -109,7 +109,7 @@ pub mod reach;
 pub mod run;
 mod simd;
 
-pub use error::{Error, MAX_MAGNITUDE, MAX_TOTAL_LENGTH, MIN_LENGTH, Result};
+pub use error::{Error, MAX_MAGNITUDE, MAX_TOTAL_LENGTH, MIN_LENGTH, MIN_RELATIVE_LENGTH, Result};
 pub use fk::Pose;
 pub use geometric::{Correction, Policy, Sequence, Step};
 pub use ik::solve::{Method, Solution, SolveOptions, Solver, Sphere, Status};

@@ -251,7 +251,7 @@ fn infinite_limits_and_odd_names_still_give_valid_urdf() {
         [f64::NEG_INFINITY, f64::INFINITY],
     ];
     let robot = Robot::new(vec![
-        Link::straight(1e-9).with_angle_limits(lims),
+        Link::straight(1e-2).with_angle_limits(lims),
         Link::curved(Vec3::new(0.0, 0.0, -2.0)).with_end_face(rotation([
             0.0,
             std::f64::consts::FRAC_PI_2,

@@ -50,6 +50,19 @@ impl Robot {
                 limit: crate::error::MAX_TOTAL_LENGTH,
             });
         }
+        let ratio = crate::error::MIN_RELATIVE_LENGTH;
+        if let Some((i, link)) = links
+            .iter()
+            .enumerate()
+            .find(|(_, l)| l.length() < ratio * total)
+        {
+            return Err(Error::LinkTooShort {
+                link: i + 1,
+                length: link.length(),
+                total,
+                ratio,
+            });
+        }
         let along_z = links.iter().all(|l| l.along_z() && l.end_face().is_none());
         let any_bend_limit = links.iter().any(|l| l.bend_limit().is_some());
         Ok(Robot {
@@ -185,6 +198,20 @@ mod tests {
         );
         assert!(err.to_string().starts_with("link lengths: "), "{err}");
         assert!(Robot::straight(&[1e150; 6], Action::Direct).is_ok());
+        // A link below a billionth of the reach: its direction is lost in the rounding of the
+        // link ends (a solve of this robot had NaN angles).
+        let err = Robot::straight(&[3.513671875, 7.3e-38], Action::Direct).unwrap_err();
+        assert!(matches!(err, Error::LinkTooShort { link: 2, .. }), "{err}");
+        assert!(
+            err.to_string()
+                .starts_with("link 2: length 7.3e-38 is below 1e-9"),
+            "{err}"
+        );
+        let robot = Robot::straight(&[1.0, 2e-9], Action::Direct).unwrap();
+        let sol = robot
+            .solve(&Vec3::zeros(), &[[0.0; 3]; 2], &Default::default())
+            .unwrap();
+        assert!(sol.angles.iter().flatten().all(|t| t.is_finite()) && sol.error.is_finite());
         let skew = Mat3::new(1.0, 0.1, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0);
         assert!(Robot::new(vec![Link::straight(1.0).with_end_face(skew)]).is_err());
     }
