@@ -332,6 +332,13 @@ LONG_CALLS = {
     "workspace": "r.workspace(30_000_000)",
     "workspace_links": "r.workspace(5_000_000, links=True)",
     "reachable": "r.reachable(tk.helix(6, 1_000_000))",
+    "solve_batch": "r.solve_batch(tk.helix(6, 3_000_000), np.zeros((6, 3)))",
+    # Parts of a batch hold as many link-steps whatever the robot (a fixed number of problems
+    # would take ten times as long on 100 links).
+    "solve_batch_100_links": (
+        "tk.Robot(lengths=np.ones(100)).solve_batch("
+        "np.tile([[30.0, 0.0, 60.0]], (300_000, 1)), np.zeros((100, 3)))"
+    ),
 }
 
 LONG_CALL_SCRIPT = """

@@ -156,9 +156,11 @@ impl Robot {
 /// it.
 pub const FK_PIECE_ROWS: usize = 1 << 20;
 
-/// Steps of one part of [`Robot::solve_trajectories_with`] (a few milliseconds of six-link
-/// steps on two threads). Results do not depend on it.
-pub const PART_STEPS: usize = 8192;
+/// Link-steps (steps times links) of one part of [`Robot::solve_trajectories_with`]: 8,192
+/// six-link steps, tens of milliseconds of cold six-link solves on two threads, and as long
+/// for a longer robot (a tenth of a second between two calls of `between`, for Ctrl-C and
+/// progress, whatever the robot). Results do not depend on it.
+pub const PART_LINK_STEPS: usize = 8192 * 6;
 
 impl Robot {
     /// `goals` is a whole number (at least one) of `steps`-step trajectories.
@@ -383,7 +385,7 @@ impl Robot {
 
     /// [`solve_trajectories_into`](Robot::solve_trajectories_into) a part at a time, calling
     /// `between` with each part once it is solved (to report progress, or to stop: return
-    /// [`ControlFlow::Break`]). A part is about [`PART_STEPS`] steps: whole trajectories when
+    /// [`ControlFlow::Break`]). A part is about [`PART_LINK_STEPS`] link-steps: whole trajectories when
     /// they are short, else as many trajectories as the pool has threads (so that they run in
     /// parallel), a range of their steps at a time (so that `between` need not wait for whole
     /// trajectories). Returns the number of steps solved (all of them, or those of the parts
@@ -435,8 +437,9 @@ impl Robot {
         };
         let problems = goals.len() / steps;
         let threads = crate::run::threads();
-        let per_part = (PART_STEPS / steps).max(threads).min(problems).max(1);
-        let range = (PART_STEPS / per_part).clamp(1, steps);
+        let part_steps = (PART_LINK_STEPS / self.len()).max(1);
+        let per_part = (part_steps / steps).max(threads).min(problems).max(1);
+        let range = (part_steps / per_part).clamp(1, steps);
         let mut solved = 0;
         for lo in (0..problems).step_by(per_part) {
             let hi = (lo + per_part).min(problems);
