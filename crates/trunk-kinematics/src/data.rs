@@ -51,7 +51,7 @@ pub fn table1_angles() -> [[f64; 3]; 6] {
 /// [`Error::InvalidArgument`] if `reach` is not positive and at most
 /// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE) (so NaN and infinities are refused), below
 /// [`MIN_LENGTH`](crate::MIN_LENGTH) (the shortest link length), or `steps`
-/// exceeds [`MAX_POINTS`](crate::reach::MAX_POINTS) (the largest point set one call
+/// exceeds [`MAX_POINTS`](crate::error::MAX_POINTS) (the largest point set one call
 /// returns).
 pub fn helix(reach: f64, steps: usize) -> Result<Vec<Vec3>> {
     check_helix(reach, steps)?;
@@ -98,10 +98,10 @@ pub fn check_helix(reach: f64, steps: usize) -> Result<()> {
             ),
         });
     }
-    if steps > crate::reach::MAX_POINTS {
+    if steps > crate::error::MAX_POINTS {
         return Err(Error::InvalidArgument {
             name: "steps",
-            what: format!("at most {} goals, got {steps}", crate::reach::MAX_POINTS),
+            what: format!("at most {} goals, got {steps}", crate::error::MAX_POINTS),
         });
     }
     Ok(())
@@ -228,7 +228,7 @@ mod tests {
                 "{bad}: {err}"
             );
         }
-        let err = helix(1.0, crate::reach::MAX_POINTS + 1).unwrap_err();
+        let err = helix(1.0, crate::error::MAX_POINTS + 1).unwrap_err();
         assert!(
             matches!(err, Error::InvalidArgument { name: "steps", .. }),
             "{err}"

@@ -238,6 +238,10 @@ pub const MAX_MAGNITUDE: f64 = 1e150;
 /// finite. (Each length is also at most [`MAX_MAGNITUDE`].)
 pub const MAX_TOTAL_LENGTH: f64 = 1e153;
 
+/// Largest number of points one call returns or takes as a count (a workspace's samples times
+/// points per sample, a helix's goals): 2.4 GB of coordinates.
+pub const MAX_POINTS: usize = 100_000_000;
+
 /// Smallest ratio of a link's length to the reach of its chain that a robot accepts: `1e-9`.
 /// Link ends are known to about `2e-16` of the reach, so a link's direction, as the difference
 /// of its ends, is known to about `2e-7` at this ratio; a link below the rounding of its

@@ -37,9 +37,7 @@ pub const CHUNK: usize = 1024;
 /// Draws per link and sample before a bend limit counts as too tight to sample.
 pub const MAX_DRAWS: usize = 10_000;
 
-/// Largest number of points (samples times points per sample) one workspace call returns:
-/// 2.4 GB of coordinates.
-pub const MAX_POINTS: usize = 100_000_000;
+pub use crate::error::MAX_POINTS;
 
 /// Sampled workspace of [`Robot::workspace`] / [`Robot::workspace_links`].
 #[derive(Debug, Clone, PartialEq)]

@@ -47,9 +47,8 @@
 //! one per call, the trajectory and batch runners keep one per task and reuse it from step to
 //! step, so that a step allocates nothing (and no iteration ever does).
 
-use crate::error::Result;
 use crate::geometric::Policy;
-use crate::ik::solve::{Outcome, Problem, SolveWorkspace, Sphere};
+use crate::ik::problem::{Problem, Sphere};
 use crate::model::{Robot, Vec3};
 use crate::simd;
 
@@ -192,7 +191,7 @@ fn reach_out(p: &mut [Vec3], lengths: &[f64], aim: impl Fn(Vec3) -> Vec3) {
 }
 
 /// The backbone solver's buffers, and the constants of the robot it needs, kept across
-/// solves of one robot (part of a [`SolveWorkspace`]).
+/// solves of one robot (part of a [`SolveWorkspace`](crate::ik::solve::SolveWorkspace)).
 #[derive(Debug, Clone)]
 pub(crate) struct BackboneBuffers {
     lengths: Vec<f64>,
@@ -203,7 +202,7 @@ pub(crate) struct BackboneBuffers {
     /// The robot's total length.
     total: f64,
     /// [`Policy::Limits`] when any link has angle limits, else [`Policy::Nearest`].
-    policy: Policy,
+    pub(crate) policy: Policy,
     /// Current points `p_0 .. p_n`.
     pub(crate) p: Vec<Vec3>,
     /// Best points seen.
@@ -585,82 +584,6 @@ impl<const FREE: bool> simd::Kernel for Iterate<'_, '_, FREE> {
 }
 
 impl Robot {
-    /// The paper's method ([`Method::Paper`](crate::Method::Paper)): FABRIK's backbone points,
-    /// then the paper's geometric step, then the measurement. The result is left in `ws.step` (angles and corrections), the link ends
-    /// and projections of its FK in `ws.measure`.
-    ///
-    /// `start_measured` says that `ws.measure` already holds the link ends and the sines of
-    /// `problem.start` (a trajectory step that starts from the previous step's answer, whose
-    /// FK the previous measurement walked): they are used (the point buffers swapped, the
-    /// measurement rewrites all of its points) instead of walking the chain again. Any other
-    /// start is walked once into `ws.start` and served from there to the next problem from
-    /// the same start (a batch's independent problems). Every one of these walks is the same
-    /// code as [`Robot::positions_into`]'s, so the points and sines are bit-identical to a
-    /// fresh solve's.
-    pub(crate) fn solve_backbone(
-        &self,
-        problem: &Problem<'_>,
-        ws: &mut SolveWorkspace,
-        start_measured: bool,
-    ) -> Result<Outcome> {
-        self.load_start(problem, ws, start_measured)?;
-        let iterations = self.fabrik(problem, &mut ws.backbone);
-        let xyz = self.order().is_xyz();
-        // The walk of the start (the previous measurement's, or the cache's) left the sines
-        // and cosines of its angles, the values the step would compute first, bit for bit.
-        let sines = match (xyz, start_measured) {
-            (false, _) => None,
-            (true, true) => Some((ws.measure.sines.as_slice(), ws.measure.cosines.as_slice())),
-            (true, false) => Some((ws.start.sines.as_slice(), ws.start.cosines.as_slice())),
-        };
-        let bb = &ws.backbone;
-        let (step, chain) = (&mut ws.step, &mut ws.chain);
-        self.correct_with(
-            problem.start,
-            &bb.projections,
-            bb.policy,
-            step,
-            chain,
-            sines,
-        )?;
-        Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
-    }
-
-    /// The start's link ends into `ws.backbone.p`: from the previous measurement when
-    /// `start_measured` (its point buffer swapped in, since the measurement rewrites all of
-    /// it), else from the start cache, walked once per new start (with its local rotations,
-    /// which step II of the default method reads).
-    pub(crate) fn load_start(
-        &self,
-        problem: &Problem<'_>,
-        ws: &mut SolveWorkspace,
-        start_measured: bool,
-    ) -> Result<()> {
-        let bb = &mut ws.backbone;
-        if start_measured {
-            // The measurement below rewrites every one of its points: swap, do not copy.
-            std::mem::swap(&mut bb.p, &mut ws.measure.positions);
-        } else {
-            // A new start (the first step of a trajectory, or an independent problem): walked
-            // once, kept for the next problem from the same start.
-            let cache = &mut ws.start;
-            if !cache.holds(problem.start) {
-                let (p, s, c) = (&mut cache.positions, &mut cache.sines, &mut cache.cosines);
-                let locals = &mut cache.locals;
-                self.check_rows("start", problem.start)?;
-                p[0] = Vec3::zeros();
-                self.walk_keeping_sines(problem.start, s, c, |i, r, _, _, q| {
-                    locals[i] = *r;
-                    p[i + 1] = *q;
-                });
-                cache.angles.copy_from_slice(problem.start);
-                cache.valid = true;
-            }
-            bb.p.copy_from_slice(&ws.start.positions);
-        }
-        Ok(())
-    }
-
     /// FABRIK from the points in `bb.p` (see the module docs); the projections of the best
     /// points seen are left in `bb.projections`. Returns the iterations used.
     pub(crate) fn fabrik(&self, problem: &Problem<'_>, bb: &mut BackboneBuffers) -> usize {

@@ -1,5 +1,5 @@
-//! Inverse kinematics: the entry point [`Robot::solve`](crate::Robot::solve) with its options
-//! and measured status ([`solve`]); the default method's step I, the backbone of least bending
+//! Inverse kinematics: the entry point [`Robot::solve`](crate::Robot::solve) ([`solve`]), its
+//! options, problem and measured status ([`problem`]); the default method's step I, the backbone of least bending
 //! ([`bending`]), and its step II, each link placed with its roll chosen ([`roll`]); FABRIK,
 //! the paper's method's step I and the solver for obstacles ([`backbone`]); the analytic
 //! Jacobian ([`jacobian`]) and the iterative methods the paper argues against ([`baselines`]).
@@ -8,5 +8,6 @@ pub mod backbone;
 pub mod baselines;
 pub mod bending;
 pub mod jacobian;
+pub mod problem;
 pub mod roll;
 pub mod solve;

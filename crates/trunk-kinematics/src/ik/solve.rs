@@ -36,266 +36,10 @@ use crate::ik::roll::PlaceScratch;
 use crate::model::rotation::Mat3;
 use crate::model::{Robot, Vec3};
 
-/// Default relative tolerance: `tol = DEFAULT_RELATIVE_TOL * total_length`.
-pub const DEFAULT_RELATIVE_TOL: f64 = 1e-9;
-
-/// Default iteration cap. Unconstrained reachable goals take one or two iterations; bend limits
-/// (cones) slow FABRIK down, to a median of ~120 and a p99 of ~600 iterations for eight links
-/// with 0.5 rad cones, so the cap leaves room for them.
-pub const DEFAULT_MAX_ITER: usize = 1000;
-
-/// A spherical obstacle that no link segment may enter.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sphere {
-    /// Centre of the sphere (base frame).
-    pub centre: Vec3,
-    /// Radius (non-negative).
-    pub radius: f64,
-}
-
-impl Sphere {
-    /// A sphere with the given centre and radius.
-    pub fn new(centre: Vec3, radius: f64) -> Sphere {
-        Sphere { centre, radius }
-    }
-
-    /// Distance from the centre to the segment `a b`.
-    pub fn segment_distance(&self, a: &Vec3, b: &Vec3) -> f64 {
-        let ab = b - a;
-        let len2 = ab.norm_squared();
-        let t = if len2 > 0.0 {
-            ((self.centre - a).dot(&ab) / len2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        (a + ab * t - self.centre).norm()
-    }
-
-    /// Whether the segment `a b` enters the sphere (distance strictly below the radius).
-    pub fn intersects_segment(&self, a: &Vec3, b: &Vec3) -> bool {
-        self.segment_distance(a, b) < self.radius
-    }
-}
-
-/// Which inverse-kinematics method [`Robot::solve`] runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-#[non_exhaustive]
-pub enum Method {
-    /// The default: the backbone of least bending ([`crate::ik::bending`]; FABRIK with obstacles
-    /// or where it fails), then every link turned onto it with its roll chosen for continuity
-    /// and limits ([`crate::ik::roll`]); damped least squares from that answer when it breaks an
-    /// angle limit.
-    #[default]
-    Geometric,
-    /// The paper's method as it stands: FABRIK's backbone ([`crate::ik::backbone`]) and the
-    /// paper's geometric step ([`Robot::correct`], nearest branch), which carries each link's
-    /// roll along.
-    Paper,
-    /// Resolved motion: Newton steps with the Jacobian pseudo-inverse ([`crate::ik::baselines`]).
-    ResolvedMotion,
-    /// Damped least squares with a Levenberg–Marquardt adaptive damping ([`crate::ik::baselines`]).
-    DampedLeastSquares,
-}
-
-impl Method {
-    /// `"geometric"`, `"paper"`, `"rm"` or `"dls"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Method::Geometric => "geometric",
-            Method::Paper => "paper",
-            Method::ResolvedMotion => "rm",
-            Method::DampedLeastSquares => "dls",
-        }
-    }
-}
-
-impl std::str::FromStr for Method {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "geometric" => Ok(Method::Geometric),
-            "paper" => Ok(Method::Paper),
-            "rm" => Ok(Method::ResolvedMotion),
-            "dls" => Ok(Method::DampedLeastSquares),
-            _ => Err(Error::InvalidArgument {
-                name: "method",
-                what: format!("expected \"geometric\", \"paper\", \"rm\" or \"dls\", got {s:?}"),
-            }),
-        }
-    }
-}
-
-/// How a solve ended, decided by measurement (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum Status {
-    /// FK of the returned angles is within `tol` of the goal, no obstacle is entered and every
-    /// angle and bend lies within the robot's limits.
-    Converged,
-    /// The goal is provably out of reach; the result is the nearest configuration found.
-    Unreachable,
-    /// Neither converged nor provably unreachable within the iteration cap.
-    MaxIter,
-    /// The returned configuration enters an obstacle.
-    Blocked,
-    /// FK of the returned angles is within `tol` of the goal, but an angle or a bend breaks the
-    /// robot's limits (never reported as converged).
-    OutsideLimits,
-}
-
-impl Status {
-    /// Every status, by [`code`](Status::code).
-    pub const ALL: [Status; 5] = [
-        Status::Converged,
-        Status::Unreachable,
-        Status::MaxIter,
-        Status::Blocked,
-        Status::OutsideLimits,
-    ];
-
-    /// The small integer code of the status in the raw buffers of [`TrajectoryOut`] and in the Python and CLI outputs: its index in
-    /// [`Status::ALL`] and in [`STATUS_NAMES`](crate::STATUS_NAMES).
-    ///
-    /// [`TrajectoryOut`]: crate::TrajectoryOut
-    pub fn code(self) -> u8 {
-        match self {
-            Status::Converged => 0,
-            Status::Unreachable => 1,
-            Status::MaxIter => 2,
-            Status::Blocked => 3,
-            Status::OutsideLimits => 4,
-        }
-    }
-
-    /// The status of a [`code`](Status::code), if it is one.
-    ///
-    /// ```
-    /// use trunk_kinematics::Status;
-    /// for s in Status::ALL {
-    ///     assert_eq!(Status::from_code(s.code()), Some(s));
-    /// }
-    /// assert_eq!(Status::from_code(5), None);
-    /// ```
-    pub fn from_code(code: u8) -> Option<Status> {
-        Status::ALL.get(usize::from(code)).copied()
-    }
-
-    /// `"converged"`, `"unreachable"`, `"max_iter"`, `"blocked"` or `"outside_limits"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::OutsideLimits => "outside_limits",
-            Status::Converged => "converged",
-            Status::Unreachable => "unreachable",
-            Status::MaxIter => "max_iter",
-            Status::Blocked => "blocked",
-        }
-    }
-}
-
-impl std::fmt::Display for Status {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-/// Options of [`Robot::solve`]; `SolveOptions::default()` is the geometric method with the
-/// default tolerance and iteration cap, no direction and no obstacles.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct SolveOptions {
-    /// Absolute tolerance on the error (a length); default `1e-9 * total_length`.
-    pub tol: Option<f64>,
-    /// Iteration cap; default [`DEFAULT_MAX_ITER`].
-    pub max_iter: Option<usize>,
-    /// Optional goal direction of the last link's kinematic line (any non-zero length).
-    pub direction: Option<Vec3>,
-    /// Spherical obstacles no link segment may enter.
-    pub obstacles: Vec<Sphere>,
-    /// The method.
-    pub method: Method,
-}
-
-/// The result of [`Robot::solve`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct Solution {
-    /// Activation angles `(tx, ty, tz)` per joint.
-    pub angles: Vec<[f64; 3]>,
-    /// The paper's correction table (fx, fy, S per link) from the start angles to `angles`
-    /// (geometric method); empty for the baselines, which do not produce one.
-    pub corrections: Vec<Correction>,
-    /// Measured error (a length, see the module docs); for an unreachable goal the remaining
-    /// distance.
-    pub error: f64,
-    /// Iterations used (backbone passes, or Jacobian steps including rejected ones).
-    pub iterations: usize,
-    /// How the solve ended.
-    pub status: Status,
-    /// Whether the returned angles lie within every link's angle limits and every bend within
-    /// its bend limit, checked independently on the result (`true` without limits).
-    pub within_limits: bool,
-}
-
-/// Validated inputs of one solve.
-#[derive(Debug, Clone)]
-pub(crate) struct Problem<'a> {
-    pub goal: Vec3,
-    pub start: &'a [[f64; 3]],
-    pub tol: f64,
-    pub max_iter: usize,
-    /// Unit goal direction.
-    pub direction: Option<Vec3>,
-    pub obstacles: &'a [Sphere],
-}
-
-/// The options of a solve, checked once ([`Robot::validate_options`]): the trajectory and batch
-/// runners check them once per call, not once per step.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Settings<'a> {
-    pub tol: f64,
-    pub max_iter: usize,
-    /// Unit goal direction of `options.direction`.
-    pub direction: Option<Vec3>,
-    pub obstacles: &'a [Sphere],
-    pub method: Method,
-}
-
-impl<'a> Settings<'a> {
-    /// The problem of one goal from `start` (both checked by the caller), with the unit
-    /// `direction` if given (else the options' direction).
-    pub(crate) fn problem<'b>(
-        &self,
-        goal: &Vec3,
-        start: &'b [[f64; 3]],
-        direction: Option<Vec3>,
-    ) -> Problem<'b>
-    where
-        'a: 'b,
-    {
-        Problem {
-            goal: *goal,
-            start,
-            tol: self.tol,
-            max_iter: self.max_iter,
-            direction: direction.or(self.direction),
-            obstacles: self.obstacles,
-        }
-    }
-}
-
-/// The unit vector along a finite, non-zero `d`; scaled first, so that huge and tiny
-/// directions normalize exactly too.
-#[inline]
-pub(crate) fn unit_direction(d: &Vec3) -> Vec3 {
-    (d / d.amax()).normalize()
-}
-
-/// What the measurement of a solve found (a [`Solution`] without its angle tables).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Outcome {
-    pub error: f64,
-    pub iterations: usize,
-    pub status: Status,
-    pub within_limits: bool,
-}
+pub use crate::ik::problem::{
+    DEFAULT_MAX_ITER, DEFAULT_RELATIVE_TOL, Method, Solution, SolveOptions, Sphere, Status,
+};
+pub(crate) use crate::ik::problem::{Outcome, Problem, Settings, unit_direction};
 
 /// The measurement's buffers (link ends and projections of the FK of the returned angles) and
 /// the robot's facts that decide which checks it runs.
@@ -815,6 +559,84 @@ impl Robot {
             .map(|s| s.radius - (problem.goal - s.centre).norm())
             .fold(0.0f64, f64::max);
         gap.max(depth)
+    }
+}
+
+impl Robot {
+    /// The paper's method ([`Method::Paper`]): FABRIK's backbone points,
+    /// then the paper's geometric step, then the measurement. The result is left in `ws.step` (angles and corrections), the link ends
+    /// and projections of its FK in `ws.measure`.
+    ///
+    /// `start_measured` says that `ws.measure` already holds the link ends and the sines of
+    /// `problem.start` (a trajectory step that starts from the previous step's answer, whose
+    /// FK the previous measurement walked): they are used (the point buffers swapped, the
+    /// measurement rewrites all of its points) instead of walking the chain again. Any other
+    /// start is walked once into `ws.start` and served from there to the next problem from
+    /// the same start (a batch's independent problems). Every one of these walks is the same
+    /// code as [`Robot::positions_into`]'s, so the points and sines are bit-identical to a
+    /// fresh solve's.
+    pub(crate) fn solve_backbone(
+        &self,
+        problem: &Problem<'_>,
+        ws: &mut SolveWorkspace,
+        start_measured: bool,
+    ) -> Result<Outcome> {
+        self.load_start(problem, ws, start_measured)?;
+        let iterations = self.fabrik(problem, &mut ws.backbone);
+        let xyz = self.order().is_xyz();
+        // The walk of the start (the previous measurement's, or the cache's) left the sines
+        // and cosines of its angles, the values the step would compute first, bit for bit.
+        let sines = match (xyz, start_measured) {
+            (false, _) => None,
+            (true, true) => Some((ws.measure.sines.as_slice(), ws.measure.cosines.as_slice())),
+            (true, false) => Some((ws.start.sines.as_slice(), ws.start.cosines.as_slice())),
+        };
+        let bb = &ws.backbone;
+        let (step, chain) = (&mut ws.step, &mut ws.chain);
+        self.correct_with(
+            problem.start,
+            &bb.projections,
+            bb.policy,
+            step,
+            chain,
+            sines,
+        )?;
+        Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
+    }
+
+    /// The start's link ends into `ws.backbone.p`: from the previous measurement when
+    /// `start_measured` (its point buffer swapped in, since the measurement rewrites all of
+    /// it), else from the start cache, walked once per new start (with its local rotations,
+    /// which step II of the default method reads).
+    pub(crate) fn load_start(
+        &self,
+        problem: &Problem<'_>,
+        ws: &mut SolveWorkspace,
+        start_measured: bool,
+    ) -> Result<()> {
+        let bb = &mut ws.backbone;
+        if start_measured {
+            // The measurement below rewrites every one of its points: swap, do not copy.
+            std::mem::swap(&mut bb.p, &mut ws.measure.positions);
+        } else {
+            // A new start (the first step of a trajectory, or an independent problem): walked
+            // once, kept for the next problem from the same start.
+            let cache = &mut ws.start;
+            if !cache.holds(problem.start) {
+                let (p, s, c) = (&mut cache.positions, &mut cache.sines, &mut cache.cosines);
+                let locals = &mut cache.locals;
+                self.check_rows("start", problem.start)?;
+                p[0] = Vec3::zeros();
+                self.walk_keeping_sines(problem.start, s, c, |i, r, _, _, q| {
+                    locals[i] = *r;
+                    p[i + 1] = *q;
+                });
+                cache.angles.copy_from_slice(problem.start);
+                cache.valid = true;
+            }
+            bb.p.copy_from_slice(&ws.start.positions);
+        }
+        Ok(())
     }
 }
 
