@@ -178,6 +178,45 @@ impl Request {
             progress,
         })
     }
+
+    /// Solve into a new `Trajectory` of the request's leading shape for an `n`-link robot,
+    /// with the GIL released: `work` calls the core with the output buffers and, between its
+    /// pieces, `between(units solved)`, which takes the GIL back on that thread to honour
+    /// Ctrl-C and advance the progress bar (of `total` units) and says whether to go on. An
+    /// exception raised there (`KeyboardInterrupt`) is raised once the core has returned.
+    #[allow(clippy::type_complexity)]
+    fn solve_new(
+        &self,
+        py: Python<'_>,
+        n: usize,
+        what: &str,
+        total: usize,
+        unit: &str,
+        work: impl FnOnce(
+            TrajectoryOut<'_>,
+            &mut (dyn FnMut(usize) -> ControlFlow<()> + Send),
+        ) -> trunk_kinematics::Result<usize>
+        + Send,
+    ) -> PyResult<PyTrajectory> {
+        let result = PyTrajectory::zeros(py, &self.lead, n, what)?;
+        let bar = Progress::new(py, self.progress, total, unit)?;
+        result.fill(py, |out| {
+            let mut stopped = None;
+            let mut between = |done: usize| {
+                Python::attach(|py| match bar.advance(py, done) {
+                    Ok(()) => ControlFlow::Continue(()),
+                    Err(e) => {
+                        stopped = Some(e);
+                        ControlFlow::Break(())
+                    }
+                })
+            };
+            detached(py, || work(out, &mut between))?;
+            stopped.map_or(Ok(()), Err)
+        })?;
+        bar.close(py)?;
+        Ok(result)
+    }
 }
 
 /// The result of `Robot.solve`.
@@ -463,31 +502,20 @@ impl PyRobot {
             progress,
             &[2],
         )?;
-        let (robot, n) = (&self.inner, self.inner.len());
-        let steps = req.goals.len();
-        let result = PyTrajectory::zeros(py, &req.lead, n, "solve_trajectory")?;
-        let bar = Progress::new(py, req.progress, steps, "step")?;
-        result.fill(py, |out| {
-            // The core solves a piece of steps at a time and calls back in between, on this
-            // thread: the GIL taken back there for Ctrl-C and the bar.
-            let mut stopped = None;
-            let between = |piece: std::ops::Range<usize>| {
-                Python::attach(|py| match bar.advance(py, piece.len()) {
-                    Ok(()) => ControlFlow::Continue(()),
-                    Err(e) => {
-                        stopped = Some(e);
-                        ControlFlow::Break(())
-                    }
+        let robot = &self.inner;
+        req.solve_new(
+            py,
+            robot.len(),
+            "solve_trajectory",
+            req.goals.len(),
+            "step",
+            |out, between| {
+                let (goals, dirs) = (&req.goals, req.directions.as_deref());
+                robot.solve_trajectory_with(goals, dirs, &req.start, &req.options, out, |piece| {
+                    between(piece.len())
                 })
-            };
-            let (goals, dirs) = (&req.goals, req.directions.as_deref());
-            detached(py, || {
-                robot.solve_trajectory_with(goals, dirs, &req.start, &req.options, out, between)
-            })?;
-            stopped.map_or(Ok(()), Err)
-        })?;
-        bar.close(py)?;
-        Ok(result)
+            },
+        )
     }
 
     /// Solve independent problems in parallel (GIL released, results identical whatever the
@@ -524,32 +552,22 @@ impl PyRobot {
             progress,
             &[2, 3],
         )?;
-        let (robot, n) = (&self.inner, self.inner.len());
+        let robot = &self.inner;
         let steps = if req.lead.len() == 2 { req.lead[1] } else { 1 };
         let problems = req.goals.len() / steps.max(1);
-        let result = PyTrajectory::zeros(py, &req.lead, n, "solve_batch")?;
         let (unit, total) = if steps > 1 {
             ("step", req.goals.len())
         } else {
             ("problem", problems)
         };
-        let bar = Progress::new(py, req.progress, total, unit)?;
-        let dirs = req.directions.as_deref();
-        result.fill(py, |out| {
-            // The core solves a part at a time and calls back in between, on this thread: the
-            // GIL taken back there for Ctrl-C and the bar.
-            let mut stopped = None;
-            let between = |part: &BatchPart| {
-                let done = part.trajectories.len() * part.steps.len();
-                Python::attach(|py| match bar.advance(py, done) {
-                    Ok(()) => ControlFlow::Continue(()),
-                    Err(e) => {
-                        stopped = Some(e);
-                        ControlFlow::Break(())
-                    }
-                })
-            };
-            detached(py, || {
+        req.solve_new(
+            py,
+            robot.len(),
+            "solve_batch",
+            total,
+            unit,
+            |out, between| {
+                let dirs = req.directions.as_deref();
                 robot.solve_trajectories_with(
                     &req.goals,
                     steps,
@@ -557,13 +575,10 @@ impl PyRobot {
                     &req.start,
                     &req.options,
                     out,
-                    between,
+                    |part: &BatchPart| between(part.trajectories.len() * part.steps.len()),
                 )
-            })?;
-            stopped.map_or(Ok(()), Err)
-        })?;
-        bar.close(py)?;
-        Ok(result)
+            },
+        )
     }
 }
 

@@ -376,9 +376,14 @@ impl Trajectory {
         self.status.is_empty()
     }
 
-    /// The angles of step `k` (panics if `k` is not a step).
+    /// The angles of step `k`: rows `k * n .. (k + 1) * n` of [`angles`](Trajectory::angles).
+    ///
+    /// # Panics
+    /// If `k` is not a step (`k >= len()`; an empty trajectory has none).
     pub fn step_angles(&self, k: usize) -> &[[f64; 3]] {
-        let n = self.angles.len() / self.len();
+        let steps = self.len();
+        assert!(k < steps, "step {k} of a trajectory of {steps} steps");
+        let n = self.angles.len() / steps;
         &self.angles[k * n..(k + 1) * n]
     }
 

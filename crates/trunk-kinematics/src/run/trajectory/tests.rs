@@ -413,6 +413,29 @@ fn steps_mut_out_of_range_panics() {
 }
 
 #[test]
+fn step_angles_are_the_rows_of_their_step() {
+    let robot = crate::data::paper_six_link(1.0).unwrap();
+    let opts = SolveOptions::default();
+    let traj = robot
+        .solve_trajectory(&goals(5), None, &[[0.0; 3]; 6], &opts)
+        .unwrap();
+    assert_eq!(traj.len(), 5);
+    for k in 0..5 {
+        assert_eq!(traj.step_angles(k), &traj.angles[6 * k..6 * (k + 1)]);
+    }
+    let empty = robot
+        .solve_trajectory(&[], None, &[[0.0; 3]; 6], &opts)
+        .unwrap();
+    assert!(empty.is_empty() && empty.all_converged());
+    let outside = std::panic::catch_unwind(|| traj.step_angles(5).len());
+    let message = outside.unwrap_err();
+    let message = message.downcast_ref::<String>().unwrap();
+    assert_eq!(message, "step 5 of a trajectory of 5 steps");
+    let none = std::panic::catch_unwind(|| empty.step_angles(0).len());
+    assert!(none.unwrap_err().downcast_ref::<String>().unwrap().contains("of 0 steps"));
+}
+
+#[test]
 fn out_steps_mut_rejects_bad_buffers_and_ranges() {
     let mut t = TrajectoryBuffers::zeros(4, 3);
     let mut out = t.as_out();
