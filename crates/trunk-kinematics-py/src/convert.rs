@@ -441,27 +441,6 @@ pub fn correction_table(corrections: &[Correction], n: usize) -> (Vec<f64>, Vec<
     (pairs, sequences)
 }
 
-/// A correction table of rows `(fx, fy, S)`, as the core writes them into a trajectory's
-/// buffer `table`, split in place: the `(fx, fy)` pairs packed at the front of `table` (the
-/// first `2 * rows` numbers) and the sequence codes into `sequences` (1 or 2; 0 where S is
-/// neither, the NaN rows of the Jacobian baselines).
-pub fn split_corrections(table: &mut [f64], sequences: &mut [u8]) {
-    assert_eq!(table.len(), 3 * sequences.len());
-    for (k, sequence) in sequences.iter_mut().enumerate() {
-        // Row k moves from 3k to 2k: never onto a row not yet read.
-        let [fx, fy, s] = [table[3 * k], table[3 * k + 1], table[3 * k + 2]];
-        table[2 * k] = fx;
-        table[2 * k + 1] = fy;
-        *sequence = if s == 1.0 {
-            1
-        } else if s == 2.0 {
-            2
-        } else {
-            0
-        };
-    }
-}
-
 /// The `trunk_kinematics.Status` member (a Python `IntEnum`) of a core status: the member of
 /// its code ([`trunk_kinematics::Status::code`]), the members looked up once.
 pub fn status<'py>(

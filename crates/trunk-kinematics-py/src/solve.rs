@@ -6,8 +6,7 @@
 
 use std::ops::ControlFlow;
 
-use numpy::ndarray::IxDyn;
-use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -17,8 +16,7 @@ use trunk_kinematics::{
 
 use crate::convert::{
     array, bool_arg, check_finite, choice_arg, correction_table, count_arg, f64_array, finite,
-    flat_rows, float_arg, opt_count_arg, opt_float_arg, readwrite, rows3, split_corrections,
-    values, vec3, zeros,
+    flat_rows, float_arg, opt_count_arg, opt_float_arg, readwrite, rows3, values, vec3, zeros,
 };
 use crate::errors::{detached, guard, invalid};
 use crate::robot::PyRobot;
@@ -373,14 +371,12 @@ impl PyTrajectory {
     /// so their first touch, inside the solve, costs about half of what the pages of a plain
     /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
     fn zeros(py: Python<'_>, lead: &[usize], n: usize, what: &str) -> PyResult<PyTrajectory> {
-        let rows: Vec<usize> = lead.iter().copied().chain([n, 3]).collect();
-        let links: Vec<usize> = lead.iter().copied().chain([n]).collect();
+        let shape = |tail: &[usize]| -> Vec<usize> { lead.iter().chain(tail).copied().collect() };
         Ok(PyTrajectory {
-            angles: zeros(py, &rows, what)?.unbind(),
-            // Rows (fx, fy, S) as the core writes them, until `fill` splits them.
-            corrections: zeros(py, &rows, what)?.unbind(),
-            sequences: zeros(py, &links, what)?.unbind(),
-            rolls: zeros(py, &links, what)?.unbind(),
+            angles: zeros(py, &shape(&[n, 3]), what)?.unbind(),
+            corrections: zeros(py, &shape(&[n, 2]), what)?.unbind(),
+            sequences: zeros(py, &shape(&[n]), what)?.unbind(),
+            rolls: zeros(py, &shape(&[n]), what)?.unbind(),
             error: zeros(py, lead, what)?.unbind(),
             iterations: zeros(py, lead, what)?.unbind(),
             status: zeros(py, lead, what)?.unbind(),
@@ -388,51 +384,38 @@ impl PyTrajectory {
     }
 
     /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
-    /// if it likes: the arrays are new, no Python code sees them yet). The core writes the
-    /// correction table as rows `(fx, fy, S)`; afterwards, in one pass with the GIL released,
-    /// the sequences go to `sequences` and the `(fx, fy)` pairs to the front of the same
-    /// buffer, which then shrinks to `(..., n, 2)` in place (no second table, no new pages).
+    /// if it likes: the arrays are new, no Python code sees them yet).
     fn fill(
         &self,
         py: Python<'_>,
         fill: impl FnOnce(TrajectoryOut<'_>) -> PyResult<()>,
     ) -> PyResult<()> {
         let what = "Trajectory";
-        {
-            let (mut angles, mut corrections, mut sequences, mut rolls) = (
-                readwrite(self.angles.bind(py), what)?,
-                readwrite(self.corrections.bind(py), what)?,
-                readwrite(self.sequences.bind(py), what)?,
-                readwrite(self.rolls.bind(py), what)?,
-            );
-            let (mut error, mut iterations, mut status) = (
-                readwrite(self.error.bind(py), what)?,
-                readwrite(self.iterations.bind(py), what)?,
-                readwrite(self.status.bind(py), what)?,
-            );
-            let contiguous = |e| invalid(format!("{what}: {e}"));
-            let table = corrections.as_slice_mut().map_err(contiguous)?;
-            fill(TrajectoryOut {
-                angles: angles.as_slice_mut().map_err(contiguous)?.as_chunks_mut().0,
-                corrections: table.as_chunks_mut().0,
-                rolls: rolls.as_slice_mut().map_err(contiguous)?,
-                error: error.as_slice_mut().map_err(contiguous)?,
-                iterations: iterations.as_slice_mut().map_err(contiguous)?,
-                status: status.as_slice_mut().map_err(contiguous)?,
-            })?;
-            let sequences = sequences.as_slice_mut().map_err(contiguous)?;
-            py.detach(|| split_corrections(table, sequences));
-        }
-        let table = self.corrections.bind(py);
-        let mut pairs = table.shape().to_vec();
-        if let Some(last) = pairs.last_mut() {
-            *last = 2;
-        }
-        // SAFETY: nothing else refers to the array or its memory (it is new, no Python code
-        // has seen it, and the borrows above have ended); numpy keeps the first `2 / 3` of
-        // the numbers, the pairs, and gives the rest back.
-        unsafe { table.resize(IxDyn(&pairs)) }?;
-        Ok(())
+        let (mut angles, mut corrections, mut sequences, mut rolls) = (
+            readwrite(self.angles.bind(py), what)?,
+            readwrite(self.corrections.bind(py), what)?,
+            readwrite(self.sequences.bind(py), what)?,
+            readwrite(self.rolls.bind(py), what)?,
+        );
+        let (mut error, mut iterations, mut status) = (
+            readwrite(self.error.bind(py), what)?,
+            readwrite(self.iterations.bind(py), what)?,
+            readwrite(self.status.bind(py), what)?,
+        );
+        let contiguous = |e| invalid(format!("{what}: {e}"));
+        fill(TrajectoryOut {
+            angles: angles.as_slice_mut().map_err(contiguous)?.as_chunks_mut().0,
+            corrections: corrections
+                .as_slice_mut()
+                .map_err(contiguous)?
+                .as_chunks_mut()
+                .0,
+            sequences: sequences.as_slice_mut().map_err(contiguous)?,
+            rolls: rolls.as_slice_mut().map_err(contiguous)?,
+            error: error.as_slice_mut().map_err(contiguous)?,
+            iterations: iterations.as_slice_mut().map_err(contiguous)?,
+            status: status.as_slice_mut().map_err(contiguous)?,
+        })
     }
 }
 

@@ -115,4 +115,4 @@ pub use geometric::{Correction, Policy, Sequence, Step};
 pub use ik::solve::{Method, Solution, SolveOptions, Solver, Sphere, Status};
 pub use model::{Action, ActivationOrder, Axis, Link, Mat3, Robot, Vec3};
 pub use reach::Workspace;
-pub use run::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut};
+pub use run::{BatchPart, NO_SEQUENCE, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut};

@@ -89,6 +89,23 @@ impl Sequence {
             Sequence::YX => 2,
         }
     }
+
+    /// The sequence of the paper's index S (1 or 2; `None` for any other number).
+    ///
+    /// ```
+    /// use trunk_kinematics::Sequence;
+    /// for s in [Sequence::XY, Sequence::YX] {
+    ///     assert_eq!(Sequence::from_index(s.index()), Some(s));
+    /// }
+    /// assert_eq!(Sequence::from_index(0), None);
+    /// ```
+    pub fn from_index(index: u8) -> Option<Sequence> {
+        match index {
+            1 => Some(Sequence::XY),
+            2 => Some(Sequence::YX),
+            _ => None,
+        }
+    }
 }
 
 /// One link's correction: angles about the parent's x and y axes and their sequence, and the

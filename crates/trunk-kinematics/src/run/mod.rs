@@ -7,5 +7,7 @@ pub mod output;
 pub mod pool;
 pub mod trajectory;
 
-pub use output::{BatchPart, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut};
+pub use output::{
+    BatchPart, NO_SEQUENCE, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut,
+};
 pub use pool::{pool_usable, threads};

@@ -18,16 +18,38 @@ pub const STATUS_NAMES: [&str; 5] = [
     "outside_limits",
 ];
 
-/// A correction as a row of a trajectory's table: `(fx, fy, S)`.
-pub(crate) fn correction_row(c: &Correction) -> [f64; 3] {
-    [c.fx, c.fy, f64::from(c.sequence.index())]
-}
+/// The sequence code of a trajectory's table where it has no correction (the Jacobian
+/// baselines); 1 and 2 are [`Sequence::index`].
+pub const NO_SEQUENCE: u8 = 0;
 
 /// The solved angles of some steps and the correction table they fill.
 pub(crate) struct Table<'a> {
     pub(crate) angles: &'a [[f64; 3]],
-    pub(crate) corrections: &'a mut [[f64; 3]],
+    pub(crate) rows: TableRows<'a>,
+}
+
+/// Rows of a trajectory's correction table, as [`TrajectoryOut`] holds them.
+pub(crate) struct TableRows<'a> {
+    pub(crate) corrections: &'a mut [[f64; 2]],
+    pub(crate) sequences: &'a mut [u8],
     pub(crate) rolls: &'a mut [f64],
+}
+
+impl TableRows<'_> {
+    /// Row `row` is `c`.
+    #[inline]
+    pub(crate) fn set(&mut self, row: usize, c: &Correction) {
+        self.corrections[row] = [c.fx, c.fy];
+        self.sequences[row] = c.sequence.index();
+        self.rolls[row] = c.roll;
+    }
+
+    /// The rows `rows`: no correction (NaN, [`NO_SEQUENCE`]).
+    pub(crate) fn clear(&mut self, rows: Range<usize>) {
+        self.corrections[rows.clone()].fill([f64::NAN; 2]);
+        self.sequences[rows.clone()].fill(NO_SEQUENCE);
+        self.rolls[rows].fill(f64::NAN);
+    }
 }
 
 /// Output buffers of `T` solved steps of an `n`-link robot.
@@ -35,9 +57,12 @@ pub(crate) struct Table<'a> {
 pub struct TrajectoryOut<'a> {
     /// `T * n` rows of activation angles.
     pub angles: &'a mut [[f64; 3]],
-    /// `T * n` rows of `(fx, fy, S)` from the previous step (NaN for the Jacobian baselines,
-    /// which produce no correction table).
-    pub corrections: &'a mut [[f64; 3]],
+    /// `T * n` correction angles `(fx, fy)` from the previous step, in the order of
+    /// `sequences` (NaN for the Jacobian baselines, which produce no correction table).
+    pub corrections: &'a mut [[f64; 2]],
+    /// `T * n` correction sequences S ([`Sequence::index`]: 1 for x then y, 2 for y then x;
+    /// [`NO_SEQUENCE`] for the Jacobian baselines).
+    pub sequences: &'a mut [u8],
     /// `T * n` rolls ([`Correction::roll`](crate::Correction::roll)) from the previous step
     /// (NaN for the Jacobian baselines).
     pub rolls: &'a mut [f64],
@@ -55,6 +80,7 @@ impl<'a> TrajectoryOut<'a> {
         TrajectoryOut {
             angles: self.angles,
             corrections: self.corrections,
+            sequences: self.sequences,
             rolls: self.rolls,
             error: self.error,
             iterations: self.iterations,
@@ -63,12 +89,12 @@ impl<'a> TrajectoryOut<'a> {
     }
 
     /// The buffers of the steps in `range` only, reborrowed (rows `range.start * n ..
-    /// range.end * n` of `angles` and `corrections`): what [`TrajectoryBuffers::steps_mut`] gives, for
+    /// range.end * n` of `angles` and the table): what [`TrajectoryBuffers::steps_mut`] gives, for
     /// buffers the caller owns (a binding's arrays, say). The number of links `n` is that of
     /// the buffers, `angles.len() / error.len()`.
     ///
     /// Errors ([`Error::WrongLength`], [`Error::InvalidArgument`]) if the buffers do not hold
-    /// `n` rows of `angles` and `corrections` for every step, or `range` does not lie within
+    /// `n` rows of `angles` and of the table for every step, or `range` does not lie within
     /// the steps.
     ///
     /// ```
@@ -76,12 +102,13 @@ impl<'a> TrajectoryOut<'a> {
     /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     /// let goals: Vec<Vec3> = (0..20).map(|k| Vec3::new(1.0, 0.05 * k as f64, 4.0)).collect();
     /// let (n, steps) = (robot.len(), goals.len());
-    /// let (mut angles, mut corrections) = (vec![[0.0; 3]; steps * n], vec![[0.0; 3]; steps * n]);
-    /// let mut rolls = vec![0.0; steps * n];
+    /// let (mut angles, mut corrections) = (vec![[0.0; 3]; steps * n], vec![[0.0; 2]; steps * n]);
+    /// let (mut sequences, mut rolls) = (vec![0; steps * n], vec![0.0; steps * n]);
     /// let (mut error, mut iterations, mut status) = (vec![0.0; steps], vec![0; steps], vec![0; steps]);
     /// let mut out = TrajectoryOut {
     ///     angles: &mut angles,
     ///     corrections: &mut corrections,
+    ///     sequences: &mut sequences,
     ///     rolls: &mut rolls,
     ///     error: &mut error,
     ///     iterations: &mut iterations,
@@ -115,8 +142,11 @@ impl<'a> TrajectoryOut<'a> {
     pub(crate) fn into_table(self) -> Table<'a> {
         Table {
             angles: self.angles,
-            corrections: self.corrections,
-            rolls: self.rolls,
+            rows: TableRows {
+                corrections: self.corrections,
+                sequences: self.sequences,
+                rolls: self.rolls,
+            },
         }
     }
 
@@ -131,6 +161,7 @@ impl<'a> TrajectoryOut<'a> {
             status: &mut self.status[range],
             angles: &mut self.angles[rows.clone()],
             corrections: &mut self.corrections[rows.clone()],
+            sequences: &mut self.sequences[rows.clone()],
             rolls: &mut self.rolls[rows],
         }
     }
@@ -140,18 +171,22 @@ impl<'a> TrajectoryOut<'a> {
         self.angles
             .chunks_mut(steps * n)
             .zip(self.corrections.chunks_mut(steps * n))
+            .zip(self.sequences.chunks_mut(steps * n))
             .zip(self.rolls.chunks_mut(steps * n))
             .zip(self.error.chunks_mut(steps))
             .zip(self.iterations.chunks_mut(steps))
             .zip(self.status.chunks_mut(steps))
             .map(
-                |(((((angles, corrections), rolls), error), iterations), status)| TrajectoryOut {
-                    angles,
-                    corrections,
-                    rolls,
-                    error,
-                    iterations,
-                    status,
+                |((((((angles, corrections), sequences), rolls), error), iterations), status)| {
+                    TrajectoryOut {
+                        angles,
+                        corrections,
+                        sequences,
+                        rolls,
+                        error,
+                        iterations,
+                        status,
+                    }
                 },
             )
             .collect()
@@ -170,6 +205,7 @@ impl<'a> TrajectoryOut<'a> {
         }
         touch(self.angles);
         touch(self.corrections);
+        touch(self.sequences);
         touch(self.rolls);
         touch(self.error);
         touch(self.iterations);
@@ -180,6 +216,7 @@ impl<'a> TrajectoryOut<'a> {
     pub(crate) fn split_at(self, steps: usize, n: usize) -> (TrajectoryOut<'a>, TrajectoryOut<'a>) {
         let (angles, angles_rest) = self.angles.split_at_mut(steps * n);
         let (corrections, corrections_rest) = self.corrections.split_at_mut(steps * n);
+        let (sequences, sequences_rest) = self.sequences.split_at_mut(steps * n);
         let (rolls, rolls_rest) = self.rolls.split_at_mut(steps * n);
         let (error, error_rest) = self.error.split_at_mut(steps);
         let (iterations, iterations_rest) = self.iterations.split_at_mut(steps);
@@ -188,6 +225,7 @@ impl<'a> TrajectoryOut<'a> {
             TrajectoryOut {
                 angles,
                 corrections,
+                sequences,
                 rolls,
                 error,
                 iterations,
@@ -196,6 +234,7 @@ impl<'a> TrajectoryOut<'a> {
             TrajectoryOut {
                 angles: angles_rest,
                 corrections: corrections_rest,
+                sequences: sequences_rest,
                 rolls: rolls_rest,
                 error: error_rest,
                 iterations: iterations_rest,
@@ -208,6 +247,7 @@ impl<'a> TrajectoryOut<'a> {
         let sizes = [
             ("angles", self.angles.len(), steps * n),
             ("corrections", self.corrections.len(), steps * n),
+            ("sequences", self.sequences.len(), steps * n),
             ("rolls", self.rolls.len(), steps * n),
             ("error", self.error.len(), steps),
             ("iterations", self.iterations.len(), steps),
@@ -226,16 +266,18 @@ impl<'a> TrajectoryOut<'a> {
     }
 }
 
-/// Owned raw buffers of a trajectory, in the layout of [`TrajectoryOut`] (status codes,
-/// correction rows): to solve a result in parts straight into place
+/// Owned raw buffers of a trajectory, in the layout of [`TrajectoryOut`] (status and
+/// sequence codes): to solve a result in parts straight into place
 /// ([`steps_mut`](TrajectoryBuffers::steps_mut)), then read it typed
 /// ([`into_trajectory`](TrajectoryBuffers::into_trajectory)).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrajectoryBuffers {
     /// `T * n` rows of activation angles.
     pub angles: Vec<[f64; 3]>,
-    /// `T * n` rows of `(fx, fy, S)`.
-    pub corrections: Vec<[f64; 3]>,
+    /// `T * n` correction angles `(fx, fy)`.
+    pub corrections: Vec<[f64; 2]>,
+    /// `T * n` correction sequences ([`Sequence::index`], or [`NO_SEQUENCE`]).
+    pub sequences: Vec<u8>,
     /// `T * n` rolls.
     pub rolls: Vec<f64>,
     /// `T` errors.
@@ -251,7 +293,8 @@ impl TrajectoryBuffers {
     pub fn zeros(steps: usize, n: usize) -> TrajectoryBuffers {
         TrajectoryBuffers {
             angles: vec![[0.0; 3]; steps * n],
-            corrections: vec![[0.0; 3]; steps * n],
+            corrections: vec![[0.0; 2]; steps * n],
+            sequences: vec![NO_SEQUENCE; steps * n],
             rolls: vec![0.0; steps * n],
             error: vec![0.0; steps],
             iterations: vec![0; steps],
@@ -264,6 +307,7 @@ impl TrajectoryBuffers {
         TrajectoryOut {
             angles: &mut self.angles,
             corrections: &mut self.corrections,
+            sequences: &mut self.sequences,
             rolls: &mut self.rolls,
             error: &mut self.error,
             iterations: &mut self.iterations,
@@ -272,7 +316,7 @@ impl TrajectoryBuffers {
     }
 
     /// Mutable views of the buffers of the steps in `range` only (rows `range.start * n ..
-    /// range.end * n` of `angles` and `corrections`): the output of a part of the steps, for
+    /// range.end * n` of `angles` and the table): the output of a part of the steps, for
     /// example a chunk solved with [`Robot::solve_trajectory_into`](crate::Robot::solve_trajectory_into) or
     /// [`Robot::solve_trajectories_into`](crate::Robot::solve_trajectories_into), borrowed in place instead of solved into a new
     /// result and copied.
@@ -303,33 +347,32 @@ impl TrajectoryBuffers {
     }
 
     /// The result, typed: statuses as [`Status`], the correction table as [`Correction`]s
-    /// (`None` when every row is NaN, as the Jacobian baselines leave it).
+    /// (`None` when no row has a sequence, as the Jacobian baselines leave it).
     ///
     /// # Panics
-    /// If a status code is not one of [`Status::code`]'s, or a correction row's sequence is
-    /// neither 1 nor 2 (buffers that no solve filled).
+    /// If a status code is not one of [`Status::code`]'s, or a row of a table has no sequence
+    /// (buffers that no solve filled).
     pub fn into_trajectory(self) -> Trajectory {
         let TrajectoryBuffers {
             angles,
             corrections,
+            sequences,
             rolls,
             error,
             iterations,
             status,
         } = self;
-        let table = !corrections.iter().all(|row| row[2].is_nan());
+        let table = sequences.iter().any(|&s| s != NO_SEQUENCE);
         let corrections = table.then(|| {
             corrections
                 .iter()
+                .zip(&sequences)
                 .zip(&rolls)
-                .map(|(row, &roll)| Correction {
-                    fx: row[0],
-                    fy: row[1],
-                    sequence: match row[2] {
-                        1.0 => Sequence::XY,
-                        2.0 => Sequence::YX,
-                        s => panic!("a correction row's sequence is 1 or 2, got {s}"),
-                    },
+                .map(|((&[fx, fy], &s), &roll)| Correction {
+                    fx,
+                    fy,
+                    sequence: Sequence::from_index(s)
+                        .expect("a row of a correction table has a sequence"),
                     roll,
                 })
                 .collect()

@@ -26,7 +26,7 @@ use crate::geometric::Correction;
 use crate::ik::roll::PlaceScratch;
 use crate::ik::solve::{Method, Settings, SolveOptions, SolveWorkspace, unit_direction};
 use crate::model::{Robot, Vec3};
-use crate::run::output::{Table, Trajectory, TrajectoryBuffers, TrajectoryOut, correction_row};
+use crate::run::output::{Table, TableRows, Trajectory, TrajectoryBuffers, TrajectoryOut};
 use crate::run::pool::alongside;
 
 /// Work of one piece of a trajectory in [`Robot::solve_trajectory_with`], in steps times links
@@ -370,8 +370,22 @@ impl Robot {
         // Whether `ws.measure` holds the link ends of the next step's start angles.
         let geometric = matches!(settings.method, Method::Geometric | Method::Paper);
         let mut start_measured = continued && geometric;
+        let TrajectoryOut {
+            angles,
+            corrections,
+            sequences,
+            rolls,
+            error,
+            iterations,
+            status,
+        } = out;
+        let mut table = TableRows {
+            corrections,
+            sequences,
+            rolls,
+        };
         for (k, goal) in goals.iter().enumerate() {
-            let (done, rest) = out.angles.split_at_mut(k * n);
+            let (done, rest) = angles.split_at_mut(k * n);
             let previous = start_of_step(k, start, done, n);
             // As `solve` would (the start of a trajectory is checked with the goals; a later
             // start is the previous step's answer). A geometric step's answer is always finite
@@ -383,19 +397,13 @@ impl Robot {
             debug_assert!(previous.as_flattened().iter().all(|t| t.is_finite()));
             let direction = directions.map(|d| unit_direction(&d[k]));
             let problem = settings.problem(goal, previous, direction);
-            let rows = k * n..(k + 1) * n;
             let outcome = match settings.method {
                 method @ (Method::Geometric | Method::Paper) => {
                     let o = self.solve_geometric(&problem, method, ws, start_measured)?;
                     rest[..n].copy_from_slice(&ws.step.angles);
                     if method == Method::Paper {
-                        for ((dst, roll), c) in out.corrections[rows.clone()]
-                            .iter_mut()
-                            .zip(&mut out.rolls[rows])
-                            .zip(&ws.step.corrections)
-                        {
-                            *dst = correction_row(c);
-                            *roll = c.roll;
+                        for (i, c) in ws.step.corrections.iter().enumerate() {
+                            table.set(k * n + i, c);
                         }
                     }
                     start_measured = true;
@@ -404,8 +412,7 @@ impl Robot {
                 method => {
                     let sol = self.solve_baseline(&problem, method)?;
                     rest[..n].copy_from_slice(&sol.angles);
-                    out.corrections[rows.clone()].fill([f64::NAN; 3]);
-                    out.rolls[rows].fill(f64::NAN);
+                    table.clear(k * n..(k + 1) * n);
                     crate::ik::solve::Outcome {
                         error: sol.error,
                         iterations: sol.iterations,
@@ -414,12 +421,16 @@ impl Robot {
                     }
                 }
             };
-            out.error[k] = outcome.error;
-            out.iterations[k] = u32::try_from(outcome.iterations).unwrap_or(u32::MAX);
-            out.status[k] = outcome.status.code();
+            error[k] = outcome.error;
+            iterations[k] = u32::try_from(outcome.iterations).unwrap_or(u32::MAX);
+            status[k] = outcome.status.code();
         }
         if settings.method == Method::Geometric && !defer {
-            self.fill_table(start, out.into_table(), &mut ws.place);
+            let table = Table {
+                angles,
+                rows: table,
+            };
+            self.fill_table(start, table, &mut ws.place);
         }
         Ok(())
     }
@@ -428,14 +439,9 @@ impl Robot {
     /// from `start` for the first.
     fn fill_table(&self, start: &[[f64; 3]], table: Table<'_>, scratch: &mut PlaceScratch) {
         let n = self.len();
-        let Table {
-            angles,
-            corrections,
-            rolls,
-        } = table;
+        let Table { angles, mut rows } = table;
         self.tabulate(start, angles, scratch, |k, i, c: Correction| {
-            corrections[k * n + i] = correction_row(&c);
-            rolls[k * n + i] = c.roll;
+            rows.set(k * n + i, &c)
         });
     }
 }

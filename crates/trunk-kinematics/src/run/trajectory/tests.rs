@@ -29,11 +29,13 @@ fn step_by_step(
         }
         let sol = robot.solve(goal, &previous, &opts).unwrap();
         out.angles[k * n..(k + 1) * n].copy_from_slice(&sol.angles);
-        for (i, row) in out.corrections[k * n..(k + 1) * n].iter_mut().enumerate() {
-            *row = match sol.corrections.get(i) {
-                Some(c) => [c.fx, c.fy, f64::from(c.sequence.index())],
-                None => [f64::NAN; 3],
-            };
+        for i in 0..n {
+            let row = k * n + i;
+            (out.corrections[row], out.sequences[row], out.rolls[row]) =
+                match sol.corrections.get(i) {
+                    Some(c) => ([c.fx, c.fy], c.sequence.index(), c.roll),
+                    None => ([f64::NAN; 2], crate::NO_SEQUENCE, f64::NAN),
+                };
         }
         out.error[k] = sol.error;
         out.iterations[k] = sol.iterations as u32;
@@ -113,14 +115,16 @@ fn in_pieces(
 fn assert_bits_eq(a: &TrajectoryBuffers, b: &TrajectoryBuffers, what: &str) {
     let bits = |t: &TrajectoryBuffers| -> Vec<u64> {
         t.angles
+            .as_flattened()
             .iter()
-            .chain(&t.corrections)
-            .flatten()
+            .chain(t.corrections.as_flattened())
+            .chain(&t.rolls)
             .chain(&t.error)
             .map(|v| v.to_bits())
             .collect()
     };
     assert!(bits(a) == bits(b), "{what}: values differ");
+    assert_eq!(a.sequences, b.sequences, "{what}");
     assert_eq!(a.iterations, b.iterations, "{what}");
     assert_eq!(a.status, b.status, "{what}");
 }
@@ -221,8 +225,12 @@ fn runner_equals_solve_per_step_bit_for_bit() {
             let mut got = TrajectoryBuffers::zeros(10, n);
             got.angles
                 .copy_from_slice(&trajs.angles[10 * b * n..10 * (b + 1) * n]);
+            let rows = 10 * b * n..10 * (b + 1) * n;
             got.corrections
-                .copy_from_slice(&trajs.corrections[10 * b * n..10 * (b + 1) * n]);
+                .copy_from_slice(&trajs.corrections[rows.clone()]);
+            got.sequences
+                .copy_from_slice(&trajs.sequences[rows.clone()]);
+            got.rolls.copy_from_slice(&trajs.rolls[rows]);
             got.error
                 .copy_from_slice(&trajs.error[10 * b..10 * (b + 1)]);
             got.iterations
@@ -236,8 +244,12 @@ fn runner_equals_solve_per_step_bit_for_bit() {
             let mut got = TrajectoryBuffers::zeros(1, n);
             got.angles
                 .copy_from_slice(&batch.angles[k * n..(k + 1) * n]);
+            let rows = k * n..(k + 1) * n;
             got.corrections
-                .copy_from_slice(&batch.corrections[k * n..(k + 1) * n]);
+                .copy_from_slice(&batch.corrections[rows.clone()]);
+            got.sequences
+                .copy_from_slice(&batch.sequences[rows.clone()]);
+            got.rolls.copy_from_slice(&batch.rolls[rows]);
             got.error[0] = batch.error[k];
             got.iterations[0] = batch.iterations[k];
             got.status[0] = batch.status[k];
@@ -381,7 +393,8 @@ fn steps_mut_borrows_the_rows_of_its_steps() {
     );
     assert_eq!((part.iterations.len(), part.status.len()), (2, 2));
     part.angles.fill([1.0; 3]);
-    part.corrections.fill([2.0; 3]);
+    part.corrections.fill([2.0; 2]);
+    part.sequences.fill(2);
     part.error.fill(3.0);
     part.iterations.fill(4);
     part.status.fill(5);
@@ -390,7 +403,9 @@ fn steps_mut_borrows_the_rows_of_its_steps() {
         let rows = &t.angles[2 * k..2 * k + 2];
         assert_eq!(rows, [[if inside { 1.0 } else { 0.0 }; 3]; 2], "step {k}");
         let rows = &t.corrections[2 * k..2 * k + 2];
-        assert_eq!(rows, [[if inside { 2.0 } else { 0.0 }; 3]; 2], "step {k}");
+        assert_eq!(rows, [[if inside { 2.0 } else { 0.0 }; 2]; 2], "step {k}");
+        let codes = &t.sequences[2 * k..2 * k + 2];
+        assert_eq!(codes, [if inside { 2 } else { 0 }; 2], "step {k}");
         assert_eq!(t.error[k], if inside { 3.0 } else { 0.0 });
         assert_eq!(t.iterations[k], if inside { 4 } else { 0 });
         assert_eq!(t.status[k], if inside { 5 } else { 0 });
@@ -432,7 +447,12 @@ fn step_angles_are_the_rows_of_their_step() {
     let message = message.downcast_ref::<String>().unwrap();
     assert_eq!(message, "step 5 of a trajectory of 5 steps");
     let none = std::panic::catch_unwind(|| empty.step_angles(0).len());
-    assert!(none.unwrap_err().downcast_ref::<String>().unwrap().contains("of 0 steps"));
+    assert!(
+        none.unwrap_err()
+            .downcast_ref::<String>()
+            .unwrap()
+            .contains("of 0 steps")
+    );
 }
 
 #[test]
@@ -452,8 +472,8 @@ fn out_steps_mut_rejects_bad_buffers_and_ranges() {
         );
     }
     // Buffers that do not hold n rows for every step: the first such buffer named.
-    let (mut angles, mut corrections) = (vec![[0.0; 3]; 13], vec![[0.0; 3]; 12]);
-    let mut rolls = [0.0; 13];
+    let (mut angles, mut corrections) = (vec![[0.0; 3]; 13], vec![[0.0; 2]; 12]);
+    let (mut sequences, mut rolls) = ([0; 12], [0.0; 13]);
     let (mut error, mut iterations, mut status) = (vec![0.0; 4], vec![0; 4], vec![0; 4]);
     for (rows, roll_rows, statuses, name) in [
         (13, 12, 4, "angles"),
@@ -463,6 +483,7 @@ fn out_steps_mut_rejects_bad_buffers_and_ranges() {
         let mut bad = TrajectoryOut {
             angles: &mut angles[..rows],
             corrections: &mut corrections,
+            sequences: &mut sequences,
             rolls: &mut rolls[..roll_rows],
             error: &mut error,
             iterations: &mut iterations,
@@ -520,7 +541,9 @@ fn a_trajectory_stops_between_pieces() {
         .unwrap();
     let mut out = TrajectoryBuffers::zeros(3000, 6);
     out.angles.fill([7.0, -0.0, f64::NAN]);
-    out.corrections.fill([1e300; 3]);
+    out.corrections.fill([1e300; 2]);
+    out.sequences.fill(7);
+    out.rolls.fill(-0.0);
     out.error.fill(-1.5);
     out.iterations.fill(u32::MAX);
     out.status.fill(9);
@@ -544,15 +567,17 @@ fn a_trajectory_stops_between_pieces() {
     assert_eq!(out.angles[..2112 * 6], whole.angles[..2112 * 6]);
     assert_eq!(out.error[..2112], whole.error[..2112]);
     let bits = |t: &TrajectoryBuffers| -> Vec<u64> {
-        let rows = t.angles[2112 * 6..]
+        t.angles[2112 * 6..]
+            .as_flattened()
             .iter()
-            .chain(&t.corrections[2112 * 6..]);
-        rows.flatten()
+            .chain(t.corrections[2112 * 6..].as_flattened())
+            .chain(&t.rolls[2112 * 6..])
             .chain(&t.error[2112..])
             .map(|v| v.to_bits())
             .collect()
     };
     assert_eq!(bits(&out), bits(&before));
+    assert_eq!(out.sequences[2112 * 6..], before.sequences[2112 * 6..]);
     assert_eq!(out.iterations[2112..], before.iterations[2112..]);
     assert_eq!(out.status[2112..], before.status[2112..]);
 
