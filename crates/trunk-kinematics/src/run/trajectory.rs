@@ -34,14 +34,19 @@ use crate::run::pool::alongside;
 /// of its callback, and what another thread prepares ahead. Results do not depend on it.
 const PIECE_LINK_STEPS: usize = 32 * 1024;
 
-/// The length of the piece of a trajectory that starts with `left` steps to go, in pieces of
-/// at most `piece` steps: towards the end each is a third of the steps left, down to a 32nd
+/// The length of the piece of a trajectory that starts after `done` steps, with `left` to
+/// go, in pieces of at most `piece` steps. At the start each is at most twice the steps done
+/// before it, from a 32nd of `piece`: the outputs of the first piece are the only ones that
+/// no other thread has written to ahead of the solve (fresh memory is mapped on its first
+/// write), so they are few. Towards the end each is a third of the steps left, down to a 32nd
 /// of `piece`, so that the last piece's correction table (filled after the last solve) is
-/// short while each piece's solve still outlasts the table of the piece before it.
+/// short. Each piece's solve still outlasts the table of the piece before it.
 #[inline]
-fn piece_len(left: usize, piece: usize) -> usize {
+fn piece_len(done: usize, left: usize, piece: usize) -> usize {
+    let least = piece.div_ceil(32);
     piece
-        .min(left.div_ceil(3).max(piece.div_ceil(32)))
+        .min(left.div_ceil(3).max(least))
+        .min(done.saturating_mul(2).max(least))
         .min(left)
 }
 
@@ -284,7 +289,7 @@ impl Robot {
             return Ok(0);
         };
         let piece = piece.max(1);
-        let size_at = |lo: usize| piece_len(steps - lo, piece);
+        let size_at = |lo: usize| piece_len(lo, steps - lo, piece);
         let mut ws = SolveWorkspace::new(self);
         let defer = settings.method == Method::Geometric;
         let mut beside = PlaceScratch::default();

@@ -50,7 +50,7 @@ fn piece_ranges(steps: usize, piece: usize) -> Vec<Range<usize>> {
     let mut ranges = Vec::new();
     let mut lo = 0;
     while lo < steps {
-        let hi = lo + piece_len(steps - lo, piece);
+        let hi = lo + piece_len(lo, steps - lo, piece);
         ranges.push(lo..hi);
         lo = hi;
     }
@@ -58,26 +58,32 @@ fn piece_ranges(steps: usize, piece: usize) -> Vec<Range<usize>> {
 }
 
 #[test]
-fn pieces_cover_the_steps_and_shrink_towards_the_end() {
+fn pieces_cover_the_steps_grow_at_the_start_and_shrink_towards_the_end() {
     for (steps, piece) in [(0, 5), (1, 1), (7, 3), (3000, 1000), (20_000, 5462)] {
         let ranges = piece_ranges(steps, piece);
         assert_eq!(ranges.first().map_or(0, |r| r.start), 0);
         assert_eq!(ranges.last().map_or(0, |r| r.end), steps);
         assert!(ranges.windows(2).all(|w| w[0].end == w[1].start));
         assert!(ranges.iter().all(|r| !r.is_empty() && r.len() <= piece));
-        // Each but the last at least two thirds of the one before, the last at most a
-        // 32nd of a piece.
+        // The first and the last at most a 32nd of a piece; each at most twice the steps
+        // before it (or that 32nd), and each but the last at least two thirds of the one
+        // before.
+        let least = piece.div_ceil(32).max(1);
+        for r in ranges.first().into_iter().chain(ranges.last()) {
+            assert!(r.len() <= least, "{ranges:?}");
+        }
+        assert!(ranges.iter().all(|r| r.len() <= (2 * r.start).max(least)));
         let but_last = &ranges[..ranges.len().saturating_sub(1)];
         assert!(
             but_last
                 .windows(2)
                 .all(|w| 3 * w[1].len() + 3 >= 2 * w[0].len())
         );
-        if let Some(last) = ranges.last() {
-            assert!(last.len() <= piece.div_ceil(32).max(1), "{ranges:?}");
-        }
     }
-    assert_eq!(piece_ranges(3000, 1000)[..2], [0..1000, 1000..1667]);
+    assert_eq!(
+        piece_ranges(3000, 1000)[..6],
+        [0..32, 32..96, 96..288, 288..864, 864..1576, 1576..2051]
+    );
 }
 
 /// The trajectory solved in pieces of `piece` steps (each piece's next one touched
@@ -559,27 +565,28 @@ fn a_trajectory_stops_between_pieces() {
             }
         })
         .unwrap();
-    // Pieces of 1000, 667 and 445 steps: stopped after the one that passes step 2000.
+    // Pieces growing from 32 steps, then shrinking: stopped after the one that passes step
+    // 2000.
     assert_eq!(
         (solved, calls),
-        (2112, vec![0..1000, 1000..1667, 1667..2112])
+        (2051, piece_ranges(3000, 1000)[..6].to_vec())
     );
-    assert_eq!(out.angles[..2112 * 6], whole.angles[..2112 * 6]);
-    assert_eq!(out.error[..2112], whole.error[..2112]);
+    assert_eq!(out.angles[..2051 * 6], whole.angles[..2051 * 6]);
+    assert_eq!(out.error[..2051], whole.error[..2051]);
     let bits = |t: &TrajectoryBuffers| -> Vec<u64> {
-        t.angles[2112 * 6..]
+        t.angles[2051 * 6..]
             .as_flattened()
             .iter()
-            .chain(t.corrections[2112 * 6..].as_flattened())
-            .chain(&t.rolls[2112 * 6..])
-            .chain(&t.error[2112..])
+            .chain(t.corrections[2051 * 6..].as_flattened())
+            .chain(&t.rolls[2051 * 6..])
+            .chain(&t.error[2051..])
             .map(|v| v.to_bits())
             .collect()
     };
     assert_eq!(bits(&out), bits(&before));
-    assert_eq!(out.sequences[2112 * 6..], before.sequences[2112 * 6..]);
-    assert_eq!(out.iterations[2112..], before.iterations[2112..]);
-    assert_eq!(out.status[2112..], before.status[2112..]);
+    assert_eq!(out.sequences[2051 * 6..], before.sequences[2051 * 6..]);
+    assert_eq!(out.iterations[2051..], before.iterations[2051..]);
+    assert_eq!(out.status[2051..], before.status[2051..]);
 
     let mut never = |_: Range<usize>| -> ControlFlow<()> { panic!("nothing to solve") };
     let mut empty = TrajectoryBuffers::zeros(0, 6);
