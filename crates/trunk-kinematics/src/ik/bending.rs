@@ -116,8 +116,10 @@ pub fn inscribed_cone(robot: &Robot, index: usize) -> Option<f64> {
 pub(crate) struct BendingBuffers {
     lengths: Vec<f64>,
     inverse_lengths: Vec<f64>,
-    /// Stiffness of each joint before any reweighting.
+    /// Stiffness of each joint before any reweighting, and its inverse (which a tracking
+    /// step divides by).
     stiffness: Vec<f64>,
+    compliance: Vec<f64>,
     /// Cosine of each joint's cone (bend limit, or the angle limits' inscribed cone), shrunk by
     /// a hair so that rounding cannot put a bend over its limit; `-1` for no cone.
     cone_cos: Vec<f64>,
@@ -166,6 +168,7 @@ impl BendingBuffers {
             inverse_lengths: robot.links().iter().map(|l| 1.0 / l.length()).collect(),
             any_cone: cone_cos.iter().any(|&c| c > -1.0),
             cone_cos,
+            compliance: stiffness.iter().map(|w| 1.0 / w).collect(),
             stiffness,
             total: robot.total_length(),
             u: vec![Vec3::z(); n],
@@ -470,7 +473,7 @@ impl Bending<'_> {
             }
             tau += u.cross(&grad);
             arm += u * b.lengths[j];
-            let inv_w = 1.0 / b.w[j];
+            let inv_w = b.compliance[j];
             let omega = tau * (-descent * inv_w);
             moved += omega.cross(&arm);
             let weighted = arm * inv_w;
@@ -491,7 +494,7 @@ impl Bending<'_> {
         let mut turn = Vec3::zeros();
         let mut end = Vec3::zeros();
         for j in 0..m {
-            turn += b.b[j] + b.a[j].cross(&mu) * (1.0 / b.w[j]);
+            turn += b.b[j] + b.a[j].cross(&mu) * b.compliance[j];
             if turn.norm_squared() > MAX_TURN * MAX_TURN {
                 return false;
             }

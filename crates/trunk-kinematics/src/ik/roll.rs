@@ -287,14 +287,20 @@ impl simd::Kernel for Place<'_> {
         }
         sc.locked.resize(n, None);
         sc.decided.resize(n, None);
+        // The parent's frame, and the link's direction in it.
         let mut frame = Mat3::identity();
+        let mut direction = directions.first().copied().unwrap_or_else(Vec3::z);
         for (i, link) in robot.links().iter().enumerate() {
             let l = unit_line(link);
             let old = &start_locals[i];
-            // (Normalised: each local rotation is orthonormal only to rounding, and the chain
-            // of them would carry the error on.)
-            let d = frame.tr_mul(&directions[i]);
-            let d = d * (1.0 / d.norm());
+            // Renormalised (each rotation is orthonormal only to rounding, and the chain of
+            // them would carry the error on): `|d|^2 = 1 + e` with `e` of a few roundings, so
+            // one Newton step of `1 / sqrt` from 1 is exact to rounding.
+            debug_assert!(
+                (direction.norm_squared() - 1.0).abs() < 1e-9,
+                "{direction:?}"
+            );
+            let d = direction * (1.5 - 0.5 * direction.norm_squared());
             let mut local = chosen_roll(&l, &d, old, link.along_z());
             let reference = &start[i];
             sc.decided[i] = None;
@@ -322,6 +328,7 @@ impl simd::Kernel for Place<'_> {
             // (The last link's frame has no child to serve.)
             if i + 1 < n {
                 frame = link.child_frame(&(frame * local));
+                direction = frame.tr_mul(&directions[i + 1]);
             }
         }
         math::atan2_into(simd, &sc.y, &sc.x, &mut sc.atan);
@@ -350,49 +357,55 @@ fn unit_line(link: &crate::Link) -> Vec3 {
 /// z axis (every straight link), for which the products reduce to columns.
 #[inline(always)]
 fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
-    let rest = if along_z && d.z >= -0.5 {
-        // swing(z, d) written out: I + K + K^2 / (1 + d.z), K the cross matrix of z x d.
-        let f = 1.0 / (1.0 + d.z);
-        let (xx, xy, yy) = (d.x * d.x * f, d.x * d.y * f, d.y * d.y * f);
-        Mat3::new(1.0 - xx, -xy, d.x, -xy, 1.0 - yy, d.y, -d.x, -d.y, d.z)
-    } else {
-        swing(l, d)
-    };
+    if along_z && d.z >= -0.5 {
+        return chosen_roll_z(d, old);
+    }
+    let rest = swing(l, d);
     // The roll: psi maximising tr((rest + K old)^T rest Rot(l, psi)), with Q = rest^T old:
     // alpha = 2 + K (tr Q - l.Q l), beta = K (axial part of Q along l).
-    let (alpha, beta) = if along_z {
-        let (r0, r1) = (rest.column(0), rest.column(1));
-        let (o0, o1) = (old.column(0), old.column(1));
-        (
-            2.0 + ROLL_MEMORY * (r0.dot(&o0) + r1.dot(&o1)),
-            ROLL_MEMORY * (r1.dot(&o0) - r0.dot(&o1)),
-        )
-    } else {
-        let q = rest.transpose() * old;
-        (
-            2.0 + ROLL_MEMORY * (q.trace() - l.dot(&(q * l))),
-            ROLL_MEMORY
-                * (l.x * (q[(2, 1)] - q[(1, 2)])
-                    + l.y * (q[(0, 2)] - q[(2, 0)])
-                    + l.z * (q[(1, 0)] - q[(0, 1)])),
-        )
-    };
+    let q = rest.transpose() * old;
+    let alpha = 2.0 + ROLL_MEMORY * (q.trace() - l.dot(&(q * l)));
+    let beta = ROLL_MEMORY
+        * (l.x * (q[(2, 1)] - q[(1, 2)])
+            + l.y * (q[(0, 2)] - q[(2, 0)])
+            + l.z * (q[(1, 0)] - q[(0, 1)]));
+    let (c, s) = unit_pair(alpha, beta);
+    rest * about(l, c, s)
+}
+
+/// [`chosen_roll`] of a link along `z` bent by less than 120 degrees, written out: the rest
+/// roll `swing(z, d) = I + K + K^2 / (1 + d.z)` (K the cross matrix of `z x d`) has columns
+/// `r0 = (1 - f dx^2, -f dx dy, -dx)`, `r1 = (-f dx dy, 1 - f dy^2, -dy)` and `d`, with
+/// `f = 1 / (1 + dz)`, and the roll's `alpha = 2 + K (r0.o0 + r1.o1)`, `beta = K (r1.o0 -
+/// r0.o1)` (`o0`, `o1` the columns of `old`) are grouped as `p - f q`, so that only one
+/// product waits for the division.
+#[inline(always)]
+fn chosen_roll_z(d: &Vec3, old: &Mat3) -> Mat3 {
+    let (dx, dy, dz) = (d.x, d.y, d.z);
+    let (o0, o1) = (old.column(0), old.column(1));
+    let f = 1.0 / (1.0 + dz);
+    let (xx, xy, yy) = (dx * dx, dx * dy, dy * dy);
+    let p_alpha = o0.x + o1.y - dx * o0.z - dy * o1.z;
+    let q_alpha = xx * o0.x + xy * (o0.y + o1.x) + yy * o1.y;
+    let p_beta = o0.y - o1.x - dy * o0.z + dx * o1.z;
+    let q_beta = xy * (o0.x - o1.y) + yy * o0.y - xx * o1.x;
+    let alpha = 2.0 + ROLL_MEMORY * (p_alpha - f * q_alpha);
+    let beta = ROLL_MEMORY * (p_beta - f * q_beta);
+    let (c, s) = unit_pair(alpha, beta);
+    let r0 = Vec3::new(1.0 - f * xx, -f * xy, -dx);
+    let r1 = Vec3::new(-f * xy, 1.0 - f * yy, -dy);
+    Mat3::from_columns(&[r0 * c + r1 * s, r1 * c - r0 * s, *d])
+}
+
+/// `(alpha, beta) / |(alpha, beta)|`, `(1, 0)` for a pair of length zero (to rounding).
+#[inline(always)]
+fn unit_pair(alpha: f64, beta: f64) -> (f64, f64) {
     let h2 = alpha * alpha + beta * beta;
-    let (c, s) = if h2 > 1e-24 {
+    if h2 > 1e-24 {
         let k = 1.0 / h2.sqrt();
         (alpha * k, beta * k)
     } else {
         (1.0, 0.0)
-    };
-    if along_z {
-        let (r0, r1) = (rest.column(0).into_owned(), rest.column(1).into_owned());
-        Mat3::from_columns(&[
-            r0 * c + r1 * s,
-            r1 * c - r0 * s,
-            rest.column(2).into_owned(),
-        ])
-    } else {
-        rest * about(l, c, s)
     }
 }
 
