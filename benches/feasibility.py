@@ -16,7 +16,8 @@ one Markdown row. Trajectory cases (solved from a converged first step):
 - |angle|: the largest activation angle;
 - travel: the sum of all ball turns along the path, and DLS's;
 - bend: the largest bend between consecutive kinematic lines (degrees), and DLS's;
-- steps/s of both methods on the same path (best of two runs each) and their ratio.
+- steps/s of both methods on the same path (best of three runs each, after a warm-up solve
+  that starts the thread pool) and their ratio.
 
 Limited robots: goals made by FK of random configurations inside the limits, solved from
 zeros; how many come back converged (which includes "inside the limits") by each method, the
@@ -63,8 +64,9 @@ def largest_bend(robot: tk.Robot, angles: np.ndarray) -> float:
 def run(robot: tk.Robot, goals: np.ndarray, method: str) -> dict[str, float]:
     n = robot.n
     q0 = robot.solve(goals[0], np.zeros((n, 3)), method=method).angles
-    best = 0.0
-    for _ in range(2):
+    best, tr = 0.0, None
+    for _ in range(3):
+        tr = None  # (the last result freed before the clock starts)
         t0 = time.perf_counter()
         tr = robot.solve_trajectory(goals, q0, method=method)
         best = max(best, len(goals) / (time.perf_counter() - t0))
@@ -143,6 +145,8 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20000, help="goals per path (default 20000)")
     steps = parser.parse_args().steps
     six = tk.Robot(lengths=[1.0] * 6, actions="direct")
+    # Warm-up: the thread pool started, the allocator's arenas sized, before any clock runs.
+    six.solve_trajectory(tk.helix(6.0, steps), np.zeros((6, 3)))
     mixed = tk.Robot(
         lines=[[0.1 * (-1) ** i, 0.05 * i, 1.0] for i in range(6)],
         actions=["inverse", "direct"] * 3,
