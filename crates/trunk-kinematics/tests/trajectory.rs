@@ -33,8 +33,8 @@ fn trajectory_equals_step_by_step_solves() {
             assert_eq!(traj.error[k], sol.error);
             assert_eq!(traj.status[k], sol.status);
             assert_eq!(traj.iterations[k] as usize, sol.iterations);
-            match &traj.corrections {
-                Some(table) => assert_eq!(&table[k * 6..(k + 1) * 6], sol.corrections.as_slice()),
+            match traj.step_corrections(k) {
+                Some(table) => assert_eq!(table.collect::<Vec<_>>(), sol.corrections),
                 None => {
                     assert!(!matches!(method, Method::Geometric | Method::Paper));
                     assert!(sol.corrections.is_empty());

@@ -154,42 +154,21 @@ impl<'a> TrajectoryOut<'a> {
     /// as slice indexing).
     pub(crate) fn into_steps(self, range: Range<usize>) -> TrajectoryOut<'a> {
         let n = self.angles.len().checked_div(self.error.len()).unwrap_or(0);
-        let rows = range.start * n..range.end * n;
-        TrajectoryOut {
-            error: &mut self.error[range.clone()],
-            iterations: &mut self.iterations[range.clone()],
-            status: &mut self.status[range],
-            angles: &mut self.angles[rows.clone()],
-            corrections: &mut self.corrections[rows.clone()],
-            sequences: &mut self.sequences[rows.clone()],
-            rolls: &mut self.rolls[rows],
-        }
+        let (_, from) = self.split_at(range.start, n);
+        from.split_at(range.len(), n).0
     }
 
     /// Consecutive pieces of `steps` steps each (the last may be shorter).
     pub(crate) fn split(self, steps: usize, n: usize) -> Vec<TrajectoryOut<'a>> {
-        self.angles
-            .chunks_mut(steps * n)
-            .zip(self.corrections.chunks_mut(steps * n))
-            .zip(self.sequences.chunks_mut(steps * n))
-            .zip(self.rolls.chunks_mut(steps * n))
-            .zip(self.error.chunks_mut(steps))
-            .zip(self.iterations.chunks_mut(steps))
-            .zip(self.status.chunks_mut(steps))
-            .map(
-                |((((((angles, corrections), sequences), rolls), error), iterations), status)| {
-                    TrajectoryOut {
-                        angles,
-                        corrections,
-                        sequences,
-                        rolls,
-                        error,
-                        iterations,
-                        status,
-                    }
-                },
-            )
-            .collect()
+        let mut pieces = Vec::with_capacity(self.error.len().div_ceil(steps.max(1)));
+        let mut rest = self;
+        while !rest.error.is_empty() {
+            let take = steps.clamp(1, rest.error.len());
+            let (piece, after) = rest.split_at(take, n);
+            pieces.push(piece);
+            rest = after;
+        }
+        pieces
     }
 
     /// Write once to every page of the buffers, the value it holds (nothing changes): fresh
@@ -346,12 +325,13 @@ impl TrajectoryBuffers {
         self.as_out().into_steps(range)
     }
 
-    /// The result, typed: statuses as [`Status`], the correction table as [`Correction`]s
-    /// (`None` when no row has a sequence, as the Jacobian baselines leave it).
+    /// The result, typed: statuses as [`Status`], the correction table read as
+    /// [`Correction`]s ([`Trajectory::corrections`]; none when no row has a sequence, as the
+    /// Jacobian baselines leave it). The buffers are moved, not copied.
     ///
     /// # Panics
-    /// If a status code is not one of [`Status::code`]'s, or a row of a table has no sequence
-    /// (buffers that no solve filled).
+    /// If a status code is not one of [`Status::code`]'s, or a table has rows without a
+    /// sequence (buffers that no solve filled).
     pub fn into_trajectory(self) -> Trajectory {
         let TrajectoryBuffers {
             angles,
@@ -362,20 +342,18 @@ impl TrajectoryBuffers {
             iterations,
             status,
         } = self;
-        let table = sequences.iter().any(|&s| s != NO_SEQUENCE);
-        let corrections = table.then(|| {
-            corrections
-                .iter()
-                .zip(&sequences)
-                .zip(&rolls)
-                .map(|((&[fx, fy], &s), &roll)| Correction {
-                    fx,
-                    fy,
-                    sequence: Sequence::from_index(s)
-                        .expect("a row of a correction table has a sequence"),
-                    roll,
-                })
-                .collect()
+        let (mut none, mut unknown) = (0usize, 0usize);
+        for &s in &sequences {
+            none += usize::from(s == NO_SEQUENCE);
+            unknown += usize::from(Sequence::from_index(s).is_none());
+        }
+        let table = (none < sequences.len()).then(|| {
+            assert_eq!(unknown, 0, "every row of a correction table has a sequence");
+            CorrectionTable {
+                pairs: corrections,
+                sequences,
+                rolls,
+            }
         });
         let status = status
             .iter()
@@ -383,10 +361,30 @@ impl TrajectoryBuffers {
             .collect();
         Trajectory {
             angles,
-            corrections,
+            table,
             error,
             iterations,
             status,
+        }
+    }
+}
+
+/// A trajectory's correction table in rows (the raw buffers, every sequence checked).
+#[derive(Debug, Clone, PartialEq)]
+struct CorrectionTable {
+    pairs: Vec<[f64; 2]>,
+    sequences: Vec<u8>,
+    rolls: Vec<f64>,
+}
+
+impl CorrectionTable {
+    fn row(&self, row: usize) -> Correction {
+        let [fx, fy] = self.pairs[row];
+        Correction {
+            fx,
+            fy,
+            sequence: Sequence::from_index(self.sequences[row]).expect("checked"),
+            roll: self.rolls[row],
         }
     }
 }
@@ -396,9 +394,9 @@ impl TrajectoryBuffers {
 pub struct Trajectory {
     /// `T * n` rows of activation angles: step `k`'s are rows `k * n .. (k + 1) * n`.
     pub angles: Vec<[f64; 3]>,
-    /// `T * n` corrections from the previous step (see [`Correction`]), in the rows of
-    /// `angles`; `None` for the Jacobian baselines, which produce no correction table.
-    pub corrections: Option<Vec<Correction>>,
+    /// `T * n` corrections from the previous step, in the rows of `angles`; none for the
+    /// Jacobian baselines, which produce no correction table.
+    table: Option<CorrectionTable>,
     /// `T` measured errors (distance of FK of the answer from the goal, plus the end
     /// direction's miss when one is asked for).
     pub error: Vec<f64>,
@@ -419,15 +417,46 @@ impl Trajectory {
         self.status.is_empty()
     }
 
+    /// The number of links `n` (0 for an empty trajectory).
+    fn links(&self) -> usize {
+        self.angles.len().checked_div(self.len()).unwrap_or(0)
+    }
+
+    /// The rows of step `k`, `k * n .. (k + 1) * n`.
+    fn rows(&self, k: usize) -> Range<usize> {
+        let steps = self.len();
+        assert!(k < steps, "step {k} of a trajectory of {steps} steps");
+        let n = self.links();
+        k * n..(k + 1) * n
+    }
+
     /// The angles of step `k`: rows `k * n .. (k + 1) * n` of [`angles`](Trajectory::angles).
     ///
     /// # Panics
     /// If `k` is not a step (`k >= len()`; an empty trajectory has none).
     pub fn step_angles(&self, k: usize) -> &[[f64; 3]] {
-        let steps = self.len();
-        assert!(k < steps, "step {k} of a trajectory of {steps} steps");
-        let n = self.angles.len() / steps;
-        &self.angles[k * n..(k + 1) * n]
+        &self.angles[self.rows(k)]
+    }
+
+    /// The `T * n` corrections from the previous step (see [`Correction`]), in the rows of
+    /// [`angles`](Trajectory::angles); `None` for the Jacobian baselines, which produce no
+    /// correction table.
+    pub fn corrections(&self) -> Option<impl ExactSizeIterator<Item = Correction> + '_> {
+        let table = self.table.as_ref()?;
+        Some((0..table.sequences.len()).map(|row| table.row(row)))
+    }
+
+    /// The `n` corrections of step `k` (see [`corrections`](Trajectory::corrections)).
+    ///
+    /// # Panics
+    /// If `k` is not a step.
+    pub fn step_corrections(
+        &self,
+        k: usize,
+    ) -> Option<impl ExactSizeIterator<Item = Correction> + '_> {
+        let rows = self.rows(k);
+        let table = self.table.as_ref()?;
+        Some(rows.map(|row| table.row(row)))
     }
 
     /// Whether every step converged.

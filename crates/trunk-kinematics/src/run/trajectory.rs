@@ -172,8 +172,9 @@ impl Robot {
     ///     .solve_trajectory(&goals, None, &[[0.0; 3]; 6], &SolveOptions::default())
     ///     .unwrap();
     /// assert!(traj.all_converged());
-    /// let table = traj.corrections.as_ref().unwrap(); // (the default method has one)
+    /// let table = traj.corrections().unwrap(); // (the default method has one)
     /// assert_eq!(table.len(), 50 * 6);
+    /// assert_eq!(traj.step_corrections(49).unwrap().len(), 6);
     /// assert_eq!(traj.angles.len(), 50 * 6);
     /// ```
     pub fn solve_trajectory(
