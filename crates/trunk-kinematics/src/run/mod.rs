@@ -1,9 +1,11 @@
 //! Running many solves: warm-started trajectories ([`trajectory`]), batches of configurations,
 //! goals and trajectories ([`batch`], in parallel with the `rayon` feature), the threads they
-//! use ([`pool`]) and their output buffers ([`output`]).
+//! use ([`pool`]), their output buffers ([`output`]) and the mapping of fresh output memory
+//! ahead of the solve (`pages`).
 
 pub mod batch;
 pub mod output;
+pub(crate) mod pages;
 pub mod pool;
 pub mod trajectory;
 

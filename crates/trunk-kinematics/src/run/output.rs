@@ -171,24 +171,19 @@ impl<'a> TrajectoryOut<'a> {
         pieces
     }
 
-    /// Write once to every page of the buffers, the value it holds (nothing changes): fresh
-    /// memory (a new numpy array, [`TrajectoryBuffers::zeros`]) is mapped and zeroed by the kernel on
-    /// its first write, which then need not wait for it.
+    /// Map every page of the buffers ahead of their first write, their values unchanged
+    /// ([`pages::prefault`](crate::run::pages)): fresh memory (a new numpy array,
+    /// [`TrajectoryBuffers::zeros`]) is mapped and zeroed by the kernel on its first write,
+    /// which the solve then need not wait for.
     pub(crate) fn touch_pages(self) {
-        fn touch<T: Copy>(v: &mut [T]) {
-            let stride = (4096 / size_of::<T>()).max(1);
-            for x in v.iter_mut().step_by(stride) {
-                // (`black_box`: a store of the value just loaded would be optimised out.)
-                *x = std::hint::black_box(*x);
-            }
-        }
-        touch(self.angles);
-        touch(self.corrections);
-        touch(self.sequences);
-        touch(self.rolls);
-        touch(self.error);
-        touch(self.iterations);
-        touch(self.status);
+        use crate::run::pages::prefault;
+        prefault(self.angles);
+        prefault(self.corrections);
+        prefault(self.sequences);
+        prefault(self.rolls);
+        prefault(self.error);
+        prefault(self.iterations);
+        prefault(self.status);
     }
 
     /// The first `steps` steps and the rest.
