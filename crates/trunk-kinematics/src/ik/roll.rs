@@ -360,6 +360,10 @@ fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
     if along_z && d.z >= -0.5 {
         return chosen_roll_z(d, old);
     }
+    let c = l.dot(d);
+    if c >= -0.5 {
+        return chosen_roll_short(l, d, c, old);
+    }
     let rest = swing(l, d);
     // The roll: psi maximising tr((rest + K old)^T rest Rot(l, psi)), with Q = rest^T old:
     // alpha = 2 + K (tr Q - l.Q l), beta = K (axial part of Q along l).
@@ -371,6 +375,41 @@ fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
             + l.z * (q[(1, 0)] - q[(0, 1)]));
     let (c, s) = unit_pair(alpha, beta);
     rest * about(l, c, s)
+}
+
+/// [`chosen_roll`] of a link bent by less than 120 degrees (`c = l.d >= -1/2`), without
+/// products of matrices. The rest roll is `S = c I + K_v + f v v^T` (`v = l x d`, `f = 1 /
+/// (1 + c)`, `K_x` the cross matrix of `x`); with `Q = S^T old`, `S l = d`, `S K_l = K_d S`,
+/// `K_d K_v = v d^T` (as `d.v = 0`) and `tr(K_x^T M) = x . a(M)` (`a(M)` the axial vector of
+/// `M - M^T`):
+///
+/// * `tr Q = c tr(old) + v . a(old) + f v.(old v)` and `l.Q l = d.(old l)`;
+/// * the axial part of `Q` along `l` is `tr((K_d S)^T old) = c d . a(old) + v.(old d) + f (d x
+///   v).(old v)`;
+/// * `S Rot(l, psi) = cos psi S + sin psi K_d S + (1 - cos psi) d l^T`, with `K_d S = c K_d +
+///   v d^T + f (d x v) v^T`.
+///
+/// Only `f` waits for a division, and the roll's angle does not wait for it.
+#[inline(always)]
+fn chosen_roll_short(l: &Vec3, d: &Vec3, c: f64, old: &Mat3) -> Mat3 {
+    let v = l.cross(d);
+    let f = 1.0 / (1.0 + c);
+    let axial = Vec3::new(
+        old[(2, 1)] - old[(1, 2)],
+        old[(0, 2)] - old[(2, 0)],
+        old[(1, 0)] - old[(0, 1)],
+    );
+    let (old_l, old_v, old_d) = (old * l, old * v, old * d);
+    let dv = d.cross(&v);
+    let alpha =
+        2.0 + ROLL_MEMORY * (c * old.trace() + v.dot(&axial) - d.dot(&old_l) + f * v.dot(&old_v));
+    let beta = ROLL_MEMORY * (c * d.dot(&axial) + v.dot(&old_d) + f * dv.dot(&old_v));
+    let (cos, sin) = unit_pair(alpha, beta);
+    let cross = |x: &Vec3| Mat3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0);
+    let w = v * f;
+    let rest = Mat3::identity() * c + cross(&v) + w * v.transpose();
+    let turned = cross(d) * c + v * d.transpose() + (dv * f) * v.transpose();
+    rest * cos + turned * sin + (d * (1.0 - cos)) * l.transpose()
 }
 
 /// [`chosen_roll`] of a link along `z` bent by less than 120 degrees, written out: the rest
@@ -692,6 +731,8 @@ mod tests {
                 let rest = swing(&l, &d);
                 let chosen = chosen_roll(&l, &d, &old, along_z);
                 assert!((chosen * l - d).norm() < 1e-12);
+                assert!((chosen.transpose() * chosen - Mat3::identity()).norm() < 1e-12);
+                assert!(chosen.determinant() > 0.0);
                 let score = |r: &Mat3| (rest + old * ROLL_MEMORY).component_mul(r).sum();
                 let best = (0..3600)
                     .map(|k| {
