@@ -116,8 +116,8 @@ pub fn inscribed_cone(robot: &Robot, index: usize) -> Option<f64> {
 pub(crate) struct BendingBuffers {
     lengths: Vec<f64>,
     inverse_lengths: Vec<f64>,
-    /// Stiffness of each joint before any reweighting, and its inverse (which a tracking
-    /// step divides by).
+    /// Stiffness of each joint before any reweighting, and its inverse, the compliance
+    /// (a tracking step multiplies by it instead of dividing by the stiffness).
     stiffness: Vec<f64>,
     compliance: Vec<f64>,
     /// Cosine of each joint's cone (bend limit, or the angle limits' inscribed cone), shrunk by

@@ -73,15 +73,14 @@ pub(crate) fn swing(l: &Vec3, d: &Vec3) -> Mat3 {
 #[inline(always)]
 fn short_swing(l: &Vec3, d: &Vec3, c: f64) -> Mat3 {
     let v = l.cross(d);
-    let k = Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0);
+    let k = v.cross_matrix();
     Mat3::identity() + k + k * k * (1.0 / (1.0 + c))
 }
 
 /// Rotation by `(cos, sin)` of an angle about the unit axis `l` (Rodrigues).
 #[inline]
 fn about(l: &Vec3, cos: f64, sin: f64) -> Mat3 {
-    let k = Mat3::new(0.0, -l.z, l.y, l.z, 0.0, -l.x, -l.y, l.x, 0.0);
-    Mat3::identity() * cos + k * sin + l * l.transpose() * (1.0 - cos)
+    Mat3::identity() * cos + l.cross_matrix() * sin + l * l.transpose() * (1.0 - cos)
 }
 
 /// The angle of `w`, a rotation about the unit axis `l`, signed about `l`.
@@ -405,10 +404,9 @@ fn chosen_roll_short(l: &Vec3, d: &Vec3, c: f64, old: &Mat3) -> Mat3 {
         2.0 + ROLL_MEMORY * (c * old.trace() + v.dot(&axial) - d.dot(&old_l) + f * v.dot(&old_v));
     let beta = ROLL_MEMORY * (c * d.dot(&axial) + v.dot(&old_d) + f * dv.dot(&old_v));
     let (cos, sin) = unit_pair(alpha, beta);
-    let cross = |x: &Vec3| Mat3::new(0.0, -x.z, x.y, x.z, 0.0, -x.x, -x.y, x.x, 0.0);
     let w = v * f;
-    let rest = Mat3::identity() * c + cross(&v) + w * v.transpose();
-    let turned = cross(d) * c + v * d.transpose() + (dv * f) * v.transpose();
+    let rest = Mat3::identity() * c + v.cross_matrix() + w * v.transpose();
+    let turned = d.cross_matrix() * c + v * d.transpose() + (dv * f) * v.transpose();
     rest * cos + turned * sin + (d * (1.0 - cos)) * l.transpose()
 }
 

@@ -376,22 +376,13 @@ impl Robot {
         // Whether `ws.measure` holds the link ends of the next step's start angles.
         let geometric = matches!(settings.method, Method::Geometric | Method::Paper);
         let mut start_measured = continued && geometric;
-        let TrajectoryOut {
-            angles,
-            corrections,
-            sequences,
-            rolls,
-            error,
-            iterations,
-            status,
-        } = out;
         let mut table = TableRows {
-            corrections,
-            sequences,
-            rolls,
+            corrections: out.corrections,
+            sequences: out.sequences,
+            rolls: out.rolls,
         };
         for (k, goal) in goals.iter().enumerate() {
-            let (done, rest) = angles.split_at_mut(k * n);
+            let (done, rest) = out.angles.split_at_mut(k * n);
             let previous = start_of_step(k, start, done, n);
             // As `solve` would (the start of a trajectory is checked with the goals; a later
             // start is the previous step's answer). A geometric step's answer is always finite
@@ -427,13 +418,13 @@ impl Robot {
                     }
                 }
             };
-            error[k] = outcome.error;
-            iterations[k] = u32::try_from(outcome.iterations).unwrap_or(u32::MAX);
-            status[k] = outcome.status.code();
+            out.error[k] = outcome.error;
+            out.iterations[k] = u32::try_from(outcome.iterations).unwrap_or(u32::MAX);
+            out.status[k] = outcome.status.code();
         }
         if settings.method == Method::Geometric && !defer {
             let table = Table {
-                angles,
+                angles: out.angles,
                 rows: table,
             };
             self.fill_table(start, table, &mut ws.place);
