@@ -68,13 +68,13 @@ def solutions() -> dict[str, tk.Solution]:
     limits = np.zeros((6, 3, 2))
     limits[..., 0], limits[..., 1] = -0.3, 0.3
     limited = chain(angle_limits=limits)
-    obstacles = np.array([[0.0, 0.0, 2.5, 0.6], [1.5, 0.0, 4.0, 0.4]])
-    blocked_goal = [1.595299885291789, -0.5568338491223583, 2.8923398239365437]
+    # A sphere about the base: the first link enters it whatever the answer.
+    obstacles = np.array([[0.0, 0.0, 0.0, 0.5]])
     return {
         "converged": robot.solve([1.0, 1.0, 3.0], start),
         "unreachable": robot.solve([0.0, 0.0, 10.0], start),
         "max_iter": robot.solve([3.0, 1.0, 2.0], start, method="dls", max_iter=1),
-        "blocked": robot.solve(blocked_goal, start + 0.1, obstacles=obstacles),
+        "blocked": robot.solve([1.0, 1.0, 3.0], start + 0.1, obstacles=obstacles),
         "outside_limits": limited.solve([3.0, 1.0, 2.0], start),
     }
 

@@ -240,6 +240,8 @@ pub(crate) struct Bending<'a> {
     /// The last link's fixed direction, if the goal has one.
     pub(crate) direction: Option<Vec3>,
     pub(crate) tol: f64,
+    /// The iteration cap of the solve (the problem's `max_iter`).
+    pub(crate) max_iter: usize,
 }
 
 impl Bending<'_> {
@@ -313,7 +315,7 @@ impl Bending<'_> {
         let miss_vector = self.miss();
         let miss = miss_vector.norm();
         let mut iterations = 0;
-        if miss <= NEAR * self.buf.total {
+        if miss <= NEAR * self.buf.total && self.max_iter > 0 {
             let descent = miss / (RELAX * self.buf.total);
             if self.track(descent, &miss_vector) {
                 return BendingRun {
@@ -322,9 +324,10 @@ impl Bending<'_> {
                 };
             }
             // A step too large for one joint-space step, or a cone broken: Newton's method
-            // from the start, with stiffening.
+            // from the start, with stiffening (the refused step counts as an iteration).
+            iterations = 1;
             self.buf.u.copy_from_slice(&self.buf.v);
-            let run = self.minimise(Some(descent));
+            let run = self.minimise(Some(descent), self.max_iter - iterations);
             iterations += run.iterations;
             if run.ok {
                 return BendingRun {
@@ -335,7 +338,7 @@ impl Bending<'_> {
             self.buf.u.copy_from_slice(&self.buf.v);
         }
         self.arc();
-        let run = self.minimise(None);
+        let run = self.minimise(None, self.max_iter - iterations);
         BendingRun {
             iterations: iterations + run.iterations,
             ok: run.ok,
@@ -387,7 +390,7 @@ impl Bending<'_> {
     /// (the first step, then the closure) and every cone kept, it stops. `None`: Newton on the
     /// energy until its steps are small.
     #[inline(always)]
-    fn minimise(&mut self, track: Option<f64>) -> BendingRun {
+    fn minimise(&mut self, track: Option<f64>, cap: usize) -> BendingRun {
         self.buf.w.copy_from_slice(&self.buf.stiffness);
         let inner_tol = 0.1 * self.tol;
         let mut iterations = 0;
@@ -422,7 +425,7 @@ impl Bending<'_> {
                 // Move the bending out of the stiffened joints.
                 descent = 1.0;
             }
-            if iterations >= MAX_ITER {
+            if iterations >= MAX_ITER.min(cap) {
                 return BendingRun {
                     iterations,
                     ok: false,

@@ -11,3 +11,4 @@ pub mod jacobian;
 pub mod problem;
 pub mod roll;
 pub mod solve;
+pub(crate) mod tracking;

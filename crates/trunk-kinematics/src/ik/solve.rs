@@ -33,6 +33,7 @@ use crate::ik::backbone::BackboneBuffers;
 use crate::ik::bending::Bending;
 use crate::ik::bending::BendingBuffers;
 use crate::ik::roll::PlaceScratch;
+use crate::ik::tracking::TrackBuffers;
 use crate::model::rotation::Mat3;
 use crate::model::{Robot, Vec3};
 
@@ -136,6 +137,8 @@ pub(crate) struct SolveWorkspace {
     pub(crate) chain: ChainScratch,
     pub(crate) measure: Measure,
     pub(crate) start: StartCache,
+    /// The tracking solver's buffers (constrained actuators).
+    pub(crate) track: TrackBuffers,
 }
 
 impl SolveWorkspace {
@@ -149,6 +152,7 @@ impl SolveWorkspace {
             chain: ChainScratch::new(),
             measure: Measure::new(robot),
             start: StartCache::new(robot),
+            track: TrackBuffers::new(robot),
         }
     }
 }
@@ -295,12 +299,70 @@ impl Robot {
         }
     }
 
-    /// The default method (see [`Method::Geometric`]).
+    /// The default method (see [`Method::Geometric`]). An obstacle changes the answer only
+    /// where the answer would touch it: the problem is solved without its obstacles first, and
+    /// that answer, the same bits as without them, is kept unless it enters one.
     fn solve_default(
         &self,
         problem: &Problem<'_>,
         ws: &mut SolveWorkspace,
         start_measured: bool,
+    ) -> Result<Outcome> {
+        if problem.obstacles.is_empty() {
+            return self.solve_open(problem, ws, start_measured);
+        }
+        let open = Problem {
+            obstacles: &[],
+            ..problem.clone()
+        };
+        let first = self.solve_open(&open, ws, start_measured)?;
+        let used = first.iterations;
+        let outcome = self.measure(problem, &ws.step.angles, &mut ws.measure, used);
+        if outcome.status != Status::Blocked || used >= problem.max_iter {
+            return Ok(outcome);
+        }
+        // The open answer enters an obstacle: FABRIK, which pushes links out of obstacles,
+        // from the start (walked again: the measurements above replaced its link ends).
+        let around = Problem {
+            max_iter: problem.max_iter - used,
+            ..problem.clone()
+        };
+        let o = self.solve_backbone_default(&around, ws, false, false)?;
+        Ok(Outcome {
+            iterations: used + o.iterations,
+            ..o
+        })
+    }
+
+    /// The default method without obstacles: the tracking solver of [`crate::ik::tracking`]
+    /// for constrained actuators, else the backbone of least bending and step II.
+    fn solve_open(
+        &self,
+        problem: &Problem<'_>,
+        ws: &mut SolveWorkspace,
+        start_measured: bool,
+    ) -> Result<Outcome> {
+        if !ws.track.active {
+            return self.solve_backbone_default(problem, ws, start_measured, true);
+        }
+        let iterations = self.solve_tracking(problem, &mut ws.track);
+        ws.step.angles.clear();
+        ws.step.angles.extend_from_slice(&ws.track.angles);
+        ws.step
+            .corrections
+            .resize(self.len(), crate::geometric::NO_CORRECTION);
+        Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
+    }
+
+    /// Step I (the backbone of least bending when `bending`, FABRIK where it fails or is not
+    /// tried), step II, the measurement and, where an angle limit is broken, damped least
+    /// squares from that answer.
+    fn solve_backbone_default(
+        &self,
+        problem: &Problem<'_>,
+        ws: &mut SolveWorkspace,
+        start_measured: bool,
+        bending: bool,
     ) -> Result<Outcome> {
         let n = self.len();
         self.load_start(problem, ws, start_measured)?;
@@ -310,12 +372,13 @@ impl Robot {
             .direction
             .map_or(problem.goal, |d| problem.goal - d * r_n);
         let mut iterations = 0;
-        let bent = problem.obstacles.is_empty() && {
+        let bent = bending && {
             let mut bending = Bending {
                 buf: &mut ws.bending,
                 target,
                 direction: problem.direction,
                 tol: problem.tol,
+                max_iter: problem.max_iter,
             };
             let run = bending.solve(&ws.backbone.p);
             iterations += run.iterations;
@@ -324,7 +387,11 @@ impl Robot {
         if !bent {
             // Obstacles, or a goal the least-bending solver could not reach inside the cones:
             // FABRIK, which keeps cones by projection and pushes links out of obstacles.
-            iterations += self.fabrik(problem, &mut ws.backbone);
+            let rest = Problem {
+                max_iter: problem.max_iter - iterations,
+                ..problem.clone()
+            };
+            iterations += self.fabrik(&rest, &mut ws.backbone);
             for (u, t) in ws.bending.u.iter_mut().zip(&ws.backbone.projections) {
                 let t = Vec3::from(*t);
                 *u = t / t.norm();
@@ -348,13 +415,17 @@ impl Robot {
             &mut ws.place,
         );
         let outcome = self.measure(problem, &ws.step.angles, &mut ws.measure, iterations);
-        if outcome.status == Status::Converged || !ws.measure.angle_limits {
+        if outcome.status == Status::Converged
+            || !ws.measure.angle_limits
+            || iterations >= problem.max_iter
+        {
             return Ok(outcome);
         }
         // An angle limit the shape could not keep: damped least squares from this answer,
         // which clamps into the limits at every step; kept only if it converges.
         let from = Problem {
             start: &ws.step.angles,
+            max_iter: problem.max_iter - iterations,
             ..problem.clone()
         };
         let fallback = self.solve_baseline(&from, Method::DampedLeastSquares)?;

@@ -1,0 +1,347 @@
+//! Steps I and II of the default method in one, for constrained actuators: Newton steps in the
+//! free activation angles.
+//!
+//! A robot whose actuators are constrained beyond bend cones — a 2-DOF actuator (one angle of
+//! its activation sequence locked, paper section 4: "the DOFs number of spherical actuator can
+//! be reduced from 3 to 2"), a braked joint (all three locked: "to lock the joints with passive
+//! links"), a range `[lo, hi]` that is not symmetric about 0, or limits on a link whose limits
+//! no cone of directions describes — has fewer freedoms than directions: a link's direction in
+//! its parent's frame fixes its locked actuator's other angles, and with them its roll, so the
+//! backbone of least bending and the free roll of [`crate::ik::bending`] and
+//! [`crate::ik::roll`] no longer describe what the robot can do. Here the unknowns are the
+//! free angles themselves: a locked angle is not a variable at all, a braked joint contributes
+//! nothing, and every iterate lies inside the ranges.
+//!
+//! # Method
+//! One iteration is one walk along the chain (frames, link ends and the global axis `w_k` of
+//! every free angle, `d p_n / d t_k = w_k x (p_n - p_{i-1})`, see [`crate::ik::jacobian`]) and
+//! the step of least weighted size that removes the residual `e` (the goal's miss, and the
+//! direction's when one is given):
+//!
+//! ```text
+//! dt = C J^T (J C J^T + lambda I)^-1 e,   C = diag(c_k),  c_k = (room of angle k)^2
+//! ```
+//!
+//! a 3x3 (6x6 with a direction) system whatever the number of links, so that motion spreads
+//! over the angles in proportion to their room. An angle at a bound that the step would push
+//! out of its range is taken out of the system and the step solved again (an active set), and
+//! the step is clamped into the ranges; no step turns an angle by more than [`MAX_TURN`].
+//! `lambda` is 0 while steps lower the residual (Newton's method, quadratic: a trajectory
+//! step from the previous answer takes two iterations); a step that does not is refused and
+//! `lambda` grows (Levenberg–Marquardt), which carries a solve from afar (a cold start, the
+//! straight chain, which cannot shorten at first order) to the goal.
+//!
+//! Along a trajectory each step starts from the previous answer and moves it by the least
+//! weighted motion, so the answer moves continuously with the goal: a constraint is entered
+//! (an angle reaches its bound and stays there) and left (it moves back in) from the previous
+//! step, and nothing is solved from scratch.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::ik::problem::Problem;
+use crate::model::rotation::{Axis, Mat3};
+use crate::model::{Action, Robot, Vec3};
+
+/// Largest change (radians) of one angle in one iteration.
+const MAX_TURN: f64 = 0.4;
+
+/// Largest damping (relative to the system's scale) before a solve counts as stalled.
+const MAX_DAMPING: f64 = 1e8;
+
+/// Iterations without a relative gain of [`GAIN`] after which a solve counts as stalled (the
+/// nearest configuration of an unreachable goal, or a configuration pinned by the limits).
+const STALL: usize = 6;
+const GAIN: f64 = 1e-3;
+
+/// Whether the default method solves `robot` here (see the module docs): some angle is locked,
+/// or has a range not symmetric about 0, or is limited on a link whose limits the backbone of
+/// least bending cannot describe by a cone.
+pub(crate) fn constrained(robot: &Robot) -> bool {
+    robot.links().iter().enumerate().any(|(i, link)| {
+        link.angle_limits().is_some_and(|lims| {
+            lims.iter().any(|[lo, hi]| lo == hi || *lo != -*hi)
+                || crate::ik::bending::inscribed_cone(robot, i).is_none()
+        })
+    })
+}
+
+/// The buffers of the tracking solver for one robot (part of a solve's workspace).
+#[derive(Debug, Clone)]
+pub(crate) struct TrackBuffers {
+    /// Whether the robot is solved here ([`constrained`]).
+    pub(crate) active: bool,
+    /// Per link and angle (x, y, z): whether it is free, its range and its weight `c_k`.
+    free: Vec<[bool; 3]>,
+    lo: Vec<[f64; 3]>,
+    hi: Vec<[f64; 3]>,
+    compliance: Vec<[f64; 3]>,
+    /// The current angles and a trial.
+    pub(crate) angles: Vec<[f64; 3]>,
+    trial: Vec<[f64; 3]>,
+    /// Global axes of the three angles of every link and the links' starts, for the current
+    /// angles and for the trial.
+    axes: Vec<[Vec3; 3]>,
+    pivots: Vec<Vec3>,
+    trial_axes: Vec<[Vec3; 3]>,
+    trial_pivots: Vec<Vec3>,
+    /// The step, and which free angles it moves (not held at a bound).
+    step: Vec<[f64; 3]>,
+    moving: Vec<[bool; 3]>,
+}
+
+impl TrackBuffers {
+    pub(crate) fn new(robot: &Robot) -> TrackBuffers {
+        let n = robot.len();
+        let quarter = std::f64::consts::FRAC_PI_2;
+        let mut free = vec![[true; 3]; n];
+        let mut lo = vec![[f64::NEG_INFINITY; 3]; n];
+        let mut hi = vec![[f64::INFINITY; 3]; n];
+        let mut compliance = vec![[quarter * quarter; 3]; n];
+        for (i, link) in robot.links().iter().enumerate() {
+            if let Some(lims) = link.angle_limits() {
+                for (k, [l, h]) in lims.iter().enumerate() {
+                    (lo[i][k], hi[i][k]) = (*l, *h);
+                    free[i][k] = l < h;
+                    let room = (0.5 * (h - l)).min(quarter);
+                    compliance[i][k] = room * room;
+                }
+            }
+        }
+        TrackBuffers {
+            active: constrained(robot),
+            free,
+            lo,
+            hi,
+            compliance,
+            angles: vec![[0.0; 3]; n],
+            trial: vec![[0.0; 3]; n],
+            axes: vec![[Vec3::zeros(); 3]; n],
+            pivots: vec![Vec3::zeros(); n],
+            trial_axes: vec![[Vec3::zeros(); 3]; n],
+            trial_pivots: vec![Vec3::zeros(); n],
+            step: vec![[0.0; 3]; n],
+            moving: vec![[false; 3]; n],
+        }
+    }
+}
+
+/// The elementary rotation about `axis` with sine `s` and cosine `c`.
+#[inline(always)]
+fn elementary(axis: Axis, s: f64, c: f64) -> Mat3 {
+    match axis {
+        Axis::X => Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c),
+        Axis::Y => Mat3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+        Axis::Z => Mat3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+    }
+}
+
+impl Robot {
+    /// One walk of `angles`: the global axes of every angle (`axes[i][k]` for angle `k` of link
+    /// `i`) and the links' starts; returns the end `p_n` and the last link's projection.
+    fn walk_axes(
+        &self,
+        angles: &[[f64; 3]],
+        axes: &mut [[Vec3; 3]],
+        pivots: &mut [Vec3],
+    ) -> (Vec3, Vec3) {
+        let [a, b, c] = self.order().axes();
+        let (ia, ib, ic) = (a.index(), b.index(), c.index());
+        let mut frame = Mat3::identity();
+        let mut p = Vec3::zeros();
+        let mut last = Vec3::zeros();
+        for (i, (link, t)) in self.links().iter().zip(angles).enumerate() {
+            pivots[i] = p;
+            let (s, co) = crate::math::sin_cos_n([t[0], t[1], t[2], 0.0]);
+            let ra = elementary(a, s[ia], co[ia]);
+            let rb = elementary(b, s[ib], co[ib]);
+            let rc = elementary(c, s[ic], co[ic]);
+            let w = &mut axes[i];
+            let turned = match link.action() {
+                Action::Direct => {
+                    // F Rc Rb Ra: w_c = F e_c, w_b = F Rc e_b, w_a = F Rc Rb e_a.
+                    let fc = frame * rc;
+                    let fcb = fc * rb;
+                    w[ic] = frame.column(ic).into_owned();
+                    w[ib] = fc.column(ib).into_owned();
+                    w[ia] = fcb.column(ia).into_owned();
+                    fcb * ra
+                }
+                Action::Inverse => {
+                    // F Ra^T Rb^T Rc^T: w_a = -F e_a, w_b = -F Ra^T e_b, w_c = -F Ra^T Rb^T e_c.
+                    let fa = frame * ra.transpose();
+                    let fab = fa * rb.transpose();
+                    w[ia] = -frame.column(ia).into_owned();
+                    w[ib] = -fa.column(ib).into_owned();
+                    w[ic] = -fab.column(ic).into_owned();
+                    fab * rc.transpose()
+                }
+            };
+            last = turned * link.line();
+            p += last;
+            frame = link.child_frame(&turned);
+        }
+        (p, last)
+    }
+
+    /// The tracking solve of `problem` (see the module docs) into `buf.angles`; returns the
+    /// iterations taken (at most `problem.max_iter`).
+    pub(crate) fn solve_tracking(&self, problem: &Problem<'_>, buf: &mut TrackBuffers) -> usize {
+        match problem.direction {
+            None => self.track_rows::<3>(problem, buf),
+            Some(_) => self.track_rows::<6>(problem, buf),
+        }
+    }
+
+    /// The residual: the goal's miss, and `r_n (direction - u_n)` in rows 3..6.
+    #[inline(always)]
+    fn tracking_residual<const R: usize>(
+        problem: &Problem<'_>,
+        end: &Vec3,
+        last: &Vec3,
+    ) -> SVector<f64, R> {
+        let mut e = SVector::<f64, R>::zeros();
+        e.fixed_rows_mut::<3>(0).copy_from(&(problem.goal - end));
+        if let (true, Some(d)) = (R == 6, &problem.direction) {
+            let r = last.norm();
+            e.fixed_rows_mut::<3>(3).copy_from(&((d - last / r) * r));
+        }
+        e
+    }
+
+    /// The column of angle axis `w` of the link starting at `pivot`.
+    #[inline(always)]
+    fn tracking_column<const R: usize>(
+        w: &Vec3,
+        pivot: &Vec3,
+        end: &Vec3,
+        last: &Vec3,
+    ) -> SVector<f64, R> {
+        let mut col = SVector::<f64, R>::zeros();
+        col.fixed_rows_mut::<3>(0)
+            .copy_from(&w.cross(&(end - pivot)));
+        if R == 6 {
+            col.fixed_rows_mut::<3>(3).copy_from(&w.cross(last));
+        }
+        col
+    }
+
+    fn track_rows<const R: usize>(&self, problem: &Problem<'_>, buf: &mut TrackBuffers) -> usize {
+        let n = self.len();
+        // Start inside the ranges (a locked angle at its value).
+        for i in 0..n {
+            for k in 0..3 {
+                buf.angles[i][k] = problem.start[i][k].clamp(buf.lo[i][k], buf.hi[i][k]);
+            }
+        }
+        let inner = 0.25 * problem.tol;
+        let (mut end, mut last) = self.walk_axes(&buf.angles, &mut buf.axes, &mut buf.pivots);
+        let mut e = Self::tracking_residual::<R>(problem, &end, &last);
+        let mut err = e.norm();
+        let mut damping = 0.0;
+        let mut iterations = 0;
+        let mut stalled = 0;
+        while err > inner && iterations < problem.max_iter {
+            iterations += 1;
+            // The weighted normal matrix of the free angles.
+            let mut m = SMatrix::<f64, R, R>::zeros();
+            for i in 0..n {
+                for k in 0..3 {
+                    buf.moving[i][k] = buf.free[i][k];
+                    if buf.free[i][k] {
+                        let col = Self::tracking_column::<R>(
+                            &buf.axes[i][k],
+                            &buf.pivots[i],
+                            &end,
+                            &last,
+                        );
+                        m += col * (col.transpose() * buf.compliance[i][k]);
+                    }
+                }
+            }
+            let scale = m.trace() / R as f64;
+            if !(scale > 0.0 && scale.is_finite()) {
+                break;
+            }
+            // Solve, and again without the angles that the step pushes out of their ranges.
+            let mut big = 0.0f64;
+            for _pass in 0..4 {
+                let mut damped = m;
+                for k in 0..R {
+                    damped[(k, k)] += (damping + 1e-12) * scale;
+                }
+                let Some(chol) = damped.cholesky() else {
+                    break;
+                };
+                let mu = chol.solve(&e);
+                let mut held = false;
+                big = 0.0;
+                for i in 0..n {
+                    for k in 0..3 {
+                        if !buf.moving[i][k] {
+                            buf.step[i][k] = 0.0;
+                            continue;
+                        }
+                        let col = Self::tracking_column::<R>(
+                            &buf.axes[i][k],
+                            &buf.pivots[i],
+                            &end,
+                            &last,
+                        );
+                        let dt = buf.compliance[i][k] * col.dot(&mu);
+                        let t = buf.angles[i][k];
+                        if (t <= buf.lo[i][k] && dt < 0.0) || (t >= buf.hi[i][k] && dt > 0.0) {
+                            buf.moving[i][k] = false;
+                            buf.step[i][k] = 0.0;
+                            m -= col * (col.transpose() * buf.compliance[i][k]);
+                            held = true;
+                        } else {
+                            buf.step[i][k] = dt;
+                            big = big.max(dt.abs());
+                        }
+                    }
+                }
+                if !held {
+                    break;
+                }
+            }
+            if !big.is_finite() {
+                break;
+            }
+            let s = if big > MAX_TURN { MAX_TURN / big } else { 1.0 };
+            for i in 0..n {
+                for k in 0..3 {
+                    let t = buf.angles[i][k] + s * buf.step[i][k];
+                    buf.trial[i][k] = t.clamp(buf.lo[i][k], buf.hi[i][k]);
+                }
+            }
+            let (tend, tlast) =
+                self.walk_axes(&buf.trial, &mut buf.trial_axes, &mut buf.trial_pivots);
+            let te = Self::tracking_residual::<R>(problem, &tend, &tlast);
+            let terr = te.norm();
+            if terr < err {
+                std::mem::swap(&mut buf.angles, &mut buf.trial);
+                std::mem::swap(&mut buf.axes, &mut buf.trial_axes);
+                std::mem::swap(&mut buf.pivots, &mut buf.trial_pivots);
+                stalled = if terr > (1.0 - GAIN) * err {
+                    stalled + 1
+                } else {
+                    0
+                };
+                (end, last, e, err) = (tend, tlast, te, terr);
+                damping *= 0.25;
+                if damping < 1e-9 {
+                    damping = 0.0;
+                }
+                if stalled >= STALL || big == 0.0 {
+                    break;
+                }
+            } else {
+                damping = (damping * 8.0).max(1e-3);
+                if damping > MAX_DAMPING {
+                    break;
+                }
+            }
+        }
+        iterations
+    }
+}
