@@ -39,8 +39,9 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::ik::problem::Problem;
-use crate::model::rotation::{Axis, Mat3};
+use crate::model::rotation::{Axis, Mat3, rpy_from};
 use crate::model::{Action, Robot, Vec3};
+use crate::simd::Isa;
 
 /// Largest change (radians) of one angle in one iteration.
 const MAX_TURN: f64 = 0.4;
@@ -87,6 +88,8 @@ pub(crate) struct TrackBuffers {
     /// The step, and which free angles it moves (not held at a bound).
     step: Vec<[f64; 3]>,
     moving: Vec<[bool; 3]>,
+    /// The walk of `angles` (the last answer) whose axes are in `axes` and `pivots`.
+    walk: Option<Walk>,
 }
 
 impl TrackBuffers {
@@ -121,7 +124,43 @@ impl TrackBuffers {
             trial_pivots: vec![Vec3::zeros(); n],
             step: vec![[0.0; 3]; n],
             moving: vec![[false; 3]; n],
+            walk: None,
         }
+    }
+}
+
+/// What one walk of [`Robot::walk_axes`] returns: the end, the last link's projection and the
+/// sums of the normal matrix.
+#[derive(Debug, Clone, Copy)]
+struct Walk {
+    end: Vec3,
+    last: Vec3,
+    a: Mat3,
+    b: Mat3,
+    c: Mat3,
+}
+
+impl Walk {
+    /// The weighted normal matrix `J C J^T` of the free angles. With `J_k = -[p_n]x w_k - b_k`
+    /// (position rows) and `-[T_n]x w_k` (direction rows): `[e]x A [e]x^T + [e]x B + B^T [e]x^T
+    /// + C`, `[e]x A [l]x^T + B^T [l]x^T` and `[l]x A [l]x^T`, `e = p_n`, `l = T_n`.
+    #[inline(always)]
+    fn normal<const R: usize>(&self) -> SMatrix<f64, R, R> {
+        let ex = self.end.cross_matrix();
+        let exa = ex * self.a;
+        let ebt = ex * self.b;
+        let pp = exa * ex.transpose() + ebt + ebt.transpose() + self.c;
+        let mut m = SMatrix::<f64, R, R>::zeros();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&pp);
+        if R == 6 {
+            let lx = self.last.cross_matrix();
+            let pd = (exa + self.b.transpose()) * lx.transpose();
+            m.fixed_view_mut::<3, 3>(0, 3).copy_from(&pd);
+            m.fixed_view_mut::<3, 3>(3, 0).copy_from(&pd.transpose());
+            m.fixed_view_mut::<3, 3>(3, 3)
+                .copy_from(&(lx * self.a * lx.transpose()));
+        }
+        m
     }
 }
 
@@ -138,58 +177,89 @@ fn elementary(axis: Axis, s: f64, c: f64) -> Mat3 {
 impl Robot {
     /// One walk of `angles`: the global axes of every angle (`axes[i][k]` for angle `k` of link
     /// `i`) and the links' starts; returns the end `p_n` and the last link's projection.
-    fn walk_axes(
+    ///
+    /// With the parent's frame `F` and the link's frame `F R`, for the order a-b-c: direct
+    /// action (`R = Rc Rb Ra`), `w_c = F e_c`, `w_b = F Rc e_b`, `w_a = F R e_a`; inverse
+    /// (`R = Ra^T Rb^T Rc^T`), `w_a = -F e_a`, `w_b = -F Ra^T e_b`, `w_c = -F R e_c`: one product
+    /// of matrices a link, as in forward kinematics.
+    ///
+    /// It also sums, over the free angles, `A = sum c_k w_k w_k^T`, `B = sum c_k w_k b_k^T`
+    /// and `C = sum c_k b_k b_k^T` (`b_k = w_k x p_{i-1}`), from which [`Walk::normal`] puts
+    /// together the weighted normal matrix without a second pass over the columns.
+    #[inline(always)]
+    fn walk_axes<S: Isa>(
         &self,
+        simd: S,
         angles: &[[f64; 3]],
+        free: &[[bool; 3]],
+        compliance: &[[f64; 3]],
         axes: &mut [[Vec3; 3]],
         pivots: &mut [Vec3],
-    ) -> (Vec3, Vec3) {
-        let [a, b, c] = self.order().axes();
+    ) -> Walk {
+        let order = self.order();
+        let xyz = order.is_xyz();
+        let [a, b, c] = order.axes();
         let (ia, ib, ic) = (a.index(), b.index(), c.index());
         let mut frame = Mat3::identity();
         let mut p = Vec3::zeros();
         let mut last = Vec3::zeros();
+        let (mut sa, mut sb, mut sc) = (Mat3::zeros(), Mat3::zeros(), Mat3::zeros());
         for (i, (link, t)) in self.links().iter().zip(angles).enumerate() {
             pivots[i] = p;
-            let (s, co) = crate::math::sin_cos_n([t[0], t[1], t[2], 0.0]);
-            let ra = elementary(a, s[ia], co[ia]);
-            let rb = elementary(b, s[ib], co[ib]);
-            let rc = elementary(c, s[ic], co[ic]);
+            let ([s], [co]) = simd.sin_cos4([[t[0], t[1], t[2], 0.0]]);
+            let activation = if xyz {
+                rpy_from([s[0], s[1], s[2]], [co[0], co[1], co[2]])
+            } else {
+                elementary(c, s[ic], co[ic])
+                    * elementary(b, s[ib], co[ib])
+                    * elementary(a, s[ia], co[ia])
+            };
+            let action = link.action();
+            let turned = frame * action.orient(&activation);
             let w = &mut axes[i];
-            let turned = match link.action() {
+            match action {
                 Action::Direct => {
-                    // F Rc Rb Ra: w_c = F e_c, w_b = F Rc e_b, w_a = F Rc Rb e_a.
-                    let fc = frame * rc;
-                    let fcb = fc * rb;
                     w[ic] = frame.column(ic).into_owned();
-                    w[ib] = fc.column(ib).into_owned();
-                    w[ia] = fcb.column(ia).into_owned();
-                    fcb * ra
+                    w[ib] = frame * elementary(c, s[ic], co[ic]).column(ib);
+                    w[ia] = turned.column(ia).into_owned();
                 }
                 Action::Inverse => {
-                    // F Ra^T Rb^T Rc^T: w_a = -F e_a, w_b = -F Ra^T e_b, w_c = -F Ra^T Rb^T e_c.
-                    let fa = frame * ra.transpose();
-                    let fab = fa * rb.transpose();
                     w[ia] = -frame.column(ia).into_owned();
-                    w[ib] = -fa.column(ib).into_owned();
-                    w[ic] = -fab.column(ic).into_owned();
-                    fab * rc.transpose()
+                    w[ib] = -(frame * elementary(a, s[ia], co[ia]).row(ib).transpose());
+                    w[ic] = -turned.column(ic).into_owned();
                 }
-            };
+            }
+            for k in 0..3 {
+                if free[i][k] {
+                    let (wk, ck) = (w[k], compliance[i][k]);
+                    let bk = wk.cross(&p);
+                    let cw = wk * ck;
+                    sa += cw * wk.transpose();
+                    sb += cw * bk.transpose();
+                    sc += (bk * ck) * bk.transpose();
+                }
+            }
             last = turned * link.line();
             p += last;
             frame = link.child_frame(&turned);
         }
-        (p, last)
+        Walk {
+            end: p,
+            last,
+            a: sa,
+            b: sb,
+            c: sc,
+        }
     }
 
     /// The tracking solve of `problem` (see the module docs) into `buf.angles`; returns the
     /// iterations taken (at most `problem.max_iter`).
     pub(crate) fn solve_tracking(&self, problem: &Problem<'_>, buf: &mut TrackBuffers) -> usize {
-        match problem.direction {
-            None => self.track_rows::<3>(problem, buf),
-            Some(_) => self.track_rows::<6>(problem, buf),
-        }
+        crate::simd::dispatch(Track {
+            robot: self,
+            problem,
+            buf,
+        })
     }
 
     /// The residual: the goal's miss, and `r_n (direction - u_n)` in rows 3..6.
@@ -225,45 +295,98 @@ impl Robot {
         col
     }
 
-    fn track_rows<const R: usize>(&self, problem: &Problem<'_>, buf: &mut TrackBuffers) -> usize {
-        let n = self.len();
-        // Start inside the ranges (a locked angle at its value).
-        for i in 0..n {
+    /// The step `dt_k = c_k J_k . mu = c_k w_k . (r_i x mu_p + T_n x mu_d)` (`r_i = p_n -
+    /// p_{i-1}`) of the moving angles into `buf.step`. An angle at a bound that the step pushes
+    /// out of its range stops moving, and its column is taken out of `m` if given; returns the
+    /// largest step and whether any angle stopped.
+    #[inline(always)]
+    fn tracking_step<const R: usize>(
+        buf: &mut TrackBuffers,
+        mu: &SVector<f64, R>,
+        end: &Vec3,
+        last: &Vec3,
+        mut m: Option<&mut SMatrix<f64, R, R>>,
+    ) -> (f64, bool) {
+        let mu_p = Vec3::new(mu[0], mu[1], mu[2]);
+        let turn_d = if R == 6 {
+            last.cross(&Vec3::new(mu[3], mu[4], mu[5]))
+        } else {
+            Vec3::zeros()
+        };
+        let mut held = false;
+        let mut big = 0.0f64;
+        for i in 0..buf.free.len() {
+            let v = (end - buf.pivots[i]).cross(&mu_p) + turn_d;
             for k in 0..3 {
-                buf.angles[i][k] = problem.start[i][k].clamp(buf.lo[i][k], buf.hi[i][k]);
+                if !buf.moving[i][k] {
+                    buf.step[i][k] = 0.0;
+                    continue;
+                }
+                let dt = buf.compliance[i][k] * buf.axes[i][k].dot(&v);
+                let t = buf.angles[i][k];
+                if (t <= buf.lo[i][k] && dt < 0.0) || (t >= buf.hi[i][k] && dt > 0.0) {
+                    if let Some(m) = m.as_deref_mut() {
+                        let col =
+                            Self::tracking_column::<R>(&buf.axes[i][k], &buf.pivots[i], end, last);
+                        *m -= col * (col.transpose() * buf.compliance[i][k]);
+                    }
+                    buf.moving[i][k] = false;
+                    buf.step[i][k] = 0.0;
+                    held = true;
+                } else {
+                    buf.step[i][k] = dt;
+                    big = big.max(dt.abs());
+                }
             }
         }
+        (big, held)
+    }
+
+    #[inline(always)]
+    fn track_rows<S: Isa, const R: usize>(
+        &self,
+        simd: S,
+        problem: &Problem<'_>,
+        buf: &mut TrackBuffers,
+    ) -> usize {
+        let n = self.len();
+        // A start that is the last answer (the next step of a trajectory) was walked last;
+        // any other is walked, inside the ranges (a locked angle at its value).
+        let mut walk = match buf.walk {
+            Some(walk) if same_bits(&buf.angles, problem.start) => walk,
+            _ => {
+                for i in 0..n {
+                    for k in 0..3 {
+                        buf.angles[i][k] = problem.start[i][k].clamp(buf.lo[i][k], buf.hi[i][k]);
+                    }
+                }
+                self.walk_axes(
+                    simd,
+                    &buf.angles,
+                    &buf.free,
+                    &buf.compliance,
+                    &mut buf.axes,
+                    &mut buf.pivots,
+                )
+            }
+        };
         let inner = 0.25 * problem.tol;
-        let (mut end, mut last) = self.walk_axes(&buf.angles, &mut buf.axes, &mut buf.pivots);
-        let mut e = Self::tracking_residual::<R>(problem, &end, &last);
+        let mut e = Self::tracking_residual::<R>(problem, &walk.end, &walk.last);
         let mut err = e.norm();
         let mut damping = 0.0;
         let mut iterations = 0;
         let mut stalled = 0;
         while err > inner && iterations < problem.max_iter {
             iterations += 1;
-            // The weighted normal matrix of the free angles.
-            let mut m = SMatrix::<f64, R, R>::zeros();
-            for i in 0..n {
-                for k in 0..3 {
-                    buf.moving[i][k] = buf.free[i][k];
-                    if buf.free[i][k] {
-                        let col = Self::tracking_column::<R>(
-                            &buf.axes[i][k],
-                            &buf.pivots[i],
-                            &end,
-                            &last,
-                        );
-                        m += col * (col.transpose() * buf.compliance[i][k]);
-                    }
-                }
-            }
+            let (end, last) = (walk.end, walk.last);
+            let mut m = walk.normal::<R>();
+            buf.moving.copy_from_slice(&buf.free);
             let scale = m.trace() / R as f64;
             if !(scale > 0.0 && scale.is_finite()) {
                 break;
             }
             // Solve, and again without the angles that the step pushes out of their ranges.
-            let mut big = 0.0f64;
+            let mut big = f64::NAN;
             for _pass in 0..4 {
                 let mut damped = m;
                 for k in 0..R {
@@ -272,34 +395,9 @@ impl Robot {
                 let Some(chol) = damped.cholesky() else {
                     break;
                 };
-                let mu = chol.solve(&e);
-                let mut held = false;
-                big = 0.0;
-                for i in 0..n {
-                    for k in 0..3 {
-                        if !buf.moving[i][k] {
-                            buf.step[i][k] = 0.0;
-                            continue;
-                        }
-                        let col = Self::tracking_column::<R>(
-                            &buf.axes[i][k],
-                            &buf.pivots[i],
-                            &end,
-                            &last,
-                        );
-                        let dt = buf.compliance[i][k] * col.dot(&mu);
-                        let t = buf.angles[i][k];
-                        if (t <= buf.lo[i][k] && dt < 0.0) || (t >= buf.hi[i][k] && dt > 0.0) {
-                            buf.moving[i][k] = false;
-                            buf.step[i][k] = 0.0;
-                            m -= col * (col.transpose() * buf.compliance[i][k]);
-                            held = true;
-                        } else {
-                            buf.step[i][k] = dt;
-                            big = big.max(dt.abs());
-                        }
-                    }
-                }
+                let held;
+                (big, held) =
+                    Self::tracking_step::<R>(buf, &chol.solve(&e), &end, &last, Some(&mut m));
                 if !held {
                     break;
                 }
@@ -314,9 +412,15 @@ impl Robot {
                     buf.trial[i][k] = t.clamp(buf.lo[i][k], buf.hi[i][k]);
                 }
             }
-            let (tend, tlast) =
-                self.walk_axes(&buf.trial, &mut buf.trial_axes, &mut buf.trial_pivots);
-            let te = Self::tracking_residual::<R>(problem, &tend, &tlast);
+            let trial = self.walk_axes(
+                simd,
+                &buf.trial,
+                &buf.free,
+                &buf.compliance,
+                &mut buf.trial_axes,
+                &mut buf.trial_pivots,
+            );
+            let te = Self::tracking_residual::<R>(problem, &trial.end, &trial.last);
             let terr = te.norm();
             if terr < err {
                 std::mem::swap(&mut buf.angles, &mut buf.trial);
@@ -327,7 +431,7 @@ impl Robot {
                 } else {
                     0
                 };
-                (end, last, e, err) = (tend, tlast, te, terr);
+                (walk, e, err) = (trial, te, terr);
                 damping *= 0.25;
                 if damping < 1e-9 {
                     damping = 0.0;
@@ -342,6 +446,35 @@ impl Robot {
                 }
             }
         }
+        buf.walk = Some(walk);
         iterations
     }
+}
+
+/// [`Robot::solve_tracking`] as work for [`crate::simd::dispatch`]: compiled for CPUs with AVX2
+/// and FMA too (its sines and cosines are the token's).
+struct Track<'s, 'p> {
+    robot: &'s Robot,
+    problem: &'s Problem<'p>,
+    buf: &'s mut TrackBuffers,
+}
+
+impl crate::simd::Kernel for Track<'_, '_> {
+    type Output = usize;
+    #[inline(always)]
+    fn run<S: Isa>(self, simd: S) -> usize {
+        match self.problem.direction {
+            None => self.robot.track_rows::<S, 3>(simd, self.problem, self.buf),
+            Some(_) => self.robot.track_rows::<S, 6>(simd, self.problem, self.buf),
+        }
+    }
+}
+
+/// Whether `a` and `b` hold the same angles, bit for bit.
+fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
+    a.len() == b.len()
+        && a.as_flattened()
+            .iter()
+            .zip(b.as_flattened())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
 }
