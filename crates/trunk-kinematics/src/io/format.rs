@@ -27,6 +27,21 @@
 //! | `end_face` | 3x3 array of rows | none | tilted end face as a rotation matrix, row by row |
 //! | `bend_limit` | number, radians in `[0, pi]` | none | [`Link::with_bend_limit`] |
 //! | `angle_limits` | `[[lo, hi], [lo, hi], [lo, hi]]` radians | none | bounds on `(tx, ty, tz)` ([`Link::with_angle_limits`]) |
+//! | `dof` | `2` or `3` | `3` | `2`: a 2-DOF actuator, the last axis of `order` locked at 0 ([`Robot::with_two_dof`]) |
+//! | `lock` | table of `x`, `y`, `z` -> radians | none | those activation angles locked at those values ([`Link::with_locked_axis`]) |
+//! | `brake` | `[tx, ty, tz]` radians | none | a braked joint, all three angles locked ([`Link::with_brake`]) |
+//!
+//! Locks: a locked angle is nothing but the range `[v, v]` of its `angle_limits`, and an
+//! `angle_limits` range with `lo == hi` is a lock. `lock`, `dof` and `brake` set such ranges on
+//! top of `angle_limits` (the other angles keep their ranges, or are unbounded without
+//! `angle_limits`), so that a lock needs no infinite bound (which JSON cannot hold). Rules:
+//! `brake` excludes `dof` and `lock`; `dof = 2` excludes `lock` (it is `lock = { z = 0.0 }` for
+//! the default order: for another order, its last axis); a lock value must be finite and lie
+//! within that angle's `angle_limits` range, if given; with `dof`, the link must end up with
+//! that many free angles. Writing uses `brake` for a link with its three angles locked, `dof = 2`
+//! for a link whose only lock is the order's last axis at 0, `lock` for other locks, and
+//! `angle_limits` only when a free angle has a range other than `[-inf, inf]` (the locked
+//! angles then appear there too, as `[v, v]`).
 //!
 //! Exactly one of `length` and `line` must be given, and at most one of `end_face_rpy` and
 //! `end_face`. An `end_face` matrix must be a rotation to about `1e-9`. Writing always uses
@@ -49,6 +64,25 @@
 //! assert_eq!(robot.links()[1].length(), 5.0);
 //! let again = Robot::from_json_str(&robot.to_json_string().unwrap()).unwrap();
 //! assert_eq!(again, robot);
+//!
+//! // A 2-DOF actuator, a roll locked at 0.1 with tilts in +-0.8, and a braked joint.
+//! let robot = Robot::from_toml_str(r#"
+//!     [[links]]
+//!     length = 1.0
+//!     dof = 2
+//!     [[links]]
+//!     length = 1.0
+//!     angle_limits = [[-0.8, 0.8], [-0.8, 0.8], [-3.0, 3.0]]
+//!     lock = { z = 0.1 }
+//!     [[links]]
+//!     length = 1.0
+//!     brake = [0.2, 0.0, 0.0]
+//! "#).unwrap();
+//! assert_eq!(robot.links()[0].locked_axes(), [None, None, Some(0.0)]);
+//! assert_eq!(robot.links()[1].angle_limits(), Some(&[[-0.8, 0.8], [-0.8, 0.8], [0.1, 0.1]]));
+//! assert!(robot.links()[2].is_braked());
+//! let again = Robot::from_json_str(&robot.to_json_string().unwrap()).unwrap();
+//! assert_eq!(again, robot);
 //! ```
 //!
 //! Errors: [`Error::Parse`] for anything the schema rejects (with the line and column and the
@@ -60,7 +94,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::model::rotation::{ActivationOrder, Mat3, rpy};
+use crate::model::rotation::{ActivationOrder, Axis, Mat3, rpy};
 use crate::model::{Action, Link, Robot, Vec3};
 
 /// The file formats, chosen by extension.
@@ -176,21 +210,56 @@ struct RawLink {
     bend_limit: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     angle_limits: Option<Exactly<Exactly<f64, 2>, 3>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    dof: Option<u8>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    lock: Option<LockTable>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    brake: Option<Row3>,
 }
 
+/// The `lock` key of a link: locked activation angles by axis name.
+#[derive(Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LockTable {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    x: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    y: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    z: Option<f64>,
+}
+
+impl LockTable {
+    fn values(&self) -> [Option<f64>; 3] {
+        [self.x, self.y, self.z]
+    }
+
+    fn of(values: [Option<f64>; 3]) -> LockTable {
+        let [x, y, z] = values;
+        LockTable { x, y, z }
+    }
+}
+
+/// `[-inf, inf]`: the range of an angle without limits.
+const UNBOUNDED: [f64; 2] = [f64::NEG_INFINITY, f64::INFINITY];
+
 impl RawLink {
-    /// The (unvalidated) link this entry describes, or what is wrong with its shape.
-    fn to_link(&self) -> Result<Link, &'static str> {
+    /// The (unvalidated) link this entry describes, or what is wrong with its shape or with
+    /// its locks; `order` is the robot's (`dof = 2` locks its last axis).
+    fn to_link(&self, order: ActivationOrder) -> Result<Link, String> {
         let mut link = match (self.length, self.line) {
             (Some(length), None) => Link::straight(length),
             (None, Some(Exactly(line))) => Link::curved(Vec3::from(line)),
             (None, None) => {
                 return Err(
-                    "needs `length` (straight link) or `line` (curved link), found neither",
+                    "needs `length` (straight link) or `line` (curved link), found neither".into(),
                 );
             }
             (Some(_), Some(_)) => {
-                return Err("takes `length` (straight link) or `line` (curved link), not both");
+                return Err(
+                    "takes `length` (straight link) or `line` (curved link), not both".into(),
+                );
             }
         };
         link = link.with_action(match self.action {
@@ -198,7 +267,9 @@ impl RawLink {
             ActionField::Inverse => Action::Inverse,
         });
         match (self.end_face_rpy, self.end_face) {
-            (Some(_), Some(_)) => return Err("takes `end_face_rpy` or `end_face`, not both"),
+            (Some(_), Some(_)) => {
+                return Err("takes `end_face_rpy` or `end_face`, not both".into());
+            }
             (Some(Exactly([tx, ty, tz])), None) => link = link.with_end_face(rpy(tx, ty, tz)),
             (None, Some(Exactly(rows))) => {
                 link = link.with_end_face(Mat3::from_fn(|i, j| rows[i].0[j]));
@@ -208,14 +279,91 @@ impl RawLink {
         if let Some(limit) = self.bend_limit {
             link = link.with_bend_limit(limit);
         }
-        if let Some(Exactly(limits)) = self.angle_limits {
-            link = link.with_angle_limits(limits.map(|l| l.0));
+        let limits = self.angle_limits.map(|Exactly(l)| l.map(|r| r.0));
+        if let Some(limits) = limits {
+            link = link.with_angle_limits(limits);
+        }
+        // The locks this entry asks for, by axis: `brake`, or `dof = 2`, or `lock`.
+        let locks: [Option<f64>; 3] = match (self.brake, self.dof, self.lock) {
+            (Some(_), Some(_), _) | (Some(_), _, Some(_)) => {
+                return Err(
+                    "takes `brake` (all three angles locked) or `dof`/`lock`, not both".into(),
+                );
+            }
+            (_, Some(_), Some(_)) => {
+                return Err(
+                    "takes `dof = 2` (the last axis of the order locked at 0) or `lock`, \
+                            not both"
+                        .into(),
+                );
+            }
+            (Some(Exactly(angles)), None, None) => angles.map(Some),
+            (None, Some(2), None) => {
+                let mut locks = [None; 3];
+                locks[order.axes()[2].index()] = Some(0.0);
+                locks
+            }
+            (None, Some(3), None) => [None; 3],
+            (None, Some(dof), None) => {
+                return Err(format!(
+                    "`dof` must be 2 (a 2-DOF actuator) or 3, got {dof} (a joint without \
+                     freedom is a `brake`)"
+                ));
+            }
+            (None, None, lock) => lock.unwrap_or_default().values(),
+        };
+        for (axis, value) in [Axis::X, Axis::Y, Axis::Z].into_iter().zip(locks) {
+            let Some(value) = value else { continue };
+            // A value that is not finite is refused by the robot's own check, naming the lock.
+            if let Some([lo, hi]) = limits.map(|l| l[axis.index()])
+                && value.is_finite()
+                && !(lo <= value && value <= hi)
+            {
+                return Err(format!(
+                    "t{} is locked at {value}, outside its angle_limits [{lo}, {hi}]",
+                    axis.letter()
+                ));
+            }
+            link = link.with_locked_axis(axis, value);
+        }
+        if let Some(dof) = self.dof
+            && usize::from(dof) != link.free_axes()
+        {
+            return Err(format!(
+                "`dof = {dof}` but {} of its angles are free (angle_limits with lower == upper \
+                 lock an angle)",
+                link.free_axes()
+            ));
         }
         Ok(link)
     }
 
-    fn of(link: &Link) -> RawLink {
+    fn of(link: &Link, order: ActivationOrder) -> RawLink {
         let straight = link.is_straight();
+        let locked = link.locked_axes();
+        let last = order.axes()[2].index();
+        let mut two_dof = [None; 3];
+        two_dof[last] = Some(0.0);
+        // A braked joint is its `brake`; locked angles are `dof = 2` (the last axis of the order
+        // at 0) or `lock`; `angle_limits` only where a free angle has a real range.
+        let (brake, dof, lock, angle_limits) = match link.angle_limits() {
+            Some(_) if link.is_braked() => (
+                Some(Exactly(locked.map(|v| v.unwrap_or(0.0)))),
+                None,
+                None,
+                None,
+            ),
+            Some(limits) if locked.iter().any(Option::is_some) => {
+                let ranged = (0..3).any(|k| locked[k].is_none() && limits[k] != UNBOUNDED);
+                let limits = ranged.then_some(*limits);
+                if locked == two_dof {
+                    (None, Some(2), None, limits)
+                } else {
+                    (None, None, Some(LockTable::of(locked)), limits)
+                }
+            }
+            limits => (None, None, None, limits.copied()),
+        };
         RawLink {
             length: straight.then(|| link.line().z),
             line: (!straight).then(|| Exactly((*link.line()).into())),
@@ -230,7 +378,10 @@ impl RawLink {
                 }))
             }),
             bend_limit: link.bend_limit(),
-            angle_limits: link.angle_limits().map(|l| Exactly(l.map(Exactly))),
+            angle_limits: angle_limits.map(|l| Exactly(l.map(Exactly))),
+            dof,
+            lock,
+            brake,
         }
     }
 }
@@ -241,7 +392,11 @@ impl RobotFile {
             name: robot.name().map(str::to_owned),
             units: robot.units().map(str::to_owned),
             order: OrderField(robot.order()),
-            links: robot.links().iter().map(RawLink::of).collect(),
+            links: robot
+                .links()
+                .iter()
+                .map(|link| RawLink::of(link, robot.order()))
+                .collect(),
         }
     }
 
@@ -253,7 +408,7 @@ impl RobotFile {
             .iter()
             .enumerate()
             .map(|(i, raw)| {
-                raw.to_link().map_err(|what| Error::Parse {
+                raw.to_link(self.order.0).map_err(|what| Error::Parse {
                     path: path.clone(),
                     format: format.name(),
                     message: format!("link {}: {what}", i + 1),
@@ -484,12 +639,14 @@ fn write(robot: &Robot, format: Format) -> Result<String> {
             .map(|body| format!("# trunk-kinematics robot description\n{body}"))
             .map_err(|e| unrepresentable(e.to_string())),
         Format::Json => {
-            // JSON has no infinities (serde_json would silently write `null`); only angle limits
-            // can hold one in a valid robot.
-            for (i, link) in robot.links().iter().enumerate() {
-                if let Some(limits) = link.angle_limits()
-                    && limits.iter().flatten().any(|v| !v.is_finite())
+            // JSON has no infinities (serde_json would silently write `null`); only the angle
+            // limits written can hold one in a valid robot (a lock is written as `lock`, `dof`
+            // or `brake`, and its link's `angle_limits` only where a free angle has a range).
+            for (i, raw) in file.links.iter().enumerate() {
+                if let Some(Exactly(limits)) = &raw.angle_limits
+                    && limits.iter().flat_map(|l| l.0).any(|v| !v.is_finite())
                 {
+                    let limits = limits.map(|l| l.0);
                     return Err(unrepresentable(format!(
                         "link {}: angle_limits {limits:?} are not finite, which JSON cannot hold (use TOML)",
                         i + 1

@@ -26,7 +26,11 @@
 //!   [`rpy_decompose`]), which is `M_i^{i-1} = [R E | R T^pr]`.
 //!
 //! Joint limits are the link's `angle_limits` (an infinite bound is replaced by one 4 pi from
-//! the other bound, or by `+-2 pi`), otherwise `[-2 pi, 2 pi]`. Masses and inertias are
+//! the other bound, or by `+-2 pi`), otherwise `[-2 pi, 2 pi]`. A locked angle (a 2-DOF
+//! actuator's, a braked joint's: a range `[v, v]`, see [`crate::Link::with_locked_axis`]) keeps
+//! its revolute joint, with `lower == upper == v`: the joints and their names stay those of
+//! every other actuator, and the URDF's pose at the angles with `t = v` is [`Robot::fk`]'s.
+//! Masses and inertias are
 //! placeholders (unit mass for a link, `1e-6` for the intermediate links): the model is
 //! kinematic. Numbers are written in full precision, so the URDF's forward kinematics agree with
 //! [`Robot::fk`] to rounding.

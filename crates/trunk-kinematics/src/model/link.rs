@@ -4,7 +4,7 @@
 use nalgebra::Vector3;
 
 use crate::error::{Error, MAX_MAGNITUDE, MIN_LENGTH, Result};
-use crate::model::rotation::Mat3;
+use crate::model::rotation::{Axis, Mat3};
 
 /// 3-vector of `f64`.
 pub type Vec3 = Vector3<f64>;
@@ -127,6 +127,48 @@ impl Link {
         self
     }
 
+    /// The same link with activation angle `axis` locked at `value`: its range becomes
+    /// `[value, value]`, the other angles keep their limits (or stay unbounded,
+    /// `[-inf, inf]`, if the link had none). A lock is nothing but an angle range with
+    /// `lo == hi`, so [`Link::angle_limits`] shows it and every solver honours it.
+    ///
+    /// The value must be finite; [`Robot::new`](crate::Robot::new) rejects the link with
+    /// [`Error::InvalidLimit`] otherwise.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Axis, Link};
+    /// let link = Link::straight(1.0)
+    ///     .with_angle_limits([[-0.8, 0.8]; 3])
+    ///     .with_locked_axis(Axis::Z, 0.25);
+    /// assert_eq!(link.locked_axes(), [None, None, Some(0.25)]);
+    /// assert_eq!(link.angle_limits(), Some(&[[-0.8, 0.8], [-0.8, 0.8], [0.25, 0.25]]));
+    /// assert_eq!(link.free_axes(), 2);
+    /// ```
+    pub fn with_locked_axis(mut self, axis: Axis, value: f64) -> Link {
+        let limits = self
+            .angle_limits
+            .get_or_insert([[f64::NEG_INFINITY, f64::INFINITY]; 3]);
+        limits[axis.index()] = [value, value];
+        self
+    }
+
+    /// The same link with a braked joint: all three activation angles `(tx, ty, tz)` locked
+    /// at `angles` (the paper's braking by vacuum, "to lock the joints with passive links").
+    /// The link is then rigidly attached to its parent. Equal to three
+    /// [`Link::with_locked_axis`]; the angles must be finite.
+    ///
+    /// ```
+    /// use trunk_kinematics::Link;
+    /// let link = Link::straight(1.0).with_brake([0.1, -0.2, 0.0]);
+    /// assert!(link.is_braked());
+    /// assert_eq!(link.locked_axes(), [Some(0.1), Some(-0.2), Some(0.0)]);
+    /// assert_eq!(link.free_axes(), 0);
+    /// ```
+    pub fn with_brake(mut self, angles: [f64; 3]) -> Link {
+        self.angle_limits = Some(angles.map(|v| [v, v]));
+        self
+    }
+
     /// Kinematic line `T_i^pr` in the link's own frame.
     pub fn line(&self) -> &Vec3 {
         &self.line
@@ -170,6 +212,26 @@ impl Link {
     /// Activation-angle limits `[[lo, hi]; 3]`, if any.
     pub fn angle_limits(&self) -> Option<&[[f64; 2]; 3]> {
         self.angle_limits.as_ref()
+    }
+
+    /// The locked activation angles `(tx, ty, tz)`: `Some(v)` where the angle's range is
+    /// `[v, v]` (see [`Link::with_locked_axis`]), `None` where it is free.
+    pub fn locked_axes(&self) -> [Option<f64>; 3] {
+        match &self.angle_limits {
+            Some(limits) => limits.map(|[lo, hi]| (lo == hi).then_some(lo)),
+            None => [None; 3],
+        }
+    }
+
+    /// Whether all three activation angles are locked (a braked joint, [`Link::with_brake`]).
+    pub fn is_braked(&self) -> bool {
+        self.locked_axes().iter().all(Option::is_some)
+    }
+
+    /// How many activation angles are free: 3 minus the locked ones (2 for a 2-DOF actuator,
+    /// 0 for a braked joint).
+    pub fn free_axes(&self) -> usize {
+        self.locked_axes().iter().filter(|v| v.is_none()).count()
     }
 
     /// Whether the bend from `parent`, the direction of the parent's kinematic line (the base z
@@ -229,6 +291,17 @@ impl Link {
         }
         if let Some(lims) = &self.angle_limits {
             for (axis, [lo, hi]) in ['x', 'y', 'z'].iter().zip(lims) {
+                // A lock (lo == hi, or the same NaN twice as `with_locked_axis` writes it).
+                if (lo == hi || (lo.is_nan() && hi.is_nan())) && !lo.is_finite() {
+                    let why = if lo.is_nan() {
+                        ""
+                    } else {
+                        " (angle limits must contain a finite angle)"
+                    };
+                    return Err(limit(format!(
+                        "t{axis} is locked at {lo}: a lock value must be finite{why}"
+                    )));
+                }
                 if lo.is_nan() || hi.is_nan() || lo > hi {
                     return Err(limit(format!(
                         "angle limits of t{axis} must satisfy lower <= upper, got [{lo}, {hi}]"

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::link::{Action, Link};
-use crate::model::rotation::{ActivationOrder, Mat3};
+use crate::model::rotation::{ActivationOrder, Axis, Mat3};
 
 /// A trunk-like robot: links 1..n joined by spherical actuators, validated on construction.
 ///
@@ -119,6 +119,67 @@ impl Robot {
                 .map(|&r| Link::straight(r).with_action(action))
                 .collect(),
         )
+    }
+
+    /// The axis a 2-DOF actuator of this robot locks: the last of its activation order
+    /// (`z` for the default x-y-z, so `tz`). See [`Robot::with_two_dof`].
+    pub fn two_dof_axis(&self) -> Axis {
+        self.order.axes()[2]
+    }
+
+    /// The same robot with the actuators of `links` (0-based indices) made 2-DOF: the last
+    /// angle of the activation order ([`Robot::two_dof_axis`]) locked at `value` (usually 0),
+    /// the other angles keeping their limits. The paper lets an actuator drop from 3 to 2
+    /// degrees of freedom "to facilitate the evaluation of inverse kinematics"; the lock is
+    /// the angle range `[value, value]` ([`Link::with_locked_axis`]), which every solver
+    /// honours.
+    ///
+    /// Errors: [`Error::InvalidArgument`] for an index out of range, [`Error::InvalidLimit`]
+    /// (naming the link) for a value that is not finite.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Action, Axis, Robot};
+    /// let robot = Robot::straight(&[1.0; 4], Action::Direct)
+    ///     .unwrap()
+    ///     .with_two_dof(&[0, 1, 2, 3], 0.0)
+    ///     .unwrap();
+    /// assert_eq!(robot.two_dof_axis(), Axis::Z);
+    /// assert_eq!(robot.links()[2].locked_axes(), [None, None, Some(0.0)]);
+    /// assert_eq!(robot.free_angles(), 8);
+    /// // Solutions keep tz at 0 (a solve of a reachable point).
+    /// let goal = robot.end_effector(&[[0.3, -0.2, 0.0]; 4]).unwrap();
+    /// let sol = robot.solve(&goal, &[[0.0; 3]; 4], &Default::default()).unwrap();
+    /// assert!(sol.angles.iter().all(|t| t[2] == 0.0));
+    /// ```
+    pub fn with_two_dof(self, links: &[usize], value: f64) -> Result<Robot> {
+        let n = self.len();
+        if let Some(&bad) = links.iter().find(|&&i| i >= n) {
+            return Err(Error::InvalidArgument {
+                name: "links",
+                what: format!("link index {bad} is out of range for {n} links (0-based)"),
+            });
+        }
+        let axis = self.two_dof_axis();
+        let Robot {
+            links: mut all,
+            order,
+            name,
+            units,
+            ..
+        } = self;
+        for &i in links {
+            all[i] = all[i].clone().with_locked_axis(axis, value);
+        }
+        let mut robot = Robot::with_order(all, order)?;
+        robot.name = name;
+        robot.units = units;
+        Ok(robot)
+    }
+
+    /// The number of free activation angles of the chain: `3 n` minus the locked ones
+    /// ([`Link::free_axes`] summed).
+    pub fn free_angles(&self) -> usize {
+        self.links.iter().map(Link::free_axes).sum()
     }
 
     /// Number of links `n`.
