@@ -384,3 +384,52 @@ fn example_files_with_locks() {
         assert_eq!(Robot::from_json_str(&json).unwrap(), robot);
     }
 }
+
+#[test]
+fn robot_locks_apply_on_top_of_the_limits() {
+    let limited = Link::straight(1.0).with_angle_limits([[-1.0, 1.0]; 3]);
+    let robot = Robot::new(vec![limited.clone(), Link::straight(1.0)])
+        .unwrap()
+        .with_name("r");
+    let locked = robot
+        .clone()
+        .with_locks(&[(0, [None, Some(0.5), None]), (1, [Some(2.0), None, None])])
+        .unwrap();
+    assert_eq!(
+        locked.links()[0].angle_limits(),
+        Some(&[[-1.0, 1.0], [0.5, 0.5], [-1.0, 1.0]])
+    );
+    assert_eq!(locked.links()[1].locked_axes(), [Some(2.0), None, None]);
+    assert_eq!(locked.name(), Some("r"));
+    // The same lock twice is fine, another value is not.
+    assert!(
+        locked
+            .clone()
+            .with_locks(&[(0, [None, Some(0.5), None])])
+            .is_ok()
+    );
+    let err = locked.with_brakes(&[(0, [0.0, 0.4, 0.0])]).unwrap_err();
+    assert!(matches!(err, Error::InvalidLimit { link: 1, .. }), "{err}");
+    assert!(
+        err.to_string()
+            .contains("ty is locked at 0.4, outside its angle_limits [0.5, 0.5]"),
+        "{err}"
+    );
+    let err = robot.clone().with_two_dof(&[0], 1.5).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("link 1: tz is locked at 1.5, outside its angle_limits [-1, 1]"),
+        "{err}"
+    );
+    let err = robot.clone().with_brakes(&[(5, [0.0; 3])]).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("link index 5 is out of range for 2 links"),
+        "{err}"
+    );
+    let err = robot.with_brakes(&[(1, [0.0, f64::NAN, 0.0])]).unwrap_err();
+    assert!(
+        err.to_string().contains("link 2: ty is locked at NaN"),
+        "{err}"
+    );
+}

@@ -279,9 +279,8 @@ impl RawLink {
         if let Some(limit) = self.bend_limit {
             link = link.with_bend_limit(limit);
         }
-        let limits = self.angle_limits.map(|Exactly(l)| l.map(|r| r.0));
-        if let Some(limits) = limits {
-            link = link.with_angle_limits(limits);
+        if let Some(Exactly(limits)) = self.angle_limits {
+            link = link.with_angle_limits(limits.map(|r| r.0));
         }
         // The locks this entry asks for, by axis: `brake`, or `dof = 2`, or `lock`.
         let locks: [Option<f64>; 3] = match (self.brake, self.dof, self.lock) {
@@ -312,17 +311,10 @@ impl RawLink {
             }
             (None, None, lock) => lock.unwrap_or_default().values(),
         };
-        for (axis, value) in [Axis::X, Axis::Y, Axis::Z].into_iter().zip(locks) {
+        for (axis, value) in Axis::ALL.into_iter().zip(locks) {
             let Some(value) = value else { continue };
-            // A value that is not finite is refused by the robot's own check, naming the lock.
-            if let Some([lo, hi]) = limits.map(|l| l[axis.index()])
-                && value.is_finite()
-                && !(lo <= value && value <= hi)
-            {
-                return Err(format!(
-                    "t{} is locked at {value}, outside its angle_limits [{lo}, {hi}]",
-                    axis.letter()
-                ));
+            if let Some(outside) = link.lock_outside(axis, value) {
+                return Err(outside);
             }
             link = link.with_locked_axis(axis, value);
         }

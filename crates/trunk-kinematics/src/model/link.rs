@@ -169,6 +169,19 @@ impl Link {
         self
     }
 
+    /// Why `value` cannot lock `axis` on top of this link's limits: it lies outside that
+    /// angle's range (a value that is not finite is left to the robot's validation, which
+    /// names it as such). `None` if it fits, or the link has no limits.
+    pub(crate) fn lock_outside(&self, axis: Axis, value: f64) -> Option<String> {
+        let [lo, hi] = self.angle_limits?[axis.index()];
+        (value.is_finite() && !(lo <= value && value <= hi)).then(|| {
+            format!(
+                "t{} is locked at {value}, outside its angle_limits [{lo}, {hi}]",
+                axis.letter()
+            )
+        })
+    }
+
     /// Kinematic line `T_i^pr` in the link's own frame.
     pub fn line(&self) -> &Vec3 {
         &self.line

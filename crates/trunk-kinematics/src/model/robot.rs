@@ -132,10 +132,7 @@ impl Robot {
     /// the other angles keeping their limits. The paper lets an actuator drop from 3 to 2
     /// degrees of freedom "to facilitate the evaluation of inverse kinematics"; the lock is
     /// the angle range `[value, value]` ([`Link::with_locked_axis`]), which every solver
-    /// honours.
-    ///
-    /// Errors: [`Error::InvalidArgument`] for an index out of range, [`Error::InvalidLimit`]
-    /// (naming the link) for a value that is not finite.
+    /// honours. The same as [`Robot::with_locks`] with that axis.
     ///
     /// ```
     /// use trunk_kinematics::{Action, Axis, Robot};
@@ -152,14 +149,36 @@ impl Robot {
     /// assert!(sol.angles.iter().all(|t| t[2] == 0.0));
     /// ```
     pub fn with_two_dof(self, links: &[usize], value: f64) -> Result<Robot> {
+        let mut lock = [None; 3];
+        lock[self.two_dof_axis().index()] = Some(value);
+        let locks: Vec<(usize, [Option<f64>; 3])> = links.iter().map(|&i| (i, lock)).collect();
+        self.with_locks(&locks)
+    }
+
+    /// The same robot with activation angles locked: for each `(index, values)` (0-based link
+    /// index), the angles `(tx, ty, tz)` given `Some(v)` locked at `v`
+    /// ([`Link::with_locked_axis`]), the others keeping their limits. Entries apply in turn,
+    /// and a lock applies on top of what the link already has: its value must lie within the
+    /// angle's current range (so it can only narrow a range, and a second lock of the same
+    /// angle must repeat the first's value).
+    ///
+    /// Errors: [`Error::InvalidArgument`] for an index out of range; [`Error::InvalidLimit`]
+    /// (naming the link) for a value that is not finite or lies outside the angle's range.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Action, Robot};
+    /// let robot = Robot::straight(&[1.0; 3], Action::Direct)
+    ///     .unwrap()
+    ///     .with_locks(&[(0, [Some(0.5), None, None])])
+    ///     .unwrap()
+    ///     .with_brakes(&[(2, [0.1, 0.2, 0.0])])
+    ///     .unwrap();
+    /// assert_eq!(robot.links()[0].locked_axes(), [Some(0.5), None, None]);
+    /// assert!(robot.links()[2].is_braked());
+    /// assert_eq!(robot.free_angles(), 2 + 3);
+    /// ```
+    pub fn with_locks(self, locks: &[(usize, [Option<f64>; 3])]) -> Result<Robot> {
         let n = self.len();
-        if let Some(&bad) = links.iter().find(|&&i| i >= n) {
-            return Err(Error::InvalidArgument {
-                name: "links",
-                what: format!("link index {bad} is out of range for {n} links (0-based)"),
-            });
-        }
-        let axis = self.two_dof_axis();
         let Robot {
             links: mut all,
             order,
@@ -167,13 +186,34 @@ impl Robot {
             units,
             ..
         } = self;
-        for &i in links {
-            all[i] = all[i].clone().with_locked_axis(axis, value);
+        for &(i, values) in locks {
+            if i >= n {
+                return Err(Error::InvalidArgument {
+                    name: "links",
+                    what: format!("link index {i} is out of range for {n} links (0-based)"),
+                });
+            }
+            for (axis, value) in Axis::ALL.into_iter().zip(values) {
+                let Some(value) = value else { continue };
+                if let Some(what) = all[i].lock_outside(axis, value) {
+                    return Err(Error::InvalidLimit { link: i + 1, what });
+                }
+                all[i] = all[i].clone().with_locked_axis(axis, value);
+            }
         }
         let mut robot = Robot::with_order(all, order)?;
         robot.name = name;
         robot.units = units;
         Ok(robot)
+    }
+
+    /// The same robot with braked joints: for each `(index, angles)` (0-based link index), all
+    /// three activation angles locked at `angles` (the paper's braking by vacuum, "to lock the
+    /// joints with passive links"); the same as [`Robot::with_locks`] with the three angles.
+    pub fn with_brakes(self, brakes: &[(usize, [f64; 3])]) -> Result<Robot> {
+        let locks: Vec<(usize, [Option<f64>; 3])> =
+            brakes.iter().map(|&(i, t)| (i, t.map(Some))).collect();
+        self.with_locks(&locks)
     }
 
     /// The number of free activation angles of the chain: `3 n` minus the locked ones

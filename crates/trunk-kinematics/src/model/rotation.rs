@@ -30,6 +30,9 @@ pub enum Axis {
 }
 
 impl Axis {
+    /// The three axes, `x`, `y`, `z`.
+    pub const ALL: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
+
     /// Index 0, 1 or 2.
     pub fn index(self) -> usize {
         self as usize
