@@ -203,6 +203,10 @@ struct RawLink {
     #[serde(default)]
     action: ActionField,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    dof: Option<u8>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    brake: Option<Row3>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     end_face_rpy: Option<Row3>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     end_face: Option<Exactly<Row3, 3>>,
@@ -210,12 +214,9 @@ struct RawLink {
     bend_limit: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     angle_limits: Option<Exactly<Exactly<f64, 2>, 3>>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    dof: Option<u8>,
+    // (A table, so TOML writes it after the link's other keys, as the sub-table `[links.lock]`.)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     lock: Option<LockTable>,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    brake: Option<Row3>,
 }
 
 /// The `lock` key of a link: locked activation angles by axis name.
