@@ -196,11 +196,30 @@ def test_a_one_sided_angle_limit_is_read_from_the_description() -> None:
     text = LIMITED.to_toml().replace("[-0.8, 0.8]", "[-inf, 0.8]", 1)
     robot = tk.Robot.from_toml(text)
     angle, _ = limits(robot)
-    if sys.version_info < (3, 11):
-        assert np.isnan(angle).all()  # JSON cannot hold the infinite limit
-    else:
-        assert np.isnan(angle[0, 0, 0]) and angle[0, 0, 1] == 0.8 and angle[5, 2, 0] == -0.8
+    assert np.isnan(angle[0, 0, 0]) and angle[0, 0, 1] == 0.8 and angle[5, 2, 0] == -0.8
     tk.view(robot, np.zeros((6, 3)))
+
+
+def test_locked_angles_and_braked_joints_are_marked() -> None:
+    robot = tk.Robot(
+        lengths=[1.0] * 3,
+        angle_limits=[[[-0.8, 0.8]] * 3] * 3,
+        two_dof=[True, False, False],
+        brakes={2: (0.2, 0.0, 0.0)},
+    )
+    angle, _ = limits(robot)
+    # A locked angle has no range to be near an end of.
+    assert np.isnan(angle[0, 2]).all() and np.isnan(angle[2]).all()
+    assert angle[0, 0].tolist() == [-0.8, 0.8] and angle[1, 2].tolist() == [-0.8, 0.8]
+    angles = np.array([[0.1, 0.0, 0.0], [0.0, 0.0, 0.0], [0.2, 0.0, 0.0]])
+    spec = tk.view(robot, angles).spec
+    limited = trace(spec, "joints (nearness")["hovertemplate"]
+    free = trace(spec, "joints (no limits)")["hovertemplate"]
+    assert "2-DOF actuator" in limited[0] and "locked at 0.0°" in limited[0]
+    assert "actuator at its base" in limited[1] and "locked" not in limited[1]
+    (braked,) = free
+    assert "braked joint" in braked and "no limits" not in braked
+    assert "t<sub>x</sub> %{customdata[0]:.2f}° locked at 11.5°" in braked
 
 
 def test_links_touching_an_obstacle_are_drawn_red() -> None:

@@ -7,7 +7,7 @@ keyword or number of arguments; ``TrunkKinematicsError`` for an internal failure
 """
 
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Literal, TypeAlias, final
 
 import numpy as np
@@ -167,13 +167,20 @@ class Robot:
     """A trunk-like robot: links joined by spherical piezo actuators.
 
     Robot(lengths=None, actions="direct", order="xyz", *, lines=None, bend_limits=None,
-          angle_limits=None, name=None, units=None)
+          angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None)
 
     Give either ``lengths`` (n,) for straight links along their local z axis, or ``lines``
     (n, 3) for the kinematic-line vectors of curved links. ``actions`` is "direct" or "inverse",
     or one of those per link. ``order`` is the activation sequence (a permutation of "xyz").
     ``bend_limits`` (n,): largest angle in radians between the directions of link i-1 and link i
     (link 0 is the base z axis). ``angle_limits`` (n, 3, 2): lower/upper activation angles.
+    Locked angles (a lock is an angle range with lower == upper; each applies on top of
+    ``angle_limits`` and of the locks before it, and must lie within the angle's range there):
+    ``two_dof``, True or one bool per link, makes actuators 2-DOF, the last axis of ``order``
+    locked at 0 (tz for "xyz"; the paper's reduction "to facilitate the evaluation of inverse
+    kinematics"); ``locks``, a mapping {link index: {"x" | "y" | "z": value}}, locks any angles;
+    ``brakes``, a mapping {link index: (tx, ty, tz)}, brakes joints, all three angles locked
+    (the paper's braking "to lock the joints with passive links"). Link indices are 0-based.
     ``name`` and ``units`` (the unit of length, e.g. "m") are metadata kept in robot files.
     Invalid input raises ``ValueError`` naming the argument and link."""
     def __new__(
@@ -185,6 +192,9 @@ class Robot:
         lines: _ArrayLike | None = None,
         bend_limits: _ArrayLike | None = None,
         angle_limits: _ArrayLike | None = None,
+        two_dof: bool | Sequence[bool] | _ArrayLike | None = None,
+        locks: Mapping[int, Mapping[str, float]] | None = None,
+        brakes: Mapping[int, _ArrayLike] | None = None,
         name: str | None = None,
         units: str | None = None,
     ) -> Robot: ...
@@ -213,6 +223,33 @@ class Robot:
     @property
     def total_length(self) -> float:
         """Sum of the link lengths."""
+    @property
+    def angle_limits(self) -> _Array:
+        """Activation-angle limits, (n, 3, 2): lower and upper bound of (tx, ty, tz) per link,
+        ``-inf``/``inf`` where unbounded (a link without limits is unbounded on all three); a
+        locked angle has ``lower == upper``."""
+    @property
+    def bend_limits(self) -> _Array:
+        """Bend limits, (n,) radians; NaN for a link without one."""
+    @property
+    def locked(self) -> npt.NDArray[np.bool_]:
+        """Which activation angles are locked, (n, 3) bool: (tx, ty, tz) per link, True where the
+        angle's range is a single value (a 2-DOF actuator's last axis, a brake, ``locks``)."""
+    @property
+    def lock_values(self) -> _Array:
+        """The values of the locked angles, (n, 3): the value where ``locked`` is True, 0.0 where
+        the angle is free."""
+    @property
+    def braked(self) -> npt.NDArray[np.bool_]:
+        """Which joints are braked, (n,) bool: all three angles locked."""
+    @property
+    def dofs(self) -> npt.NDArray[np.int64]:
+        """Free activation angles per actuator, (n,) int64: 3, 2 for a 2-DOF actuator, 0 for a
+        braked joint."""
+    @property
+    def two_dof_axis(self) -> str:
+        """The angle a 2-DOF actuator locks: the last axis of the activation order, "x", "y" or
+        "z" ("z" for the default "xyz")."""
     @property
     def name(self) -> str | None:
         """The robot's name (metadata from the constructor or a robot file), or None."""

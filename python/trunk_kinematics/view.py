@@ -28,7 +28,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -208,33 +207,15 @@ def _workspace(robot: Robot, workspace: object) -> _Array | None:
     return array
 
 
-def _links(robot: Robot) -> list[dict[str, Any]]:
-    """The robot's links as written in its description (limits included)."""
-    try:
-        description = json.loads(robot.to_json())
-    except ValueError:  # an infinite angle limit: JSON has no infinities, TOML has
-        if sys.version_info < (3, 11):
-            return [{} for _ in range(robot.n)]
-        import tomllib
-
-        description = tomllib.loads(robot.to_toml())
-    links: list[dict[str, Any]] = description["links"]
-    return links
-
-
 def limits(robot: Robot) -> tuple[_Array, _Array]:
     """The robot's angle limits (n, 3, 2), lower and upper, and bend limits (n,), radians;
-    NaN where a link has none. (On Python 3.10 a robot with an infinite angle limit gives
-    NaN everywhere: its description is read from JSON, which has no infinities.)"""
-    angle = np.full((robot.n, 3, 2), np.nan)
-    bend = np.full(robot.n, np.nan)
-    for i, link in enumerate(_links(robot)):
-        if "angle_limits" in link:
-            angle[i] = np.asarray(link["angle_limits"], dtype=np.float64)
-        if "bend_limit" in link:
-            bend[i] = float(link["bend_limit"])
+    NaN where a link has none, for an open side and for a locked angle (a 2-DOF actuator's
+    last axis, a braked joint: its range is one value, with no room to be near an end of;
+    ``Robot.locked`` tells them)."""
+    angle = np.array(robot.angle_limits, dtype=np.float64)
     angle[np.isinf(angle)] = np.nan  # an open side is no limit
-    return angle, bend
+    angle[robot.locked] = np.nan
+    return angle, np.array(robot.bend_limits, dtype=np.float64)
 
 
 def _bends(positions: _Array) -> _Array:
@@ -465,6 +446,7 @@ class _Builder:
         self.cloud = None if cloud is None else cloud[frame_steps(len(cloud), MAX_CLOUD)]
         self.title = title if title is not None else (robot.name or "trunk-kinematics")
         self.angle_limits, self.bend_limits = limits(robot)
+        self.locked, self.lock_values = robot.locked, robot.lock_values
         self.limited = ~(np.isnan(self.angle_limits).all(axis=(1, 2)) & np.isnan(self.bend_limits))
         self.units = f" {robot.units}" if robot.units else ""
         self.reach = robot.total_length
@@ -644,11 +626,18 @@ class _Builder:
     def _hover(self, i: int) -> str:
         """The hover text of link ``i`` (0-based): customdata columns 0-2 angles, 3-5 their
         distances to a limit, 6 bend, 7 nearness, 8 clearance."""
-        lines = [f"<b>link {i + 1}</b> (actuator at its base)"]
+        locked = self.locked[i]
+        if locked.all():
+            kind = "braked joint at its base: rigidly attached to its parent"
+        else:
+            kind = f"{3 - int(locked.sum())}-DOF actuator at its base" if locked.any() else ""
+        lines = [f"<b>link {i + 1}</b> ({kind or 'actuator at its base'})"]
         for a, axis in enumerate("xyz"):
             text = f"t<sub>{axis}</sub> %{{customdata[{a}]:.2f}}°"
             lo, hi = self.angle_limits[i, a]
-            if not (math.isnan(lo) and math.isnan(hi)):
+            if locked[a]:
+                text += f" locked at {_fmt(float(self.lock_values[i, a]))}°"
+            elif not (math.isnan(lo) and math.isnan(hi)):
                 text += (
                     f" in [{_fmt(lo, '-inf')}, {_fmt(hi, 'inf')}]°: "
                     f"%{{customdata[{a + 3}]:.1f}}° to spare"
@@ -660,7 +649,7 @@ class _Builder:
         lines.append(bend)
         if self.limited[i]:
             lines.append("nearness to a limit %{customdata[7]:.0%}")
-        else:
+        elif not locked.any():
             lines.append("no limits")
         if len(self.obstacles):
             lines.append(f"clearance to obstacles %{{customdata[8]:.3g}}{self.units}")

@@ -32,13 +32,20 @@ fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> 
 /// A trunk-like robot: links joined by spherical piezo actuators.
 ///
 /// Robot(lengths=None, actions="direct", order="xyz", *, lines=None, bend_limits=None,
-///       angle_limits=None, name=None, units=None)
+///       angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None)
 ///
 /// Give either ``lengths`` (n,) for straight links along their local z axis, or ``lines``
 /// (n, 3) for the kinematic-line vectors of curved links. ``actions`` is "direct" or "inverse",
 /// or one of those per link. ``order`` is the activation sequence (a permutation of "xyz").
 /// ``bend_limits`` (n,): largest angle in radians between the directions of link i-1 and link i
 /// (link 0 is the base z axis). ``angle_limits`` (n, 3, 2): lower/upper activation angles.
+/// Locked angles (a lock is an angle range with lower == upper; each applies on top of
+/// ``angle_limits`` and of the locks before it, and must lie within the angle's range there):
+/// ``two_dof``, True or one bool per link, makes actuators 2-DOF, the last axis of ``order``
+/// locked at 0 (tz for "xyz"; the paper's reduction "to facilitate the evaluation of inverse
+/// kinematics"); ``locks``, a mapping {link index: {"x" | "y" | "z": value}}, locks any angles;
+/// ``brakes``, a mapping {link index: (tx, ty, tz)}, brakes joints, all three angles locked
+/// (the paper's braking "to lock the joints with passive links"). Link indices are 0-based.
 /// ``name`` and ``units`` (the unit of length, e.g. "m") are metadata kept in robot files.
 /// Invalid input raises ``ValueError`` naming the argument and link.
 #[pyclass(name = "Robot", module = "trunk_kinematics", frozen, subclass)]
@@ -50,8 +57,8 @@ pub struct PyRobot {
 impl PyRobot {
     #[new]
     #[pyo3(
-        signature = (lengths=None, actions=None, order=None, *, lines=None, bend_limits=None, angle_limits=None, name=None, units=None),
-        text_signature = "(lengths=None, actions=None, order='xyz', *, lines=None, bend_limits=None, angle_limits=None, name=None, units=None)"
+        signature = (lengths=None, actions=None, order=None, *, lines=None, bend_limits=None, angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None),
+        text_signature = "(lengths=None, actions=None, order='xyz', *, lines=None, bend_limits=None, angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -61,6 +68,9 @@ impl PyRobot {
         lines: Option<&Bound<'_, PyAny>>,
         bend_limits: Option<&Bound<'_, PyAny>>,
         angle_limits: Option<&Bound<'_, PyAny>>,
+        two_dof: Option<&Bound<'_, PyAny>>,
+        locks: Option<&Bound<'_, PyAny>>,
+        brakes: Option<&Bound<'_, PyAny>>,
         name: Option<&Bound<'_, PyAny>>,
         units: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -111,7 +121,8 @@ impl PyRobot {
             .map(|(l, a)| l.with_action(a))
             .collect();
         let order = choice_arg(order, "order", Default::default())?;
-        let mut robot = Robot::with_order(links, order).map_err(to_py)?;
+        let robot = Robot::with_order(links, order).map_err(to_py)?;
+        let mut robot = crate::locks::apply(robot, two_dof, locks, brakes)?;
         if let Some(name) = name {
             robot = robot.with_name(str_arg(name, "name")?);
         }
@@ -192,8 +203,16 @@ impl PyRobot {
             .iter()
             .map(|l| format!("{}", l.length()))
             .collect();
+        // The free angles per actuator, when some are locked.
+        let links = self.inner.links();
+        let dofs = if links.iter().all(|l| l.free_axes() == 3) {
+            String::new()
+        } else {
+            let dofs: Vec<String> = links.iter().map(|l| l.free_axes().to_string()).collect();
+            format!(", dofs=[{}]", dofs.join(", "))
+        };
         format!(
-            "Robot(n={}, lengths=[{}], actions={:?}, order={:?})",
+            "Robot(n={}, lengths=[{}], actions={:?}, order={:?}{dofs})",
             self.inner.len(),
             lengths.join(", "),
             self.actions(),
