@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import itertools
 import zlib
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -59,6 +60,23 @@ def robots() -> list[tuple[str, tk.Robot]]:
             )
         )
     out.append(("paper", tk.Robot.paper_six_link(1.0)))
+    # Locked angles: revolute joints with lower == upper, the same joints as any other.
+    shipped = Path(__file__).resolve().parent.parent / "robots"
+    out.append(("two-dof", tk.Robot.load(shipped / "two_dof.toml")))
+    out.append(("braked", tk.Robot.load(shipped / "braked.toml")))
+    out.append(
+        (
+            "locked-zyx",
+            tk.Robot(
+                lines=rng.uniform(-1.0, 1.0, (3, 3)),
+                actions=["inverse", "direct", "inverse"],
+                order="zyx",
+                two_dof=[True, False, False],
+                locks={1: {"y": 0.4}},
+                brakes={2: (0.3, -0.2, 1.1)},
+            ),
+        )
+    )
     return out
 
 
@@ -71,6 +89,8 @@ def angle_sets(robot: tk.Robot, seed: int) -> list[np.ndarray]:
     sets += [rng.uniform(-np.pi, np.pi, (robot.n, 3)) for _ in range(5)]
     if robot.n == 6:
         sets.append(tk.Robot.table1_angles())
+    for angles in sets:  # a locked angle at its value
+        angles[robot.locked] = robot.lock_values[robot.locked]
     return sets
 
 
@@ -128,3 +148,21 @@ def test_ikpy_tip_is_fk_end(label: str, robot: tk.Robot) -> None:
         ]
         frame = chain.forward_kinematics(joints)
         check(robot, angles, np.asarray(frame[:3, 3], dtype=np.float64))
+
+
+def test_locked_angles_are_revolute_joints_without_range() -> None:
+    import xml.etree.ElementTree as ET
+
+    _, robot = next(r for r in ROBOTS if r[0] == "locked-zyx")
+    joints = {j.get("name"): j for j in ET.fromstring(robot.to_urdf("locked")).iter("joint")}
+    for i in range(robot.n):
+        for a, axis in enumerate("xyz"):
+            joint = joints[f"j{i + 1}_{axis}"]
+            assert joint.get("type") == "revolute"
+            limit = joint.find("limit")
+            assert limit is not None
+            lower, upper = float(limit.get("lower", "nan")), float(limit.get("upper", "nan"))
+            if robot.locked[i, a]:
+                assert lower == upper == robot.lock_values[i, a]
+            else:
+                assert lower < upper
