@@ -585,3 +585,20 @@ def test_animate_help_names_the_file_it_writes(capsys: pytest.CaptureFixture[str
     assert run_cli(["demo", "--help"]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "--output name with the suffix .gif (default: demo.gif)" in out
+
+
+def test_the_default_start_holds_locked_angles_at_their_values(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot = tk.Robot.load(ROBOTS / "braked.toml")
+    angles = np.zeros((8, 3))
+    angles[:, 0] = 0.3
+    goals = robot.end_effector(angles)[None]
+    np.save(tmp_path / "g.npy", goals)
+    argv = ["solve", "--robot", str(ROBOTS / "braked.toml"), "--goals", str(tmp_path / "g.npy")]
+    assert main([*argv, "-o", str(tmp_path / "out.npz")]) == 0
+    capsys.readouterr()
+    want = robot.solve_batch(goals, robot.lock_values)
+    with np.load(tmp_path / "out.npz") as out:
+        np.testing.assert_array_equal(out["angles"], want.angles)
+        assert (out["angles"][0, 3] == [0.3, 0.0, 0.0]).all()

@@ -443,9 +443,11 @@ def read_goals(path: Path) -> npt.NDArray[np.float64]:
 
 
 def read_start(path: str | None, robot: Robot) -> npt.NDArray[np.float64]:
-    """The start angles (n, 3) of ``--start`` (one configuration), or zeros."""
+    """The start angles (n, 3) of ``--start`` (one configuration), or zeros with every locked
+    angle (a 2-DOF actuator's, a braked joint's) at its value."""
     if path is None:
-        return np.zeros((robot.n, 3))
+        default: npt.NDArray[np.float64] = robot.lock_values
+        return default
     start = read_angles(Path(path), robot.n, "--start")
     if len(start) != 1:
         raise ValueError(f"{path}: --start needs one configuration, got {len(start)}")
@@ -684,7 +686,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         p.add_argument(
             "--start",
             metavar="FILE",
-            help="start angles, one configuration in .npy or .csv (default: zeros)",
+            help="start angles, one configuration in .npy or .csv (default: zeros, locked "
+            "angles at their values)",
         )
         p.add_argument(
             "--method",
