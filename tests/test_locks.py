@@ -4,6 +4,7 @@ their errors, and their round trip through robot files."""
 from __future__ import annotations
 
 import math
+import pickle
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -66,6 +67,7 @@ def test_locks_brakes_and_the_getters() -> None:
     text = robot.to_toml()
     assert "dof = 2" in text and "brake = [0.1, 0.2, 0.3]" in text and "[links.lock]" in text
     assert tk.Robot.from_json(robot.to_json()) == robot
+    assert pickle.loads(pickle.dumps(robot)) == robot
 
 
 @pytest.mark.parametrize(
