@@ -14,7 +14,7 @@ use crate::errors::{guard, invalid};
 use crate::robot::PyRobot;
 
 fn wrap(inner: Robot) -> PyRobot {
-    PyRobot { inner }
+    PyRobot::from_robot(inner)
 }
 
 #[pymethods]

@@ -3,7 +3,9 @@
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
 use pyo3::types::PyString;
-use trunk_kinematics::{Action, Link, Pose, Robot, Vec3};
+use std::sync::{Arc, Mutex};
+
+use trunk_kinematics::{Action, Link, Pose, Robot, Solver, Vec3};
 
 use crate::convert::{
     array, choice_arg, configurations, fallible_vec, finite, flat_matrices, flat_vectors,
@@ -50,7 +52,35 @@ fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> 
 /// Invalid input raises ``ValueError`` naming the argument and link.
 #[pyclass(name = "Robot", module = "trunk_kinematics", frozen, subclass)]
 pub struct PyRobot {
-    pub inner: Robot,
+    pub inner: Arc<Robot>,
+    /// One solver kept for `solve` (its buffers sized for this robot), taken out while a
+    /// call uses it; a call that finds it taken makes its own.
+    solver: Mutex<Option<Solver<'static>>>,
+}
+
+impl PyRobot {
+    /// The Python object of `robot`.
+    pub fn from_robot(robot: Robot) -> PyRobot {
+        PyRobot {
+            inner: Arc::new(robot),
+            solver: Mutex::new(None),
+        }
+    }
+
+    /// `f` with this robot's kept solver (or a new one, if another call holds it), which is
+    /// kept again afterwards unless `f` failed.
+    pub fn with_solver<T>(
+        &self,
+        f: impl FnOnce(&mut Solver<'static>) -> Result<T, trunk_kinematics::Error>,
+    ) -> Result<T, trunk_kinematics::Error> {
+        let kept = self.solver.try_lock().ok().and_then(|mut s| s.take());
+        let mut solver = kept.unwrap_or_else(|| Solver::shared(Arc::clone(&self.inner)));
+        let out = f(&mut solver)?;
+        if let Ok(mut slot) = self.solver.try_lock() {
+            *slot = Some(solver);
+        }
+        Ok(out)
+    }
 }
 
 #[pymethods]
@@ -129,7 +159,7 @@ impl PyRobot {
         if let Some(units) = units {
             robot = robot.with_units(str_arg(units, "units")?);
         }
-        Ok(PyRobot { inner: robot })
+        Ok(PyRobot::from_robot(robot))
     }
 
     /// The paper's six-link robot of Table 1 (straight direct links of equal ``length``).
@@ -137,9 +167,9 @@ impl PyRobot {
     #[pyo3(signature = (length=None), text_signature = "(length=1.0)")]
     fn paper_six_link(length: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let length = length.map_or(Ok(1.0), |l| float_arg(l, "length"))?;
-        Ok(PyRobot {
-            inner: trunk_kinematics::data::paper_six_link(length).map_err(to_py)?,
-        })
+        Ok(PyRobot::from_robot(
+            trunk_kinematics::data::paper_six_link(length).map_err(to_py)?,
+        ))
     }
 
     /// The tightened position of paper Table 1, (6, 3) radians.

@@ -447,7 +447,7 @@ impl PyRobot {
         let goal = Vec3::from(vec3(goal, "goal")?);
         let start = rows3(angles0, "angles0", Some(self.inner.len()))?;
         let opts = options(method, direction, obstacles, tol, max_iter)?;
-        let sol = guard(|| self.inner.solve(&goal, &start, &opts))?;
+        let sol = guard(|| self.with_solver(|s| s.solve(&goal, &start, &opts).cloned()))?;
         Ok(PySolution { inner: sol })
     }
 

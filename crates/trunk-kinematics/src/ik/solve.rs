@@ -177,31 +177,61 @@ impl SolveWorkspace {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Solver<'r> {
-    robot: &'r Robot,
+    robot: Held<'r>,
     ws: SolveWorkspace,
     solution: Solution,
+}
+
+/// The robot of a [`Solver`]: borrowed, or shared with its owner.
+#[derive(Debug, Clone)]
+enum Held<'r> {
+    Borrowed(&'r Robot),
+    Shared(std::sync::Arc<Robot>),
+}
+
+impl Solver<'static> {
+    /// A solver that holds its robot, shared: one that can live beside the robot's other
+    /// owners (a robot object of a binding that keeps one solver for its calls).
+    pub fn shared(robot: std::sync::Arc<Robot>) -> Solver<'static> {
+        let (ws, solution) = Solver::buffers(&robot);
+        Solver {
+            robot: Held::Shared(robot),
+            ws,
+            solution,
+        }
+    }
 }
 
 impl<'r> Solver<'r> {
     /// A solver for `robot`, its buffers sized for it.
     pub fn new(robot: &'r Robot) -> Solver<'r> {
+        let (ws, solution) = Solver::buffers(robot);
         Solver {
-            robot,
-            ws: SolveWorkspace::new(robot),
-            solution: Solution {
-                angles: Vec::with_capacity(robot.len()),
-                corrections: Vec::with_capacity(robot.len()),
-                error: 0.0,
-                iterations: 0,
-                status: Status::Converged,
-                within_limits: true,
-            },
+            robot: Held::Borrowed(robot),
+            ws,
+            solution,
         }
     }
 
+    /// The buffers of a solver for `robot`.
+    fn buffers(robot: &Robot) -> (SolveWorkspace, Solution) {
+        let solution = Solution {
+            angles: Vec::with_capacity(robot.len()),
+            corrections: Vec::with_capacity(robot.len()),
+            error: 0.0,
+            iterations: 0,
+            status: Status::Converged,
+            within_limits: true,
+        };
+        (SolveWorkspace::new(robot), solution)
+    }
+
     /// The robot this solver solves for.
-    pub fn robot(&self) -> &'r Robot {
-        self.robot
+    pub fn robot(&self) -> &Robot {
+        match &self.robot {
+            Held::Borrowed(robot) => robot,
+            Held::Shared(robot) => robot,
+        }
     }
 
     /// [`Robot::solve`] of `goal` from `start`; the answer stays in the solver until the next
@@ -212,9 +242,16 @@ impl<'r> Solver<'r> {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<&Solution> {
-        let robot = self.robot;
+        let Solver {
+            robot,
+            ws,
+            solution: sol,
+        } = self;
+        let robot: &Robot = match robot {
+            Held::Borrowed(robot) => robot,
+            Held::Shared(robot) => robot,
+        };
         let problem = robot.validate_problem(goal, start, options)?;
-        let (ws, sol) = (&mut self.ws, &mut self.solution);
         match options.method {
             Method::Geometric | Method::Paper => {
                 let o = robot.solve_geometric(&problem, options.method, ws, false)?;
