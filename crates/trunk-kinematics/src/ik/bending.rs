@@ -141,6 +141,13 @@ pub(crate) struct BendingBuffers {
     rhs: Vec<[[f64; 2]; 4]>,
     /// Per link: the off-diagonal block `U_i = -w_{i+1} B_i^T B_{i+1}`.
     upper: Vec<[f64; 4]>,
+    /// The planar solve's angles `phi_i` of the links from the base axis in the plane of the
+    /// base axis and the target, and its eliminated diagonal and right-hand sides.
+    phi: Vec<f64>,
+    sine: Vec<f64>,
+    cosine: Vec<f64>,
+    pivot: Vec<f64>,
+    columns: Vec<[f64; 3]>,
 }
 
 impl BendingBuffers {
@@ -179,6 +186,11 @@ impl BendingBuffers {
             dinv: vec![[0.0; 4]; n],
             rhs: vec![[[0.0; 2]; 4]; n],
             upper: vec![[0.0; 4]; n],
+            phi: vec![0.0; n],
+            sine: vec![0.0; n],
+            cosine: vec![0.0; n],
+            pivot: vec![0.0; n],
+            columns: vec![[0.0; 3]; n],
         }
     }
 }
@@ -337,8 +349,15 @@ impl Bending<'_> {
             }
             self.buf.u.copy_from_slice(&self.buf.v);
         }
-        self.arc();
-        let run = self.minimise(None, self.max_iter - iterations);
+        let plane = self.arc();
+        let run = if self.direction.is_none() && !self.buf.any_cone {
+            // The least bending of a free chain is planar (the problem is symmetric about the
+            // plane of the base axis and the target, and so is the arc seed): Newton on one
+            // angle a link.
+            self.minimise_planar(plane, self.max_iter - iterations)
+        } else {
+            self.minimise(None, self.max_iter - iterations)
+        };
         BendingRun {
             iterations: iterations + run.iterations,
             ok: run.ok,
@@ -714,7 +733,7 @@ impl Bending<'_> {
     /// solves `sin(x) / x = |target| / reach` for `x` half its turn (Newton's method on
     /// `[0, pi]`); each link takes the arc's direction at its middle, so the chords fall a
     /// little short of the target, which the iterations after the seed make up.
-    fn arc(&mut self) {
+    fn arc(&mut self) -> Vec3 {
         let n = self.buf.lengths.len();
         let m = self.m();
         let lengths = &self.buf.lengths[..m];
@@ -757,14 +776,186 @@ impl Bending<'_> {
         }
         let turn = t.dot(&e_r).atan2(t.z) - ex.atan2(ez);
         let mut s = 0.0;
-        for (u, &r) in self.buf.u[..m].iter_mut().zip(lengths) {
-            let (sin, cos) = (turn + k * (s + 0.5 * r)).sin_cos();
+        for ((u, phi), &r) in self.buf.u[..m]
+            .iter_mut()
+            .zip(&mut self.buf.phi)
+            .zip(lengths)
+        {
+            *phi = turn + k * (s + 0.5 * r);
+            let (sin, cos) = phi.sin_cos();
             *u = e_r * sin + Vec3::z() * cos;
             s += r;
         }
         if let Some(dir) = self.direction {
             self.buf.u[n - 1] = dir;
         }
+        e_r
+    }
+
+    /// [`minimise`](Self::minimise) without a track, a direction or cones, from the arc in the
+    /// plane of the base axis `z` and `e_r` (the angles `phi_i` in `buf.phi`, `u_i = e_r sin
+    /// phi_i + z cos phi_i`): the same Newton iteration on the Lagrangian of
+    /// `E = sum w_i (1 - cos(phi_i - phi_{i-1}))` (`phi_0 = 0`) subject to the reach
+    /// `sum r_i (sin phi_i, cos phi_i) = (t . e_r, t . z)`, whose Hessian is tridiagonal with
+    /// scalar entries, the multiplier's system 2x2. It stays in the plane by construction,
+    /// where the three-dimensional iteration from the same seed stays by symmetry.
+    fn minimise_planar(&mut self, e_r: Vec3, cap: usize) -> BendingRun {
+        let m = self.m();
+        let inner_tol = 0.1 * self.tol;
+        let goal = [self.target.dot(&e_r), self.target.z];
+        let b = &mut *self.buf;
+        let w = &b.stiffness;
+        let mut iterations = 0;
+        let mut small = false;
+        let ok = loop {
+            // The sines and cosines of every angle, once an iteration (those of the bends
+            // from them); `sine` and `cosine` hold them.
+            crate::math::sin_cos_into(
+                crate::simd::Baseline,
+                &b.phi[..m],
+                &mut b.sine[..m],
+                &mut b.cosine[..m],
+            );
+            let (sn, cs) = (&b.sine, &b.cosine);
+            let (mut ex, mut ez) = (0.0, 0.0);
+            for i in 0..m {
+                ex += b.lengths[i] * sn[i];
+                ez += b.lengths[i] * cs[i];
+            }
+            let miss = [goal[0] - ex, goal[1] - ez];
+            if (miss[0] * miss[0] + miss[1] * miss[1]).sqrt() <= inner_tol && small {
+                break true;
+            }
+            if iterations >= MAX_ITER.min(cap) {
+                break false;
+            }
+            iterations += 1;
+            // Per link: the bend's sine and cosine, the gradient, the constraint's column
+            // C_i = r_i (cos phi_i, -sin phi_i); the least-squares multiplier
+            // nu = -(C C^T)^-1 C g.
+            let (mut cc, mut cg) = ([0.0; 3], [0.0; 2]);
+            let (mut sp, mut cp) = (0.0, 1.0);
+            for i in 0..m {
+                let (si, ci) = (sn[i], cs[i]);
+                // sin and cos of d_i = phi_i - phi_{i-1}.
+                b.pivot[i] = si * cp - ci * sp;
+                b.dinv[i][1] = ci * cp + si * sp;
+                (sp, cp) = (si, ci);
+            }
+            for i in 0..m {
+                let mut g = w[i] * b.pivot[i];
+                if i + 1 < m {
+                    g -= w[i + 1] * b.pivot[i + 1];
+                }
+                let r = b.lengths[i];
+                let c = [r * cs[i], -r * sn[i]];
+                cc[0] += c[0] * c[0];
+                cc[1] += c[0] * c[1];
+                cc[2] += c[1] * c[1];
+                cg[0] += c[0] * g;
+                cg[1] += c[1] * g;
+                b.columns[i] = [g, c[0], c[1]];
+            }
+            let trace = (cc[0] + cc[2]).max(1e-300);
+            let (c00, c11) = (cc[0] + 1e-9 * trace, cc[2] + 1e-9 * trace);
+            let det = c00 * c11 - cc[1] * cc[1];
+            let nu = [
+                -(c11 * cg[0] - cc[1] * cg[1]) / det,
+                -(c00 * cg[1] - cc[1] * cg[0]) / det,
+            ];
+            // The Hessian of the Lagrangian: diagonal w_i cos d_i + w_{i+1} cos d_{i+1} - r_i
+            // nu . (sin phi_i, cos phi_i) (kept at least a fifth of w_i + w_{i+1}), upper
+            // -w_{i+1} cos d_{i+1}; eliminated forward on the three right-hand sides.
+            let mut up_prev = 0.0;
+            for i in 0..m {
+                let mut h = w[i] * b.dinv[i][1];
+                let mut gauss = w[i];
+                let mut up = 0.0;
+                if i + 1 < m {
+                    let c = b.dinv[i + 1][1];
+                    h += w[i + 1] * c;
+                    gauss += w[i + 1];
+                    up = -w[i + 1] * c;
+                }
+                let r = b.lengths[i];
+                let mut h = (h - r * (nu[0] * sn[i] + nu[1] * cs[i])).max(0.2 * gauss);
+                if i > 0 {
+                    let k = up_prev * b.pivot[i - 1];
+                    h -= k * up_prev;
+                    let prev_cols = b.columns[i - 1];
+                    for (col, p) in b.columns[i].iter_mut().zip(prev_cols) {
+                        *col -= k * p;
+                    }
+                }
+                // (The bend's sine in `pivot[i]` is read above, before it is replaced.)
+                b.pivot[i] = 1.0 / h;
+                b.dinv[i][0] = up;
+                up_prev = up;
+            }
+            // Back substitution: x_i = (r'_i - U_i x_{i+1}) / h'_i.
+            for i in (0..m).rev() {
+                let mut cols = b.columns[i];
+                if i + 1 < m {
+                    let (up, next) = (b.dinv[i][0], b.columns[i + 1]);
+                    for (col, x) in cols.iter_mut().zip(next) {
+                        *col -= up * x;
+                    }
+                }
+                for col in &mut cols {
+                    *col *= b.pivot[i];
+                }
+                b.columns[i] = cols;
+            }
+            // S = C H^-1 C^T (2x2), q = C H^-1 g; lambda = S^-1 (miss + q);
+            // dphi_i = -y_i + Z_i lambda.
+            let (mut s, mut q) = ([0.0; 4], [0.0; 2]);
+            for i in 0..m {
+                let r = b.lengths[i];
+                let c = [r * cs[i], -r * sn[i]];
+                let [y, z0, z1] = b.columns[i];
+                q[0] += c[0] * y;
+                q[1] += c[1] * y;
+                s[0] += c[0] * z0;
+                s[1] += c[0] * z1;
+                s[2] += c[1] * z0;
+                s[3] += c[1] * z1;
+            }
+            let damping = 1e-12 * (s[0] + s[3]).abs().max(1e-300);
+            let (s0, s3) = (s[0] + damping, s[3] + damping);
+            let det = s0 * s3 - s[1] * s[2];
+            if !(det.is_finite() && det != 0.0) {
+                break false;
+            }
+            let rhs = [miss[0] + q[0], miss[1] + q[1]];
+            let lambda = [
+                (s3 * rhs[0] - s[1] * rhs[1]) / det,
+                (s0 * rhs[1] - s[2] * rhs[0]) / det,
+            ];
+            let mut largest = 0.0f64;
+            for cols in &mut b.columns[..m] {
+                let [y, z0, z1] = *cols;
+                let x = -y + z0 * lambda[0] + z1 * lambda[1];
+                cols[0] = x;
+                largest = largest.max(x.abs());
+            }
+            if !largest.is_finite() {
+                break false;
+            }
+            let scale = if largest > MAX_TURN {
+                MAX_TURN / largest
+            } else {
+                1.0
+            };
+            for (phi, cols) in b.phi[..m].iter_mut().zip(&b.columns) {
+                *phi += cols[0] * scale;
+            }
+            small = largest <= STEP_TOL;
+        };
+        // (The sines and cosines are those of the last angles: the loop ends before a step.)
+        for i in 0..m {
+            b.u[i] = e_r * b.sine[i] + Vec3::z() * b.cosine[i];
+        }
+        BendingRun { iterations, ok }
     }
 }
 
@@ -780,4 +971,64 @@ impl crate::simd::Kernel for Solve<'_, '_> {
     fn run<S: crate::simd::Isa>(self, _: S) -> BendingRun {
         self.bending.solve_here(self.start)
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Action;
+
+    /// The planar iteration finds the shape of the three-dimensional one from the same arc (the
+    /// least bending of a free chain), on random chains and targets: the same directions to
+    /// well inside the tolerance, each of unit length, reaching the target.
+    #[test]
+    fn the_planar_iteration_is_the_three_dimensional_one() {
+        let mut state = 17;
+        let mut u = |lo: f64, hi: f64| crate::math::tests::uniform(&mut state, lo, hi);
+        for case in 0..200 {
+            let n = 2 + case % 29;
+            let lengths: Vec<f64> = (0..n).map(|_| u(0.3, 2.0)).collect();
+            let robot = Robot::straight(&lengths, Action::Direct).unwrap();
+            let reach = robot.total_length();
+            let target = Vec3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0)).normalize()
+                * reach
+                * u(0.05, 0.95);
+            let tol = 1e-9 * reach;
+            let mut shapes = Vec::new();
+            for planar in [true, false] {
+                let mut buf = BendingBuffers::new(&robot);
+                let mut bending = Bending {
+                    buf: &mut buf,
+                    target,
+                    direction: None,
+                    tol,
+                    max_iter: DEFAULT_CAP,
+                };
+                let plane = bending.arc();
+                let run = if planar {
+                    bending.minimise_planar(plane, DEFAULT_CAP)
+                } else {
+                    bending.minimise(None, DEFAULT_CAP)
+                };
+                assert!(run.ok, "case {case}, planar {planar}: {run:?}");
+                let end: Vec3 = buf.u.iter().zip(&lengths).map(|(u, r)| u * *r).sum();
+                assert!((end - target).norm() <= 0.2 * tol, "case {case}");
+                assert!(buf.u.iter().all(|u| (u.norm() - 1.0).abs() < 1e-12));
+                shapes.push(buf.u.clone());
+            }
+            let apart = shapes[0]
+                .iter()
+                .zip(&shapes[1])
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            // (Both stop once a step turns no link by more than STEP_TOL: the same minimum to
+            // within that; another minimum would be far away.)
+            assert!(
+                apart < STEP_TOL,
+                "case {case}: the shapes are {apart} apart"
+            );
+        }
+    }
+
+    const DEFAULT_CAP: usize = 1000;
 }
