@@ -46,6 +46,16 @@ use crate::simd::Isa;
 /// Largest change (radians) of one angle in one iteration.
 const MAX_TURN: f64 = 0.4;
 
+/// The pull of the angles towards the middles of their ranges, in the null space of the
+/// residual: the step is `dt = z + C J^T M^-1 (e - J z)` with `z_k = kappa g_k (middle_k -
+/// t_k)`, `g_k = c_k / half_k^2` and `kappa = CENTRING |e| / reach`. It is proportional to
+/// the residual, so it vanishes at convergence (a solved goal stays solved, bit for bit) and
+/// a trajectory step moves the answer towards the middles in proportion to the goal's step:
+/// the same drift per distance travelled on a finer path, and no drift into the corners of
+/// the ranges, where an answer pinned at several bounds can lose a goal that a less bent
+/// configuration reaches.
+const CENTRING: f64 = 1.0;
+
 /// Largest damping (relative to the system's scale) before a solve counts as stalled.
 const MAX_DAMPING: f64 = 1e8;
 
@@ -71,11 +81,8 @@ pub(crate) fn constrained(robot: &Robot) -> bool {
 pub(crate) struct TrackBuffers {
     /// Whether the robot is solved here ([`constrained`]).
     pub(crate) active: bool,
-    /// Per link and angle (x, y, z): whether it is free, its range and its weight `c_k`.
-    free: Vec<[bool; 3]>,
-    lo: Vec<[f64; 3]>,
-    hi: Vec<[f64; 3]>,
-    compliance: Vec<[f64; 3]>,
+    /// What the robot allows each angle.
+    ranges: Ranges,
     /// The current angles and a trial.
     pub(crate) angles: Vec<[f64; 3]>,
     trial: Vec<[f64; 3]>,
@@ -100,22 +107,33 @@ impl TrackBuffers {
         let mut lo = vec![[f64::NEG_INFINITY; 3]; n];
         let mut hi = vec![[f64::INFINITY; 3]; n];
         let mut compliance = vec![[quarter * quarter; 3]; n];
+        let mut middle = vec![[0.0; 3]; n];
+        let mut pull = vec![[0.0; 3]; n];
         for (i, link) in robot.links().iter().enumerate() {
             if let Some(lims) = link.angle_limits() {
                 for (k, [l, h]) in lims.iter().enumerate() {
                     (lo[i][k], hi[i][k]) = (*l, *h);
                     free[i][k] = l < h;
-                    let room = (0.5 * (h - l)).min(quarter);
+                    let half = 0.5 * (h - l);
+                    let room = half.min(quarter);
                     compliance[i][k] = room * room;
+                    if free[i][k] && half.is_finite() {
+                        middle[i][k] = 0.5 * (l + h);
+                        pull[i][k] = compliance[i][k] / (half * half);
+                    }
                 }
             }
         }
         TrackBuffers {
             active: constrained(robot),
-            free,
-            lo,
-            hi,
-            compliance,
+            ranges: Ranges {
+                free,
+                lo,
+                hi,
+                compliance,
+                middle,
+                pull,
+            },
             angles: vec![[0.0; 3]; n],
             trial: vec![[0.0; 3]; n],
             axes: vec![[Vec3::zeros(); 3]; n],
@@ -129,6 +147,19 @@ impl TrackBuffers {
     }
 }
 
+/// Per link and angle (x, y, z): whether it is free, its range, its weight `c_k`, the middle
+/// of its range and the weight `g_k` of its pull towards it (0 where a bound is infinite; see
+/// [`CENTRING`]).
+#[derive(Debug, Clone)]
+struct Ranges {
+    free: Vec<[bool; 3]>,
+    lo: Vec<[f64; 3]>,
+    hi: Vec<[f64; 3]>,
+    compliance: Vec<[f64; 3]>,
+    middle: Vec<[f64; 3]>,
+    pull: Vec<[f64; 3]>,
+}
+
 /// What one walk of [`Robot::walk_axes`] returns: the end, the last link's projection and the
 /// sums of the normal matrix.
 #[derive(Debug, Clone, Copy)]
@@ -138,6 +169,10 @@ struct Walk {
     a: Mat3,
     b: Mat3,
     c: Mat3,
+    /// `sum z_k w_k` and `sum z_k b_k` over the free angles, `z_k = g_k (middle_k - t_k)`:
+    /// `J z = wz x p_n - bz` (position rows), `wz x T_n` (direction rows).
+    wz: Vec3,
+    bz: Vec3,
 }
 
 impl Walk {
@@ -161,6 +196,19 @@ impl Walk {
                 .copy_from(&(lx * self.a * lx.transpose()));
         }
         m
+    }
+
+    /// `J z`, the motion of the residual's rows under the unscaled centring step `z`.
+    #[inline(always)]
+    fn centring<const R: usize>(&self) -> SVector<f64, R> {
+        let mut jz = SVector::<f64, R>::zeros();
+        jz.fixed_rows_mut::<3>(0)
+            .copy_from(&(self.wz.cross(&self.end) - self.bz));
+        if R == 6 {
+            jz.fixed_rows_mut::<3>(3)
+                .copy_from(&self.wz.cross(&self.last));
+        }
+        jz
     }
 }
 
@@ -191,8 +239,7 @@ impl Robot {
         &self,
         simd: S,
         angles: &[[f64; 3]],
-        free: &[[bool; 3]],
-        compliance: &[[f64; 3]],
+        ranges: &Ranges,
         axes: &mut [[Vec3; 3]],
         pivots: &mut [Vec3],
     ) -> Walk {
@@ -204,6 +251,7 @@ impl Robot {
         let mut p = Vec3::zeros();
         let mut last = Vec3::zeros();
         let (mut sa, mut sb, mut sc) = (Mat3::zeros(), Mat3::zeros(), Mat3::zeros());
+        let (mut wz, mut bz) = (Vec3::zeros(), Vec3::zeros());
         for (i, (link, t)) in self.links().iter().zip(angles).enumerate() {
             pivots[i] = p;
             let ([s], [co]) = simd.sin_cos4([[t[0], t[1], t[2], 0.0]]);
@@ -230,13 +278,16 @@ impl Robot {
                 }
             }
             for k in 0..3 {
-                if free[i][k] {
-                    let (wk, ck) = (w[k], compliance[i][k]);
+                if ranges.free[i][k] {
+                    let (wk, ck) = (w[k], ranges.compliance[i][k]);
                     let bk = wk.cross(&p);
                     let cw = wk * ck;
                     sa += cw * wk.transpose();
                     sb += cw * bk.transpose();
                     sc += (bk * ck) * bk.transpose();
+                    let zk = ranges.pull[i][k] * (ranges.middle[i][k] - t[k]);
+                    wz += wk * zk;
+                    bz += bk * zk;
                 }
             }
             last = turned * link.line();
@@ -249,6 +300,8 @@ impl Robot {
             a: sa,
             b: sb,
             c: sc,
+            wz,
+            bz,
         }
     }
 
@@ -295,17 +348,19 @@ impl Robot {
         col
     }
 
-    /// The step `dt_k = c_k J_k . mu = c_k w_k . (r_i x mu_p + T_n x mu_d)` (`r_i = p_n -
-    /// p_{i-1}`) of the moving angles into `buf.step`. An angle at a bound that the step pushes
-    /// out of its range stops moving, and its column is taken out of `m` if given; returns the
-    /// largest step and whether any angle stopped.
+    /// The step `dt_k = c_k J_k . mu + kappa z_k = c_k w_k . (r_i x mu_p + T_n x mu_d) + kappa
+    /// z_k` (`r_i = p_n - p_{i-1}`) of the moving angles into `buf.step`. An angle at a bound
+    /// that the step pushes out of its range stops moving, and its column is taken out of `m`
+    /// and its centring out of `jz`; returns the largest step and whether any angle stopped.
     #[inline(always)]
     fn tracking_step<const R: usize>(
         buf: &mut TrackBuffers,
         mu: &SVector<f64, R>,
+        kappa: f64,
         end: &Vec3,
         last: &Vec3,
-        mut m: Option<&mut SMatrix<f64, R, R>>,
+        m: &mut SMatrix<f64, R, R>,
+        jz: &mut SVector<f64, R>,
     ) -> (f64, bool) {
         let mu_p = Vec3::new(mu[0], mu[1], mu[2]);
         let turn_d = if R == 6 {
@@ -315,21 +370,22 @@ impl Robot {
         };
         let mut held = false;
         let mut big = 0.0f64;
-        for i in 0..buf.free.len() {
+        for i in 0..buf.ranges.free.len() {
             let v = (end - buf.pivots[i]).cross(&mu_p) + turn_d;
             for k in 0..3 {
                 if !buf.moving[i][k] {
                     buf.step[i][k] = 0.0;
                     continue;
                 }
-                let dt = buf.compliance[i][k] * buf.axes[i][k].dot(&v);
                 let t = buf.angles[i][k];
-                if (t <= buf.lo[i][k] && dt < 0.0) || (t >= buf.hi[i][k] && dt > 0.0) {
-                    if let Some(m) = m.as_deref_mut() {
-                        let col =
-                            Self::tracking_column::<R>(&buf.axes[i][k], &buf.pivots[i], end, last);
-                        *m -= col * (col.transpose() * buf.compliance[i][k]);
-                    }
+                let r = &buf.ranges;
+                let zk = r.pull[i][k] * (r.middle[i][k] - t);
+                let dt = r.compliance[i][k] * buf.axes[i][k].dot(&v) + kappa * zk;
+                if (t <= r.lo[i][k] && dt < 0.0) || (t >= r.hi[i][k] && dt > 0.0) {
+                    let col =
+                        Self::tracking_column::<R>(&buf.axes[i][k], &buf.pivots[i], end, last);
+                    *m -= col * (col.transpose() * r.compliance[i][k]);
+                    *jz -= col * zk;
                     buf.moving[i][k] = false;
                     buf.step[i][k] = 0.0;
                     held = true;
@@ -357,20 +413,21 @@ impl Robot {
             _ => {
                 for i in 0..n {
                     for k in 0..3 {
-                        buf.angles[i][k] = problem.start[i][k].clamp(buf.lo[i][k], buf.hi[i][k]);
+                        buf.angles[i][k] =
+                            problem.start[i][k].clamp(buf.ranges.lo[i][k], buf.ranges.hi[i][k]);
                     }
                 }
                 self.walk_axes(
                     simd,
                     &buf.angles,
-                    &buf.free,
-                    &buf.compliance,
+                    &buf.ranges,
                     &mut buf.axes,
                     &mut buf.pivots,
                 )
             }
         };
         let inner = 0.25 * problem.tol;
+        let reach = self.total_length();
         let mut e = Self::tracking_residual::<R>(problem, &walk.end, &walk.last);
         let mut err = e.norm();
         let mut damping = 0.0;
@@ -380,7 +437,9 @@ impl Robot {
             iterations += 1;
             let (end, last) = (walk.end, walk.last);
             let mut m = walk.normal::<R>();
-            buf.moving.copy_from_slice(&buf.free);
+            let mut jz = walk.centring::<R>();
+            let kappa = CENTRING * err / reach;
+            buf.moving.copy_from_slice(&buf.ranges.free);
             let scale = m.trace() / R as f64;
             if !(scale > 0.0 && scale.is_finite()) {
                 break;
@@ -395,9 +454,10 @@ impl Robot {
                 let Some(chol) = damped.cholesky() else {
                     break;
                 };
+                let mu = chol.solve(&(e - jz * kappa));
                 let held;
                 (big, held) =
-                    Self::tracking_step::<R>(buf, &chol.solve(&e), &end, &last, Some(&mut m));
+                    Self::tracking_step::<R>(buf, &mu, kappa, &end, &last, &mut m, &mut jz);
                 if !held {
                     break;
                 }
@@ -409,14 +469,13 @@ impl Robot {
             for i in 0..n {
                 for k in 0..3 {
                     let t = buf.angles[i][k] + s * buf.step[i][k];
-                    buf.trial[i][k] = t.clamp(buf.lo[i][k], buf.hi[i][k]);
+                    buf.trial[i][k] = t.clamp(buf.ranges.lo[i][k], buf.ranges.hi[i][k]);
                 }
             }
             let trial = self.walk_axes(
                 simd,
                 &buf.trial,
-                &buf.free,
-                &buf.compliance,
+                &buf.ranges,
                 &mut buf.trial_axes,
                 &mut buf.trial_pivots,
             );
