@@ -355,7 +355,11 @@ impl Robot {
         let first = self.solve_open(&open, ws, start_measured)?;
         let used = first.iterations;
         let outcome = self.measure(problem, &ws.step.angles, &mut ws.measure, used);
-        if outcome.status != Status::Blocked || used >= problem.max_iter {
+        if outcome.status != Status::Blocked {
+            // Clear of every obstacle: the answer and its outcome as without them.
+            return Ok(first);
+        }
+        if used >= problem.max_iter {
             return Ok(outcome);
         }
         // The open answer enters an obstacle: FABRIK, which pushes links out of obstacles,
@@ -388,7 +392,17 @@ impl Robot {
         ws.step
             .corrections
             .resize(self.len(), crate::geometric::NO_CORRECTION);
-        Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
+        // Every iterate lies inside the ranges, and the solver's last walk is the FK of its
+        // answer: without obstacles or bend cones to check there is nothing left to measure.
+        match ws.track.miss(problem) {
+            Some(error) if problem.obstacles.is_empty() && !ws.measure.bends => Ok(Outcome {
+                error,
+                iterations,
+                status: self.status(problem, error, true, false),
+                within_limits: true,
+            }),
+            _ => Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations)),
+        }
     }
 
     /// Step I (the backbone of least bending when `bending`, FABRIK where it fails or is not
@@ -626,7 +640,23 @@ impl Robot {
             let last = m.projections[n - 1];
             error += r_n * (last / last.norm() - dir).norm();
         }
-        let status = if blocked {
+        Outcome {
+            error,
+            iterations,
+            status: self.status(problem, error, within_limits, blocked),
+            within_limits,
+        }
+    }
+
+    /// The status of an answer that misses by `error` (see the module docs).
+    fn status(
+        &self,
+        problem: &Problem<'_>,
+        error: f64,
+        within_limits: bool,
+        blocked: bool,
+    ) -> Status {
+        if blocked {
             Status::Blocked
         } else if error <= problem.tol {
             if within_limits {
@@ -638,12 +668,6 @@ impl Robot {
             Status::Unreachable
         } else {
             Status::MaxIter
-        };
-        Outcome {
-            error,
-            iterations,
-            status,
-            within_limits,
         }
     }
 
