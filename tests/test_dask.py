@@ -48,12 +48,12 @@ def run_example(*args: str) -> list[str]:
 def test_robots_pickle_through_distributed_serialization() -> None:
     from distributed.protocol import deserialize, serialize
 
-    angles = np.random.default_rng(1).uniform(-1, 1, (6, 3))
+    rng = np.random.default_rng(1)
     for path in sorted((ROOT / "robots").iterdir()):
         robot = tk.Robot.load(path)
         back = deserialize(*serialize(robot))
         assert isinstance(back, tk.Robot) and back == robot
-        a = angles[: robot.n]
+        a = rng.uniform(-1, 1, (robot.n, 3))
         np.testing.assert_array_equal(back.fk(a).positions, robot.fk(a).positions)
 
 

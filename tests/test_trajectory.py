@@ -330,7 +330,7 @@ LONG_CALLS = {
     "fk_batch": "r.fk_batch(np.zeros((20_000_000, 6, 3)))",
     "end_effector_batch": "r.end_effector_batch(np.zeros((60_000_000, 6, 3)))",
     "workspace": "r.workspace(30_000_000)",
-    "workspace_links": "r.workspace(5_000_000, links=True)",
+    "workspace_links": "r.workspace(14_000_000, links=True)",
     "reachable": "r.reachable(tk.helix(6, 1_000_000))",
     "solve_batch": "r.solve_batch(tk.helix(6, 3_000_000), np.zeros((6, 3)))",
     # Parts of a batch hold as many link-steps whatever the robot (a fixed number of problems

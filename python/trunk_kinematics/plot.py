@@ -505,5 +505,4 @@ def plot_workspace(
     handles, _ = flat.get_legend_handles_labels()
     density = Patch(color=image.cmap(0.6), label="end effectors in the slice")
     flat.legend(handles=[density, *handles], loc="upper left", fontsize="small", framealpha=0.8)
-    drawn = flat
-    return drawn
+    return ax
