@@ -749,6 +749,8 @@ impl Bending<'_> {
         let rho = (t.norm() / reach).clamp(0.0, 1.0);
         let mut x = (6.0 * (1.0 - rho)).sqrt().min(std::f64::consts::PI);
         let (mut lo, mut hi) = (0.0, std::f64::consts::PI);
+        // Newton's method, safeguarded by bisection; quadratic from the seed, so it stops
+        // once a step no longer moves x (at most 12 steps).
         for _ in 0..12 {
             let (s, c) = x.sin_cos();
             let f = s - rho * x;
@@ -759,32 +761,48 @@ impl Bending<'_> {
             }
             let step = f / (c - rho);
             let next = x - step;
+            let done = step.abs() <= 1e-15 * x;
             x = if next.is_finite() && next > lo && next < hi {
                 next
             } else {
                 0.5 * (lo + hi)
             };
+            if done {
+                break;
+            }
         }
         let k = 2.0 * x / reach;
-        // Turn the arc in its plane so that its end points at the target.
-        let (mut ex, mut ez, mut s) = (0.0, 0.0, 0.0);
-        for &r in lengths {
-            let (sin, cos) = (k * (s + 0.5 * r)).sin_cos();
-            ex += r * sin;
-            ez += r * cos;
+        // The arc's direction at the middle of every link (sines and cosines four lanes at a
+        // time, in the baseline clone's arithmetic so that every CPU gets the same bits).
+        let b = &mut *self.buf;
+        let lengths = &b.lengths[..m];
+        let mut s = 0.0;
+        for (a, &r) in b.phi[..m].iter_mut().zip(lengths) {
+            *a = k * (s + 0.5 * r);
             s += r;
         }
+        crate::math::sin_cos_into(
+            crate::simd::Baseline,
+            &b.phi[..m],
+            &mut b.sine[..m],
+            &mut b.cosine[..m],
+        );
+        // Turn the arc in its plane so that its end points at the target.
+        let (mut ex, mut ez) = (0.0, 0.0);
+        for ((&r, sin), cos) in lengths.iter().zip(&b.sine).zip(&b.cosine) {
+            ex += r * sin;
+            ez += r * cos;
+        }
         let turn = t.dot(&e_r).atan2(t.z) - ex.atan2(ez);
-        let mut s = 0.0;
-        for ((u, phi), &r) in self.buf.u[..m]
+        let (st, ct) = turn.sin_cos();
+        for (((u, phi), sin), cos) in b.u[..m]
             .iter_mut()
-            .zip(&mut self.buf.phi)
-            .zip(lengths)
+            .zip(&mut b.phi)
+            .zip(&b.sine)
+            .zip(&b.cosine)
         {
-            *phi = turn + k * (s + 0.5 * r);
-            let (sin, cos) = phi.sin_cos();
-            *u = e_r * sin + Vec3::z() * cos;
-            s += r;
+            *phi += turn;
+            *u = e_r * (sin * ct + cos * st) + Vec3::z() * (cos * ct - sin * st);
         }
         if let Some(dir) = self.direction {
             self.buf.u[n - 1] = dir;
