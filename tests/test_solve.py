@@ -168,3 +168,24 @@ def test_bad_input_raises_value_error(kwargs: dict[str, object], message: str) -
 def test_negative_max_iter_is_rejected() -> None:
     with pytest.raises((ValueError, OverflowError)):
         chain(2).solve([0, 0, 1.0], np.zeros((2, 3)), max_iter=-1)
+
+
+@pytest.mark.parametrize("constrained", [False, True])
+def test_a_solutions_table_is_the_trajectorys_first_row(constrained: bool) -> None:
+    """A solution's correction table, sequences and rolls (computed when first read) are those
+    of a one-step trajectory from the same start, bit for bit, and reading them twice gives the
+    same arrays."""
+    rng = np.random.default_rng(3)
+    limits = np.tile([[-0.6, 0.3], [-0.2, 0.8], [-0.4, 0.4]], (6, 1, 1)) if constrained else None
+    robot = tk.Robot(lengths=np.ones(6), actions=["inverse", "direct"] * 3, angle_limits=limits)
+    for _ in range(5):
+        start = rng.uniform(-0.2, 0.2, (6, 3))
+        goal = robot.end_effector(rng.uniform(-0.2, 0.2, (6, 3)))
+        sol = robot.solve(goal, start)
+        traj = robot.solve_trajectory(goal[None], start)
+        np.testing.assert_array_equal(sol.angles, traj.angles[0])
+        for name in ("corrections", "sequences", "rolls"):
+            first = getattr(sol, name)
+            np.testing.assert_array_equal(first, getattr(traj, name)[0])
+            np.testing.assert_array_equal(first, getattr(sol, name))
+        assert np.isfinite(sol.corrections).all() and set(sol.sequences) <= {1, 2}

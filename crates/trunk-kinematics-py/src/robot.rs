@@ -61,10 +61,10 @@ pub struct PyRobot {
 impl PyRobot {
     /// The Python object of `robot`.
     pub fn from_robot(robot: Robot) -> PyRobot {
-        PyRobot {
-            inner: Arc::new(robot),
-            solver: Mutex::new(None),
-        }
+        let inner = Arc::new(robot);
+        // The solver's buffers are made with the robot, not by its first solve.
+        let solver = Mutex::new(Some(Solver::shared(Arc::clone(&inner))));
+        PyRobot { inner, solver }
     }
 
     /// `f` with this robot's kept solver (or a new one, if another call holds it), which is

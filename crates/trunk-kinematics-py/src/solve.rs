@@ -221,6 +221,30 @@ impl Request {
 #[pyclass(name = "Solution", module = "trunk_kinematics", frozen)]
 pub struct PySolution {
     inner: Solution,
+    /// The default method's correction table, computed on first use from the robot, the
+    /// start and the answer (`Robot::correction_table`): most callers read only the angles.
+    deferred: Option<Deferred>,
+}
+
+/// What the correction table of a default-method solution is computed from, and the table.
+struct Deferred {
+    robot: std::sync::Arc<trunk_kinematics::Robot>,
+    start: Vec<[f64; 3]>,
+    table: std::sync::OnceLock<Vec<trunk_kinematics::Correction>>,
+}
+
+impl PySolution {
+    /// The correction table (empty for the baselines).
+    fn table(&self) -> PyResult<&[trunk_kinematics::Correction]> {
+        let Some(d) = &self.deferred else {
+            return Ok(&self.inner.corrections);
+        };
+        if let Some(table) = d.table.get() {
+            return Ok(table);
+        }
+        let table = guard(|| d.robot.correction_table(&d.start, &self.inner.angles))?;
+        Ok(d.table.get_or_init(|| table))
+    }
 }
 
 #[pymethods]
@@ -240,7 +264,7 @@ impl PySolution {
         let n = self.inner.angles.len();
         array(
             py,
-            &correction_table(&self.inner.corrections, n).0,
+            &correction_table(self.table()?, n).0,
             &[n, 2],
             "corrections",
         )
@@ -251,12 +275,7 @@ impl PySolution {
     #[getter]
     fn sequences<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
         let n = self.inner.angles.len();
-        array(
-            py,
-            &correction_table(&self.inner.corrections, n).1,
-            &[n],
-            "sequences",
-        )
+        array(py, &correction_table(self.table()?, n).1, &[n], "sequences")
     }
 
     /// The roll of each link (n,): the turn about its own line after the paper's correction
@@ -264,7 +283,7 @@ impl PySolution {
     #[getter]
     fn rolls<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.inner.angles.len();
-        let c = &self.inner.corrections;
+        let c = self.table()?;
         let v = if c.len() == n {
             c.iter().map(|c| c.roll).collect()
         } else {
@@ -447,8 +466,17 @@ impl PyRobot {
         let goal = Vec3::from(vec3(goal, "goal")?);
         let start = rows3(angles0, "angles0", Some(self.inner.len()))?;
         let opts = options(method, direction, obstacles, tol, max_iter)?;
-        let sol = guard(|| self.with_solver(|s| s.solve(&goal, &start, &opts).cloned()))?;
-        Ok(PySolution { inner: sol })
+        let sol =
+            guard(|| self.with_solver(|s| s.solve_without_table(&goal, &start, &opts).cloned()))?;
+        let deferred = (opts.method == Method::Geometric).then(|| Deferred {
+            robot: std::sync::Arc::clone(&self.inner),
+            start,
+            table: std::sync::OnceLock::new(),
+        });
+        Ok(PySolution {
+            inner: sol,
+            deferred,
+        })
     }
 
     /// Solve a trajectory of ``goals`` (T, 3), each step warm-started from the previous

@@ -242,6 +242,30 @@ impl<'r> Solver<'r> {
         start: &[[f64; 3]],
         options: &SolveOptions,
     ) -> Result<&Solution> {
+        self.solve_with_table(goal, start, options, true)
+    }
+
+    /// [`solve`](Self::solve) without the default method's correction table: `corrections`
+    /// is left empty for [`Method::Geometric`], and [`Robot::correction_table`] of `start` and
+    /// the answer gives it, the same bits, when it is wanted (the table is a pure function of
+    /// the two, and a fifth of a six-link cold solve's work). The paper's method, whose table
+    /// is its step, fills it as [`solve`](Self::solve) does.
+    pub fn solve_without_table(
+        &mut self,
+        goal: &Vec3,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+    ) -> Result<&Solution> {
+        self.solve_with_table(goal, start, options, false)
+    }
+
+    fn solve_with_table(
+        &mut self,
+        goal: &Vec3,
+        start: &[[f64; 3]],
+        options: &SolveOptions,
+        table: bool,
+    ) -> Result<&Solution> {
         let Solver {
             robot,
             ws,
@@ -255,7 +279,9 @@ impl<'r> Solver<'r> {
         match options.method {
             Method::Geometric | Method::Paper => {
                 let o = robot.solve_geometric(&problem, options.method, ws, false)?;
-                if options.method == Method::Geometric {
+                if options.method == Method::Geometric && !table {
+                    ws.step.corrections.clear();
+                } else if options.method == Method::Geometric {
                     let corrections = &mut ws.step.corrections;
                     robot.tabulate(start, &ws.step.angles, &mut ws.place, |_, i, c| {
                         corrections[i] = c
@@ -316,6 +342,34 @@ impl Robot {
         let mut solver = Solver::new(self);
         solver.solve(goal, start, options)?;
         Ok(solver.solution)
+    }
+
+    /// The default method's correction table from `start` to `angles` (one row per link; see
+    /// [`crate::ik::roll`]): what [`Robot::solve`] returns in `corrections` for an answer
+    /// `angles` from `start`, bit for bit.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Robot, Solver, SolveOptions, Vec3};
+    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    /// let start = [[0.0; 3]; 6];
+    /// let goal = Vec3::new(1.5, -2.0, 3.0);
+    /// let sol = robot.solve(&goal, &start, &SolveOptions::default()).unwrap();
+    /// let mut solver = Solver::new(&robot);
+    /// let bare = solver.solve_without_table(&goal, &start, &SolveOptions::default()).unwrap();
+    /// assert!(bare.corrections.is_empty() && bare.angles == sol.angles);
+    /// assert_eq!(robot.correction_table(&start, &sol.angles).unwrap(), sol.corrections);
+    /// ```
+    pub fn correction_table(
+        &self,
+        start: &[[f64; 3]],
+        angles: &[[f64; 3]],
+    ) -> Result<Vec<crate::geometric::Correction>> {
+        self.check_rows("start", start)?;
+        self.check_rows("angles", angles)?;
+        let mut table = vec![crate::geometric::NO_CORRECTION; self.len()];
+        let mut scratch = crate::ik::roll::PlaceScratch::default();
+        self.tabulate(start, angles, &mut scratch, |_, i, c| table[i] = c);
+        Ok(table)
     }
 
     /// A geometric method ([`Method::Geometric`] or [`Method::Paper`]) on the buffers of `ws`:
