@@ -53,10 +53,14 @@ impl Sphere {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[non_exhaustive]
 pub enum Method {
-    /// The default: the backbone of least bending ([`crate::ik::bending`]; FABRIK with obstacles
+    /// The default. On robots whose limits are bend cones (or symmetric ranges that cones
+    /// describe): the backbone of least bending ([`crate::ik::bending`]; FABRIK with obstacles
     /// or where it fails), then every link turned onto it with its roll chosen for continuity
     /// and limits ([`crate::ik::roll`]); damped least squares from that answer when it breaks an
-    /// angle limit.
+    /// angle limit. On robots with locked axes (2-DOF actuators, braked joints) or ranges not
+    /// symmetric about 0: Newton steps in the free angles themselves, inside the ranges (the
+    /// tracking solver, see `docs/kinematics.md`). With obstacles, the answer without them
+    /// unless it enters one.
     #[default]
     Geometric,
     /// The paper's method as it stands: FABRIK's backbone ([`crate::ik::backbone`]) and the
@@ -176,7 +180,13 @@ impl std::fmt::Display for Status {
 pub struct SolveOptions {
     /// Absolute tolerance on the error (a length); default `1e-9 * total_length`.
     pub tol: Option<f64>,
-    /// Iteration cap; default [`DEFAULT_MAX_ITER`].
+    /// Iteration cap; default [`DEFAULT_MAX_ITER`]. Every method counts its iterations against
+    /// it and stops there with [`Status::MaxIter`] unless it has converged; a start that solves
+    /// the goal takes 0. One iteration is, for the default method, one Newton step of the
+    /// backbone of least bending (a tracking step of a trajectory counts as one), or one
+    /// FABRIK pass (backward and forward), or one Newton step of the tracking solver; for
+    /// [`Method::Paper`], one FABRIK pass; for the baselines, one Jacobian step, a refused one
+    /// (damped least squares raising its damping) included.
     pub max_iter: Option<usize>,
     /// Optional goal direction of the last link's kinematic line (any non-zero length).
     pub direction: Option<Vec3>,
