@@ -331,7 +331,7 @@ LONG_CALLS = {
     "end_effector_batch": "r.end_effector_batch(np.zeros((60_000_000, 6, 3)))",
     "workspace": "r.workspace(30_000_000)",
     "workspace_links": "r.workspace(14_000_000, links=True)",
-    "reachable": "r.reachable(tk.helix(6, 1_000_000))",
+    "reachable": "r.reachable(tk.helix(6, 4_000_000))",
     "solve_batch": "r.solve_batch(tk.helix(6, 3_000_000), np.zeros((6, 3)))",
     # Parts of a batch hold as many link-steps whatever the robot (a fixed number of problems
     # would take ten times as long on 100 links).
@@ -362,7 +362,7 @@ def test_ctrl_c_interrupts_long_calls_within_a_tenth_of_a_second(entry: str) -> 
     assert proc.stdout is not None
     try:
         assert proc.stdout.readline().strip() == "ready"
-        time.sleep(1.0)
+        time.sleep(0.5)
         sent = time.time()
         proc.send_signal(signal.SIGINT)
         code = proc.wait(timeout=60)
