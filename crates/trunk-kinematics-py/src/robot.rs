@@ -67,19 +67,17 @@ impl PyRobot {
         PyRobot { inner, solver }
     }
 
-    /// `f` with this robot's kept solver (or a new one, if another call holds it), which is
-    /// kept again afterwards unless `f` failed.
+    /// `f` with this robot's kept solver, used in place (or a new one, if another call holds
+    /// it, or a panic left it unusable).
     pub fn with_solver<T>(
         &self,
         f: impl FnOnce(&mut Solver<'static>) -> Result<T, trunk_kinematics::Error>,
     ) -> Result<T, trunk_kinematics::Error> {
-        let kept = self.solver.try_lock().ok().and_then(|mut s| s.take());
-        let mut solver = kept.unwrap_or_else(|| Solver::shared(Arc::clone(&self.inner)));
-        let out = f(&mut solver)?;
         if let Ok(mut slot) = self.solver.try_lock() {
-            *slot = Some(solver);
+            let solver = slot.get_or_insert_with(|| Solver::shared(Arc::clone(&self.inner)));
+            return f(solver);
         }
-        Ok(out)
+        f(&mut Solver::shared(Arc::clone(&self.inner)))
     }
 }
 

@@ -276,8 +276,8 @@ impl Bending<'_> {
     }
 
     /// Solve from the start's link ends `p_0 .. p_n`, in the clone of
-    /// [`simd::dispatch`](crate::simd::dispatch) for this CPU (it uses no fused
-    /// operations, so both clones give the same bits).
+    /// [`simd::dispatch`](crate::simd::dispatch) for this CPU (the clones agree to rounding:
+    /// the cold solve's sines and cosines are the token's).
     pub(crate) fn solve(&mut self, start: &[Vec3]) -> BendingRun {
         crate::simd::dispatch(Solve {
             bending: self,
@@ -286,7 +286,7 @@ impl Bending<'_> {
     }
 
     #[inline(always)]
-    fn solve_here(&mut self, start: &[Vec3]) -> BendingRun {
+    fn solve_here<S: crate::simd::Isa>(&mut self, simd: S, start: &[Vec3]) -> BendingRun {
         let n = self.buf.lengths.len();
         let m = self.m();
         for i in 0..n {
@@ -349,12 +349,12 @@ impl Bending<'_> {
             }
             self.buf.u.copy_from_slice(&self.buf.v);
         }
-        let plane = self.arc();
+        let plane = self.arc(simd);
         let run = if self.direction.is_none() && !self.buf.any_cone {
             // The least bending of a free chain is planar (the problem is symmetric about the
             // plane of the base axis and the target, and so is the arc seed): Newton on one
             // angle a link.
-            self.minimise_planar(plane, self.max_iter - iterations)
+            self.minimise_planar(simd, plane, self.max_iter - iterations)
         } else {
             self.minimise(None, self.max_iter - iterations)
         };
@@ -733,7 +733,8 @@ impl Bending<'_> {
     /// solves `sin(x) / x = |target| / reach` for `x` half its turn (Newton's method on
     /// `[0, pi]`); each link takes the arc's direction at its middle, so the chords fall a
     /// little short of the target, which the iterations after the seed make up.
-    fn arc(&mut self) -> Vec3 {
+    #[inline(always)]
+    fn arc<S: crate::simd::Isa>(&mut self, simd: S) -> Vec3 {
         let n = self.buf.lengths.len();
         let m = self.m();
         let lengths = &self.buf.lengths[..m];
@@ -773,7 +774,7 @@ impl Bending<'_> {
         }
         let k = 2.0 * x / reach;
         // The arc's direction at the middle of every link (sines and cosines four lanes at a
-        // time, in the baseline clone's arithmetic so that every CPU gets the same bits).
+        // time).
         let b = &mut *self.buf;
         let lengths = &b.lengths[..m];
         let mut s = 0.0;
@@ -781,12 +782,7 @@ impl Bending<'_> {
             *a = k * (s + 0.5 * r);
             s += r;
         }
-        crate::math::sin_cos_into(
-            crate::simd::Baseline,
-            &b.phi[..m],
-            &mut b.sine[..m],
-            &mut b.cosine[..m],
-        );
+        crate::math::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
         // Turn the arc in its plane so that its end points at the target.
         let (mut ex, mut ez) = (0.0, 0.0);
         for ((&r, sin), cos) in lengths.iter().zip(&b.sine).zip(&b.cosine) {
@@ -817,7 +813,13 @@ impl Bending<'_> {
     /// `sum r_i (sin phi_i, cos phi_i) = (t . e_r, t . z)`, whose Hessian is tridiagonal with
     /// scalar entries, the multiplier's system 2x2. It stays in the plane by construction,
     /// where the three-dimensional iteration from the same seed stays by symmetry.
-    fn minimise_planar(&mut self, e_r: Vec3, cap: usize) -> BendingRun {
+    #[inline(always)]
+    fn minimise_planar<S: crate::simd::Isa>(
+        &mut self,
+        simd: S,
+        e_r: Vec3,
+        cap: usize,
+    ) -> BendingRun {
         let m = self.m();
         let inner_tol = 0.1 * self.tol;
         let goal = [self.target.dot(&e_r), self.target.z];
@@ -828,12 +830,7 @@ impl Bending<'_> {
         let ok = loop {
             // The sines and cosines of every angle, once an iteration (those of the bends
             // from them); `sine` and `cosine` hold them.
-            crate::math::sin_cos_into(
-                crate::simd::Baseline,
-                &b.phi[..m],
-                &mut b.sine[..m],
-                &mut b.cosine[..m],
-            );
+            crate::math::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
             let (sn, cs) = (&b.sine, &b.cosine);
             let (mut ex, mut ez) = (0.0, 0.0);
             for i in 0..m {
@@ -986,8 +983,8 @@ struct Solve<'s, 'a> {
 impl crate::simd::Kernel for Solve<'_, '_> {
     type Output = BendingRun;
     #[inline(always)]
-    fn run<S: crate::simd::Isa>(self, _: S) -> BendingRun {
-        self.bending.solve_here(self.start)
+    fn run<S: crate::simd::Isa>(self, simd: S) -> BendingRun {
+        self.bending.solve_here(simd, self.start)
     }
 }
 
@@ -1022,9 +1019,9 @@ mod tests {
                     tol,
                     max_iter: DEFAULT_CAP,
                 };
-                let plane = bending.arc();
+                let plane = bending.arc(crate::simd::Baseline);
                 let run = if planar {
-                    bending.minimise_planar(plane, DEFAULT_CAP)
+                    bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP)
                 } else {
                     bending.minimise(None, DEFAULT_CAP)
                 };
