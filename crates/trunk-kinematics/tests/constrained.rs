@@ -426,6 +426,39 @@ proptest! {
         track(&case, &phases, steps, 0.95)?;
     }
 
+    /// On trunks with bend cones too, each as wide as the path's largest bend of its link and
+    /// 5% more (so that the cones bind where the answer strays from the path): every step
+    /// converged, so inside the cones as well as the ranges (a status measures both), but for
+    /// dead ends.
+    #[test]
+    fn trunk_trajectories_keep_bend_cones(
+        case in arb_trunk(),
+        phases in prop::collection::vec(prop::array::uniform6(0.0f64..std::f64::consts::TAU), 10),
+        steps in 1000usize..1500,
+    ) {
+        let n = case.n();
+        let (plo, phi) = case.path_box();
+        let path = config_path(&plo, &phi, &phases, steps);
+        let mut widest = vec![0.0f64; n];
+        for q in &path {
+            let p = reference_positions(&case.robot, q);
+            let mut prev = Vec3::z();
+            for i in 0..n {
+                let d = (p[i + 1] - p[i]).normalize();
+                widest[i] = widest[i].max(prev.dot(&d).clamp(-1.0, 1.0).acos());
+                prev = d;
+            }
+        }
+        let links = case.robot.links().iter().zip(&widest).map(|(l, w)| l.clone().with_bend_limit(1.05 * w + 1e-6)).collect();
+        let robot = Robot::with_order(links, case.robot.order()).unwrap();
+        let goals: Vec<Vec3> = path.iter().map(|q| robot.end_effector(q).unwrap()).collect();
+        let traj = robot.solve_trajectory(&goals, None, &path[0], &SolveOptions::default()).unwrap();
+        let outside = traj.status.iter().filter(|s| **s == Status::OutsideLimits).count();
+        let ok = traj.status.iter().filter(|s| **s == Status::Converged).count();
+        prop_assert!(outside == 0, "{} of {} steps outside the limits; robot:\n{}", outside, steps, case.describe());
+        prop_assert!(ok as f64 >= 0.95 * steps as f64, "{} of {} steps converged; robot:\n{}", ok, steps, case.describe());
+    }
+
     /// On any robot of three links or more, with ranges as narrow as 0.3 rad each way: every
     /// step inside the limits with the locks exact and continuous, and at least 80% of the
     /// steps converged. The rest are dead ends, goals near the edge of the limited workspace

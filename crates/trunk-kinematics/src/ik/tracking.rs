@@ -25,7 +25,10 @@
 //! a 3x3 (6x6 with a direction) system whatever the number of links, so that motion spreads
 //! over the angles in proportion to their room. An angle at a bound that the step would push
 //! out of its range is taken out of the system and the step solved again (an active set), and
-//! the step is clamped into the ranges; no step turns an angle by more than [`MAX_TURN`].
+//! the step is clamped into the ranges; no step turns an angle by more than [`MAX_TURN`]. A
+//! bend cone bounds the angle between a link's line and its parent's, which depends on the
+//! link's own angles only: a trial that bends a link out of its cone is refused, and the link
+//! is held where it is for the rest of the solve (the step solved again without it).
 //! `lambda` is 0 while steps lower the residual (Newton's method, quadratic: a trajectory
 //! step from the previous answer takes two iterations); a step that does not is refused and
 //! `lambda` grows (Levenberg–Marquardt), which carries a solve from afar (a cold start, the
@@ -113,6 +116,9 @@ pub(crate) struct TrackBuffers {
     walk: Option<Walk>,
     /// What the last solve leaves for the next step of a trajectory (see [`Predictor`]).
     predictor: Predictor,
+    /// Links held where they are for the rest of the solve: a trial bent them out of their
+    /// cones.
+    frozen: Vec<bool>,
     /// The start of the current solve and its first Newton step.
     origin: Vec<[f64; 3]>,
     first: Vec<[f64; 3]>,
@@ -187,6 +193,17 @@ impl TrackBuffers {
         TrackBuffers {
             active: constrained(robot),
             ranges: Ranges {
+                cones: robot
+                    .links()
+                    .iter()
+                    .any(|l| l.bend_limit().is_some())
+                    .then(|| {
+                        robot
+                            .links()
+                            .iter()
+                            .map(|l| l.bend_limit().is_some())
+                            .collect()
+                    }),
                 free,
                 lo,
                 hi,
@@ -209,6 +226,7 @@ impl TrackBuffers {
                 delta: vec![[0.0; 3]; n],
                 ready: false,
             },
+            frozen: vec![false; n],
             origin: vec![[0.0; 3]; n],
             first: vec![[0.0; 3]; n],
         }
@@ -240,6 +258,8 @@ impl TrackBuffers {
 /// [`CENTRING`]).
 #[derive(Debug, Clone)]
 struct Ranges {
+    /// Links with a bend limit (a cone about the parent's line), if any.
+    cones: Option<Vec<bool>>,
     free: Vec<[bool; 3]>,
     lo: Vec<[f64; 3]>,
     hi: Vec<[f64; 3]>,
@@ -494,6 +514,67 @@ impl Robot {
         (big, held)
     }
 
+    /// Takes the frozen links' angles out of the step: their columns out of `m`, their
+    /// centring out of `jz`.
+    #[inline(always)]
+    fn freeze<const R: usize>(
+        buf: &mut TrackBuffers,
+        end: &Vec3,
+        last: &Vec3,
+        m: &mut SMatrix<f64, R, R>,
+        jz: &mut SVector<f64, R>,
+    ) {
+        for i in 0..buf.frozen.len() {
+            if !buf.frozen[i] {
+                continue;
+            }
+            for k in 0..3 {
+                if buf.moving[i][k] {
+                    let col =
+                        Self::tracking_column::<R>(&buf.axes[i][k], &buf.pivots[i], end, last);
+                    *m -= col * (col.transpose() * buf.ranges.compliance[i][k]);
+                    *jz -= col * buf.ranges.centring(i, k, buf.angles[i][k]);
+                    buf.moving[i][k] = false;
+                }
+            }
+        }
+    }
+
+    /// Whether the trial (link starts in `buf.trial_pivots`, end `end`) bends a link that is
+    /// not frozen out of its cone while the current angles (link starts in `buf.pivots`, end
+    /// `current_end`) keep it inside; such links are frozen.
+    fn bent_out(&self, buf: &mut TrackBuffers, end: &Vec3, current_end: &Vec3) -> bool {
+        let Some(cones) = &buf.ranges.cones else {
+            return false;
+        };
+        let n = self.len();
+        let line = |p: &[Vec3], i: usize, end: &Vec3| {
+            if i + 1 < n {
+                p[i + 1] - p[i]
+            } else {
+                end - p[i]
+            }
+        };
+        let mut any = false;
+        let (mut prev, mut prev_now) = (Vec3::z(), Vec3::z());
+        for (i, link) in self.links().iter().enumerate() {
+            let (t, now) = (
+                line(&buf.trial_pivots, i, end),
+                line(&buf.pivots, i, current_end),
+            );
+            if cones[i]
+                && !buf.frozen[i]
+                && !link.bend_fits(&prev, &t)
+                && link.bend_fits(&prev_now, &now)
+            {
+                buf.frozen[i] = true;
+                any = true;
+            }
+            (prev, prev_now) = (t, now);
+        }
+        any
+    }
+
     #[inline(always)]
     fn track_rows<S: Isa, const R: usize>(
         &self,
@@ -529,6 +610,7 @@ impl Robot {
             0.0
         };
         buf.origin.copy_from_slice(&buf.angles);
+        buf.frozen.fill(false);
         let inner = 0.25 * problem.tol;
         let reach = self.total_length();
         let mut e = Self::tracking_residual::<R>(problem, &walk.end, &walk.last);
@@ -543,6 +625,9 @@ impl Robot {
             let mut jz = walk.centring::<R>();
             let kappa = CENTRING * err / reach;
             buf.moving.copy_from_slice(&buf.ranges.free);
+            if buf.ranges.cones.is_some() {
+                Self::freeze::<R>(buf, &end, &last, &mut m, &mut jz);
+            }
             let scale = m.trace() / R as f64;
             if !(scale > 0.0 && scale.is_finite()) {
                 break;
@@ -579,7 +664,7 @@ impl Robot {
             for i in 0..n {
                 for k in 0..3 {
                     let mut t = buf.angles[i][k] + s * buf.step[i][k];
-                    if predict > 0.0 && buf.ranges.free[i][k] {
+                    if predict > 0.0 && buf.moving[i][k] {
                         t += predict * buf.predictor.delta[i][k];
                     }
                     buf.trial[i][k] = t.clamp(buf.ranges.lo[i][k], buf.ranges.hi[i][k]);
@@ -592,6 +677,11 @@ impl Robot {
                 &mut buf.trial_axes,
                 &mut buf.trial_pivots,
             );
+            if self.bent_out(buf, &trial.end, &end) {
+                // A link left its cone: it stays where it is for the rest of this solve, and
+                // the step is solved again without it (the refused trial counts).
+                continue;
+            }
             let te = Self::tracking_residual::<R>(problem, &trial.end, &trial.last);
             let terr = te.norm();
             if terr < err {
