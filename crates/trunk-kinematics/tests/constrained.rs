@@ -692,3 +692,52 @@ fn a_capped_far_solve_says_max_iter() {
         }
     }
 }
+
+/// Uneven ranges beside an obstacle that the open answers enter: every step inside the ranges
+/// and clear of the sphere (no iterate enters it), never `outside_limits` or `blocked`; where
+/// the goal lies beyond the obstacle the step says `max_iter`.
+#[test]
+fn uneven_ranges_beside_an_obstacle_stay_clear_and_inside() {
+    let lims = [[-0.6, 0.3], [-0.2, 0.8], [-0.4, 0.4]];
+    let robot = Robot::new(vec![Link::straight(1.0).with_angle_limits(lims); 6]).unwrap();
+    let sphere = Sphere::new(Vec3::new(1.2, 0.0, 2.0), 0.5);
+    let goals: Vec<Vec3> = (0..2000)
+        .map(|j| {
+            let a = 4.0 * std::f64::consts::PI * j as f64 / 1999.0;
+            Vec3::new(2.5 * a.cos(), 2.5 * a.sin(), 3.5 + 0.2 * (2.0 * a).sin())
+        })
+        .collect();
+    let start = [[0.0, 0.3, 0.0]; 6];
+    let q0 = robot
+        .solve(&goals[0], &start, &SolveOptions::default())
+        .unwrap()
+        .angles;
+    let opts = SolveOptions {
+        obstacles: vec![sphere],
+        ..SolveOptions::default()
+    };
+    let traj = robot.solve_trajectory(&goals, None, &q0, &opts).unwrap();
+    let mut converged = 0;
+    for (k, status) in traj.status.iter().enumerate() {
+        assert!(
+            matches!(status, Status::Converged | Status::MaxIter),
+            "step {k}: {status:?}"
+        );
+        converged += usize::from(*status == Status::Converged);
+        let q = &traj.angles[k * 6..(k + 1) * 6];
+        for (t, [lo, hi]) in q.iter().flatten().zip(lims.iter().cycle()) {
+            assert!(
+                *t >= lo - 1e-9 && *t <= hi + 1e-9,
+                "step {k}: angle {t} outside"
+            );
+        }
+        let p = reference_positions(&robot, q);
+        for w in p.windows(2) {
+            assert!(
+                !sphere.intersects_segment(&w[0], &w[1]),
+                "step {k} enters the sphere"
+            );
+        }
+    }
+    assert!(converged >= 1400, "{converged} of 2000 steps converged");
+}

@@ -416,6 +416,19 @@ impl Robot {
         if used >= problem.max_iter {
             return Ok(outcome);
         }
+        if ws.track.active {
+            // Constrained actuators: the tracking solver again from the start, no iterate
+            // entering an obstacle (FABRIK's detour, placed link by link, would not keep the
+            // ranges).
+            let around = Problem {
+                max_iter: problem.max_iter - used,
+                ..problem.clone()
+            };
+            let iterations = self.solve_tracking(&around, &mut ws.track);
+            ws.step.angles.clear();
+            ws.step.angles.extend_from_slice(&ws.track.angles);
+            return Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, used + iterations));
+        }
         // The open answer enters an obstacle: FABRIK, which pushes links out of obstacles,
         // from the start (walked again: the measurements above replaced its link ends).
         let around = Problem {

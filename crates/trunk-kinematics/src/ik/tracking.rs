@@ -28,7 +28,9 @@
 //! the step is clamped into the ranges; no step turns an angle by more than [`MAX_TURN`]. A
 //! bend cone bounds the angle between a link's line and its parent's, which depends on the
 //! link's own angles only: a trial that bends a link out of its cone is refused, and the link
-//! is held where it is for the rest of the solve (the step solved again without it).
+//! is held where it is for the rest of the solve (the step solved again without it). With
+//! obstacles (a start clear of them), a trial that takes a link into one is refused as a step
+//! that does not lower the residual is: no iterate enters an obstacle.
 //! `lambda` is 0 while steps lower the residual (Newton's method, quadratic: a trajectory
 //! step from the previous answer takes two iterations); a step that does not is refused and
 //! `lambda` grows (Levenberg–Marquardt), which carries a solve from afar (a cold start, the
@@ -514,6 +516,18 @@ impl Robot {
         (big, held)
     }
 
+    /// Whether a link of the chain with starts `pivots` and end `end` enters an obstacle.
+    fn enters(&self, problem: &Problem<'_>, pivots: &[Vec3], end: &Vec3) -> bool {
+        let n = self.len();
+        (0..n).any(|i| {
+            let b = if i + 1 < n { pivots[i + 1] } else { *end };
+            problem
+                .obstacles
+                .iter()
+                .any(|s| s.intersects_segment(&pivots[i], &b))
+        })
+    }
+
     /// Takes the frozen links' angles out of the step: their columns out of `m`, their
     /// centring out of `jz`.
     #[inline(always)]
@@ -613,6 +627,9 @@ impl Robot {
         buf.frozen.fill(false);
         let inner = 0.25 * problem.tol;
         let reach = self.total_length();
+        // With obstacles (and a start clear of them), no iterate enters one.
+        let guard_obstacles =
+            !problem.obstacles.is_empty() && !self.enters(problem, &buf.pivots, &walk.end);
         let mut e = Self::tracking_residual::<R>(problem, &walk.end, &walk.last);
         let mut err = e.norm();
         let mut damping = 0.0;
@@ -680,6 +697,14 @@ impl Robot {
             if self.bent_out(buf, &trial.end, &end) {
                 // A link left its cone: it stays where it is for the rest of this solve, and
                 // the step is solved again without it (the refused trial counts).
+                continue;
+            }
+            if guard_obstacles && self.enters(problem, &buf.trial_pivots, &trial.end) {
+                // A link would enter an obstacle: a shorter, more cautious step.
+                damping = (damping * 8.0).max(1e-3);
+                if damping > MAX_DAMPING {
+                    break;
+                }
                 continue;
             }
             let te = Self::tracking_residual::<R>(problem, &trial.end, &trial.last);
