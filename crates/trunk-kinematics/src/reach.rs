@@ -17,7 +17,7 @@
 //! the link angle limits that fit it).
 //!
 //! # Determinism
-//! Samples are generated in chunks of [`CHUNK`] consecutive samples; chunk `k` has its own
+//! Samples are generated in chunks of 1,024 consecutive samples; chunk `k` has its own
 //! SplitMix64 generator (Steele, Lea and Flood 2014) seeded with the `k`-th output of a
 //! SplitMix64 seeded with `seed`. The split is fixed by the sample index, not by scheduling, so
 //! a seed gives bit-identical samples sequentially and with any number of rayon threads
@@ -32,7 +32,7 @@ use crate::model::{Robot, Vec3};
 
 /// Samples per generator chunk (and per parallel task). Part of the sampling definition:
 /// changing it changes the samples of a seed.
-pub const CHUNK: usize = 1024;
+pub(crate) const CHUNK: usize = 1024;
 
 /// Draws per link and sample before a bend limit counts as too tight to sample.
 pub const MAX_DRAWS: usize = 10_000;
@@ -52,7 +52,7 @@ pub struct Workspace {
 /// Work (samples times links) of one piece of [`Robot::workspace_with`]: about half a
 /// million link samples, some milliseconds on two threads; the calls of its callback come
 /// between pieces. Results do not depend on it.
-pub const PIECE_LINK_SAMPLES: usize = 1 << 19;
+pub(crate) const PIECE_LINK_SAMPLES: usize = 1 << 19;
 
 /// One task of a piece: consecutive samples of one chunk, drawn from the chunk's generator
 /// where the chunk's previous samples left it, into their share of the output buffers.
@@ -317,7 +317,7 @@ impl Robot {
     }
 
     /// [`workspace`](Robot::workspace) and [`workspace_links`](Robot::workspace_links) into
-    /// caller-provided buffers, a piece at a time (about [`PIECE_LINK_SAMPLES`] links'
+    /// caller-provided buffers, a piece at a time (about 2^19 links'
     /// worth of samples, some milliseconds), calling `between` on the calling thread after
     /// each piece with the number of samples it drew: to report progress, or to stop (return
     /// [`ControlFlow::Break`]). `ends` (`samples` points) receives the end effectors and
@@ -407,7 +407,7 @@ impl Robot {
     }
 
     /// [`reachable`](Robot::reachable) into `out` (one per goal), a piece of goals at a time
-    /// (about [`REACH_PIECE_LINK_GOALS`] goals times links, tens of milliseconds), calling
+    /// (about 24,576 goals times links, tens of milliseconds), calling
     /// `between` on the calling thread with the range of goals of each piece once it is
     /// solved: to report progress, or to stop (return [`ControlFlow::Break`]). Returns the
     /// number of goals solved: all of them, or those up to the piece after which `between`
@@ -454,7 +454,7 @@ impl Robot {
 
 /// Goals times links of one piece of [`Robot::reachable_with`] (4096 six-link goals, tens of
 /// milliseconds on two threads). Results do not depend on it.
-pub const REACH_PIECE_LINK_GOALS: usize = 4096 * 6;
+pub(crate) const REACH_PIECE_LINK_GOALS: usize = 4096 * 6;
 
 #[cfg(test)]
 mod tests {

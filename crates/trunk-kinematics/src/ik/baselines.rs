@@ -7,7 +7,7 @@
 //! * **resolved motion** ([`Method::ResolvedMotion`], `"rm"`): Newton steps `dq = J^+ e`,
 //!   `J^+ = J^T (J J^T)^+`, the pseudo-inverse of the small symmetric matrix `J J^T` taken from
 //!   its eigen-decomposition (eigenvalues below `1e-12` of the largest are dropped). Every
-//!   step is taken; only its largest component is capped at [`MAX_STEP`] radians (by uniform
+//!   step is taken; only its largest component is capped at 0.5 radians (by uniform
 //!   scaling), without which a step near a singularity leaves the workspace;
 //! * **damped least squares** ([`Method::DampedLeastSquares`], `"dls"`):
 //!   `dq = J^T (J J^T + lambda^2 I)^-1 e`, Levenberg–Marquardt style: a step that lowers `|e|`
@@ -29,7 +29,7 @@ use crate::ik::solve::{Method, Problem, Solution};
 use crate::model::{Robot, Vec3};
 
 /// Cap (radians) on the largest component of one resolved-motion step.
-pub const MAX_STEP: f64 = 0.5;
+pub(crate) const MAX_STEP: f64 = 0.5;
 
 /// Preallocated state of one baseline solve.
 struct Work {

@@ -18,7 +18,7 @@
 //! `omega_j` (each turning links `j..n` rigidly about the start of link `j`) of least weighted
 //! size `sum w_j |omega_j|^2` that move the end onto the new goal, after the fraction
 //! `|goal step| / (RELAX reach)` of a descent step of the energy, so that the shape relaxes
-//! towards least bending over [`RELAX`] reaches of path however finely the path is sampled,
+//! towards least bending over four reaches of path however finely the path is sampled,
 //! and a goal that circles moves the joints a little rather than turning the whole shape with
 //! it (which would cost every actuator the goal's full turn). That step is one pass along the
 //! chain and a 3x3 system; the pair closure below makes up its rounding-sized rest. Where it
@@ -36,7 +36,7 @@
 //! the Hessian is block-tridiagonal with 2x2 blocks, so `H^-1` is applied to the gradient and
 //! to the three constraint columns by one forward and one backward sweep, and the multiplier
 //! comes from a 3x3 system (Levenberg–Marquardt damped, which the straight chain needs: it
-//! cannot shorten at first order). The step is capped at [`MAX_TURN`] radians per link, then
+//! cannot shorten at first order). The step is capped at 0.4 radians per link, then
 //! each direction is renormalised. The curvature terms of the Lagrangian (from the
 //! retraction onto the unit sphere, with a least-squares estimate of the multiplier) make it
 //! Newton's method. A tracking step is one such step, then the last two links are turned
@@ -59,15 +59,15 @@ use crate::model::{Robot, Vec3};
 
 /// A start whose end misses the goal by at most this fraction of the reach is tracked (a
 /// trajectory step); a start farther away is replaced by the arc seed.
-pub const NEAR: f64 = 0.2;
+pub(crate) const NEAR: f64 = 0.2;
 
 /// Relaxation length of a tracked path, in reaches: a step whose goal moves by `delta` takes
 /// `delta / (RELAX * reach)` of the energy's descent, so that the shape relaxes towards the
 /// least bending over this much path, however finely the path is sampled.
-pub const RELAX: f64 = 4.0;
+pub(crate) const RELAX: f64 = 4.0;
 
 /// Largest turn (radians) of one link's direction in one iteration.
-pub const MAX_TURN: f64 = 0.4;
+pub(crate) const MAX_TURN: f64 = 0.4;
 
 /// The largest step (radians, any link) below which the energy counts as minimised.
 const STEP_TOL: f64 = 1e-4;

@@ -10,7 +10,7 @@
 //! `S = swing(l -> d)` is the smallest rotation taking `l` onto `d` (the *rest roll*: a pure
 //! function of the shape, equal to the identity for the straight, unbent link):
 //!
-//! * `psi` maximises `tr((S + K R_old)^T R(psi))` ([`ROLL_MEMORY`] = `K`): the rotation nearest
+//! * `psi` maximises `tr((S + K R_old)^T R(psi))` (`K = 1`): the rotation nearest
 //!   to a blend of the rest roll and the start's rotation `R_old`, in closed form
 //!   (`psi = atan2(beta, alpha)`, no search). The pull towards the rest roll keeps the roll
 //!   from drifting over long or closed paths; the memory of the start keeps each step's turn
@@ -43,7 +43,7 @@ use crate::model::{Action, Robot, Vec3};
 use crate::simd::{self, Isa};
 
 /// Weight of the start's rotation against the rest roll in the choice of the roll.
-pub const ROLL_MEMORY: f64 = 1.0;
+pub(crate) const ROLL_MEMORY: f64 = 1.0;
 
 /// Samples of the roll circle scanned when the chosen roll breaks an angle limit.
 const SCAN: usize = 48;

@@ -77,7 +77,7 @@ impl Robot {
     }
 
     /// [`par_fk_batch`](Robot::par_fk_batch) a piece of configurations at a time (about
-    /// [`FK_PIECE_ROWS`] rows, a few milliseconds), calling `between` on the calling thread
+    /// 2^20 rows, a few milliseconds), calling `between` on the calling thread
     /// with the range of configurations of each piece once it is computed: to report
     /// progress, or to stop (return [`ControlFlow::Break`]). Returns the number of
     /// configurations computed: all of them, or those up to the piece after which `between`
@@ -154,13 +154,13 @@ impl Robot {
 /// Rows (configurations times links) of one piece of [`Robot::par_fk_batch_with`]: about a
 /// million, a few milliseconds of forward kinematics on two threads. Results do not depend on
 /// it.
-pub const FK_PIECE_ROWS: usize = 1 << 20;
+pub(crate) const FK_PIECE_ROWS: usize = 1 << 20;
 
 /// Link-steps (steps times links) of one part of [`Robot::solve_trajectories_with`]: 8,192
 /// six-link steps, tens of milliseconds of cold six-link solves on two threads, and as long
 /// for a longer robot (a tenth of a second between two calls of `between`, for Ctrl-C and
 /// progress, whatever the robot). Results do not depend on it.
-pub const PART_LINK_STEPS: usize = 8192 * 6;
+pub(crate) const PART_LINK_STEPS: usize = 8192 * 6;
 
 impl Robot {
     /// `goals` is a whole number (at least one) of `steps`-step trajectories.
@@ -385,7 +385,7 @@ impl Robot {
 
     /// [`solve_trajectories_into`](Robot::solve_trajectories_into) a part at a time, calling
     /// `between` with each part once it is solved (to report progress, or to stop: return
-    /// [`ControlFlow::Break`]). A part is about [`PART_LINK_STEPS`] link-steps: whole trajectories when
+    /// [`ControlFlow::Break`]). A part is about 49,152 link-steps: whole trajectories when
     /// they are short, else as many trajectories as the pool has threads (so that they run in
     /// parallel), a range of their steps at a time (so that `between` need not wait for whole
     /// trajectories). Returns the number of steps solved (all of them, or those of the parts
