@@ -189,6 +189,16 @@ enum Held<'r> {
     Shared(std::sync::Arc<Robot>),
 }
 
+impl std::ops::Deref for Held<'_> {
+    type Target = Robot;
+    fn deref(&self) -> &Robot {
+        match self {
+            Held::Borrowed(robot) => robot,
+            Held::Shared(robot) => robot,
+        }
+    }
+}
+
 impl Solver<'static> {
     /// A solver that holds its robot, shared: one that can live beside the robot's other
     /// owners (a robot object of a binding that keeps one solver for its calls).
@@ -228,10 +238,7 @@ impl<'r> Solver<'r> {
 
     /// The robot this solver solves for.
     pub fn robot(&self) -> &Robot {
-        match &self.robot {
-            Held::Borrowed(robot) => robot,
-            Held::Shared(robot) => robot,
-        }
+        &self.robot
     }
 
     /// [`Robot::solve`] of `goal` from `start`; the answer stays in the solver until the next
@@ -271,21 +278,20 @@ impl<'r> Solver<'r> {
             ws,
             solution: sol,
         } = self;
-        let robot: &Robot = match robot {
-            Held::Borrowed(robot) => robot,
-            Held::Shared(robot) => robot,
-        };
+        let robot: &Robot = robot;
         let problem = robot.validate_problem(goal, start, options)?;
         match options.method {
             Method::Geometric | Method::Paper => {
                 let o = robot.solve_geometric(&problem, options.method, ws, false)?;
-                if options.method == Method::Geometric && !table {
-                    ws.step.corrections.clear();
-                } else if options.method == Method::Geometric {
+                if options.method == Method::Geometric {
                     let corrections = &mut ws.step.corrections;
-                    robot.tabulate(start, &ws.step.angles, &mut ws.place, |_, i, c| {
-                        corrections[i] = c
-                    });
+                    if table {
+                        robot.tabulate(start, &ws.step.angles, &mut ws.place, |_, i, c| {
+                            corrections[i] = c
+                        });
+                    } else {
+                        corrections.clear();
+                    }
                 }
                 sol.angles.clear();
                 sol.angles.extend_from_slice(&ws.step.angles);
@@ -300,6 +306,23 @@ impl<'r> Solver<'r> {
         }
         Ok(sol)
     }
+}
+
+/// The error of an answer whose end is `end` and last projection `last` (used only with a
+/// direction; `r_n` the last link's length): `|end - goal|`, plus `r_n |u_n - direction|`.
+pub(crate) fn measured_error(problem: &Problem<'_>, end: &Vec3, last: &Vec3, r_n: f64) -> f64 {
+    let miss = end - problem.goal;
+    let miss2 = miss.norm_squared();
+    // The plain norm when its square neither overflows nor underflows, else scaled.
+    let mut error = if miss2 > 1e-290 && miss2 < 1e290 {
+        miss2.sqrt()
+    } else {
+        crate::error::robust_norm(&miss)
+    };
+    if let Some(dir) = &problem.direction {
+        error += r_n * (last / last.norm() - dir).norm();
+    }
+    error
 }
 
 /// Distance from `d` (a distance from the chain's base) to the interval of distances a chain
@@ -416,26 +439,19 @@ impl Robot {
         if used >= problem.max_iter {
             return Ok(outcome);
         }
-        if ws.track.active {
-            // Constrained actuators: the tracking solver again from the start, no iterate
-            // entering an obstacle (FABRIK's detour, placed link by link, would not keep the
-            // ranges).
-            let around = Problem {
-                max_iter: problem.max_iter - used,
-                ..problem.clone()
-            };
-            let iterations = self.solve_tracking(&around, &mut ws.track);
-            ws.step.angles.clear();
-            ws.step.angles.extend_from_slice(&ws.track.angles);
-            return Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, used + iterations));
-        }
-        // The open answer enters an obstacle: FABRIK, which pushes links out of obstacles,
-        // from the start (walked again: the measurements above replaced its link ends).
+        // The open answer enters an obstacle: solved again from the start (walked again: the
+        // measurements above replaced its link ends) with the obstacles. Constrained actuators:
+        // the tracking solver, no iterate entering an obstacle (FABRIK's detour, placed link by
+        // link, would not keep the ranges); else FABRIK, which pushes links out of obstacles.
         let around = Problem {
             max_iter: problem.max_iter - used,
             ..problem.clone()
         };
-        let o = self.solve_backbone_default(&around, ws, false, false)?;
+        let o = if ws.track.active {
+            self.solve_open(&around, ws, false)?
+        } else {
+            self.solve_backbone_default(&around, ws, false, false)?
+        };
         Ok(Outcome {
             iterations: used + o.iterations,
             ..o
@@ -461,7 +477,8 @@ impl Robot {
             .resize(self.len(), crate::geometric::NO_CORRECTION);
         // Every iterate lies inside the ranges, and the solver's last walk is the FK of its
         // answer: without obstacles or bend cones to check there is nothing left to measure.
-        match ws.track.miss(problem) {
+        let r_n = self.links()[self.len() - 1].length();
+        match ws.track.miss(problem, r_n) {
             Some(error) if problem.obstacles.is_empty() && !ws.measure.bends => Ok(Outcome {
                 error,
                 iterations,
@@ -694,19 +711,7 @@ impl Robot {
                     .iter()
                     .any(|s| s.intersects_segment(&w[0], &w[1]))
             });
-        let miss = end - problem.goal;
-        let miss2 = miss.norm_squared();
-        // The plain norm when its square neither overflows nor underflows, else scaled.
-        let mut error = if miss2 > 1e-290 && miss2 < 1e290 {
-            miss2.sqrt()
-        } else {
-            crate::error::robust_norm(&miss)
-        };
-        let r_n = links[n - 1].length();
-        if let Some(dir) = &problem.direction {
-            let last = m.projections[n - 1];
-            error += r_n * (last / last.norm() - dir).norm();
-        }
+        let error = measured_error(problem, &end, &m.projections[n - 1], links[n - 1].length());
         Outcome {
             error,
             iterations,

@@ -238,20 +238,11 @@ impl TrackBuffers {
 impl TrackBuffers {
     /// The error of the last answer as [`Robot::solve`] measures it (the goal's miss, plus
     /// `r_n |u_n - direction|` with a direction), from the solver's last walk of it.
-    pub(crate) fn miss(&self, problem: &Problem<'_>) -> Option<f64> {
+    pub(crate) fn miss(&self, problem: &Problem<'_>, r_n: f64) -> Option<f64> {
         let walk = self.walk.as_ref()?;
-        let miss = walk.end - problem.goal;
-        let miss2 = miss.norm_squared();
-        let mut error = if miss2 > 1e-290 && miss2 < 1e290 {
-            miss2.sqrt()
-        } else {
-            crate::error::robust_norm(&miss)
-        };
-        if let Some(d) = &problem.direction {
-            let r = walk.last.norm();
-            error += r * (walk.last / r - d).norm();
-        }
-        Some(error)
+        Some(crate::ik::solve::measured_error(
+            problem, &walk.end, &walk.last, r_n,
+        ))
     }
 }
 
@@ -500,11 +491,7 @@ impl Robot {
                 let zk = r.centring(i, k, t);
                 let dt = r.compliance[i][k] * buf.axes[i][k].dot(&v) + kappa * zk;
                 if (t <= r.lo[i][k] && dt < 0.0) || (t >= r.hi[i][k] && dt > 0.0) {
-                    let col =
-                        Self::tracking_column::<R>(&buf.axes[i][k], &buf.pivots[i], end, last);
-                    *m -= col * (col.transpose() * r.compliance[i][k]);
-                    *jz -= col * zk;
-                    buf.moving[i][k] = false;
+                    Self::take_out::<R>(buf, i, k, end, last, m, jz);
                     buf.step[i][k] = 0.0;
                     held = true;
                 } else {
@@ -518,14 +505,32 @@ impl Robot {
 
     /// Whether a link of the chain with starts `pivots` and end `end` enters an obstacle.
     fn enters(&self, problem: &Problem<'_>, pivots: &[Vec3], end: &Vec3) -> bool {
-        let n = self.len();
-        (0..n).any(|i| {
-            let b = if i + 1 < n { pivots[i + 1] } else { *end };
+        (0..self.len()).any(|i| {
+            let b = link_end(pivots, end, i);
             problem
                 .obstacles
                 .iter()
                 .any(|s| s.intersects_segment(&pivots[i], &b))
         })
+    }
+
+    /// Takes angle `k` of link `i` out of the step: its column out of `m`, its centring out
+    /// of `jz`; it stops moving.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn take_out<const R: usize>(
+        buf: &mut TrackBuffers,
+        i: usize,
+        k: usize,
+        end: &Vec3,
+        last: &Vec3,
+        m: &mut SMatrix<f64, R, R>,
+        jz: &mut SVector<f64, R>,
+    ) {
+        let col = Self::tracking_column::<R>(&buf.axes[i][k], &buf.pivots[i], end, last);
+        *m -= col * (col.transpose() * buf.ranges.compliance[i][k]);
+        *jz -= col * buf.ranges.centring(i, k, buf.angles[i][k]);
+        buf.moving[i][k] = false;
     }
 
     /// Takes the frozen links' angles out of the step: their columns out of `m`, their
@@ -544,11 +549,7 @@ impl Robot {
             }
             for k in 0..3 {
                 if buf.moving[i][k] {
-                    let col =
-                        Self::tracking_column::<R>(&buf.axes[i][k], &buf.pivots[i], end, last);
-                    *m -= col * (col.transpose() * buf.ranges.compliance[i][k]);
-                    *jz -= col * buf.ranges.centring(i, k, buf.angles[i][k]);
-                    buf.moving[i][k] = false;
+                    Self::take_out::<R>(buf, i, k, end, last, m, jz);
                 }
             }
         }
@@ -561,14 +562,7 @@ impl Robot {
         let Some(cones) = &buf.ranges.cones else {
             return false;
         };
-        let n = self.len();
-        let line = |p: &[Vec3], i: usize, end: &Vec3| {
-            if i + 1 < n {
-                p[i + 1] - p[i]
-            } else {
-                end - p[i]
-            }
-        };
+        let line = |p: &[Vec3], i: usize, end: &Vec3| link_end(p, end, i) - p[i];
         let mut any = false;
         let (mut prev, mut prev_now) = (Vec3::z(), Vec3::z());
         for (i, link) in self.links().iter().enumerate() {
@@ -771,6 +765,12 @@ impl crate::simd::Kernel for Track<'_, '_> {
             Some(_) => self.robot.track_rows::<S, 6>(simd, self.problem, self.buf),
         }
     }
+}
+
+/// The end of link `i` of a chain with link starts `pivots` and end `end`.
+#[inline(always)]
+fn link_end(pivots: &[Vec3], end: &Vec3, i: usize) -> Vec3 {
+    pivots.get(i + 1).copied().unwrap_or(*end)
 }
 
 /// Whether `a` and `b` hold the same angles, bit for bit.
