@@ -232,3 +232,31 @@ fn huge_previous_angles_still_give_exact_steps() {
         .unwrap();
     assert!(step.angles.iter().all(|t| (t[0] - 100.0).abs() < 7.0));
 }
+
+/// `Robot::correction_table` refuses starts and answers of the wrong length or with a NaN or
+/// an infinity, naming the argument, and gives the table of a solve otherwise.
+#[test]
+fn correction_tables_of_bad_angles_are_errors() {
+    let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+    let good = [[0.1; 3]; 6];
+    for (name, start, angles) in [
+        ("start", vec![[0.0; 3]; 5], good.to_vec()),
+        ("angles", good.to_vec(), vec![[0.0; 3]; 7]),
+        ("start", vec![[f64::NAN, 0.0, 0.0]; 6], good.to_vec()),
+        ("angles", good.to_vec(), vec![[0.0, f64::INFINITY, 0.0]; 6]),
+    ] {
+        let err = robot.correction_table(&start, &angles).unwrap_err();
+        assert!(err.to_string().contains(name), "{name}: {err}");
+    }
+    let sol = robot
+        .solve(
+            &Vector3::new(1.0, 2.0, 3.0),
+            &good,
+            &SolveOptions::default(),
+        )
+        .unwrap();
+    assert_eq!(
+        robot.correction_table(&good, &sol.angles).unwrap(),
+        sol.corrections
+    );
+}
