@@ -5,11 +5,11 @@
 //! projection is `T_i^0 = p_i - p_{i-1}`, the end effector is `p_n`.
 
 use crate::error::Result;
-use crate::math::{all_below_limit, sin_cos_beyond_limit, sin_cos4};
+use crate::math::sin_cos_beyond_limit;
 use crate::model::rotation::Mat3;
 use crate::model::{Action, Link, Robot, Vec3};
 use crate::simd::mat3::{self, Columns};
-use crate::simd::{F4, Isa, Kernel, add4, all_finite, dispatch, mul4};
+use crate::simd::{F4, Isa, Kernel, add4, all_below_limit, all_finite, dispatch, mul4, sin_cos4};
 
 /// The full result of forward kinematics. Reuse one with [`Robot::fk_into`] to avoid
 /// allocating on a hot path.
@@ -475,7 +475,7 @@ impl Robot {
 
     /// [`Robot::walk`] that also writes the sines and cosines of `angles` into `s` and `c`
     /// (three per link, [`sines_len`] long), if the robot's order is x-y-z (else it leaves them
-    /// alone): the values [`math::sin_cos_into`](crate::math::sin_cos_into) gives, bit
+    /// alone): the values `simd::sin_cos_into` gives, bit
     /// for bit.
     #[inline]
     pub(crate) fn walk_keeping_sines<V>(
@@ -858,7 +858,8 @@ mod tests {
     /// clones.
     #[test]
     fn walk_sin_cos_is_sin_cos_into() {
-        use crate::math::{all_below_limit, sin_cos_beyond_limit, sin_cos_into, sin_cos4};
+        use crate::math::sin_cos_beyond_limit;
+        use crate::simd::{all_below_limit, sin_cos_into, sin_cos4};
         struct Check(Vec<f64>);
         impl Kernel for Check {
             type Output = ();

@@ -1,8 +1,8 @@
 //! Every branch of the step: the candidates of each link combined, base first, on an explicit
 //! stack (one level per link, no recursion), up to a bound.
 
-use super::candidates::Candidates;
-use super::chain::AllOldRotations;
+use super::block::AllOldRotations;
+use super::pair::Candidates;
 use super::{DEFAULT_MAX_BRANCHES, Step};
 use crate::error::{Error, Result};
 use crate::model::rotation::Mat3;

@@ -3,8 +3,9 @@
 //! decompositions where it cannot.
 
 use super::ChainScratch;
-use super::candidates::{Candidates, sq_dist};
-use super::chain::{BLOCK, ChainOut, Pick, block_sines, previous_lanes};
+use super::block::{BLOCK, ChainOut, Pick, block_sines, previous_lanes};
+use super::candidates::sq_dist;
+use super::pair::Candidates;
 use crate::error::Result;
 use crate::model::rotation::{EulerArguments, Mat3, rpy_arguments_lanes};
 use crate::model::{Robot, Vec3};
@@ -15,7 +16,7 @@ use crate::simd::Isa;
 /// every other candidate must lie for it to be farther from the previous angles; minus
 /// infinity where the bound proves nothing (huge previous angles, or no finite bound). `y`,
 /// `x` are the arguments of the decompositions ([`rpy_arguments_lanes`]), `s`, `c` the sines
-/// and cosines of the previous angles `previous` (three per link, as [`OldRotations`](super::chain::OldRotations) holds
+/// and cosines of the previous angles `previous` (three per link, as [`OldRotations`](super::block::OldRotations) holds
 /// them).
 ///
 /// The bound: a new angle `atan2(y, x)` differs from the previous `p` by `D` (taken in

@@ -1,11 +1,15 @@
 //! The two-root solve of one link: turning a vector onto another of the same length with
-//! the sequence `C_S` (eqs. 6 and 9), as `(sin, cos)` pairs.
+//! the sequence `C_S` (eqs. 6 and 9), as `(sin, cos)` pairs; a link's candidates (every root
+//! of both sequences) and which of them are preferred.
 
-use super::Sequence;
-use super::candidates::{Candidate, Candidates};
+use super::{Correction, Sequence};
 use crate::math;
+use crate::model::Action;
 use crate::model::Vec3;
+use crate::model::rotation::Mat3;
 use crate::simd::F4;
+use crate::simd::Isa;
+use crate::simd::mat3::{self};
 
 /// The rotation that turns the 2-D vector `u` onto the direction of `v`, counter-clockwise.
 #[inline(always)]
@@ -227,4 +231,164 @@ pub(super) fn turn4(u: [(f64, f64); 4], v: [(f64, f64); 4], uu: F4, vv: F4) -> [
         sin: s[k] * inv[k],
         cos: c[k] * inv[k],
     })
+}
+
+/// One candidate correction of one link.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Candidate {
+    pub(super) fx: Turn,
+    pub(super) fy: Turn,
+    pub(super) sequence: Sequence,
+}
+
+impl Candidate {
+    pub(super) const EMPTY: Candidate = Candidate {
+        fx: Turn::ZERO,
+        fy: Turn::ZERO,
+        sequence: Sequence::XY,
+    };
+
+    /// `trace C = cos fx + cos fy + cos fx cos fy` (either sequence): larger is a smaller
+    /// rotation (`1 + 2 cos` of its angle), without building `C`.
+    #[inline(always)]
+    pub(super) fn trace(&self) -> f64 {
+        self.fx.cos + self.fy.cos + self.fx.cos * self.fy.cos
+    }
+
+    /// The correction matrix `C` (what `Correction::matrix` gives, to rounding; the tests'
+    /// reference for [`Candidate::activation`]).
+    #[cfg(test)]
+    pub(super) fn matrix(&self) -> Mat3 {
+        let (sx, cx, sy, cy) = (self.fx.sin, self.fx.cos, self.fy.sin, self.fy.cos);
+        match self.sequence {
+            // Ry(fy) Rx(fx) and Rx(fx) Ry(fy), multiplied out.
+            Sequence::XY => Mat3::new(cy, sy * sx, sy * cx, 0.0, cx, -sx, -sy, cy * sx, cy * cx),
+            Sequence::YX => Mat3::new(cy, 0.0, sy, sx * sy, cx, -sx * cy, -cx * sy, sx, cx * cy),
+        }
+    }
+
+    /// The new activation matrix `C A` of a joint whose activation matrix is `old` (either
+    /// action: a direct joint turns to `C R`, an inverse one to `R C^T = (C A)^T`), as the two
+    /// elementary rotations of `C` applied to the rows of `A` in turn (`Ry(fy) (Rx(fx) A)` or
+    /// `Rx(fx) (Ry(fy) A)`): each turn mixes two rows, 24 products where `C` times `A` takes
+    /// 27 and `C` itself 6 more (the same matrix to rounding).
+    #[inline(always)]
+    pub(super) fn activation<S: Isa>(&self, simd: S, old: &Mat3) -> Mat3 {
+        let row = |r: usize| [old[(r, 0)], old[(r, 1)], old[(r, 2)]];
+        let (sx, cx, sy, cy) = (self.fx.sin, self.fx.cos, self.fy.sin, self.fy.cos);
+        let (r0, r1, r2) = (row(0), row(1), row(2));
+        let (r0, r1, r2) = match self.sequence {
+            // Rx turns rows (1, 2); Ry turns rows (2, 0).
+            Sequence::XY => {
+                let (r1, r2) = mat3::turn_rows(simd, r1, r2, sx, cx);
+                let (r2, r0) = mat3::turn_rows(simd, r2, r0, sy, cy);
+                (r0, r1, r2)
+            }
+            Sequence::YX => {
+                let (r2, r0) = mat3::turn_rows(simd, r2, r0, sy, cy);
+                let (r1, r2) = mat3::turn_rows(simd, r1, r2, sx, cx);
+                (r0, r1, r2)
+            }
+        };
+        Mat3::new(
+            r0[0], r0[1], r0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2],
+        )
+    }
+
+    /// The new local rotation `R_i^{i-1}` of a joint with `action` and activation matrix `old`.
+    #[inline(always)]
+    pub(super) fn local<S: Isa>(&self, simd: S, action: Action, old: &Mat3) -> Mat3 {
+        action.orient(&self.activation(simd, old))
+    }
+
+    /// The correction as output (the only place its angles are computed).
+    pub(super) fn correction(&self) -> Correction {
+        Correction {
+            fx: self.fx.angle(),
+            fy: self.fy.angle(),
+            sequence: self.sequence,
+            roll: 0.0,
+        }
+    }
+}
+
+/// Up to four candidates (two sequences, two roots each), S = 1 first.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Candidates {
+    pub(super) count: usize,
+    pub(super) items: [Candidate; 4],
+    /// Number of S = 1 candidates (they come first).
+    pub(super) s1: usize,
+}
+
+impl Candidates {
+    pub(super) const EMPTY: Candidates = Candidates {
+        count: 0,
+        items: [Candidate::EMPTY; 4],
+        s1: 0,
+    };
+
+    pub(super) fn iter(&self) -> impl Iterator<Item = &Candidate> {
+        self.items[..self.count].iter()
+    }
+
+    /// [`Policy::Smallest`](super::Policy::Smallest)'s choice: the preferred candidate with the largest trace (the last
+    /// of equal maxima, as `Iterator::max_by`).
+    #[inline(always)]
+    pub(super) fn smallest(&self) -> usize {
+        self.largest_trace(true)
+    }
+
+    /// `Robot::nearest`'s first candidate: the preferred one with the largest trace (the
+    /// first of equal maxima; with one preferred candidate, [`Candidates::smallest`]).
+    #[inline(always)]
+    pub(super) fn nearest_first(&self) -> usize {
+        self.largest_trace(false)
+    }
+
+    /// The preferred candidate with the largest trace, of equal maxima the last if
+    /// `last_of_ties`, else the first.
+    #[inline(always)]
+    pub(super) fn largest_trace(&self, last_of_ties: bool) -> usize {
+        let preferred = self.preferred();
+        let mut k = preferred.start;
+        for j in preferred {
+            let (t, best) = (self.items[j].trace(), self.items[k].trace());
+            if t > best || (last_of_ties && t == best) {
+                k = j;
+            }
+        }
+        k
+    }
+
+    /// The largest trace of the preferred candidates other than `k`: with `k`
+    /// [`Candidates::nearest_first`], every other preferred candidate's `(trace - 1) / 2`
+    /// lies below a value exactly when this one's does (`t -> (t - 1) / 2` is monotone in
+    /// floating point). Minus infinity when there is no other; NaN, which lies below
+    /// nothing, if a trace is NaN.
+    #[inline(always)]
+    pub(super) fn rival(&self, k: usize) -> f64 {
+        let mut rival = f64::NEG_INFINITY;
+        for j in self.preferred() {
+            if j != k {
+                let t = self.items[j].trace();
+                rival = if t.is_nan() || rival.is_nan() {
+                    f64::NAN
+                } else {
+                    rival.max(t)
+                };
+            }
+        }
+        rival
+    }
+
+    /// The candidates the paper's rule allows: S = 1 when there are any, else S = 2.
+    #[inline(always)]
+    pub(super) fn preferred(&self) -> std::ops::Range<usize> {
+        if self.s1 > 0 {
+            0..self.s1
+        } else {
+            0..self.count
+        }
+    }
 }

@@ -1,9 +1,9 @@
-use super::candidates::{Candidate, Candidates};
-use super::chain::AllOldRotations;
+use super::block::AllOldRotations;
+use super::pair::{Candidate, Candidates};
 use super::pair::{Turn, solve_pair, turn, turn4};
 use super::*;
 use crate::math::tests::uniform;
-use crate::model::rotation::{rot_x, rot_y, rpy};
+use crate::model::rotation::{Mat3, rot_x, rot_y, rpy};
 use crate::model::{Action, Link, Vec3};
 use crate::simd::Isa;
 

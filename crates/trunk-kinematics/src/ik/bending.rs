@@ -782,7 +782,7 @@ impl Bending<'_> {
             *a = k * (s + 0.5 * r);
             s += r;
         }
-        crate::math::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
+        crate::simd::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
         // Turn the arc in its plane so that its end points at the target.
         let (mut ex, mut ez) = (0.0, 0.0);
         for ((&r, sin), cos) in lengths.iter().zip(&b.sine).zip(&b.cosine) {
@@ -830,7 +830,7 @@ impl Bending<'_> {
         let ok = loop {
             // The sines and cosines of every angle, once an iteration (those of the bends
             // from them); `sine` and `cosine` hold them.
-            crate::math::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
+            crate::simd::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
             let (sn, cs) = (&b.sine, &b.cosine);
             let (mut ex, mut ez) = (0.0, 0.0);
             for i in 0..m {

@@ -330,7 +330,7 @@ impl simd::Kernel for Place<'_> {
                 direction = frame.tr_mul(&directions[i + 1]);
             }
         }
-        math::atan2_into(simd, &sc.y, &sc.x, &mut sc.atan);
+        crate::simd::atan2_into(simd, &sc.y, &sc.x, &mut sc.atan);
         for (i, reference) in start.iter().enumerate().take(n) {
             let a = &sc.atan[ARGS * i..ARGS * i + ARGS];
             out[i] = match sc.decided[i] {
@@ -565,7 +565,7 @@ impl<W: FnMut(usize, usize, Correction)> simd::Kernel for Tabulate<'_, W> {
         let locals_of = |t: &[[f64; 3]], out: &mut Vec<Mat3>, s: &mut [f64], c: &mut [f64]| {
             out.clear();
             if robot.order().is_xyz() {
-                math::sin_cos_into(simd, t.as_flattened(), s, c);
+                crate::simd::sin_cos_into(simd, t.as_flattened(), s, c);
                 for (i, link) in robot.links().iter().enumerate() {
                     let k = 3 * i;
                     let a = crate::model::rotation::rpy_from(
@@ -590,7 +590,7 @@ impl<W: FnMut(usize, usize, Correction)> simd::Kernel for Tabulate<'_, W> {
                 x[3 * i..3 * i + 3].copy_from_slice(&[cx, cy, cr]);
                 sequences[i] = sequence;
             }
-            math::atan2_into(simd, y, x, atan);
+            crate::simd::atan2_into(simd, y, x, atan);
             for (i, &sequence) in sequences.iter().enumerate() {
                 let a = &atan[3 * i..3 * i + 3];
                 write(

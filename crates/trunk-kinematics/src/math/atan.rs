@@ -1,9 +1,7 @@
 //! `atan2` without the C library's call and branches (its cost dominated a geometric step):
 //! musl's / FreeBSD's `atan` on `[0, 1]` with the range chosen by selects, then the octant;
-//! [`atan2_into`] four lanes at a time through the token's [`Isa::atan2_4`], bit for bit the
+//! `crate::simd::atan2_into` four lanes at a time through the token's `Isa::atan2_4`, bit for bit the
 //! scalar [`atan2`] in either clone.
-
-use crate::simd::{F4, Isa};
 
 // musl's / FreeBSD's atan: atan(0.5), atan(1) split in high and low parts, and the polynomial.
 #[allow(clippy::excessive_precision, clippy::approx_constant)]
@@ -85,55 +83,11 @@ pub(crate) fn atan2(y: f64, x: f64) -> f64 {
     a.copysign(y)
 }
 
-/// `out[k] = atan2(y[k], x[k])` for the shortest of the three lengths, four lanes at a time,
-/// bit for bit [`atan2`] (in either clone).
-#[inline(always)]
-pub(crate) fn atan2_into<S: Isa>(simd: S, y: &[f64], x: &[f64], out: &mut [f64]) {
-    const LANES: usize = 4;
-    let len = y.len().min(x.len()).min(out.len());
-    let (y, x, out) = (&y[..len], &x[..len], &mut out[..len]);
-    let whole = len - len % LANES;
-    // Two registers at a time, then one.
-    let pairs = len - len % (2 * LANES);
-    for ((y, x), out) in y[..pairs]
-        .chunks_exact(2 * LANES)
-        .zip(x[..pairs].chunks_exact(2 * LANES))
-        .zip(out[..pairs].chunks_exact_mut(2 * LANES))
-    {
-        let lanes =
-            |v: &[f64], at: usize| -> F4 { v[at..at + LANES].try_into().expect("four lanes") };
-        let a = simd.atan2_4(
-            [lanes(y, 0), lanes(y, LANES)],
-            [lanes(x, 0), lanes(x, LANES)],
-        );
-        out.copy_from_slice(a.as_flattened());
-    }
-    for ((y, x), out) in y[pairs..whole]
-        .chunks_exact(LANES)
-        .zip(x[pairs..whole].chunks_exact(LANES))
-        .zip(out[pairs..whole].chunks_exact_mut(LANES))
-    {
-        let [a] = simd.atan2_4(
-            [y.try_into().expect("four lanes")],
-            [x.try_into().expect("four lanes")],
-        );
-        out.copy_from_slice(&a);
-    }
-    if whole < len {
-        let m = len - whole;
-        let (mut yl, mut xl) = ([0.0; LANES], [1.0; LANES]);
-        yl[..m].copy_from_slice(&y[whole..]);
-        xl[..m].copy_from_slice(&x[whole..]);
-        let [a] = simd.atan2_4([yl], [xl]);
-        out[whole..].copy_from_slice(&a[..m]);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::math::tests::uniform;
-    use crate::simd::{Baseline, Kernel, dispatch};
+    use crate::simd::{Baseline, Isa, Kernel, atan2_into, dispatch};
 
     #[test]
     fn atan2_agrees_with_std_to_two_ulps() {

@@ -1,19 +1,18 @@
 //! Elementary functions for the hot paths (FK, the geometric step) without the C library's
 //! calls and branches: library calls on baseline x86-64, here inline and (but for rare
-//! arguments) branch-free. Safe code only; the lane forms reach the instruction set through
-//! the token they are given ([`crate::simd::Isa`]).
+//! arguments) branch-free. Safe code only, and scalar: their lane forms over slices, which
+//! reach the instruction set through a token, are in [`crate::simd`] (`sin_cos_into`,
+//! `atan2_into`).
 //!
-//! - [`sincos`]: [`sin_cos`] and its lane forms ([`sin_cos_into`], [`sin_cos4`], ...).
-//! - [`atan`]: [`atan2`] and its lane form [`atan2_into`].
+//! - [`sincos`]: [`sin_cos`], its polynomial kernels and the library path for large arguments.
+//! - [`atan`]: the function [`atan2`].
 //! - Here: [`hypot`], [`round`], [`round_ties_even`], [`floor`].
 
 pub(crate) mod atan;
 pub(crate) mod sincos;
 
-pub(crate) use atan::{atan2, atan2_into};
-pub(crate) use sincos::{
-    all_below_limit, kernel_plain, sin_cos, sin_cos_beyond_limit, sin_cos_into, sin_cos_n, sin_cos4,
-};
+pub(crate) use atan::atan2;
+pub(crate) use sincos::{LIMIT, kernel_plain, sin_cos, sin_cos_beyond_limit};
 
 /// `sqrt(a^2 + b^2)` without the cost of `f64::hypot` (a library call), which it falls back to
 /// only when the squares could lose precision to underflow or overflow. Within a rounding of

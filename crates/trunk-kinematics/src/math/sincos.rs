@@ -1,7 +1,7 @@
 //! Sine and cosine without the C library's call and branches: `f64::sin_cos` compiles to one
 //! call of the C library's `sincos`, which dispatches on the size of the argument and so
-//! cannot be vectorised. [`sin_cos_into`] evaluates four lanes at a time with the same
-//! arithmetic in every lane, through the token's [`Isa::sin_cos4`]: in intrinsics with the
+//! cannot be vectorised. `crate::simd::sin_cos_into` evaluates four lanes at a time with the same
+//! arithmetic in every lane, through the token's `Isa::sin_cos4`: in intrinsics with the
 //! AVX2 + FMA token, written out for the compiler's vectoriser (SSE2, NEON) with the baseline.
 //!
 //! The method of FreeBSD's / musl's `sin` and `cos` (also the `libm` crate's `sincos`):
@@ -12,8 +12,6 @@
 //! absolute difference of `1.2e-16` from `f64::sin_cos`, one ulp of values in `[0.5, 1)`; the
 //! AVX2 + FMA clone's three-round reduction without the tail, `2.3e-16`). Arguments with
 //! `|x| >= LIMIT`, infinities and NaN go to `f64::sin_cos`.
-
-use crate::simd::{Baseline, F4, Isa};
 
 /// Largest `|x|` handled by the fast path (the reduction is exact up to `2^20 pi/2 ~ 1.6e6`).
 pub(crate) const LIMIT: f64 = 1.0e6;
@@ -135,66 +133,7 @@ pub(crate) fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
-/// Sines and cosines of `N` angles at once (vectorised), each as [`sin_cos`].
-#[inline]
-pub(crate) fn sin_cos_n<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-    let mut s = [0.0; N];
-    let mut c = [0.0; N];
-    sin_cos_into(Baseline, &x, &mut s, &mut c);
-    (s, c)
-}
-
-/// Sines and cosines of every element of `x` into `s` and `c` (the shortest of the three
-/// lengths), four lanes at a time; with the AVX2 + FMA token within two ulps of
-/// `f64::sin_cos`, else within one.
-#[inline(always)]
-pub(crate) fn sin_cos_into<S: Isa>(simd: S, x: &[f64], s: &mut [f64], c: &mut [f64]) {
-    const LANES: usize = 4;
-    let len = x.len().min(s.len()).min(c.len());
-    let (x, s, c) = (&x[..len], &mut s[..len], &mut c[..len]);
-    let mut done = 0;
-    while done + LANES <= len {
-        let lanes: F4 = x[done..done + LANES].try_into().expect("four lanes");
-        let ([ls], [lc]) = simd.sin_cos4([lanes]);
-        s[done..done + LANES].copy_from_slice(&ls);
-        c[done..done + LANES].copy_from_slice(&lc);
-        done += LANES;
-    }
-    if done < len && len >= LANES {
-        // The last lanes overlap the previous chunk (recomputing a few values, no copy).
-        let from = len - LANES;
-        let ([ls], [lc]) = simd.sin_cos4([x[from..].try_into().expect("four lanes")]);
-        s[from..].copy_from_slice(&ls);
-        c[from..].copy_from_slice(&lc);
-    } else if done < len {
-        let mut lanes = [0.0; LANES];
-        lanes[..len].copy_from_slice(x);
-        let ([ls], [lc]) = simd.sin_cos4([lanes]);
-        s.copy_from_slice(&ls[..len]);
-        c.copy_from_slice(&lc[..len]);
-    }
-    // Rare: huge, infinite or NaN arguments take the library path.
-    if !all_below_limit(simd, x) {
-        sin_cos_beyond_limit(x, s, c);
-    }
-}
-
-/// [`sin_cos_into`]'s parts for a caller that lays out its own lanes (the FK walk): whether
-/// every value of `x` is in the fast path's range (`|v| < LIMIT`, so also finite), checked
-/// four lanes at a time.
-#[inline(always)]
-pub(crate) fn all_below_limit<S: Isa>(simd: S, x: &[f64]) -> bool {
-    simd.all_below(x, LIMIT)
-}
-
-/// The sines and cosines of `L` times four lanes, as [`sin_cos_into`] computes them, for
-/// `|x| < LIMIT` only (see [`all_below_limit`]; other lanes need [`sin_cos_beyond_limit`]).
-#[inline(always)]
-pub(crate) fn sin_cos4<S: Isa, const L: usize>(simd: S, x: [F4; L]) -> ([F4; L], [F4; L]) {
-    simd.sin_cos4(x)
-}
-
-/// [`sin_cos_into`]'s library path: the values of `x` with `|v| >= LIMIT` (or NaN) overwrite
+/// `crate::simd::sin_cos_into`'s library path: the values of `x` with `|v| >= LIMIT` (or NaN) overwrite
 /// their sine and cosine in `s` and `c` with `f64::sin_cos`'s.
 #[cold]
 pub(crate) fn sin_cos_beyond_limit(x: &[f64], s: &mut [f64], c: &mut [f64]) {
@@ -209,7 +148,7 @@ pub(crate) fn sin_cos_beyond_limit(x: &[f64], s: &mut [f64], c: &mut [f64]) {
 mod tests {
     use super::*;
     use crate::math::tests::uniform;
-    use crate::simd::{Kernel, dispatch, uses_avx2_fma};
+    use crate::simd::{Baseline, Isa, Kernel, dispatch, sin_cos_into, sin_cos_n, uses_avx2_fma};
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
     fn max_diff(xs: impl Iterator<Item = f64>) -> f64 {

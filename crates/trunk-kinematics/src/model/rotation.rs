@@ -13,7 +13,8 @@ use std::str::FromStr;
 use nalgebra::Matrix3;
 
 use crate::error::{Error, Result};
-use crate::math::{self, sin_cos_n};
+use crate::math;
+use crate::simd::sin_cos_n;
 
 /// 3x3 matrix of `f64`, the rotation type used throughout the crate.
 pub type Mat3 = Matrix3<f64>;
@@ -107,7 +108,7 @@ pub fn rpy_decompose_hint(m: &Mat3, tx_hint: f64) -> [f64; 3] {
 
 /// What a decomposition needs of the matrix: the three `atan2(y, x)` arguments whose angles
 /// are `(tx, ty, tz)` (but for `tx` at gimbal lock), so that many decompositions can share
-/// one vectorised pass of `atan2` ([`math::atan2_into`]).
+/// one vectorised pass of `atan2` (`simd::atan2_into`).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct EulerArguments {
     /// The `y` arguments of `tx`, `ty`, `tz`.

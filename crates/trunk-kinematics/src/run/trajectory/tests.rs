@@ -314,7 +314,7 @@ fn start_cache_is_keyed_by_the_bits_of_the_start() {
 }
 
 /// The measurement's walk keeps the sines and cosines of the angles it measured, bit for
-/// bit those the next geometric step would compute (`math::sin_cos_into` in the same
+/// bit those the next geometric step would compute (`simd::sin_cos_into` in the same
 /// clone), for several blocks and for angles beyond the fast range.
 #[test]
 fn measured_sines_are_those_of_sin_cos_into() {
@@ -323,7 +323,7 @@ fn measured_sines_are_those_of_sin_cos_into() {
         type Output = ();
         #[inline(always)]
         fn run<S: simd::Isa>(self, simd: S) {
-            crate::math::sin_cos_into(simd, self.0, self.1, self.2)
+            crate::simd::sin_cos_into(simd, self.0, self.1, self.2)
         }
     }
     let mut state = 9u64;
