@@ -76,8 +76,8 @@
 //! - [`geometric`]: the paper's geometric IK step (correction angles and axis sequence per
 //!   link, every branch);
 //! - [`ik`]: [`Robot::solve`] and its measured status ([`solve`](ik::solve)), the default
-//!   method's backbone of least bending ([`bending`](ik::bending)) and placement with a chosen
-//!   roll ([`roll`](ik::roll)), FABRIK ([`backbone`](ik::backbone)), the Jacobian
+//!   method's backbone of least bending ([`bending`](ik::step_one)) and placement with a chosen
+//!   roll ([`roll`](ik::step_two)), FABRIK ([`backbone`](ik::fabrik)), the Jacobian
 //!   ([`jacobian`](ik::jacobian)) and the iterative baselines ([`baselines`](ik::baselines));
 //! - [`run`]: warm-started trajectories, batches in parallel (feature `rayon`, on by
 //!   default), their threads and output buffers;

@@ -616,7 +616,7 @@ mod tests {
         for (config, end) in angles.chunks_exact(n).zip(&ws.ends) {
             assert!(end.norm() <= reach * (1.0 + 1e-12));
             // finish() re-checks angle and bend limits independently.
-            let problem = crate::ik::solve::Problem {
+            let problem = crate::ik::problem::Problem {
                 goal: *end,
                 start: config,
                 tol: 1e-9,

@@ -59,7 +59,7 @@ pub struct Correction {
     pub sequence: Sequence,
     /// Turn (radians) about the link's kinematic line after `C`: always 0 in the paper's step
     /// ([`Robot::correct`](crate::Robot::correct)), which carries the old roll along; the roll that the default solver
-    /// chose in a solve's table (see [`crate::ik::roll`]).
+    /// chose in a solve's table (see [`crate::ik::step_two`]).
     pub roll: f64,
 }
 

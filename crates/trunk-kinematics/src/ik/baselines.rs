@@ -25,7 +25,9 @@
 use nalgebra::{Matrix6, Vector6};
 
 use crate::error::Result;
-use crate::ik::solve::{Method, Problem, Solution};
+use crate::ik::measure::Measurement;
+use crate::ik::method::{IkMethod, Table};
+use crate::ik::problem::{Method, Outcome, Problem, Solution};
 use crate::model::{Robot, Vec3};
 
 /// Cap (radians) on the largest component of one resolved-motion step.
@@ -207,5 +209,54 @@ impl Robot {
             }
         }
         Ok(self.finish(problem, angles, Vec::new(), iterations))
+    }
+}
+
+/// A Jacobian baseline ([`Method::ResolvedMotion`] or [`Method::DampedLeastSquares`]) as a
+/// method value. Each solve allocates its own work arrays, as these methods are measured
+/// against (their cost is the Jacobian's, not the allocations').
+#[derive(Debug, Clone)]
+pub(crate) struct Baseline {
+    method: Method,
+    angles: Vec<[f64; 3]>,
+}
+
+impl Baseline {
+    pub(crate) fn new(robot: &Robot, method: Method) -> Baseline {
+        Baseline {
+            method,
+            angles: Vec::with_capacity(robot.len()),
+        }
+    }
+}
+
+impl IkMethod for Baseline {
+    fn solve(
+        &mut self,
+        robot: &Robot,
+        problem: &Problem<'_>,
+        _m: &mut Measurement,
+        _start_measured: bool,
+    ) -> Result<Outcome> {
+        let sol = robot.solve_baseline(problem, self.method)?;
+        self.angles = sol.angles;
+        Ok(Outcome {
+            error: sol.error,
+            iterations: sol.iterations,
+            status: sol.status,
+            within_limits: sol.within_limits,
+        })
+    }
+
+    fn angles(&self) -> &[[f64; 3]] {
+        &self.angles
+    }
+
+    fn table(&self) -> Table<'_> {
+        Table::None
+    }
+
+    fn measures_answer(&self) -> bool {
+        false
     }
 }

@@ -1,7 +1,7 @@
 //! What a solve works on and what it reports: the options ([`SolveOptions`], [`Method`],
 //! [`Sphere`] obstacles), the problem once they are checked (`Settings`, `Problem`), and the
 //! result ([`Solution`], the measured [`Status`]). Shared by every method (the default and
-//! paper pipelines of [`crate::ik::solve`], FABRIK of [`crate::ik::backbone`], the baselines),
+//! paper pipelines of [`crate::ik::solve`], FABRIK of [`crate::ik::fabrik`], the baselines),
 //! so that none of them imports another's module for its types.
 
 use crate::error::{Error, Result};
@@ -54,16 +54,16 @@ impl Sphere {
 #[non_exhaustive]
 pub enum Method {
     /// The default. On robots whose limits are bend cones (or symmetric ranges that cones
-    /// describe): the backbone of least bending ([`crate::ik::bending`]; FABRIK with obstacles
+    /// describe): the backbone of least bending ([`crate::ik::step_one`]; FABRIK with obstacles
     /// or where it fails), then every link turned onto it with its roll chosen for continuity
-    /// and limits ([`crate::ik::roll`]); damped least squares from that answer when it breaks an
+    /// and limits ([`crate::ik::step_two`]); damped least squares from that answer when it breaks an
     /// angle limit. On robots with locked axes (2-DOF actuators, braked joints) or ranges not
     /// symmetric about 0: Newton steps in the free angles themselves, inside the ranges (the
     /// tracking solver, see `docs/kinematics.md`). With obstacles, the answer without them
     /// unless it enters one.
     #[default]
     Geometric,
-    /// The paper's method as it stands: FABRIK's backbone ([`crate::ik::backbone`]) and the
+    /// The paper's method as it stands: FABRIK's backbone ([`crate::ik::fabrik`]) and the
     /// paper's geometric step ([`Robot::correct`](crate::Robot::correct), nearest branch), which carries each link's
     /// roll along.
     Paper,

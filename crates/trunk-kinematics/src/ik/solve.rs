@@ -2,8 +2,8 @@
 //!
 //! [`Robot::solve`] is the one entry point. It validates its inputs, runs the chosen
 //! [`Method`] — the default geometric method (the backbone of least bending of
-//! [`crate::ik::bending`], then each link placed with its roll by [`crate::ik::roll`]), the paper's
-//! method (FABRIK of [`crate::ik::backbone`] and the paper's step) or one of the Jacobian baselines
+//! [`crate::ik::step_one`], then each link placed with its roll by [`crate::ik::step_two`]), the paper's
+//! method (FABRIK of [`crate::ik::fabrik`] and the paper's step) or one of the Jacobian baselines
 //! of [`crate::ik::baselines`] — and then
 //! decides the [`Status`] by *measuring* forward kinematics of the returned angles against the
 //! goal, never by trusting the method's own bookkeeping:
@@ -22,138 +22,73 @@
 //!   obstacles between base and goal are not part of this proof;
 //! * else [`Status::MaxIter`].
 //!
-//! Solving is a pure function of its inputs: no randomness, no global state. The buffers of
-//! the geometric method live in a (crate-private) `SolveWorkspace`, built per call by
-//! [`Robot::solve`] and kept per task by the trajectory and batch runners (so that a step
-//! allocates nothing); it holds no state that changes a result.
+//! Solving is a pure function of its inputs: no randomness, no global state. Each method is a
+//! value that owns its buffers (`method.rs`); a [`Solver`] keeps them from call to call, and
+//! the trajectory and batch runners keep them per task (so that a step allocates nothing);
+//! they hold no state that changes a result.
 
 use crate::error::{Error, Result};
-use crate::geometric::{ChainScratch, Correction, Step};
-use crate::ik::backbone::BackboneBuffers;
-use crate::ik::bending::Bending;
-use crate::ik::bending::BendingBuffers;
-use crate::ik::roll::PlaceScratch;
-use crate::ik::tracking::TrackBuffers;
-use crate::model::rotation::Mat3;
+use crate::ik::baselines::Baseline;
+use crate::ik::default_method::DefaultMethod;
+use crate::ik::measure::Measurement;
+use crate::ik::method::{IkMethod, Table};
+use crate::ik::paper_method::PaperMethod;
+use crate::ik::step_two::PlaceScratch;
 use crate::model::{Robot, Vec3};
 
 pub use crate::ik::problem::{
     DEFAULT_MAX_ITER, DEFAULT_RELATIVE_TOL, Method, Solution, SolveOptions, Sphere, Status,
 };
-pub(crate) use crate::ik::problem::{Outcome, Problem, Settings, unit_direction};
-
-/// The measurement's buffers (link ends and projections of the FK of the returned angles) and
-/// the robot's facts that decide which checks it runs.
+use crate::ik::problem::{Problem, Settings, unit_direction};
+/// Every method's value for one robot, made when first used, and the measurement they share.
+/// The one dispatch point from a [`Method`] to its solver: [`crate::Solver`] and the
+/// trajectory and batch runners keep one per task, so that a step allocates nothing once the
+/// first has sized the buffers. Results never depend on what it solved before.
 #[derive(Debug, Clone)]
-pub(crate) struct Measure {
-    /// Link ends `p_0 .. p_n` of the last measured angles.
-    pub(crate) positions: Vec<Vec3>,
-    /// Local rotations `R_i^{i-1}` of the last measured angles.
-    pub(crate) locals: Vec<Mat3>,
-    /// Global projections `T_1^0 .. T_n^0` of the last measured angles (only kept when a bend
-    /// limit or a goal direction needs them).
-    projections: Vec<Vec3>,
-    /// The sines and cosines of the last measured angles, three per link in whole blocks
-    /// (x-y-z order only): what the next geometric step from those angles would compute first.
-    pub(crate) sines: Vec<f64>,
-    pub(crate) cosines: Vec<f64>,
-    /// Whether any link has a bend limit.
-    bends: bool,
-    /// Whether any link has angle limits.
-    angle_limits: bool,
-}
-
-impl Measure {
-    pub(crate) fn new(robot: &Robot) -> Measure {
-        let n = robot.len();
-        Measure {
-            positions: vec![Vec3::zeros(); n + 1],
-            locals: vec![Mat3::identity(); n],
-            projections: vec![Vec3::zeros(); n],
-            sines: vec![0.0; crate::fk::sines_len(n)],
-            cosines: vec![0.0; crate::fk::sines_len(n)],
-            bends: robot.links().iter().any(|l| l.bend_limit().is_some()),
-            angle_limits: robot.links().iter().any(|l| l.angle_limits().is_some()),
-        }
-    }
-}
-
-/// The link ends and the sines and cosines of the last start that was not a measured one
-/// (the start of a trajectory, or the common start of a batch's independent problems), so
-/// that problems from the same start walk it once. Keyed by the angles' bits.
-#[derive(Debug, Clone)]
-pub(crate) struct StartCache {
-    /// Whether the fields below describe `angles`.
-    pub(crate) valid: bool,
-    pub(crate) angles: Vec<[f64; 3]>,
-    /// Link ends `p_0 .. p_n` of `angles`.
-    pub(crate) positions: Vec<Vec3>,
-    /// Local rotations `R_i^{i-1}` of `angles`.
-    pub(crate) locals: Vec<Mat3>,
-    /// As [`Measure::sines`] and [`Measure::cosines`].
-    pub(crate) sines: Vec<f64>,
-    pub(crate) cosines: Vec<f64>,
-}
-
-impl StartCache {
-    pub(crate) fn new(robot: &Robot) -> StartCache {
-        let n = robot.len();
-        StartCache {
-            valid: false,
-            angles: vec![[0.0; 3]; n],
-            positions: vec![Vec3::zeros(); n + 1],
-            locals: vec![Mat3::identity(); n],
-            sines: vec![0.0; crate::fk::sines_len(n)],
-            cosines: vec![0.0; crate::fk::sines_len(n)],
-        }
-    }
-
-    /// Whether the cache holds `angles`, bit for bit (so `-0.0` is not `0.0`: their sines
-    /// differ in sign).
-    pub(crate) fn holds(&self, angles: &[[f64; 3]]) -> bool {
-        self.valid
-            && self.angles.len() == angles.len()
-            && self
-                .angles
-                .as_flattened()
-                .iter()
-                .zip(angles.as_flattened())
-                .all(|(a, b)| a.to_bits() == b.to_bits())
-    }
-}
-
-/// Every buffer of the geometric method for one robot: the backbone's points and projections,
-/// the geometric step, the measurement. [`Robot::solve`] builds one per call; the trajectory
-/// and batch runners keep one per task and reuse it from step to step, so that a step
-/// allocates nothing. Results never depend on what a workspace held before.
-#[derive(Debug, Clone)]
-pub(crate) struct SolveWorkspace {
-    pub(crate) backbone: BackboneBuffers,
-    pub(crate) bending: BendingBuffers,
+pub(crate) struct Methods {
+    default: Option<Box<DefaultMethod>>,
+    paper: Option<Box<PaperMethod>>,
+    resolved_motion: Option<Box<Baseline>>,
+    damped_least_squares: Option<Box<Baseline>>,
+    /// The measurement every method's answer goes through.
+    pub(crate) measurement: Measurement,
+    /// The scratch of the default method's correction table ([`Robot::tabulate`]).
     pub(crate) place: PlaceScratch,
-    /// The geometric step: the last answer's angles and corrections.
-    pub(crate) step: Step,
-    /// The geometric step's scratch arrays.
-    pub(crate) chain: ChainScratch,
-    pub(crate) measure: Measure,
-    pub(crate) start: StartCache,
-    /// The tracking solver's buffers (constrained actuators).
-    pub(crate) track: TrackBuffers,
 }
 
-impl SolveWorkspace {
-    /// A workspace for `robot`.
-    pub(crate) fn new(robot: &Robot) -> SolveWorkspace {
-        SolveWorkspace {
-            backbone: BackboneBuffers::new(robot),
-            bending: BendingBuffers::new(robot),
+impl Methods {
+    pub(crate) fn new(robot: &Robot) -> Methods {
+        Methods {
+            default: None,
+            paper: None,
+            resolved_motion: None,
+            damped_least_squares: None,
+            measurement: Measurement::new(robot),
             place: PlaceScratch::default(),
-            step: Step::with_links(robot.len()),
-            chain: ChainScratch::new(),
-            measure: Measure::new(robot),
-            start: StartCache::new(robot),
-            track: TrackBuffers::new(robot),
         }
+    }
+
+    /// The value of `method` for `robot` (made on first use), and the shared measurement.
+    pub(crate) fn get(
+        &mut self,
+        robot: &Robot,
+        method: Method,
+    ) -> (&mut dyn IkMethod, &mut Measurement) {
+        let value: &mut dyn IkMethod = match method {
+            Method::Geometric => &mut **self
+                .default
+                .get_or_insert_with(|| Box::new(DefaultMethod::new(robot))),
+            Method::Paper => &mut **self
+                .paper
+                .get_or_insert_with(|| Box::new(PaperMethod::new(robot))),
+            Method::ResolvedMotion => &mut **self
+                .resolved_motion
+                .get_or_insert_with(|| Box::new(Baseline::new(robot, method))),
+            Method::DampedLeastSquares => &mut **self
+                .damped_least_squares
+                .get_or_insert_with(|| Box::new(Baseline::new(robot, method))),
+        };
+        (value, &mut self.measurement)
     }
 }
 
@@ -178,7 +113,7 @@ impl SolveWorkspace {
 #[derive(Debug, Clone)]
 pub struct Solver<'r> {
     robot: Held<'r>,
-    ws: SolveWorkspace,
+    ws: Methods,
     solution: Solution,
 }
 
@@ -224,7 +159,7 @@ impl<'r> Solver<'r> {
     }
 
     /// The buffers of a solver for `robot`.
-    fn buffers(robot: &Robot) -> (SolveWorkspace, Solution) {
+    fn buffers(robot: &Robot) -> (Methods, Solution) {
         let solution = Solution {
             angles: Vec::with_capacity(robot.len()),
             corrections: Vec::with_capacity(robot.len()),
@@ -233,7 +168,7 @@ impl<'r> Solver<'r> {
             status: Status::Converged,
             within_limits: true,
         };
-        (SolveWorkspace::new(robot), solution)
+        (Methods::new(robot), solution)
     }
 
     /// The robot this solver solves for.
@@ -280,62 +215,29 @@ impl<'r> Solver<'r> {
         } = self;
         let robot: &Robot = robot;
         let problem = robot.validate_problem(goal, start, options)?;
-        match options.method {
-            Method::Geometric | Method::Paper => {
-                let o = robot.solve_geometric(&problem, options.method, ws, false)?;
-                if options.method == Method::Geometric {
-                    let corrections = &mut ws.step.corrections;
-                    if table {
-                        robot.tabulate(start, &ws.step.angles, &mut ws.place, |_, i, c| {
-                            corrections[i] = c
-                        });
-                    } else {
-                        corrections.clear();
-                    }
-                }
-                sol.angles.clear();
-                sol.angles.extend_from_slice(&ws.step.angles);
-                sol.corrections.clear();
-                sol.corrections.extend_from_slice(&ws.step.corrections);
-                (sol.error, sol.iterations) = (o.error, o.iterations);
-                (sol.status, sol.within_limits) = (o.status, o.within_limits);
+        let (method, m) = ws.get(robot, options.method);
+        let o = method.solve(robot, &problem, m, false)?;
+        sol.angles.clear();
+        sol.angles.extend_from_slice(method.angles());
+        sol.corrections.clear();
+        let tabulate = match method.table() {
+            Table::Computed(corrections) => {
+                sol.corrections.extend_from_slice(corrections);
+                false
             }
-            Method::ResolvedMotion | Method::DampedLeastSquares => {
-                *sol = robot.solve_baseline(&problem, options.method)?;
-            }
+            Table::Tabulated => table,
+            Table::None => false,
+        };
+        if tabulate {
+            let corrections = &mut sol.corrections;
+            corrections.resize(robot.len(), crate::geometric::NO_CORRECTION);
+            robot.tabulate(start, &sol.angles, &mut ws.place, |_, i, c| {
+                corrections[i] = c
+            });
         }
+        (sol.error, sol.iterations) = (o.error, o.iterations);
+        (sol.status, sol.within_limits) = (o.status, o.within_limits);
         Ok(sol)
-    }
-}
-
-/// The error of an answer whose end is `end` and last projection `last` (used only with a
-/// direction; `r_n` the last link's length): `|end - goal|`, plus `r_n |u_n - direction|`.
-pub(crate) fn measured_error(problem: &Problem<'_>, end: &Vec3, last: &Vec3, r_n: f64) -> f64 {
-    let miss = end - problem.goal;
-    let miss2 = miss.norm_squared();
-    // The plain norm when its square neither overflows nor underflows, else scaled.
-    let mut error = if miss2 > 1e-290 && miss2 < 1e290 {
-        miss2.sqrt()
-    } else {
-        crate::error::robust_norm(&miss)
-    };
-    if let Some(dir) = &problem.direction {
-        error += r_n * (last / last.norm() - dir).norm();
-    }
-    error
-}
-
-/// Distance from `d` (a distance from the chain's base) to the interval of distances a chain
-/// with these lengths can reach, `[max(0, 2 r_max - sum), sum]`.
-pub(crate) fn shell_distance(lengths: impl Iterator<Item = f64>, d: f64) -> f64 {
-    let (sum, max) = lengths.fold((0.0f64, 0.0f64), |(s, m), r| (s + r, m.max(r)));
-    let inner = (2.0 * max - sum).max(0.0);
-    if d > sum {
-        d - sum
-    } else if d < inner {
-        inner - d
-    } else {
-        0.0
     }
 }
 
@@ -368,7 +270,7 @@ impl Robot {
     }
 
     /// The default method's correction table from `start` to `angles` (one row per link; see
-    /// [`crate::ik::roll`]): what [`Robot::solve`] returns in `corrections` for an answer
+    /// [`crate::ik::step_two`]): what [`Robot::solve`] returns in `corrections` for an answer
     /// `angles` from `start`, bit for bit.
     ///
     /// ```
@@ -390,190 +292,9 @@ impl Robot {
         self.check_rows("start", start)?;
         self.check_rows("angles", angles)?;
         let mut table = vec![crate::geometric::NO_CORRECTION; self.len()];
-        let mut scratch = crate::ik::roll::PlaceScratch::default();
+        let mut scratch = crate::ik::step_two::PlaceScratch::default();
         self.tabulate(start, angles, &mut scratch, |_, i, c| table[i] = c);
         Ok(table)
-    }
-
-    /// A geometric method ([`Method::Geometric`] or [`Method::Paper`]) on the buffers of `ws`:
-    /// the answer is left in `ws.step` (the angles; for the paper's method the corrections
-    /// too, the default's are [`Robot::tabulate`]d by the caller), the measurement of its FK
-    /// in `ws.measure`. `start_measured`: `ws.measure` holds the measurement of `problem.start`
-    /// (a trajectory step from the previous answer).
-    pub(crate) fn solve_geometric(
-        &self,
-        problem: &Problem<'_>,
-        method: Method,
-        ws: &mut SolveWorkspace,
-        start_measured: bool,
-    ) -> Result<Outcome> {
-        match method {
-            Method::Paper => self.solve_backbone(problem, ws, start_measured),
-            _ => self.solve_default(problem, ws, start_measured),
-        }
-    }
-
-    /// The default method (see [`Method::Geometric`]). An obstacle changes the answer only
-    /// where the answer would touch it: the problem is solved without its obstacles first, and
-    /// that answer, the same bits as without them, is kept unless it enters one.
-    fn solve_default(
-        &self,
-        problem: &Problem<'_>,
-        ws: &mut SolveWorkspace,
-        start_measured: bool,
-    ) -> Result<Outcome> {
-        if problem.obstacles.is_empty() {
-            return self.solve_open(problem, ws, start_measured);
-        }
-        let open = Problem {
-            obstacles: &[],
-            ..problem.clone()
-        };
-        let first = self.solve_open(&open, ws, start_measured)?;
-        let used = first.iterations;
-        let outcome = self.measure(problem, &ws.step.angles, &mut ws.measure, used);
-        if outcome.status != Status::Blocked {
-            // Clear of every obstacle: the answer and its outcome as without them.
-            return Ok(first);
-        }
-        if used >= problem.max_iter {
-            return Ok(outcome);
-        }
-        // The open answer enters an obstacle: solved again from the start (walked again: the
-        // measurements above replaced its link ends) with the obstacles. Constrained actuators:
-        // the tracking solver, no iterate entering an obstacle (FABRIK's detour, placed link by
-        // link, would not keep the ranges); else FABRIK, which pushes links out of obstacles.
-        let around = Problem {
-            max_iter: problem.max_iter - used,
-            ..problem.clone()
-        };
-        let o = if ws.track.active {
-            self.solve_open(&around, ws, false)?
-        } else {
-            self.solve_backbone_default(&around, ws, false, false)?
-        };
-        Ok(Outcome {
-            iterations: used + o.iterations,
-            ..o
-        })
-    }
-
-    /// The default method without obstacles: the tracking solver of [`crate::ik::tracking`]
-    /// for constrained actuators, else the backbone of least bending and step II.
-    fn solve_open(
-        &self,
-        problem: &Problem<'_>,
-        ws: &mut SolveWorkspace,
-        start_measured: bool,
-    ) -> Result<Outcome> {
-        if !ws.track.active {
-            return self.solve_backbone_default(problem, ws, start_measured, true);
-        }
-        let iterations = self.solve_tracking(problem, &mut ws.track);
-        ws.step.angles.clear();
-        ws.step.angles.extend_from_slice(&ws.track.angles);
-        ws.step
-            .corrections
-            .resize(self.len(), crate::geometric::NO_CORRECTION);
-        // Every iterate lies inside the ranges, and the solver's last walk is the FK of its
-        // answer: without obstacles or bend cones to check there is nothing left to measure.
-        let r_n = self.links()[self.len() - 1].length();
-        match ws.track.miss(problem, r_n) {
-            Some(error) if problem.obstacles.is_empty() && !ws.measure.bends => Ok(Outcome {
-                error,
-                iterations,
-                status: self.status(problem, error, true, false),
-                within_limits: true,
-            }),
-            _ => Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations)),
-        }
-    }
-
-    /// Step I (the backbone of least bending when `bending`, FABRIK where it fails or is not
-    /// tried), step II, the measurement and, where an angle limit is broken, damped least
-    /// squares from that answer.
-    fn solve_backbone_default(
-        &self,
-        problem: &Problem<'_>,
-        ws: &mut SolveWorkspace,
-        start_measured: bool,
-        bending: bool,
-    ) -> Result<Outcome> {
-        let n = self.len();
-        self.load_start(problem, ws, start_measured)?;
-        // Step I: the directions of the links.
-        let r_n = self.links()[n - 1].length();
-        let target = problem
-            .direction
-            .map_or(problem.goal, |d| problem.goal - d * r_n);
-        let mut iterations = 0;
-        let bent = bending && {
-            let mut bending = Bending {
-                buf: &mut ws.bending,
-                target,
-                direction: problem.direction,
-                tol: problem.tol,
-                max_iter: problem.max_iter,
-            };
-            let run = bending.solve(&ws.backbone.p);
-            iterations += run.iterations;
-            run.ok
-        };
-        if !bent {
-            // Obstacles, or a goal the least-bending solver could not reach inside the cones:
-            // FABRIK, which keeps cones by projection and pushes links out of obstacles.
-            let rest = Problem {
-                max_iter: problem.max_iter - iterations,
-                ..problem.clone()
-            };
-            iterations += self.fabrik(&rest, &mut ws.backbone);
-            for (u, t) in ws.bending.u.iter_mut().zip(&ws.backbone.projections) {
-                let t = Vec3::from(*t);
-                *u = t / t.norm();
-            }
-        }
-        // Step II: every link onto its direction, the roll chosen.
-        let locals = if start_measured {
-            &ws.measure.locals
-        } else {
-            &ws.start.locals
-        };
-        ws.step.angles.resize(n, [0.0; 3]);
-        ws.step
-            .corrections
-            .resize(n, crate::geometric::NO_CORRECTION);
-        self.place_links(
-            problem.start,
-            locals,
-            &ws.bending.u,
-            &mut ws.step.angles,
-            &mut ws.place,
-        );
-        let outcome = self.measure(problem, &ws.step.angles, &mut ws.measure, iterations);
-        if outcome.status == Status::Converged
-            || !ws.measure.angle_limits
-            || iterations >= problem.max_iter
-        {
-            return Ok(outcome);
-        }
-        // An angle limit the shape could not keep: damped least squares from this answer,
-        // which clamps into the limits at every step; kept only if it converges.
-        let from = Problem {
-            start: &ws.step.angles,
-            max_iter: problem.max_iter - iterations,
-            ..problem.clone()
-        };
-        let fallback = self.solve_baseline(&from, Method::DampedLeastSquares)?;
-        if fallback.status != Status::Converged {
-            return Ok(outcome);
-        }
-        ws.step.angles.copy_from_slice(&fallback.angles);
-        Ok(self.measure(
-            problem,
-            &ws.step.angles,
-            &mut ws.measure,
-            iterations + fallback.iterations,
-        ))
     }
 
     fn validate_problem<'a>(
@@ -635,219 +356,13 @@ impl Robot {
             method: options.method,
         })
     }
-
-    /// Measure the returned angles and decide the status (shared by every method).
-    pub(crate) fn finish(
-        &self,
-        problem: &Problem<'_>,
-        angles: Vec<[f64; 3]>,
-        corrections: Vec<Correction>,
-        iterations: usize,
-    ) -> Solution {
-        let o = self.measure(problem, &angles, &mut Measure::new(self), iterations);
-        Solution {
-            angles,
-            corrections,
-            error: o.error,
-            iterations,
-            status: o.status,
-            within_limits: o.within_limits,
-        }
-    }
-
-    /// [`finish`](Robot::finish) into reusable buffers: one FK walk of `angles` that keeps the
-    /// link ends in `m` (the next trajectory step starts from them; the projections too when a
-    /// check reads them), then only
-    /// the checks the robot and the problem need (bend limits, angle limits, obstacles), and
-    /// the bounds of the reach only when the error alone does not decide the status.
-    pub(crate) fn measure(
-        &self,
-        problem: &Problem<'_>,
-        angles: &[[f64; 3]],
-        m: &mut Measure,
-        iterations: usize,
-    ) -> Outcome {
-        let n = self.len();
-        m.positions[0] = Vec3::zeros();
-        // The projections only for the checks that read them (one branch per call).
-        let (s, c) = (&mut m.sines, &mut m.cosines);
-        let locals = &mut m.locals;
-        let end = if m.bends || problem.direction.is_some() {
-            let (positions, projections) = (&mut m.positions, &mut m.projections);
-            self.walk_keeping_sines(angles, s, c, |i, r, _, projection, p| {
-                locals[i] = *r;
-                projections[i] = *projection;
-                positions[i + 1] = *p;
-            })
-        } else {
-            let positions = &mut m.positions[1..];
-            self.walk_keeping_sines(angles, s, c, |i, r, _, _, p| {
-                locals[i] = *r;
-                positions[i] = *p;
-            })
-        };
-        let links = self.links();
-        let mut within_limits = true;
-        if m.bends {
-            let mut prev_dir = Vec3::z();
-            for (link, projection) in links.iter().zip(&m.projections) {
-                within_limits &= link.bend_fits(&prev_dir, projection);
-                prev_dir = *projection;
-            }
-        }
-        if m.angle_limits {
-            for (link, t) in links.iter().zip(angles) {
-                if let Some(lims) = link.angle_limits() {
-                    for (t, [lo, hi]) in t.iter().zip(lims) {
-                        within_limits &= *t >= lo - 1e-9 && *t <= hi + 1e-9;
-                    }
-                }
-            }
-        }
-        let blocked = !problem.obstacles.is_empty()
-            && m.positions.windows(2).any(|w| {
-                problem
-                    .obstacles
-                    .iter()
-                    .any(|s| s.intersects_segment(&w[0], &w[1]))
-            });
-        let error = measured_error(problem, &end, &m.projections[n - 1], links[n - 1].length());
-        Outcome {
-            error,
-            iterations,
-            status: self.status(problem, error, within_limits, blocked),
-            within_limits,
-        }
-    }
-
-    /// The status of an answer that misses by `error` (see the module docs).
-    fn status(
-        &self,
-        problem: &Problem<'_>,
-        error: f64,
-        within_limits: bool,
-        blocked: bool,
-    ) -> Status {
-        if blocked {
-            Status::Blocked
-        } else if error <= problem.tol {
-            if within_limits {
-                Status::Converged
-            } else {
-                Status::OutsideLimits
-            }
-        } else if self.gap(problem) > problem.tol {
-            Status::Unreachable
-        } else {
-            Status::MaxIter
-        }
-    }
-
-    /// A lower bound of the distance by which every configuration misses the goal (see the
-    /// module docs).
-    fn gap(&self, problem: &Problem<'_>) -> f64 {
-        let n = self.len();
-        let r_n = self.links()[n - 1].length();
-        let gap = match &problem.direction {
-            None => shell_distance(self.links().iter().map(|l| l.length()), problem.goal.norm()),
-            Some(dir) => {
-                let sub = problem.goal - dir * r_n;
-                shell_distance(self.links()[..n - 1].iter().map(|l| l.length()), sub.norm())
-            }
-        };
-        // The end cannot enter an obstacle either: a goal inside one is missed by at least
-        // its depth.
-        let depth = problem
-            .obstacles
-            .iter()
-            .map(|s| s.radius - (problem.goal - s.centre).norm())
-            .fold(0.0f64, f64::max);
-        gap.max(depth)
-    }
-}
-
-impl Robot {
-    /// The paper's method ([`Method::Paper`]): FABRIK's backbone points,
-    /// then the paper's geometric step, then the measurement. The result is left in `ws.step` (angles and corrections), the link ends
-    /// and projections of its FK in `ws.measure`.
-    ///
-    /// `start_measured` says that `ws.measure` already holds the link ends and the sines of
-    /// `problem.start` (a trajectory step that starts from the previous step's answer, whose
-    /// FK the previous measurement walked): they are used (the point buffers swapped, the
-    /// measurement rewrites all of its points) instead of walking the chain again. Any other
-    /// start is walked once into `ws.start` and served from there to the next problem from
-    /// the same start (a batch's independent problems). Every one of these walks is the same
-    /// code as [`Robot::positions_into`]'s, so the points and sines are bit-identical to a
-    /// fresh solve's.
-    pub(crate) fn solve_backbone(
-        &self,
-        problem: &Problem<'_>,
-        ws: &mut SolveWorkspace,
-        start_measured: bool,
-    ) -> Result<Outcome> {
-        self.load_start(problem, ws, start_measured)?;
-        let iterations = self.fabrik(problem, &mut ws.backbone);
-        let xyz = self.order().is_xyz();
-        // The walk of the start (the previous measurement's, or the cache's) left the sines
-        // and cosines of its angles, the values the step would compute first, bit for bit.
-        let sines = match (xyz, start_measured) {
-            (false, _) => None,
-            (true, true) => Some((ws.measure.sines.as_slice(), ws.measure.cosines.as_slice())),
-            (true, false) => Some((ws.start.sines.as_slice(), ws.start.cosines.as_slice())),
-        };
-        let bb = &ws.backbone;
-        let (step, chain) = (&mut ws.step, &mut ws.chain);
-        self.correct_with(
-            problem.start,
-            &bb.projections,
-            bb.policy,
-            step,
-            chain,
-            sines,
-        )?;
-        Ok(self.measure(problem, &ws.step.angles, &mut ws.measure, iterations))
-    }
-
-    /// The start's link ends into `ws.backbone.p`: from the previous measurement when
-    /// `start_measured` (its point buffer swapped in, since the measurement rewrites all of
-    /// it), else from the start cache, walked once per new start (with its local rotations,
-    /// which step II of the default method reads).
-    pub(crate) fn load_start(
-        &self,
-        problem: &Problem<'_>,
-        ws: &mut SolveWorkspace,
-        start_measured: bool,
-    ) -> Result<()> {
-        let bb = &mut ws.backbone;
-        if start_measured {
-            // The measurement below rewrites every one of its points: swap, do not copy.
-            std::mem::swap(&mut bb.p, &mut ws.measure.positions);
-        } else {
-            // A new start (the first step of a trajectory, or an independent problem): walked
-            // once, kept for the next problem from the same start.
-            let cache = &mut ws.start;
-            if !cache.holds(problem.start) {
-                let (p, s, c) = (&mut cache.positions, &mut cache.sines, &mut cache.cosines);
-                let locals = &mut cache.locals;
-                self.check_rows("start", problem.start)?;
-                p[0] = Vec3::zeros();
-                self.walk_keeping_sines(problem.start, s, c, |i, r, _, _, q| {
-                    locals[i] = *r;
-                    p[i + 1] = *q;
-                });
-                cache.angles.copy_from_slice(problem.start);
-                cache.valid = true;
-            }
-            bb.p.copy_from_slice(&ws.start.positions);
-        }
-        Ok(())
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::Link;
+    use crate::ik::measure::shell_distance;
 
     /// No iterations allowed: every method answers with a status, never an input error (the
     /// backbone's points after the start was nudged off a straight line are put back on the

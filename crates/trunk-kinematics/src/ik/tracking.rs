@@ -7,8 +7,8 @@
 //! links"), a range `[lo, hi]` that is not symmetric about 0, or limits on a link whose limits
 //! no cone of directions describes — has fewer freedoms than directions: a link's direction in
 //! its parent's frame fixes its locked actuator's other angles, and with them its roll, so the
-//! backbone of least bending and the free roll of [`crate::ik::bending`] and
-//! [`crate::ik::roll`] no longer describe what the robot can do. Here the unknowns are the
+//! backbone of least bending and the free roll of [`crate::ik::step_one`] and
+//! [`crate::ik::step_two`] no longer describe what the robot can do. Here the unknowns are the
 //! free angles themselves: a locked angle is not a variable at all, a braked joint contributes
 //! nothing, and every iterate lies inside the ranges.
 //!
@@ -90,7 +90,7 @@ pub(crate) fn constrained(robot: &Robot) -> bool {
     robot.links().iter().enumerate().any(|(i, link)| {
         link.angle_limits().is_some_and(|lims| {
             lims.iter().any(|[lo, hi]| lo == hi || *lo != -*hi)
-                || crate::ik::bending::inscribed_cone(robot, i).is_none()
+                || crate::ik::step_one::inscribed_cone(robot, i).is_none()
         })
     })
 }
@@ -240,7 +240,7 @@ impl TrackBuffers {
     /// `r_n |u_n - direction|` with a direction), from the solver's last walk of it.
     pub(crate) fn miss(&self, problem: &Problem<'_>, r_n: f64) -> Option<f64> {
         let walk = self.walk.as_ref()?;
-        Some(crate::ik::solve::measured_error(
+        Some(crate::ik::measure::measured_error(
             problem, &walk.end, &walk.last, r_n,
         ))
     }

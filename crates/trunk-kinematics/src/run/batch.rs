@@ -7,7 +7,8 @@
 use std::ops::{ControlFlow, Range};
 
 use crate::error::{Error, Result};
-use crate::ik::solve::{Settings, SolveOptions, SolveWorkspace};
+use crate::ik::problem::{Settings, SolveOptions};
+use crate::ik::solve::Methods;
 use crate::model::{Robot, Vec3};
 use crate::run::output::{BatchPart, Trajectory, TrajectoryBuffers, TrajectoryOut};
 use crate::run::trajectory::start_of_step;
@@ -360,7 +361,7 @@ impl Robot {
             .map(|(g, out)| (trajectories.start + g * group, out))
             .collect();
         let run = |(first, out): (usize, TrajectoryOut<'_>)| -> Result<()> {
-            let mut ws = SolveWorkspace::new(self);
+            let mut ws = Methods::new(self);
             for (j, whole) in out.split(steps, n).into_iter().enumerate() {
                 let t = first + j;
                 let (before, rest) = whole.split_at(range.start, n);

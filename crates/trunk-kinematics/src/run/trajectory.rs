@@ -12,7 +12,7 @@
 //!
 //! # Continuity
 //! The default method moves each actuator as little as its roll rule allows (see
-//! [`roll`](crate::ik::roll)): on smooth paths its angles change in proportion to the goal and
+//! [`roll`](crate::ik::step_two)): on smooth paths its angles change in proportion to the goal and
 //! do not wind up (`benches/feasibility.py` measures it). The paper's method
 //! ([`Method::Paper`]) carries each link's roll along in its correction `C R`: the roll
 //! accumulates around closed paths, and near bends of 90 degrees (where both axis sequences of
@@ -23,8 +23,10 @@ use std::ops::{ControlFlow, Range};
 
 use crate::error::{Error, Result};
 use crate::geometric::Correction;
-use crate::ik::roll::PlaceScratch;
-use crate::ik::solve::{Method, Settings, SolveOptions, SolveWorkspace, unit_direction};
+use crate::ik::method::Table as MethodTable;
+use crate::ik::problem::{Method, Settings, SolveOptions, unit_direction};
+use crate::ik::solve::Methods;
+use crate::ik::step_two::PlaceScratch;
 use crate::model::{Robot, Vec3};
 use crate::run::output::{Table, TableRows, Trajectory, TrajectoryBuffers, TrajectoryOut};
 use crate::run::pool::alongside;
@@ -291,7 +293,7 @@ impl Robot {
         };
         let piece = piece.max(1);
         let size_at = |lo: usize| piece_len(lo, steps - lo, piece);
-        let mut ws = SolveWorkspace::new(self);
+        let mut ws = Methods::new(self);
         let defer = settings.method == Method::Geometric;
         let mut beside = PlaceScratch::default();
         // The steps whose correction table is still to fill: the previous piece.
@@ -369,13 +371,14 @@ impl Robot {
         continued: bool,
         defer: bool,
         settings: &Settings<'_>,
-        ws: &mut SolveWorkspace,
+        ws: &mut Methods,
         out: TrajectoryOut<'_>,
     ) -> Result<()> {
         let n = self.len();
-        // Whether `ws.measure` holds the link ends of the next step's start angles.
-        let geometric = matches!(settings.method, Method::Geometric | Method::Paper);
-        let mut start_measured = continued && geometric;
+        let (method, m) = ws.get(self, settings.method);
+        // Whether `m.measure` holds the link ends of the next step's start angles.
+        let measured = method.measures_answer();
+        let mut start_measured = continued && measured;
         let mut table = TableRows {
             corrections: out.corrections,
             sequences: out.sequences,
@@ -388,36 +391,25 @@ impl Robot {
             // start is the previous step's answer). A geometric step's answer is always finite
             // (`atan2`s shifted by whole turns toward finite angles), so only the baselines'
             // is checked.
-            if (k > 0 || continued) && !geometric {
+            if (k > 0 || continued) && !measured {
                 self.check_rows("start", previous)?;
             }
             debug_assert!(previous.as_flattened().iter().all(|t| t.is_finite()));
             let direction = directions.map(|d| unit_direction(&d[k]));
             let problem = settings.problem(goal, previous, direction);
-            let outcome = match settings.method {
-                method @ (Method::Geometric | Method::Paper) => {
-                    let o = self.solve_geometric(&problem, method, ws, start_measured)?;
-                    rest[..n].copy_from_slice(&ws.step.angles);
-                    if method == Method::Paper {
-                        for (i, c) in ws.step.corrections.iter().enumerate() {
-                            table.set(k * n + i, c);
-                        }
-                    }
-                    start_measured = true;
-                    o
-                }
-                method => {
-                    let sol = self.solve_baseline(&problem, method)?;
-                    rest[..n].copy_from_slice(&sol.angles);
-                    table.clear(k * n..(k + 1) * n);
-                    crate::ik::solve::Outcome {
-                        error: sol.error,
-                        iterations: sol.iterations,
-                        status: sol.status,
-                        within_limits: sol.within_limits,
+            let outcome = method.solve(self, &problem, m, start_measured)?;
+            rest[..n].copy_from_slice(method.angles());
+            match method.table() {
+                MethodTable::Computed(corrections) => {
+                    for (i, c) in corrections.iter().enumerate() {
+                        table.set(k * n + i, c);
                     }
                 }
-            };
+                MethodTable::None => table.clear(k * n..(k + 1) * n),
+                // Filled from the angles afterwards (below, or by the caller).
+                MethodTable::Tabulated => {}
+            }
+            start_measured = measured;
             out.error[k] = outcome.error;
             out.iterations[k] = u32::try_from(outcome.iterations).unwrap_or(u32::MAX);
             out.status[k] = outcome.status.code();

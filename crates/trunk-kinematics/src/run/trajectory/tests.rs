@@ -1,6 +1,7 @@
 use super::*;
 use crate::data::helix;
-use crate::ik::solve::Sphere;
+use crate::ik::problem::{Method, Sphere};
+use crate::ik::solve::Methods;
 use crate::model::{Action, Link};
 use crate::run::output::BatchPart;
 use crate::simd;
@@ -298,17 +299,21 @@ fn start_cache_is_keyed_by_the_bits_of_the_start() {
             .map(|x| x.to_bits())
             .collect::<Vec<_>>()
     };
-    let mut ws = SolveWorkspace::new(&robot);
+    let mut ws = Methods::new(&robot);
     for start in [&zero, &zero, &negative, &mixed, &zero, &negative] {
         let problem = settings.problem(&goal, start, None);
-        let got = robot.solve_backbone(&problem, &mut ws, false).unwrap();
-        let mut fresh = SolveWorkspace::new(&robot);
-        let want = robot.solve_backbone(&problem, &mut fresh, false).unwrap();
+        let (method, m) = ws.get(&robot, Method::Paper);
+        let got = method.solve(&robot, &problem, m, false).unwrap();
+        let got_angles = bits(method.angles());
+        let mut fresh = Methods::new(&robot);
+        let (method, m) = fresh.get(&robot, Method::Paper);
+        let want = method.solve(&robot, &problem, m, false).unwrap();
         assert_eq!(got, want);
-        assert_eq!(bits(&ws.step.angles), bits(&fresh.step.angles));
-        assert!(ws.start.holds(start));
+        assert_eq!(got_angles, bits(method.angles()));
+        let cache = &ws.measurement.start;
+        assert!(cache.holds(start));
         for other in [&zero, &negative, &mixed] {
-            assert_eq!(ws.start.holds(other), bits(other) == bits(start));
+            assert_eq!(cache.holds(other), bits(other) == bits(start));
         }
     }
 }
@@ -337,7 +342,7 @@ fn measured_sines_are_those_of_sin_cos_into() {
         )
         .unwrap();
         let settings = robot.validate_options(&opts).unwrap();
-        let mut ws = SolveWorkspace::new(&robot);
+        let mut ws = crate::ik::measure::Measurement::new(&robot);
         for trial in 0..50 {
             let mut angles: Vec<[f64; 3]> = (0..n).map(|_| [next(), next(), next()]).collect();
             if trial % 5 == 0 {
@@ -369,7 +374,7 @@ fn measured_sines_are_those_of_sin_cos_into() {
 fn measured_positions_are_those_of_positions_into() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let opts = SolveOptions::default();
-    let mut ws = SolveWorkspace::new(&robot);
+    let mut ws = crate::ik::measure::Measurement::new(&robot);
     let settings = robot.validate_options(&opts).unwrap();
     let mut rng = crate::data::SplitMix64::new(5);
     let mut next = || rng.uniform(-4.0, 4.0);

@@ -63,7 +63,7 @@ pub(crate) fn swing(l: &Vec3, d: &Vec3) -> Mat3 {
     let p = if vn > 1e-150 {
         v / vn
     } else {
-        crate::ik::backbone::perpendicular(l)
+        crate::ik::fabrik::perpendicular(l)
     };
     // Rot(p, pi) = 2 p p^T - I.
     short_swing(&-l, d, -c) * (p * p.transpose() * 2.0 - Mat3::identity())
@@ -352,7 +352,7 @@ fn unit_line(link: &crate::Link) -> Vec3 {
 }
 
 /// The local rotation that points the unit line `l` along the unit `d` with the roll of the
-/// [module docs](crate::ik::roll), from the start's local rotation `old`; `along_z`: `l` is the
+/// [module docs](crate::ik::step_two), from the start's local rotation `old`; `along_z`: `l` is the
 /// z axis (every straight link), for which the products reduce to columns.
 #[inline(always)]
 fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
@@ -481,7 +481,7 @@ fn correction_args(
 
 impl Robot {
     /// Activation angles (into `out`) that point every link along `directions` (unit, base
-    /// frame), the rolls chosen as in the [module docs](crate::ik::roll), from the start's angles
+    /// frame), the rolls chosen as in the [module docs](crate::ik::step_two), from the start's angles
     /// and local rotations (the measurement of the answer says whether they fit the limits). (The
     /// correction table is [`Robot::tabulate`]'s, from the angles alone.)
     pub(crate) fn place_links(
@@ -504,7 +504,7 @@ impl Robot {
 
     /// The correction table of every step of `angles` (`n` rows a step) from the step before
     /// (`start` for the first): for each link the paper's `(fx, fy, S)` from the old local
-    /// rotation to the new direction, and the roll (see the [module docs](crate::ik::roll));
+    /// rotation to the new direction, and the roll (see the [module docs](crate::ik::step_two));
     /// `write(k, i, correction)` receives link `i` of step `k`. A pure function of the angles,
     /// so that a trajectory can fill its table apart from solving it, with the same bits as a
     /// solve of each step.

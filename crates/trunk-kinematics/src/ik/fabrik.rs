@@ -43,9 +43,9 @@
 //!   FABRIK; it is bent by a small deterministic zig-zag first;
 //! * the best configuration seen is kept, and iteration stops once it stalls.
 //!
-//! The solver's buffers live in a (crate-private) `SolveWorkspace`: [`Robot::solve`] builds
-//! one per call, the trajectory and batch runners keep one per task and reuse it from step to
-//! step, so that a step allocates nothing (and no iteration ever does).
+//! The solver's buffers belong to the method that runs it (the paper's method, or the default
+//! method around obstacles): a [`crate::Solver`] keeps them from call to call, the trajectory
+//! and batch runners per task, so that a step allocates nothing (and no iteration ever does).
 
 use crate::geometric::Policy;
 use crate::ik::problem::{Problem, Sphere};
@@ -191,7 +191,7 @@ fn reach_out(p: &mut [Vec3], lengths: &[f64], aim: impl Fn(Vec3) -> Vec3) {
 }
 
 /// The backbone solver's buffers, and the constants of the robot it needs, kept across
-/// solves of one robot (part of a [`SolveWorkspace`](crate::ik::solve::SolveWorkspace)).
+/// solves of one robot (part of a method value).
 #[derive(Debug, Clone)]
 pub(crate) struct BackboneBuffers {
     lengths: Vec<f64>,

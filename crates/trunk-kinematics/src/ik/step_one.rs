@@ -25,7 +25,7 @@
 //! cannot (a large step, a broken cone) the Newton iterations below take over.
 
 //! The alternatives (FABRIK, which the paper's robots were first solved with and which is kept
-//! for obstacles, see [`crate::ik::backbone`]; cones tightened until the chain spreads; a constant
+//! for obstacles, see [`crate::ik::fabrik`]; cones tightened until the chain spreads; a constant
 //! curvature arc) either put the motion in the distal links or cannot reach every goal with a
 //! fixed length. The elastica needs neither a path nor a curve family, and it is cheap: one
 //! constrained Gauss–Newton step is one pass of a block-tridiagonal solve along the chain.
