@@ -356,15 +356,15 @@ def test_solve_commands_have_help(command: str, capsys: pytest.CaptureFixture[st
         (["--goals", "g.csv"], {"g.csv": "# none\n"}, ["no rows of goals"]),
         (["--goals", "g.npy"], {"g.npy": np.zeros((2, 2, 3))}, ["goals of shape (2, 2, 3)"]),
         (["--goals", "g.csv", "--method", "newton"], {"g.csv": "1,2,3\n"}, ["invalid choice"]),
-        (["--goals", "g.csv", "--tol", "-1"], {"g.csv": "1,2,3\n"}, ["tol: must be positive"]),
-        (["--goals", "g.csv", "--tol", "x"], {"g.csv": "1,2,3\n"}, ["--tol: invalid float"]),
+        (["--goals", "g.csv", "--tol", "-1"], {"g.csv": "1,2,3\n"}, ["argument --tol: expected a positive length, got '-1'"]),
+        (["--goals", "g.csv", "--tol", "x"], {"g.csv": "1,2,3\n"}, ["--tol: expected a positive length"]),
         (["--goals", "g.csv", "--max-iter", "-3"], {"g.csv": "1,2,3\n"}, ["non-negative"]),
         (["--goals", "g.csv", "-o", "out.json"], {"g.csv": "1,2,3\n"}, [".csv or .npz"]),
         (["--goals", "g.csv", "--start", "s.csv"], {"g.csv": "1,2,3\n"}, ["s.csv"]),
         (
             ["--goals", "g.csv", "--start", "s.npy"],
             {"g.csv": "1,2,3\n", "s.npy": np.zeros((2, 6, 3))},
-            ["--start needs one configuration, got 2"],
+            ["--start: s.npy: needs one configuration, got 2"],
         ),
         (
             ["--goals", "g.csv", "--start", "s.npy"],
@@ -545,9 +545,9 @@ def test_a_failed_write_leaves_no_partial_file(
             raise OSError(28, "No space left on device")
 
     if suffix == ".csv":
-        real_write = cli.write_text_atomically
+        real_write = cli.atomic_write_text
         monkeypatch.setattr(
-            cli, "write_text_atomically", lambda path, text: real_write(path, Text(text))
+            cli, "atomic_write_text", lambda path, text: real_write(path, Text(text))
         )
     inputs = ["--angles", "a.csv"] if command == "fk" else ["--goals", "g.csv"]
     argv = [command, "--robot", str(TABLE1), *inputs, "-o", out.name]
