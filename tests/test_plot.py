@@ -91,9 +91,9 @@ def test_plot_on_given_axes_returns_them() -> None:
         ({"goal": [1.0, 2.0]}, r"goal: expected shape \(3,\)"),
         ({"goal": [1.0, np.inf, 0.0]}, "goal: values must be finite"),
         ({"goal": "up"}, "goal: cannot be read"),
-        ({"obstacles": [[0.0, 0.0, 1.0]]}, r"obstacles: expected shape \(k, 4\)"),
+        ({"obstacles": [[0.0, 0.0, 1.0]]}, r"obstacles: expected \(k, 4\)"),
         ({"obstacles": [[0.0, 0.0, 1.0, -0.5]]}, "obstacles: every radius"),
-        ({"obstacles": [[0.0, 0.0, np.nan, 0.5]]}, "obstacles: values must be finite"),
+        ({"obstacles": [[0.0, 0.0, np.nan, 0.5]]}, "obstacles: the value at index .* is not finite"),
     ],
 )
 def test_plot_rejects_bad_input(kwargs: dict[str, Any], message: str) -> None:
@@ -148,9 +148,9 @@ def test_plot_title_is_given_or_names_an_unnamed_robot() -> None:
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"goals": [1.0, 2.0, 3.0]}, r"goals: expected shape \(m, 3\)"),
-        ({"goals": np.zeros((0, 3))}, "goals: needs at least one goal"),
-        ({"goals": [[0.0, 0.0, np.nan]]}, "goals: values must be finite"),
+        ({"goals": [1.0, 2.0, 3.0]}, r"goals: expected \(m, 3\)"),
+        ({"goals": np.zeros((0, 3))}, r"goals: expected \(m, 3\), got shape \(0, 3\)"),
+        ({"goals": [[0.0, 0.0, np.nan]]}, "goals: the coordinate at index .* is not finite"),
         ({"title": 3}, "title: expected a str or None, got int"),
     ],
 )
@@ -262,7 +262,7 @@ def test_animate_mp4_needs_ffmpeg(tmp_path: Path) -> None:
         ({"path": ""}, "path: expected a non-empty"),
         ({"path": 3}, "path: expected a non-empty"),
         ({"obstacles": [[0.0, 0.0, 0.0, 0.0]]}, "obstacles: every radius"),
-        ({"goals": np.zeros((3, 3))}, r"goals: expected shape \(2, 3\): one goal per row"),
+        ({"goals": np.zeros((3, 3))}, r"goals: expected \(3,\) or one goal per step, \(2, 3\)"),
         ({"every": 0}, "every: expected a positive integer"),
         ({"every": 1.5}, "every: expected a positive integer"),
         ({"title": ["a"]}, "title: expected a str or None"),

@@ -668,7 +668,7 @@ def test_cli_view_of_a_solved_trajectory_is_the_python_view(
         cli(["view", "--robot", str(robot_file), "--trajectory", str(solved_file), "-o", str(out)])
         == 0
     )
-    assert f"view of 50 step(s): {out}" in capsys.readouterr().out
+    assert f"view of 50 step(s); written to {out}" in capsys.readouterr().out
     with np.load(solved_file) as saved:
         angles = saved["angles"]
     assert out.read_text(encoding="utf-8") == tk.view(robot, angles, goals=goals).to_html()
@@ -730,7 +730,7 @@ def test_cli_view_refuses_a_trajectory_of_another_robot_before_writing(
     assert (
         cli(["view", "--robot", table1, "--angles", str(tmp_path / "bad.npy"), "-o", str(out)]) == 2
     )
-    one_error_line(capsys, "angles: the angle at index [0, 0, 0] is not finite")
+    one_error_line(capsys, "configuration 1, link 1 has an angle that is not finite")
     assert (
         cli(
             ["view", "--robot", table1, "--trajectory", str(tmp_path / "goals.npy"), "-o", str(out)]

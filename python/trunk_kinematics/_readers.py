@@ -205,7 +205,7 @@ def read_npy(path: Path, option: str, what: str) -> _Array:
                 elif version == (2, 0):
                     dims, _, dtype = np.lib.format.read_array_header_2_0(file)
                 else:
-                    dims, _, dtype = np.lib.format._read_array_header(file, version)
+                    dims, _, dtype = np.lib.format._read_array_header(file, version)  # type: ignore[attr-defined]
             except ValueError as err:
                 raise ValueError(f"{where}: damaged .npy header ({err})") from None
             start = file.tell()

@@ -25,6 +25,14 @@ import numpy as np
 import numpy.typing as npt
 
 from trunk_kinematics._core import Robot
+from trunk_kinematics._files import atomic_path
+from trunk_kinematics._validate import goals as _goals
+from trunk_kinematics._validate import obstacles as _obstacles
+from trunk_kinematics._validate import positive_int as _positive_int
+from trunk_kinematics._validate import positive_number
+from trunk_kinematics._validate import robot as _robot
+from trunk_kinematics._validate import shape as _shape
+from trunk_kinematics._validate import title as _title
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -38,6 +46,10 @@ __all__ = ["animate", "plot", "plot_workspace"]
 _INSTALL = "plotting needs matplotlib and pillow: pip install trunk-kinematics[plot]"
 _Array = npt.NDArray[np.float64]
 
+#: The frame rates an animation may have: a GIF holds frame durations of 10 ms to 655 s.
+MIN_FPS = 0.01
+MAX_FPS = 100.0
+
 
 def _require_matplotlib() -> Any:
     """``matplotlib.pyplot``, or an ImportError that says how to install it."""
@@ -46,12 +58,6 @@ def _require_matplotlib() -> Any:
     except ImportError as err:
         raise ImportError(f"{_INSTALL} ({err})") from err
     return plt
-
-
-def _robot(robot: object) -> Robot:
-    if not isinstance(robot, Robot):
-        raise ValueError(f"robot: expected a trunk_kinematics.Robot, got {type(robot).__name__}")
-    return robot
 
 
 def _finite(value: object, name: str, shape: tuple[int | None, ...], what: str) -> _Array:
@@ -63,7 +69,7 @@ def _finite(value: object, name: str, shape: tuple[int | None, ...], what: str) 
         want is None or got == want for got, want in zip(array.shape, shape, strict=False)
     )
     if not ok:
-        raise ValueError(f"{name}: expected shape {what}, got {array.shape}")
+        raise ValueError(f"{name}: expected shape {what}, got {_shape(array.shape)}")
     if not np.isfinite(array).all():
         raise ValueError(f"{name}: values must be finite")
     return array
@@ -71,23 +77,6 @@ def _finite(value: object, name: str, shape: tuple[int | None, ...], what: str) 
 
 def _goal(goal: object) -> _Array | None:
     return None if goal is None else _finite(goal, "goal", (3,), "(3,)")
-
-
-def _goals(goals: object, rows: int | None = None) -> _Array | None:
-    """A goal path (m, 3), or (rows, 3) when ``rows`` is given (one goal per frame)."""
-    if goals is None:
-        return None
-    what = "(m, 3)" if rows is None else f"({rows}, 3): one goal per row of the trajectory"
-    array = _finite(goals, "goals", (rows, 3), what)
-    if len(array) == 0:
-        raise ValueError("goals: needs at least one goal")
-    return array
-
-
-def _title(title: object) -> str | None:
-    if title is None or isinstance(title, str):
-        return title
-    raise ValueError(f"title: expected a str or None, got {type(title).__name__}")
 
 
 def _name(robot: Robot) -> str:
@@ -102,15 +91,6 @@ def _unit(robot: Robot) -> str:
 
 def _legend(ax: Any) -> None:
     ax.legend(loc="upper left", fontsize="small", framealpha=0.8)
-
-
-def _obstacles(obstacles: object) -> _Array:
-    if obstacles is None:
-        return np.zeros((0, 4))
-    array = _finite(obstacles, "obstacles", (None, 4), "(k, 4): x, y, z, radius")
-    if (array[:, 3] <= 0.0).any():
-        raise ValueError("obstacles: every radius (column 3) must be positive")
-    return array
 
 
 def _axes(ax: object) -> Axes3D:
@@ -367,10 +347,7 @@ def animate(
     (default: the robot's name and number of links) and ``step k of T``, ``k`` the row's number
     from 1. The legend and axis labels are those of ``plot``. Bad input raises ``ValueError``.
     """
-    if isinstance(fps, bool) or not isinstance(fps, int | float) or not math.isfinite(fps):
-        raise ValueError(f"fps: expected a positive number, got {fps!r}")
-    if fps <= 0:
-        raise ValueError(f"fps: expected a positive number, got {fps!r}")
+    fps = positive_number(fps, "fps", MIN_FPS, MAX_FPS, " of frames per second")
     if not isinstance(path, str | Path) or str(path) == "":
         raise ValueError(f"path: expected a non-empty str or pathlib.Path, got {path!r}")
     out = Path(path)
@@ -396,19 +373,14 @@ def animate(
             if suffix == ".gif"
             else animation.FFMpegWriter(fps=rate)
         )
-        movie.save(str(out), writer=writer)
+        with atomic_path(out) as temporary:
+            movie.save(str(temporary), writer=writer)
     finally:
         plt.close(fig)
     return out
 
 
 _PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
-
-
-def _positive_int(value: object, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value <= 0:
-        raise ValueError(f"{name}: expected a positive integer, got {value!r}")
-    return int(value)
 
 
 def plot_workspace(

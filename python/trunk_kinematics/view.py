@@ -34,7 +34,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from trunk_kinematics import _validate
 from trunk_kinematics._core import Robot, Trajectory
+from trunk_kinematics._files import atomic_write_text
+from trunk_kinematics._validate import positive_int as _positive_int
 
 __all__ = ["View", "frame_steps", "limits", "view"]
 
@@ -53,6 +56,10 @@ MAX_PATH = 10_000
 DIGITS = 6
 #: A link closer than this fraction of the reach to an obstacle is drawn as touching it.
 TOUCH = 0.01
+#: Obstacles drawn as spheres at most: those nearest the motion (clearances use every one).
+MAX_OBSTACLES = 500
+#: Numbers in one piece of the clearance computation (segments x obstacles x steps).
+CLEARANCE_PIECE = 1_000_000
 
 _TEMPLATE = "plotly_white"
 _CONFIG = {"responsive": True, "displaylogo": False}
@@ -104,27 +111,10 @@ def frame_steps(steps: int, max_frames: int = MAX_FRAMES) -> npt.NDArray[np.int6
     return picked
 
 
-def _positive_int(value: object, name: str) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value <= 0:
-        raise ValueError(f"{name}: expected a positive integer, got {value!r}")
-    return int(value)
+_array = _validate.array
 
 
-def _array(value: object, name: str) -> _Array:
-    try:
-        array = np.asarray(value)
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"{name}: cannot be read as a numeric array ({err})") from err
-    if array.dtype.kind not in "iuf":
-        raise ValueError(f"{name}: expected real numbers, got dtype {array.dtype}")
-    return array.astype(np.float64)
-
-
-def _finite(array: _Array, name: str, what: str) -> None:
-    bad = ~np.isfinite(array)
-    if bad.any():
-        where = tuple(int(i) for i in np.argwhere(bad)[0])
-        raise ValueError(f"{name}: {what} at index {list(where)} is not finite ({array[where]})")
+_finite = _validate.finite
 
 
 def _angles(robot: Robot, angles: object) -> tuple[_Array, list[str] | None]:
@@ -133,10 +123,17 @@ def _angles(robot: Robot, angles: object) -> tuple[_Array, list[str] | None]:
     notes = None
     if isinstance(angles, Trajectory):
         array = np.asarray(angles.angles, dtype=np.float64)
+        if array.ndim != 3:
+            problems = _validate.shape(array.shape[:-2])
+            raise ValueError(
+                f"angles: a Trajectory of {problems} problems (solve_batch with goals of shape "
+                f"{_validate.shape(array.shape[:-2] + (3,))}): view one trajectory of it, e.g. "
+                "its angles[k], (T, n, 3)"
+            )
         names = list(angles.status_names)
         status = np.asarray(angles.status)
         error = np.asarray(angles.error, dtype=np.float64)
-        if len(status) == len(array) == len(error):
+        if status.shape == error.shape == array.shape[:1]:
             notes = [
                 f"{names[int(c)] if int(c) < len(names) else int(c)}, error {e:.1e}"
                 for c, e in zip(status, error, strict=True)
@@ -154,7 +151,7 @@ def _angles(robot: Robot, angles: object) -> tuple[_Array, list[str] | None]:
         )
         raise ValueError(
             f"angles: expected (n, 3) or (T, n, 3) with n = {n}, the robot's links, got shape "
-            f"{shape}{other}"
+            f"{_validate.shape(shape)}{other}"
         )
     if len(array) == 0:
         raise ValueError("angles: a trajectory needs at least one step")
@@ -164,31 +161,11 @@ def _angles(robot: Robot, angles: object) -> tuple[_Array, list[str] | None]:
 
 def _goals(goals: object, steps: int) -> _Array | None:
     """Goals (T, 3), one per step (a single goal (3,) is repeated), or None."""
-    if goals is None:
-        return None
-    array = _array(goals, "goals")
-    if array.shape == (3,):
-        array = np.repeat(array[None], steps, axis=0)
-    if array.shape != (steps, 3):
-        raise ValueError(
-            f"goals: expected (3,) or one goal per step, ({steps}, 3), got shape {array.shape}"
-        )
-    _finite(array, "goals", "the coordinate")
-    return array
+    return _validate.goals(goals, steps)
 
 
 def _obstacles(obstacles: object) -> _Array:
-    if obstacles is None:
-        return np.zeros((0, 4))
-    array = _array(obstacles, "obstacles")
-    if array.shape == (4,):
-        array = array[None]
-    if array.ndim != 2 or array.shape[1] != 4:
-        raise ValueError(f"obstacles: expected (k, 4): x, y, z, radius, got shape {array.shape}")
-    _finite(array, "obstacles", "the value")
-    if (array[:, 3] <= 0.0).any():
-        raise ValueError("obstacles: every radius (column 3) must be positive")
-    return array
+    return _validate.obstacles(obstacles)
 
 
 def _workspace(robot: Robot, workspace: object) -> _Array | None:
@@ -250,19 +227,34 @@ def _nearness(
     return distance, nearness
 
 
+def _gaps(positions: _Array, obstacles: _Array) -> tuple[_Array, _Array]:
+    """The distance (F, n) of each link segment to the surface of the nearest obstacle
+    (negative inside one; +inf without obstacles) and of each obstacle (k,) to the nearest
+    segment, in pieces of obstacles so that the work arrays stay near ``CLEARANCE_PIECE``
+    numbers however many obstacles there are."""
+    frames, links = positions.shape[0], positions.shape[1] - 1
+    clearance = np.full((frames, links), np.inf)
+    nearest = np.full(len(obstacles), np.inf)
+    if len(obstacles) == 0 or frames == 0:
+        return clearance, nearest
+    a = positions[:, :-1, None, :]
+    ab = positions[:, 1:, None, :] - a
+    length2 = np.maximum((ab * ab).sum(axis=3), 1e-300)
+    piece = max(1, CLEARANCE_PIECE // (frames * links))
+    for start in range(0, len(obstacles), piece):
+        chunk = obstacles[start : start + piece]
+        c = chunk[None, None, :, :3]
+        t = np.clip(((c - a) * ab).sum(axis=3) / length2, 0, 1)
+        gap = np.linalg.norm(c - (a + t[..., None] * ab), axis=3) - chunk[None, None, :, 3]
+        np.minimum(clearance, gap.min(axis=2), out=clearance)
+        nearest[start : start + len(chunk)] = gap.min(axis=(0, 1))
+    return clearance, nearest
+
+
 def _clearance(positions: _Array, obstacles: _Array) -> _Array:
     """(F, n) distance of each link segment to the surface of the nearest obstacle (negative
     inside one); +inf without obstacles."""
-    if len(obstacles) == 0:
-        return np.full((positions.shape[0], positions.shape[1] - 1), np.inf)
-    a = positions[:, :-1, None, :]
-    b = positions[:, 1:, None, :]
-    c = obstacles[None, None, :, :3]
-    ab = b - a
-    t = np.clip(((c - a) * ab).sum(axis=3) / np.maximum((ab * ab).sum(axis=3), 1e-300), 0, 1)
-    nearest = a + t[..., None] * ab
-    gap: _Array = (np.linalg.norm(c - nearest, axis=3) - obstacles[None, None, :, 3]).min(axis=2)
-    return gap
+    return _gaps(positions, obstacles)[0]
 
 
 def _round(values: _Array, decimals: int) -> list[Any]:
@@ -364,10 +356,7 @@ class View:
         out = Path(path)
         if out.suffix.lower() not in (".html", ".htm"):
             raise ValueError(f"path: {out}: expected an .html file name")
-        html = self.to_html()
-        temporary = out.with_name(f".{out.name}.tmp")
-        temporary.write_text(html, encoding="utf-8")
-        temporary.replace(out)
+        atomic_write_text(out, self.to_html())
         return out
 
     def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, Any]:
@@ -443,6 +432,7 @@ class _Builder:
         self.notes = notes
         self.goals = goals
         self.obstacles = obstacles
+        self.drawn = self._drawn_obstacles()
         self.cloud = None if cloud is None else cloud[frame_steps(len(cloud), MAX_CLOUD)]
         self.title = title if title is not None else (robot.name or "trunk-kinematics")
         self.angle_limits, self.bend_limits = limits(robot)
@@ -459,6 +449,17 @@ class _Builder:
         # The traces that move: links, touching links, joints with and without limits, end
         # effector, current goal.
         self.dynamic = list(range(len(self.static), len(self.static) + 6))
+
+    def _drawn_obstacles(self) -> npt.NDArray[np.int64]:
+        """The obstacles drawn as spheres: every one up to ``MAX_OBSTACLES``, else the
+        ``MAX_OBSTACLES`` nearest the motion (sampled at up to 200 steps), in their order."""
+        count = len(self.obstacles)
+        if count <= MAX_OBSTACLES:
+            return np.arange(count, dtype=np.int64)
+        sample = frame_steps(len(self.angles), 200)
+        _, nearest = _gaps(self.robot.fk_batch(self.angles[sample]), self.obstacles)
+        picked = np.sort(np.argsort(nearest, kind="stable")[:MAX_OBSTACLES])
+        return picked.astype(np.int64)
 
     # One step's dynamic data -------------------------------------------------------------
 
@@ -600,10 +601,12 @@ class _Builder:
         right = np.roll(grid, -1, axis=1)
         quads = np.stack([grid[:-1], right[:-1], right[1:], grid[1:]], -1).reshape(-1, 4)
         triangles = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
-        points, faces, text = [], [], []
-        for k, (x, y, z, r) in enumerate(self.obstacles):
+        points: list[_Array] = []
+        faces: list[npt.NDArray[np.int64]] = []
+        text: list[str] = []
+        for k, (x, y, z, r) in zip(self.drawn, self.obstacles[self.drawn], strict=True):
             points.append(unit.reshape(-1, 3) * r + [x, y, z])
-            faces.append(triangles + k * rows * cols)
+            faces.append(triangles + len(faces) * rows * cols)
             text += [f"obstacle {k + 1}: centre ({x:g}, {y:g}, {z:g}), radius {r:g}{self.units}"]
             text += [text[-1]] * (rows * cols - 1)
         vertices = np.concatenate(points)
@@ -751,7 +754,9 @@ class _Builder:
         scene["aspectmode"] = "cube"
         scene["camera"] = {"eye": {"x": 1.5, "y": -1.5, "z": 0.9}}
         total = len(self.angles)
-        if len(steps) < total:
+        if len(steps) == 1 < total:
+            note = f"{total:,} steps; only step {int(steps[0])} embedded"
+        elif len(steps) < total:
             note = (
                 f"{total:,} steps; {len(steps):,} embedded, evenly sampled (one in "
                 f"{(total - 1) / (len(steps) - 1):.3g}, the first and the last included)"
@@ -760,6 +765,11 @@ class _Builder:
             note = f"{total:,} step{'s' if total > 1 else ''}, all embedded"
         if self.limited.any():
             note += "; joints coloured by nearness to a limit (1 = at a limit)"
+        if len(self.drawn) < len(self.obstacles):
+            note += (
+                f"; {len(self.obstacles):,} obstacles, the {len(self.drawn):,} nearest the motion "
+                "drawn (clearances use every one)"
+            )
         layout: dict[str, Any] = {
             "title": {"text": title, "x": 0.02, "xanchor": "left", "y": 0.98, "yanchor": "top"},
             "scene": scene,

@@ -620,7 +620,7 @@ impl Robot {
                 return Err(Error::InvalidArgument {
                     name: "obstacles",
                     what: format!(
-                        "obstacle {k}: radius must be non-negative and at most {:e}, got {}",
+                        "obstacle {k}: radius must be non-negative and at most {:e}, got {:?}",
                         crate::error::MAX_MAGNITUDE,
                         s.radius
                     ),
