@@ -737,7 +737,7 @@ def test_cli_view_refuses_a_trajectory_of_another_robot_before_writing(
         )
         == 2
     )
-    one_error_line(capsys, "--trajectory", "expected the .npz")
+    one_error_line(capsys, "--trajectory", "expected a .npz file")
     assert (
         cli(["view", "--robot", table1, "--trajectory", str(tmp_path / "none.npz"), "-o", str(out)])
         == 2
