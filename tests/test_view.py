@@ -742,11 +742,11 @@ def test_cli_view_refuses_a_trajectory_of_another_robot_before_writing(
         cli(["view", "--robot", table1, "--trajectory", str(tmp_path / "none.npz"), "-o", str(out)])
         == 2
     )
-    one_error_line(capsys, "none.npz: no such trajectory file")
+    one_error_line(capsys, "--trajectory: no such file:")
     assert (
         cli(["view", "--robot", table1, "--angles", str(tmp_path / "bad.npy"), "-o", "v.png"]) == 2
     )
-    one_error_line(capsys, "-o: v.png: expected an .html file name")
+    one_error_line(capsys, "-o: v.png: expected a .html or .htm file name")
     np.savez(tmp_path / "other.npz", goals=np.zeros((3, 3)))
     assert (
         cli(
