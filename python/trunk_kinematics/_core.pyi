@@ -314,7 +314,9 @@ class Robot:
         self, angles: _ArrayLike, projections: _ArrayLike, max_branches: int = 4096
     ) -> list[Step]:
         """Every branch combination of the geometric step (at most 4**n, refused with ValueError
-        above ``max_branches``)."""
+        above ``max_branches``, before any is stored). A result larger than the memory the
+        process can hold raises ``MemoryError`` before it is allocated; Ctrl-C interrupts the
+        enumeration (``KeyboardInterrupt``)."""
     def solve(
         self,
         goal: _ArrayLike,

@@ -41,6 +41,7 @@ pub fn invalid(message: impl Into<String>) -> PyErr {
 pub fn to_py(err: Error) -> PyErr {
     match &err {
         Error::Io { kind, .. } => PyErr::from(std::io::Error::new(*kind, err.to_string())),
+        Error::OutOfMemory { .. } => pyo3::exceptions::PyMemoryError::new_err(err.to_string()),
         _ => invalid(err.to_string()),
     }
 }

@@ -7,7 +7,7 @@ use trunk_kinematics::{Policy, Step};
 use crate::convert::{
     array, choice_arg, correction_table, count_arg, flat_matrices, flat_rows, rows3,
 };
-use crate::errors::{detached, guard};
+use crate::errors::{Signals, detached, guard};
 use crate::robot::PyRobot;
 
 #[pymethods]
@@ -35,7 +35,9 @@ impl PyRobot {
     }
 
     /// Every branch combination of the geometric step (at most 4**n, refused with ValueError
-    /// above ``max_branches``).
+    /// above ``max_branches``, before any is stored). A result larger than the memory the
+    /// process can hold raises ``MemoryError`` before it is allocated; Ctrl-C interrupts the
+    /// enumeration (``KeyboardInterrupt``).
     #[pyo3(
         signature = (angles, projections, max_branches=None),
         text_signature = "($self, angles, projections, max_branches=4096)"
@@ -55,9 +57,11 @@ impl PyRobot {
         let angles = rows3(angles, "angles", Some(n))?;
         let projections = rows3(projections, "projections", Some(n))?;
         let robot = &self.inner;
+        let mut signals = Signals::new();
         let steps = detached(py, || {
-            robot.correct_all_bounded(&angles, &projections, max_branches)
+            robot.correct_all_with(&angles, &projections, max_branches, || signals.check())
         })?;
+        signals.result()?;
         Ok(steps.into_iter().map(|s| PyStep { inner: s }).collect())
     }
 }

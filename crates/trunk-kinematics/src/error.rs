@@ -120,6 +120,13 @@ pub enum Error {
         /// The bound that was exceeded.
         limit: usize,
     },
+    /// A result larger than the memory there is to hold it, refused before it is allocated
+    /// (or when a fallible allocation fails).
+    #[error("{what}")]
+    OutOfMemory {
+        /// What could not be held, and how much it needed.
+        what: String,
+    },
     /// Any other invalid argument.
     #[error("{name}: {what}")]
     InvalidArgument {

@@ -493,6 +493,27 @@ fn shorten(message: &str) -> String {
 }
 
 fn parse(text: &str, format: Format, path: Option<&Path>) -> Result<Robot> {
+    // A byte-order mark (editors on Windows write one) is no part of the description.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    if format == Format::Json
+        && let Some(first) = text.trim_start().chars().next()
+        && first != '{'
+    {
+        let offset = text.len() - text.trim_start().len();
+        let (line, column, _) = locate(text, offset);
+        let got = match first {
+            '[' => "an array",
+            '"' => "a string",
+            _ => "something else",
+        };
+        return Err(Error::Parse {
+            path: path.map(|p| p.display().to_string()),
+            format: format.name(),
+            message: format!(
+                "line {line}, column {column}: a robot file is one JSON object {{...}}, got {got}"
+            ),
+        });
+    }
     // The parsers' own messages quote the whole line at fault (megabytes for a file of one
     // line): the message is rebuilt from the parser's description, shortened, and the place.
     let parsed: Result<RobotFile, String> = match format {
@@ -691,8 +712,10 @@ impl Robot {
 
     /// Write the robot to a file, TOML or JSON by its extension (`.toml` or `.json`, any case);
     /// [`Robot::load`] gives it back identically. The file is replaced atomically if it exists:
-    /// the text goes to a temporary file beside it, flushed to disk, then renamed over it, so
-    /// that a failed or interrupted write leaves the old file whole (and no temporary file).
+    /// the text goes to a temporary file created exclusively beside it (never through a
+    /// symbolic link, under an unpredictable name), flushed to disk, then renamed over it, so
+    /// that a failed or interrupted write leaves the old file whole (and no temporary file),
+    /// and concurrent saves to one path leave one complete file.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let text = write(self, Format::of_path(path)?)?;
@@ -701,28 +724,6 @@ impl Robot {
             message: format!("cannot write robot file: {e}"),
             kind: e.kind(),
         };
-        let name = path.file_name().ok_or_else(|| {
-            io(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                "the path names no file",
-            ))
-        })?;
-        let mut temporary = name.to_os_string();
-        // (Unique to this process and call: saves from several threads do not collide.)
-        static SAVES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-        let call = SAVES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        temporary.push(format!(".{}-{call}.tmp", std::process::id()));
-        let temporary = path.with_file_name(temporary);
-        let written = (|| {
-            use std::io::Write;
-            let mut file = std::fs::File::create(&temporary)?;
-            file.write_all(text.as_bytes())?;
-            file.sync_all()?;
-            std::fs::rename(&temporary, path)
-        })();
-        if written.is_err() {
-            let _ = std::fs::remove_file(&temporary);
-        }
-        written.map_err(io)
+        super::atomic_write(path, text.as_bytes()).map_err(io)
     }
 }

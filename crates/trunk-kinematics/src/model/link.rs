@@ -276,7 +276,12 @@ impl Link {
             )));
         }
         if let Some(r) = self.straight.filter(|r| r.is_nan() || *r <= 0.0) {
-            return Err(bad(format!("length must be positive, got {r}")));
+            let hint = if r == 0.0 {
+                " (a length below about 1e-308, such as 1e-400, is read as 0)"
+            } else {
+                ""
+            };
+            return Err(bad(format!("length must be positive, got {r}{hint}")));
         }
         let length = crate::error::robust_norm(&self.line);
         if !(length > 0.0 && length.is_finite()) {
