@@ -13,6 +13,7 @@ text, a file's content, a 1-element array where a number is expected) may do eit
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import os
 import string
@@ -1136,3 +1137,270 @@ def test_a_reach_too_large_to_square_is_an_error_about_the_link_lengths() -> Non
     with pytest.raises(ValueError, match=r"^<string>: link lengths: .* is 1\.350e154, above"):
         tk.Robot.from_toml(text)
     assert tk.Robot(lengths=[1e150] * 6).total_length == 6e150
+
+
+# --- branch enumeration: memory and Ctrl-C ----------------------------------------------------
+
+# A chain of many links whose every link has several candidates: more branches than any
+# bound, each of about 130 bytes a link.
+BRANCHY = """
+import resource, signal, threading, os, time, numpy as np, trunk_kinematics as tk
+def branchy(n):
+    robot = tk.Robot(lengths=np.ones(n), actions=["inverse"] * n)
+    p = np.random.default_rng(1).normal(size=(n, 3))
+    return robot, np.zeros((n, 3)), p / np.linalg.norm(p, axis=1, keepdims=True)
+def limit(extra_mb):
+    with open("/proc/self/status") as f:
+        size = next(int(x.split()[1]) * 1024 for x in f if x.startswith("VmSize:"))
+    resource.setrlimit(resource.RLIMIT_AS, (size + extra_mb * 2**20, resource.RLIM_INFINITY))
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+@pytest.mark.parametrize(("n", "max_branches"), [(5000, 10**6), (14, 10**9)])
+def test_correct_all_beyond_memory_is_a_memory_error_not_an_abort(n: int, max_branches: int) -> None:
+    code = f"""{BRANCHY}
+robot, a, p = branchy({n})
+try:
+    robot.correct_all(a, p, max_branches=8)  # refused: the thread pool and code paths warm
+except ValueError:
+    pass
+limit(1500)
+try:
+    robot.correct_all(a, p, max_branches={max_branches})
+    print("no error")
+except MemoryError as e:
+    print("MemoryError:", e)
+except ValueError as e:
+    print("ValueError:", e)
+"""
+    run = run_python(code, timeout=60)
+    assert run.returncode == 0, run.stderr[-2000:]  # an abort is -6 (SIGABRT)
+    assert run.stdout.startswith("MemoryError: correct_all: "), run.stdout
+    assert f"branches of {n} links need at least" in run.stdout
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+def test_correct_all_refuses_too_many_branches_before_storing_them() -> None:
+    # 4096 branches of 5000 links are 2.6 GB: refused holding none of them (more than
+    # max_branches, or more than the 2 GB left to the process).
+    code = f"""{BRANCHY}
+robot, a, p = branchy(5000)
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+limit(2000)
+try:
+    robot.correct_all(a, p)
+    print("no error")
+except (ValueError, MemoryError) as e:
+    print(type(e).__name__ + ":", e)
+print((resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base) // 1024, "MB more")
+"""
+    run = run_python(code, timeout=60)
+    assert run.returncode == 0, run.stderr[-2000:]
+    first, second = run.stdout.splitlines()
+    assert first.startswith(
+        ("ValueError: more than 4096 branch combinations", "MemoryError: correct_all: ")
+    ), run.stdout
+    assert int(second.split()[0]) < 200, run.stdout
+
+
+def test_correct_all_answers_ctrl_c_while_it_enumerates() -> None:
+    code = f"""{BRANCHY}
+robot, a, p = branchy(14)
+threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+start = time.monotonic()
+try:
+    robot.correct_all(a, p, max_branches=10**9)
+    print("finished")
+except KeyboardInterrupt:
+    print(f"interrupted after {{time.monotonic() - start:.2f}} s")
+except (ValueError, MemoryError) as e:
+    print(type(e).__name__ + ":", e)
+"""
+    run = run_python(code, timeout=30)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert run.stdout.startswith("interrupted after "), run.stdout
+    assert float(run.stdout.split()[2]) < 2.0, run.stdout
+
+
+# --- writers: symbolic links, concurrent saves, a full disk -----------------------------------
+
+
+def _view(text: str) -> Any:
+    pytest.importorskip("plotly")
+    return tk.view(tk.Robot(lengths=[1.0, 1.0]), np.zeros((2, 3)), title=text)
+
+
+def _plant(folder: Path, victim: Path, names: Sequence[str]) -> None:
+    for name in names:
+        (folder / name).symlink_to(victim)
+
+
+def test_savers_never_write_through_a_planted_symlink(tmp_path: Path) -> None:
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    # Symbolic links at every temporary name a writer could predict.
+    pid = os.getpid()
+    _plant(out, victim, [".v.html.tmp", ".robot.toml.tmp"])
+    _plant(out, victim, [f"robot.toml.{pid}-{k}.tmp" for k in range(200)])
+    _plant(out, victim, [f".robot.toml.{pid}-{k}.tmp" for k in range(200)])
+    robot = tk.Robot.paper_six_link(1.0)
+    robot.save(out / "robot.toml")
+    if importlib.util.find_spec("plotly") is not None:
+        _view("page").save(out / "v.html")
+        assert (out / "v.html").is_file() and not (out / "v.html").is_symlink()
+    assert victim.read_text() == "precious\n"
+    assert not (out / "robot.toml").is_symlink()
+    assert tk.Robot.load(out / "robot.toml").to_toml() == robot.to_toml()
+    left = {p.name for p in out.iterdir() if not p.is_symlink()}
+    assert left <= {"robot.toml", "v.html"}, left
+
+
+def test_concurrent_saves_to_one_path_each_succeed_with_one_complete_file(tmp_path: Path) -> None:
+    pages = [_view("first"), _view("second " * 1000)]
+    texts = [page.to_html() for page in pages]
+    robots = [tk.Robot.paper_six_link(1.0), tk.Robot(lengths=[2.0, 3.0], name="other")]
+    tomls = [r.to_toml() for r in robots]
+    for trial in range(15):
+        errors: list[BaseException] = []
+
+        def save(k: int, trial: int = trial) -> None:
+            try:
+                pages[k].save(tmp_path / "v.html")
+                robots[k].save(tmp_path / "r.toml")
+            except BaseException as err:  # noqa: BLE001 (reported below)
+                errors.append(err)
+
+        threads = [threading.Thread(target=save, args=(k,)) for k in (0, 1, 0, 1)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert not errors, errors
+        assert (tmp_path / "v.html").read_text(encoding="utf-8") in texts
+        assert (tmp_path / "r.toml").read_text() in tomls
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.toml", "v.html"]
+
+
+FULL_DISK = """
+import os, resource, sys, numpy as np, trunk_kinematics as tk
+from pathlib import Path
+folder = Path(sys.argv[1])
+robot = tk.Robot.paper_six_link(1.0)
+motion = np.linspace(np.zeros((6, 3)), np.full((6, 3), 0.8), 40)
+resource.setrlimit(resource.RLIMIT_FSIZE, (64 << 10, resource.RLIM_INFINITY))
+def attempt(name, f):
+    try:
+        f()
+        print(name, "no error")
+    except OSError as e:
+        print(name, "OSError", e.errno, e)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_FSIZE")
+def test_a_write_that_fails_part_way_keeps_the_old_file_and_leaves_no_temporary(
+    tmp_path: Path,
+) -> None:
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("plotly")
+    old_gif, old_html = b"GIF89a old", b"<html>old</html>"
+    (tmp_path / "motion.gif").write_bytes(old_gif)
+    (tmp_path / "view.html").write_bytes(old_html)
+    (tmp_path / "folder.html").mkdir()
+    code = FULL_DISK + """
+attempt("gif", lambda: tk.animate(robot, motion, folder / "motion.gif", fps=10))
+v = tk.view(robot, motion)
+attempt("html", lambda: v.save(folder / "view.html"))
+attempt("dir", lambda: v.save(folder / "folder.html"))
+"""
+    run = subprocess.run(
+        [sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True, timeout=120
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    lines = run.stdout.splitlines()
+    assert [line.split()[:2] for line in lines] == [["gif", "OSError"]] * 1 + [
+        ["html", "OSError"],
+        ["dir", "OSError"],
+    ], run.stdout
+    assert "cannot write" in lines[1] and "view.html" in lines[1] and ".tmp" not in lines[1]
+    assert (tmp_path / "motion.gif").read_bytes() == old_gif
+    assert (tmp_path / "view.html").read_bytes() == old_html
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["folder.html", "motion.gif", "view.html"], names
+    assert not any((tmp_path / "folder.html").iterdir())
+
+
+# --- the viewer with many obstacles, and its odd inputs --------------------------------------
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+def test_view_with_many_obstacles_is_bounded_in_memory_and_size() -> None:
+    pytest.importorskip("plotly")
+    code = f"""{BRANCHY}
+import plotly
+robot = tk.Robot.paper_six_link(1.0)
+motion = np.linspace(np.zeros((6, 3)), np.full((6, 3), 0.5), 2000)
+rng = np.random.default_rng(0)
+many = np.column_stack([rng.uniform(-9, 9, (3000, 3)) + [0, 0, 20], np.full(3000, 0.1)])
+tk.view(robot, motion[:2], obstacles=many[:2])  # plotly imported
+limit(1000)
+v = tk.view(robot, motion, obstacles=many)
+print("steps", len(v.steps))
+crowd = np.column_stack([rng.uniform(-9, 9, (20000, 3)), np.full(20000, 0.01)])
+page = tk.view(robot, motion[0], obstacles=crowd).to_html()
+print("page", len(page), "note", "20,000 obstacles, the 500 nearest the motion drawn" in page)
+"""
+    run = run_python(code, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    lines = run.stdout.splitlines()
+    assert lines[0].startswith("steps "), run.stdout
+    size = int(lines[1].split()[1])
+    assert size < 20_000_000 and lines[1].endswith("note True"), run.stdout
+
+
+def test_view_odd_inputs_raise_value_error_or_work() -> None:
+    pytest.importorskip("plotly")
+    robot = tk.Robot.paper_six_link(1.0)
+    motion = np.linspace(np.zeros((6, 3)), np.full((6, 3), 0.5), 5)
+    one = tk.view(robot, motion, max_frames=1)
+    assert one.steps.tolist() == [4] and one.total_steps == 5
+    assert "only step 4 embedded" in one.to_html()
+    goals = np.tile(robot.end_effector(np.full((6, 3), 0.1)), (4, 50, 1))
+    batch = robot.solve_batch(goals, np.zeros((6, 3)), max_iter=2)
+    with pytest.raises(ValueError, match=r"angles: a Trajectory of \(4, 50\) problems"):
+        tk.view(robot, batch)
+    for radius in (1e308, 1e151):
+        with pytest.raises(ValueError, match="obstacles: the value at index .* not finite or"):
+            tk.view(robot, motion, obstacles=[0.0, 0.0, 0.0, radius])
+
+
+# --- messages that say what is wrong ---------------------------------------------------------
+
+
+def test_robot_files_with_a_byte_order_mark_or_a_top_level_array(tmp_path: Path) -> None:
+    robot = tk.Robot.paper_six_link(1.0)
+    (tmp_path / "bom.json").write_bytes(b"\xef\xbb\xbf" + robot.to_json().encode())
+    assert tk.Robot.load(tmp_path / "bom.json").to_toml() == robot.to_toml()
+    (tmp_path / "list.json").write_text("[" + robot.to_json() + "]")
+    with pytest.raises(ValueError, match=r"line 1, column 1: a robot file is one JSON object"):
+        tk.Robot.load(tmp_path / "list.json")
+    tiny = robot.to_toml().replace("length = 1.0", "length = 1e-400", 1)
+    assert tiny != robot.to_toml()
+    with pytest.raises(ValueError, match=r"got 0 \(a length below about 1e-308"):
+        tk.Robot.from_toml(tiny)
+
+
+def test_an_obstacle_radius_is_printed_short() -> None:
+    robot = tk.Robot.paper_six_link(1.0)
+    with pytest.raises(ValueError, match=r"got 1e151$"):
+        robot.solve([1.0, 1.0, 1.0], np.zeros((6, 3)), obstacles=[[0.0, 0.0, 0.0, 1e151]])
+
+
+@pytest.mark.parametrize("fps", [1e-300, 1e300, 0.001, 1000.0])
+def test_animate_refuses_frame_rates_a_gif_cannot_hold(tmp_path: Path, fps: float) -> None:
+    robot = tk.Robot.paper_six_link(1.0)
+    with pytest.raises(ValueError, match="fps: expected a positive number from 0.01 to 100"):
+        tk.animate(robot, np.zeros((3, 6, 3)), tmp_path / "m.gif", fps=fps)

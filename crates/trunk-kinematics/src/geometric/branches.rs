@@ -129,8 +129,8 @@ fn too_big(count: usize, n: usize, per_branch: usize, budget: usize) -> Error {
     }
 }
 
-/// The bytes a result may take: the physical memory, and the address-space limit of the
-/// process (`RLIMIT_AS`) when it is lower, on Linux; unbounded elsewhere (the allocations are
+/// The bytes a result may take: the physical memory, and what is left of the address-space
+/// limit of the process (`RLIMIT_AS`) when that is lower, on Linux; unbounded elsewhere (the allocations are
 /// fallible there, so a failure is an error, never an abort).
 fn memory_budget() -> usize {
     #[cfg(target_os = "linux")]
@@ -157,7 +157,15 @@ fn memory_budget() -> usize {
         let address = if limit == libc::RLIM_INFINITY {
             usize::MAX
         } else {
-            usize::try_from(limit).unwrap_or(usize::MAX)
+            // What is left of the limit: the address space already in use counts against it.
+            let used = std::fs::read_to_string("/proc/self/statm")
+                .ok()
+                .and_then(|s| s.split_whitespace().next()?.parse::<usize>().ok())
+                .zip(usize::try_from(page).ok())
+                .map_or(0, |(pages, size)| pages.saturating_mul(size));
+            usize::try_from(limit)
+                .unwrap_or(usize::MAX)
+                .saturating_sub(used)
         };
         physical.min(address)
     }
