@@ -356,8 +356,16 @@ def test_solve_commands_have_help(command: str, capsys: pytest.CaptureFixture[st
         (["--goals", "g.csv"], {"g.csv": "# none\n"}, ["no rows of goals"]),
         (["--goals", "g.npy"], {"g.npy": np.zeros((2, 2, 3))}, ["goals of shape (2, 2, 3)"]),
         (["--goals", "g.csv", "--method", "newton"], {"g.csv": "1,2,3\n"}, ["invalid choice"]),
-        (["--goals", "g.csv", "--tol", "-1"], {"g.csv": "1,2,3\n"}, ["argument --tol: expected a positive length, got '-1'"]),
-        (["--goals", "g.csv", "--tol", "x"], {"g.csv": "1,2,3\n"}, ["--tol: expected a positive length"]),
+        (
+            ["--goals", "g.csv", "--tol", "-1"],
+            {"g.csv": "1,2,3\n"},
+            ["argument --tol: expected a positive length, got '-1'"],
+        ),
+        (
+            ["--goals", "g.csv", "--tol", "x"],
+            {"g.csv": "1,2,3\n"},
+            ["--tol: expected a positive length"],
+        ),
         (["--goals", "g.csv", "--max-iter", "-3"], {"g.csv": "1,2,3\n"}, ["non-negative"]),
         (["--goals", "g.csv", "-o", "out.json"], {"g.csv": "1,2,3\n"}, [".csv or .npz"]),
         (["--goals", "g.csv", "--start", "s.csv"], {"g.csv": "1,2,3\n"}, ["s.csv"]),
@@ -602,3 +610,241 @@ def test_the_default_start_holds_locked_angles_at_their_values(
     with np.load(tmp_path / "out.npz") as out:
         np.testing.assert_array_equal(out["angles"], want.angles)
         assert (out["angles"][0, 3] == [0.3, 0.0, 0.0]).all()
+
+
+# --- outputs that are inputs, standard output, confirmations ---------------------------------
+
+
+def test_an_output_that_is_an_input_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    shutil.copy(TABLE1, "robot.toml")
+    robot_text = Path("robot.toml").read_text()
+    Path("goals.csv").write_text("1.5,-2.0,3.0\n")
+    os.symlink("goals.csv", "link.csv")
+    cases = [
+        (["export-urdf", "--robot", "robot.toml", "-o", "robot.toml"], "--robot (robot.toml)"),
+        (["solve", "--robot", "robot.toml", "--goals", "goals.csv", "-o", "goals.csv"], "--goals"),
+        (["trajectory", "--robot", "robot.toml", "--goals", "goals.csv", "-o", "link.csv"], ""),
+        (["fk", "--robot", "robot.toml", "--angles", "goals.csv", "-o", "./goals.csv"], ""),
+    ]
+    for argv, part in cases:
+        assert run_cli(argv) == 2
+        assert_one_error_line(capsys, "-o: ", "is the input of", part)
+    assert Path("robot.toml").read_text() == robot_text
+    assert Path("goals.csv").read_text() == "1.5,-2.0,3.0\n"
+
+
+@pytest.mark.parametrize("command", ["export-urdf", "fk", "solve"])
+def test_dash_output_is_standard_output(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    Path("g.csv").write_text("1.5,-2.0,3.0\n")
+    Path("a.csv").write_text(",".join(["0"] * 18) + "\n")
+    extra = {"export-urdf": [], "fk": ["--angles", "a.csv"], "solve": ["--goals", "g.csv"]}
+    assert main([command, "--robot", str(TABLE1), *extra[command], "-o", "-"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(
+        "<?xml" if command == "export-urdf" else ("p0_x" if command == "fk" else "goal_x")
+    )
+    assert not Path("-").exists()
+
+
+@pytest.mark.parametrize("command", ["export-urdf", "fk", "solve", "trajectory"])
+def test_every_file_output_is_confirmed_the_same_way(
+    command: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    Path("g.csv").write_text("1.5,-2.0,3.0\n")
+    Path("a.csv").write_text(",".join(["0"] * 18) + "\n")
+    extra = {
+        "export-urdf": ["-o", "t.urdf"],
+        "fk": ["--angles", "a.csv", "-o", "out.csv"],
+        "solve": ["--goals", "g.csv", "-o", "out.csv"],
+        "trajectory": ["--goals", "g.csv", "-o", "out.npz"],
+    }
+    assert main([command, "--robot", str(TABLE1), *extra[command]]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 1 and lines[0].endswith(f"; written to {extra[command][-1]}"), lines
+
+
+# --- errors name the target, early ----------------------------------------------------------
+
+
+def test_view_into_a_missing_folder_is_refused_before_any_work(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    view_module = sys.modules["trunk_kinematics.view"]
+
+    def never(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the view was built before the output was checked")
+
+    monkeypatch.setattr(view_module, "view", never)
+    Path("a.csv").write_text(",".join(["0"] * 18) + "\n")
+    argv = ["view", "--robot", str(TABLE1), "--angles", "a.csv", "-o", "/nonexistent/v.html"]
+    assert run_cli(argv) == 2
+    assert_one_error_line(capsys, "-o: no such folder: /nonexistent")
+    assert ".tmp" not in capsys.readouterr().err
+
+
+def test_a_temporary_that_cannot_be_created_is_reported_as_the_output(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import tempfile
+
+    def refused(*args: object, dir: str = ".", **kwargs: object) -> None:
+        raise PermissionError(13, "Permission denied", os.path.join(dir, ".out.csv.ckfdu7so.csv"))
+
+    monkeypatch.setattr(tempfile, "mkstemp", refused)
+    Path("g.csv").write_text("1.5,-2.0,3.0\n")
+    assert run_cli(["solve", "--robot", str(TABLE1), "--goals", "g.csv", "-o", "out.csv"]) == 2
+    assert_one_error_line(capsys, "cannot write out.csv: Permission denied")
+
+
+# --- the readers: quoted numbers, byte-order marks, separators, .npy headers -----------------
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        '"1.5","-2.0","3.0"\n"1.5","-2.0","3.1"\n',
+        "\ufeff1.5,-2.0,3.0\n1.5,-2.0,3.1\n",
+        '\ufeff"1.5","-2.0","3.0"\r\n1.5, "-2.0" ,3.1\r\n',
+        "x,y,z\n1.5,-2.0,3.0\n1.5,-2.0,3.1\n",
+        '"x","y","z"\n# comment\n\n1.5,-2.0,3.0\n1.5,-2.0,3.1\n',
+    ],
+)
+def test_quoted_numbers_and_byte_order_marks_are_read_and_no_row_is_dropped(
+    text: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    Path("g.csv").write_text(text, encoding="utf-8")
+    assert main(["solve", "--robot", str(TABLE1), "--goals", "g.csv"]) == 0
+    rows = capsys.readouterr().out.splitlines()[1:]
+    assert [row.split(",")[:3] for row in rows] == [["1.5", "-2.0", "3.0"], ["1.5", "-2.0", "3.1"]]
+
+
+@pytest.mark.parametrize(
+    ("text", "part"),
+    [
+        ('"1.5","-2.0","3.0"\n', None),
+        (
+            "1.5;-2.0;3.0\n",
+            "line 1, column 1: not a number: '1.5;-2.0;3.0' (fields are separated by commas, not ';')",
+        ),
+        ("1.5\t-2.0\t3.0\n", "(fields are separated by commas, not tabs)"),
+        ("x,y,z\n", "no rows of goals (only the header, line 1)"),
+        ("x,y\n1,2,3\n", "line 2: 3 columns, the header (line 1) has 2"),
+        ("1,2,3\n4,5\n", "line 2: 2 columns, the first row has 3"),
+    ],
+)
+def test_csv_refusals_name_the_option_file_and_line(
+    text: str, part: str | None, capsys: pytest.CaptureFixture[str]
+) -> None:
+    Path("g.csv").write_text(text)
+    code = run_cli(["solve", "--robot", str(TABLE1), "--goals", "g.csv"])
+    if part is None:  # a one-line file of quoted numbers is one goal
+        assert code == 0
+        assert capsys.readouterr().out.splitlines()[1].startswith("1.5,-2.0,3.0,")
+    else:
+        assert code == 2
+        assert_one_error_line(capsys, "--goals: g.csv", part)
+
+
+def test_npy_refusals_say_what_the_file_is(capsys: pytest.CaptureFixture[str]) -> None:
+    Path("text.npy").write_text("1.5,-2.0,3.0\n")
+    with open("huge.npy", "wb") as file:  # a header that asks for 134 GiB, and no data
+        header = {"shape": (6_000_000_000, 3), "fortran_order": False, "descr": "<f8"}
+        np.lib.format.write_array_header_1_0(file, header)
+    np.save("objects.npy", np.array([1, "a"], dtype=object), allow_pickle=True)
+    for name, part in [
+        ("text.npy", "--goals: text.npy: not a numpy .npy file (no .npy header"),
+        (
+            "huge.npy",
+            "--goals: huge.npy: truncated or damaged: its header describes (6000000000, 3)",
+        ),
+        ("objects.npy", "--goals: objects.npy: expected numbers, got dtype object"),
+    ]:
+        assert run_cli(["solve", "--robot", str(TABLE1), "--goals", name]) == 2
+        assert_one_error_line(capsys, part)
+
+
+READ_BIG = """
+import resource, sys
+from pathlib import Path
+from trunk_kinematics.cli import read_goals
+with open("/proc/self/status") as f:
+    size = next(int(x.split()[1]) * 1024 for x in f if x.startswith("VmSize:"))
+resource.setrlimit(resource.RLIMIT_AS, (size + int(sys.argv[2]) * 2**20, resource.RLIM_INFINITY))
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+goals = read_goals(Path(sys.argv[1]))
+grown = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base) * 1024
+print(goals.shape[0], goals.nbytes, grown)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+def test_the_csv_reader_needs_a_small_multiple_of_the_array(tmp_path: Path) -> None:
+    rows = 2_000_000
+    goals = np.random.default_rng(0).uniform(-3.0, 3.0, (rows, 3))
+    np.savetxt(tmp_path / "big.csv", goals, delimiter=",", fmt="%.6f")
+    for reader in ["fast", "line by line"]:
+        path = tmp_path / "big.csv"
+        if reader != "fast":  # a quoted field: numpy's reader refuses ' "1.5"' with a space
+            path = tmp_path / "quoted.csv"
+            with open(tmp_path / "big.csv") as src, open(path, "w") as dst:
+                dst.write('1.0, "2.0",3.0\n')
+                shutil.copyfileobj(src, dst)
+        run = subprocess.run(
+            [sys.executable, "-c", READ_BIG, str(path), "400"],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert run.returncode == 0, (reader, run.stderr[-2000:])
+        count, nbytes, grown = map(int, run.stdout.split())
+        assert count >= rows and grown < 3 * nbytes, (reader, count, nbytes, grown)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
+def test_running_out_of_memory_while_reading_is_one_error_line(tmp_path: Path) -> None:
+    np.savetxt(tmp_path / "big.csv", np.ones((1_000_000, 3)), delimiter=",", fmt="%.6f")
+    code = """
+import resource, sys
+from trunk_kinematics.cli import main
+with open("/proc/self/status") as f:
+    size = next(int(x.split()[1]) * 1024 for x in f if x.startswith("VmSize:"))
+resource.setrlimit(resource.RLIMIT_AS, (size + 8 * 2**20, resource.RLIM_INFINITY))
+sys.exit(main(["solve", "--robot", sys.argv[1], "--goals", sys.argv[2]]))
+"""
+    run = subprocess.run(
+        [sys.executable, "-c", code, str(TABLE1), str(tmp_path / "big.csv")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert run.returncode == 2, run.stderr[-2000:]
+    lines = run.stderr.splitlines()
+    assert len(lines) == 1 and "not enough memory" in lines[0], run.stderr[-2000:]
+    assert lines[0].startswith("trunk-kinematics: error: --goals: "), lines
+
+
+# --- help and README list every command and format ------------------------------------------
+
+
+def test_help_and_readme_list_every_command(capsys: pytest.CaptureFixture[str]) -> None:
+    from trunk_kinematics.cli import COMMANDS
+
+    assert sorted(COMMANDS) == ["demo", "export-urdf", "fk", "solve", "trajectory", "view"]
+    assert run_cli(["--help"]) == 0
+    top = " ".join(capsys.readouterr().out.split())
+    readme = (ROBOTS.parent / "README.md").read_text()
+    for name in COMMANDS:
+        assert name in top
+        assert f"| `trunk-kinematics {name}" in readme, name
+    assert run_cli(["demo", "--help"]) == 0
+    demo_help = " ".join(capsys.readouterr().out.split())
+    for part in (".png", ".svg", ".pdf", "demo.html"):
+        assert part in demo_help, part
+    for command in ("fk", "solve", "trajectory"):
+        assert run_cli([command, "--help"]) == 0
+        text = " ".join(capsys.readouterr().out.split())
+        assert "OUT.csv or OUT.npz, or - for CSV on standard output" in text

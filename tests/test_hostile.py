@@ -1158,7 +1158,9 @@ def limit(extra_mb):
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/status")
 @pytest.mark.parametrize(("n", "max_branches"), [(5000, 10**6), (14, 10**9)])
-def test_correct_all_beyond_memory_is_a_memory_error_not_an_abort(n: int, max_branches: int) -> None:
+def test_correct_all_beyond_memory_is_a_memory_error_not_an_abort(
+    n: int, max_branches: int
+) -> None:
     code = f"""{BRANCHY}
 robot, a, p = branchy({n})
 try:
@@ -1310,12 +1312,15 @@ def test_a_write_that_fails_part_way_keeps_the_old_file_and_leaves_no_temporary(
     (tmp_path / "motion.gif").write_bytes(old_gif)
     (tmp_path / "view.html").write_bytes(old_html)
     (tmp_path / "folder.html").mkdir()
-    code = FULL_DISK + """
+    code = (
+        FULL_DISK
+        + """
 attempt("gif", lambda: tk.animate(robot, motion, folder / "motion.gif", fps=10))
 v = tk.view(robot, motion)
 attempt("html", lambda: v.save(folder / "view.html"))
 attempt("dir", lambda: v.save(folder / "folder.html"))
 """
+    )
     run = subprocess.run(
         [sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True, timeout=120
     )

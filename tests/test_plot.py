@@ -93,7 +93,10 @@ def test_plot_on_given_axes_returns_them() -> None:
         ({"goal": "up"}, "goal: cannot be read"),
         ({"obstacles": [[0.0, 0.0, 1.0]]}, r"obstacles: expected \(k, 4\)"),
         ({"obstacles": [[0.0, 0.0, 1.0, -0.5]]}, "obstacles: every radius"),
-        ({"obstacles": [[0.0, 0.0, np.nan, 0.5]]}, "obstacles: the value at index .* is not finite"),
+        (
+            {"obstacles": [[0.0, 0.0, np.nan, 0.5]]},
+            "obstacles: the value at index .* is not finite",
+        ),
     ],
 )
 def test_plot_rejects_bad_input(kwargs: dict[str, Any], message: str) -> None:
