@@ -728,7 +728,8 @@ def test_quoted_numbers_and_byte_order_marks_are_read_and_no_row_is_dropped(
         ('"1.5","-2.0","3.0"\n', None),
         (
             "1.5;-2.0;3.0\n",
-            "line 1, column 1: not a number: '1.5;-2.0;3.0' (fields are separated by commas, not ';')",
+            "line 1, column 1: not a number: '1.5;-2.0;3.0' (fields are separated by commas, "
+            "not ';')",
         ),
         ("1.5\t-2.0\t3.0\n", "(fields are separated by commas, not tabs)"),
         ("x,y,z\n", "no rows of goals (only the header, line 1)"),

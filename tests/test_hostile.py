@@ -1265,16 +1265,16 @@ def test_concurrent_saves_to_one_path_each_succeed_with_one_complete_file(tmp_pa
     texts = [page.to_html() for page in pages]
     robots = [tk.Robot.paper_six_link(1.0), tk.Robot(lengths=[2.0, 3.0], name="other")]
     tomls = [r.to_toml() for r in robots]
-    for trial in range(15):
-        errors: list[BaseException] = []
+    errors: list[BaseException] = []
 
-        def save(k: int, trial: int = trial) -> None:
-            try:
-                pages[k].save(tmp_path / "v.html")
-                robots[k].save(tmp_path / "r.toml")
-            except BaseException as err:  # noqa: BLE001 (reported below)
-                errors.append(err)
+    def save(k: int) -> None:
+        try:
+            pages[k].save(tmp_path / "v.html")
+            robots[k].save(tmp_path / "r.toml")
+        except BaseException as err:  # reported below
+            errors.append(err)
 
+    for _ in range(15):
         threads = [threading.Thread(target=save, args=(k,)) for k in (0, 1, 0, 1)]
         for t in threads:
             t.start()

@@ -1,5 +1,6 @@
-//! Arbitrary robots, angles and projections -> `Robot::correct` (every policy) and
-//! `Robot::correct_all_bounded` (small bound). Errors are fine; a panic is not; an `Ok` must
+//! Arbitrary robots, angles and projections -> `Robot::correct` (every policy),
+//! `Robot::correct_all_bounded` (small bound) and `Robot::correct_all_with` stopped at its
+//! first check. Errors are fine; a panic is not; an `Ok` must
 //! have finite angles, and when the inputs are moderate the angles must reproduce the desired
 //! projections (independent FK) to 1e-9 of each link's length.
 #![no_main]
@@ -72,10 +73,25 @@ fuzz_target!(|input: Input| {
         }
     }
     let bound = usize::from(input.max_branches % 64);
-    if let Ok(steps) = robot.correct_all_bounded(&angles, &projections, bound) {
+    let all = robot.correct_all_bounded(&angles, &projections, bound);
+    if let Ok(steps) = &all {
         assert!(steps.len() <= bound);
         for (k, step) in steps.iter().enumerate() {
             check(&robot, &angles, &projections, step, &format!("branch {k}"));
         }
+    }
+    // Interrupted at its first check: what it returns is a prefix of the whole answer.
+    let mut calls = 0usize;
+    let stopped = robot.correct_all_with(&angles, &projections, bound, || {
+        calls += 1;
+        std::ops::ControlFlow::Break(())
+    });
+    match (&all, stopped) {
+        (Ok(whole), Ok(part)) => {
+            assert!(part.len() <= whole.len());
+            assert!(whole.iter().zip(&part).all(|(a, b)| a.angles == b.angles));
+            assert!(calls <= 1);
+        }
+        (Err(_), _) | (Ok(_), Err(_)) => {}
     }
 });

@@ -74,6 +74,18 @@ fuzz_target!(|data: &[u8]| {
             Err(e) => check_error(&e, None),
         }
     }
+    // A byte-order mark in front changes nothing: the same robot, or an error of the same kind.
+    let marked = format!("\u{feff}{text}");
+    for (plain, with_mark) in [
+        (Robot::from_toml_str(&text), Robot::from_toml_str(&marked)),
+        (Robot::from_json_str(&text), Robot::from_json_str(&marked)),
+    ] {
+        match (plain, with_mark) {
+            (Ok(a), Ok(b)) => assert_eq!(a.to_toml_string().ok(), b.to_toml_string().ok()),
+            (Err(_), Err(e)) => check_error(&e, None),
+            (a, b) => panic!("a byte-order mark changed the outcome: {a:?} / {b:?}"),
+        }
+    }
     for extension in ["toml", "json"] {
         let path = file(extension);
         std::fs::write(&path, data).expect("the fuzz input written");

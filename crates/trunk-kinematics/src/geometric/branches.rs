@@ -143,7 +143,11 @@ fn memory_budget() -> usize {
                 rlim_max: libc::RLIM_INFINITY,
             };
             let got = libc::getrlimit(libc::RLIMIT_AS, &mut limit);
-            let cur = if got == 0 { limit.rlim_cur } else { libc::RLIM_INFINITY };
+            let cur = if got == 0 {
+                limit.rlim_cur
+            } else {
+                libc::RLIM_INFINITY
+            };
             (
                 libc::sysconf(libc::_SC_PHYS_PAGES),
                 libc::sysconf(libc::_SC_PAGESIZE),
