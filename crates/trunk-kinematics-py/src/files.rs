@@ -11,6 +11,7 @@ use trunk_kinematics::Robot;
 
 use crate::convert::{path_arg, str_arg};
 use crate::errors::{guard, invalid};
+use crate::mjcf::model_name;
 use crate::robot::PyRobot;
 
 fn wrap(inner: Robot) -> PyRobot {
@@ -67,19 +68,36 @@ impl PyRobot {
         guard(|| self.inner.to_json_string())
     }
 
-    /// The robot as a URDF document whose ``<robot>`` is named ``name``. Joint
-    /// ``j{i}_{x|y|z}`` (i from 1) takes the activation angle t_x, t_y or t_z of actuator i
-    /// unchanged; ``link{i}`` is link i and ``tip`` the end effector.
-    #[pyo3(signature = (name=None), text_signature = "($self, name='trunk')")]
-    fn to_urdf(&self, name: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
-        let name = match name {
-            Some(name) => str_arg(name, "name")?,
-            None => "trunk".to_string(),
+    /// The robot as a URDF document whose ``<robot>`` is named ``name``. With
+    /// ``joints="revolute"`` (the default), joint ``j{i}_{x|y|z}`` (i from 1) takes the
+    /// activation angle t_x, t_y or t_z of actuator i unchanged; ``link{i}`` is link i and
+    /// ``tip`` the end effector. With ``joints="spherical"`` (MuJoCo's URDF extension), an
+    /// actuator whose three angles are free is the spherical joint ``j{i}``; locked angles
+    /// have no joint (see docs/mjcf.md).
+    #[pyo3(signature = (name=None, joints=None), text_signature = "($self, name='trunk', joints='revolute')")]
+    fn to_urdf(
+        &self,
+        name: Option<&Bound<'_, PyAny>>,
+        joints: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<String> {
+        let name = model_name(name)?;
+        let spherical = match joints.filter(|j| !j.is_none()) {
+            None => false,
+            Some(j) => match str_arg(j, "joints")?.to_ascii_lowercase().as_str() {
+                "revolute" => false,
+                "spherical" => true,
+                other => {
+                    return Err(invalid(format!(
+                        "joints: expected \"revolute\" or \"spherical\", got {other:?}"
+                    )));
+                }
+            },
         };
-        if name.trim().is_empty() {
-            return Err(invalid("name: must not be empty"));
+        if spherical {
+            guard(|| Ok(self.inner.to_urdf_spherical(&name)))
+        } else {
+            guard(|| Ok(self.inner.to_urdf(&name)))
         }
-        guard(|| Ok(self.inner.to_urdf(&name)))
     }
 
     /// The robot's name (metadata from the constructor or a robot file), or None.

@@ -1,6 +1,7 @@
 //! Python bindings of `trunk-kinematics`: conversion ([`convert`]), error mapping
 //! ([`errors`]), one file per concept: [`robot`] (construction, forward kinematics, the end effector and its Jacobian),
 //! [`geometric`] (the geometric step), [`locks`] (locked angles and limits), [`files`] (robot files, URDF, pickling),
+//! [`mjcf`] (MJCF export and MuJoCo's `qpos`),
 //! [`solve`] (end-effector IK, trajectories, parallel batches, the test path `helix`),
 //! [`workspace`] (sampled workspace, reachability of goal sets). Each adds its own
 //! `#[pymethods]` block to `Robot`. No mathematics lives here.
@@ -12,6 +13,7 @@ mod errors;
 mod files;
 mod geometric;
 mod locks;
+mod mjcf;
 mod robot;
 mod solve;
 mod workspace;

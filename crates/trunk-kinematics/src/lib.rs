@@ -82,7 +82,8 @@
 //! - [`run`]: warm-started trajectories, batches in parallel (feature `rayon`, on by
 //!   default), their threads and output buffers;
 //! - [`reach`]: the sampled workspace and the reachability of goal sets;
-//! - [`io`]: robot files in TOML and JSON (feature `serde`, on by default) and URDF export;
+//! - [`io`]: robot files in TOML and JSON (feature `serde`, on by default), URDF and MJCF
+//!   export;
 //! - [`data`]: the paper's robot and the helix path of the examples and tests;
 //! - [`error`]: the one error type.
 
@@ -113,6 +114,7 @@ pub use error::{Error, MAX_MAGNITUDE, MAX_TOTAL_LENGTH, MIN_LENGTH, MIN_RELATIVE
 pub use fk::Pose;
 pub use geometric::{Correction, Policy, Sequence, Step};
 pub use ik::solve::{Method, Solution, SolveOptions, Solver, Sphere, Status};
+pub use io::joints::JointKind;
 pub use model::{Action, ActivationOrder, Axis, Link, Mat3, Robot, Vec3};
 pub use reach::Workspace;
 pub use run::{BatchPart, NO_SEQUENCE, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut};

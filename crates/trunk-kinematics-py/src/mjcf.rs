@@ -1,0 +1,84 @@
+//! MJCF export from Python: `Robot.to_mjcf` and `Robot.mjcf_qpos` (the core's
+//! `trunk_kinematics::io::mjcf` and `io::joints`), conversion and validation only.
+
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use trunk_kinematics::JointKind;
+
+use crate::convert::{array, choice_arg, f64_array, str_arg, values};
+use crate::errors::{guard, invalid};
+use crate::robot::PyRobot;
+
+/// The model name argument: a str, not empty (default "trunk").
+pub fn model_name(name: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+    let name = match name.filter(|n| !n.is_none()) {
+        Some(name) => str_arg(name, "name")?,
+        None => "trunk".to_string(),
+    };
+    if name.trim().is_empty() {
+        return Err(invalid("name: must not be empty"));
+    }
+    Ok(name)
+}
+
+#[pymethods]
+impl PyRobot {
+    /// The robot as an MJCF (MuJoCo) model named ``name``, with ``joints="ball"`` (one ball
+    /// joint ``j{i}`` per actuator whose three angles are free) or ``"hinge"`` (one hinge
+    /// ``j{i}_{x|y|z}`` per free activation angle, its range the angle limits). Body
+    /// ``link{i}`` is link i (its frame at the link's start), site ``tip`` the end effector;
+    /// locked angles have no joint. ``mjcf_qpos`` gives the ``qpos`` of angles. See
+    /// docs/mjcf.md.
+    #[pyo3(signature = (joints=None, name=None), text_signature = "($self, joints='ball', name='trunk')")]
+    fn to_mjcf(
+        &self,
+        joints: Option<&Bound<'_, PyAny>>,
+        name: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<String> {
+        let joints = choice_arg(joints, "joints", JointKind::Ball)?;
+        let name = model_name(name)?;
+        guard(|| Ok(self.inner.to_mjcf(&name, joints)))
+    }
+
+    /// The MuJoCo ``qpos`` of activation angles for the model of ``to_mjcf(joints)``: angles
+    /// (n, 3) -> (nq,), or a trajectory (T, n, 3) -> (T, nq). Per link in order: a ball joint's
+    /// unit quaternion (w, x, y, z) of R_i^{i-1} (w >= 0), or its hinges' angles, the
+    /// activation angles unchanged. Locked angles have no entry, and must equal their lock
+    /// value (``ValueError`` otherwise).
+    #[pyo3(signature = (angles, joints=None), text_signature = "($self, angles, joints='ball')")]
+    fn mjcf_qpos<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+        joints: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let joints = choice_arg(joints, "joints", JointKind::Ball)?;
+        let n = self.inner.len();
+        let input = f64_array(angles, "angles")?;
+        let shape = input.shape().to_vec();
+        let batch = match shape.as_slice() {
+            [rows, 3] if *rows == n => None,
+            [t, rows, 3] if *rows == n && *t > 0 => Some(*t),
+            _ => {
+                return Err(invalid(format!(
+                    "angles: expected shape ({n}, 3) or (T, {n}, 3) with T >= 1, got {shape:?}"
+                )));
+            }
+        };
+        let v = values(&input, "angles")?;
+        let rows = v.as_chunks::<3>().0;
+        let qpos = guard(|| self.inner.mjcf_qpos_batch(rows, joints))?;
+        let nq = self.inner.mjcf_nq(joints);
+        match batch {
+            None => array(py, &qpos, &[nq], "mjcf_qpos"),
+            Some(t) => array(py, &qpos, &[t, nq], "mjcf_qpos"),
+        }
+    }
+
+    /// The length ``nq`` of ``mjcf_qpos`` for ``joints``: 4 per ball joint, 1 per hinge.
+    #[pyo3(signature = (joints=None), text_signature = "($self, joints='ball')")]
+    fn mjcf_nq(&self, joints: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
+        let joints = choice_arg(joints, "joints", JointKind::Ball)?;
+        Ok(self.inner.mjcf_nq(joints))
+    }
+}
