@@ -120,6 +120,8 @@ _ArrayLike = npt.ArrayLike
 # The names the binding accepts (the core's `Method` and `Policy`); any other str is a ValueError.
 _Method: TypeAlias = Literal["geometric", "paper", "rm", "dls"]
 _Policy: TypeAlias = Literal["smallest", "nearest", "limits"]
+_Joints: TypeAlias = Literal["ball", "hinge"]
+_UrdfJoints: TypeAlias = Literal["revolute", "spherical"]
 
 @final
 class Pose:
@@ -278,10 +280,28 @@ class Robot:
     def to_json(self) -> str:
         """The robot as a JSON description; ``Robot.from_json`` gives it back identically.
         Infinite angle limits cannot be written as JSON (``ValueError``; use TOML)."""
-    def to_urdf(self, name: str = "trunk") -> str:
-        """The robot as a URDF document whose ``<robot>`` is named ``name``. Joint
-        ``j{i}_{x|y|z}`` (i from 1) takes the activation angle t_x, t_y or t_z of actuator i
-        unchanged; ``link{i}`` is link i and ``tip`` the end effector."""
+    def to_urdf(self, name: str = "trunk", joints: _UrdfJoints = "revolute") -> str:
+        """The robot as a URDF document whose ``<robot>`` is named ``name``. With
+        ``joints="revolute"`` (the default), joint ``j{i}_{x|y|z}`` (i from 1) takes the
+        activation angle t_x, t_y or t_z of actuator i unchanged; ``link{i}`` is link i and
+        ``tip`` the end effector. With ``joints="spherical"`` (MuJoCo's URDF extension), an
+        actuator whose three angles are free is the spherical joint ``j{i}``; locked angles
+        have no joint (see docs/mjcf.md)."""
+    def to_mjcf(self, joints: _Joints = "ball", name: str = "trunk") -> str:
+        """The robot as an MJCF (MuJoCo) model named ``name``, with ``joints="ball"`` (one ball
+        joint ``j{i}`` per actuator whose three angles are free) or ``"hinge"`` (one hinge
+        ``j{i}_{x|y|z}`` per free activation angle, its range the angle limits). Body
+        ``link{i}`` is link i (its frame at the link's start), site ``tip`` the end effector;
+        locked angles have no joint. ``mjcf_qpos`` gives the ``qpos`` of angles. See
+        docs/mjcf.md."""
+    def mjcf_qpos(self, angles: _ArrayLike, joints: _Joints = "ball") -> _Array:
+        """The MuJoCo ``qpos`` of activation angles for the model of ``to_mjcf(joints)``: angles
+        (n, 3) -> (nq,), or a trajectory (T, n, 3) -> (T, nq). Per link in order: a ball joint's
+        unit quaternion (w, x, y, z) of R_i^{i-1} (w >= 0), or its hinges' angles, the
+        activation angles unchanged. Locked angles have no entry, and must equal their lock
+        value (``ValueError`` otherwise)."""
+    def mjcf_nq(self, joints: _Joints = "ball") -> int:
+        """The length ``nq`` of ``mjcf_qpos`` for ``joints``: 4 per ball joint, 1 per hinge."""
     def __reduce__(self) -> tuple[Callable[[str], Robot], tuple[str]]: ...
     def fk(self, angles: _ArrayLike) -> Pose:
         """Forward kinematics for activation angles (n, 3) in radians: (tx, ty, tz) per joint."""

@@ -1,7 +1,7 @@
 """The ``trunk-kinematics`` command line.
 
 ``demo`` (the paper's robots, and a picture ``demo.png``), ``export-urdf`` (a robot file as
-URDF), ``fk`` (forward kinematics of angles from a .npy or .csv file), ``solve`` (independent
+URDF), ``export-mjcf`` (as MJCF), ``fk`` (forward kinematics of angles from a .npy or .csv file), ``solve`` (independent
 end-effector goals) and ``trajectory`` (a warm-started goal trajectory). Bad input exits with
 code 2 and one line ``trunk-kinematics: error: ...`` on stderr, naming the argument and pointing
 at the subcommand's ``--help``. Every input file and every output's folder is checked before any
@@ -342,6 +342,18 @@ def export_urdf(args: argparse.Namespace) -> int:
     return 0
 
 
+def export_mjcf(args: argparse.Namespace) -> int:
+    """Write a robot file as an MJCF (MuJoCo) model (to ``args.output``, or standard output)."""
+    output = None if args.output is None else check_output(args.output, "-o")
+    robot = Robot.load(check_input(args.robot, "--robot", ROBOT_SUFFIXES))
+    mjcf = robot.to_mjcf(args.joints, args.name if args.name is not None else robot.name)
+    if output is None:
+        sys.stdout.write(mjcf)
+    else:
+        write_text_atomically(output, mjcf)
+    return 0
+
+
 def _number(cell: str) -> float | None:
     try:
         return float(cell)
@@ -639,6 +651,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--name", help="the URDF robot name (default: the robot's name, or trunk)")
     p.add_argument("-o", "--output", metavar="OUT", help="URDF file (default: standard output)")
     p.set_defaults(func=export_urdf)
+
+    p = commands.add_parser(
+        "export-mjcf",
+        help="write a robot file as an MJCF (MuJoCo) model",
+        description="Write a robot file as an MJCF model: body link{i} per link, site tip, one "
+        "ball joint j{i} or hinges j{i}_{x|y|z} per actuator (docs/mjcf.md).",
+    )
+    p.add_argument("--robot", required=True, metavar="FILE", help="robot file, .toml or .json")
+    p.add_argument("--joints", choices=["ball", "hinge"], default="ball", help="(default: ball)")
+    p.add_argument("--name", help="the model name (default: the robot's name, or trunk)")
+    p.add_argument("-o", "--output", metavar="OUT", help="MJCF file (default: standard output)")
+    p.set_defaults(func=export_mjcf)
 
     p = commands.add_parser(
         "fk",
