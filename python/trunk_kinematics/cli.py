@@ -1,7 +1,7 @@
 """The ``trunk-kinematics`` command line.
 
 ``demo`` (the paper's robots, and a picture ``demo.png``), ``export-urdf`` (a robot file as
-URDF), ``export-mjcf`` (as MJCF), ``fk`` (forward kinematics of angles from a .npy or .csv file), ``solve`` (independent
+URDF), ``fk`` (forward kinematics of angles from a .npy or .csv file), ``solve`` (independent
 end-effector goals) and ``trajectory`` (a warm-started goal trajectory). Bad input exits with
 code 2 and one line ``trunk-kinematics: error: ...`` on stderr, naming the argument and pointing
 at the subcommand's ``--help``. Every input file and every output's folder is checked before any
@@ -346,7 +346,9 @@ def export_mjcf(args: argparse.Namespace) -> int:
     """Write a robot file as an MJCF (MuJoCo) model (to ``args.output``, or standard output)."""
     output = None if args.output is None else check_output(args.output, "-o")
     robot = Robot.load(check_input(args.robot, "--robot", ROBOT_SUFFIXES))
-    mjcf = robot.to_mjcf(args.joints, args.name if args.name is not None else robot.name)
+    mjcf = robot.to_mjcf(
+        args.joints, args.name if args.name is not None else (robot.name or "trunk")
+    )
     if output is None:
         sys.stdout.write(mjcf)
     else:
