@@ -13,6 +13,7 @@ nav:
   - Rust crate: rust.md
   - Python API: python-api.md
   - Robot files: robot-format.md
+  - MuJoCo (MJCF): mjcf.md
   - Performance: performance.md
   - Experiment: experiment.md
   - Scaling out: scale-out.md
