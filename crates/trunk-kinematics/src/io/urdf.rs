@@ -155,7 +155,7 @@ impl Robot {
     /// that MuJoCo's URDF reader takes, and Pinocchio's does not): joint `j{i}` of type
     /// `spherical` per actuator whose three angles are free, without limits (its position the
     /// rotation `R_i^{i-1}`, the quaternion of [`Robot::mjcf_qpos`] with
-    /// [`JointKind::Ball`](crate::JointKind::Ball)); an actuator with locked angles as the
+    /// [`JointKind::Ball`]); an actuator with locked angles as the
     /// revolute joints `j{i}_{x|y|z}` of its free angles, the locked ones folded into the
     /// origin of the first (see [`crate::io::joints`]; MuJoCo refuses a range with
     /// `lower == upper`), a braked one as the fixed joint `j{i}`. Links, frames, visuals and
