@@ -214,6 +214,21 @@ def export_urdf(args: argparse.Namespace) -> int:
     return 0
 
 
+def export_mjcf(args: argparse.Namespace) -> int:
+    """Write a robot file as an MJCF (MuJoCo) model (to ``args.output``, or standard output)."""
+    output = _output(args.output, (), [("--robot", args.robot)])
+    robot = load_robot(args.robot)
+    name = args.name if args.name is not None else (robot.name or "trunk")
+    try:
+        mjcf = robot.to_mjcf(args.joints, name)
+    except ValueError as err:
+        raise ValueError(f"--name: {err}") from None
+    _emit(output, mjcf)
+    if output is not None:
+        _confirm(f"MJCF of {robot.n} links ({args.joints} joints), model name {name!r}", output)
+    return 0
+
+
 def _write_solutions(
     output: Path | None,
     robot: Robot,
@@ -429,6 +444,18 @@ def parser() -> argparse.ArgumentParser:
         "-o", "--output", metavar="OUT", help="URDF file, or - for standard output (the default)"
     )
     p.set_defaults(func=export_urdf)
+
+    p = commands.add_parser(
+        "export-mjcf",
+        help="write a robot file as an MJCF (MuJoCo) model",
+        description="Write a robot file as an MJCF model: body link{i} per link, site tip, one "
+        "ball joint j{i} or hinges j{i}_{x|y|z} per actuator (docs/mjcf.md).",
+    )
+    p.add_argument("--robot", required=True, metavar="FILE", help="robot file, .toml or .json")
+    p.add_argument("--joints", choices=["ball", "hinge"], default="ball", help="(default: ball)")
+    p.add_argument("--name", help="the model name (default: the robot's name, or trunk)")
+    p.add_argument("-o", "--output", metavar="OUT", help="MJCF file (default: standard output)")
+    p.set_defaults(func=export_mjcf)
 
     p = commands.add_parser(
         "fk",
