@@ -832,9 +832,17 @@ sys.exit(main(["solve", "--robot", sys.argv[1], "--goals", sys.argv[2]]))
 
 
 def test_help_and_readme_list_every_command(capsys: pytest.CaptureFixture[str]) -> None:
-    from trunk_kinematics.cli import COMMANDS
+    import argparse
 
-    assert sorted(COMMANDS) == ["demo", "export-urdf", "fk", "solve", "trajectory", "view"]
+    from trunk_kinematics.cli import COMMANDS, parser
+
+    subcommands = next(
+        a for a in parser()._actions if isinstance(a, argparse._SubParsersAction)
+    ).choices
+    assert sorted(COMMANDS) == sorted(subcommands)
+    assert {"demo", "export-mjcf", "export-urdf", "fk", "solve", "trajectory", "view"} <= set(
+        COMMANDS
+    )
     assert run_cli(["--help"]) == 0
     top = " ".join(capsys.readouterr().out.split())
     readme = (ROBOTS.parent / "README.md").read_text()

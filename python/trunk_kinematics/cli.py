@@ -386,6 +386,7 @@ _OUT_HELP = "OUT.csv or OUT.npz, or - for CSV on standard output (the default)"
 
 COMMANDS = {
     "demo": "run the demonstration on the paper's robots",
+    "export-mjcf": "write a robot file as an MJCF (MuJoCo) model",
     "export-urdf": "write a robot file as URDF",
     "fk": "forward kinematics of angles from a file",
     "solve": "solve end-effector goals from a file, independently",
@@ -447,14 +448,16 @@ def parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser(
         "export-mjcf",
-        help="write a robot file as an MJCF (MuJoCo) model",
+        help=COMMANDS["export-mjcf"],
         description="Write a robot file as an MJCF model: body link{i} per link, site tip, one "
         "ball joint j{i} or hinges j{i}_{x|y|z} per actuator (docs/mjcf.md).",
     )
-    p.add_argument("--robot", required=True, metavar="FILE", help="robot file, .toml or .json")
+    _robot_option(p)
     p.add_argument("--joints", choices=["ball", "hinge"], default="ball", help="(default: ball)")
     p.add_argument("--name", help="the model name (default: the robot's name, or trunk)")
-    p.add_argument("-o", "--output", metavar="OUT", help="MJCF file (default: standard output)")
+    p.add_argument(
+        "-o", "--output", metavar="OUT", help="MJCF file, or - for standard output (the default)"
+    )
     p.set_defaults(func=export_mjcf)
 
     p = commands.add_parser(
