@@ -33,9 +33,14 @@ fn bench_correct(c: &mut Criterion) {
             let mut step = Step::with_links(n);
             group.bench_with_input(BenchmarkId::new(format!("{name}_into"), n), &n, |b, _| {
                 b.iter(|| {
-                    robot
-                        .correct_into(black_box(&start), black_box(&target), policy, &mut step)
-                        .unwrap()
+                    trunk_kinematics::geometric::correct_into(
+                        &robot,
+                        black_box(&start),
+                        black_box(&target),
+                        policy,
+                        &mut step,
+                    )
+                    .unwrap()
                 })
             });
         }
@@ -45,8 +50,7 @@ fn bench_correct(c: &mut Criterion) {
     let target = projections(&robot, &goal);
     group.bench_function("correct_all/2", |b| {
         b.iter(|| {
-            robot
-                .correct_all(black_box(&start), black_box(&target))
+            trunk_kinematics::geometric::correct_all(&robot, black_box(&start), black_box(&target))
                 .unwrap()
         })
     });

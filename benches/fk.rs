@@ -19,7 +19,7 @@ fn bench_fk(c: &mut Criterion) {
         let a = angles(n, 1);
         let mut pose = Pose::with_links(n);
         group.bench_with_input(BenchmarkId::new("fk_into", n), &n, |b, _| {
-            b.iter(|| robot.fk_into(black_box(&a), &mut pose).unwrap())
+            b.iter(|| trunk_kinematics::fk::fk_into(&robot, black_box(&a), &mut pose).unwrap())
         });
         group.bench_with_input(BenchmarkId::new("end_effector", n), &n, |b, _| {
             b.iter(|| robot.end_effector(black_box(&a)).unwrap())

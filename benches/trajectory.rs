@@ -29,8 +29,8 @@ fn bench_trajectory(c: &mut Criterion) {
         group.throughput(Throughput::Elements(steps as u64));
         group.bench_with_input(BenchmarkId::new("solve_trajectory", n), &n, |b, _| {
             b.iter(|| {
-                robot
-                    .solve_trajectory(black_box(&goals), None, &start, &opts)
+                trunk_kinematics::run::Runner::new(&robot, &opts)
+                    .trajectory(black_box(&goals), None, &start)
                     .unwrap()
             })
         });
@@ -40,8 +40,8 @@ fn bench_trajectory(c: &mut Criterion) {
         group.throughput(Throughput::Elements(2 * half as u64));
         group.bench_with_input(BenchmarkId::new("solve_trajectories", n), &n, |b, _| {
             b.iter(|| {
-                robot
-                    .solve_trajectories(black_box(&goals[..2 * half]), half, None, &start, &opts)
+                trunk_kinematics::run::Runner::new(&robot, &opts)
+                    .trajectories(black_box(&goals[..2 * half]), half, None, &start)
                     .unwrap()
             })
         });
@@ -52,8 +52,8 @@ fn bench_trajectory(c: &mut Criterion) {
             .collect();
         group.bench_with_input(BenchmarkId::new("solve_batch", n), &n, |b, _| {
             b.iter(|| {
-                robot
-                    .solve_batch(black_box(&goals), None, &start, &opts)
+                trunk_kinematics::run::Runner::new(&robot, &opts)
+                    .batch(black_box(&goals), None, &start)
                     .unwrap()
             })
         });

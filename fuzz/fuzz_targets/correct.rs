@@ -73,7 +73,7 @@ fuzz_target!(|input: Input| {
         }
     }
     let bound = usize::from(input.max_branches % 64);
-    let all = robot.correct_all_bounded(&angles, &projections, bound);
+    let all = trunk_kinematics::geometric::correct_all_bounded(&robot, &angles, &projections, bound);
     if let Ok(steps) = &all {
         assert!(steps.len() <= bound);
         for (k, step) in steps.iter().enumerate() {
@@ -82,7 +82,7 @@ fuzz_target!(|input: Input| {
     }
     // Interrupted at its first check: what it returns is a prefix of the whole answer.
     let mut calls = 0usize;
-    let stopped = robot.correct_all_with(&angles, &projections, bound, || {
+    let stopped = trunk_kinematics::geometric::correct_all_with(&robot, &angles, &projections, bound, || {
         calls += 1;
         std::ops::ControlFlow::Break(())
     });

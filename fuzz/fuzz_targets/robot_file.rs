@@ -39,15 +39,14 @@ fn check_error(err: &trunk_kinematics::Error, path: Option<&PathBuf>) {
 }
 
 fn check(robot: &Robot) {
-    let toml = robot
-        .to_toml_string()
+    let toml = trunk_kinematics::io::format::to_toml_string(&robot)
         .expect("every robot can be written as TOML");
-    let back = Robot::from_toml_str(&toml)
+    let back = trunk_kinematics::io::format::from_toml_str(&toml)
         .unwrap_or_else(|e| panic!("TOML round trip failed: {e}\n{toml}"));
     assert_eq!(&back, robot, "TOML round trip differs:\n{toml}");
-    match robot.to_json_string() {
+    match trunk_kinematics::io::format::to_json_string(&robot) {
         Ok(json) => {
-            let back = Robot::from_json_str(&json)
+            let back = trunk_kinematics::io::format::from_json_str(&json)
                 .unwrap_or_else(|e| panic!("JSON round trip failed: {e}\n{json}"));
             assert_eq!(&back, robot, "JSON round trip differs:\n{json}");
         }
@@ -63,12 +62,12 @@ fn check(robot: &Robot) {
         );
     }
     assert!(robot.total_length().is_finite());
-    let _ = robot.to_urdf("fuzz");
+    let _ = trunk_kinematics::io::urdf::to_urdf(&robot, "fuzz");
 }
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);
-    for parsed in [Robot::from_toml_str(&text), Robot::from_json_str(&text)] {
+    for parsed in [trunk_kinematics::io::format::from_toml_str(&text), trunk_kinematics::io::format::from_json_str(&text)] {
         match parsed {
             Ok(robot) => check(&robot),
             Err(e) => check_error(&e, None),
@@ -77,11 +76,11 @@ fuzz_target!(|data: &[u8]| {
     // A byte-order mark in front changes nothing: the same robot, or an error of the same kind.
     let marked = format!("\u{feff}{text}");
     for (plain, with_mark) in [
-        (Robot::from_toml_str(&text), Robot::from_toml_str(&marked)),
-        (Robot::from_json_str(&text), Robot::from_json_str(&marked)),
+        (trunk_kinematics::io::format::from_toml_str(&text), trunk_kinematics::io::format::from_toml_str(&marked)),
+        (trunk_kinematics::io::format::from_json_str(&text), trunk_kinematics::io::format::from_json_str(&marked)),
     ] {
         match (plain, with_mark) {
-            (Ok(a), Ok(b)) => assert_eq!(a.to_toml_string().ok(), b.to_toml_string().ok()),
+            (Ok(a), Ok(b)) => assert_eq!(trunk_kinematics::io::format::to_toml_string(&a).ok(), trunk_kinematics::io::format::to_toml_string(&b).ok()),
             (Err(_), Err(e)) => check_error(&e, None),
             (a, b) => panic!("a byte-order mark changed the outcome: {a:?} / {b:?}"),
         }
@@ -89,7 +88,7 @@ fuzz_target!(|data: &[u8]| {
     for extension in ["toml", "json"] {
         let path = file(extension);
         std::fs::write(&path, data).expect("the fuzz input written");
-        match Robot::load(&path) {
+        match trunk_kinematics::io::format::load(&path) {
             Ok(robot) => {
                 assert!(std::str::from_utf8(data).is_ok(), "bytes not UTF-8 loaded");
                 check(&robot);

@@ -33,39 +33,39 @@ impl PyRobot {
     #[staticmethod]
     fn load(path: &Bound<'_, PyAny>) -> PyResult<Self> {
         let path = path_arg(path, "path")?;
-        guard(|| Robot::load(&path)).map(wrap)
+        guard(|| trunk_kinematics::io::format::load(&path)).map(wrap)
     }
 
     /// Write the robot to a file, TOML or JSON by its extension (``.toml`` or ``.json``);
     /// ``Robot.load`` gives it back identically. An existing file is replaced.
     fn save(&self, path: &Bound<'_, PyAny>) -> PyResult<()> {
         let path = path_arg(path, "path")?;
-        guard(|| self.inner.save(&path))
+        guard(|| trunk_kinematics::io::format::save(&self.inner, &path))
     }
 
     /// Parse a robot description in TOML (schema in docs/robot-format.md).
     #[staticmethod]
     fn from_toml(text: &Bound<'_, PyAny>) -> PyResult<Self> {
         let text = str_arg(text, "text")?;
-        guard(|| Robot::from_toml_str(&text)).map(wrap)
+        guard(|| trunk_kinematics::io::format::from_toml_str(&text)).map(wrap)
     }
 
     /// Parse a robot description in JSON (schema in docs/robot-format.md).
     #[staticmethod]
     fn from_json(text: &Bound<'_, PyAny>) -> PyResult<Self> {
         let text = str_arg(text, "text")?;
-        guard(|| Robot::from_json_str(&text)).map(wrap)
+        guard(|| trunk_kinematics::io::format::from_json_str(&text)).map(wrap)
     }
 
     /// The robot as a TOML description; ``Robot.from_toml`` gives it back identically.
     fn to_toml(&self) -> PyResult<String> {
-        guard(|| self.inner.to_toml_string())
+        guard(|| trunk_kinematics::io::format::to_toml_string(&self.inner))
     }
 
     /// The robot as a JSON description; ``Robot.from_json`` gives it back identically.
     /// Infinite angle limits cannot be written as JSON (``ValueError``; use TOML).
     fn to_json(&self) -> PyResult<String> {
-        guard(|| self.inner.to_json_string())
+        guard(|| trunk_kinematics::io::format::to_json_string(&self.inner))
     }
 
     /// The robot as a URDF document whose ``<robot>`` is named ``name``. With
@@ -94,9 +94,14 @@ impl PyRobot {
             },
         };
         if spherical {
-            guard(|| Ok(self.inner.to_urdf_spherical(&name)))
+            guard(|| {
+                Ok(trunk_kinematics::io::urdf::to_urdf_spherical(
+                    &self.inner,
+                    &name,
+                ))
+            })
         } else {
-            guard(|| Ok(self.inner.to_urdf(&name)))
+            guard(|| Ok(trunk_kinematics::io::urdf::to_urdf(&self.inner, &name)))
         }
     }
 
@@ -116,7 +121,7 @@ impl PyRobot {
     /// every robot (JSON cannot hold infinite limits). Unpickling gives a ``Robot``.
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
-        let text = guard(|| slf.get().inner.to_toml_string())?;
+        let text = guard(|| trunk_kinematics::io::format::to_toml_string(&slf.get().inner))?;
         let from_toml = py.get_type::<PyRobot>().getattr("from_toml")?;
         PyTuple::new(py, [from_toml, PyTuple::new(py, [text])?.into_any()])
     }

@@ -59,7 +59,13 @@ impl PyRobot {
         let robot = &self.inner;
         let mut signals = Signals::new();
         let steps = detached(py, || {
-            robot.correct_all_with(&angles, &projections, max_branches, || signals.check())
+            trunk_kinematics::geometric::correct_all_with(
+                robot,
+                &angles,
+                &projections,
+                max_branches,
+                || signals.check(),
+            )
         })?;
         signals.result()?;
         Ok(steps.into_iter().map(|s| PyStep { inner: s }).collect())

@@ -211,6 +211,8 @@ impl PyRobot {
     /// "z" ("z" for the default "xyz").
     #[getter]
     fn two_dof_axis(&self) -> String {
-        self.inner.two_dof_axis().letter().to_string()
+        trunk_kinematics::model::robot::two_dof_axis(&self.inner)
+            .letter()
+            .to_string()
     }
 }

@@ -37,7 +37,13 @@ impl PyRobot {
     ) -> PyResult<String> {
         let joints = choice_arg(joints, "joints", JointKind::Ball)?;
         let name = model_name(name)?;
-        guard(|| Ok(self.inner.to_mjcf(&name, joints)))
+        guard(|| {
+            Ok(trunk_kinematics::io::mjcf::to_mjcf(
+                &self.inner,
+                &name,
+                joints,
+            ))
+        })
     }
 
     /// The MuJoCo ``qpos`` of activation angles for the model of ``to_mjcf(joints)``: angles
@@ -67,8 +73,9 @@ impl PyRobot {
         };
         let v = values(&input, "angles")?;
         let rows = v.as_chunks::<3>().0;
-        let qpos = guard(|| self.inner.mjcf_qpos_batch(rows, joints))?;
-        let nq = self.inner.mjcf_nq(joints);
+        let qpos =
+            guard(|| trunk_kinematics::io::joints::mjcf_qpos_batch(&self.inner, rows, joints))?;
+        let nq = trunk_kinematics::io::joints::mjcf_nq(&self.inner, joints);
         match batch {
             None => array(py, &qpos, &[nq], "mjcf_qpos"),
             Some(t) => array(py, &qpos, &[t, nq], "mjcf_qpos"),
@@ -79,6 +86,6 @@ impl PyRobot {
     #[pyo3(signature = (joints=None), text_signature = "($self, joints='ball')")]
     fn mjcf_nq(&self, joints: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
         let joints = choice_arg(joints, "joints", JointKind::Ball)?;
-        Ok(self.inner.mjcf_nq(joints))
+        Ok(trunk_kinematics::io::joints::mjcf_nq(&self.inner, joints))
     }
 }

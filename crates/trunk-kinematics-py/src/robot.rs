@@ -291,7 +291,7 @@ impl PyRobot {
             let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
             let mut signals = Signals::new();
             detached(py, || {
-                robot.par_fk_batch_with(rows, points, |_| signals.check())
+                trunk_kinematics::run::fk_batch(robot, rows, points, |_| signals.check())
             })?;
             signals.result()?;
             drop(target);
@@ -338,7 +338,10 @@ impl PyRobot {
             detached(py, || {
                 for (configs, ends) in rows.chunks(block * n).zip(ends.chunks_mut(block)) {
                     let links = &mut points[..configs.len() / n * (n + 1)];
-                    robot.par_fk_batch(configs, links)?;
+                    trunk_kinematics::run::fk_batch(robot, configs, links, |_| {
+                        std::ops::ControlFlow::Continue(())
+                    })
+                    .map(|_| ())?;
                     for (end, p) in ends.iter_mut().zip(links.chunks_exact(n + 1)) {
                         *end = p[n];
                     }

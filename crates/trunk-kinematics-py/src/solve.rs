@@ -163,9 +163,11 @@ impl Request {
         let options = options(method, None, obstacles, tol, max_iter)?;
         // Every goal and direction (range, zero directions) before any chunk is solved.
         guard(|| {
-            robot
-                .inner
-                .validate_trajectory(&goals, directions.as_deref(), &start, &options)
+            trunk_kinematics::run::Runner::new(&robot.inner, &options).validate(
+                &goals,
+                directions.as_deref(),
+                &start,
+            )
         })?;
         Ok(Request {
             goals,
@@ -242,7 +244,9 @@ impl PySolution {
         if let Some(table) = d.table.get() {
             return Ok(table);
         }
-        let table = guard(|| d.robot.correction_table(&d.start, &self.inner.angles))?;
+        let table = guard(|| {
+            trunk_kinematics::ik::solve::correction_table(&d.robot, &d.start, &self.inner.angles)
+        })?;
         Ok(d.table.get_or_init(|| table))
     }
 }
@@ -522,9 +526,13 @@ impl PyRobot {
             "step",
             |out, between| {
                 let (goals, dirs) = (&req.goals, req.directions.as_deref());
-                robot.solve_trajectory_with(goals, dirs, &req.start, &req.options, out, |piece| {
-                    between(piece.len())
-                })
+                trunk_kinematics::run::Runner::new(robot, &req.options).trajectory_into(
+                    goals,
+                    dirs,
+                    &req.start,
+                    out,
+                    |piece| between(piece.len()),
+                )
             },
         )
     }
@@ -579,12 +587,11 @@ impl PyRobot {
             unit,
             |out, between| {
                 let dirs = req.directions.as_deref();
-                robot.solve_trajectories_with(
+                trunk_kinematics::run::Runner::new(robot, &req.options).trajectories_into(
                     &req.goals,
                     steps,
                     dirs,
                     &req.start,
-                    &req.options,
                     out,
                     |part: &BatchPart| between(part.trajectories.len() * part.steps.len()),
                 )

@@ -59,7 +59,9 @@ impl PyRobot {
         };
         let mut signals = Signals::new();
         detached(py, || {
-            robot.workspace_with(count, seed, ends, all, |_| signals.check())
+            trunk_kinematics::reach::workspace_with(robot, count, seed, ends, all, |_| {
+                signals.check()
+            })
         })?;
         signals.result()?;
         drop(target);
@@ -94,7 +96,7 @@ impl PyRobot {
             .map_err(|e| invalid(format!("reachable: {e}")))?;
         let mut signals = Signals::new();
         detached(py, || {
-            robot.reachable_with(&goals, &opts, ok, |_| signals.check())
+            trunk_kinematics::reach::reachable_with(robot, &goals, &opts, ok, |_| signals.check())
         })?;
         signals.result()?;
         drop(target);

@@ -40,8 +40,7 @@ pub fn table1_angles() -> [[f64; 3]; 6] {
 /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
 /// let goals = helix(robot.total_length(), 500).unwrap();
 /// assert_eq!(goals.len(), 500);
-/// let traj = robot
-///     .solve_trajectory(&goals, None, &[[0.0; 3]; 6], &SolveOptions::default())
+/// let traj = trunk_kinematics::run::Runner::new(&robot, &SolveOptions::default()).trajectory(&goals, None, &[[0.0; 3]; 6])
 ///     .unwrap();
 /// assert!(traj.all_converged());
 /// assert_eq!(traj.status[0], trunk_kinematics::Status::Converged);

@@ -11,7 +11,7 @@ use crate::model::{Action, Link, Robot, Vec3};
 use crate::simd::mat3::{self, Columns};
 use crate::simd::{F4, Isa, Kernel, add4, all_below_limit, all_finite, dispatch, mul4, sin_cos4};
 
-/// The full result of forward kinematics. Reuse one with [`Robot::fk_into`] to avoid
+/// The full result of forward kinematics. Reuse one with [`fk_into`] to avoid
 /// allocating on a hot path.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Pose {
@@ -435,8 +435,8 @@ impl Robot {
         Ok(pose)
     }
 
-    /// Forward kinematics into a reusable [`Pose`] (resized if it has another link count).
-    pub fn fk_into(&self, angles: &[[f64; 3]], pose: &mut Pose) -> Result<()> {
+    /// The body of [`fk::fk_into`](crate::fk::fk_into).
+    pub(crate) fn fk_into(&self, angles: &[[f64; 3]], pose: &mut Pose) -> Result<()> {
         if angles.len() == self.len() && pose.local.len() == self.len() {
             // A pose of the right size: the finiteness check in the walk, before any write.
             if self.fk_walk::<true>(angles, pose) {
@@ -613,8 +613,8 @@ impl Robot {
         });
     }
 
-    /// Link ends `p_0 .. p_n` written into `out` (`n + 1` points), without allocating.
-    pub fn positions_into(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+    /// The body of [`fk::positions_into`](crate::fk::positions_into).
+    pub(crate) fn positions_into(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
         if angles.len() == self.len() && out.len() == self.len() + 1 {
             // The finiteness check in the walk, before any write.
             let (_, finite) = dispatch(Walk::<_, true> {
@@ -641,6 +641,16 @@ impl Robot {
         self.walk(angles, |i, _, _, _, p| out[i + 1] = *p);
         Ok(())
     }
+}
+
+/// Forward kinematics into a reusable [`Pose`] (resized if it has another link count).
+pub fn fk_into(robot: &Robot, angles: &[[f64; 3]], pose: &mut Pose) -> Result<()> {
+    robot.fk_into(angles, pose)
+}
+
+/// Link ends `p_0 .. p_n` written into `out` (`n + 1` points), without allocating.
+pub fn positions_into(robot: &Robot, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
+    robot.positions_into(angles, out)
 }
 
 #[cfg(test)]

@@ -32,7 +32,7 @@
 //!
 //! // A warm-started trajectory along the helix of the tests and benchmarks.
 //! let goals = data::helix(robot.total_length(), 200)?;
-//! let traj = robot.solve_trajectory(&goals, None, &start, &options)?;
+//! let traj = trunk_kinematics::run::Runner::new(&robot, &options).trajectory(&goals, None, &start)?;
 //! assert_eq!(traj.angles.len(), 200 * robot.len());
 //! assert!(traj.all_converged());
 //! # Ok::<(), trunk_kinematics::Error>(())
@@ -55,11 +55,11 @@
 //!
 //! # Feature flags
 //!
-//! - `rayon` (on by default): the parallel batch APIs (`par_fk_batch`, [`Robot::solve_batch`],
-//!   [`Robot::solve_trajectories`], ...) on rayon's thread pool; results are the same bits
+//! - `rayon` (on by default): the parallel batch APIs (`par_fk_batch`, [`Runner::batch`](crate::run::Runner::batch),
+//!   [`Runner::trajectories`](crate::run::Runner::trajectories), ...) on rayon's thread pool; results are the same bits
 //!   whatever the number of threads. Without it they run on the calling thread.
-//! - `serde` (on by default): robot description files in TOML and JSON ([`Robot::load`],
-//!   [`Robot::save`] and friends; the schema is
+//! - `serde` (on by default): robot description files in TOML and JSON ([`load`](crate::io::format::load),
+//!   [`save`](crate::io::format::save) and friends; the schema is
 //!   <https://github.com/trunk-kinematics/trunk-kinematics/blob/main/docs/robot-format.md>).
 //!
 //! The conventions (frames, activation orders, actions) are fixed in

@@ -2,7 +2,7 @@
 //! whether given goals are reachable.
 //!
 //! # Sampling
-//! [`Robot::workspace`] draws `samples` random configurations and runs forward kinematics on
+//! [`workspace`] draws `samples` random configurations and runs forward kinematics on
 //! them. Each activation angle is uniform in its link's `angle_limits` when the link has them
 //! (an unbounded side is cut `2 pi` from the other, which covers every rotation), else uniform
 //! in `[-pi, pi)`. Bend limits are honoured by **per-link resampling**: walking from the base,
@@ -39,17 +39,17 @@ pub const MAX_DRAWS: usize = 10_000;
 
 pub use crate::error::MAX_POINTS;
 
-/// Sampled workspace of [`Robot::workspace`] / [`Robot::workspace_links`].
+/// Sampled workspace of [`workspace`] / [`workspace_links`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Workspace {
     /// End effector `p_n` of each sample, `samples` points.
     pub ends: Vec<Vec3>,
     /// Link ends `p_0 .. p_n` of each sample, `samples * (n + 1)` points (sample `k` at
-    /// `links[k * (n + 1)..]`); `None` from [`Robot::workspace`].
+    /// `links[k * (n + 1)..]`); `None` from [`workspace`].
     pub links: Option<Vec<Vec3>>,
 }
 
-/// Work (samples times links) of one piece of [`Robot::workspace_with`]: about half a
+/// Work (samples times links) of one piece of [`workspace_with`](crate::reach::workspace_with): about half a
 /// million link samples, some milliseconds on two threads; the calls of its callback come
 /// between pieces. Results do not depend on it.
 pub(crate) const PIECE_LINK_SAMPLES: usize = 1 << 19;
@@ -252,19 +252,8 @@ impl Robot {
         Ok(drawn)
     }
 
-    /// The activation angles of [`workspace`](Robot::workspace)'s samples for `seed`:
-    /// `samples * n` rows (sample `k` at `k * n..`). See the [module docs](crate::reach)
-    /// for the distribution and the determinism. `samples` must be positive and the
-    /// `samples * n` rows at most [`MAX_POINTS`].
-    ///
-    /// ```
-    /// use trunk_kinematics::Robot;
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let angles = robot.workspace_angles(100, 7).unwrap();
-    /// assert_eq!(angles.len(), 100 * 6);
-    /// assert_eq!(angles, robot.workspace_angles(100, 7).unwrap());
-    /// ```
-    pub fn workspace_angles(&self, samples: usize, seed: u64) -> Result<Vec<[f64; 3]>> {
+    /// The body of [`reach::workspace_angles`](crate::reach::workspace_angles).
+    pub(crate) fn workspace_angles(&self, samples: usize, seed: u64) -> Result<Vec<[f64; 3]>> {
         self.check_samples(samples, self.len())?;
         let mut angles = vec![[0.0; 3]; samples * self.len()];
         self.sample_into(samples, seed, Some(&mut angles), None, None, |_| {
@@ -273,19 +262,8 @@ impl Robot {
         Ok(angles)
     }
 
-    /// Sample the workspace: the end effector of `samples` random configurations within the
-    /// joint limits (see the [module docs](crate::reach)), deterministic for a `seed`
-    /// whatever the number of threads. `samples` must be in `1..=MAX_POINTS`.
-    ///
-    /// ```
-    /// use trunk_kinematics::Robot;
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let ws = robot.workspace(1000, 0).unwrap();
-    /// assert_eq!(ws.ends.len(), 1000);
-    /// assert!(ws.ends.iter().all(|p| p.norm() <= robot.total_length() + 1e-12));
-    /// assert_eq!(ws, robot.workspace(1000, 0).unwrap());
-    /// ```
-    pub fn workspace(&self, samples: usize, seed: u64) -> Result<Workspace> {
+    /// The body of [`reach::workspace`](crate::reach::workspace).
+    pub(crate) fn workspace(&self, samples: usize, seed: u64) -> Result<Workspace> {
         self.check_samples(samples, 1)?;
         let mut ends = vec![Vec3::zeros(); samples];
         self.sample_into(samples, seed, None, None, Some(&mut ends), |_| {
@@ -294,10 +272,8 @@ impl Robot {
         Ok(Workspace { ends, links: None })
     }
 
-    /// [`workspace`](Robot::workspace) with every link end `p_0 .. p_n` of every sample as
-    /// well (`samples * (n + 1)` points, at most [`MAX_POINTS`]); the same samples for the
-    /// same seed.
-    pub fn workspace_links(&self, samples: usize, seed: u64) -> Result<Workspace> {
+    /// The body of [`reach::workspace_links`](crate::reach::workspace_links).
+    pub(crate) fn workspace_links(&self, samples: usize, seed: u64) -> Result<Workspace> {
         let n = self.len();
         self.check_samples(samples, n + 1)?;
         let mut ends = vec![Vec3::zeros(); samples];
@@ -316,33 +292,8 @@ impl Robot {
         })
     }
 
-    /// [`workspace`](Robot::workspace) and [`workspace_links`](Robot::workspace_links) into
-    /// caller-provided buffers, a piece at a time (about 2^19 links'
-    /// worth of samples, some milliseconds), calling `between` on the calling thread after
-    /// each piece with the number of samples it drew: to report progress, or to stop (return
-    /// [`ControlFlow::Break`]). `ends` (`samples` points) receives the end effectors and
-    /// `links` (`samples * (n + 1)` points) every link end, either or both. Returns the
-    /// number of samples drawn: all of them, or those up to the piece after which `between`
-    /// stopped (which samples those are is not specified; the others are left as they
-    /// were). The samples are those of [`workspace_links`](Robot::workspace_links) bit for
-    /// bit.
-    ///
-    /// ```
-    /// use std::ops::ControlFlow;
-    /// use trunk_kinematics::Vec3;
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let mut ends = vec![Vec3::zeros(); 300_000];
-    /// let mut pieces = 0;
-    /// let drawn = robot
-    ///     .workspace_with(300_000, 5, Some(&mut ends), None, |_| {
-    ///         pieces += 1;
-    ///         ControlFlow::Continue(())
-    ///     })
-    ///     .unwrap();
-    /// assert_eq!((drawn, pieces > 1), (300_000, true));
-    /// assert_eq!(ends, robot.workspace(300_000, 5).unwrap().ends);
-    /// ```
-    pub fn workspace_with(
+    /// The body of [`reach::workspace_with`](crate::reach::workspace_with).
+    pub(crate) fn workspace_with(
         &self,
         samples: usize,
         seed: u64,
@@ -369,9 +320,8 @@ impl Robot {
         self.sample_into(samples, seed, None, links, ends, between)
     }
 
-    /// The neutral start of [`reachable`](Robot::reachable): every activation angle zero, or
-    /// the nearest bound of its angle limits when zero lies outside them.
-    pub fn neutral_angles(&self) -> Vec<[f64; 3]> {
+    /// The body of [`reach::neutral_angles`](crate::reach::neutral_angles).
+    pub(crate) fn neutral_angles(&self) -> Vec<[f64; 3]> {
         self.links()
             .iter()
             .map(|link| match link.angle_limits() {
@@ -381,40 +331,15 @@ impl Robot {
             .collect()
     }
 
-    /// Reachability of a goal set: each goal solved independently (in parallel with the
-    /// `rayon` feature, through [`solve_batch`](Robot::solve_batch)) from the
-    /// [neutral start](Robot::neutral_angles) with `options`; `true` iff the status is
-    /// [`Status::Converged`].
-    ///
-    /// `true` is a certificate: forward kinematics of the returned angles is within the
-    /// tolerance of the goal and no obstacle is entered (bend limits are honoured by the
-    /// geometric method; `within_limits` of the solution is not part of the verdict). `false`
-    /// means the solver did not reach the goal: provably out of reach, blocked by an
-    /// obstacle, or not found within the iteration cap (rare for reachable goals without
-    /// bend limits or obstacles). Input errors are those of [`Robot::solve`].
-    ///
-    /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, Vec3};
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let goals = [Vec3::new(1.5, -2.0, 3.0), Vec3::new(0.0, 0.0, 7.0)];
-    /// let ok = robot.reachable(&goals, &SolveOptions::default()).unwrap();
-    /// assert_eq!(ok, vec![true, false]);
-    /// ```
-    pub fn reachable(&self, goals: &[Vec3], options: &SolveOptions) -> Result<Vec<bool>> {
+    /// The body of [`reach::reachable`](crate::reach::reachable).
+    pub(crate) fn reachable(&self, goals: &[Vec3], options: &SolveOptions) -> Result<Vec<bool>> {
         let mut out = vec![false; goals.len()];
         self.reachable_with(goals, options, &mut out, |_| ControlFlow::Continue(()))?;
         Ok(out)
     }
 
-    /// [`reachable`](Robot::reachable) into `out` (one per goal), a piece of goals at a time
-    /// (about 24,576 goals times links, tens of milliseconds), calling
-    /// `between` on the calling thread with the range of goals of each piece once it is
-    /// solved: to report progress, or to stop (return [`ControlFlow::Break`]). Returns the
-    /// number of goals solved: all of them, or those up to the piece after which `between`
-    /// stopped (the later entries of `out` are left as they were). Every goal is validated
-    /// before any is solved; the answers are those of [`reachable`](Robot::reachable), and
-    /// only a piece's solutions are held at a time.
-    pub fn reachable_with(
+    /// The body of [`reach::reachable_with`](crate::reach::reachable_with).
+    pub(crate) fn reachable_with(
         &self,
         goals: &[Vec3],
         options: &SolveOptions,
@@ -452,9 +377,131 @@ impl Robot {
     }
 }
 
-/// Goals times links of one piece of [`Robot::reachable_with`] (4096 six-link goals, tens of
+/// Goals times links of one piece of [`reachable_with`](crate::reach::reachable_with) (4096 six-link goals, tens of
 /// milliseconds on two threads). Results do not depend on it.
 pub(crate) const REACH_PIECE_LINK_GOALS: usize = 4096 * 6;
+
+/// The activation angles of [`workspace`]'s samples for `seed`:
+/// `samples * n` rows (sample `k` at `k * n..`). See the [module docs](crate::reach)
+/// for the distribution and the determinism. `samples` must be positive and the
+/// `samples * n` rows at most [`MAX_POINTS`].
+///
+/// ```
+/// use trunk_kinematics::Robot;
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let angles = trunk_kinematics::reach::workspace_angles(&robot, 100, 7).unwrap();
+/// assert_eq!(angles.len(), 100 * 6);
+/// assert_eq!(angles, trunk_kinematics::reach::workspace_angles(&robot, 100, 7).unwrap());
+/// ```
+pub fn workspace_angles(robot: &Robot, samples: usize, seed: u64) -> Result<Vec<[f64; 3]>> {
+    robot.workspace_angles(samples, seed)
+}
+
+/// Sample the workspace: the end effector of `samples` random configurations within the
+/// joint limits (see the [module docs](crate::reach)), deterministic for a `seed`
+/// whatever the number of threads. `samples` must be in `1..=MAX_POINTS`.
+///
+/// ```
+/// use trunk_kinematics::Robot;
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let ws = trunk_kinematics::reach::workspace(&robot, 1000, 0).unwrap();
+/// assert_eq!(ws.ends.len(), 1000);
+/// assert!(ws.ends.iter().all(|p| p.norm() <= robot.total_length() + 1e-12));
+/// assert_eq!(ws, trunk_kinematics::reach::workspace(&robot, 1000, 0).unwrap());
+/// ```
+pub fn workspace(robot: &Robot, samples: usize, seed: u64) -> Result<Workspace> {
+    robot.workspace(samples, seed)
+}
+
+/// [`workspace`] with every link end `p_0 .. p_n` of every sample as
+/// well (`samples * (n + 1)` points, at most [`MAX_POINTS`]); the same samples for the
+/// same seed.
+pub fn workspace_links(robot: &Robot, samples: usize, seed: u64) -> Result<Workspace> {
+    robot.workspace_links(samples, seed)
+}
+
+/// [`workspace`] and [`workspace_links`] into
+/// caller-provided buffers, a piece at a time (about 2^19 links'
+/// worth of samples, some milliseconds), calling `between` on the calling thread after
+/// each piece with the number of samples it drew: to report progress, or to stop (return
+/// [`ControlFlow::Break`]). `ends` (`samples` points) receives the end effectors and
+/// `links` (`samples * (n + 1)` points) every link end, either or both. Returns the
+/// number of samples drawn: all of them, or those up to the piece after which `between`
+/// stopped (which samples those are is not specified; the others are left as they
+/// were). The samples are those of [`workspace_links`] bit for
+/// bit.
+///
+/// ```
+/// use std::ops::ControlFlow;
+/// use trunk_kinematics::Vec3;
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let mut ends = vec![Vec3::zeros(); 300_000];
+/// let mut pieces = 0;
+/// let drawn = trunk_kinematics::reach::workspace_with(&robot, 300_000, 5, Some(&mut ends), None, |_| {
+///         pieces += 1;
+///         ControlFlow::Continue(())
+///     })
+///     .unwrap();
+/// assert_eq!((drawn, pieces > 1), (300_000, true));
+/// assert_eq!(ends, trunk_kinematics::reach::workspace(&robot, 300_000, 5).unwrap().ends);
+/// ```
+pub fn workspace_with(
+    robot: &Robot,
+    samples: usize,
+    seed: u64,
+    ends: Option<&mut [Vec3]>,
+    links: Option<&mut [Vec3]>,
+    between: impl FnMut(usize) -> ControlFlow<()>,
+) -> Result<usize> {
+    robot.workspace_with(samples, seed, ends, links, between)
+}
+
+/// The neutral start of [`reachable`]: every activation angle zero, or
+/// the nearest bound of its angle limits when zero lies outside them.
+pub fn neutral_angles(robot: &Robot) -> Vec<[f64; 3]> {
+    robot.neutral_angles()
+}
+
+/// Reachability of a goal set: each goal solved independently (in parallel with the
+/// `rayon` feature, through [`Runner::batch`](crate::run::Runner::batch)) from the
+/// [neutral start](crate::reach::neutral_angles) with `options`; `true` iff the status is
+/// [`Status::Converged`].
+///
+/// `true` is a certificate: forward kinematics of the returned angles is within the
+/// tolerance of the goal and no obstacle is entered (bend limits are honoured by the
+/// geometric method; `within_limits` of the solution is not part of the verdict). `false`
+/// means the solver did not reach the goal: provably out of reach, blocked by an
+/// obstacle, or not found within the iteration cap (rare for reachable goals without
+/// bend limits or obstacles). Input errors are those of [`Robot::solve`].
+///
+/// ```
+/// use trunk_kinematics::{Robot, SolveOptions, Vec3};
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let goals = [Vec3::new(1.5, -2.0, 3.0), Vec3::new(0.0, 0.0, 7.0)];
+/// let ok = trunk_kinematics::reach::reachable(&robot, &goals, &SolveOptions::default()).unwrap();
+/// assert_eq!(ok, vec![true, false]);
+/// ```
+pub fn reachable(robot: &Robot, goals: &[Vec3], options: &SolveOptions) -> Result<Vec<bool>> {
+    robot.reachable(goals, options)
+}
+
+/// [`reachable`] into `out` (one per goal), a piece of goals at a time
+/// (about 24,576 goals times links, tens of milliseconds), calling
+/// `between` on the calling thread with the range of goals of each piece once it is
+/// solved: to report progress, or to stop (return [`ControlFlow::Break`]). Returns the
+/// number of goals solved: all of them, or those up to the piece after which `between`
+/// stopped (the later entries of `out` are left as they were). Every goal is validated
+/// before any is solved; the answers are those of [`reachable`], and
+/// only a piece's solutions are held at a time.
+pub fn reachable_with(
+    robot: &Robot,
+    goals: &[Vec3],
+    options: &SolveOptions,
+    out: &mut [bool],
+    between: impl FnMut(Range<usize>) -> ControlFlow<()>,
+) -> Result<usize> {
+    robot.reachable_with(goals, options, out, between)
+}
 
 #[cfg(test)]
 mod tests {
@@ -595,7 +642,10 @@ mod tests {
         let links = ws.links.unwrap();
         let n = robot.len();
         let mut fk = vec![Vec3::zeros(); samples * (n + 1)];
-        robot.fk_batch(&angles, &mut fk).unwrap();
+        crate::run::fk_batch(&robot, &angles, &mut fk, |_| {
+            std::ops::ControlFlow::Continue(())
+        })
+        .unwrap();
         // The same chain product (FK may use fused multiply-adds: equal to rounding).
         for (a, b) in links.iter().zip(&fk) {
             assert!((a - b).norm() < 1e-13, "{a} vs {b}");

@@ -53,8 +53,7 @@ impl Case {
 
     /// The robot as a robot file (for failure messages: `Robot::from_toml_str` gives it back).
     fn describe(&self) -> String {
-        self.robot
-            .to_toml_string()
+        trunk_kinematics::io::format::to_toml_string(&self.robot)
             .unwrap_or_else(|_| format!("{:?}", self.robot))
     }
 
@@ -353,9 +352,8 @@ fn track(
             prop_assert!((end_of(case, q) - g).norm() <= 1e-12 * reach);
             prop_assert!(case.violation(q).is_none());
         }
-        let traj = case
-            .robot
-            .solve_trajectory(&goals, None, &path[0], &opts)
+        let traj = trunk_kinematics::run::Runner::new(&case.robot, &opts)
+            .trajectory(&goals, None, &path[0])
             .unwrap();
         let ok: Vec<bool> = traj
             .status
@@ -452,7 +450,7 @@ proptest! {
         let links = case.robot.links().iter().zip(&widest).map(|(l, w)| l.clone().with_bend_limit(1.05 * w + 1e-6)).collect();
         let robot = Robot::with_order(links, case.robot.order()).unwrap();
         let goals: Vec<Vec3> = path.iter().map(|q| robot.end_effector(q).unwrap()).collect();
-        let traj = robot.solve_trajectory(&goals, None, &path[0], &SolveOptions::default()).unwrap();
+        let traj = trunk_kinematics::run::Runner::new(&robot, &SolveOptions::default()).trajectory(&goals, None, &path[0]).unwrap();
         let outside = traj.status.iter().filter(|s| **s == Status::OutsideLimits).count();
         let ok = traj.status.iter().filter(|s| **s == Status::Converged).count();
         prop_assert!(outside == 0, "{} of {} steps outside the limits; robot:\n{}", outside, steps, case.describe());
@@ -513,8 +511,8 @@ proptest! {
         }
         let path = config_path(&plo, &phi, &phases, 120);
         let goals: Vec<Vec3> = path.iter().map(|q| case.robot.end_effector(q).unwrap()).collect();
-        let a = case.robot.solve_trajectory(&goals, None, &path[0], &open).unwrap();
-        let b = case.robot.solve_trajectory(&goals, None, &path[0], &far).unwrap();
+        let a = trunk_kinematics::run::Runner::new(&case.robot, &open).trajectory(&goals, None, &path[0]).unwrap();
+        let b = trunk_kinematics::run::Runner::new(&case.robot, &far).trajectory(&goals, None, &path[0]).unwrap();
         prop_assert_eq!(bits(&a.angles), bits(&b.angles));
         prop_assert_eq!(&a.status, &b.status);
         prop_assert_eq!(&a.iterations, &b.iterations);
@@ -554,7 +552,7 @@ proptest! {
                         prop_assert_eq!(sol.status, Status::MaxIter, "{:?} cap {}", method, cap);
                     }
                 }
-                let traj = case.robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+                let traj = trunk_kinematics::run::Runner::new(&case.robot, &opts).trajectory(&goals, None, &start).unwrap();
                 for k in 0..goals.len() {
                     prop_assert!(traj.iterations[k] as usize <= cap, "{:?} trajectory cap {}", method, cap);
                     let miss = (end_of(&case, &traj.angles[k * n..(k + 1) * n]) - goals[k]).norm();
@@ -716,7 +714,9 @@ fn uneven_ranges_beside_an_obstacle_stay_clear_and_inside() {
         obstacles: vec![sphere],
         ..SolveOptions::default()
     };
-    let traj = robot.solve_trajectory(&goals, None, &q0, &opts).unwrap();
+    let traj = trunk_kinematics::run::Runner::new(&robot, &opts)
+        .trajectory(&goals, None, &q0)
+        .unwrap();
     let mut converged = 0;
     for (k, status) in traj.status.iter().enumerate() {
         assert!(

@@ -127,5 +127,5 @@ fn bad_angles_are_errors() {
     let err = robot.fk(&[[0.0; 3], [0.0, f64::NAN, 0.0]]).unwrap_err();
     assert!(err.to_string().contains("row 1, column 1"), "{err}");
     let mut out = vec![Vec3::zeros(); 2];
-    assert!(robot.positions_into(&[[0.0; 3]; 2], &mut out).is_err());
+    assert!(trunk_kinematics::fk::positions_into(&robot, &[[0.0; 3]; 2], &mut out).is_err());
 }

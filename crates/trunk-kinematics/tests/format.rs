@@ -97,17 +97,17 @@ proptest! {
 
     #[test]
     fn strings_round_trip_exactly(robot in arb_robot()) {
-        let toml = robot.to_toml_string().unwrap();
-        prop_assert_eq!(&Robot::from_toml_str(&toml).unwrap(), &robot, "{}", toml);
-        let json = robot.to_json_string().unwrap();
-        prop_assert_eq!(&Robot::from_json_str(&json).unwrap(), &robot, "{}", json);
+        let toml = trunk_kinematics::io::format::to_toml_string(&robot).unwrap();
+        prop_assert_eq!(&trunk_kinematics::io::format::from_toml_str(&toml).unwrap(), &robot, "{}", toml);
+        let json = trunk_kinematics::io::format::to_json_string(&robot).unwrap();
+        prop_assert_eq!(&trunk_kinematics::io::format::from_json_str(&json).unwrap(), &robot, "{}", json);
     }
 
     #[test]
     fn files_round_trip_exactly(robot in arb_robot(), ext in prop::sample::select(vec!["toml", "json", "TOML"])) {
         let path = temp_path(&format!("robot.{ext}"));
-        robot.save(&path).unwrap();
-        prop_assert_eq!(Robot::load(&path).unwrap(), robot);
+        trunk_kinematics::io::format::save(&robot, &path).unwrap();
+        prop_assert_eq!(trunk_kinematics::io::format::load(&path).unwrap(), robot);
     }
 }
 
@@ -120,13 +120,19 @@ fn round_trip_keeps_straight_and_curved_apart() {
         Link::curved(Vec3::new(0.1, -0.2, 0.3)).with_end_face(rotation([0.1, 1.2, -2.9])),
     ])
     .unwrap();
-    let toml = robot.to_toml_string().unwrap();
+    let toml = trunk_kinematics::io::format::to_toml_string(&robot).unwrap();
     assert_eq!(toml.matches("length = ").count(), 1, "{toml}");
     assert_eq!(toml.matches("line = ").count(), 2, "{toml}");
     assert!(toml.contains("end_face = "), "{toml}");
-    assert_eq!(Robot::from_toml_str(&toml).unwrap(), robot);
     assert_eq!(
-        Robot::from_json_str(&robot.to_json_string().unwrap()).unwrap(),
+        trunk_kinematics::io::format::from_toml_str(&toml).unwrap(),
+        robot
+    );
+    assert_eq!(
+        trunk_kinematics::io::format::from_json_str(
+            &trunk_kinematics::io::format::to_json_string(&robot).unwrap()
+        )
+        .unwrap(),
         robot
     );
 }
@@ -139,16 +145,20 @@ fn infinite_limits_round_trip_in_toml_and_are_refused_by_json() {
         Link::straight(1.0).with_angle_limits(lims),
     ])
     .unwrap();
-    let toml = robot.to_toml_string().unwrap();
-    assert_eq!(Robot::from_toml_str(&toml).unwrap(), robot, "{toml}");
-    let err = robot.to_json_string().unwrap_err();
+    let toml = trunk_kinematics::io::format::to_toml_string(&robot).unwrap();
+    assert_eq!(
+        trunk_kinematics::io::format::from_toml_str(&toml).unwrap(),
+        robot,
+        "{toml}"
+    );
+    let err = trunk_kinematics::io::format::to_json_string(&robot).unwrap_err();
     assert!(
         matches!(err, Error::Unrepresentable { format: "JSON", .. }),
         "{err}"
     );
     assert!(err.to_string().contains("link 2"), "{err}");
     let path = temp_path("robot.json");
-    assert!(robot.save(&path).is_err());
+    assert!(trunk_kinematics::io::format::save(&robot, &path).is_err());
     assert!(
         !path.exists(),
         "nothing is written for a robot JSON cannot hold"
@@ -157,7 +167,7 @@ fn infinite_limits_round_trip_in_toml_and_are_refused_by_json() {
 
 #[test]
 fn defaults_and_end_face_forms() {
-    let robot = Robot::from_toml_str(
+    let robot = trunk_kinematics::io::format::from_toml_str(
         r#"
         [[links]]
         length = 3
@@ -199,7 +209,7 @@ fn defaults_and_end_face_forms() {
         m[(2, 1)],
         m[(2, 2)]
     );
-    let robot = Robot::from_json_str(&json).unwrap();
+    let robot = trunk_kinematics::io::format::from_json_str(&json).unwrap();
     assert_eq!(robot.order().to_string(), "zyx");
     assert_eq!(robot.links()[0].action(), Action::Inverse);
     assert_eq!(robot.links()[0].end_face(), Some(&m));
@@ -213,7 +223,7 @@ fn example_files() {
         eprintln!("example_files: skipped, no repository robots/ next to this crate");
         return;
     }
-    let table1 = Robot::load(example("table1.toml")).unwrap();
+    let table1 = trunk_kinematics::io::format::load(example("table1.toml")).unwrap();
     assert_eq!(
         table1,
         trunk_kinematics::data::paper_six_link(1.0)
@@ -221,9 +231,12 @@ fn example_files() {
             .with_name("paper-table1")
             .with_units("m")
     );
-    assert_eq!(Robot::load(example("table1.json")).unwrap(), table1);
+    assert_eq!(
+        trunk_kinematics::io::format::load(example("table1.json")).unwrap(),
+        table1
+    );
 
-    let table2 = Robot::load(example("table2.toml")).unwrap();
+    let table2 = trunk_kinematics::io::format::load(example("table2.toml")).unwrap();
     assert_eq!(
         table2,
         Robot::new(vec![
@@ -244,7 +257,7 @@ fn example_files() {
 fn load_error(file_name: &str, text: &str) -> (Error, String) {
     let path = temp_path(file_name);
     std::fs::write(&path, text).unwrap();
-    let err = Robot::load(&path).unwrap_err();
+    let err = trunk_kinematics::io::format::load(&path).unwrap_err();
     let message = err.to_string();
     assert!(
         message.contains(&path.display().to_string()),
@@ -367,12 +380,12 @@ fn syntax_errors_carry_line_and_column() {
 
 #[test]
 fn string_errors_say_where_they_came_from() {
-    let err = Robot::from_toml_str("[[links]]\nlength = -1\n").unwrap_err();
+    let err = trunk_kinematics::io::format::from_toml_str("[[links]]\nlength = -1\n").unwrap_err();
     assert_eq!(
         err.to_string(),
         "<string>: link 1: length must be positive, got -1"
     );
-    let err = Robot::from_json_str("{").unwrap_err();
+    let err = trunk_kinematics::io::format::from_json_str("{").unwrap_err();
     assert!(matches!(
         err,
         Error::Parse {
@@ -391,7 +404,7 @@ fn string_errors_say_where_they_came_from() {
 #[test]
 fn unreadable_path_and_unknown_extension() {
     let missing = temp_path("missing.toml");
-    let err = Robot::load(&missing).unwrap_err();
+    let err = trunk_kinematics::io::format::load(&missing).unwrap_err();
     assert!(
         matches!(
             err,
@@ -411,7 +424,7 @@ fn unreadable_path_and_unknown_extension() {
     let dir = temp_path("robot.toml");
     std::fs::create_dir_all(&dir).unwrap();
     let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    let err = robot.save(&dir).unwrap_err();
+    let err = trunk_kinematics::io::format::save(&robot, &dir).unwrap_err();
     assert!(matches!(err, Error::Io { .. }), "{err:?}");
     assert_contains(&err.to_string(), &["robot.toml", "cannot write"]);
 
@@ -420,11 +433,11 @@ fn unreadable_path_and_unknown_extension() {
         ("robot", "\"\""),
         ("robot.toml.bak", "\"bak\""),
     ] {
-        let err = Robot::load(name).unwrap_err();
+        let err = trunk_kinematics::io::format::load(name).unwrap_err();
         assert!(matches!(err, Error::UnknownFormat { .. }), "{err:?}");
         assert_contains(&err.to_string(), &[name, ext, ".toml", ".json"]);
         let path = temp_path(name);
-        let err = robot.save(&path).unwrap_err();
+        let err = trunk_kinematics::io::format::save(&robot, &path).unwrap_err();
         assert!(matches!(err, Error::UnknownFormat { .. }), "{err:?}");
         assert!(!path.exists());
     }
@@ -434,7 +447,10 @@ fn unreadable_path_and_unknown_extension() {
 fn matrix_end_face_is_written_exactly() {
     let face: Mat3 = rotation([2.0, 1.0, -0.5]);
     let robot = Robot::new(vec![Link::straight(1.0).with_end_face(face)]).unwrap();
-    let back = Robot::from_toml_str(&robot.to_toml_string().unwrap()).unwrap();
+    let back = trunk_kinematics::io::format::from_toml_str(
+        &trunk_kinematics::io::format::to_toml_string(&robot).unwrap(),
+    )
+    .unwrap();
     assert_eq!(back.links()[0].end_face(), Some(&face));
 }
 
@@ -479,8 +495,8 @@ fn fixed_size_arrays_refuse_extra_and_missing_values() {
         let toml = format!("[[links]]\n{toml_link}\n");
         let json = format!(r#"{{"links": [{{{json_link}}}]}}"#);
         for err in [
-            Robot::from_toml_str(&toml).unwrap_err(),
-            Robot::from_json_str(&json).unwrap_err(),
+            trunk_kinematics::io::format::from_toml_str(&toml).unwrap_err(),
+            trunk_kinematics::io::format::from_json_str(&json).unwrap_err(),
         ] {
             assert!(matches!(err, Error::Parse { .. }), "{err}");
             let text = err.to_string();
@@ -495,7 +511,10 @@ fn fixed_size_arrays_refuse_extra_and_missing_values() {
     // The right sizes still load.
     let ok = "[[links]]\nline = [0.0, 1.0, 1.0]\nangle_limits = [[-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]]\n";
     assert_eq!(
-        Robot::from_toml_str(ok).unwrap().links()[0].line(),
+        trunk_kinematics::io::format::from_toml_str(ok)
+            .unwrap()
+            .links()[0]
+            .line(),
         &Vec3::new(0.0, 1.0, 1.0)
     );
 }
@@ -507,8 +526,8 @@ fn save_replaces_atomically_and_cleans_up_after_a_failure() {
     let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
     let path = temp_path("robot.toml");
     std::fs::write(&*path, "old contents").unwrap();
-    robot.save(&*path).unwrap();
-    assert_eq!(Robot::load(&*path).unwrap(), robot);
+    trunk_kinematics::io::format::save(&robot, &*path).unwrap();
+    assert_eq!(trunk_kinematics::io::format::load(&*path).unwrap(), robot);
     let dir = path.parent().unwrap();
     let entries = |d: &Path| -> Vec<String> {
         let mut names: Vec<String> = std::fs::read_dir(d)
@@ -524,7 +543,7 @@ fn save_replaces_atomically_and_cleans_up_after_a_failure() {
     let blocked = dir.join("blocked.json");
     std::fs::create_dir(&blocked).unwrap();
     std::fs::write(blocked.join("inside"), "kept").unwrap();
-    let err = robot.save(&blocked).unwrap_err();
+    let err = trunk_kinematics::io::format::save(&robot, &blocked).unwrap_err();
     assert!(matches!(err, Error::Io { .. }), "{err}");
     assert!(err.to_string().contains("blocked.json"), "{err}");
     assert_eq!(
@@ -533,7 +552,8 @@ fn save_replaces_atomically_and_cleans_up_after_a_failure() {
     );
     assert_eq!(entries(dir), ["blocked.json", "robot.toml"]);
     // A missing folder: an error naming the path, nothing created.
-    let err = robot.save(dir.join("missing").join("r.toml")).unwrap_err();
+    let err =
+        trunk_kinematics::io::format::save(&robot, dir.join("missing").join("r.toml")).unwrap_err();
     assert!(matches!(err, Error::Io { .. }), "{err}");
     assert_eq!(entries(dir), ["blocked.json", "robot.toml"]);
 }
@@ -542,7 +562,7 @@ fn save_replaces_atomically_and_cleans_up_after_a_failure() {
 fn a_byte_that_is_not_utf8_is_a_parse_error_at_its_place() {
     let path = temp_path("r.toml");
     std::fs::write(&path, b"[[links]]\nlength = 1.0\nname = \"r\xe9\"\n").unwrap();
-    let err = Robot::load(&path).unwrap_err();
+    let err = trunk_kinematics::io::format::load(&path).unwrap_err();
     assert!(matches!(err, Error::Parse { .. }), "{err:?}");
     assert_contains(
         &err.to_string(),
@@ -611,7 +631,7 @@ fn a_fifo_is_refused_without_blocking() {
     if !made {
         return; // no mkfifo here
     }
-    let err = Robot::load(&path).unwrap_err();
+    let err = trunk_kinematics::io::format::load(&path).unwrap_err();
     assert!(matches!(err, Error::NotAFile { .. }), "{err:?}");
     assert_contains(
         &err.to_string(),
@@ -622,7 +642,7 @@ fn a_fifo_is_refused_without_blocking() {
     );
     let dir = path.dir.join("a directory.toml");
     std::fs::create_dir(&dir).unwrap();
-    let err = Robot::load(&dir).unwrap_err();
+    let err = trunk_kinematics::io::format::load(&dir).unwrap_err();
     assert!(
         matches!(
             err,

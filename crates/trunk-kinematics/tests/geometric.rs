@@ -48,7 +48,7 @@ fn lands(robot: &Robot, step: &Step, projections: &[[f64; 3]], tol: f64) -> Resu
     }
     // The stored local rotations are the ones FK computes from the angles.
     for (i, r) in step.local.iter().enumerate() {
-        let again = robot.local_rotation(i, &step.angles[i]);
+        let again = trunk_kinematics::model::robot::local_rotation(robot, i, &step.angles[i]);
         if (r - again).abs().max() > 1e-12 {
             return Err(format!(
                 "link {}: angles do not reproduce the rotation",
@@ -100,7 +100,7 @@ fn table2_rows_are_among_the_branches() {
     for (row, a1, a2, p1, p2, expected) in TABLE2 {
         let robot = table2_robot(p1, p2);
         let angles = [deg(a1), deg(a2)];
-        let steps = robot.correct_all(&angles, &[p1, p2]).unwrap();
+        let steps = trunk_kinematics::geometric::correct_all(&robot, &angles, &[p1, p2]).unwrap();
         assert!(
             steps.len() >= 2 && steps.len() <= 16,
             "row {row}: {} branches",
@@ -220,7 +220,9 @@ fn degenerate_geometry_is_exact() {
             targets.push(-t_f); // anti-parallel
             targets.push((t_f + Vec3::new(1e-13, -1e-13, 0.0)).normalize() * r); // nearly parallel
             for target in targets {
-                let steps = robot.correct_all(&[start], &[target.into()]).unwrap();
+                let steps =
+                    trunk_kinematics::geometric::correct_all(&robot, &[start], &[target.into()])
+                        .unwrap();
                 assert!(!steps.is_empty());
                 for step in &steps {
                     assert!(step.angles[0].iter().all(|v| v.is_finite()));
@@ -258,7 +260,9 @@ fn inverse_action_at_cos_fy_zero() {
     // from the zero configuration, cos fy = 0 and fx is free.
     let robot = Robot::straight(&[1.0], Action::Inverse).unwrap();
     for target in [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]] {
-        for step in robot.correct_all(&[[0.0; 3]], &[target]).unwrap() {
+        for step in
+            trunk_kinematics::geometric::correct_all(&robot, &[[0.0; 3]], &[target]).unwrap()
+        {
             lands(&robot, &step, &[target], 1e-12).unwrap();
             if step.corrections[0].sequence == Sequence::XY {
                 assert!((step.corrections[0].fy.abs() - FRAC_PI_2).abs() < 1e-12);
@@ -349,7 +353,8 @@ fn length_mismatch_names_the_first_link_in_any_block() {
                 "{got}"
             );
             if policy == Policy::Smallest {
-                let all = robot.correct_all(&start, &bad[..]).unwrap_err();
+                let all =
+                    trunk_kinematics::geometric::correct_all(&robot, &start, &bad[..]).unwrap_err();
                 assert_eq!(all, err, "{off:?}");
             }
         }
@@ -366,10 +371,9 @@ fn too_many_branches_is_refused() {
     let targets: Vec<[f64; 3]> = (0..8)
         .map(|i| [0.6 * (i as f64).cos(), 0.6 * (i as f64).sin(), 0.8])
         .collect();
-    let err = robot.correct_all(&angles, &targets).unwrap_err();
+    let err = trunk_kinematics::geometric::correct_all(&robot, &angles, &targets).unwrap_err();
     assert!(err.to_string().contains("4096"), "{err}");
-    let steps = robot
-        .correct_all_bounded(&angles, &targets, 70_000)
+    let steps = trunk_kinematics::geometric::correct_all_bounded(&robot, &angles, &targets, 70_000)
         .unwrap();
     assert!(steps.len() > 4096);
 }
@@ -379,7 +383,8 @@ fn limits_policy_respects_or_reports() {
     // One direct link from zero; the target needs a rotation whose smallest root has fx < 0.
     let target = Vec3::new(0.0, -0.6, 0.8);
     let free = Robot::straight(&[1.0], Action::Direct).unwrap();
-    let all = free.correct_all(&[[0.0; 3]], &[target.into()]).unwrap();
+    let all =
+        trunk_kinematics::geometric::correct_all(&free, &[[0.0; 3]], &[target.into()]).unwrap();
     assert!(all.len() >= 2);
     // Limits that admit exactly the branches whose angles fit: check each decision independently.
     let lims = [[0.0, PI], [-PI, PI], [-PI, PI]];
@@ -423,7 +428,7 @@ proptest! {
     fn every_branch_lands((robot, start, goal) in arb_problem(4)) {
         let target = robot.fk(&goal).unwrap();
         let proj = target.projection_rows();
-        let steps = robot.correct_all(&start, &proj).unwrap();
+        let steps = trunk_kinematics::geometric::correct_all(&robot, &start, &proj).unwrap();
         prop_assert!(!steps.is_empty());
         prop_assert!(steps.len() <= 4usize.pow(robot.len() as u32));
         for step in &steps {
@@ -439,7 +444,7 @@ proptest! {
         let robot = Robot::straight(&[1.0], Action::Direct).unwrap();
         let proj: [f64; 3] = robot.fk(&[goal]).unwrap().projections[0].into();
         let near = robot.correct(&[start], &[proj], Policy::Nearest).unwrap();
-        let all = robot.correct_all(&[start], &[proj]).unwrap();
+        let all = trunk_kinematics::geometric::correct_all(&robot, &[start], &[proj]).unwrap();
         let d = |s: &Step| (0..3).map(|k| (s.angles[0][k] - start[k]).powi(2)).sum::<f64>();
         let s1: Vec<&Step> = all.iter().filter(|s| s.corrections[0].sequence == Sequence::XY).collect();
         let pool: Vec<&Step> = if s1.is_empty() { all.iter().collect() } else { s1 };
@@ -460,16 +465,26 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
     let target = robot.fk(&goal).unwrap().projection_rows();
     let mut step = Step::with_links(2);
     for policy in [Policy::Smallest, Policy::Nearest, Policy::Limits] {
-        let err = robot
-            .correct_into(&start[..5], &target, policy, &mut step)
-            .unwrap_err();
+        let err = trunk_kinematics::geometric::correct_into(
+            &robot,
+            &start[..5],
+            &target,
+            policy,
+            &mut step,
+        )
+        .unwrap_err();
         assert!(
             matches!(err, Error::WrongLength { name: "angles", .. }),
             "{err}"
         );
-        let err = robot
-            .correct_into(&start, &target[..5], policy, &mut step)
-            .unwrap_err();
+        let err = trunk_kinematics::geometric::correct_into(
+            &robot,
+            &start,
+            &target[..5],
+            policy,
+            &mut step,
+        )
+        .unwrap_err();
         assert!(
             matches!(
                 err,
@@ -482,9 +497,9 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
         );
         let mut bad = start;
         bad[3][1] = f64::NAN;
-        let err = robot
-            .correct_into(&bad, &target, policy, &mut step)
-            .unwrap_err();
+        let err =
+            trunk_kinematics::geometric::correct_into(&robot, &bad, &target, policy, &mut step)
+                .unwrap_err();
         assert!(
             matches!(
                 err,
@@ -500,9 +515,9 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
         // Both non-finite: the angles are named first; then each projection value in turn.
         let mut bad_target = target.clone();
         bad_target[0][0] = f64::INFINITY;
-        let err = robot
-            .correct_into(&bad, &bad_target, policy, &mut step)
-            .unwrap_err();
+        let err =
+            trunk_kinematics::geometric::correct_into(&robot, &bad, &bad_target, policy, &mut step)
+                .unwrap_err();
         assert!(
             matches!(err, Error::NotFinite { name: "angles", .. }),
             "{err}"
@@ -510,9 +525,14 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
         for (row, col) in [(0, 0), (3, 1), (5, 2)] {
             let mut bad_target = target.clone();
             bad_target[row][col] = f64::NEG_INFINITY;
-            let err = robot
-                .correct_into(&start, &bad_target, policy, &mut step)
-                .unwrap_err();
+            let err = trunk_kinematics::geometric::correct_into(
+                &robot,
+                &start,
+                &bad_target,
+                policy,
+                &mut step,
+            )
+            .unwrap_err();
             assert_eq!(
                 err,
                 Error::NotFinite {
@@ -526,15 +546,14 @@ fn correct_into_checks_its_inputs_and_reuses_its_step() {
         }
         let mut long = target.clone();
         long[4] = [2.0, 0.0, 0.0];
-        let err = robot
-            .correct_into(&start, &long, policy, &mut step)
-            .unwrap_err();
+        let err =
+            trunk_kinematics::geometric::correct_into(&robot, &start, &long, policy, &mut step)
+                .unwrap_err();
         assert!(
             matches!(err, Error::ProjectionLength { link: 5, .. }),
             "{err}"
         );
-        robot
-            .correct_into(&start, &target, policy, &mut step)
+        trunk_kinematics::geometric::correct_into(&robot, &start, &target, policy, &mut step)
             .unwrap();
         assert_eq!(
             step,
@@ -556,7 +575,9 @@ fn correct_all_of_a_long_chain_runs_on_a_small_stack() {
     projections[n - 1] = [0.0, 0.6, 0.8];
     let result = std::thread::Builder::new()
         .stack_size(256 * 1024)
-        .spawn(move || robot.correct_all_bounded(&angles, &projections, 3))
+        .spawn(move || {
+            trunk_kinematics::geometric::correct_all_bounded(&robot, &angles, &projections, 3)
+        })
         .unwrap()
         .join()
         .expect("no panic");

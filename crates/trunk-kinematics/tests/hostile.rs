@@ -80,8 +80,8 @@ fn huge_goals_are_refused_or_measured_finitely() {
         .unwrap_err();
     assert!(err.to_string().contains("radius"), "{err}");
     let goals = [Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, 1e300)];
-    let err = robot
-        .solve_trajectory(&goals, None, &[[0.0; 3]], &SolveOptions::default())
+    let err = trunk_kinematics::run::Runner::new(&robot, &SolveOptions::default())
+        .trajectory(&goals, None, &[[0.0; 3]])
         .unwrap_err();
     assert!(
         matches!(err, Error::OutOfRange { name: "goals", .. }),
@@ -115,7 +115,7 @@ fn angle_limits_without_a_finite_angle_are_refused() {
             let p = reference_positions(&robot, &step.angles);
             assert!((p[1] - Vector3::from(want[0])).norm() < 1e-12);
         }
-        for step in robot.correct_all(&[[0.0; 3]], &want).unwrap() {
+        for step in trunk_kinematics::geometric::correct_all(&robot, &[[0.0; 3]], &want).unwrap() {
             assert!(finite(&step.angles), "{limits:?}: {step:?}");
         }
     }
@@ -245,7 +245,8 @@ fn correction_tables_of_bad_angles_are_errors() {
         ("start", vec![[f64::NAN, 0.0, 0.0]; 6], good.to_vec()),
         ("angles", good.to_vec(), vec![[0.0, f64::INFINITY, 0.0]; 6]),
     ] {
-        let err = robot.correction_table(&start, &angles).unwrap_err();
+        let err =
+            trunk_kinematics::ik::solve::correction_table(&robot, &start, &angles).unwrap_err();
         assert!(err.to_string().contains(name), "{name}: {err}");
     }
     let sol = robot
@@ -256,7 +257,7 @@ fn correction_tables_of_bad_angles_are_errors() {
         )
         .unwrap();
     assert_eq!(
-        robot.correction_table(&good, &sol.angles).unwrap(),
+        trunk_kinematics::ik::solve::correction_table(&robot, &good, &sol.angles).unwrap(),
         sol.corrections
     );
 }

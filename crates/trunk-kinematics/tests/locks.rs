@@ -59,7 +59,7 @@ fn two_dof_locks_the_last_axis_of_the_order() {
             .with_units("mm")
             .with_two_dof(&[0, 2], 0.0)
             .unwrap();
-        assert_eq!(robot.two_dof_axis(), axis);
+        assert_eq!(trunk_kinematics::model::robot::two_dof_axis(&robot), axis);
         assert_eq!((robot.name(), robot.units()), (Some("r"), Some("mm")));
         let mut expected = [None; 3];
         expected[axis.index()] = Some(0.0);
@@ -68,7 +68,7 @@ fn two_dof_locks_the_last_axis_of_the_order() {
         assert_eq!(robot.links()[2].locked_axes(), expected);
         let other = (axis.index() + 1) % 3;
         assert_eq!(robot.links()[2].angle_limits().unwrap()[other], [-0.8, 0.8]);
-        assert_eq!(robot.free_angles(), 7);
+        assert_eq!(trunk_kinematics::model::robot::free_angles(&robot), 7);
     }
     let robot = Robot::straight(&[1.0; 2], Action::Direct).unwrap();
     let err = robot.clone().with_two_dof(&[2], 0.0).unwrap_err();
@@ -175,8 +175,8 @@ proptest! {
         order in arb_order(),
     ) {
         let robot = Robot::with_order(links, order).unwrap();
-        let toml = robot.to_toml_string().unwrap();
-        prop_assert_eq!(&Robot::from_toml_str(&toml).unwrap(), &robot, "{}", toml);
+        let toml = trunk_kinematics::io::format::to_toml_string(&robot).unwrap();
+        prop_assert_eq!(&trunk_kinematics::io::format::from_toml_str(&toml).unwrap(), &robot, "{}", toml);
         // JSON holds every lock; it refuses only a free angle with an infinite bound.
         let unbounded = robot.links().iter().any(|l| {
             let locked = l.locked_axes();
@@ -185,8 +185,8 @@ proptest! {
                 ranged && (0..3).any(|k| lims[k].iter().any(|v| !v.is_finite()))
             })
         });
-        match robot.to_json_string() {
-            Ok(json) => prop_assert_eq!(&Robot::from_json_str(&json).unwrap(), &robot, "{}", json),
+        match trunk_kinematics::io::format::to_json_string(&robot) {
+            Ok(json) => prop_assert_eq!(&trunk_kinematics::io::format::from_json_str(&json).unwrap(), &robot, "{}", json),
             Err(e) => prop_assert!(unbounded, "{}", e),
         }
     }
@@ -205,7 +205,7 @@ fn files_read_naturally() {
         Link::straight(1.0),
     ])
     .unwrap();
-    let toml = robot.to_toml_string().unwrap();
+    let toml = trunk_kinematics::io::format::to_toml_string(&robot).unwrap();
     let links: Vec<&str> = toml.split("[[links]]").skip(1).collect();
     assert_eq!(links.len(), 5, "{toml}");
     assert!(links[0].contains("dof = 2"), "{toml}");
@@ -224,21 +224,28 @@ fn files_read_naturally() {
         !links[4].contains("angle_limits") && !links[4].contains("dof"),
         "{toml}"
     );
-    let json = robot.to_json_string().unwrap();
-    assert_eq!(Robot::from_json_str(&json).unwrap(), robot);
+    let json = trunk_kinematics::io::format::to_json_string(&robot).unwrap();
+    assert_eq!(
+        trunk_kinematics::io::format::from_json_str(&json).unwrap(),
+        robot
+    );
     assert!(
         json.contains("\"brake\"") && json.contains("\"lock\""),
         "{json}"
     );
     // `dof = 2` follows the order; `dof = 3` locks nothing.
-    let zyx = Robot::from_toml_str("order = \"zyx\"\n[[links]]\nlength = 1.0\ndof = 2\n").unwrap();
+    let zyx = trunk_kinematics::io::format::from_toml_str(
+        "order = \"zyx\"\n[[links]]\nlength = 1.0\ndof = 2\n",
+    )
+    .unwrap();
     assert_eq!(zyx.links()[0].locked_axes(), [Some(0.0), None, None]);
-    let three = Robot::from_toml_str("[[links]]\nlength = 1.0\ndof = 3\n").unwrap();
+    let three =
+        trunk_kinematics::io::format::from_toml_str("[[links]]\nlength = 1.0\ndof = 3\n").unwrap();
     assert_eq!(three.links()[0].angle_limits(), None);
     // A lock inside a range given by angle_limits.
     let text = "[[links]]\nlength = 1.0\nangle_limits = [[-1.0, 1.0], [-1.0, 1.0], [-1.0, 1.0]]\n\
                 lock = { y = 0.5 }\n";
-    let robot = Robot::from_toml_str(text).unwrap();
+    let robot = trunk_kinematics::io::format::from_toml_str(text).unwrap();
     assert_eq!(
         robot.links()[0].angle_limits(),
         Some(&[[-1.0, 1.0], [0.5, 0.5], [-1.0, 1.0]])
@@ -248,7 +255,9 @@ fn files_read_naturally() {
 #[cfg(feature = "serde")]
 fn toml_error(link: &str) -> String {
     let text = format!("[[links]]\nlength = 1.0\n\n[[links]]\nlength = 1.0\n{link}\n");
-    Robot::from_toml_str(&text).unwrap_err().to_string()
+    trunk_kinematics::io::format::from_toml_str(&text)
+        .unwrap_err()
+        .to_string()
 }
 
 #[cfg(feature = "serde")]
@@ -320,9 +329,11 @@ fn bad_locks_are_refused_naming_the_link() {
     }
     let json = r#"{"links": [{"length": 1.0, "lock": {"z": null}}]}"#;
     // `null` is no value: the key is as good as absent.
-    assert!(Robot::from_json_str(json).is_ok());
+    assert!(trunk_kinematics::io::format::from_json_str(json).is_ok());
     let json = r#"{"links": [{"length": 1.0, "brake": [0.0, 0.0]}]}"#;
-    let message = Robot::from_json_str(json).unwrap_err().to_string();
+    let message = trunk_kinematics::io::format::from_json_str(json)
+        .unwrap_err()
+        .to_string();
     assert!(message.contains("invalid length 2"), "{message}");
 }
 
@@ -335,7 +346,7 @@ fn urdf_keeps_a_locked_angle_as_a_revolute_joint_without_range() {
         Link::straight(1.0).with_brake([0.3, -0.1, 0.2]),
     ])
     .unwrap();
-    let urdf = robot.to_urdf("locked");
+    let urdf = trunk_kinematics::io::urdf::to_urdf(&robot, "locked");
     let joint = |name: &str| {
         let start = urdf
             .find(&format!("<joint name=\"{name}\" type=\"revolute\">"))
@@ -365,9 +376,12 @@ fn example_files_with_locks() {
         .unwrap()
         .with_name("two-dof")
         .with_units("m");
-    assert_eq!(Robot::load(dir.join("two_dof.toml")).unwrap(), two_dof);
-    assert_eq!(two_dof.free_angles(), 16);
-    let braked = Robot::load(dir.join("braked.toml")).unwrap();
+    assert_eq!(
+        trunk_kinematics::io::format::load(dir.join("two_dof.toml")).unwrap(),
+        two_dof
+    );
+    assert_eq!(trunk_kinematics::model::robot::free_angles(&two_dof), 16);
+    let braked = trunk_kinematics::io::format::load(dir.join("braked.toml")).unwrap();
     let mut links = two_dof.links().to_vec();
     links[3] = Link::straight(1.0).with_brake([0.3, 0.0, 0.0]);
     assert_eq!(
@@ -377,11 +391,14 @@ fn example_files_with_locks() {
             .with_name("two-dof-braked")
             .with_units("m")
     );
-    assert_eq!(braked.free_angles(), 14);
+    assert_eq!(trunk_kinematics::model::robot::free_angles(&braked), 14);
     // Both read back from their own writing, TOML and JSON.
     for robot in [two_dof, braked] {
-        let json = robot.to_json_string().unwrap();
-        assert_eq!(Robot::from_json_str(&json).unwrap(), robot);
+        let json = trunk_kinematics::io::format::to_json_string(&robot).unwrap();
+        assert_eq!(
+            trunk_kinematics::io::format::from_json_str(&json).unwrap(),
+            robot
+        );
     }
 }
 

@@ -169,7 +169,7 @@ fn local(robot: &Robot, i: usize, t: &[f64; 3]) -> Mat3 {
 
 fn check(robot: &Robot, angles: &[[f64; 3]], kind: JointKind) -> Result<(), TestCaseError> {
     let n = robot.len();
-    let text = robot.to_mjcf("trunk", kind);
+    let text = trunk_kinematics::io::mjcf::to_mjcf(robot, "trunk", kind);
     let (model, bodies) = parse(&text);
     prop_assert_eq!(model, "trunk");
     prop_assert_eq!(bodies.len(), n);
@@ -221,9 +221,9 @@ fn check(robot: &Robot, angles: &[[f64; 3]], kind: JointKind) -> Result<(), Test
         }
         nq += free.len();
     }
-    prop_assert_eq!(robot.mjcf_nq(kind), nq);
+    prop_assert_eq!(trunk_kinematics::io::joints::mjcf_nq(robot, kind), nq);
 
-    let qpos = robot.mjcf_qpos(angles, kind).unwrap();
+    let qpos = trunk_kinematics::io::joints::mjcf_qpos(robot, angles, kind).unwrap();
     prop_assert_eq!(qpos.len(), nq);
     let (got, tip) = frames(&bodies, &qpos);
     let pose = robot.fk(angles).unwrap();
@@ -345,15 +345,18 @@ fn hinge_qpos_follows_the_joint_order_of_each_action() {
         "yzx".parse().unwrap(),
     )
     .unwrap();
-    let text = robot.to_mjcf("r", JointKind::Hinge);
+    let text = trunk_kinematics::io::mjcf::to_mjcf(&robot, "r", JointKind::Hinge);
     let at = |name: &str| text.find(&format!("<joint name=\"{name}\"")).unwrap();
     // Direct y-z-x: A = Rx Rz Ry, x nearest the parent; inverse: y first, about -y.
     assert!(at("j1_x") < at("j1_z") && at("j1_z") < at("j1_y"));
     assert!(at("j2_y") < at("j2_z") && at("j2_z") < at("j2_x"));
     assert!(text.contains(r#"<joint name="j2_y" type="hinge" axis="0.0 -1.0 0.0"/>"#));
-    let qpos = robot
-        .mjcf_qpos(&[[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]], JointKind::Hinge)
-        .unwrap();
+    let qpos = trunk_kinematics::io::joints::mjcf_qpos(
+        &robot,
+        &[[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]],
+        JointKind::Hinge,
+    )
+    .unwrap();
     assert_eq!(qpos, [0.1, 0.3, 0.2, 0.5, 0.6, 0.4]);
 }
 
@@ -366,7 +369,7 @@ fn locked_angles_have_no_joint_and_must_be_at_their_value() {
         .with_brakes(&[(2, [0.1, 0.2, 0.3])])
         .unwrap();
     for kind in [JointKind::Ball, JointKind::Hinge] {
-        let text = robot.to_mjcf("r", kind);
+        let text = trunk_kinematics::io::mjcf::to_mjcf(&robot, "r", kind);
         assert!(!text.contains("j1_z") && text.contains("j1_x") && text.contains("j1_y"));
         assert!(!text.contains("\"j3"), "{text}");
         assert_eq!(
@@ -374,12 +377,19 @@ fn locked_angles_have_no_joint_and_must_be_at_their_value() {
             kind == JointKind::Ball
         );
     }
-    assert_eq!(robot.mjcf_nq(JointKind::Ball), 2 + 4);
-    assert_eq!(robot.mjcf_nq(JointKind::Hinge), 2 + 3);
+    assert_eq!(
+        trunk_kinematics::io::joints::mjcf_nq(&robot, JointKind::Ball),
+        2 + 4
+    );
+    assert_eq!(
+        trunk_kinematics::io::joints::mjcf_nq(&robot, JointKind::Hinge),
+        2 + 3
+    );
     let mut angles = [[0.5, -0.5, 0.25], [0.0; 3], [0.1, 0.2, 0.3]];
-    assert!(robot.mjcf_qpos(&angles, JointKind::Hinge).is_ok());
+    assert!(trunk_kinematics::io::joints::mjcf_qpos(&robot, &angles, JointKind::Hinge).is_ok());
     angles[2][1] = 0.0;
-    let err = robot.mjcf_qpos(&angles, JointKind::Ball).unwrap_err();
+    let err =
+        trunk_kinematics::io::joints::mjcf_qpos(&robot, &angles, JointKind::Ball).unwrap_err();
     assert_eq!(
         err.to_string(),
         "angles: link 3: ty is locked at 0.2, got 0 (a locked angle has no joint in the model)"
@@ -387,26 +397,26 @@ fn locked_angles_have_no_joint_and_must_be_at_their_value() {
     // Batches: whole configurations only, the bad one named.
     let mut batch = vec![[0.5, -0.5, 0.25], [0.0; 3], [0.1, 0.2, 0.3]];
     batch.extend(angles);
-    let err = robot.mjcf_qpos_batch(&batch, JointKind::Ball).unwrap_err();
+    let err =
+        trunk_kinematics::io::joints::mjcf_qpos_batch(&robot, &batch, JointKind::Ball).unwrap_err();
     assert!(
         err.to_string()
             .starts_with("angles: configuration 1: link 3"),
         "{err}"
     );
-    let err = robot
-        .mjcf_qpos_batch(&batch[..4], JointKind::Ball)
+    let err = trunk_kinematics::io::joints::mjcf_qpos_batch(&robot, &batch[..4], JointKind::Ball)
         .unwrap_err();
     assert!(
         err.to_string()
             .contains("whole number of configurations of 3 rows"),
         "{err}"
     );
-    let err = robot
-        .mjcf_qpos(
-            &[[f64::NAN, 0.0, 0.25], [0.0; 3], [0.1, 0.2, 0.3]],
-            JointKind::Ball,
-        )
-        .unwrap_err();
+    let err = trunk_kinematics::io::joints::mjcf_qpos(
+        &robot,
+        &[[f64::NAN, 0.0, 0.25], [0.0; 3], [0.1, 0.2, 0.3]],
+        JointKind::Ball,
+    )
+    .unwrap_err();
     assert!(
         err.to_string().starts_with("angles: value at row 0"),
         "{err}"
@@ -419,12 +429,21 @@ fn batches_are_their_configurations_in_turn() {
     let a = trunk_kinematics::data::table1_angles();
     let b: Vec<[f64; 3]> = a.iter().map(|t| t.map(|v| -0.5 * v + 0.1)).collect();
     for kind in [JointKind::Ball, JointKind::Hinge] {
-        let both = robot
-            .mjcf_qpos_batch(&[a.as_slice(), &b].concat(), kind)
-            .unwrap();
-        let nq = robot.mjcf_nq(kind);
-        assert_eq!(both[..nq], robot.mjcf_qpos(&a, kind).unwrap());
-        assert_eq!(both[nq..], robot.mjcf_qpos(&b, kind).unwrap());
+        let both = trunk_kinematics::io::joints::mjcf_qpos_batch(
+            &robot,
+            &[a.as_slice(), &b].concat(),
+            kind,
+        )
+        .unwrap();
+        let nq = trunk_kinematics::io::joints::mjcf_nq(&robot, kind);
+        assert_eq!(
+            both[..nq],
+            trunk_kinematics::io::joints::mjcf_qpos(&robot, &a, kind).unwrap()
+        );
+        assert_eq!(
+            both[nq..],
+            trunk_kinematics::io::joints::mjcf_qpos(&robot, &b, kind).unwrap()
+        );
     }
 }
 
@@ -433,7 +452,7 @@ fn names_and_units_are_well_formed() {
     let robot = Robot::straight(&[1.0, 2.0], Action::Direct)
         .unwrap()
         .with_units("m--m-");
-    let text = robot.to_mjcf("a<&\"b'>--c\u{1}", JointKind::Ball);
+    let text = trunk_kinematics::io::mjcf::to_mjcf(&robot, "a<&\"b'>--c\u{1}", JointKind::Ball);
     let (name, bodies) = parse(&text);
     assert_eq!(name, "a<&\"b'>--c\u{FFFD}");
     assert_eq!(bodies.len(), 2);
@@ -455,7 +474,7 @@ fn origin(node: Option<roxmltree::Node>) -> Isometry3<f64> {
 }
 
 fn check_spherical_urdf(robot: &Robot, angles: &[[f64; 3]]) -> Result<(), TestCaseError> {
-    let text = robot.to_urdf_spherical("trunk");
+    let text = trunk_kinematics::io::urdf::to_urdf_spherical(robot, "trunk");
     let doc = roxmltree::Document::parse(&text).expect("well-formed XML");
     let root = doc.root_element();
     let child = |node: roxmltree::Node, tag: &str| {
@@ -530,10 +549,10 @@ fn check_spherical_urdf(robot: &Robot, angles: &[[f64; 3]]) -> Result<(), TestCa
 #[test]
 fn revolute_urdf_is_unchanged_by_the_spherical_variant() {
     let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    let revolute = robot.to_urdf("six");
+    let revolute = trunk_kinematics::io::urdf::to_urdf(&robot, "six");
     assert_eq!(revolute.matches("type=\"revolute\"").count(), 18);
     assert!(!revolute.contains("spherical") && !revolute.contains("<mujoco>"));
-    let spherical = robot.to_urdf_spherical("six");
+    let spherical = trunk_kinematics::io::urdf::to_urdf_spherical(&robot, "six");
     assert_eq!(spherical.matches("type=\"spherical\"").count(), 6);
     assert!(!spherical.contains("revolute") && spherical.contains("fusestatic=\"false\""));
 }

@@ -591,7 +591,7 @@ proptest! {
     #[test]
     fn jacobian_matches_central_differences((robot, angles, _) in arb_problem(10)) {
         let j = robot.jacobian(&angles).unwrap();
-        let jd = robot.direction_jacobian(&angles).unwrap();
+        let jd = trunk_kinematics::ik::jacobian::direction_jacobian(&robot, &angles).unwrap();
         let h = 1e-6;
         let scale = robot.total_length();
         for i in 0..robot.len() {

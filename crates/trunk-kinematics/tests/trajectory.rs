@@ -21,7 +21,9 @@ fn trajectory_equals_step_by_step_solves() {
             ..SolveOptions::default()
         };
         let start = vec![[0.1, 0.2, 0.3]; 6];
-        let traj = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+        let traj = trunk_kinematics::run::Runner::new(&robot, &opts)
+            .trajectory(&goals, None, &start)
+            .unwrap();
         let mut previous = start.clone();
         for (k, goal) in goals.iter().enumerate() {
             let sol = robot.solve(goal, &previous, &opts).unwrap();
@@ -50,8 +52,8 @@ fn smooth_path_stays_on_one_branch() {
     for n in [6, 24] {
         let robot = robot(n);
         let goals = helix(n as f64, 4000).unwrap();
-        let traj = robot
-            .solve_trajectory(&goals, None, &vec![[0.0; 3]; n], &SolveOptions::default())
+        let traj = trunk_kinematics::run::Runner::new(&robot, &SolveOptions::default())
+            .trajectory(&goals, None, &vec![[0.0; 3]; n])
             .unwrap();
         assert!(traj.all_converged(), "all converge");
         let step_goal = goals
@@ -66,7 +68,10 @@ fn smooth_path_stays_on_one_branch() {
         for k in 1..goals.len() {
             for i in 0..n {
                 let (a, b) = (traj.angles[(k - 1) * n + i], traj.angles[k * n + i]);
-                let (ra, rb) = (robot.local_rotation(i, &a), robot.local_rotation(i, &b));
+                let (ra, rb) = (
+                    trunk_kinematics::model::robot::local_rotation(&robot, i, &a),
+                    trunk_kinematics::model::robot::local_rotation(&robot, i, &b),
+                );
                 worst_rotation = worst_rotation.max(rotation_angle(&(ra.transpose() * rb)));
                 if a[1].cos().abs() > 0.2 && b[1].cos().abs() > 0.2 {
                     for j in 0..3 {
@@ -97,17 +102,19 @@ fn batch_equals_loop_and_threads_do_not_matter() {
     let goals = helix(6.0, 1000).unwrap();
     let start = vec![[0.0; 3]; 6];
     let opts = SolveOptions::default();
-    let batch = robot.solve_batch(&goals, None, &start, &opts).unwrap();
+    let batch = trunk_kinematics::run::Runner::new(&robot, &opts)
+        .batch(&goals, None, &start)
+        .unwrap();
     for (k, goal) in goals.iter().enumerate().step_by(37) {
         let sol = robot.solve(goal, &start, &opts).unwrap();
         assert_eq!(&batch.angles[k * 6..(k + 1) * 6], sol.angles.as_slice());
     }
-    let trajs = robot
-        .solve_trajectories(&goals, 100, None, &start, &opts)
+    let trajs = trunk_kinematics::run::Runner::new(&robot, &opts)
+        .trajectories(&goals, 100, None, &start)
         .unwrap();
     for b in 0..10 {
-        let one = robot
-            .solve_trajectory(&goals[b * 100..(b + 1) * 100], None, &start, &opts)
+        let one = trunk_kinematics::run::Runner::new(&robot, &opts)
+            .trajectory(&goals[b * 100..(b + 1) * 100], None, &start)
             .unwrap();
         assert_eq!(&trajs.angles[b * 600..(b + 1) * 600], one.angles.as_slice());
     }
@@ -119,11 +126,16 @@ fn batch_equals_loop_and_threads_do_not_matter() {
             .build()
             .unwrap();
         let again = pool
-            .install(|| robot.solve_batch(&goals, None, &start, &opts))
+            .install(|| {
+                trunk_kinematics::run::Runner::new(&robot, &opts).batch(&goals, None, &start)
+            })
             .unwrap();
         assert_eq!(again, batch, "{threads} threads");
         let again = pool
-            .install(|| robot.solve_trajectories(&goals, 100, None, &start, &opts))
+            .install(|| {
+                trunk_kinematics::run::Runner::new(&robot, &opts)
+                    .trajectories(&goals, 100, None, &start)
+            })
             .unwrap();
         assert_eq!(again, trajs, "{threads} threads");
     }
@@ -135,8 +147,8 @@ fn directions_per_step_and_bad_input() {
     let goals = helix(6.0, 20).unwrap();
     let dirs: Vec<Vec3> = (0..20).map(|_| Vec3::new(0.0, 0.0, 1.0)).collect();
     let start = vec![[0.0; 3]; 6];
-    let traj = robot
-        .solve_trajectory(&goals, Some(&dirs), &start, &SolveOptions::default())
+    let traj = trunk_kinematics::run::Runner::new(&robot, &SolveOptions::default())
+        .trajectory(&goals, Some(&dirs), &start)
         .unwrap();
     for k in 0..20 {
         let pose = robot.fk(&traj.angles[k * 6..(k + 1) * 6]).unwrap();
@@ -147,38 +159,46 @@ fn directions_per_step_and_bad_input() {
     }
     let opts = SolveOptions::default();
     assert!(
-        robot
-            .solve_trajectory(&goals, Some(&dirs[..3]), &start, &opts)
+        trunk_kinematics::run::Runner::new(&robot, &opts)
+            .trajectory(&goals, Some(&dirs[..3]), &start)
             .is_err()
     );
     let mut bad = goals.clone();
     bad[7].y = f64::NAN;
-    let err = robot
-        .solve_trajectory(&bad, None, &start, &opts)
+    let err = trunk_kinematics::run::Runner::new(&robot, &opts)
+        .trajectory(&bad, None, &start)
         .unwrap_err();
     assert!(
         err.to_string().contains("goals") && err.to_string().contains("row 7"),
         "{err}"
     );
-    assert!(robot.solve_batch(&bad, None, &start, &opts).is_err());
     assert!(
-        robot
-            .solve_trajectories(&goals, 3, None, &start, &opts)
+        trunk_kinematics::run::Runner::new(&robot, &opts)
+            .batch(&bad, None, &start)
             .is_err()
     );
     assert!(
-        robot
-            .solve_trajectory(&goals, None, &start[..2], &opts)
+        trunk_kinematics::run::Runner::new(&robot, &opts)
+            .trajectories(&goals, 3, None, &start)
+            .is_err()
+    );
+    assert!(
+        trunk_kinematics::run::Runner::new(&robot, &opts)
+            .trajectory(&goals, None, &start[..2])
             .is_err()
     );
     let bad_tol = SolveOptions {
         tol: Some(-1.0),
         ..SolveOptions::default()
     };
-    assert!(robot.solve_batch(&goals, None, &start, &bad_tol).is_err());
+    assert!(
+        trunk_kinematics::run::Runner::new(&robot, &bad_tol)
+            .batch(&goals, None, &start)
+            .is_err()
+    );
     assert_eq!(
-        robot
-            .solve_batch(&[], None, &start, &opts)
+        trunk_kinematics::run::Runner::new(&robot, &opts)
+            .batch(&[], None, &start)
             .unwrap()
             .error
             .len(),

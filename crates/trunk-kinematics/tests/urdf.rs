@@ -140,7 +140,7 @@ impl Urdf {
 }
 
 fn check(robot: &Robot, angles: &[[f64; 3]]) -> Result<(), TestCaseError> {
-    let text = robot.to_urdf("trunk");
+    let text = trunk_kinematics::io::urdf::to_urdf(robot, "trunk");
     let urdf = parse(&text);
     prop_assert_eq!(&urdf.name, "trunk");
     let n = robot.len();
@@ -234,7 +234,7 @@ fn joint_order_follows_the_action() {
         "yzx".parse().unwrap(),
     )
     .unwrap();
-    let text = robot.to_urdf("r");
+    let text = trunk_kinematics::io::urdf::to_urdf(&robot, "r");
     let position = |name: &str| text.find(&format!("<joint name=\"{name}\"")).unwrap();
     // Direct, order y-z-x: A = Rx Rz Ry, so x nearest the parent; inverse: y first, negated.
     assert!(position("j1_x") < position("j1_z") && position("j1_z") < position("j1_y"));
@@ -260,7 +260,7 @@ fn infinite_limits_and_odd_names_still_give_valid_urdf() {
         Link::curved(Vec3::new(1e6, 0.0, 0.0)),
     ])
     .unwrap();
-    let text = robot.to_urdf("a<&\"b'>--c");
+    let text = trunk_kinematics::io::urdf::to_urdf(&robot, "a<&\"b'>--c");
     let lower = text.to_ascii_lowercase();
     assert!(!lower.contains("inf") && !lower.contains("nan"), "{text}");
     let urdf = parse(&text);

@@ -169,7 +169,7 @@ impl OldRotations {
 }
 
 /// [`OldRotations::fill`] for all links, as work for [`simd::dispatch`] (what
-/// [`Robot::correct_all`] starts from: the activation matrices [`Robot::correct`] computes,
+/// [`correct_all`](crate::geometric::correct_all) starts from: the activation matrices [`Robot::correct`] computes,
 /// bit for bit).
 pub(super) struct AllOldRotations<'a> {
     pub(super) robot: &'a Robot,

@@ -11,7 +11,7 @@ use crate::model::rotation::Mat3;
 use crate::model::{Robot, Vec3};
 use crate::simd::{self, Isa};
 
-/// [`Robot::correct_all_bounded`] after validation, as work for [`simd::dispatch`]: in the
+/// [`correct_all_bounded`](crate::geometric::correct_all_bounded) after validation, as work for [`simd::dispatch`]: in the
 /// clone [`Robot::correct`] runs in, so that its result is one branch exactly, bit for bit.
 pub(super) struct AllBranches<'a, B> {
     pub(super) robot: &'a Robot,
@@ -196,27 +196,17 @@ fn try_clone(step: &Step) -> Option<Step> {
 }
 
 impl Robot {
-    /// Every branch combination of the geometric step ([`correct_all_bounded`] with
-    /// [`DEFAULT_MAX_BRANCHES`]).
-    ///
-    /// [`correct_all_bounded`]: Robot::correct_all_bounded
-    pub fn correct_all(&self, angles: &[[f64; 3]], projections: &[[f64; 3]]) -> Result<Vec<Step>> {
+    /// The body of [`geometric::correct_all`](crate::geometric::correct_all).
+    pub(crate) fn correct_all(
+        &self,
+        angles: &[[f64; 3]],
+        projections: &[[f64; 3]],
+    ) -> Result<Vec<Step>> {
         self.correct_all_bounded(angles, projections, DEFAULT_MAX_BRANCHES)
     }
 
-    /// Every branch combination of the geometric step: per link every existing root of both
-    /// sequences, in the order (S = 1 roots, S = 2 roots), depth first from the base. A link has
-    /// at most four candidates, so there are at most `4^n` steps; more than `max_branches` is
-    /// [`Error::TooManyBranches`] (nothing is returned half-way).
-    ///
-    /// Memory is bounded before it is used: when the result could be large (`min(4^n,
-    /// max_branches)` branches of about 130 bytes a link above 64 MiB), the branches are
-    /// counted first, holding none of them, so that more than `max_branches` is refused without
-    /// storing anything, and so is a result larger than the memory the process can hold (the
-    /// physical memory, or `RLIMIT_AS` when lower, on Linux): [`Error::OutOfMemory`]. Every
-    /// allocation of the result is fallible: a failure is [`Error::OutOfMemory`], never an
-    /// abort.
-    pub fn correct_all_bounded(
+    /// The body of [`geometric::correct_all_bounded`](crate::geometric::correct_all_bounded).
+    pub(crate) fn correct_all_bounded(
         &self,
         angles: &[[f64; 3]],
         projections: &[[f64; 3]],
@@ -227,11 +217,8 @@ impl Robot {
         })
     }
 
-    /// [`correct_all_bounded`](Robot::correct_all_bounded), calling `between` every few
-    /// thousand candidates (a few milliseconds): to honour a cancellation, return
-    /// [`ControlFlow::Break`], and the enumeration stops at once with `Ok` of the branches
-    /// stored so far (none while it is still counting).
-    pub fn correct_all_with(
+    /// The body of [`geometric::correct_all_with`](crate::geometric::correct_all_with).
+    pub(crate) fn correct_all_with(
         &self,
         angles: &[[f64; 3]],
         projections: &[[f64; 3]],
@@ -249,7 +236,7 @@ impl Robot {
         })
     }
 
-    /// Every branch of [`correct_all_bounded`](Robot::correct_all_bounded), depth first from
+    /// Every branch of [`correct_all_bounded`](crate::geometric::correct_all_bounded), depth first from
     /// the base in candidate order, on an explicit stack of one level per link (no recursion:
     /// a chain of any length runs on any thread's stack), each given to `leaf` (whose error
     /// stops the walk). `between` is called every [`CHECK_EVERY`] candidates; `Ok(false)`
@@ -339,4 +326,51 @@ impl Robot {
         }
         Ok(true)
     }
+}
+
+/// Every branch combination of the geometric step ([`correct_all_bounded`] with
+/// [`DEFAULT_MAX_BRANCHES`]).
+///
+/// [`correct_all_bounded`]: crate::geometric::correct_all_bounded
+pub fn correct_all(
+    robot: &Robot,
+    angles: &[[f64; 3]],
+    projections: &[[f64; 3]],
+) -> Result<Vec<Step>> {
+    robot.correct_all(angles, projections)
+}
+
+/// Every branch combination of the geometric step: per link every existing root of both
+/// sequences, in the order (S = 1 roots, S = 2 roots), depth first from the base. A link has
+/// at most four candidates, so there are at most `4^n` steps; more than `max_branches` is
+/// [`Error::TooManyBranches`] (nothing is returned half-way).
+///
+/// Memory is bounded before it is used: when the result could be large (`min(4^n,
+/// max_branches)` branches of about 130 bytes a link above 64 MiB), the branches are
+/// counted first, holding none of them, so that more than `max_branches` is refused without
+/// storing anything, and so is a result larger than the memory the process can hold (the
+/// physical memory, or `RLIMIT_AS` when lower, on Linux): [`Error::OutOfMemory`]. Every
+/// allocation of the result is fallible: a failure is [`Error::OutOfMemory`], never an
+/// abort.
+pub fn correct_all_bounded(
+    robot: &Robot,
+    angles: &[[f64; 3]],
+    projections: &[[f64; 3]],
+    max_branches: usize,
+) -> Result<Vec<Step>> {
+    robot.correct_all_bounded(angles, projections, max_branches)
+}
+
+/// [`correct_all_bounded`](crate::geometric::correct_all_bounded), calling `between` every few
+/// thousand candidates (a few milliseconds): to honour a cancellation, return
+/// [`ControlFlow::Break`], and the enumeration stops at once with `Ok` of the branches
+/// stored so far (none while it is still counting).
+pub fn correct_all_with(
+    robot: &Robot,
+    angles: &[[f64; 3]],
+    projections: &[[f64; 3]],
+    max_branches: usize,
+    between: impl FnMut() -> ControlFlow<()>,
+) -> Result<Vec<Step>> {
+    robot.correct_all_with(angles, projections, max_branches, between)
 }

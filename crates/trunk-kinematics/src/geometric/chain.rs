@@ -73,9 +73,9 @@ impl Robot {
         self.check_rows("projections", projections)
     }
 
-    /// [`Robot::correct_into`] after validation, in one clone of [`simd::dispatch`]
+    /// [`correct_into`](crate::geometric::correct_into) after validation, in one clone of [`simd::dispatch`]
     /// (`#[inline(always)]` throughout, so that it is compiled for that clone). Its 3x3
-    /// products are fused in the AVX2 + FMA clone ([`mat3`](crate::simd::mat3)); [`Robot::correct_all`] runs in
+    /// products are fused in the AVX2 + FMA clone ([`mat3`](crate::simd::mat3)); [`correct_all`](crate::geometric::correct_all) runs in
     /// the same clone with the same functions, so its rotations are those of the chain bit for
     /// bit (the sines and cosines are shared too, through [`OldRotations`](super::block::OldRotations)).
     #[inline(always)]

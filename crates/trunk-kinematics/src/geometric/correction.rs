@@ -7,7 +7,7 @@ use crate::model::rotation::{Mat3, rot_x, rot_y};
 /// Relative tolerance on `|T_i^0| = |T_i^pr|` (paper eq. 11); above it is an error.
 pub const LENGTH_TOLERANCE: f64 = 1e-9;
 
-/// Default bound on the number of branch combinations [`Robot::correct_all`](crate::Robot::correct_all) returns (4^6,
+/// Default bound on the number of branch combinations [`correct_all`](crate::geometric::correct_all) returns (4^6,
 /// every combination of the paper's six-link robot).
 pub const DEFAULT_MAX_BRANCHES: usize = 4096;
 

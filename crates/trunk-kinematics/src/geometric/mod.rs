@@ -13,7 +13,7 @@
 //! of the same length with `C_S`", solved (`solve_pair`) with two roots per sequence.
 //!
 //! # Which sequence, which root
-//! Every candidate is available through [`Robot::correct_all`]. [`Robot::correct`] picks one
+//! Every candidate is available through [`correct_all`]. [`Robot::correct`] picks one
 //! per link, base first, with a [`Policy`]. All policies follow the paper's rule for the
 //! sequence: S = 1 whenever eq. 6 has a root, S = 2 only when it has none (eq. 9, where
 //! the paper proves S = 2 always has one). The one exception is [`Policy::Limits`], which takes an
@@ -33,10 +33,10 @@
 //! proves it the nearest without decomposing any candidate; otherwise that link's candidates
 //! are decomposed and compared (`Robot::nearest`), and if another is nearer the chain runs
 //! again from the next link. Every shortcut gives the exhaustive result bit for bit (tests:
-//! `correct` is one branch of [`Robot::correct_all`]; `chain_nearest_changes_nothing`).
+//! `correct` is one branch of [`correct_all`]; `chain_nearest_changes_nothing`).
 //!
 //! # Files
-//! * this file: the entry points [`Robot::correct`], [`Robot::correct_into`];
+//! * this file: the entry points [`Robot::correct`], [`correct_into`];
 //! * `correction.rs`: the public types ([`Sequence`], [`Correction`], [`Policy`], [`Step`]);
 //! * `pair.rs`: the two roots of one sequence for one link (`solve_pair`), as `(sin, cos)`
 //!   pairs, and a link's candidates (`Candidate`, `Candidates`: which are preferred);
@@ -45,7 +45,7 @@
 //!   deferred `atan2` pass, the link's frames;
 //! * `chain.rs`: the links base first in blocks, the policies' choice;
 //! * `nearest.rs`: [`Policy::Nearest`]'s bound and comparison;
-//! * `branches.rs`: every combination of candidates ([`Robot::correct_all`]), on an explicit
+//! * `branches.rs`: every combination of candidates ([`correct_all`]), on an explicit
 //!   stack.
 
 mod block;
@@ -57,9 +57,23 @@ mod nearest;
 mod pair;
 
 pub(crate) use block::ChainScratch;
+pub use branches::{correct_all, correct_all_bounded, correct_all_with};
 use chain::Chain;
 pub(crate) use correction::NO_CORRECTION;
 pub use correction::{Correction, DEFAULT_MAX_BRANCHES, LENGTH_TOLERANCE, Policy, Sequence, Step};
+
+/// [`Robot::correct`] into a reusable [`Step`] (its vectors are cleared and
+/// refilled, so a step kept across calls allocates nothing). On error `step` holds no
+/// meaningful result.
+pub fn correct_into(
+    robot: &Robot,
+    angles: &[[f64; 3]],
+    projections: &[[f64; 3]],
+    policy: Policy,
+    step: &mut Step,
+) -> Result<()> {
+    robot.correct_into(angles, projections, policy, step)
+}
 
 #[cfg(test)]
 mod tests;
@@ -101,10 +115,8 @@ impl Robot {
         Ok(step)
     }
 
-    /// [`correct`](Self::correct) into a reusable [`Step`] (its vectors are cleared and
-    /// refilled, so a step kept across calls allocates nothing). On error `step` holds no
-    /// meaningful result.
-    pub fn correct_into(
+    /// The body of [`geometric::correct_into`](crate::geometric::correct_into).
+    pub(crate) fn correct_into(
         &self,
         angles: &[[f64; 3]],
         projections: &[[f64; 3]],
@@ -121,7 +133,7 @@ impl Robot {
         )
     }
 
-    /// [`Robot::correct_into`] with the chain's `scratch` kept by the caller, and the sines
+    /// [`correct_into`](crate::geometric::correct_into) with the chain's `scratch` kept by the caller, and the sines
     /// and cosines of `angles` (three per link in whole blocks, [`crate::fk::sines_len`] long,
     /// x-y-z order only) if the caller has them: they must be what
     /// `simd::sin_cos_into` gives for `angles`, bit for bit (what

@@ -77,8 +77,12 @@ impl Robot {
         Ok(out)
     }
 
-    /// [`Robot::jacobian`] into a reusable matrix (resized if needed).
-    pub fn jacobian_into(&self, angles: &[[f64; 3]], out: &mut Matrix3xX<f64>) -> Result<()> {
+    /// The body of [`jacobian::jacobian_into`](crate::ik::jacobian::jacobian_into).
+    pub(crate) fn jacobian_into(
+        &self,
+        angles: &[[f64; 3]],
+        out: &mut Matrix3xX<f64>,
+    ) -> Result<()> {
         self.check_rows("angles", angles)?;
         let n = self.len();
         let mut axes = vec![Vec3::zeros(); 3 * n];
@@ -93,9 +97,8 @@ impl Robot {
         Ok(())
     }
 
-    /// The Jacobian `d u_n / d t` (3 x 3n) of the unit direction `u_n` of the last link's
-    /// kinematic line, same column layout as [`Robot::jacobian`].
-    pub fn direction_jacobian(&self, angles: &[[f64; 3]]) -> Result<Matrix3xX<f64>> {
+    /// The body of [`jacobian::direction_jacobian`](crate::ik::jacobian::direction_jacobian).
+    pub(crate) fn direction_jacobian(&self, angles: &[[f64; 3]]) -> Result<Matrix3xX<f64>> {
         self.check_rows("angles", angles)?;
         let n = self.len();
         let mut axes = vec![Vec3::zeros(); 3 * n];
@@ -108,4 +111,15 @@ impl Robot {
         }
         Ok(out)
     }
+}
+
+/// [`Robot::jacobian`] into a reusable matrix (resized if needed).
+pub fn jacobian_into(robot: &Robot, angles: &[[f64; 3]], out: &mut Matrix3xX<f64>) -> Result<()> {
+    robot.jacobian_into(angles, out)
+}
+
+/// The Jacobian `d u_n / d t` (3 x 3n) of the unit direction `u_n` of the last link's
+/// kinematic line, same column layout as [`Robot::jacobian`].
+pub fn direction_jacobian(robot: &Robot, angles: &[[f64; 3]]) -> Result<Matrix3xX<f64>> {
+    robot.direction_jacobian(angles)
 }

@@ -36,7 +36,7 @@ impl IkMethod for PaperMethod {
     /// measurement rewrites all of its points) instead of walking the chain again. Any other
     /// start is walked once into `m.start` and served from there to the next problem from
     /// the same start (a batch's independent problems). Every one of these walks is the same
-    /// code as [`Robot::positions_into`]'s, so the points and sines are bit-identical to a
+    /// code as [`positions_into`](crate::fk::positions_into)'s, so the points and sines are bit-identical to a
     /// fresh solve's.
     fn solve(
         &mut self,

@@ -188,7 +188,7 @@ impl<'r> Solver<'r> {
     }
 
     /// [`solve`](Self::solve) without the default method's correction table: `corrections`
-    /// is left empty for [`Method::Geometric`], and [`Robot::correction_table`] of `start` and
+    /// is left empty for [`Method::Geometric`], and [`correction_table`] of `start` and
     /// the answer gives it, the same bits, when it is wanted (the table is a pure function of
     /// the two, and a fifth of a six-link cold solve's work). The paper's method, whose table
     /// is its step, fills it as [`solve`](Self::solve) does.
@@ -269,22 +269,8 @@ impl Robot {
         Ok(solver.solution)
     }
 
-    /// The default method's correction table from `start` to `angles` (one row per link; see
-    /// [`crate::ik::step_two`]): what [`Robot::solve`] returns in `corrections` for an answer
-    /// `angles` from `start`, bit for bit.
-    ///
-    /// ```
-    /// use trunk_kinematics::{Robot, Solver, SolveOptions, Vec3};
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let start = [[0.0; 3]; 6];
-    /// let goal = Vec3::new(1.5, -2.0, 3.0);
-    /// let sol = robot.solve(&goal, &start, &SolveOptions::default()).unwrap();
-    /// let mut solver = Solver::new(&robot);
-    /// let bare = solver.solve_without_table(&goal, &start, &SolveOptions::default()).unwrap();
-    /// assert!(bare.corrections.is_empty() && bare.angles == sol.angles);
-    /// assert_eq!(robot.correction_table(&start, &sol.angles).unwrap(), sol.corrections);
-    /// ```
-    pub fn correction_table(
+    /// The body of [`solve::correction_table`](crate::ik::solve::correction_table).
+    pub(crate) fn correction_table(
         &self,
         start: &[[f64; 3]],
         angles: &[[f64; 3]],
@@ -356,6 +342,29 @@ impl Robot {
             method: options.method,
         })
     }
+}
+
+/// The default method's correction table from `start` to `angles` (one row per link; see
+/// [`crate::ik::step_two`]): what [`Robot::solve`] returns in `corrections` for an answer
+/// `angles` from `start`, bit for bit.
+///
+/// ```
+/// use trunk_kinematics::{Robot, Solver, SolveOptions, Vec3};
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let start = [[0.0; 3]; 6];
+/// let goal = Vec3::new(1.5, -2.0, 3.0);
+/// let sol = robot.solve(&goal, &start, &SolveOptions::default()).unwrap();
+/// let mut solver = Solver::new(&robot);
+/// let bare = solver.solve_without_table(&goal, &start, &SolveOptions::default()).unwrap();
+/// assert!(bare.corrections.is_empty() && bare.angles == sol.angles);
+/// assert_eq!(trunk_kinematics::ik::solve::correction_table(&robot, &start, &sol.angles).unwrap(), sol.corrections);
+/// ```
+pub fn correction_table(
+    robot: &Robot,
+    start: &[[f64; 3]],
+    angles: &[[f64; 3]],
+) -> Result<Vec<crate::geometric::Correction>> {
+    robot.correction_table(start, angles)
 }
 
 #[cfg(test)]

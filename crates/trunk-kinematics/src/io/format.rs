@@ -50,7 +50,7 @@
 //!
 //! ```
 //! use trunk_kinematics::{Action, Robot};
-//! let robot = Robot::from_toml_str(r#"
+//! let robot = trunk_kinematics::io::format::from_toml_str(r#"
 //!     name = "two-link"
 //!     [[links]]
 //!     length = 10.0
@@ -62,11 +62,12 @@
 //! assert_eq!(robot.name(), Some("two-link"));
 //! assert_eq!(robot.links()[0].action(), Action::Inverse);
 //! assert_eq!(robot.links()[1].length(), 5.0);
-//! let again = Robot::from_json_str(&robot.to_json_string().unwrap()).unwrap();
+//! let json = trunk_kinematics::io::format::to_json_string(&robot).unwrap();
+//! let again = trunk_kinematics::io::format::from_json_str(&json).unwrap();
 //! assert_eq!(again, robot);
 //!
 //! // A 2-DOF actuator, a roll locked at 0.1 with tilts in +-0.8, and a braked joint.
-//! let robot = Robot::from_toml_str(r#"
+//! let robot = trunk_kinematics::io::format::from_toml_str(r#"
 //!     [[links]]
 //!     length = 1.0
 //!     dof = 2
@@ -81,7 +82,8 @@
 //! assert_eq!(robot.links()[0].locked_axes(), [None, None, Some(0.0)]);
 //! assert_eq!(robot.links()[1].angle_limits(), Some(&[[-0.8, 0.8], [-0.8, 0.8], [0.1, 0.1]]));
 //! assert!(robot.links()[2].is_braked());
-//! let again = Robot::from_json_str(&robot.to_json_string().unwrap()).unwrap();
+//! let json = trunk_kinematics::io::format::to_json_string(&robot).unwrap();
+//! let again = trunk_kinematics::io::format::from_json_str(&json).unwrap();
 //! assert_eq!(again, robot);
 //! ```
 //!
@@ -675,48 +677,36 @@ fn write(robot: &Robot, format: Format) -> Result<String> {
 }
 
 impl Robot {
-    /// Parse a robot description in TOML (schema in [`crate::io::format`]).
-    pub fn from_toml_str(text: &str) -> Result<Robot> {
+    /// The body of [`format::from_toml_str`](crate::io::format::from_toml_str).
+    pub(crate) fn from_toml_str(text: &str) -> Result<Robot> {
         parse(text, Format::Toml, None)
     }
 
-    /// Parse a robot description in JSON (schema in [`crate::io::format`]).
-    pub fn from_json_str(text: &str) -> Result<Robot> {
+    /// The body of [`format::from_json_str`](crate::io::format::from_json_str).
+    pub(crate) fn from_json_str(text: &str) -> Result<Robot> {
         parse(text, Format::Json, None)
     }
 
-    /// The robot as a TOML description; [`Robot::from_toml_str`] gives it back identically.
-    pub fn to_toml_string(&self) -> Result<String> {
+    /// The body of [`format::to_toml_string`](crate::io::format::to_toml_string).
+    pub(crate) fn to_toml_string(&self) -> Result<String> {
         write(self, Format::Toml)
     }
 
-    /// The robot as a JSON description; [`Robot::from_json_str`] gives it back identically.
-    /// Fails with [`Error::Unrepresentable`] for infinite angle limits, which JSON cannot hold.
-    pub fn to_json_string(&self) -> Result<String> {
+    /// The body of [`format::to_json_string`](crate::io::format::to_json_string).
+    pub(crate) fn to_json_string(&self) -> Result<String> {
         write(self, Format::Json)
     }
 
-    /// Read a robot file, TOML or JSON by its extension (`.toml` or `.json`, any case).
-    ///
-    /// Errors name the file: [`Error::UnknownFormat`], [`Error::Io`], [`Error::NotAFile`] (a
-    /// FIFO, socket or device: refused before anything is read from it, so a FIFO without a
-    /// writer never blocks the call), [`Error::Parse`] (with line and column, also for a byte
-    /// that is not UTF-8; a message quotes at most a short excerpt of the line) and
-    /// [`Error::InvalidRobot`] (with the link).
-    pub fn load(path: impl AsRef<Path>) -> Result<Robot> {
+    /// The body of [`format::load`](crate::io::format::load).
+    pub(crate) fn load(path: impl AsRef<Path>) -> Result<Robot> {
         let path = path.as_ref();
         let format = Format::of_path(path)?;
         let bytes = read_file(path)?;
         parse(utf8(&bytes, format, path)?, format, Some(path))
     }
 
-    /// Write the robot to a file, TOML or JSON by its extension (`.toml` or `.json`, any case);
-    /// [`Robot::load`] gives it back identically. The file is replaced atomically if it exists:
-    /// the text goes to a temporary file created exclusively beside it (never through a
-    /// symbolic link, under an unpredictable name), flushed to disk, then renamed over it, so
-    /// that a failed or interrupted write leaves the old file whole (and no temporary file),
-    /// and concurrent saves to one path leave one complete file.
-    pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
+    /// The body of [`format::save`](crate::io::format::save).
+    pub(crate) fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let text = write(self, Format::of_path(path)?)?;
         let io = |e: std::io::Error| Error::Io {
@@ -726,4 +716,46 @@ impl Robot {
         };
         super::atomic_write(path, text.as_bytes()).map_err(io)
     }
+}
+
+/// The robot as a TOML description; [`from_toml_str`] gives it back identically.
+pub fn to_toml_string(robot: &Robot) -> Result<String> {
+    robot.to_toml_string()
+}
+
+/// The robot as a JSON description; [`from_json_str`] gives it back identically.
+/// Fails with [`Error::Unrepresentable`] for infinite angle limits, which JSON cannot hold.
+pub fn to_json_string(robot: &Robot) -> Result<String> {
+    robot.to_json_string()
+}
+
+/// Write the robot to a file, TOML or JSON by its extension (`.toml` or `.json`, any case);
+/// [`load`] gives it back identically. The file is replaced atomically if it exists:
+/// the text goes to a temporary file created exclusively beside it (never through a
+/// symbolic link, under an unpredictable name), flushed to disk, then renamed over it, so
+/// that a failed or interrupted write leaves the old file whole (and no temporary file),
+/// and concurrent saves to one path leave one complete file.
+pub fn save(robot: &Robot, path: impl AsRef<Path>) -> Result<()> {
+    robot.save(path)
+}
+
+/// Parse a robot description in TOML (schema in [`crate::io::format`]).
+pub fn from_toml_str(text: &str) -> Result<Robot> {
+    Robot::from_toml_str(text)
+}
+
+/// Parse a robot description in JSON (schema in [`crate::io::format`]).
+pub fn from_json_str(text: &str) -> Result<Robot> {
+    Robot::from_json_str(text)
+}
+
+/// Read a robot file, TOML or JSON by its extension (`.toml` or `.json`, any case).
+///
+/// Errors name the file: [`Error::UnknownFormat`], [`Error::Io`], [`Error::NotAFile`] (a
+/// FIFO, socket or device: refused before anything is read from it, so a FIFO without a
+/// writer never blocks the call), [`Error::Parse`] (with line and column, also for a byte
+/// that is not UTF-8; a message quotes at most a short excerpt of the line) and
+/// [`Error::InvalidRobot`] (with the link).
+pub fn load(path: impl AsRef<Path>) -> Result<Robot> {
+    Robot::load(path)
 }

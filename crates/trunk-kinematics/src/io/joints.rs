@@ -197,41 +197,22 @@ pub(crate) fn quaternion(m: &Mat3) -> [f64; 4] {
 }
 
 impl Robot {
-    /// The length of [`Robot::mjcf_qpos`] for joints of kind `joints`: 4 per ball joint, 1 per
-    /// hinge (locked angles have none).
-    pub fn mjcf_nq(&self, joints: JointKind) -> usize {
+    /// The body of [`joints::mjcf_nq`](crate::io::joints::mjcf_nq).
+    pub(crate) fn mjcf_nq(&self, joints: JointKind) -> usize {
         plans(self, joints).iter().map(Plan::nq).sum()
     }
 
-    /// The MuJoCo `qpos` of activation angles `angles` (one row per link) for the model of
-    /// [`Robot::to_mjcf`] with joints of kind `joints`: per link in order, a ball joint's unit
-    /// quaternion `(w, x, y, z)` of `R_i^{i-1}` (`w >= 0`), or its hinges' angles in the order
-    /// of its joints (the activation angles unchanged; see [`crate::io::joints`]). Locked
-    /// angles have no entry.
-    ///
-    /// Errors: [`Error::WrongLength`] / [`Error::NotFinite`] for `angles`;
-    /// [`Error::InvalidArgument`] naming `angles` when a locked angle differs from its lock
-    /// (the model cannot take it).
-    ///
-    /// ```
-    /// use trunk_kinematics::{Action, JointKind, Robot};
-    /// let robot = Robot::straight(&[1.0, 1.0], Action::Direct).unwrap();
-    /// let qpos = robot.mjcf_qpos(&[[0.0, 0.0, 0.5], [0.0; 3]], JointKind::Ball).unwrap();
-    /// let (s, c) = 0.25f64.sin_cos();
-    /// assert_eq!(qpos.len(), 8);
-    /// assert!((qpos[0] - c).abs() < 1e-16 && (qpos[3] - s).abs() < 1e-16);
-    /// // Hinges of a direct x-y-z actuator: z, y, x from the parent.
-    /// let qpos = robot.mjcf_qpos(&[[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]], JointKind::Hinge).unwrap();
-    /// assert_eq!(qpos, [0.3, 0.2, 0.1, 0.6, 0.5, 0.4]);
-    /// ```
-    pub fn mjcf_qpos(&self, angles: &[[f64; 3]], joints: JointKind) -> Result<Vec<f64>> {
+    /// The body of [`joints::mjcf_qpos`](crate::io::joints::mjcf_qpos).
+    pub(crate) fn mjcf_qpos(&self, angles: &[[f64; 3]], joints: JointKind) -> Result<Vec<f64>> {
         self.mjcf_qpos_batch(angles, joints)
     }
 
-    /// [`Robot::mjcf_qpos`] of a batch: `angles` holds `T` configurations of `n` rows each,
-    /// one after the other; the result holds their `T` `qpos` vectors, each
-    /// [`Robot::mjcf_nq`] long, one after the other.
-    pub fn mjcf_qpos_batch(&self, angles: &[[f64; 3]], joints: JointKind) -> Result<Vec<f64>> {
+    /// The body of [`joints::mjcf_qpos_batch`](crate::io::joints::mjcf_qpos_batch).
+    pub(crate) fn mjcf_qpos_batch(
+        &self,
+        angles: &[[f64; 3]],
+        joints: JointKind,
+    ) -> Result<Vec<f64>> {
         let n = self.len();
         if angles.is_empty() || !angles.len().is_multiple_of(n) {
             return Err(Error::InvalidArgument {
@@ -283,6 +264,44 @@ impl Robot {
         }
         Ok(out)
     }
+}
+
+/// The MuJoCo `qpos` of activation angles `angles` (one row per link) for the model of
+/// [`to_mjcf`](crate::io::mjcf::to_mjcf) with joints of kind `joints`: per link in order, a ball joint's unit
+/// quaternion `(w, x, y, z)` of `R_i^{i-1}` (`w >= 0`), or its hinges' angles in the order
+/// of its joints (the activation angles unchanged; see [`crate::io::joints`]). Locked
+/// angles have no entry.
+///
+/// Errors: [`Error::WrongLength`] / [`Error::NotFinite`] for `angles`;
+/// [`Error::InvalidArgument`] naming `angles` when a locked angle differs from its lock
+/// (the model cannot take it).
+///
+/// ```
+/// use trunk_kinematics::{Action, JointKind, Robot};
+/// let robot = Robot::straight(&[1.0, 1.0], Action::Direct).unwrap();
+/// let qpos = trunk_kinematics::io::joints::mjcf_qpos(&robot, &[[0.0, 0.0, 0.5], [0.0; 3]], JointKind::Ball).unwrap();
+/// let (s, c) = 0.25f64.sin_cos();
+/// assert_eq!(qpos.len(), 8);
+/// assert!((qpos[0] - c).abs() < 1e-16 && (qpos[3] - s).abs() < 1e-16);
+/// // Hinges of a direct x-y-z actuator: z, y, x from the parent.
+/// let qpos = trunk_kinematics::io::joints::mjcf_qpos(&robot, &[[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]], JointKind::Hinge).unwrap();
+/// assert_eq!(qpos, [0.3, 0.2, 0.1, 0.6, 0.5, 0.4]);
+/// ```
+pub fn mjcf_qpos(robot: &Robot, angles: &[[f64; 3]], joints: JointKind) -> Result<Vec<f64>> {
+    robot.mjcf_qpos(angles, joints)
+}
+
+/// [`mjcf_qpos`] of a batch: `angles` holds `T` configurations of `n` rows each,
+/// one after the other; the result holds their `T` `qpos` vectors, each
+/// [`mjcf_nq`] long, one after the other.
+pub fn mjcf_qpos_batch(robot: &Robot, angles: &[[f64; 3]], joints: JointKind) -> Result<Vec<f64>> {
+    robot.mjcf_qpos_batch(angles, joints)
+}
+
+/// The length of [`mjcf_qpos`] for joints of kind `joints`: 4 per ball joint, 1 per
+/// hinge (locked angles have none).
+pub fn mjcf_nq(robot: &Robot, joints: JointKind) -> usize {
+    robot.mjcf_nq(joints)
 }
 
 #[cfg(test)]

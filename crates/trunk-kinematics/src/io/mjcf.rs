@@ -1,6 +1,6 @@
 //! Export to MJCF, MuJoCo's model format, with native ball joints or hinge joints.
 //!
-//! The model's kinematics are [`Robot::fk`]'s: give it the `qpos` of [`Robot::mjcf_qpos`] and
+//! The model's kinematics are [`Robot::fk`]'s: give it the `qpos` of [`mjcf_qpos`](crate::io::joints::mjcf_qpos) and
 //! MuJoCo's forward kinematics put every body where the robot's frames are.
 //!
 //! - `<compiler angle="radian"/>`; lengths are the robot's, in its unit (nothing converted).
@@ -57,19 +57,8 @@ fn quat_attr(m: &Mat3) -> String {
 }
 
 impl Robot {
-    /// The robot as an MJCF (MuJoCo) model named `name` with joints of kind `joints` (see
-    /// [`crate::io::mjcf`] for the mapping). The name is escaped as in [`Robot::to_urdf`], so
-    /// the document is always well-formed.
-    ///
-    /// ```
-    /// use trunk_kinematics::JointKind;
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let mjcf = robot.to_mjcf("six", JointKind::Ball);
-    /// assert!(mjcf.contains(r#"<mujoco model="six">"#));
-    /// assert!(mjcf.contains(r#"<joint name="j6" type="ball"/>"#));
-    /// assert!(robot.to_mjcf("six", JointKind::Hinge).contains(r#"<joint name="j6_x" type="hinge""#));
-    /// ```
-    pub fn to_mjcf(&self, name: &str, joints: JointKind) -> String {
+    /// The body of [`mjcf::to_mjcf`](crate::io::mjcf::to_mjcf).
+    pub(crate) fn to_mjcf(&self, name: &str, joints: JointKind) -> String {
         let links = self.links();
         let n = links.len();
         let plans = plans(self, joints);
@@ -144,4 +133,20 @@ impl Robot {
         out.push_str("  </worldbody>\n</mujoco>\n");
         out
     }
+}
+
+/// The robot as an MJCF (MuJoCo) model named `name` with joints of kind `joints` (see
+/// [`crate::io::mjcf`] for the mapping). The name is escaped as in [`to_urdf`](crate::io::urdf::to_urdf), so
+/// the document is always well-formed.
+///
+/// ```
+/// use trunk_kinematics::JointKind;
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let mjcf = trunk_kinematics::io::mjcf::to_mjcf(&robot, "six", JointKind::Ball);
+/// assert!(mjcf.contains(r#"<mujoco model="six">"#));
+/// assert!(mjcf.contains(r#"<joint name="j6" type="ball"/>"#));
+/// assert!(trunk_kinematics::io::mjcf::to_mjcf(&robot, "six", JointKind::Hinge).contains(r#"<joint name="j6_x" type="hinge""#));
+/// ```
+pub fn to_mjcf(robot: &Robot, name: &str, joints: JointKind) -> String {
+    robot.to_mjcf(name, joints)
 }

@@ -35,7 +35,7 @@
 //! kinematic. Numbers are written in full precision, so the URDF's forward kinematics agree with
 //! [`Robot::fk`] to rounding.
 //!
-//! [`Robot::to_urdf_spherical`] writes the variant with MuJoCo's `spherical` joint (not in the
+//! [`to_urdf_spherical`] writes the variant with MuJoCo's `spherical` joint (not in the
 //! URDF standard; MuJoCo reads it, Pinocchio does not): the joints of [`crate::io::joints`],
 //! the same links, frames and `tip`.
 
@@ -137,37 +137,13 @@ struct UrdfJoint {
 }
 
 impl Robot {
-    /// The robot as a URDF document named `name` (see [`crate::io::urdf`] for the mapping). The
-    /// name is escaped; characters XML cannot hold (control characters other than tab and
-    /// line breaks) become U+FFFD, so that the document is always well-formed.
-    ///
-    /// ```
-    /// use trunk_kinematics::Robot;
-    /// let urdf = trunk_kinematics::data::paper_six_link(1.0).unwrap().to_urdf("six");
-    /// assert!(urdf.contains(r#"<robot name="six">"#));
-    /// assert!(urdf.contains(r#"<joint name="j6_z" type="revolute">"#));
-    /// ```
-    pub fn to_urdf(&self, name: &str) -> String {
+    /// The body of [`urdf::to_urdf`](crate::io::urdf::to_urdf).
+    pub(crate) fn to_urdf(&self, name: &str) -> String {
         self.urdf(name, false)
     }
 
-    /// The robot as a URDF document with MuJoCo's `spherical` joints (an extension of URDF
-    /// that MuJoCo's URDF reader takes, and Pinocchio's does not): joint `j{i}` of type
-    /// `spherical` per actuator whose three angles are free, without limits (its position the
-    /// rotation `R_i^{i-1}`, the quaternion of [`Robot::mjcf_qpos`] with
-    /// [`JointKind::Ball`]); an actuator with locked angles as the
-    /// revolute joints `j{i}_{x|y|z}` of its free angles, the locked ones folded into the
-    /// origin of the first (see [`crate::io::joints`]; MuJoCo refuses a range with
-    /// `lower == upper`), a braked one as the fixed joint `j{i}`. Links, frames, visuals and
-    /// the `tip` are those of [`Robot::to_urdf`]; a `<mujoco>` element keeps MuJoCo from
-    /// fusing the fixed `tip` (and braked links) into their parents.
-    ///
-    /// ```
-    /// use trunk_kinematics::Robot;
-    /// let urdf = trunk_kinematics::data::paper_six_link(1.0).unwrap().to_urdf_spherical("six");
-    /// assert!(urdf.contains(r#"<joint name="j6" type="spherical">"#));
-    /// ```
-    pub fn to_urdf_spherical(&self, name: &str) -> String {
+    /// The body of [`urdf::to_urdf_spherical`](crate::io::urdf::to_urdf_spherical).
+    pub(crate) fn to_urdf_spherical(&self, name: &str) -> String {
         self.urdf(name, true)
     }
 
@@ -328,6 +304,40 @@ fn link_body(out: &mut String, i: usize, line: &Vec3) {
         [across, across, radius * radius / 2.0],
     );
     out.push_str("  </link>\n");
+}
+
+/// The robot as a URDF document named `name` (see [`crate::io::urdf`] for the mapping). The
+/// name is escaped; characters XML cannot hold (control characters other than tab and
+/// line breaks) become U+FFFD, so that the document is always well-formed.
+///
+/// ```
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let urdf = trunk_kinematics::io::urdf::to_urdf(&robot, "six");
+/// assert!(urdf.contains(r#"<robot name="six">"#));
+/// assert!(urdf.contains(r#"<joint name="j6_z" type="revolute">"#));
+/// ```
+pub fn to_urdf(robot: &Robot, name: &str) -> String {
+    robot.to_urdf(name)
+}
+
+/// The robot as a URDF document with MuJoCo's `spherical` joints (an extension of URDF
+/// that MuJoCo's URDF reader takes, and Pinocchio's does not): joint `j{i}` of type
+/// `spherical` per actuator whose three angles are free, without limits (its position the
+/// rotation `R_i^{i-1}`, the quaternion of [`mjcf_qpos`](crate::io::joints::mjcf_qpos) with
+/// [`JointKind::Ball`]); an actuator with locked angles as the
+/// revolute joints `j{i}_{x|y|z}` of its free angles, the locked ones folded into the
+/// origin of the first (see [`crate::io::joints`]; MuJoCo refuses a range with
+/// `lower == upper`), a braked one as the fixed joint `j{i}`. Links, frames, visuals and
+/// the `tip` are those of [`to_urdf`]; a `<mujoco>` element keeps MuJoCo from
+/// fusing the fixed `tip` (and braked links) into their parents.
+///
+/// ```
+/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
+/// let urdf = trunk_kinematics::io::urdf::to_urdf_spherical(&robot, "six");
+/// assert!(urdf.contains(r#"<joint name="j6" type="spherical">"#));
+/// ```
+pub fn to_urdf_spherical(robot: &Robot, name: &str) -> String {
+    robot.to_urdf_spherical(name)
 }
 
 #[cfg(test)]

@@ -121,14 +121,13 @@ impl Robot {
         )
     }
 
-    /// The axis a 2-DOF actuator of this robot locks: the last of its activation order
-    /// (`z` for the default x-y-z, so `tz`). See [`Robot::with_two_dof`].
-    pub fn two_dof_axis(&self) -> Axis {
+    /// The body of [`robot::two_dof_axis`](crate::model::robot::two_dof_axis).
+    pub(crate) fn two_dof_axis(&self) -> Axis {
         self.order.axes()[2]
     }
 
     /// The same robot with the actuators of `links` (0-based indices) made 2-DOF: the last
-    /// angle of the activation order ([`Robot::two_dof_axis`]) locked at `value` (usually 0),
+    /// angle of the activation order ([`two_dof_axis`]) locked at `value` (usually 0),
     /// the other angles keeping their limits. The paper lets an actuator drop from 3 to 2
     /// degrees of freedom "to facilitate the evaluation of inverse kinematics"; the lock is
     /// the angle range `[value, value]` ([`Link::with_locked_axis`]), which every solver
@@ -140,9 +139,9 @@ impl Robot {
     ///     .unwrap()
     ///     .with_two_dof(&[0, 1, 2, 3], 0.0)
     ///     .unwrap();
-    /// assert_eq!(robot.two_dof_axis(), Axis::Z);
+    /// assert_eq!(trunk_kinematics::model::robot::two_dof_axis(&robot), Axis::Z);
     /// assert_eq!(robot.links()[2].locked_axes(), [None, None, Some(0.0)]);
-    /// assert_eq!(robot.free_angles(), 8);
+    /// assert_eq!(trunk_kinematics::model::robot::free_angles(&robot), 8);
     /// // Solutions keep tz at 0 (a solve of a reachable point).
     /// let goal = robot.end_effector(&[[0.3, -0.2, 0.0]; 4]).unwrap();
     /// let sol = robot.solve(&goal, &[[0.0; 3]; 4], &Default::default()).unwrap();
@@ -175,7 +174,7 @@ impl Robot {
     ///     .unwrap();
     /// assert_eq!(robot.links()[0].locked_axes(), [Some(0.5), None, None]);
     /// assert!(robot.links()[2].is_braked());
-    /// assert_eq!(robot.free_angles(), 2 + 3);
+    /// assert_eq!(trunk_kinematics::model::robot::free_angles(&robot), 2 + 3);
     /// ```
     pub fn with_locks(self, locks: &[(usize, [Option<f64>; 3])]) -> Result<Robot> {
         let n = self.len();
@@ -216,9 +215,8 @@ impl Robot {
         self.with_locks(&locks)
     }
 
-    /// The number of free activation angles of the chain: `3 n` minus the locked ones
-    /// ([`Link::free_axes`] summed).
-    pub fn free_angles(&self) -> usize {
+    /// The body of [`robot::free_angles`](crate::model::robot::free_angles).
+    pub(crate) fn free_angles(&self) -> usize {
         self.links.iter().map(Link::free_axes).sum()
     }
 
@@ -247,15 +245,14 @@ impl Robot {
         self.links.iter().map(Link::length).sum()
     }
 
-    /// Local rotation `R_i^{i-1}` of link `i` (0-based index) for activation angles `t`.
+    /// The body of [`robot::local_rotation`](crate::model::robot::local_rotation).
     #[inline]
-    pub fn local_rotation(&self, index: usize, t: &[f64; 3]) -> Mat3 {
+    pub(crate) fn local_rotation(&self, index: usize, t: &[f64; 3]) -> Mat3 {
         self.links[index].action().orient(&self.order.matrix(t))
     }
 
-    /// Activation angles of link `i` (0-based) that give the local rotation `r`
-    /// (inverse actions decompose the transpose).
-    pub fn activation_angles(&self, index: usize, r: &Mat3) -> [f64; 3] {
+    /// The body of [`robot::activation_angles`](crate::model::robot::activation_angles).
+    pub(crate) fn activation_angles(&self, index: usize, r: &Mat3) -> [f64; 3] {
         self.order.decompose(&self.links[index].action().orient(r))
     }
 
@@ -270,6 +267,29 @@ impl Robot {
         }
         crate::error::check_finite_rows(name, rows)
     }
+}
+
+/// Local rotation `R_i^{i-1}` of link `i` (0-based index) for activation angles `t`.
+pub fn local_rotation(robot: &Robot, index: usize, t: &[f64; 3]) -> Mat3 {
+    robot.local_rotation(index, t)
+}
+
+/// Activation angles of link `i` (0-based) that give the local rotation `r`
+/// (inverse actions decompose the transpose).
+pub fn activation_angles(robot: &Robot, index: usize, r: &Mat3) -> [f64; 3] {
+    robot.activation_angles(index, r)
+}
+
+/// The axis a 2-DOF actuator of this robot locks: the last of its activation order
+/// (`z` for the default x-y-z, so `tz`). See [`Robot::with_two_dof`].
+pub fn two_dof_axis(robot: &Robot) -> Axis {
+    robot.two_dof_axis()
+}
+
+/// The number of free activation angles of the chain: `3 n` minus the locked ones
+/// ([`Link::free_axes`] summed).
+pub fn free_angles(robot: &Robot) -> usize {
+    robot.free_angles()
 }
 
 #[cfg(test)]

@@ -46,22 +46,6 @@ impl Robot {
         Ok(b)
     }
 
-    /// Link ends of every configuration: `angles` is `B * n` rows, `out` receives `B * (n + 1)`
-    /// points (configuration k at `out[k * (n + 1)..]`).
-    ///
-    /// ```
-    /// use trunk_kinematics::{Action, Robot, Vec3};
-    /// let robot = Robot::straight(&[1.0, 2.0], Action::Direct).unwrap();
-    /// let angles = vec![[0.0; 3]; 2 * 5];
-    /// let mut out = vec![Vec3::zeros(); 3 * 5];
-    /// robot.fk_batch(&angles, &mut out).unwrap();
-    /// assert_eq!(out[3 * 4 + 2], Vec3::new(0.0, 0.0, 3.0));
-    /// ```
-    pub fn fk_batch(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
-        self.check_batch_shape(angles, out)?;
-        self.fk_batch_chunk(0, angles, out)
-    }
-
     /// Check the rows of one chunk (starting at row `first` of the batch, for the error's row
     /// number) and compute it: the rows are checked while they are in cache anyway.
     fn fk_batch_chunk(&self, first: usize, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
@@ -70,42 +54,8 @@ impl Robot {
         Ok(())
     }
 
-    /// [`fk_batch`](Robot::fk_batch) on rayon's thread pool; the result is bit-identical to the
-    /// sequential one whatever the number of threads.
-    pub fn par_fk_batch(&self, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
-        self.par_fk_batch_with(angles, out, |_| ControlFlow::Continue(()))
-            .map(|_| ())
-    }
-
-    /// [`par_fk_batch`](Robot::par_fk_batch) a piece of configurations at a time (about
-    /// 2^20 rows, a few milliseconds), calling `between` on the calling thread
-    /// with the range of configurations of each piece once it is computed: to report
-    /// progress, or to stop (return [`ControlFlow::Break`]). Returns the number of
-    /// configurations computed: all of them, or those up to the piece after which `between`
-    /// stopped (the later points of `out` are left as they were). The points are those of
-    /// [`fk_batch`](Robot::fk_batch) bit for bit; on a non-finite angle, the first in batch
-    /// order is the error, and the pieces after it are not computed.
-    ///
-    /// ```
-    /// use std::ops::ControlFlow;
-    /// use trunk_kinematics::{Action, Robot, Vec3};
-    /// let robot = Robot::straight(&[1.0; 6], Action::Direct).unwrap();
-    /// let b = 200_000;
-    /// let angles = vec![[0.1, 0.2, 0.3]; b * 6];
-    /// let mut out = vec![Vec3::zeros(); b * 7];
-    /// let mut pieces = Vec::new();
-    /// let done = robot
-    ///     .par_fk_batch_with(&angles, &mut out, |configs| {
-    ///         pieces.push(configs);
-    ///         ControlFlow::Break(())
-    ///     })
-    ///     .unwrap();
-    /// assert_eq!((pieces.len(), pieces[0].clone()), (1, 0..done));
-    /// assert!(done > 0 && done < b);
-    /// assert_eq!(out[7 * done - 1], robot.end_effector(&angles[..6]).unwrap());
-    /// assert_eq!(out[7 * done + 6], Vec3::zeros()); // not computed
-    /// ```
-    pub fn par_fk_batch_with(
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
+    pub(crate) fn par_fk_batch_with(
         &self,
         angles: &[[f64; 3]],
         out: &mut [Vec3],
@@ -128,7 +78,7 @@ impl Robot {
         Ok(lo)
     }
 
-    /// One piece of [`par_fk_batch_with`](Robot::par_fk_batch_with) (its first row `first` in
+    /// One piece of [`run::fk_batch`](crate::run::fk_batch) (its first row `first` in
     /// the batch), on rayon's pool where it is usable.
     fn fk_batch_piece(&self, first: usize, angles: &[[f64; 3]], out: &mut [Vec3]) -> Result<()> {
         #[cfg(feature = "rayon")]
@@ -152,12 +102,12 @@ impl Robot {
     }
 }
 
-/// Rows (configurations times links) of one piece of [`Robot::par_fk_batch_with`]: about a
+/// Rows (configurations times links) of one piece of [`run::fk_batch`](crate::run::fk_batch): about a
 /// million, a few milliseconds of forward kinematics on two threads. Results do not depend on
 /// it.
 pub(crate) const FK_PIECE_ROWS: usize = 1 << 20;
 
-/// Link-steps (steps times links) of one part of [`Robot::solve_trajectories_with`]: 8,192
+/// Link-steps (steps times links) of one part of [`Runner::trajectories_into`](crate::run::Runner::trajectories_into): 8,192
 /// six-link steps, tens of milliseconds of cold six-link solves on two threads, and as long
 /// for a longer robot (a tenth of a second between two calls of `between`, for Ctrl-C and
 /// progress, whatever the robot). Results do not depend on it.
@@ -178,11 +128,8 @@ impl Robot {
         Ok(())
     }
 
-    /// Independent trajectories: `goals` holds `B` trajectories of `steps` goals each, one after
-    /// the other; every trajectory starts from `start`. With the `rayon` feature they run in
-    /// parallel (identical results). Every input is validated once, before anything is
-    /// computed; then the trajectories run without validating again.
-    pub fn solve_trajectories(
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
+    pub(crate) fn solve_trajectories(
         &self,
         goals: &[Vec3],
         steps: usize,
@@ -195,7 +142,7 @@ impl Robot {
             .into_trajectory())
     }
 
-    /// [`solve_trajectories`](Robot::solve_trajectories) into new raw buffers.
+    /// [`Runner::trajectories`](crate::run::Runner::trajectories) into new raw buffers.
     pub(crate) fn trajectories_buffers(
         &self,
         goals: &[Vec3],
@@ -209,27 +156,8 @@ impl Robot {
         Ok(out)
     }
 
-    /// [`solve_trajectories`](Robot::solve_trajectories) into caller-provided buffers (one row
-    /// block per goal, trajectory after trajectory). Every input is validated once, before
-    /// anything is computed; then the trajectories run, unchecked, in parallel with the
-    /// `rayon` feature (identical results whatever the number of threads).
-    ///
-    /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, TrajectoryBuffers, Vec3};
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let goals: Vec<Vec3> = (0..40) // 4 trajectories of 10 steps
-    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
-    ///     .collect();
-    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
-    /// // The last two trajectories only, straight into their part of `out` (steps 20..40).
-    /// robot
-    ///     .solve_trajectories_into(&goals[20..], 10, None, &start, &opts, out.steps_mut(20..40))
-    ///     .unwrap();
-    /// let third = robot.solve_trajectory(&goals[20..30], None, &start, &opts).unwrap();
-    /// assert_eq!(&out.angles[20 * 6..30 * 6], third.angles.as_slice());
-    /// ```
-    pub fn solve_trajectories_into(
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
+    pub(crate) fn solve_trajectories_into(
         &self,
         goals: &[Vec3],
         steps: usize,
@@ -245,15 +173,15 @@ impl Robot {
         self.solve_trajectories_part_into(goals, steps, whole, directions, start, options, out)
     }
 
-    /// A part of [`solve_trajectories_into`](Robot::solve_trajectories_into): the steps
+    /// A part of [`Runner::trajectories_into`](crate::run::Runner::trajectories_into): the steps
     /// `part.steps` of the trajectories `part.trajectories` of the batch `goals` (`B`
     /// trajectories of `steps` goals, one after the other), into their rows of `out` (the
     /// whole batch's buffers). Each trajectory continues from the angles `out` holds for the
     /// step before `part.steps.start`, or from `start` when that is 0.
     ///
     /// Solving a batch part by part, each trajectory's steps in order, gives the results of
-    /// one [`solve_trajectories_into`](Robot::solve_trajectories_into) bit for bit
-    /// ([`solve_trajectories_with`](Robot::solve_trajectories_with) drives it). The trajectories of a part run in
+    /// one [`Runner::trajectories_into`](crate::run::Runner::trajectories_into) bit for bit
+    /// ([`Runner::trajectories_into`](crate::run::Runner::trajectories_into) drives it). The trajectories of a part run in
     /// parallel with the `rayon` feature, so a part of long trajectories should hold at least
     /// [`threads`](crate::run::threads) of them (or all there are).
     ///
@@ -261,7 +189,7 @@ impl Robot {
     /// directions of its steps, the start of each of its trajectories, the options).
     ///
     /// # Errors
-    /// As [`solve_trajectories_into`](Robot::solve_trajectories_into), and
+    /// As [`Runner::trajectories_into`](crate::run::Runner::trajectories_into), and
     /// [`Error::InvalidArgument`] for a part beyond the batch.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn solve_trajectories_part_into(
@@ -384,37 +312,9 @@ impl Robot {
         crate::run::pool::try_for_each(tasks, run)
     }
 
-    /// [`solve_trajectories_into`](Robot::solve_trajectories_into) a part at a time, calling
-    /// `between` with each part once it is solved (to report progress, or to stop: return
-    /// [`ControlFlow::Break`]). A part is about 49,152 link-steps: whole trajectories when
-    /// they are short, else as many trajectories as the pool has threads (so that they run in
-    /// parallel), a range of their steps at a time (so that `between` need not wait for whole
-    /// trajectories). Returns the number of steps solved (all of them, or those of the parts
-    /// before the stop). Results are those of
-    /// [`solve_trajectories_into`](Robot::solve_trajectories_into) bit for bit; every input is
-    /// validated before anything is computed.
-    ///
-    /// ```
-    /// use std::ops::ControlFlow;
-    /// use trunk_kinematics::{SolveOptions, TrajectoryBuffers};
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let goals = trunk_kinematics::data::helix(6.0, 4 * 5000).unwrap();
-    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = TrajectoryBuffers::zeros(goals.len(), 6);
-    /// let mut parts = 0;
-    /// let solved = robot
-    ///     .solve_trajectories_with(&goals, 5000, None, &start, &opts, out.as_out(), |part| {
-    ///         parts += 1;
-    ///         assert!(part.steps.len() * part.trajectories.len() > 0);
-    ///         ControlFlow::Continue(())
-    ///     })
-    ///     .unwrap();
-    /// assert_eq!((solved, parts > 1), (goals.len(), true));
-    /// let all = robot.solve_trajectories(&goals, 5000, None, &start, &opts).unwrap();
-    /// assert_eq!(out.angles, all.angles);
-    /// ```
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
     #[allow(clippy::too_many_arguments)]
-    pub fn solve_trajectories_with(
+    pub(crate) fn solve_trajectories_with(
         &self,
         goals: &[Vec3],
         steps: usize,
@@ -468,9 +368,8 @@ impl Robot {
         Ok(solved)
     }
 
-    /// Independent problems: every goal solved from `start` (a trajectory of one step each),
-    /// in parallel with the `rayon` feature.
-    pub fn solve_batch(
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
+    pub(crate) fn solve_batch(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
@@ -571,7 +470,10 @@ mod tests {
             })
             .collect();
         let mut out = vec![Vec3::zeros(); b * 4];
-        robot.fk_batch(&angles, &mut out).unwrap();
+        crate::run::fk_batch(&robot, &angles, &mut out, |_| {
+            std::ops::ControlFlow::Continue(())
+        })
+        .unwrap();
         for k in [0, 1, 1234, b - 1] {
             let pose = robot.fk(&angles[k * 3..k * 3 + 3]).unwrap();
             assert_eq!(&out[k * 4..k * 4 + 4], pose.positions.as_slice());
@@ -579,7 +481,10 @@ mod tests {
         #[cfg(feature = "rayon")]
         crate::run::pool::in_pools_of_1_2_3_threads(|threads| {
             let mut par = vec![Vec3::zeros(); b * 4];
-            robot.par_fk_batch(&angles, &mut par).unwrap();
+            crate::run::fk_batch(&robot, &angles, &mut par, |_| {
+                std::ops::ControlFlow::Continue(())
+            })
+            .unwrap();
             assert_eq!(par, out, "{threads} threads");
         });
     }
@@ -596,7 +501,10 @@ mod tests {
             })
             .collect();
         let mut whole = vec![Vec3::zeros(); b * (n + 1)];
-        robot.fk_batch(&angles, &mut whole).unwrap();
+        crate::run::fk_batch(&robot, &angles, &mut whole, |_| {
+            std::ops::ControlFlow::Continue(())
+        })
+        .unwrap();
         let mut out = vec![Vec3::zeros(); b * (n + 1)];
         let mut pieces = Vec::new();
         let done = robot
@@ -627,11 +535,11 @@ mod tests {
     fn bad_batches_are_errors() {
         let robot = Robot::straight(&[1.0, 2.0], Action::Direct).unwrap();
         let mut out = vec![Vec3::zeros(); 3];
-        assert!(robot.fk_batch(&[[0.0; 3]; 3], &mut out).is_err());
-        assert!(robot.fk_batch(&[[0.0; 3]; 4], &mut out).is_err());
+        let go = |_| ControlFlow::Continue(());
+        assert!(crate::run::fk_batch(&robot, &[[0.0; 3]; 3], &mut out, go).is_err());
+        assert!(crate::run::fk_batch(&robot, &[[0.0; 3]; 4], &mut out, go).is_err());
         let mut out = vec![Vec3::zeros(); 3];
-        let err = robot
-            .fk_batch(&[[0.0; 3], [f64::NAN, 0.0, 0.0]], &mut out)
+        let err = crate::run::fk_batch(&robot, &[[0.0; 3], [f64::NAN, 0.0, 0.0]], &mut out, go)
             .unwrap_err();
         assert!(err.to_string().contains("not finite"));
     }

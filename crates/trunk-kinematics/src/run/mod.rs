@@ -7,9 +7,11 @@ pub mod batch;
 pub mod output;
 pub(crate) mod pages;
 pub mod pool;
+mod runner;
 pub mod trajectory;
 
 pub use output::{
     BatchPart, NO_SEQUENCE, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut,
 };
 pub use pool::{pool_usable, threads};
+pub use runner::{Runner, fk_batch};

@@ -117,12 +117,12 @@ impl<'a> TrajectoryOut<'a> {
     /// let opts = SolveOptions::default();
     /// // In two chunks, the second from the first's last answer.
     /// let first = out.steps_mut(0..8).unwrap();
-    /// robot.solve_trajectory_into(&goals[..8], None, &[[0.0; 3]; 6], &opts, first).unwrap();
+    /// trunk_kinematics::run::Runner::new(&robot, &opts).trajectory_into(&goals[..8], None, &[[0.0; 3]; 6], first, |_| std::ops::ControlFlow::Continue(())).map(|_| ()).unwrap();
     /// let last = out.angles[7 * n..8 * n].to_vec();
     /// let second = out.steps_mut(8..20).unwrap();
-    /// robot.solve_trajectory_into(&goals[8..], None, &last, &opts, second).unwrap();
+    /// trunk_kinematics::run::Runner::new(&robot, &opts).trajectory_into(&goals[8..], None, &last, second, |_| std::ops::ControlFlow::Continue(())).map(|_| ()).unwrap();
     /// assert!(out.steps_mut(8..21).is_err());
-    /// let whole = robot.solve_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).unwrap();
+    /// let whole = trunk_kinematics::run::Runner::new(&robot, &opts).trajectory(&goals, None, &[[0.0; 3]; 6]).unwrap();
     /// assert_eq!(angles, whole.angles);
     /// ```
     pub fn steps_mut(&mut self, range: Range<usize>) -> Result<TrajectoryOut<'_>> {
@@ -291,8 +291,8 @@ impl TrajectoryBuffers {
 
     /// Mutable views of the buffers of the steps in `range` only (rows `range.start * n ..
     /// range.end * n` of `angles` and the table): the output of a part of the steps, for
-    /// example a chunk solved with [`Robot::solve_trajectory_into`](crate::Robot::solve_trajectory_into) or
-    /// [`Robot::solve_trajectories_into`](crate::Robot::solve_trajectories_into), borrowed in place instead of solved into a new
+    /// example a chunk solved with [`Runner::trajectory_into`](crate::run::Runner::trajectory_into) or
+    /// [`Runner::trajectories_into`](crate::run::Runner::trajectories_into), borrowed in place instead of solved into a new
     /// result and copied.
     ///
     /// The number of links `n` is that of the buffers (`angles.len() / error.len()`).
@@ -309,11 +309,11 @@ impl TrajectoryBuffers {
     /// let mut out = TrajectoryBuffers::zeros(3, 6);
     /// // Steps 0..2, then step 2 warm-started from step 1, each straight into `out`.
     /// let first = out.steps_mut(0..2);
-    /// robot.solve_trajectory_into(&goals[..2], None, &start, &opts, first).unwrap();
+    /// trunk_kinematics::run::Runner::new(&robot, &opts).trajectory_into(&goals[..2], None, &start, first, |_| std::ops::ControlFlow::Continue(())).map(|_| ()).unwrap();
     /// let previous = out.angles[6..12].to_vec();
     /// let second = out.steps_mut(2..3);
-    /// robot.solve_trajectory_into(&goals[2..], None, &previous, &opts, second).unwrap();
-    /// let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
+    /// trunk_kinematics::run::Runner::new(&robot, &opts).trajectory_into(&goals[2..], None, &previous, second, |_| std::ops::ControlFlow::Continue(())).map(|_| ()).unwrap();
+    /// let whole = trunk_kinematics::run::Runner::new(&robot, &opts).trajectory(&goals, None, &start).unwrap();
     /// assert_eq!(out.into_trajectory(), whole);
     /// ```
     pub fn steps_mut(&mut self, range: Range<usize>) -> TrajectoryOut<'_> {
@@ -461,7 +461,7 @@ impl Trajectory {
 }
 
 /// A part of a batch of trajectories that
-/// [`Robot::solve_trajectories_with`](crate::Robot::solve_trajectories_with) solved: the steps
+/// [`Runner::trajectories_into`](crate::run::Runner::trajectories_into) solved: the steps
 /// `steps` of each of the trajectories `trajectories`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BatchPart {

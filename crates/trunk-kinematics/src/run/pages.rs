@@ -4,7 +4,7 @@
 //! is mapped and zeroed by the kernel on its first write, page by page. A trajectory writes its
 //! outputs in order, so a task beside the solve maps the next piece's pages before the solve
 //! gets there ([`TrajectoryOut`](crate::TrajectoryOut)'s pieces, see
-//! [`Robot::solve_trajectory_with`](crate::Robot::solve_trajectory_with)).
+//! [`Runner::trajectory_into`](crate::run::Runner::trajectory_into)).
 //!
 //! On Linux one `madvise(MADV_POPULATE_WRITE)` maps a whole buffer's pages at once (Linux 5.14
 //! and later). On a 2-core VM it took 1.7 us a 4 KiB page where a write a page took 2.5 to

@@ -31,7 +31,7 @@ use crate::model::{Robot, Vec3};
 use crate::run::output::{Table, TableRows, Trajectory, TrajectoryBuffers, TrajectoryOut};
 use crate::run::pool::alongside;
 
-/// Work of one piece of a trajectory in [`Robot::solve_trajectory_with`], in steps times links
+/// Work of one piece of a trajectory in [`Runner::trajectory_into`](crate::run::Runner::trajectory_into), in steps times links
 /// (5462 six-link steps, a few milliseconds; 1.5 MB of outputs): the steps between two calls
 /// of its callback, and what another thread prepares ahead. Results do not depend on it.
 const PIECE_LINK_STEPS: usize = 32 * 1024;
@@ -68,21 +68,8 @@ pub(super) fn start_of_step<'a>(
 }
 
 impl Robot {
-    /// Check the inputs of [`solve_trajectory`](Robot::solve_trajectory) or
-    /// [`solve_batch`](Robot::solve_batch) without solving: for callers that hand the work to
-    /// those in chunks (a progress bar, interruption) and want every error before any work.
-    ///
-    /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, Vec3};
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let mut goals = vec![Vec3::new(1.0, 1.0, 3.0); 10];
-    /// let opts = SolveOptions::default();
-    /// assert!(robot.validate_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).is_ok());
-    /// goals[7].z = 1e200; // beyond the largest coordinate accepted
-    /// let err = robot.validate_trajectory(&goals, None, &[[0.0; 3]; 6], &opts).unwrap_err();
-    /// assert!(err.to_string().contains("row 7"), "{err}");
-    /// ```
-    pub fn validate_trajectory(
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
+    pub(crate) fn validate_trajectory(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
@@ -160,26 +147,8 @@ impl Robot {
         Ok(())
     }
 
-    /// Solve a trajectory of goals, each step warm-started from the previous solution (the
-    /// first from `start`). `directions`, if given, has one goal direction per step and
-    /// overrides `options.direction`.
-    ///
-    /// ```
-    /// use trunk_kinematics::{Robot, SolveOptions, Vec3};
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let goals: Vec<Vec3> = (0..50)
-    ///     .map(|k| Vec3::new((k as f64 * 0.1).cos(), (k as f64 * 0.1).sin(), 3.0))
-    ///     .collect();
-    /// let traj = robot
-    ///     .solve_trajectory(&goals, None, &[[0.0; 3]; 6], &SolveOptions::default())
-    ///     .unwrap();
-    /// assert!(traj.all_converged());
-    /// let table = traj.corrections().unwrap(); // (the default method has one)
-    /// assert_eq!(table.len(), 50 * 6);
-    /// assert_eq!(traj.step_corrections(49).unwrap().len(), 6);
-    /// assert_eq!(traj.angles.len(), 50 * 6);
-    /// ```
-    pub fn solve_trajectory(
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
+    pub(crate) fn solve_trajectory(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
@@ -191,7 +160,7 @@ impl Robot {
             .into_trajectory())
     }
 
-    /// [`solve_trajectory`](Robot::solve_trajectory) into new raw buffers.
+    /// [`Runner::trajectory`](crate::run::Runner::trajectory) into new raw buffers.
     pub(crate) fn trajectory_buffers(
         &self,
         goals: &[Vec3],
@@ -204,9 +173,8 @@ impl Robot {
         Ok(out)
     }
 
-    /// [`solve_trajectory`](Robot::solve_trajectory) into caller-provided buffers. Every input
-    /// is validated before anything is computed.
-    pub fn solve_trajectory_into(
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
+    pub(crate) fn solve_trajectory_into(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
@@ -220,48 +188,8 @@ impl Robot {
         .map(|_| ())
     }
 
-    /// [`solve_trajectory_into`](Robot::solve_trajectory_into) a piece of steps at a time (a
-    /// few milliseconds each), calling `between` with the range of steps of each piece once it
-    /// is solved: to report progress, or to stop (return [`ControlFlow::Break`]). Returns the
-    /// number of steps solved: all of them, or those up to the piece after which `between`
-    /// stopped (the later steps of `out` are left as they were). The results are those of
-    /// [`solve_trajectory_into`](Robot::solve_trajectory_into) bit for bit (which is this
-    /// function with a `between` that never stops). Every input is validated before anything
-    /// is computed.
-    ///
-    /// The steps run on the calling thread (and so does `between`). With the `rayon`
-    /// feature, a pool of two or more threads and a call from outside the pool, a task on the
-    /// pool meanwhile writes once to every memory page of the next piece's outputs: fresh
-    /// buffers (a new numpy array, [`TrajectoryBuffers::zeros`]) are mapped and zeroed by the kernel
-    /// on their first write, about 5 % of the time of a six-link step, and the steps need not
-    /// wait for it; and it fills the default method's correction table (`corrections`,
-    /// `rolls`) of the piece before (a pure function of the angles),
-    /// a third of a six-link step's work. So when `between` sees a piece, its table may still
-    /// be unfilled; every solved step's table is filled when the call returns.
-    ///
-    /// ```
-    /// use std::ops::ControlFlow;
-    /// use trunk_kinematics::data::helix;
-    /// use trunk_kinematics::{SolveOptions, TrajectoryBuffers};
-    /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-    /// let goals = helix(robot.total_length(), 20_000).unwrap();
-    /// let (start, opts) = ([[0.0; 3]; 6], SolveOptions::default());
-    /// let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
-    /// let mut pieces = Vec::new();
-    /// let solved = robot
-    ///     .solve_trajectory_with(&goals, None, &start, &opts, out.as_out(), |steps| {
-    ///         pieces.push(steps.clone());
-    ///         if steps.end < 10_000 { ControlFlow::Continue(()) } else { ControlFlow::Break(()) }
-    ///     })
-    ///     .unwrap();
-    /// assert_eq!(pieces.first().map(|p| p.start), Some(0));
-    /// assert_eq!(pieces.last().map(|p| p.end), Some(solved));
-    /// assert!((10_000..20_000).contains(&solved));
-    /// let whole = robot.solve_trajectory(&goals, None, &start, &opts).unwrap();
-    /// assert_eq!(out.angles[..solved * 6], whole.angles[..solved * 6]);
-    /// assert!(out.error[solved..].iter().all(|&e| e == 0.0)); // not solved
-    /// ```
-    pub fn solve_trajectory_with(
+    /// The body of the runner's method of that name ([`crate::run::Runner`]).
+    pub(crate) fn solve_trajectory_with(
         &self,
         goals: &[Vec3],
         directions: Option<&[Vec3]>,
@@ -274,7 +202,7 @@ impl Robot {
         self.solve_trajectory_pieces(goals, directions, start, options, out, piece, between)
     }
 
-    /// [`solve_trajectory_with`](Robot::solve_trajectory_with) in pieces of `piece` steps.
+    /// [`Runner::trajectory_into`](crate::run::Runner::trajectory_into) in pieces of `piece` steps.
     #[allow(clippy::too_many_arguments)]
     fn solve_trajectory_pieces(
         &self,

@@ -369,7 +369,7 @@ fn measured_sines_are_those_of_sin_cos_into() {
 }
 
 /// The measurement keeps the link ends of the angles it measured, bit for bit those of
-/// [`Robot::positions_into`] (the next trajectory step starts from them).
+/// [`positions_into`](crate::fk::positions_into) (the next trajectory step starts from them).
 #[test]
 fn measured_positions_are_those_of_positions_into() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
