@@ -91,11 +91,18 @@
 /// your own.
 pub use nalgebra;
 
-/// The examples of the crate's README (`README.md`, its page on crates.io), compiled and run
+/// The examples of the crate's README (`README.md`), compiled and run
 /// by `cargo test --doc`.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
+
+/// The Rust examples of the documentation site's pages on the crate and on getting started,
+/// compiled and run by `cargo test --doc` (their other code blocks are not Rust).
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/rust.md")]
+#[doc = include_str!("../../../docs/getting-started.md")]
+pub struct DocsExamples;
 
 pub mod data;
 pub mod error;
