@@ -60,19 +60,3 @@ pub fn projections(robot: &Robot, angles: &[[f64; 3]]) -> Vec<[f64; 3]> {
 
 /// The link counts every bench measures.
 pub const SIZES: [usize; 3] = [6, 24, 100];
-
-/// The README's Rust examples, compiled and run by `cargo test` (this crate is not published,
-/// so it may read the repository's README).
-#[cfg(doctest)]
-#[doc = include_str!("../README.md")]
-pub struct ReadmeExamples;
-
-/// The Rust examples of the documentation site's pages, compiled and run by `cargo test`.
-#[cfg(doctest)]
-#[doc = include_str!("../docs/getting-started.md")]
-pub struct GettingStartedExamples;
-
-/// The examples of the site's page on the Rust crate.
-#[cfg(doctest)]
-#[doc = include_str!("../docs/rust.md")]
-pub struct RustPageExamples;

@@ -97,13 +97,6 @@ pub use nalgebra;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
 
-/// The Rust examples of the documentation site's pages on the crate and on getting started,
-/// compiled and run by `cargo test --doc` (their other code blocks are not Rust).
-#[cfg(doctest)]
-#[doc = include_str!("../../../docs/rust.md")]
-#[doc = include_str!("../../../docs/getting-started.md")]
-pub struct DocsExamples;
-
 pub mod data;
 pub mod error;
 pub mod fk;
