@@ -12,9 +12,19 @@ fn main() -> Result<(), trunk_kinematics::Error> {
     let sol = robot.solve(&goal, &[[0.0; 3]; 6], &SolveOptions::default())?;
     assert_eq!(sol.status, Status::Converged);
     assert!((robot.end_effector(&sol.angles)? - goal).norm() <= 1e-9 * robot.total_length());
-    println!("{} after {} iterations", sol.status.as_str(), sol.iterations);
+    println!(
+        "{} after {} iterations",
+        sol.status.as_str(),
+        sol.iterations
+    );
     for (i, t) in sol.angles.iter().enumerate() {
-        println!("joint {}: tx {:+.4}, ty {:+.4}, tz {:+.4} rad", i + 1, t[0], t[1], t[2]);
+        println!(
+            "joint {}: tx {:+.4}, ty {:+.4}, tz {:+.4} rad",
+            i + 1,
+            t[0],
+            t[1],
+            t[2]
+        );
     }
     Ok(())
 }

@@ -767,6 +767,35 @@ impl Robot {
 }
 
 impl Robot {
+    /// Whether `angles` lie within every link's angle limits and every bend within its bend
+    /// limit: the check behind [`Solution::within_limits`] and the status
+    /// [`Status::OutsideLimits`], with the same slack (1e-9 rad on an angle,
+    /// [`BEND_SLACK`](crate::model::link::BEND_SLACK) on a bend); `true` for a robot without
+    /// limits. An error for angles of the wrong length or not finite.
+    ///
+    /// ```
+    /// use trunk_kinematics::{Link, Robot};
+    /// let robot = Robot::new(vec![Link::straight(1.0).with_angle_limits([[-0.5, 0.5]; 3])])?;
+    /// assert!(robot.within_limits(&[[0.5, 0.0, -0.5]])?);
+    /// assert!(!robot.within_limits(&[[0.6, 0.0, 0.0]])?);
+    /// # Ok::<(), trunk_kinematics::Error>(())
+    /// ```
+    pub fn within_limits(&self, angles: &[[f64; 3]]) -> Result<bool> {
+        let pose = self.fk(angles)?;
+        let mut inside = true;
+        let mut parent = Vec3::z();
+        for ((link, t), projection) in self.links().iter().zip(angles).zip(&pose.projections) {
+            inside &= link.bend_fits(&parent, projection);
+            parent = *projection;
+            if let Some(lims) = link.angle_limits() {
+                for (t, [lo, hi]) in t.iter().zip(lims) {
+                    inside &= *t >= lo - 1e-9 && *t <= hi + 1e-9;
+                }
+            }
+        }
+        Ok(inside)
+    }
+
     /// The paper's method ([`Method::Paper`]): FABRIK's backbone points,
     /// then the paper's geometric step, then the measurement. The result is left in `ws.step` (angles and corrections), the link ends
     /// and projections of its FK in `ws.measure`.
@@ -867,6 +896,69 @@ mod tests {
                 assert_eq!(sol.status == Status::Converged, sol.error <= 1e-9 * 2.0);
             }
         }
+    }
+
+    /// `Robot::within_limits` of a solve's angles is the solve's own `within_limits`, and it
+    /// agrees with the definition written out here (angles in their ranges, each link's angle
+    /// to its parent's direction within its cone): random goals, starts and methods on a robot
+    /// with angle limits and bend cones.
+    #[test]
+    fn within_limits_is_the_solves_check() {
+        let mut state = 11;
+        let mut u = |lo: f64, hi: f64| crate::math::tests::uniform(&mut state, lo, hi);
+        let links = (0..6)
+            .map(|i| match i % 3 {
+                0 => Link::straight(1.0).with_bend_limit(0.6),
+                1 => Link::straight(1.0).with_angle_limits([[-0.7, 0.5], [-0.4, 0.8], [-0.3, 0.3]]),
+                _ => Link::straight(1.0),
+            })
+            .collect();
+        let robot = Robot::new(links).unwrap();
+        let (mut inside, mut outside) = (0, 0);
+        for k in 0..200 {
+            // Small angles mostly fit, large ones mostly do not.
+            let r = if k % 2 == 0 { 0.3 } else { 1.0 };
+            let angles: Vec<[f64; 3]> = (0..6).map(|_| [u(-r, r), u(-r, r), u(-r, r)]).collect();
+            let pose = robot.fk(&angles).unwrap();
+            let mut expected = true;
+            let mut parent = Vec3::z();
+            for (i, p) in pose.projections.iter().enumerate() {
+                let bend = (parent.dot(p) / (parent.norm() * p.norm()))
+                    .clamp(-1.0, 1.0)
+                    .acos();
+                if i % 3 == 0 {
+                    expected &= bend <= 0.6 + 1e-9;
+                }
+                if i % 3 == 1 {
+                    let lims = [[-0.7, 0.5], [-0.4, 0.8], [-0.3, 0.3]];
+                    expected &= (0..3).all(|a| {
+                        angles[i][a] >= lims[a][0] - 1e-9 && angles[i][a] <= lims[a][1] + 1e-9
+                    });
+                }
+                parent = *p;
+            }
+            assert_eq!(
+                robot.within_limits(&angles).unwrap(),
+                expected,
+                "angles {angles:?}"
+            );
+            if expected {
+                inside += 1
+            } else {
+                outside += 1
+            }
+            let goal = pose.end() * u(0.5, 1.1);
+            let method = [Method::Geometric, Method::DampedLeastSquares, Method::Paper][k % 3];
+            let options = SolveOptions {
+                method,
+                ..SolveOptions::default()
+            };
+            let sol = robot.solve(&goal, &[[0.0; 3]; 6], &options).unwrap();
+            assert_eq!(robot.within_limits(&sol.angles).unwrap(), sol.within_limits);
+        }
+        assert!(inside > 0 && outside > 0);
+        assert!(robot.within_limits(&[[0.0; 3]; 5]).is_err());
+        assert!(robot.within_limits(&[[f64::NAN, 0.0, 0.0]; 6]).is_err());
     }
 
     /// A reused solver answers as a fresh one, bit for bit, whatever it solved before: random
