@@ -150,11 +150,11 @@ def test_jacobian_of_the_straight_chain() -> None:
 
 
 BAD: list[tuple[Any, str]] = [
-    (np.full((6, 3), np.nan), r"angles: value at index \[0, 0\] is not finite"),
+    (np.full((6, 3), np.nan), r"angles: value at index \(0, 0\) is not finite"),
     (np.pad(np.zeros((5, 3)), ((1, 0), (0, 0)), constant_values=np.inf), "angles.*not finite"),
-    (np.zeros((5, 3)), r"angles: expected shape \(6, 3\), got \[5, 3\]"),
+    (np.zeros((5, 3)), r"angles: expected shape \(6, 3\) or \(18,\), got \(5, 3\)"),
     (np.zeros((6, 4)), "angles: expected shape"),
-    (np.zeros(18), "angles: expected shape"),
+    (np.zeros(17), r"angles: expected shape \(6, 3\) or \(18,\), got \(17,\)"),
     (np.zeros((6, 3), dtype=np.complex128), "angles: expected a numeric"),
     (np.zeros((6, 3), dtype=bool), "angles: expected a numeric"),
     (np.full((6, 3), "0"), "angles: expected a numeric"),
@@ -178,7 +178,7 @@ def test_bad_angles_raise_value_error(angles: Any, message: str) -> None:
 @pytest.mark.parametrize(
     ("angles", "message"),
     [
-        (np.zeros((4, 5, 3)), r"angles: expected shape \(B, 6, 3\), got \[4, 5, 3\]"),
+        (np.zeros((4, 5, 3)), r"angles: expected shape \(B, 6, 3\), got \(4, 5, 3\)"),
         (np.zeros((6, 3)), r"angles: expected shape \(B, 6, 3\)"),
         (np.zeros((2, 6, 3), dtype=np.complex64), "angles: expected a numeric"),
         (np.zeros((2, 6, 3), dtype=object), "angles: expected a numeric"),
@@ -194,8 +194,8 @@ def test_a_bad_value_deep_in_a_large_batch_is_named_by_its_index() -> None:
     six = tk.Robot.paper_six_link()
     angles = np.zeros((20_000, 6, 3))
     angles[17_345, 4, 2] = np.nan
-    with pytest.raises(ValueError, match=r"angles: value at index \[17345, 4, 2\] is not finite"):
+    with pytest.raises(ValueError, match=r"angles: value at index \(17345, 4, 2\) is not finite"):
         six.end_effector_batch(angles)
     angles[17_345, 4, 2] = -np.inf
-    with pytest.raises(ValueError, match=r"\[17345, 4, 2\] is not finite \(-inf\)"):
+    with pytest.raises(ValueError, match=r"\(17345, 4, 2\) is not finite \(-inf\)"):
         six.end_effector_batch(angles)

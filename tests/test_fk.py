@@ -91,7 +91,7 @@ def test_fk_batch_into_out() -> None:
     [
         (lambda: np.zeros((10, 3, 3), dtype=np.float32), "float64"),
         (lambda: [[0.0] * 3] * 30, "float64"),
-        (lambda: np.zeros((10, 4, 3)), r"expected shape \[10, 3, 3\]"),
+        (lambda: np.zeros((10, 4, 3)), r"expected shape \(10, 3, 3\)"),
         (lambda: np.zeros((3, 10, 3)).transpose(1, 0, 2), "C-contiguous"),
     ],
 )
@@ -109,7 +109,7 @@ def test_fk_batch_non_finite_angles_name_their_index() -> None:
     angles[3500, 1, 2] = np.nan
     for out in (None, np.zeros((5000, 3, 3))):
         with pytest.raises(
-            ValueError, match=r"angles: value at index \[3500, 1, 2\] is not finite"
+            ValueError, match=r"angles: value at index \(3500, 1, 2\) is not finite"
         ):
             robot.fk_batch(angles, out=out)
 
@@ -151,7 +151,7 @@ def test_any_float_dtype_and_contiguity(convert: object) -> None:
 BAD_ANGLES = [
     (np.zeros((3, 3)), "expected shape (2, 3)"),
     (np.zeros((2, 4)), "expected shape (2, 3)"),
-    (np.zeros(6), "expected shape (2, 3)"),
+    (np.zeros(5), "expected shape (2, 3) or (6,)"),
     (np.array([[0, 0, np.nan], [0, 0, 0]]), "not finite"),
     (np.array([[0, 0, 0], [np.inf, 0, 0]]), "not finite"),
     (np.array([["a", "b", "c"]] * 2), "numeric"),

@@ -189,6 +189,14 @@ def array_ok(
     return True if rows is None else rows(a)
 
 
+def angles_ok(x: Any, n: int, bound: float | None = None, default: bool = False) -> Verdict:
+    """Activation angles of one configuration of ``n`` links: ``(n, 3)`` or flat ``(3n,)``
+    (or None, where the argument has a default)."""
+    if default and x is None:
+        return True
+    return array_ok(x, (n, 3), bound) or array_ok(x, (3 * n,), bound)
+
+
 def real(x: Any) -> float | bool | None:
     """The float of a number argument, ``False`` for what the binding refuses as one, ``None``
     for an array (numpy arrays of one element convert, with a warning)."""
@@ -426,7 +434,7 @@ def test_fk_and_fk_batch(robot: tk.Robot, data: st.DataObject) -> None:
     n = robot.n
     draw = Draws(data)
     angles = draw(good((n, 3), 1e300), st.one_of(anything(), shaped((n, 3))))
-    valid = array_ok(angles, (n, 3))
+    valid = angles_ok(angles, n)
     pose = outcome(valid, robot.fk, angles)
     if pose is not None:
         assert finite(pose.positions) and finite(pose.rotations)
@@ -505,7 +513,7 @@ def test_correct_and_correct_all(robot: tk.Robot, data: st.DataObject) -> None:
     )
     projections = draw(st.just(projections_for(robot, np.asarray(directions))), anything())
     policy = draw(st.one_of(st.none(), st.sampled_from(POLICIES)), anything())
-    arrays = all_of(array_ok(angles, (n, 3)), projections_ok(robot, projections))
+    arrays = all_of(angles_ok(angles, n), projections_ok(robot, projections))
     step = outcome(
         all_of(arrays, name_ok(policy, POLICIES)), robot.correct, angles, projections, policy
     )
@@ -613,7 +621,9 @@ def test_solve(robot: tk.Robot, data: st.DataObject) -> None:
         st.one_of(shaped((n, 3)), anything()),
     )
     kwargs = options(draw)
-    valid = all_of(array_ok(goal, (3,), MAX), array_ok(angles0, (n, 3)), options_ok(kwargs))
+    valid = all_of(
+        array_ok(goal, (3,), MAX), angles_ok(angles0, n, default=True), options_ok(kwargs)
+    )
     if data.draw(st.booleans()):
         kwargs["direction"] = direction = draw(
             positive((3,), 0.01, 10), st.one_of(shaped((3,)), good((3,)), anything())
@@ -648,7 +658,9 @@ def test_solve_trajectory_and_batch(robot: tk.Robot, data: st.DataObject) -> Non
     g = numbers(goals)
     some = g is not None and g.size > 0
     common = all_of(
-        array_ok(angles0, (n, 3)), options_ok(kwargs, some), bool_ok(kwargs.get("progress"))
+        angles_ok(angles0, n, default=True),
+        options_ok(kwargs, some),
+        bool_ok(kwargs.get("progress")),
     )
     for call, shapes in (
         (robot.solve_trajectory, [(None, 3)]),

@@ -101,3 +101,41 @@ def test_the_api_page_covers_the_public_api() -> None:
         path = f"{modules.get(name, 'trunk_kinematics')}.{name}"
         assert path in documented, f"{path} is not on docs/python-api.md"
     assert "trunk_kinematics.view.View" in documented  # what tk.view returns
+
+
+def stub_docstrings() -> list[tuple[str, object, str | None]]:
+    """(qualified name, runtime object, stub docstring) of every public class, function, method
+    and property of the stub (dunders only where the stub documents them; not overloads)."""
+    found: list[tuple[str, object, str | None]] = []
+
+    def visit(node: ast.stmt, owner: object, prefix: str) -> None:
+        if not isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            return
+        if any(ast.unparse(d) == "overload" for d in node.decorator_list):
+            return
+        doc = ast.get_docstring(node)
+        dunder = node.name.startswith("__")
+        if node.name.startswith("_") and not (dunder and doc):
+            return
+        runtime = getattr(owner, node.name)
+        found.append((prefix + node.name, runtime, doc))
+        if isinstance(node, ast.ClassDef):
+            for child in node.body:
+                visit(child, runtime, f"{prefix}{node.name}.")
+
+    for node in ast.parse(STUB.read_text(encoding="utf-8")).body:
+        visit(node, tk._core, "")
+    return found
+
+
+def test_stub_docstrings_are_the_runtime_docstrings() -> None:
+    """One source per docstring: ``help()`` at run time (the binding's doc comments) and the
+    stub's docstrings (what editors and the docs site show) say the same, word for word."""
+    items = stub_docstrings()
+    assert len(items) > 60
+    differ = [
+        name
+        for name, runtime, doc in items
+        if doc is None or inspect.getdoc(runtime) != inspect.cleandoc(doc)
+    ]
+    assert not differ, f"{len(differ)} of {len(items)} docstrings differ: {differ}"

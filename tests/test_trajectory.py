@@ -254,7 +254,7 @@ def test_nan_goal_is_rejected_before_anything_is_computed(bars_created: list[obj
     goals = tk.helix(6, 20000)
     goals[-1, 2] = np.nan
     for fn in (robot().solve_trajectory, robot().solve_batch):
-        with pytest.raises(ValueError, match=r"goals: value at index \[19999, 2\] is not finite"):
+        with pytest.raises(ValueError, match=r"goals: value at index \(19999, 2\) is not finite"):
             fn(goals, np.zeros((6, 3)), progress=True)
     assert bars_created == [], "validation happens before any work starts"
 

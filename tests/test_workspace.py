@@ -131,7 +131,7 @@ def test_workspace_rejects_a_bend_limit_too_tight_to_sample() -> None:
     [
         ([1.0, 2.0, 3.0], {}, r"goals: expected shape \(B, 3\)"),
         ([[1.0, 2.0]], {}, r"goals: expected shape \(B, 3\)"),
-        ([[np.nan, 0.0, 1.0]], {}, r"goals: value at index \[0, 0\] is not finite"),
+        ([[np.nan, 0.0, 1.0]], {}, r"goals: value at index \(0, 0\) is not finite"),
         ([["a", "b", "c"]], {}, "goals: expected a numeric"),
         ([[1.0, 2.0, 3.0]], {"tol": -1.0}, "tol: must be positive"),
         ([[1.0, 2.0, 3.0]], {"tol": float("nan")}, "tol: must be positive"),

@@ -7,14 +7,14 @@ keyword or number of arguments; ``TrunkKinematicsError`` for an internal failure
 """
 
 import os
-from collections.abc import Callable, Mapping, Sequence
-from typing import Literal, TypeAlias, final
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from typing import Any, Literal, TypeAlias, final, overload
 
 import numpy as np
 import numpy.typing as npt
 from typing_extensions import disjoint_base
 
-from trunk_kinematics._status import Status
+from trunk_kinematics._status import Status, StatusArray
 
 __all__ = [
     "STATUS_NAMES",
@@ -72,6 +72,7 @@ class Solution:
     @property
     def within_limits(self) -> bool:
         """Whether the angles and bends lie within the robot's limits."""
+    def __reduce__(self) -> tuple[Callable[..., Solution], tuple[Any, ...]]: ...
 
 @final
 class Trajectory:
@@ -80,11 +81,15 @@ class Trajectory:
     ``angles`` (..., n, 3), ``corrections`` (..., n, 2) (fx, fy from the previous step; NaN for
     the Jacobian baselines), ``sequences`` (..., n) uint8 (their axis sequence S: 1 = x then y,
     2 = y then x; 0 for the baselines), ``rolls`` (..., n) (the roll after each correction),
-    ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8, the codes of
-    ``trunk_kinematics.Status`` (0 converged, 1 unreachable, 2 max_iter, 3 blocked, 4
-    outside_limits: ``tk.Status(code)`` is the member, ``STATUS_NAMES[code]`` its name; the
-    array compares with a member, ``traj.status == tk.Status.CONVERGED``); ``...`` is (T,), (B,)
-    or (B, T)."""
+    ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,), a ``StatusArray`` of
+    the codes of ``trunk_kinematics.Status`` (0 converged, 1 unreachable, 2 max_iter, 3
+    blocked, 4 outside_limits) that compares with names and members alike
+    (``traj.status == "converged"``, ``traj.status == tk.Status.CONVERGED``); ``converged`` is
+    that mask. ``...`` is (T,), (B,) or (B, T).
+
+    A trajectory is a sequence of its steps: ``len(traj)``, ``traj[k]`` (a ``Solution``, for a
+    (T,) or (B,) result; row ``k``, a ``Trajectory`` of (T,), for a (B, T) one), ``traj[a:b]``
+    and masks (a ``Trajectory``), ``for step in traj``. It pickles and copies exactly."""
     @property
     def angles(self) -> _Array:
         """Activation angles of every step, (..., n, 3)."""
@@ -106,14 +111,24 @@ class Trajectory:
     def iterations(self) -> npt.NDArray[np.uint32]:
         """Iterations of every step, (...,) uint32."""
     @property
-    def status(self) -> npt.NDArray[np.uint8]:
-        """Status code of every step, (...,) uint8: the codes of ``trunk_kinematics.Status``
-        (``tk.Status(code)``, ``STATUS_NAMES[code]``)."""
+    def status(self) -> StatusArray:
+        """Status code of every step, (...,): a ``StatusArray`` (uint8 codes of
+        ``trunk_kinematics.Status``) that compares with names and members
+        (``traj.status == "converged"``); an element is a ``Status``."""
     @property
     def status_names(self) -> list[str]:
         """The status names by code, ``STATUS_NAMES``: ``status_names[code] ==
         str(tk.Status(code))``."""
+    @property
+    def converged(self) -> npt.NDArray[np.bool_]:
+        """Which steps converged, (...,) bool: ``status == "converged"``."""
     def __len__(self) -> int: ...
+    @overload
+    def __getitem__(self, key: int | np.integer[Any], /) -> Solution | Trajectory: ...
+    @overload
+    def __getitem__(self, key: slice | npt.NDArray[Any] | tuple[Any, ...], /) -> Trajectory: ...
+    def __iter__(self) -> Iterator[Solution | Trajectory]: ...
+    def __reduce__(self) -> tuple[Callable[..., Trajectory], tuple[Any, ...]]: ...
 
 _Array = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
@@ -139,6 +154,7 @@ class Pose:
     @property
     def end(self) -> _Array:
         """The end effector p_n, (3,)."""
+    def __reduce__(self) -> tuple[Callable[..., Pose], tuple[Any, ...]]: ...
 
 @final
 class Step:
@@ -149,18 +165,20 @@ class Step:
         applied in the order of ``sequences``."""
     @property
     def sequences(self) -> npt.NDArray[np.uint8]:
-        """The axis sequence S of each link's correction, (n,): 1 = x then y
-        (``C = Ry(fy) Rx(fx)``), 2 = y then x (``C = Rx(fx) Ry(fy)``)."""
+        """The axis sequence S of each link's correction, (n,) uint8: 1 = x then y (``C = Ry(fy)
+        Rx(fx)``), 2 = y then x (``C = Rx(fx) Ry(fy)``)."""
     @property
     def angles(self) -> _Array:
         """Activation angles after the correction, (n, 3)."""
     @property
     def local_rotations(self) -> _Array:
-        """Local rotations R_i^{i-1} after the correction, (n, 3, 3): each link relative to its
-        parent, as ``Pose.local_rotations``."""
+        """Local rotations R_i^{i-1} after the correction (each link relative to its parent, as
+        ``Pose.local_rotations``; ``robot.fk(step.angles).rotations`` are the global ones),
+        (n, 3, 3)."""
     @property
     def within_limits(self) -> bool:
         """Whether the new angles and bends are inside the robot's limits."""
+    def __reduce__(self) -> tuple[Callable[..., Step], tuple[Any, ...]]: ...
 
 @disjoint_base
 class Robot:
@@ -247,6 +265,11 @@ class Robot:
         """Free activation angles per actuator, (n,) int64: 3, 2 for a 2-DOF actuator, 0 for a
         braked joint."""
     @property
+    def end_faces(self) -> _Array:
+        """The end faces E_i, (n, 3, 3): the fixed rotation at the end of each link, between its
+        turned frame and its child's (robot files' ``end_face``); the identity for a link
+        without one."""
+    @property
     def two_dof_axis(self) -> str:
         """The angle a 2-DOF actuator locks: the last axis of the activation order, "x", "y" or
         "z" ("z" for the default "xyz")."""
@@ -261,9 +284,13 @@ class Robot:
         """Read a robot file, TOML or JSON by its extension (``.toml`` or ``.json``).
 
         ``path`` is a str or os.PathLike. A file that cannot be read raises ``OSError``
-        (``FileNotFoundError`` when it does not exist); an unknown extension, a description that
-        does not follow the schema (with line and column) or an invalid robot raises
-        ``ValueError`` naming the file."""
+        (``FileNotFoundError`` when it does not exist, ``IsADirectoryError`` for a directory).
+        Raises ``ValueError`` naming the file for: an unknown extension; a path that is not a
+        regular file (a FIFO, a socket, a device), refused at once, before anything is read
+        from it, so that loading a FIFO never blocks; a byte that is not UTF-8 (with its line
+        and column); a description that does not follow the schema (with line and column, the
+        message quoting at most about 80 characters of the line); an invalid robot (with the
+        link)."""
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the robot to a file, TOML or JSON by its extension (``.toml`` or ``.json``);
         ``Robot.load`` gives it back identically. An existing file is replaced."""
@@ -278,31 +305,38 @@ class Robot:
     def to_json(self) -> str:
         """The robot as a JSON description; ``Robot.from_json`` gives it back identically.
         Infinite angle limits cannot be written as JSON (``ValueError``; use TOML)."""
-    def to_urdf(self, name: str = "trunk") -> str:
-        """The robot as a URDF document whose ``<robot>`` is named ``name``. Joint
+    def to_urdf(self, name: str | None = None) -> str:
+        """The robot as a URDF document whose ``<robot>`` is named ``name`` (by default the robot's
+        ``name``, or "trunk" for a robot without one). Joint
         ``j{i}_{x|y|z}`` (i from 1) takes the activation angle t_x, t_y or t_z of actuator i
         unchanged; ``link{i}`` is link i and ``tip`` the end effector."""
     def __reduce__(self) -> tuple[Callable[[str], Robot], tuple[str]]: ...
     def fk(self, angles: _ArrayLike) -> Pose:
-        """Forward kinematics for activation angles (n, 3) in radians: (tx, ty, tz) per joint."""
+        """Forward kinematics for activation angles (n, 3) in radians, (tx, ty, tz) per joint, or
+        the same numbers flat, (3n,)."""
     def fk_batch(self, angles: _ArrayLike, out: _Array | None = None) -> _Array:
         """Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3), in parallel
-        with the GIL released (results identical whatever the number of threads). With `out`
-        (a writeable C-contiguous float64 array of that shape) the points go there and `out` is
-        returned: reusing one buffer saves the first-touch page faults of a fresh result (about
-        a fifth of the time on large batches). On an error (non-finite angles) `out` may have
-        been partly written."""
+        with the GIL released (results identical whatever the number of threads), a piece of
+        configurations at a time (Ctrl-C interrupts between pieces with ``KeyboardInterrupt``).
+        With `out` (a writeable C-contiguous float64 array of that shape) the points go there
+        and `out` is returned: reusing one buffer saves the first-touch page faults of a fresh
+        result (about a fifth of the time on large batches). On an error (non-finite angles) or
+        an interrupt, `out` may have been partly written."""
     def end_effector(self, angles: _ArrayLike) -> _Array:
-        """The end effector p_n for activation angles (n, 3): a (3,) array, ``fk(angles).end``
-        without the rest of the pose."""
+        """The end effector p_n for activation angles (n, 3) (or flat, (3n,)): a (3,) array,
+        equal to ``fk(angles).end`` without computing the rest of the pose."""
     def end_effector_batch(self, angles: _ArrayLike) -> _Array:
-        """The end effectors of a batch, angles (B, n, 3) -> (B, 3) (``fk_batch(angles)[:, -1]``),
-        in parallel with the GIL released."""
+        """The end effectors of a batch: angles (B, n, 3) -> (B, 3), row k equal to
+        ``end_effector(angles[k])`` and to ``fk_batch(angles)[:, -1]``; in parallel with the GIL
+        released (results identical whatever the number of threads), without holding every link
+        end of the batch at once; Ctrl-C interrupts between blocks."""
     def jacobian(self, angles: _ArrayLike) -> _Array:
-        """The positional Jacobian d p_n / d angles at angles (n, 3): a (3, 3n) array whose
-        column ``3 i + k`` is the derivative with respect to ``angles[i, k]`` (angle k = tx, ty,
-        tz of joint i, whatever the activation order), so that ``jacobian(angles) @
-        dq.ravel()`` is the first-order move of the end effector for a change ``dq`` (n, 3)."""
+        """The positional Jacobian of the end effector at activation angles (n, 3) (or flat,
+        (3n,)): a (3, 3n) array, d p_n / d angles. Column ``3 i + k`` is the derivative with
+        respect to ``angles[i, k]``, angle k (0 = tx, 1 = ty, 2 = tz) of joint i (0-based),
+        whatever the activation order: the columns follow the row-major order of ``angles``, so
+        that ``jacobian(angles) @ dq.ravel()`` is the first-order move of ``end_effector`` for
+        a change ``dq`` (n, 3)."""
     def correct(
         self, angles: _ArrayLike, projections: _ArrayLike, policy: _Policy = "smallest"
     ) -> Step:
@@ -318,7 +352,7 @@ class Robot:
     def solve(
         self,
         goal: _ArrayLike,
-        angles0: _ArrayLike,
+        angles0: _ArrayLike | None = None,
         method: _Method = "geometric",
         direction: _ArrayLike | None = None,
         obstacles: _ArrayLike | None = None,
@@ -326,19 +360,20 @@ class Robot:
         max_iter: int | None = None,
     ) -> Solution:
         """Inverse kinematics for an end-effector ``goal`` (3,) from activation angles ``angles0``
-        (n, 3). ``method``: "geometric" (the backbone of least bending, then every link turned
-        onto it with its roll chosen; default), "paper" (FABRIK and the paper's step, which
-        carries each roll along), "rm" (pseudo-inverse resolved motion) or "dls" (damped least
-        squares). ``direction`` (3,):
-        the last link's kinematic line must point that way. ``obstacles`` (k, 4): spheres
-        (centre xyz, radius) no link may enter. ``tol`` defaults to 1e-9 of the total length.
-        An unreachable goal is a status, not an exception."""
+        (n, 3) or flat (3n,); by default the neutral start, every angle 0 (clamped into its
+        angle limits). ``method``: "geometric" (the backbone of least bending, then every link
+        turned onto it with its roll chosen; default), "paper" (FABRIK and the paper's step,
+        which carries each roll along), "rm" (pseudo-inverse resolved motion) or "dls" (damped
+        least squares). ``direction`` (3,): the last link's kinematic line must point that way.
+        ``obstacles`` (k, 4): spheres (centre xyz, radius) no link may enter. ``tol`` defaults
+        to 1e-9 of the total length. An unreachable goal is a status, not an exception."""
     def workspace(self, samples: int, seed: int | None = None, links: bool = False) -> _Array:
         """Sample the workspace: ``samples`` random configurations within the joint limits (each
         angle uniform in its ``angle_limits``, else in [-pi, pi); a link whose bend exceeds its
         bend limit is resampled), through forward kinematics. Returns the end effectors
         (samples, 3), or with ``links=True`` every link end (samples, n+1, 3). Deterministic for
-        a ``seed`` (``None`` means 0) whatever the number of threads; GIL released."""
+        a ``seed`` (``None`` means 0) whatever the number of threads; GIL released, Ctrl-C
+        interrupts between pieces with ``KeyboardInterrupt``."""
     def reachable(
         self,
         goals: _ArrayLike,
@@ -351,11 +386,12 @@ class Robot:
         parallel, from the neutral start (zero angles, clamped into any angle limits); ``True``
         iff the status is "converged" (FK of the solution within ``tol`` of the goal, no
         obstacle entered). ``False``: out of reach, blocked, or not found within ``max_iter``.
-        ``obstacles`` (m, 4): spheres (centre xyz, radius). Returns a bool array (k,)."""
+        ``obstacles`` (m, 4): spheres (centre xyz, radius). Returns a bool array (k,). GIL
+        released; Ctrl-C interrupts between pieces of goals with ``KeyboardInterrupt``."""
     def solve_trajectory(
         self,
         goals: _ArrayLike,
-        angles0: _ArrayLike,
+        angles0: _ArrayLike | None = None,
         directions: _ArrayLike | None = None,
         *,
         method: _Method = "geometric",
@@ -365,14 +401,15 @@ class Robot:
         progress: bool = False,
     ) -> Trajectory:
         """Solve a trajectory of ``goals`` (T, 3), each step warm-started from the previous
-        solution (the first from ``angles0``); ``directions`` (T, 3) optional. Returns a
+        solution (the first from ``angles0``, (n, 3) or flat (3n,), by default the neutral start
+        of ``solve``); ``directions`` (T, 3) optional. Returns a
         ``Trajectory`` of arrays. A step that fails is reported in ``status`` and the next
         starts from the configuration it returned. ``progress=True`` shows a tqdm bar; Ctrl-C
         interrupts between chunks with ``KeyboardInterrupt``."""
     def solve_batch(
         self,
         goals: _ArrayLike,
-        angles0: _ArrayLike,
+        angles0: _ArrayLike | None = None,
         directions: _ArrayLike | None = None,
         *,
         method: _Method = "geometric",
@@ -382,27 +419,17 @@ class Robot:
         progress: bool = False,
     ) -> Trajectory:
         """Solve independent problems in parallel (GIL released, results identical whatever the
-        number of threads): ``goals`` (B, 3) are B problems from ``angles0``; (B, T, 3) are B
+        number of threads): ``goals`` (B, 3) are B problems from ``angles0`` (by default the
+        neutral start of ``solve``); (B, T, 3) are B
         trajectories of T warm-started steps, each from ``angles0`` (long ones side by side, a
         range of steps at a time; the progress bar counts their steps). ``directions`` has the
         shape of ``goals``. Returns a ``Trajectory`` of arrays with leading shape (B,) or (B, T)."""
 
 def helix(reach: float, steps: int) -> _Array:
-    """The smooth test path of trajectories: ``steps`` goals, an array (steps, 3), on two
-    turns of a helix about the base z axis for a chain of total length ``reach``
-    (``robot.total_length``; ``n`` for ``n`` unit links).
-
-    Goal ``k`` is at ``s = k / (steps - 1)`` (``numpy.linspace(0, 1, steps)``: both ends
-    included; ``s = 0`` for one goal), angle ``a = 4 pi s``, at
-    ``(0.35 reach cos a, 0.35 reach sin a, reach (0.45 + 0.2 s))``: every goal lies at 57 %
-    to 74 % of ``reach`` from the base, well inside the workspace. ``reach`` must be positive,
-    at least 1e-150 (the shortest link length) and at most 1e150, and ``steps`` a
-    non-negative integer of at most 1e8, else ``ValueError``.
-
-    >>> import numpy as np, trunk_kinematics as tk
-    >>> path = tk.helix(6.0, 200)  # for six unit links
-    >>> path.shape, path[0].round(12).tolist(), path[-1].round(12).tolist()
-    ((200, 3), [2.1, 0.0, 2.7], [2.1, -0.0, 3.9])
-    >>> float((np.linalg.norm(path, axis=1) / 6.0).min().round(3))
-    0.57
-    """
+    """The smooth test path of trajectories: ``steps`` goals, an array (steps, 3), on two turns of
+    a helix about the base z axis for a chain of total length ``reach`` (``robot.total_length``;
+    ``n`` for ``n`` unit links). Goal k is at s = k / (steps - 1) (``numpy.linspace(0, 1,
+    steps)``: both ends included; s = 0 for one goal), angle a = 4 pi s, at
+    (0.35 reach cos a, 0.35 reach sin a, reach (0.45 + 0.2 s)): every goal lies at 57 % to 74 %
+    of ``reach`` from the base. ``reach`` must be positive and at most 1e150 and ``steps`` a
+    non-negative integer of at most 1e8, else ``ValueError``."""

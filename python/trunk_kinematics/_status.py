@@ -1,8 +1,14 @@
-"""``Status``: how a solve ended, one type for ``Solution.status`` and ``Trajectory.status``."""
+"""``Status``: how a solve ended, one type for ``Solution.status`` and the elements of
+``Trajectory.status``, a ``StatusArray`` of their codes."""
 
 from __future__ import annotations
 
 import enum
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
 
 from trunk_kinematics._core import STATUS_NAMES
 
@@ -14,9 +20,10 @@ _NAMES = tuple(STATUS_NAMES)
 class Status(enum.IntEnum):
     """How a solve ended, decided by measuring FK of the returned angles.
 
-    ``Solution.status`` is a ``Status``; ``Trajectory.status`` is a ``uint8`` array of the same
-    codes: ``tk.Status(code)`` is the member of one code, and ``traj.status ==
-    tk.Status.CONVERGED`` compares a whole array. The codes are the core's
+    ``Solution.status`` is a ``Status``; ``Trajectory.status`` is a ``StatusArray``, a
+    ``uint8`` array of the same codes that compares with members and names alike
+    (``traj.status == tk.Status.CONVERGED``, ``traj.status == "converged"``); ``tk.Status(code)``
+    is the member of one code. The codes are the core's
     (``trunk_kinematics::status_code``), and ``STATUS_NAMES[code]`` is the member's name:
 
     - 0 ``CONVERGED``: FK of the angles is within ``tol`` of the goal, no obstacle is entered
@@ -71,3 +78,58 @@ class Status(enum.IntEnum):
         if isinstance(value, str) and value in _NAMES:
             return cls(_NAMES.index(value))
         return None
+
+
+def _code(name: str) -> int:
+    """The code of a status name, or ``ValueError``."""
+    if name not in _NAMES:
+        raise ValueError(f"not a status name: {name!r} (expected one of {', '.join(_NAMES)})")
+    return _NAMES.index(name)
+
+
+def _codes(other: object) -> Any:
+    """``other`` with status names replaced by their codes: a name (``"converged"``) or an
+    array or sequence of names; ``ValueError`` for a name that is no status. Anything else (a
+    member, a code, an array of codes) is returned as it is."""
+    if isinstance(other, str):
+        return _code(other)
+    if isinstance(other, (list, tuple, np.ndarray)):
+        array = np.asarray(other)
+        if array.dtype.kind in "US" or (
+            array.dtype.kind == "O" and any(isinstance(v, str) for v in array.flat)
+        ):
+            return np.vectorize(lambda v: _code(v) if isinstance(v, str) else int(v))(array)
+    return other
+
+
+class StatusArray(np.ndarray[Any, np.dtype[np.uint8]]):
+    """The status codes of a ``Trajectory``'s steps, a ``uint8`` array that compares with names
+    as well as with members and codes: ``traj.status == "converged"``, ``traj.status ==
+    tk.Status.CONVERGED`` and ``traj.status == 0`` are the same mask (an unknown name raises
+    ``ValueError``). One element is a ``Status`` (``traj.status[5] == "converged"``); the
+    numbers are the codes (``tolist()``, ``np.bincount``).
+
+    >>> import numpy as np, trunk_kinematics as tk
+    >>> six = tk.Robot.paper_six_link()
+    >>> traj = six.solve_batch([[1.5, -2.0, 3.0], [0.0, 0.0, 9.0]])
+    >>> (traj.status == "converged").tolist(), (traj.status != tk.Status.UNREACHABLE).tolist()
+    ([True, False], [True, False])
+    >>> traj.status[1], traj.status.tolist()
+    (<Status.UNREACHABLE: 1>, [0, 1])
+    """
+
+    def __eq__(self, other: object) -> npt.NDArray[np.bool_]:  # type: ignore[override]
+        codes: npt.NDArray[np.uint8] = self.view(np.ndarray)
+        return np.asarray(codes == _codes(other))
+
+    def __ne__(self, other: object) -> npt.NDArray[np.bool_]:  # type: ignore[override]
+        codes: npt.NDArray[np.uint8] = self.view(np.ndarray)
+        return np.asarray(codes != _codes(other))
+
+    def __getitem__(self, key: Any) -> Any:
+        item = super().__getitem__(key)
+        return item if isinstance(item, np.ndarray) else Status(int(item))
+
+    def __iter__(self) -> Iterator[Any]:
+        for k in range(len(self)):
+            yield self[k]

@@ -99,11 +99,26 @@ pub fn check_shape(
         .enumerate()
         .map(|(k, e)| e.map_or_else(|| ["B", "T", "K"][k.min(2)].to_string(), |v| v.to_string()))
         .collect();
+    let want = if want.len() == 1 {
+        format!("({},)", want[0])
+    } else {
+        format!("({})", want.join(", "))
+    };
     Err(invalid(format!(
-        "{name}: expected shape ({}), got {:?}",
-        want.join(", "),
-        shape
+        "{name}: expected shape {want}, got {}",
+        shape_text(shape)
     )))
+}
+
+/// A shape in Python's notation, the one of every message: `(3,)`, `(6, 3)`, `()`.
+pub fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => {
+            let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+            format!("({})", dims.join(", "))
+        }
+    }
 }
 
 /// The array's numbers in row-major (C) order, copied only if it is not contiguous (a view
@@ -153,7 +168,8 @@ pub fn check_finite(values: &[f64], shape: &[usize], name: &str) -> PyResult<()>
         }
         index.reverse();
         return Err(invalid(format!(
-            "{name}: value at index {index:?} is not finite ({})",
+            "{name}: value at index {} is not finite ({})",
+            shape_text(&index),
             values[pos]
         )));
     }
@@ -183,6 +199,55 @@ pub fn rows3(obj: &Bound<'_, PyAny>, name: &str, rows: Option<usize>) -> PyResul
         out.extend_from_slice(rows);
         Ok(out)
     })?
+}
+
+/// The activation angles of one configuration of `n` links: a finite `(n, 3)` array, or the
+/// same numbers flat, `(3n,)` (`angles.ravel()`, a row of a CSV file), as rows.
+pub fn configuration(obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<[f64; 3]>> {
+    let array = f64_array(obj, name)?;
+    let shape = array.shape();
+    if shape != [n, 3] && shape != [3 * n] {
+        return Err(invalid(format!(
+            "{name}: expected shape ({n}, 3) or ({},), got {}",
+            3 * n,
+            shape_text(shape)
+        )));
+    }
+    let v = values(&array, name)?;
+    check_finite(&v, shape, name)?;
+    let mut out = fallible_vec(name, n)?;
+    out.extend_from_slice(v.as_chunks::<3>().0);
+    Ok(out)
+}
+
+/// Raw numbers of an array of exactly `shape` (any values, NaN included), row-major: the state
+/// of a pickled result, which holds what the result held.
+pub fn exact(obj: &Bound<'_, PyAny>, name: &str, shape: &[usize]) -> PyResult<Vec<f64>> {
+    let array = f64_array(obj, name)?;
+    if array.shape() != shape {
+        return Err(invalid(format!(
+            "{name}: expected shape {}, got {}",
+            shape_text(shape),
+            shape_text(array.shape())
+        )));
+    }
+    Ok(values(&array, name)?.into_owned())
+}
+
+/// The `len` items of a pickled result's state (a tuple), or a `ValueError` naming `name`.
+pub fn state_items<'py>(
+    state: &Bound<'py, PyAny>,
+    name: &str,
+    len: usize,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    let items: Vec<Bound<'py, PyAny>> = state
+        .cast::<PyTuple>()
+        .map(|t| t.iter().collect())
+        .map_err(|_| invalid(format!("{name}: expected a tuple of {len} items")))?;
+    if items.len() != len {
+        return Err(invalid(format!("{name}: expected a tuple of {len} items")));
+    }
+    Ok(items)
 }
 
 /// One finite 3-vector.
@@ -235,8 +300,9 @@ pub fn out_array<'py>(
         .map_err(|_| invalid(format!("{name}: expected a float64 numpy array")))?;
     if array.shape() != shape {
         return Err(invalid(format!(
-            "{name}: expected shape {shape:?}, got {:?}",
-            array.shape()
+            "{name}: expected shape {}, got {}",
+            shape_text(shape),
+            shape_text(array.shape())
         )));
     }
     if !array.is_c_contiguous() {
@@ -367,7 +433,8 @@ pub fn zeros<'py, T: numpy::Element>(
         .filter(|&b| isize::try_from(b).is_ok());
     let fail = |detail: String| {
         PyMemoryError::new_err(format!(
-            "{what}: cannot allocate its result of shape {shape:?}{detail}"
+            "{what}: cannot allocate its result of shape {}{detail}",
+            shape_text(shape)
         ))
     };
     let Some(bytes) = bytes else {
@@ -409,6 +476,21 @@ pub fn array<'py, T: numpy::Element + Copy>(
         .as_slice_mut()
         .map_err(|e| invalid(format!("{what}: {e}")))?
         .copy_from_slice(v);
+    Ok(out)
+}
+
+/// [`array`], read-only: what a robot was built from, which its getters show but cannot change
+/// (assigning into one raises numpy's `ValueError`, rather than changing a copy silently).
+pub fn frozen<'py, T: numpy::Element + Copy>(
+    py: Python<'py>,
+    v: &[T],
+    shape: &[usize],
+    what: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+    let out = array(py, v, shape, what)?;
+    let kwargs = pyo3::types::PyDict::new(py);
+    kwargs.set_item("write", false)?;
+    out.call_method("setflags", (), Some(&kwargs))?;
     Ok(out)
 }
 

@@ -27,7 +27,7 @@ pyo3::create_exception!(
     trunk_kinematics,
     TrunkKinematicsError,
     PyRuntimeError,
-    "An internal failure of trunk-kinematics (a bug: please report it). Bad input raises ValueError instead."
+    "An internal failure (a bug). Bad input raises ``ValueError``; unreadable or unwritable\nrobot files raise ``OSError``; only a wrong keyword or number of arguments raises\n``TypeError``."
 );
 
 /// A bad argument found by the binding itself: `ValueError` with `message`, which starts with

@@ -67,14 +67,18 @@ impl PyRobot {
         guard(|| self.inner.to_json_string())
     }
 
-    /// The robot as a URDF document whose ``<robot>`` is named ``name``. Joint
+    /// The robot as a URDF document whose ``<robot>`` is named ``name`` (by default the robot's
+    /// ``name``, or "trunk" for a robot without one). Joint
     /// ``j{i}_{x|y|z}`` (i from 1) takes the activation angle t_x, t_y or t_z of actuator i
     /// unchanged; ``link{i}`` is link i and ``tip`` the end effector.
-    #[pyo3(signature = (name=None), text_signature = "($self, name='trunk')")]
+    #[pyo3(signature = (name=None), text_signature = "($self, name=None)")]
     fn to_urdf(&self, name: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
-        let name = match name {
+        let name = match name.filter(|n| !n.is_none()) {
             Some(name) => str_arg(name, "name")?,
-            None => "trunk".to_string(),
+            None => match self.inner.name() {
+                Some(own) if !own.trim().is_empty() => own.to_string(),
+                _ => "trunk".to_string(),
+            },
         };
         if name.trim().is_empty() {
             return Err(invalid("name: must not be empty"));

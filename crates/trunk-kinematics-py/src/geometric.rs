@@ -1,12 +1,15 @@
 //! The paper's geometric step from Python: `Robot.correct`, `Robot.correct_all` and `Step`.
 
-use numpy::PyArrayDyn;
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use trunk_kinematics::{Policy, Step};
+use pyo3::types::{PyBool, PyTuple};
+use trunk_kinematics::{Correction, Mat3, Policy, Sequence, Step};
 
 use crate::convert::{
-    array, choice_arg, correction_table, count_arg, flat_matrices, flat_rows, rows3,
+    array, bool_arg, choice_arg, configuration, correction_table, count_arg, exact, f64_array,
+    flat_matrices, flat_rows, rows3,
 };
+use crate::errors::invalid;
 use crate::errors::{detached, guard};
 use crate::robot::PyRobot;
 
@@ -27,7 +30,7 @@ impl PyRobot {
         policy: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PyStep> {
         let n = self.inner.len();
-        let angles = rows3(angles, "angles", Some(n))?;
+        let angles = configuration(angles, "angles", n)?;
         let projections = rows3(projections, "projections", Some(n))?;
         let policy = choice_arg(policy, "policy", Policy::Smallest)?;
         let step = guard(|| self.inner.correct(&angles, &projections, policy))?;
@@ -52,7 +55,7 @@ impl PyRobot {
             None => trunk_kinematics::geometric::DEFAULT_MAX_BRANCHES,
         };
         let n = self.inner.len();
-        let angles = rows3(angles, "angles", Some(n))?;
+        let angles = configuration(angles, "angles", n)?;
         let projections = rows3(projections, "projections", Some(n))?;
         let robot = &self.inner;
         let steps = detached(py, || {
@@ -116,6 +119,77 @@ impl PyStep {
     #[getter]
     fn within_limits(&self) -> bool {
         self.inner.within_limits
+    }
+
+    /// Pickling and ``copy``: every number as it is.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let n = this.inner.corrections.len();
+        let rolls: Vec<f64> = this.inner.corrections.iter().map(|c| c.roll).collect();
+        let state = PyTuple::new(
+            py,
+            [
+                this.corrections(py)?.into_any(),
+                this.sequences(py)?.into_any(),
+                array(py, &rolls, &[n], "rolls")?.into_any(),
+                this.angles(py)?.into_any(),
+                this.local_rotations(py)?.into_any(),
+                PyBool::new(py, this.inner.within_limits)
+                    .to_owned()
+                    .into_any(),
+            ],
+        )?;
+        let restore = py.get_type::<PyStep>().getattr("_from_state")?;
+        PyTuple::new(py, [restore, PyTuple::new(py, [state])?.into_any()])
+    }
+
+    /// A step from the state of ``__reduce__`` (unpickling).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let name = "Step state";
+        let items = crate::convert::state_items(state, name, 6)?;
+        let [corrections, sequences, rolls, angles, local, within] = &items[..] else {
+            unreachable!("six items")
+        };
+        let n = f64_array(angles, name)?
+            .shape()
+            .first()
+            .copied()
+            .unwrap_or(0);
+        let pairs = exact(corrections, name, &[n, 2])?;
+        let codes = exact(sequences, name, &[n])?;
+        let rolls = exact(rolls, name, &[n])?;
+        let corrections = codes
+            .iter()
+            .zip(pairs.chunks_exact(2))
+            .zip(&rolls)
+            .map(|((&code, pair), &roll)| {
+                let sequence = (code == 1.0 || code == 2.0)
+                    .then(|| Sequence::from_index(code as u8))
+                    .flatten()
+                    .ok_or_else(|| {
+                        invalid(format!("{name}: sequence codes must be 1 or 2, got {code}"))
+                    })?;
+                Ok(Correction {
+                    fx: pair[0],
+                    fy: pair[1],
+                    sequence,
+                    roll,
+                })
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        Ok(PyStep {
+            inner: Step {
+                corrections,
+                local: exact(local, name, &[n, 3, 3])?
+                    .chunks_exact(9)
+                    .map(Mat3::from_row_slice)
+                    .collect(),
+                angles: exact(angles, name, &[n, 3])?.as_chunks::<3>().0.to_vec(),
+                within_limits: bool_arg(within, name)?,
+            },
+        })
     }
 
     fn __repr__(&self) -> String {

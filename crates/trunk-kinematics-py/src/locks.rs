@@ -4,9 +4,9 @@
 
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
-use trunk_kinematics::{Axis, Link, Robot};
+use trunk_kinematics::{Axis, Link, Mat3, Robot};
 
-use crate::convert::{array, float_arg, integer_arg, str_arg, type_name, vec3};
+use crate::convert::{flat_matrices, float_arg, frozen, integer_arg, str_arg, type_name, vec3};
 use crate::errors::{invalid, to_py};
 use crate::robot::PyRobot;
 
@@ -146,7 +146,7 @@ impl PyRobot {
             .flat_map(|l| *l.angle_limits().unwrap_or(&UNBOUNDED))
             .flatten()
             .collect();
-        array(py, &v, &[self.inner.len(), 3, 2], "angle_limits")
+        frozen(py, &v, &[self.inner.len(), 3, 2], "angle_limits")
     }
 
     /// Bend limits, (n,) radians; NaN for a link without one.
@@ -158,7 +158,7 @@ impl PyRobot {
             .iter()
             .map(|l| l.bend_limit().unwrap_or(f64::NAN))
             .collect();
-        array(py, &v, &[v.len()], "bend_limits")
+        frozen(py, &v, &[v.len()], "bend_limits")
     }
 
     /// Which activation angles are locked, (n, 3) bool: (tx, ty, tz) per link, True where the
@@ -171,7 +171,7 @@ impl PyRobot {
             .iter()
             .flat_map(|l| l.locked_axes().map(|v| v.is_some()))
             .collect();
-        array(py, &v, &[self.inner.len(), 3], "locked")
+        frozen(py, &v, &[self.inner.len(), 3], "locked")
     }
 
     /// The values of the locked angles, (n, 3): the value where ``locked`` is True, 0.0 where
@@ -184,14 +184,14 @@ impl PyRobot {
             .iter()
             .flat_map(|l| l.locked_axes().map(|v| v.unwrap_or(0.0)))
             .collect();
-        array(py, &v, &[self.inner.len(), 3], "lock_values")
+        frozen(py, &v, &[self.inner.len(), 3], "lock_values")
     }
 
     /// Which joints are braked, (n,) bool: all three angles locked.
     #[getter]
     fn braked<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
         let v: Vec<bool> = self.inner.links().iter().map(Link::is_braked).collect();
-        array(py, &v, &[v.len()], "braked")
+        frozen(py, &v, &[v.len()], "braked")
     }
 
     /// Free activation angles per actuator, (n,) int64: 3, 2 for a 2-DOF actuator, 0 for a
@@ -204,7 +204,26 @@ impl PyRobot {
             .iter()
             .map(|l| l.free_axes() as i64)
             .collect();
-        array(py, &v, &[v.len()], "dofs")
+        frozen(py, &v, &[v.len()], "dofs")
+    }
+
+    /// The end faces E_i, (n, 3, 3): the fixed rotation at the end of each link, between its
+    /// turned frame and its child's (robot files' ``end_face``); the identity for a link
+    /// without one.
+    #[getter]
+    fn end_faces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let faces: Vec<Mat3> = self
+            .inner
+            .links()
+            .iter()
+            .map(|l| l.end_face().copied().unwrap_or_else(Mat3::identity))
+            .collect();
+        frozen(
+            py,
+            &flat_matrices(&faces),
+            &[faces.len(), 3, 3],
+            "end_faces",
+        )
     }
 
     /// The angle a 2-DOF actuator locks: the last axis of the activation order, "x", "y" or

@@ -1,15 +1,16 @@
 //! `trunk_kinematics.Robot` and its result types: conversion in, core call, conversion out.
 
-use numpy::PyArrayDyn;
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 use std::sync::{Arc, Mutex};
 
-use trunk_kinematics::{Action, Link, Pose, Robot, Solver, Vec3};
+use pyo3::types::PyTuple;
+use trunk_kinematics::{Action, Link, Mat3, Pose, Robot, Solver, Vec3};
 
 use crate::convert::{
-    array, choice_arg, configurations, fallible_vec, finite, flat_matrices, flat_vectors,
-    float_arg, out_array, readwrite, rows3, str_arg, vector, zeros,
+    array, choice_arg, configuration, configurations, exact, fallible_vec, finite, flat_matrices,
+    flat_vectors, float_arg, frozen, out_array, readwrite, rows3, str_arg, vector, zeros,
 };
 use crate::errors::{Signals, detached, guard, invalid, to_py};
 
@@ -192,14 +193,14 @@ impl PyRobot {
     fn lengths<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let v: Vec<f64> = self.inner.links().iter().map(Link::length).collect();
         let n = v.len();
-        array(py, &v, &[n], "lengths")
+        frozen(py, &v, &[n], "lengths")
     }
 
     /// Kinematic-line vectors T_i^pr, (n, 3).
     #[getter]
     fn lines<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let v: Vec<Vec3> = self.inner.links().iter().map(|l| *l.line()).collect();
-        array(py, &flat_vectors(&v), &[v.len(), 3], "lines")
+        frozen(py, &flat_vectors(&v), &[v.len(), 3], "lines")
     }
 
     /// Actuator actions, one "direct" or "inverse" per link.
@@ -225,27 +226,87 @@ impl PyRobot {
     }
 
     fn __repr__(&self) -> String {
-        let lengths: Vec<String> = self
-            .inner
-            .links()
-            .iter()
-            .map(|l| format!("{}", l.length()))
-            .collect();
-        // The free angles per actuator, when some are locked.
         let links = self.inner.links();
-        let dofs = if links.iter().all(|l| l.free_axes() == 3) {
-            String::new()
-        } else {
-            let dofs: Vec<String> = links.iter().map(|l| l.free_axes().to_string()).collect();
-            format!(", dofs=[{}]", dofs.join(", "))
+        // At most eight entries of a per-link list (the first five, then the last two).
+        let brief = |items: Vec<String>| -> String {
+            if items.len() <= 8 {
+                return format!("[{}]", items.join(", "));
+            }
+            let k = items.len();
+            format!(
+                "[{}, ..., {}]",
+                items[..5].join(", "),
+                items[k - 2..].join(", ")
+            )
         };
-        format!(
-            "Robot(n={}, lengths=[{}], actions={:?}, order={:?}{dofs})",
-            self.inner.len(),
-            lengths.join(", "),
-            self.actions(),
-            self.order()
-        )
+        let mut parts = Vec::new();
+        if let Some(name) = self.inner.name() {
+            parts.push(format!("name={name:?}"));
+        }
+        parts.push(format!("n={}", links.len()));
+        if let Some(units) = self.inner.units() {
+            parts.push(format!("units={units:?}"));
+        }
+        parts.push(format!(
+            "lengths={}",
+            brief(links.iter().map(|l| format!("{}", l.length())).collect())
+        ));
+        let actions = self.actions();
+        if actions.iter().all(|a| *a == actions[0]) {
+            parts.push(format!("actions={:?}", actions[0]));
+        } else {
+            parts.push(format!(
+                "actions={}",
+                brief(actions.iter().map(|a| format!("{a:?}")).collect())
+            ));
+        }
+        parts.push(format!("order={:?}", self.order()));
+        // Limits in brief: how many links have them and their widest extent.
+        let ranged: Vec<&[[f64; 2]; 3]> = links.iter().filter_map(Link::angle_limits).collect();
+        if !ranged.is_empty() {
+            let lo = ranged
+                .iter()
+                .flat_map(|l| l.iter())
+                .map(|r| r[0])
+                .fold(f64::INFINITY, f64::min);
+            let hi = ranged
+                .iter()
+                .flat_map(|l| l.iter())
+                .map(|r| r[1])
+                .fold(f64::NEG_INFINITY, f64::max);
+            parts.push(format!(
+                "angle_limits=[{lo}, {hi}] on {} of {} links",
+                ranged.len(),
+                links.len()
+            ));
+        }
+        let cones: Vec<f64> = links.iter().filter_map(Link::bend_limit).collect();
+        if !cones.is_empty() {
+            let hi = cones.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let lo = cones.iter().copied().fold(f64::INFINITY, f64::min);
+            let range = if lo == hi {
+                format!("{hi}")
+            } else {
+                format!("{lo} to {hi}")
+            };
+            parts.push(format!(
+                "bend_limits={range} on {} of {} links",
+                cones.len(),
+                links.len()
+            ));
+        }
+        // The free angles per actuator, when some are locked.
+        if links.iter().any(|l| l.free_axes() != 3) {
+            parts.push(format!(
+                "dofs={}",
+                brief(links.iter().map(|l| l.free_axes().to_string()).collect())
+            ));
+        }
+        let faces = links.iter().filter(|l| l.end_face().is_some()).count();
+        if faces > 0 {
+            parts.push(format!("end_faces on {faces} of {} links", links.len()));
+        }
+        format!("Robot({})", parts.join(", "))
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
@@ -254,9 +315,10 @@ impl PyRobot {
             .is_ok_and(|o| o.get().inner == self.inner)
     }
 
-    /// Forward kinematics for activation angles (n, 3) in radians: (tx, ty, tz) per joint.
+    /// Forward kinematics for activation angles (n, 3) in radians, (tx, ty, tz) per joint, or
+    /// the same numbers flat, (3n,).
     fn fk(&self, angles: &Bound<'_, PyAny>) -> PyResult<PyPose> {
-        let angles = rows3(angles, "angles", Some(self.inner.len()))?;
+        let angles = configuration(angles, "angles", self.inner.len())?;
         let pose = guard(|| self.inner.fk(&angles))?;
         Ok(PyPose { inner: pose })
     }
@@ -299,14 +361,14 @@ impl PyRobot {
         })
     }
 
-    /// The end effector p_n for activation angles (n, 3): a (3,) array, equal to
-    /// ``fk(angles).end`` without computing the rest of the pose.
+    /// The end effector p_n for activation angles (n, 3) (or flat, (3n,)): a (3,) array,
+    /// equal to ``fk(angles).end`` without computing the rest of the pose.
     fn end_effector<'py>(
         &self,
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        let angles = rows3(angles, "angles", Some(self.inner.len()))?;
+        let angles = configuration(angles, "angles", self.inner.len())?;
         let end = guard(|| self.inner.end_effector(&angles))?;
         array(py, &[end.x, end.y, end.z], &[3], "end_effector")
     }
@@ -354,19 +416,19 @@ impl PyRobot {
         })
     }
 
-    /// The positional Jacobian of the end effector at activation angles (n, 3): a (3, 3n)
-    /// array, d p_n / d angles. Column ``3 i + k`` is the derivative with respect to
-    /// ``angles[i, k]``, angle k (0 = tx, 1 = ty, 2 = tz) of joint i (0-based), whatever the
-    /// activation order: the columns follow the row-major order of ``angles``, so that
-    /// ``jacobian(angles) @ dq.ravel()`` is the first-order move of ``end_effector`` for a
-    /// change ``dq`` (n, 3).
+    /// The positional Jacobian of the end effector at activation angles (n, 3) (or flat,
+    /// (3n,)): a (3, 3n) array, d p_n / d angles. Column ``3 i + k`` is the derivative with
+    /// respect to ``angles[i, k]``, angle k (0 = tx, 1 = ty, 2 = tz) of joint i (0-based),
+    /// whatever the activation order: the columns follow the row-major order of ``angles``, so
+    /// that ``jacobian(angles) @ dq.ravel()`` is the first-order move of ``end_effector`` for
+    /// a change ``dq`` (n, 3).
     fn jacobian<'py>(
         &self,
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let n = self.inner.len();
-        let angles = rows3(angles, "angles", Some(n))?;
+        let angles = configuration(angles, "angles", n)?;
         let j = guard(|| self.inner.jacobian(&angles))?;
         // nalgebra stores columns first; the array is row-major.
         let v: Vec<f64> = (0..3)
@@ -417,6 +479,58 @@ impl PyPose {
     #[getter]
     fn end<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         array(py, self.inner.end().as_slice(), &[3], "end")
+    }
+
+    /// Pickling and ``copy``: every number as it is.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let state = PyTuple::new(
+            py,
+            [
+                this.positions(py)?,
+                this.projections(py)?,
+                this.rotations(py)?,
+                this.local_rotations(py)?,
+            ],
+        )?;
+        let restore = py.get_type::<PyPose>().getattr("_from_state")?;
+        PyTuple::new(py, [restore, PyTuple::new(py, [state])?.into_any()])
+    }
+
+    /// A pose from the state of ``__reduce__`` (unpickling).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let name = "Pose state";
+        let items = crate::convert::state_items(state, name, 4)?;
+        let [positions, projections, rotations, local] = &items[..] else {
+            unreachable!("four items")
+        };
+        let n = crate::convert::f64_array(projections, name)?
+            .shape()
+            .first()
+            .copied()
+            .unwrap_or(0);
+        let points = |a: &Bound<'_, PyAny>, k: usize| -> PyResult<Vec<Vec3>> {
+            Ok(exact(a, name, &[k, 3])?
+                .chunks_exact(3)
+                .map(|c| Vec3::new(c[0], c[1], c[2]))
+                .collect())
+        };
+        let matrices = |a: &Bound<'_, PyAny>| -> PyResult<Vec<Mat3>> {
+            Ok(exact(a, name, &[n, 3, 3])?
+                .chunks_exact(9)
+                .map(Mat3::from_row_slice)
+                .collect())
+        };
+        Ok(PyPose {
+            inner: Pose {
+                positions: points(positions, n + 1)?,
+                projections: points(projections, n)?,
+                rotations: matrices(rotations)?,
+                local: matrices(local)?,
+            },
+        })
     }
 
     fn __repr__(&self) -> String {

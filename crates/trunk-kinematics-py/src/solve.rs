@@ -10,13 +10,20 @@ use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Arc;
+
+use pyo3::exceptions::PyIndexError;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBool, PyTuple};
 use trunk_kinematics::{
-    BatchPart, Method, STATUS_NAMES, Solution, SolveOptions, Sphere, TrajectoryOut, Vec3,
+    BatchPart, Correction, Method, Robot, STATUS_NAMES, Sequence, Solution, SolveOptions, Sphere,
+    Status, TrajectoryOut, Vec3,
 };
 
 use crate::convert::{
-    array, bool_arg, check_finite, choice_arg, correction_table, count_arg, f64_array, finite,
-    flat_rows, float_arg, opt_count_arg, opt_float_arg, readwrite, rows3, values, vec3, zeros,
+    array, bool_arg, check_finite, choice_arg, configuration, correction_table, count_arg, exact,
+    f64_array, finite, flat_rows, float_arg, opt_count_arg, opt_float_arg, readwrite, shape_text,
+    values, vec3, zeros,
 };
 use crate::errors::{detached, guard, invalid};
 use crate::robot::PyRobot;
@@ -63,7 +70,8 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
             "(T, 3)"
         };
         return Err(invalid(format!(
-            "{name}: expected shape {want}, got {shape:?}"
+            "{name}: expected shape {want}, got {}",
+            shape_text(&shape)
         )));
     }
     let v = values(&array, name)?;
@@ -71,6 +79,18 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
     let mut pts = crate::convert::fallible_vec(name, v.len() / 3)?;
     pts.extend(v.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
     Ok((pts, shape[..shape.len() - 1].to_vec()))
+}
+
+/// The start of a solve: `angles0` (`(n, 3)` or flat `(3n,)`), or by default the neutral start
+/// (every angle zero, clamped into its angle limits: [`trunk_kinematics::Robot::neutral_angles`]).
+fn start_angles(
+    robot: &trunk_kinematics::Robot,
+    angles0: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Vec<[f64; 3]>> {
+    match angles0.filter(|a| !a.is_none()) {
+        Some(a) => configuration(a, "angles0", robot.len()),
+        None => Ok(robot.neutral_angles()),
+    }
 }
 
 /// An optional tqdm progress bar, advanced once per chunk (from the thread that detached, with
@@ -134,7 +154,7 @@ impl Request {
     fn parse(
         robot: &PyRobot,
         goals: &Bound<'_, PyAny>,
-        angles0: &Bound<'_, PyAny>,
+        angles0: Option<&Bound<'_, PyAny>>,
         directions: Option<&Bound<'_, PyAny>>,
         method: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
@@ -151,15 +171,15 @@ impl Request {
                 let (d, dl) = points(d, "directions", ndim)?;
                 if dl != lead {
                     return Err(invalid(format!(
-                        "directions: expected the shape of goals {:?}, got {:?}",
-                        [lead.clone(), vec![3]].concat(),
-                        [dl, vec![3]].concat()
+                        "directions: expected the shape of goals {}, got {}",
+                        shape_text(&[lead.clone(), vec![3]].concat()),
+                        shape_text(&[dl, vec![3]].concat())
                     )));
                 }
                 Some(d)
             }
         };
-        let start = rows3(angles0, "angles0", Some(robot.inner.len()))?;
+        let start = start_angles(&robot.inner, angles0)?;
         let options = options(method, None, obstacles, tol, max_iter)?;
         // Every goal and direction (range, zero directions) before any chunk is solved.
         guard(|| {
@@ -186,7 +206,7 @@ impl Request {
     fn solve_new(
         &self,
         py: Python<'_>,
-        n: usize,
+        robot: &Arc<Robot>,
         what: &str,
         total: usize,
         unit: &str,
@@ -196,7 +216,7 @@ impl Request {
         ) -> trunk_kinematics::Result<usize>
         + Send,
     ) -> PyResult<PyTrajectory> {
-        let result = PyTrajectory::zeros(py, &self.lead, n, what)?;
+        let result = PyTrajectory::zeros(py, &self.lead, robot, what)?;
         let bar = Progress::new(py, self.progress, total, unit)?;
         result.fill(py, |out| {
             let mut stopped = None;
@@ -228,7 +248,7 @@ pub struct PySolution {
 
 /// What the correction table of a default-method solution is computed from, and the table.
 struct Deferred {
-    robot: std::sync::Arc<trunk_kinematics::Robot>,
+    robot: Arc<Robot>,
     start: Vec<[f64; 3]>,
     table: std::sync::OnceLock<Vec<trunk_kinematics::Correction>>,
 }
@@ -245,6 +265,49 @@ impl PySolution {
         let table = guard(|| d.robot.correction_table(&d.start, &self.inner.angles))?;
         Ok(d.table.get_or_init(|| table))
     }
+}
+
+/// A correction table from its arrays: pairs `(fx, fy)`, sequence codes and rolls of `n`
+/// links; empty when every code is 0 (no table: the Jacobian baselines), as
+/// [`correction_table`] writes it.
+fn table_from(
+    pairs: &[f64],
+    codes: &[f64],
+    rolls: &[f64],
+    name: &str,
+) -> PyResult<Vec<Correction>> {
+    if codes.iter().all(|&c| c == 0.0) {
+        return Ok(Vec::new());
+    }
+    codes
+        .iter()
+        .zip(pairs.chunks_exact(2))
+        .zip(rolls)
+        .map(|((&code, pair), &roll)| {
+            let sequence = (code.fract() == 0.0 && (0.0..=255.0).contains(&code))
+                .then(|| Sequence::from_index(code as u8))
+                .flatten()
+                .ok_or_else(|| {
+                    invalid(format!(
+                        "{name}: sequence codes must be 1 or 2 (or all 0), got {code}"
+                    ))
+                })?;
+            Ok(Correction {
+                fx: pair[0],
+                fy: pair[1],
+                sequence,
+                roll,
+            })
+        })
+        .collect()
+}
+
+/// A status from its code, or a `ValueError` naming `name`.
+fn status_from(code: f64, name: &str) -> PyResult<Status> {
+    (code.fract() == 0.0 && (0.0..=255.0).contains(&code))
+        .then(|| Status::from_code(code as u8))
+        .flatten()
+        .ok_or_else(|| invalid(format!("{name}: not a status code: {code}")))
 }
 
 #[pymethods]
@@ -270,8 +333,8 @@ impl PySolution {
         )
     }
 
-    /// The axis sequence S of each link's correction, (n,) uint8: 1 = x then y, 2 = y then x;
-    /// 0 for the Jacobian baselines, which produce no table.
+    /// The axis sequence S of each link's correction, (n,): 1 = x then y, 2 = y then x; 0
+    /// for the Jacobian baselines, which produce no table.
     #[getter]
     fn sequences<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
         let n = self.inner.angles.len();
@@ -292,7 +355,8 @@ impl PySolution {
         array(py, &v, &[n], "rolls")
     }
 
-    /// Measured error (a length): end-effector distance to the goal, plus the direction error.
+    /// Measured error (a length): end-effector distance to the goal, plus the direction
+    /// error.
     #[getter]
     fn error(&self) -> f64 {
         self.inner.error
@@ -304,9 +368,7 @@ impl PySolution {
         self.inner.iterations
     }
 
-    /// How the solve ended: a ``trunk_kinematics.Status`` (an ``IntEnum``: CONVERGED,
-    /// UNREACHABLE, MAX_ITER, BLOCKED or OUTSIDE_LIMITS, codes 0 to 4), whose ``str()`` is the
-    /// lowercase name ("converged", ...) and which also compares equal to that name.
+    /// How the solve ended, a ``Status`` (``str()`` is its lowercase name).
     #[getter]
     fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::convert::status(py, self.inner.status)
@@ -326,6 +388,83 @@ impl PySolution {
             self.inner.iterations
         )
     }
+
+    /// Pickling and ``copy``: every number as it is (the correction table computed first).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let state = PyTuple::new(
+            py,
+            [
+                this.angles(py)?.into_any(),
+                this.corrections(py)?.into_any(),
+                this.sequences(py)?.into_any(),
+                this.rolls(py)?.into_any(),
+                this.inner.error.into_pyobject(py)?.into_any(),
+                this.inner.iterations.into_pyobject(py)?.into_any(),
+                this.inner.status.code().into_pyobject(py)?.into_any(),
+                PyBool::new(py, this.inner.within_limits)
+                    .to_owned()
+                    .into_any(),
+            ],
+        )?;
+        let restore = py.get_type::<PySolution>().getattr("_from_state")?;
+        PyTuple::new(py, [restore, PyTuple::new(py, [state])?.into_any()])
+    }
+
+    /// A solution from the state of ``__reduce__`` (unpickling).
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let name = "Solution state";
+        let items = crate::convert::state_items(state, name, 8)?;
+        let [
+            angles,
+            corrections,
+            sequences,
+            rolls,
+            error,
+            iterations,
+            status,
+            within,
+        ] = &items[..]
+        else {
+            unreachable!("eight items")
+        };
+        let n = f64_array(angles, name)?
+            .shape()
+            .first()
+            .copied()
+            .unwrap_or(0);
+        let angles = exact(angles, name, &[n, 3])?;
+        let pairs = exact(corrections, name, &[n, 2])?;
+        let codes = exact(sequences, name, &[n])?;
+        let rolls = exact(rolls, name, &[n])?;
+        Ok(PySolution {
+            inner: Solution {
+                angles: angles.as_chunks::<3>().0.to_vec(),
+                corrections: table_from(&pairs, &codes, &rolls, name)?,
+                error: float_arg(error, name)?,
+                iterations: count_arg(iterations, name)?,
+                status: status_from(float_arg(status, name)?, name)?,
+                within_limits: bool_arg(within, name)?,
+            },
+            deferred: None,
+        })
+    }
+}
+
+/// The class `trunk_kinematics._status.StatusArray`, looked up once.
+fn status_array_class(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+    static CLASS: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    CLASS
+        .get_or_try_init(py, || {
+            PyResult::Ok(
+                py.import("trunk_kinematics._status")?
+                    .getattr("StatusArray")?
+                    .unbind(),
+            )
+        })
+        .map(|c| c.bind(py))
 }
 
 /// The result of `Robot.solve_trajectory` / `Robot.solve_batch`: arrays, created once.
@@ -333,13 +472,19 @@ impl PySolution {
 /// ``angles`` (..., n, 3), ``corrections`` (..., n, 2) (fx, fy from the previous step; NaN for
 /// the Jacobian baselines), ``sequences`` (..., n) uint8 (their axis sequence S: 1 = x then y,
 /// 2 = y then x; 0 for the baselines), ``rolls`` (..., n) (the roll after each correction),
-/// ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,) uint8, the codes of
-/// ``trunk_kinematics.Status`` (0 converged, 1 unreachable, 2 max_iter, 3 blocked, 4
-/// outside_limits: ``tk.Status(code)`` is the member, ``STATUS_NAMES[code]`` its name; the
-/// array compares with a member, ``traj.status == tk.Status.CONVERGED``); ``...`` is (T,), (B,)
-/// or (B, T).
+/// ``error`` (...,), ``iterations`` (...,) uint32 and ``status`` (...,), a ``StatusArray`` of
+/// the codes of ``trunk_kinematics.Status`` (0 converged, 1 unreachable, 2 max_iter, 3
+/// blocked, 4 outside_limits) that compares with names and members alike
+/// (``traj.status == "converged"``, ``traj.status == tk.Status.CONVERGED``); ``converged`` is
+/// that mask. ``...`` is (T,), (B,) or (B, T).
+///
+/// A trajectory is a sequence of its steps: ``len(traj)``, ``traj[k]`` (a ``Solution``, for a
+/// (T,) or (B,) result; row ``k``, a ``Trajectory`` of (T,), for a (B, T) one), ``traj[a:b]``
+/// and masks (a ``Trajectory``), ``for step in traj``. It pickles and copies exactly.
 #[pyclass(name = "Trajectory", module = "trunk_kinematics", frozen)]
 pub struct PyTrajectory {
+    /// The robot the trajectory was solved for (for ``within_limits`` of its steps).
+    robot: Arc<Robot>,
     /// Activation angles of every step, (..., n, 3).
     #[pyo3(get)]
     angles: Py<PyArrayDyn<f64>>,
@@ -347,8 +492,8 @@ pub struct PyTrajectory {
     /// the Jacobian baselines, which produce no table.
     #[pyo3(get)]
     corrections: Py<PyArrayDyn<f64>>,
-    /// The axis sequence S of every correction, (..., n) uint8: 1 = x then y, 2 = y then x; 0
-    /// for the Jacobian baselines.
+    /// The axis sequence S of every correction, (..., n): 1 = x then y, 2 = y then x; 0 for
+    /// the Jacobian baselines.
     #[pyo3(get)]
     sequences: Py<PyArrayDyn<u8>>,
     /// The roll of every link after its correction, (..., n); NaN for the Jacobian baselines.
@@ -360,8 +505,9 @@ pub struct PyTrajectory {
     /// Iterations of every step, (...,) uint32.
     #[pyo3(get)]
     iterations: Py<PyArrayDyn<u32>>,
-    /// Status code of every step, (...,) uint8: the codes of ``trunk_kinematics.Status``
-    /// (``tk.Status(code)``, ``STATUS_NAMES[code]``).
+    /// Status code of every step, (...,): a ``StatusArray`` (uint8 codes of
+    /// ``trunk_kinematics.Status``) that compares with names and members
+    /// (``traj.status == "converged"``); an element is a ``Status``.
     #[pyo3(get)]
     status: Py<PyArrayDyn<u8>>,
 }
@@ -375,30 +521,291 @@ impl PyTrajectory {
         STATUS_NAMES.to_vec()
     }
 
+    /// Which steps converged, (...,) bool: ``status == "converged"``.
+    #[getter]
+    fn converged<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
+        let status = self.status.bind(py);
+        let codes = crate::convert::readonly(status, "status")?;
+        let v: Vec<bool> = codes.as_array().iter().map(|&c| c == 0).collect();
+        array(py, &v, status.shape(), "converged")
+    }
+
     fn __len__(&self, py: Python<'_>) -> usize {
         self.error.bind(py).shape().first().copied().unwrap_or(0)
     }
 
-    fn __repr__(&self, py: Python<'_>) -> String {
-        format!("Trajectory(shape={:?})", self.error.bind(py).shape())
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let status = self.status.bind(py);
+        let codes = crate::convert::readonly(status, "status")?;
+        let mut counts = [0usize; 256];
+        for &c in codes.as_array().iter() {
+            counts[usize::from(c)] += 1;
+        }
+        let total = codes.len();
+        let mut parts = vec![format!("converged={} of {total}", counts[0])];
+        for (code, name) in STATUS_NAMES.iter().enumerate().skip(1) {
+            if counts[code] > 0 {
+                parts.push(format!("{name}={}", counts[code]));
+            }
+        }
+        Ok(format!(
+            "Trajectory(shape={}, n={}, {})",
+            shape_text(status.shape()),
+            self.robot.len(),
+            parts.join(", ")
+        ))
+    }
+
+    /// A step (``traj[k]``: a ``Solution`` of a (T,) or (B,) result, a ``Trajectory`` row of a
+    /// (B, T) one) or several (a slice, an index array or a mask: a ``Trajectory`` of copies),
+    /// indexing the steps' axes as numpy does; an index out of range raises ``IndexError``.
+    fn __getitem__<'py>(&self, py: Python<'py>, key: &Bound<'py, PyAny>) -> PyResult<Py<PyAny>> {
+        let parts = key
+            .cast::<PyTuple>()
+            .map(|t| t.iter().collect::<Vec<_>>())
+            .unwrap_or_else(|_| vec![key.clone()]);
+        let ellipsis = py.Ellipsis();
+        if parts.iter().any(|k| k.is_none() || k.is(&ellipsis)) {
+            return Err(PyIndexError::new_err(
+                "Trajectory indices: integers, slices, index arrays or masks of the steps' axes \
+                 (not ... or None)",
+            ));
+        }
+        // The steps' axes first: an index into another axis, or out of range, is numpy's
+        // IndexError here.
+        let error = self.error.bind(py).get_item(key)?;
+        let numpy = py.import("numpy")?;
+        if error.is_instance(&numpy.getattr("ndarray")?)? {
+            let copy = |a: &Bound<'py, PyAny>| -> PyResult<Bound<'py, PyAny>> {
+                a.get_item(key)?.call_method0("copy")
+            };
+            let part = PyTrajectory::from_arrays(
+                py,
+                Arc::clone(&self.robot),
+                [
+                    copy(self.angles.bind(py).as_any())?,
+                    copy(self.corrections.bind(py).as_any())?,
+                    copy(self.sequences.bind(py).as_any())?,
+                    copy(self.rolls.bind(py).as_any())?,
+                    error.call_method0("copy")?,
+                    copy(self.iterations.bind(py).as_any())?,
+                    copy(self.status.bind(py).as_any())?,
+                ],
+            )?;
+            return Ok(Bound::new(py, part)?.into_any().unbind());
+        }
+        let n = self.robot.len();
+        let angles = exact(&self.angles.bind(py).get_item(key)?, "angles", &[n, 3])?;
+        let pairs = exact(
+            &self.corrections.bind(py).get_item(key)?,
+            "corrections",
+            &[n, 2],
+        )?;
+        let codes = exact(&self.sequences.bind(py).get_item(key)?, "sequences", &[n])?;
+        let rolls = exact(&self.rolls.bind(py).get_item(key)?, "rolls", &[n])?;
+        let angles = angles.as_chunks::<3>().0.to_vec();
+        let within_limits = guard(|| self.robot.within_limits(&angles))?;
+        let status = float_arg(&self.status.bind(py).get_item(key)?, "status")?;
+        let solution = PySolution {
+            inner: Solution {
+                angles,
+                corrections: table_from(&pairs, &codes, &rolls, "Trajectory")?,
+                error: float_arg(&error, "error")?,
+                iterations: count_arg(&self.iterations.bind(py).get_item(key)?, "iterations")?,
+                status: status_from(status, "status")?,
+                within_limits,
+            },
+            deferred: None,
+        };
+        Ok(Bound::new(py, solution)?.into_any().unbind())
+    }
+
+    /// The steps in order (``traj[0]``, ``traj[1]``, ...).
+    fn __iter__(slf: &Bound<'_, Self>) -> PyTrajectoryIter {
+        PyTrajectoryIter {
+            trajectory: slf.clone().unbind(),
+            next: std::sync::atomic::AtomicUsize::new(0),
+        }
+    }
+
+    /// Pickling and ``copy``: the robot (as its description) and every array as it is.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let robot = Bound::new(py, PyRobot::from_robot((*this.robot).clone()))?;
+        let status = this
+            .status
+            .bind(py)
+            .call_method1("view", (py.import("numpy")?.getattr("ndarray")?,))?;
+        let args = PyTuple::new(
+            py,
+            [
+                robot.into_any(),
+                this.angles.bind(py).clone().into_any(),
+                this.corrections.bind(py).clone().into_any(),
+                this.sequences.bind(py).clone().into_any(),
+                this.rolls.bind(py).clone().into_any(),
+                this.error.bind(py).clone().into_any(),
+                this.iterations.bind(py).clone().into_any(),
+                status,
+            ],
+        )?;
+        let restore = py.get_type::<PyTrajectory>().getattr("_from_arrays")?;
+        PyTuple::new(py, [restore, args.into_any()])
+    }
+
+    /// A trajectory of ``robot`` from its arrays (unpickling): shapes and dtypes checked,
+    /// the arrays copied.
+    #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
+    fn _from_arrays<'py>(
+        py: Python<'py>,
+        robot: &Bound<'py, PyAny>,
+        angles: &Bound<'py, PyAny>,
+        corrections: &Bound<'py, PyAny>,
+        sequences: &Bound<'py, PyAny>,
+        rolls: &Bound<'py, PyAny>,
+        error: &Bound<'py, PyAny>,
+        iterations: &Bound<'py, PyAny>,
+        status: &Bound<'py, PyAny>,
+    ) -> PyResult<Self> {
+        let robot = robot
+            .cast::<PyRobot>()
+            .map_err(|_| invalid("robot: expected a Robot"))?;
+        let copy = |a: &Bound<'py, PyAny>| a.call_method0("copy");
+        PyTrajectory::from_arrays(
+            py,
+            Arc::clone(&robot.get().inner),
+            [
+                copy(angles)?,
+                copy(corrections)?,
+                copy(sequences)?,
+                copy(rolls)?,
+                copy(error)?,
+                copy(iterations)?,
+                copy(status)?,
+            ],
+        )
+    }
+}
+
+/// The iterator of a trajectory's steps.
+#[pyclass(name = "TrajectoryIterator", module = "trunk_kinematics", frozen)]
+pub struct PyTrajectoryIter {
+    trajectory: Py<PyTrajectory>,
+    next: std::sync::atomic::AtomicUsize,
+}
+
+#[pymethods]
+impl PyTrajectoryIter {
+    fn __iter__<'py>(slf: &Bound<'py, Self>) -> Bound<'py, Self> {
+        slf.clone()
+    }
+
+    fn __next__(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
+        let trajectory = self.trajectory.bind(py).get();
+        let k = self.next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        if k >= trajectory.__len__(py) {
+            return Ok(None);
+        }
+        trajectory
+            .__getitem__(py, k.into_pyobject(py)?.as_any())
+            .map(Some)
     }
 }
 
 impl PyTrajectory {
-    /// Output arrays of leading shape `lead` for `n` links, zeros, created once by numpy and
+    /// Output arrays of leading shape `lead` for `robot`, zeros, created once by numpy and
     /// filled in place: numpy backs large arrays with huge pages where the kernel offers them,
     /// so their first touch, inside the solve, costs about half of what the pages of a plain
     /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
-    fn zeros(py: Python<'_>, lead: &[usize], n: usize, what: &str) -> PyResult<PyTrajectory> {
+    fn zeros(
+        py: Python<'_>,
+        lead: &[usize],
+        robot: &Arc<Robot>,
+        what: &str,
+    ) -> PyResult<PyTrajectory> {
+        let n = robot.len();
         let shape = |tail: &[usize]| -> Vec<usize> { lead.iter().chain(tail).copied().collect() };
+        let status = zeros::<u8>(py, lead, what)?;
+        let status = status
+            .call_method1("view", (status_array_class(py)?,))?
+            .cast_into::<PyArrayDyn<u8>>()?;
         Ok(PyTrajectory {
+            robot: Arc::clone(robot),
             angles: zeros(py, &shape(&[n, 3]), what)?.unbind(),
             corrections: zeros(py, &shape(&[n, 2]), what)?.unbind(),
             sequences: zeros(py, &shape(&[n]), what)?.unbind(),
             rolls: zeros(py, &shape(&[n]), what)?.unbind(),
             error: zeros(py, lead, what)?.unbind(),
             iterations: zeros(py, lead, what)?.unbind(),
-            status: zeros(py, lead, what)?.unbind(),
+            status: status.unbind(),
+        })
+    }
+
+    /// A trajectory of `robot` from arrays (angles, corrections, sequences, rolls, error,
+    /// iterations, status): each of its dtype, their shapes those of one leading shape for
+    /// the robot's links; the status viewed as a `StatusArray`.
+    fn from_arrays<'py>(
+        py: Python<'py>,
+        robot: Arc<Robot>,
+        arrays: [Bound<'py, PyAny>; 7],
+    ) -> PyResult<PyTrajectory> {
+        let [
+            angles,
+            corrections,
+            sequences,
+            rolls,
+            error,
+            iterations,
+            status,
+        ] = arrays;
+        fn typed<'py, T: numpy::Element>(
+            a: Bound<'py, PyAny>,
+            name: &str,
+            dtype: &str,
+        ) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+            a.cast_into::<PyArrayDyn<T>>()
+                .map_err(|_| invalid(format!("{name}: expected a {dtype} numpy array")))
+        }
+        let error = typed::<f64>(error, "error", "float64")?;
+        let lead = error.shape().to_vec();
+        let n = robot.len();
+        let check = |name: &str, shape: &[usize], tail: &[usize]| -> PyResult<()> {
+            let want: Vec<usize> = lead.iter().chain(tail).copied().collect();
+            if shape != want.as_slice() {
+                return Err(invalid(format!(
+                    "{name}: expected shape {}, got {}",
+                    shape_text(&want),
+                    shape_text(shape)
+                )));
+            }
+            Ok(())
+        };
+        let angles = typed::<f64>(angles, "angles", "float64")?;
+        check("angles", angles.shape(), &[n, 3])?;
+        let corrections = typed::<f64>(corrections, "corrections", "float64")?;
+        check("corrections", corrections.shape(), &[n, 2])?;
+        let sequences = typed::<u8>(sequences, "sequences", "uint8")?;
+        check("sequences", sequences.shape(), &[n])?;
+        let rolls = typed::<f64>(rolls, "rolls", "float64")?;
+        check("rolls", rolls.shape(), &[n])?;
+        let iterations = typed::<u32>(iterations, "iterations", "uint32")?;
+        check("iterations", iterations.shape(), &[])?;
+        let status = typed::<u8>(status, "status", "uint8")?;
+        check("status", status.shape(), &[])?;
+        let status = status
+            .call_method1("view", (status_array_class(py)?,))?
+            .cast_into::<PyArrayDyn<u8>>()?;
+        Ok(PyTrajectory {
+            robot,
+            angles: angles.unbind(),
+            corrections: corrections.unbind(),
+            sequences: sequences.unbind(),
+            rolls: rolls.unbind(),
+            error: error.unbind(),
+            iterations: iterations.unbind(),
+            status: status.unbind(),
         })
     }
 
@@ -441,22 +848,22 @@ impl PyTrajectory {
 #[pymethods]
 impl PyRobot {
     /// Inverse kinematics for an end-effector ``goal`` (3,) from activation angles ``angles0``
-    /// (n, 3). ``method``: "geometric" (the backbone of least bending, then every link turned
-    /// onto it with its roll chosen; default), "paper" (FABRIK and the paper's step, which
-    /// carries each roll along), "rm" (pseudo-inverse resolved motion) or "dls" (damped least
-    /// squares). ``direction`` (3,):
-    /// the last link's kinematic line must point that way. ``obstacles`` (k, 4): spheres
-    /// (centre xyz, radius) no link may enter. ``tol`` defaults to 1e-9 of the total length.
-    /// An unreachable goal is a status, not an exception.
+    /// (n, 3) or flat (3n,); by default the neutral start, every angle 0 (clamped into its
+    /// angle limits). ``method``: "geometric" (the backbone of least bending, then every link
+    /// turned onto it with its roll chosen; default), "paper" (FABRIK and the paper's step,
+    /// which carries each roll along), "rm" (pseudo-inverse resolved motion) or "dls" (damped
+    /// least squares). ``direction`` (3,): the last link's kinematic line must point that way.
+    /// ``obstacles`` (k, 4): spheres (centre xyz, radius) no link may enter. ``tol`` defaults
+    /// to 1e-9 of the total length. An unreachable goal is a status, not an exception.
     #[pyo3(
-        signature = (goal, angles0, method=None, direction=None, obstacles=None, tol=None, max_iter=None),
-        text_signature = "($self, goal, angles0, method='geometric', direction=None, obstacles=None, tol=None, max_iter=None)"
+        signature = (goal, angles0=None, method=None, direction=None, obstacles=None, tol=None, max_iter=None),
+        text_signature = "($self, goal, angles0=None, method='geometric', direction=None, obstacles=None, tol=None, max_iter=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn solve(
         &self,
         goal: &Bound<'_, PyAny>,
-        angles0: &Bound<'_, PyAny>,
+        angles0: Option<&Bound<'_, PyAny>>,
         method: Option<&Bound<'_, PyAny>>,
         direction: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
@@ -464,12 +871,12 @@ impl PyRobot {
         max_iter: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<PySolution> {
         let goal = Vec3::from(vec3(goal, "goal")?);
-        let start = rows3(angles0, "angles0", Some(self.inner.len()))?;
+        let start = start_angles(&self.inner, angles0)?;
         let opts = options(method, direction, obstacles, tol, max_iter)?;
         let sol =
             guard(|| self.with_solver(|s| s.solve_without_table(&goal, &start, &opts).cloned()))?;
         let deferred = (opts.method == Method::Geometric).then(|| Deferred {
-            robot: std::sync::Arc::clone(&self.inner),
+            robot: Arc::clone(&self.inner),
             start,
             table: std::sync::OnceLock::new(),
         });
@@ -480,20 +887,21 @@ impl PyRobot {
     }
 
     /// Solve a trajectory of ``goals`` (T, 3), each step warm-started from the previous
-    /// solution (the first from ``angles0``); ``directions`` (T, 3) optional. Returns a
+    /// solution (the first from ``angles0``, (n, 3) or flat (3n,), by default the neutral start
+    /// of ``solve``); ``directions`` (T, 3) optional. Returns a
     /// ``Trajectory`` of arrays. A step that fails is reported in ``status`` and the next
     /// starts from the configuration it returned. ``progress=True`` shows a tqdm bar; Ctrl-C
     /// interrupts between chunks with ``KeyboardInterrupt``.
     #[pyo3(
-        signature = (goals, angles0, directions=None, *, method=None, obstacles=None, tol=None, max_iter=None, progress=None),
-        text_signature = "($self, goals, angles0, directions=None, *, method='geometric', obstacles=None, tol=None, max_iter=None, progress=False)"
+        signature = (goals, angles0=None, directions=None, *, method=None, obstacles=None, tol=None, max_iter=None, progress=None),
+        text_signature = "($self, goals, angles0=None, directions=None, *, method='geometric', obstacles=None, tol=None, max_iter=None, progress=False)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn solve_trajectory(
         &self,
         py: Python<'_>,
         goals: &Bound<'_, PyAny>,
-        angles0: &Bound<'_, PyAny>,
+        angles0: Option<&Bound<'_, PyAny>>,
         directions: Option<&Bound<'_, PyAny>>,
         method: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
@@ -516,7 +924,7 @@ impl PyRobot {
         let robot = &self.inner;
         req.solve_new(
             py,
-            robot.len(),
+            robot,
             "solve_trajectory",
             req.goals.len(),
             "step",
@@ -530,20 +938,21 @@ impl PyRobot {
     }
 
     /// Solve independent problems in parallel (GIL released, results identical whatever the
-    /// number of threads): ``goals`` (B, 3) are B problems from ``angles0``; (B, T, 3) are B
+    /// number of threads): ``goals`` (B, 3) are B problems from ``angles0`` (by default the
+    /// neutral start of ``solve``); (B, T, 3) are B
     /// trajectories of T warm-started steps, each from ``angles0`` (long ones side by side, a
     /// range of steps at a time; the progress bar counts their steps). ``directions`` has the
     /// shape of ``goals``. Returns a ``Trajectory`` of arrays with leading shape (B,) or (B, T).
     #[pyo3(
-        signature = (goals, angles0, directions=None, *, method=None, obstacles=None, tol=None, max_iter=None, progress=None),
-        text_signature = "($self, goals, angles0, directions=None, *, method='geometric', obstacles=None, tol=None, max_iter=None, progress=False)"
+        signature = (goals, angles0=None, directions=None, *, method=None, obstacles=None, tol=None, max_iter=None, progress=None),
+        text_signature = "($self, goals, angles0=None, directions=None, *, method='geometric', obstacles=None, tol=None, max_iter=None, progress=False)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn solve_batch(
         &self,
         py: Python<'_>,
         goals: &Bound<'_, PyAny>,
-        angles0: &Bound<'_, PyAny>,
+        angles0: Option<&Bound<'_, PyAny>>,
         directions: Option<&Bound<'_, PyAny>>,
         method: Option<&Bound<'_, PyAny>>,
         obstacles: Option<&Bound<'_, PyAny>>,
@@ -571,25 +980,18 @@ impl PyRobot {
         } else {
             ("problem", problems)
         };
-        req.solve_new(
-            py,
-            robot.len(),
-            "solve_batch",
-            total,
-            unit,
-            |out, between| {
-                let dirs = req.directions.as_deref();
-                robot.solve_trajectories_with(
-                    &req.goals,
-                    steps,
-                    dirs,
-                    &req.start,
-                    &req.options,
-                    out,
-                    |part: &BatchPart| between(part.trajectories.len() * part.steps.len()),
-                )
-            },
-        )
+        req.solve_new(py, robot, "solve_batch", total, unit, |out, between| {
+            let dirs = req.directions.as_deref();
+            robot.solve_trajectories_with(
+                &req.goals,
+                steps,
+                dirs,
+                &req.start,
+                &req.options,
+                out,
+                |part: &BatchPart| between(part.trajectories.len() * part.steps.len()),
+            )
+        })
     }
 }
 
