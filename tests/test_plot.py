@@ -86,8 +86,8 @@ def test_plot_on_given_axes_returns_them() -> None:
     [
         ({"angles": np.zeros((5, 3))}, r"angles: expected shape \(6, 3\)"),
         ({"angles": np.zeros((6, 2))}, r"angles: expected shape \(6, 3\)"),
-        ({"angles": np.zeros(18)}, r"angles: expected shape"),
-        ({"angles": np.full((6, 3), np.nan)}, r"angles: value at index \[0, 0\] is not finite"),
+        ({"angles": np.zeros(17)}, r"angles: expected shape \(6, 3\) or \(18,\)"),
+        ({"angles": np.full((6, 3), np.nan)}, r"angles: value at index \(0, 0\) is not finite"),
         ({"goal": [1.0, 2.0]}, r"goal: expected shape \(3,\)"),
         ({"goal": [1.0, np.inf, 0.0]}, "goal: values must be finite"),
         ({"goal": "up"}, "goal: cannot be read"),

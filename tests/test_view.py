@@ -112,7 +112,7 @@ def test_the_drawn_link_ends_are_the_forward_kinematics_of_every_embedded_step()
     assert 10 < len(touching) < 400
     # The status of a Trajectory is in each step's title.
     status = traj.status_names[traj.status[399]]
-    assert f"step 399 of 399 · {status}, error" in spec["frames"][399]["layout"]["title"]["text"]
+    assert f"step 400 of 400 · {status}, error" in spec["frames"][399]["layout"]["title"]["text"]
 
 
 def test_one_configuration_has_no_slider_and_a_single_goal_is_the_path() -> None:
@@ -561,7 +561,7 @@ def test_the_saved_view_works_offline_in_a_browser(browser: Any, tmp_path: Path)
     )
     page.page.wait_for_timeout(500)
     np.testing.assert_allclose(page.links(), LIMITED.fk(traj.angles[-1]).positions, atol=tolerance)
-    assert "step 399" in page.page.inner_text("body")
+    assert "step 400" in page.page.inner_text("body")
     last = page.scene()
 
     # Hovering a joint names its link and shows its angles and their margins to the limits.

@@ -171,8 +171,10 @@ def _demo_goal(robot: Robot, angles: npt.NDArray[np.float64]) -> None:
     print("(geometric method: the backbone of least bending, then each link with its roll)\n")
     print(f"status {sol.status}, error {sol.error:.1e}, iterations {sol.iterations}")
     c, seq = sol.corrections, sol.sequences
+    # The angles wrapped to (-180, 180] degrees: the same actuator positions.
+    degrees = 180.0 - np.degrees(np.pi - sol.angles) % 360.0
     rows = [
-        (i + 1, *np.degrees(sol.angles[i]).tolist(), int(seq[i]), float(c[i, 0]), float(c[i, 1]))
+        (i + 1, *degrees[i].tolist(), int(seq[i]), float(c[i, 0]), float(c[i, 1]))
         for i in range(robot.n)
     ]
     print(_table(["joint", "tx (deg)", "ty (deg)", "tz (deg)", "S", "fx (rad)", "fy (rad)"], rows))
@@ -211,7 +213,7 @@ def _demo_trajectory(
     for k in [0, 1, 50, 100, 150, DEMO_STEPS - 1]:
         goal = ", ".join(_num(float(v)) for v in goals[k])
         status = STATUS_NAMES[traj.status[k]]
-        rows.append((k, f"({goal})", status, f"{traj.error[k]:.1e}", float(change[k])))
+        rows.append((k + 1, f"({goal})", status, f"{traj.error[k]:.1e}", float(change[k])))
     print(_table(["step", "goal", "status", "error", "max |dt| (rad)"], rows))
     counts = np.bincount(traj.status, minlength=len(STATUS_NAMES))
     summary = ", ".join(f"{c} {n}" for c, n in zip(counts, STATUS_NAMES, strict=True) if c)

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
-from trunk_kinematics._core import Robot
+from trunk_kinematics._core import Robot, Trajectory
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -67,6 +67,18 @@ def _finite(value: object, name: str, shape: tuple[int | None, ...], what: str) 
     if not np.isfinite(array).all():
         raise ValueError(f"{name}: values must be finite")
     return array
+
+
+def _steps(robot: Robot, trajectory: Trajectory, name: str) -> _Array:
+    """The angles (T, n, 3) of a ``Trajectory`` of ``robot`` (a solve_trajectory's, or one row
+    of a batch of trajectories)."""
+    angles = np.asarray(trajectory.angles, dtype=np.float64)
+    if angles.ndim != 3 or angles.shape[1:] != (robot.n, 3) or len(angles) == 0:
+        raise ValueError(
+            f"{name}: expected a Trajectory of steps (T, {robot.n}, 3), got one of shape "
+            f"{angles.shape} (a batch of trajectories: pass one row, traj[b])"
+        )
+    return angles
 
 
 def _goal(goal: object) -> _Array | None:
@@ -242,7 +254,7 @@ def _pose(artists: tuple[Line3D, Line3D, Line3D], positions: _Array) -> None:
 
 def plot(
     robot: Robot,
-    angles: npt.ArrayLike,
+    angles: npt.ArrayLike | Trajectory,
     ax: Axes | None = None,
     goal: npt.ArrayLike | None = None,
     obstacles: npt.ArrayLike | None = None,
@@ -250,7 +262,8 @@ def plot(
     goals: npt.ArrayLike | None = None,
     title: str | None = None,
 ) -> Axes:
-    """Draw ``robot`` at activation ``angles`` (n, 3) on 3-D axes and return them.
+    """Draw ``robot`` at activation ``angles`` (n, 3) on 3-D axes and return them (for a
+    ``Trajectory``, at its last step).
 
     ``ax``: 3-D matplotlib Axes to draw on (a new figure when None). ``goal``: a point (3,)
     drawn as a star. ``obstacles``: (k, 4) rows ``(x, y, z, radius)`` drawn as spheres.
@@ -260,6 +273,8 @@ def plot(
     ``ValueError``; a missing matplotlib raises ``ImportError``.
     """
     robot = _robot(robot)
+    if isinstance(angles, Trajectory):
+        angles = _steps(robot, angles, "angles")[-1]
     positions = robot.fk(angles).positions
     goal_array = _goal(goal)
     obstacle_array = _obstacles(obstacles)
@@ -292,7 +307,7 @@ def _frames(rows: int, every: object) -> list[int]:
 
 def _movie(
     robot: Robot,
-    trajectory: npt.ArrayLike,
+    trajectory: npt.ArrayLike | Trajectory,
     *,
     goal: npt.ArrayLike | None = None,
     goals: npt.ArrayLike | None = None,
@@ -305,6 +320,8 @@ def _movie(
     that are frames. Checks every argument before matplotlib is needed."""
     robot = _robot(robot)
     n = robot.n
+    if isinstance(trajectory, Trajectory):
+        trajectory = _steps(robot, trajectory, "trajectory")
     angles = _finite(trajectory, "trajectory", (None, n, 3), f"(T, {n}, 3)")
     if len(angles) == 0:
         raise ValueError("trajectory: needs at least one frame")
@@ -347,7 +364,7 @@ def _movie(
 
 def animate(
     robot: Robot,
-    trajectory: npt.ArrayLike,
+    trajectory: npt.ArrayLike | Trajectory,
     path: str | Path,
     fps: float = 20,
     *,
@@ -357,7 +374,8 @@ def animate(
     every: int = 1,
     title: str | None = None,
 ) -> Path:
-    """Write an animation of ``robot`` along ``trajectory`` (T, n, 3) to ``path``; return it.
+    """Write an animation of ``robot`` along ``trajectory`` (T, n, 3), or a ``Trajectory``, to
+    ``path``; return it.
 
     A ``.gif`` path is written with pillow; an ``.mp4`` path needs ffmpeg on the PATH. One frame
     per ``every``-th row of the trajectory (rows 0, every, 2 every, ... and always the last) at

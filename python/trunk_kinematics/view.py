@@ -503,7 +503,8 @@ class _Builder:
         """The title: the name, then a line on the step (its status for a ``Trajectory``) and
         the joint nearest a limit."""
         total = len(self.angles)
-        parts = [f"step {step} of {total - 1}"] if total > 1 else []
+        # Steps counted from 1, as in the GIF's titles and the demo's table.
+        parts = [f"step {step + 1} of {total}"] if total > 1 else []
         if self.notes is not None:
             parts.append(self.notes[step])
         if self.limited.any():
@@ -848,7 +849,7 @@ def _escape(text: str) -> str:
 
 def _slider_step(step: int) -> dict[str, Any]:
     return {
-        "label": str(step),
+        "label": str(step + 1),
         "method": "animate",
         "args": [
             [str(step)],
