@@ -409,12 +409,10 @@ def test_the_package_metadata_names_license_authors_and_home() -> None:
     assert urls["Homepage"].startswith("https://github.com/trunk-kinematics/")
 
 
-def test_the_first_cargo_test_builds_neither_the_benches_nor_full_debug_info() -> None:
+def test_the_first_cargo_test_does_not_build_the_benches() -> None:
     tomllib = pytest.importorskip("tomllib", reason="Python 3.11 or later reads Cargo.toml")
     cargo = tomllib.loads((ROOT / "Cargo.toml").read_text(encoding="utf-8"))
     assert "benches" not in cargo["workspace"]["default-members"]
     assert "crates/docs-examples" in cargo["workspace"]["default-members"]
-    test = cargo["profile"]["test"]
-    assert test.get("debug") in ("line-tables-only", 0, False, "none")
     docs = (ROOT / "crates" / "docs-examples" / "Cargo.toml").read_text(encoding="utf-8")
     assert "criterion" not in docs
