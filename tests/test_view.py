@@ -529,7 +529,7 @@ def test_the_saved_view_works_offline_in_a_browser(browser: Any, tmp_path: Path)
     tolerance = 1e-5 * LIMITED.total_length
     np.testing.assert_allclose(page.links(), LIMITED.fk(traj.angles[0]).positions, atol=tolerance)
     labels = page.js("return g.layout.sliders[0].steps.map(s => s.label);")
-    assert labels == [str(s) for s in shown.steps]
+    assert labels == [str(s + 1) for s in shown.steps]  # steps counted from 1
     assert "400 steps; 200 embedded" in page.page.inner_text("body")
     first = page.scene()
 
@@ -556,7 +556,7 @@ def test_the_saved_view_works_offline_in_a_browser(browser: Any, tmp_path: Path)
     )
     page.page.wait_for_function(
         "() => { const g = document.querySelector('.js-plotly-plot');"
-        " return g.layout.title.text.includes('step 399 of 399'); }",
+        " return g.layout.title.text.includes('step 400 of 400'); }",
         timeout=60_000,
     )
     page.page.wait_for_timeout(500)
