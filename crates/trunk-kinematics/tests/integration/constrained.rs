@@ -3,13 +3,12 @@
 //! where the unobstructed answer enters them, and `max_iter` as a cap for every method.
 //!
 //! Every goal is FK of a configuration inside the limits (reachable inside the limits by
-//! construction); answers are checked with the independent FK of `common::reference_positions`.
+//! construction); answers are checked with the independent FK of `crate::common::reference_positions`.
 // Angles are indexed by link and axis in several parallel tables at once.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
 
-use common::*;
+use crate::common::*;
 use proptest::prelude::*;
 use trunk_kinematics::{
     Action, ActivationOrder, Link, Method, Robot, SolveOptions, Sphere, Status, Trajectory, Vec3,

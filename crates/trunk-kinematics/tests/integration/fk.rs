@@ -1,8 +1,7 @@
 //! Forward kinematics against independent computations (paper eqs. 1-2, 4x4 products).
 
-mod common;
 
-use common::*;
+use crate::common::*;
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use trunk_kinematics::{Action, Link, Robot, Vec3};
@@ -87,7 +86,7 @@ fn curved_link_uses_its_vector() {
 
 #[test]
 fn tilted_end_face_turns_the_children() {
-    let face = common::rotation([std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
+    let face = crate::common::rotation([std::f64::consts::FRAC_PI_2, 0.0, 0.0]);
     let robot = Robot::new(vec![
         Link::straight(1.0).with_end_face(face),
         Link::straight(1.0),

@@ -3,9 +3,8 @@
 //! reference FK of `common`, bends from consecutive projections, segment-sphere distances
 //! computed here.
 
-mod common;
 
-use common::*;
+use crate::common::*;
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use trunk_kinematics::data::SplitMix64;

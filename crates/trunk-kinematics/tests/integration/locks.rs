@@ -1,9 +1,8 @@
 //! Locked axes, 2-DOF actuators and braked joints: one representation (an angle range with
 //! `lo == hi`), its getters, its checks, and its robot files.
 
-mod common;
 
-use common::*;
+use crate::common::*;
 use proptest::prelude::*;
 use trunk_kinematics::{Action, ActivationOrder, Axis, Error, Link, Robot};
 

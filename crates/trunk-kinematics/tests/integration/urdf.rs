@@ -1,11 +1,10 @@
 //! URDF export: parse the document back and run an independent URDF forward kinematics
 //! (`parent * origin * Rot(axis, q)` per joint, nalgebra's own rotations) against `Robot::fk`.
 
-mod common;
 
 use std::collections::{HashMap, HashSet};
 
-use common::*;
+use crate::common::*;
 use nalgebra::{Isometry3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use trunk_kinematics::{Link, Robot, Vec3};

@@ -2,11 +2,10 @@
 // Table 2 prints 3.142: the paper's digits, not an approximation of pi.
 #![allow(clippy::approx_constant)]
 
-mod common;
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-use common::*;
+use crate::common::*;
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use trunk_kinematics::{Action, Error, Link, Policy, Robot, Sequence, Step, Vec3};

@@ -2,9 +2,8 @@
 //! around them. Every case either is an `Err` naming the argument or gives finite, correct
 //! results, checked with the independent reference FK of `common`.
 
-mod common;
 
-use common::*;
+use crate::common::*;
 use nalgebra::Vector3;
 use trunk_kinematics::{
     Action, Error, Link, MAX_MAGNITUDE, MIN_LENGTH, Method, Policy, Robot, SolveOptions, Sphere,

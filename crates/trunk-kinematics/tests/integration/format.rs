@@ -1,12 +1,11 @@
 //! Robot description files: exact round trips, the example files, and every kind of bad file.
 #![cfg(feature = "serde")]
 
-mod common;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use common::*;
+use crate::common::*;
 use proptest::prelude::*;
 use trunk_kinematics::{Action, Error, Link, Mat3, Robot, Vec3};
 
