@@ -112,7 +112,7 @@ def test_the_drawn_link_ends_are_the_forward_kinematics_of_every_embedded_step()
     assert 10 < len(touching) < 400
     # The status of a Trajectory is in each step's title.
     status = traj.status_names[traj.status[399]]
-    assert f"step 399 of 399 · {status}, error" in spec["frames"][399]["layout"]["title"]["text"]
+    assert f"step 400 of 400 · {status}, error" in spec["frames"][399]["layout"]["title"]["text"]
 
 
 def test_one_configuration_has_no_slider_and_a_single_goal_is_the_path() -> None:
@@ -529,7 +529,7 @@ def test_the_saved_view_works_offline_in_a_browser(browser: Any, tmp_path: Path)
     tolerance = 1e-5 * LIMITED.total_length
     np.testing.assert_allclose(page.links(), LIMITED.fk(traj.angles[0]).positions, atol=tolerance)
     labels = page.js("return g.layout.sliders[0].steps.map(s => s.label);")
-    assert labels == [str(s) for s in shown.steps]
+    assert labels == [str(s + 1) for s in shown.steps]  # steps counted from 1
     assert "400 steps; 200 embedded" in page.page.inner_text("body")
     first = page.scene()
 
@@ -556,12 +556,12 @@ def test_the_saved_view_works_offline_in_a_browser(browser: Any, tmp_path: Path)
     )
     page.page.wait_for_function(
         "() => { const g = document.querySelector('.js-plotly-plot');"
-        " return g.layout.title.text.includes('step 399 of 399'); }",
+        " return g.layout.title.text.includes('step 400 of 400'); }",
         timeout=60_000,
     )
     page.page.wait_for_timeout(500)
     np.testing.assert_allclose(page.links(), LIMITED.fk(traj.angles[-1]).positions, atol=tolerance)
-    assert "step 399" in page.page.inner_text("body")
+    assert "step 400" in page.page.inner_text("body")
     last = page.scene()
 
     # Hovering a joint names its link and shows its angles and their margins to the limits.

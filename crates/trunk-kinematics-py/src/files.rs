@@ -68,19 +68,20 @@ impl PyRobot {
         guard(|| trunk_kinematics::io::format::to_json_string(&self.inner))
     }
 
-    /// The robot as a URDF document whose ``<robot>`` is named ``name``. With
+    /// The robot as a URDF document whose ``<robot>`` is named ``name`` (by default the robot's
+    /// ``name``, or "trunk" for a robot without one). With
     /// ``joints="revolute"`` (the default), joint ``j{i}_{x|y|z}`` (i from 1) takes the
     /// activation angle t_x, t_y or t_z of actuator i unchanged; ``link{i}`` is link i and
     /// ``tip`` the end effector. With ``joints="spherical"`` (MuJoCo's URDF extension), an
     /// actuator whose three angles are free is the spherical joint ``j{i}``; locked angles
     /// have no joint (see docs/mjcf.md).
-    #[pyo3(signature = (name=None, joints=None), text_signature = "($self, name='trunk', joints='revolute')")]
+    #[pyo3(signature = (name=None, joints=None), text_signature = "($self, name=None, joints='revolute')")]
     fn to_urdf(
         &self,
         name: Option<&Bound<'_, PyAny>>,
         joints: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<String> {
-        let name = model_name(name)?;
+        let name = model_name(name, self.inner.name())?;
         let spherical = match joints.filter(|j| !j.is_none()) {
             None => false,
             Some(j) => match str_arg(j, "joints")?.to_ascii_lowercase().as_str() {

@@ -9,11 +9,14 @@ use crate::convert::{array, choice_arg, f64_array, str_arg, values};
 use crate::errors::{guard, invalid};
 use crate::robot::PyRobot;
 
-/// The model name argument: a str, not empty (default "trunk").
-pub fn model_name(name: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
+/// The model name argument: a str, not empty (default: the robot's own name `own`, or "trunk").
+pub fn model_name(name: Option<&Bound<'_, PyAny>>, own: Option<&str>) -> PyResult<String> {
     let name = match name.filter(|n| !n.is_none()) {
         Some(name) => str_arg(name, "name")?,
-        None => "trunk".to_string(),
+        None => match own {
+            Some(own) if !own.trim().is_empty() => own.to_string(),
+            _ => "trunk".to_string(),
+        },
     };
     if name.trim().is_empty() {
         return Err(invalid("name: must not be empty"));
@@ -23,20 +26,21 @@ pub fn model_name(name: Option<&Bound<'_, PyAny>>) -> PyResult<String> {
 
 #[pymethods]
 impl PyRobot {
-    /// The robot as an MJCF (MuJoCo) model named ``name``, with ``joints="ball"`` (one ball
+    /// The robot as an MJCF (MuJoCo) model named ``name`` (by default the robot's ``name``,
+    /// or "trunk"), with ``joints="ball"`` (one ball
     /// joint ``j{i}`` per actuator whose three angles are free) or ``"hinge"`` (one hinge
     /// ``j{i}_{x|y|z}`` per free activation angle, its range the angle limits). Body
     /// ``link{i}`` is link i (its frame at the link's start), site ``tip`` the end effector;
     /// locked angles have no joint. ``mjcf_qpos`` gives the ``qpos`` of angles. See
     /// docs/mjcf.md.
-    #[pyo3(signature = (joints=None, name=None), text_signature = "($self, joints='ball', name='trunk')")]
+    #[pyo3(signature = (joints=None, name=None), text_signature = "($self, joints='ball', name=None)")]
     fn to_mjcf(
         &self,
         joints: Option<&Bound<'_, PyAny>>,
         name: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<String> {
         let joints = choice_arg(joints, "joints", JointKind::Ball)?;
-        let name = model_name(name)?;
+        let name = model_name(name, self.inner.name())?;
         guard(|| {
             Ok(trunk_kinematics::io::mjcf::to_mjcf(
                 &self.inner,

@@ -92,7 +92,7 @@
 /// your own.
 pub use nalgebra;
 
-/// The examples of the crate's README (`README.md`, its page on crates.io), compiled and run
+/// The examples of the crate's README (`README.md`), compiled and run
 /// by `cargo test --doc`.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

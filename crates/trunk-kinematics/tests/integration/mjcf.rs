@@ -5,9 +5,7 @@
 //! Also the spherical URDF variant, its spherical joint turned by the local rotation built
 //! from elementary rotations.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use trunk_kinematics::{Action, Axis, JointKind, Link, Mat3, Robot, Vec3};
