@@ -1,5 +1,5 @@
 //! Arbitrary robots, angles and projections -> `Robot::correct` (every policy),
-//! `Robot::correct_all_bounded` (small bound) and `Robot::correct_all_with` stopped at its
+//! `geometric::correct_all_bounded` (small bound) and `geometric::correct_all_with` stopped at its
 //! first check. Errors are fine; a panic is not; an `Ok` must
 //! have finite angles, and when the inputs are moderate the angles must reproduce the desired
 //! projections (independent FK) to 1e-9 of each link's length.

@@ -1,5 +1,5 @@
 //! Arbitrary bytes as a TOML and as a JSON robot description, as a string (lossy UTF-8) and as
-//! the raw bytes of a robot file (`Robot::load`, so that bytes that are not UTF-8 reach the
+//! the raw bytes of a robot file (`io::format::load`, so that bytes that are not UTF-8 reach the
 //! loader). Parsing may fail (with an error, never a panic), and every error message is short
 //! (at most `MAX_MESSAGE` bytes besides the file's name, however long the input's lines); a
 //! robot that parses must write and read back identically in both formats (JSON may refuse

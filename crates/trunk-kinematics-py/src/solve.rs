@@ -82,7 +82,7 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
 }
 
 /// The start of a solve: `angles0` (`(n, 3)` or flat `(3n,)`), or by default the neutral start
-/// (every angle zero, clamped into its angle limits: [`trunk_kinematics::Robot::neutral_angles`]).
+/// (every angle zero, clamped into its angle limits: [`trunk_kinematics::reach::neutral_angles`]).
 fn start_angles(
     robot: &trunk_kinematics::Robot,
     angles0: Option<&Bound<'_, PyAny>>,

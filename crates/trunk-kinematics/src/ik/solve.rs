@@ -423,7 +423,7 @@ mod tests {
         }
     }
 
-    /// `Robot::within_limits` of a solve's angles is the solve's own `within_limits`, and it
+    /// `within_limits` of a solve's angles is the solve's own `within_limits`, and it
     /// agrees with the definition written out here (angles in their ranges, each link's angle
     /// to its parent's direction within its cone): random goals, starts and methods on a robot
     /// with angle limits and bend cones.

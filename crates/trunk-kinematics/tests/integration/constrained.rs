@@ -49,7 +49,7 @@ impl Case {
         self.robot.len()
     }
 
-    /// The robot as a robot file (for failure messages: `Robot::from_toml_str` gives it back).
+    /// The robot as a robot file (for failure messages: `io::format::from_toml_str` gives it back).
     fn describe(&self) -> String {
         trunk_kinematics::io::format::to_toml_string(&self.robot)
             .unwrap_or_else(|_| format!("{:?}", self.robot))

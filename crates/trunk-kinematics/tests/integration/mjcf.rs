@@ -1,6 +1,6 @@
 //! MJCF export: parse the document back and run an independent MuJoCo-style forward kinematics
 //! (each body `parent * (pos, quat)`, then its joints in order: a hinge `Rot(axis, qpos)`, a
-//! ball the quaternion `qpos`) against `Robot::fk`, with `qpos` from `Robot::mjcf_qpos`; the
+//! ball the quaternion `qpos`) against `Robot::fk`, with `qpos` from `io::joints::mjcf_qpos`; the
 //! joints' names, kinds, axes and ranges against the robot's activation angles and limits.
 //! Also the spherical URDF variant, its spherical joint turned by the local rotation built
 //! from elementary rotations.
