@@ -60,6 +60,7 @@ pub(crate) use block::ChainScratch;
 pub use branches::{correct_all, correct_all_bounded, correct_all_with};
 use chain::Chain;
 pub(crate) use correction::NO_CORRECTION;
+pub(crate) use pair::correction_onto;
 pub use correction::{Correction, DEFAULT_MAX_BRANCHES, LENGTH_TOLERANCE, Policy, Sequence, Step};
 
 /// [`Robot::correct`] into a reusable [`Step`] (its vectors are cleared and

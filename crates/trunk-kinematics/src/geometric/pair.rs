@@ -257,7 +257,7 @@ impl Candidate {
 
     /// The correction matrix `C` (what `Correction::matrix` gives, to rounding; the tests'
     /// reference for [`Candidate::activation`]).
-    #[cfg(test)]
+    #[inline(always)]
     pub(super) fn matrix(&self) -> Mat3 {
         let (sx, cx, sy, cy) = (self.fx.sin, self.fx.cos, self.fy.sin, self.fy.cos);
         match self.sequence {
@@ -391,4 +391,34 @@ impl Candidates {
             0..self.count
         }
     }
+}
+
+/// The paper's correction that turns `a` onto `b` (`C a = b`, `|a| = |b|`) by its own rule
+/// (section 4; [`crate::geometric::Policy::Smallest`] for one link): S = 1 whenever eq. 6 has
+/// a root, else S = 2 (eq. 9), and of the roots the one whose `C` has the larger trace (the
+/// smaller rotation). Returns the sequence, the `(cos, sin)` pairs of `fx` and `fy` and `C`.
+/// The one solve of eqs. 6 and 9 in the crate: the paper's step ([`solve_pair`] per link) and
+/// the default method's correction table ([`crate::ik::step_two`]) both go through it.
+#[inline(always)]
+pub(crate) fn correction_onto(a: &Vec3, b: &Vec3) -> (Sequence, [(f64, f64); 2], Mat3) {
+    let mut cands = Candidates::EMPTY;
+    solve_pair(a, b, Sequence::XY, &mut cands);
+    if cands.count == 0 {
+        solve_pair(a, b, Sequence::YX, &mut cands);
+    }
+    if cands.count == 0 {
+        // Only for vectors of different lengths (eq. 9 proves S = 2 has a root otherwise).
+        return (Sequence::XY, [(1.0, 0.0), (1.0, 0.0)], Mat3::identity());
+    }
+    let k = if cands.count > 1 && cands.items[1].trace() > cands.items[0].trace() {
+        1
+    } else {
+        0
+    };
+    let c = &cands.items[k];
+    (
+        c.sequence,
+        [(c.fx.cos, c.fx.sin), (c.fy.cos, c.fy.sin)],
+        c.matrix(),
+    )
 }

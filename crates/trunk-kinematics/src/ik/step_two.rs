@@ -36,7 +36,7 @@
 
 use std::f64::consts::{PI, TAU};
 
-use crate::geometric::{Correction, Sequence};
+use crate::geometric::{Correction, Sequence, correction_onto};
 use crate::math;
 use crate::model::rotation::Mat3;
 use crate::model::{Action, Robot, Vec3};
@@ -94,72 +94,10 @@ fn angle_about(w: &Mat3, l: &Vec3) -> f64 {
     math::atan2(0.5 * axial.dot(l), 0.5 * (w.trace() - 1.0))
 }
 
-/// `(cos, sin)` of the first angle of a root and of its second.
-type Root = (f64, f64, f64, f64);
-
-/// The paper's correction that turns the unit `a` onto the unit `b` (`C a = b`): its sequence,
-/// the `(cos, sin)` pairs of `fx` and `fy`, and its matrix `C`. S = 1 whenever eq. 6 has a
-/// root, else S = 2, and of the two roots the one whose `C` has the larger trace (the smaller
-/// rotation). The roots are found as `(cos, sin)` pairs (angle sums and quotients, no
-/// trigonometry), so the caller takes the two angles with one `atan2` each.
-#[inline(always)]
-pub(crate) fn turn_onto_pairs(a: &Vec3, b: &Vec3) -> (Sequence, [(f64, f64); 2], Mat3) {
-    // S = 1: C = Ry(fy) Rx(fx). Rx keeps x and must bring the y component to b.y, so
-    // fx = base +- spread with base = -atan2(a.z, a.y), cos(spread) = b.y / rho; then Ry
-    // turns (x, z') = (a.x, sin fx a.y + cos fx a.z) onto (b.x, b.z), of the same length.
-    let rho2 = a.y * a.y + a.z * a.z;
-    let (sequence, first, second) = if rho2 > 0.0 && b.y * b.y <= rho2 {
-        let (p, q) = roots(
-            a.y,
-            -a.z,
-            b.y,
-            rho2,
-            |c, s| s * a.y + c * a.z,
-            a.x,
-            b.x,
-            b.z,
-        );
-        (Sequence::XY, p, q)
-    } else {
-        // S = 2: C = Rx(fx) Ry(fy), the roles of x and y exchanged: Ry keeps y and brings
-        // the x component to b.x (fy = atan2(a.z, a.x) +- spread); Rx turns
-        // (y, z'') = (a.y, -sin fy a.x + cos fy a.z) onto (b.y, b.z), the sense reversed.
-        let rho2 = (a.x * a.x + a.z * a.z).max(1e-300);
-        let (p, q) = roots(
-            a.x,
-            a.z,
-            b.x,
-            rho2,
-            |c, s| -s * a.x + c * a.z,
-            a.y,
-            b.y,
-            b.z,
-        );
-        (Sequence::YX, p, q)
-    };
-    let trace = |(c1, _, c2, _): Root| c1 + c2 + c1 * c2;
-    let (c1, s1, c2, s2) = if trace(second) > trace(first) {
-        second
-    } else {
-        first
-    };
-    // (c1, s1) is the first correction's angle, (c2, s2) the second's.
-    let (cx, sx, cy, sy) = match sequence {
-        Sequence::XY => (c1, s1, c2, s2),
-        Sequence::YX => (c2, -s2, c1, s1),
-    };
-    let matrix = match sequence {
-        // Ry(fy) Rx(fx) and Rx(fx) Ry(fy), written out.
-        Sequence::XY => Mat3::new(cy, sy * sx, sy * cx, 0.0, cx, -sx, -sy, cy * sx, cy * cx),
-        Sequence::YX => Mat3::new(cy, 0.0, sy, sx * sy, cx, -sx * cy, -cx * sy, sx, cx * cy),
-    };
-    (sequence, [(cx, sx), (cy, sy)], matrix)
-}
-
-/// [`turn_onto_pairs`] as a [`Correction`] (angles in `(-pi, pi]`, no roll) and its matrix.
+/// [`correction_onto`] as a [`Correction`] (angles in `(-pi, pi]`, no roll) and its matrix.
 #[cfg(test)]
 pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> (Correction, Mat3) {
-    let (sequence, [(cx, sx), (cy, sy)], matrix) = turn_onto_pairs(a, b);
+    let (sequence, [(cx, sx), (cy, sy)], matrix) = correction_onto(a, b);
     let correction = Correction {
         fx: math::atan2(sx, cx),
         fy: math::atan2(sy, cy),
@@ -167,41 +105,6 @@ pub(crate) fn turn_onto(a: &Vec3, b: &Vec3) -> (Correction, Mat3) {
         roll: 0.0,
     };
     (correction, matrix)
-}
-
-/// The two roots of one sequence as `(cos, sin)` pairs of its first and second angle: the
-/// first angle `base +- spread` with `(cos base, sin base) = (cb, sb) / rho` and
-/// `cos spread = kept / rho`; the second the angle from `(u, z(first))` to `(bu, bz)` (both
-/// of length `sqrt(1 - kept^2)`).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn roots(
-    cb: f64,
-    sb: f64,
-    kept: f64,
-    rho2: f64,
-    z: impl Fn(f64, f64) -> f64,
-    u: f64,
-    bu: f64,
-    bz: f64,
-) -> (Root, Root) {
-    let inv = 1.0 / rho2.sqrt();
-    let (cb, sb, cs) = (cb * inv, sb * inv, kept * inv);
-    let ss = (1.0 - cs * cs).max(0.0).sqrt();
-    let norm = 1.0 - kept * kept;
-    let root = |c: f64, s: f64| -> Root {
-        let z = z(c, s);
-        let (c2, s2) = if norm > 1e-300 {
-            ((bz * z + bu * u) / norm, (bu * z - bz * u) / norm)
-        } else {
-            (1.0, 0.0)
-        };
-        (c, s, c2, s2)
-    };
-    (
-        root(cb * cs - sb * ss, sb * cs + cb * ss),
-        root(cb * cs + sb * ss, sb * cs - cb * ss),
-    )
 }
 
 /// How far the angles `t` lie outside `lims` (0 inside, with the measurement's `1e-9`).
@@ -461,11 +364,11 @@ fn correction_args(
     // trace and axial vector only, from columns (W_jk = A_j . local_k).
     let (sequence, [fx, fy], a) = match action {
         Action::Direct => {
-            let (sequence, pairs, m) = turn_onto_pairs(&(old * l), d);
+            let (sequence, pairs, m) = correction_onto(&(old * l), d);
             (sequence, pairs, m * old)
         }
         Action::Inverse => {
-            let (sequence, pairs, m) = turn_onto_pairs(&(old.transpose() * d), l);
+            let (sequence, pairs, m) = correction_onto(&(old.transpose() * d), l);
             (sequence, pairs, old * m.transpose())
         }
     };
