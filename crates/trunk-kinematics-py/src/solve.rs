@@ -722,8 +722,8 @@ impl PyTrajectoryIter {
 impl PyTrajectory {
     /// Output arrays of leading shape `lead` for `robot`, zeros, created once by numpy and
     /// filled in place: numpy backs large arrays with huge pages where the kernel offers them,
-    /// so their first touch, inside the solve, costs about half of what the pages of a plain
-    /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
+    /// so their first touch, inside the solve, costs less than the pages of a plain allocation
+    /// (figures in `docs/performance.md`).
     fn zeros(
         py: Python<'_>,
         lead: &[usize],

@@ -7,11 +7,9 @@
 //! [`Runner::trajectory_into`](crate::run::Runner::trajectory_into)).
 //!
 //! On Linux one `madvise(MADV_POPULATE_WRITE)` maps a whole buffer's pages at once (Linux 5.14
-//! and later). On a 2-core VM it took 1.7 us a 4 KiB page where a write a page took 2.5 to
-//! 3 us, and the faults of such writes slowed the solving thread as well: a 20,000-step
-//! six-link trajectory into fresh buffers took 27 ms with a write a page, 19.5 ms with the
-//! call, 18 ms into buffers used before. Elsewhere, or where the kernel refuses the call, a
-//! write a page.
+//! and later): cheaper a page than a write a page, and without the faults of such writes,
+//! which slow the solving thread as well (the figures are in `docs/performance.md`).
+//! Elsewhere, or where the kernel refuses the call, a write a page.
 #![deny(clippy::undocumented_unsafe_blocks)]
 
 /// Map every page of `v` for writing, leaving its values as they are.
