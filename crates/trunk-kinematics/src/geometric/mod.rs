@@ -60,8 +60,8 @@ pub(crate) use block::ChainScratch;
 pub use branches::{correct_all, correct_all_bounded, correct_all_with};
 use chain::Chain;
 pub(crate) use correction::NO_CORRECTION;
-pub(crate) use pair::correction_onto;
 pub use correction::{Correction, DEFAULT_MAX_BRANCHES, LENGTH_TOLERANCE, Policy, Sequence, Step};
+pub(crate) use pair::correction_onto;
 
 /// [`Robot::correct`] into a reusable [`Step`] (its vectors are cleared and
 /// refilled, so a step kept across calls allocates nothing). On error `step` holds no

@@ -75,6 +75,10 @@ const MAX_TURN: f64 = 0.4;
 /// configuration reaches.
 const CENTRING: f64 = 1.0;
 
+/// The clearance a link keeps from an obstacle it slides along, relative to the obstacle's
+/// radius (see [`Contact`]).
+const FLOOR: f64 = 0.02;
+
 /// Largest damping (relative to the system's scale) before a solve counts as stalled.
 const MAX_DAMPING: f64 = 1e8;
 
@@ -321,6 +325,24 @@ impl Walk {
     }
 }
 
+/// The link nearest an obstacle, for a solve beside obstacles: link `link`, the point `q` of
+/// its segment nearest the sphere's centre, the unit normal `n` from the centre to `q`, its
+/// clearance (distance minus radius) and the clearance to keep, `floor`.
+///
+/// When a step would take the link below `floor`, the step is solved again with one more row:
+/// the clearance's first-order change `g . dt = floor - clearance`, `g_k = w_k . ((q -
+/// p_{i-1}) x n)` for the angles of links `i <= link` (the row of the point `q` along `n`).
+/// The goal's rows stay as they were, so the answer slides along the obstacle towards the goal
+/// (the robot's redundancy takes the link round) instead of stopping where a link meets it.
+#[derive(Debug, Clone, Copy)]
+struct Contact {
+    link: usize,
+    q: Vec3,
+    n: Vec3,
+    clearance: f64,
+    floor: f64,
+}
+
 /// The elementary rotation about `axis` with sine `s` and cosine `c`.
 #[inline(always)]
 fn elementary(axis: Axis, s: f64, c: f64) -> Mat3 {
@@ -462,6 +484,7 @@ impl Robot {
     /// that the step pushes out of its range stops moving, and its column is taken out of `m`
     /// and its centring out of `jz`; returns the largest step and whether any angle stopped.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn tracking_step<const R: usize>(
         buf: &mut TrackBuffers,
         mu: &SVector<f64, R>,
@@ -470,6 +493,7 @@ impl Robot {
         last: &Vec3,
         m: &mut SMatrix<f64, R, R>,
         jz: &mut SVector<f64, R>,
+        contact: Option<(&Contact, f64)>,
     ) -> (f64, bool) {
         let mu_p = Vec3::new(mu[0], mu[1], mu[2]);
         let turn_d = if R == 6 {
@@ -480,7 +504,12 @@ impl Robot {
         let mut held = false;
         let mut big = 0.0f64;
         for i in 0..buf.ranges.free.len() {
-            let v = (end - buf.pivots[i]).cross(&mu_p) + turn_d;
+            let mut v = (end - buf.pivots[i]).cross(&mu_p) + turn_d;
+            if let Some((c, nu)) = contact
+                && i <= c.link
+            {
+                v += (c.q - buf.pivots[i]).cross(&c.n) * nu;
+            }
             for k in 0..3 {
                 if !buf.moving[i][k] {
                     buf.step[i][k] = 0.0;
@@ -512,6 +541,71 @@ impl Robot {
                 .iter()
                 .any(|s| s.intersects_segment(&pivots[i], &b))
         })
+    }
+
+    /// The link of the current walk (starts `buf.pivots`, end `end`) nearest an obstacle.
+    fn nearest_contact(
+        &self,
+        problem: &Problem<'_>,
+        buf: &TrackBuffers,
+        end: &Vec3,
+    ) -> Option<Contact> {
+        let mut best: Option<Contact> = None;
+        for i in 0..self.len() {
+            let (a, b) = (buf.pivots[i], link_end(&buf.pivots, end, i));
+            let ab = b - a;
+            let len2 = ab.norm_squared();
+            for s in problem.obstacles {
+                let t = if len2 > 0.0 {
+                    ((s.centre - a).dot(&ab) / len2).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let q = a + ab * t;
+                let away = q - s.centre;
+                let d = away.norm();
+                let clearance = d - s.radius;
+                if d > 0.0 && best.is_none_or(|c| clearance < c.clearance) {
+                    best = Some(Contact {
+                        link: i,
+                        q,
+                        n: away / d,
+                        clearance,
+                        floor: FLOOR * s.radius,
+                    });
+                }
+            }
+        }
+        best
+    }
+
+    /// For a [`Contact`], over the moving angles: `a = J C g` (the goal rows' motion under the
+    /// contact row's step), `b = g^T C g` and `g . z` (the contact row's motion under the
+    /// unscaled centring step).
+    #[inline(always)]
+    fn contact_terms<const R: usize>(
+        buf: &TrackBuffers,
+        c: &Contact,
+        end: &Vec3,
+        last: &Vec3,
+    ) -> (SVector<f64, R>, f64, f64) {
+        let mut a = SVector::<f64, R>::zeros();
+        let (mut b, mut gz) = (0.0, 0.0);
+        for i in 0..=c.link {
+            let arm = (c.q - buf.pivots[i]).cross(&c.n);
+            for k in 0..3 {
+                if !buf.moving[i][k] {
+                    continue;
+                }
+                let w = &buf.axes[i][k];
+                let g = w.dot(&arm);
+                let ck = buf.ranges.compliance[i][k];
+                a += Self::tracking_column::<R>(w, &buf.pivots[i], end, last) * (ck * g);
+                b += ck * g * g;
+                gz += g * buf.ranges.centring(i, k, buf.angles[i][k]);
+            }
+        }
+        (a, b, gz)
     }
 
     /// Takes angle `k` of link `i` out of the step: its column out of `m`, its centring out
@@ -624,6 +718,11 @@ impl Robot {
         // With obstacles (and a start clear of them), no iterate enters one.
         let guard_obstacles =
             !problem.obstacles.is_empty() && !self.enters(problem, &buf.pivots, &walk.end);
+        if guard_obstacles {
+            // Beside obstacles the step keeps its clearance (see [`Contact`]); the second-order
+            // prediction, which knows nothing of them, is not added.
+            predict = 0.0;
+        }
         let mut e = Self::tracking_residual::<R>(problem, &walk.end, &walk.last);
         let mut err = e.norm();
         let mut damping = 0.0;
@@ -643,6 +742,11 @@ impl Robot {
             if !(scale > 0.0 && scale.is_finite()) {
                 break;
             }
+            let contact = if guard_obstacles {
+                self.nearest_contact(problem, buf, &end)
+            } else {
+                None
+            };
             // Solve, and again without the angles that the step pushes out of their ranges.
             let mut big = f64::NAN;
             for _pass in 0..4 {
@@ -653,10 +757,26 @@ impl Robot {
                 let Some(chol) = damped.cholesky() else {
                     break;
                 };
-                let mu = chol.solve(&(e - jz * kappa));
+                let mut mu = chol.solve(&(e - jz * kappa));
+                // A step that would take the nearest link below its floor: solved again with
+                // the contact's row (a Schur complement of the bordered system).
+                let mut row = None;
+                if let Some(c) = &contact {
+                    let (a, b, gz) = Self::contact_terms::<R>(buf, c, &end, &last);
+                    let change = a.dot(&mu) + kappa * gz;
+                    if c.clearance + change < c.floor {
+                        let minv_a = chol.solve(&a);
+                        let s = b - a.dot(&minv_a);
+                        if s > 1e-12 * b && s.is_finite() {
+                            let nu = (c.floor - c.clearance - kappa * gz - a.dot(&mu)) / s;
+                            mu -= minv_a * nu;
+                            row = Some((c, nu));
+                        }
+                    }
+                }
                 let held;
                 (big, held) =
-                    Self::tracking_step::<R>(buf, &mu, kappa, &end, &last, &mut m, &mut jz);
+                    Self::tracking_step::<R>(buf, &mu, kappa, &end, &last, &mut m, &mut jz, row);
                 if !held {
                     break;
                 }

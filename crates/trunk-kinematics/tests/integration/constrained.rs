@@ -739,3 +739,104 @@ fn uneven_ranges_beside_an_obstacle_stay_clear_and_inside() {
     }
     assert!(converged >= 1400, "{converged} of 2000 steps converged");
 }
+
+/// Constrained robots (uneven ranges, 2-DOF actuators, a braked joint) follow an in-limit
+/// configuration path whose body passes through a sphere: the answer slides along the sphere
+/// (the nearest link keeps its clearance, the others go round by the robot's redundancy), so
+/// every step converges clear of it, inside the ranges, and the angles change continuously
+/// with the goal.
+#[test]
+fn constrained_robots_go_round_an_obstacle_in_the_way() {
+    let uneven = [[-0.6, 0.3], [-0.2, 0.8], [-0.4, 0.4]];
+    let two_dof = [[-0.8, 0.8], [-0.8, 0.8], [0.0, 0.0]];
+    let free = [[-0.9, 0.9]; 3];
+    let robots: [(&str, Vec<[[f64; 2]; 3]>); 3] = [
+        ("uneven ranges", vec![uneven; 6]),
+        ("2-DOF actuators", vec![two_dof; 6]),
+        ("a braked joint", {
+            let mut l = vec![free; 6];
+            l[2] = [[0.2, 0.2], [0.1, 0.1], [-0.1, -0.1]];
+            l
+        }),
+    ];
+    for (name, lims) in robots {
+        let links = lims
+            .iter()
+            .map(|l| Link::straight(1.0).with_angle_limits(*l))
+            .collect();
+        let robot = Robot::new(links).unwrap();
+        let lo: Vec<[f64; 3]> = lims.iter().map(|l| [l[0][0], l[1][0], l[2][0]]).collect();
+        let hi: Vec<[f64; 3]> = lims.iter().map(|l| [l[0][1], l[1][1], l[2][1]]).collect();
+        let phases: Vec<[f64; 6]> = (0..6)
+            .map(|i| std::array::from_fn(|k| 0.7 * (i * 6 + k) as f64))
+            .collect();
+        let steps = 1500;
+        let path = config_path(&lo, &hi, &phases, steps);
+        // A sphere beside link 4's end at the middle of the path, which the path's body enters.
+        let mid = reference_positions(&robot, &path[steps / 2]);
+        let sphere = Sphere::new(mid[4] + Vec3::new(0.3, 0.0, 0.0), 0.3);
+        let body_enters = path.iter().any(|q| {
+            let p = reference_positions(&robot, q);
+            p.windows(2)
+                .any(|w| sphere.intersects_segment(&w[0], &w[1]))
+        });
+        assert!(
+            body_enters,
+            "{name}: the path's body should enter the sphere"
+        );
+        let mut changes = Vec::new();
+        for every in [2, 1] {
+            let qs: Vec<&Vec<[f64; 3]>> = path.iter().step_by(every).collect();
+            let goals: Vec<Vec3> = qs
+                .iter()
+                .map(|q| *reference_positions(&robot, q).last().unwrap())
+                .collect();
+            let opts = SolveOptions {
+                obstacles: vec![sphere],
+                ..SolveOptions::default()
+            };
+            let traj = trunk_kinematics::run::Runner::new(&robot, &opts)
+                .trajectory(&goals, None, qs[0])
+                .unwrap();
+            for (k, status) in traj.status.iter().enumerate() {
+                assert_eq!(
+                    *status,
+                    Status::Converged,
+                    "{name}, every {every}: step {k}"
+                );
+                let q = &traj.angles[k * 6..(k + 1) * 6];
+                for (i, t) in q.iter().enumerate() {
+                    for j in 0..3 {
+                        assert!(
+                            t[j] >= lo[i][j] - 1e-9 && t[j] <= hi[i][j] + 1e-9,
+                            "{name}: step {k} outside"
+                        );
+                    }
+                }
+                let p = reference_positions(&robot, q);
+                assert!(
+                    p.windows(2)
+                        .all(|w| !sphere.intersects_segment(&w[0], &w[1])),
+                    "{name}, every {every}: step {k} enters the sphere"
+                );
+            }
+            let step = goals
+                .windows(2)
+                .map(|w| (w[1] - w[0]).norm())
+                .fold(0.0, f64::max)
+                / robot.total_length();
+            let ok = vec![true; goals.len()];
+            let change = largest_change(&traj, 6, &ok);
+            assert!(
+                change <= 25.0 * step,
+                "{name}, every {every}: a change of {change} rad, {:.0}x the goal step",
+                change / step
+            );
+            changes.push(change);
+        }
+        assert!(
+            changes[1] <= 0.75 * changes[0] + 1e-12,
+            "{name}: {changes:?} on the finer path"
+        );
+    }
+}
