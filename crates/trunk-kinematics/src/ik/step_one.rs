@@ -753,7 +753,7 @@ impl Bending<'_> {
         // Newton's method, safeguarded by bisection; quadratic from the seed, so it stops
         // once a step no longer moves x (at most 12 steps).
         for _ in 0..12 {
-            let (s, c) = x.sin_cos();
+            let (s, c) = crate::math::sin_cos(x);
             let f = s - rho * x;
             if f > 0.0 {
                 lo = x;
@@ -789,8 +789,8 @@ impl Bending<'_> {
             ex += r * sin;
             ez += r * cos;
         }
-        let turn = t.dot(&e_r).atan2(t.z) - ex.atan2(ez);
-        let (st, ct) = turn.sin_cos();
+        let turn = crate::math::atan2(t.dot(&e_r), t.z) - crate::math::atan2(ex, ez);
+        let (st, ct) = crate::math::sin_cos(turn);
         for (((u, phi), sin), cos) in b.u[..m]
             .iter_mut()
             .zip(&mut b.phi)
