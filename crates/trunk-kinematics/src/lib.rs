@@ -82,6 +82,8 @@
 //! - [`run`]: warm-started trajectories, batches in parallel (feature `rayon`, on by
 //!   default), their threads and output buffers;
 //! - [`reach`]: the sampled workspace and the reachability of goal sets;
+//! - [`margins`]: how far configurations are from the limits and from obstacles (bends,
+//!   distances of the angles to their bounds, nearness to a limit, clearances), batched;
 //! - [`io`]: robot files in TOML and JSON (feature `serde`, on by default), URDF and MJCF
 //!   export;
 //! - [`data`]: the paper's robot and the helix path of the examples and tests;
@@ -104,6 +106,7 @@ pub mod fk;
 pub mod geometric;
 pub mod ik;
 pub mod io;
+pub mod margins;
 mod math;
 pub mod model;
 pub mod reach;

@@ -49,6 +49,26 @@ impl Sphere {
     }
 }
 
+/// Check obstacles: finite centres within [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE), radii
+/// non-negative and at most that.
+pub(crate) fn check_obstacles(obstacles: &[Sphere]) -> Result<()> {
+    for (k, s) in obstacles.iter().enumerate() {
+        let c = s.centre;
+        crate::error::check_coordinate_rows("obstacles", &[[c.x, c.y, c.z]])?;
+        if !(s.radius >= 0.0 && s.radius <= crate::error::MAX_MAGNITUDE) {
+            return Err(Error::InvalidArgument {
+                name: "obstacles",
+                what: format!(
+                    "obstacle {k}: radius must be non-negative and at most {:e}, got {:?}",
+                    crate::error::MAX_MAGNITUDE,
+                    s.radius
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Which inverse-kinematics method [`Robot::solve`](crate::Robot::solve) runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[non_exhaustive]

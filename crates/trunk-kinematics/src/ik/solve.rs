@@ -39,7 +39,7 @@ use crate::model::{Robot, Vec3};
 pub use crate::ik::problem::{
     DEFAULT_MAX_ITER, DEFAULT_RELATIVE_TOL, Method, Solution, SolveOptions, Sphere, Status,
 };
-use crate::ik::problem::{Problem, Settings, unit_direction};
+use crate::ik::problem::{Problem, Settings, check_obstacles, unit_direction};
 /// Every method's value for one robot, made when first used, and the measurement they share.
 /// The one dispatch point from a [`Method`] to its solver: [`crate::Solver`] and the
 /// trajectory and batch runners keep one per task, so that a step allocates nothing once the
@@ -320,20 +320,7 @@ impl Robot {
                 Some(unit_direction(&d))
             }
         };
-        for (k, s) in options.obstacles.iter().enumerate() {
-            let c = s.centre;
-            crate::error::check_coordinate_rows("obstacles", &[[c.x, c.y, c.z]])?;
-            if !(s.radius >= 0.0 && s.radius <= crate::error::MAX_MAGNITUDE) {
-                return Err(Error::InvalidArgument {
-                    name: "obstacles",
-                    what: format!(
-                        "obstacle {k}: radius must be non-negative and at most {:e}, got {:?}",
-                        crate::error::MAX_MAGNITUDE,
-                        s.radius
-                    ),
-                });
-            }
-        }
+        check_obstacles(&options.obstacles)?;
         Ok(Settings {
             tol,
             max_iter: options.max_iter.unwrap_or(DEFAULT_MAX_ITER),
