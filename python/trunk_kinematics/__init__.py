@@ -4,6 +4,8 @@ The classes come from the compiled core (``trunk_kinematics._core``); see ``Robo
 ``Status`` (an ``IntEnum``) is how a solve ended: ``Solution.status`` is one, and
 ``Trajectory.status`` holds their codes (``Status(code)``; ``STATUS_NAMES[code]`` is the name).
 ``helix`` is the smooth goal path of the trajectory tests and benchmarks.
+``bends``, ``limit_margins``, ``clearances`` and ``nearest_clearances`` tell how far
+configurations are from the robot's limits and from obstacles.
 ``plot``, ``animate`` and ``plot_workspace`` draw a robot or its workspace with matplotlib
 (``pip install trunk-kinematics[plot]``); ``view`` shows it, and its motion, in an interactive
 3-D viewer in the browser or Jupyter (``pip install trunk-kinematics[view]``).
@@ -23,7 +25,11 @@ from trunk_kinematics._core import (
     Trajectory,
     TrunkKinematicsError,
     __version__,
+    bends,
+    clearances,
     helix,
+    limit_margins,
+    nearest_clearances,
 )
 from trunk_kinematics._status import Status
 from trunk_kinematics.plot import animate, plot, plot_workspace
@@ -40,7 +46,11 @@ __all__ = [
     "TrunkKinematicsError",
     "__version__",
     "animate",
+    "bends",
+    "clearances",
     "helix",
+    "limit_margins",
+    "nearest_clearances",
     "plot",
     "plot_workspace",
     "view",

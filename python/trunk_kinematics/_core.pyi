@@ -25,7 +25,11 @@ __all__ = [
     "Trajectory",
     "TrunkKinematicsError",
     "__version__",
+    "bends",
+    "clearances",
     "helix",
+    "limit_margins",
+    "nearest_clearances",
 ]
 
 __version__: str
@@ -456,3 +460,34 @@ def helix(reach: float, steps: int) -> _Array:
     (0.35 reach cos a, 0.35 reach sin a, reach (0.45 + 0.2 s)): every goal lies at 57 % to 74 %
     of ``reach`` from the base. ``reach`` must be positive and at most 1e150 and ``steps`` a
     non-negative integer of at most 1e8, else ``ValueError``."""
+
+def bends(robot: Robot, angles: _ArrayLike) -> _Array:
+    """The bend of every link (radians, in [0, pi]): the angle between the direction of link i-1
+    (the base z axis for link 1) and that of link i, their global projections (the angle a bend
+    limit bounds). ``angles``: one configuration (n, 3) or a batch (B, n, 3); returns (n,) or
+    (B, n). Computed on the link ends of ``Robot.fk_batch``, GIL released."""
+
+def limit_margins(robot: Robot, angles: _ArrayLike) -> tuple[_Array, _Array]:
+    """How near every angle and joint is to its limits: ``(distances, nearness)``.
+    ``distances`` (..., n, 3), radians: each activation angle's distance to its nearest finite
+    bound, ``min(t - lower, upper - t)``, negative outside its range; NaN for an angle without
+    a finite bound and for a locked angle. ``nearness`` (..., n): per joint the largest of
+    ``1 - distance / half range`` over its angles (the half range is pi for a range open on one
+    side) and of ``bend / bend limit``: 0 in the middle of every range with no bend, 1 at a
+    limit, above 1 outside; NaN for a joint without limits. ``angles``: (n, 3) or (B, n, 3).
+    GIL released."""
+
+def clearances(robot: Robot, angles: _ArrayLike, obstacles: _ArrayLike) -> _Array:
+    """The signed clearance of every link segment to every obstacle: the distance from the
+    sphere's centre to the segment p_{i-1} p_i minus its radius, negative inside.
+    ``obstacles``: (k, 4) rows ``(x, y, z, radius)``, radii non-negative. ``angles``: (n, 3)
+    or (B, n, 3); returns (n, k) or (B, n, k). GIL released."""
+
+def nearest_clearances(
+    robot: Robot, angles: _ArrayLike, obstacles: _ArrayLike
+) -> tuple[_Array, _Array]:
+    """The nearest obstacle of every link segment and the nearest segment of every obstacle,
+    without the table of ``clearances``: ``(segments, per_obstacle)``. ``segments`` (..., n):
+    each segment's smallest clearance over the obstacles (inf without obstacles);
+    ``per_obstacle`` (k,): each obstacle's smallest clearance over every segment of every
+    configuration. ``angles``: (n, 3) or (B, n, 3); ``obstacles``: (k, 4). GIL released."""

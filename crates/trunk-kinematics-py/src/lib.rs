@@ -3,7 +3,8 @@
 //! [`geometric`] (the geometric step), [`locks`] (locked angles and limits), [`files`] (robot files, URDF, pickling),
 //! [`mjcf`] (MJCF export and MuJoCo's `qpos`),
 //! [`solve`] (end-effector IK, trajectories, parallel batches, the test path `helix`),
-//! [`workspace`] (sampled workspace, reachability of goal sets). Each adds its own
+//! [`workspace`] (sampled workspace, reachability of goal sets), [`margins`] (bends,
+//! nearness to limits and clearances of configurations, functions of a robot). Each adds its own
 //! `#[pymethods]` block to `Robot`. No mathematics lives here.
 
 use pyo3::prelude::*;
@@ -13,6 +14,7 @@ mod errors;
 mod files;
 mod geometric;
 mod locks;
+mod margins;
 mod mjcf;
 mod robot;
 mod solve;
@@ -33,5 +35,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<solve::PyTrajectory>()?;
     m.add("STATUS_NAMES", trunk_kinematics::STATUS_NAMES.to_vec())?;
     m.add_function(wrap_pyfunction!(solve::helix, m)?)?;
+    m.add_function(wrap_pyfunction!(margins::bends, m)?)?;
+    m.add_function(wrap_pyfunction!(margins::limit_margins, m)?)?;
+    m.add_function(wrap_pyfunction!(margins::clearances, m)?)?;
+    m.add_function(wrap_pyfunction!(margins::nearest_clearances, m)?)?;
     Ok(())
 }
