@@ -302,9 +302,13 @@ def test_robot_repr_shows_name_units_links_and_limits() -> None:
 
 
 def test_the_viewer_reads_limits_from_the_getters() -> None:
-    source = (ROOT / "python" / "trunk_kinematics" / "view.py").read_text(encoding="utf-8")
-    for round_trip in ("to_json", "to_toml", "from_json", "from_toml", "json.loads"):
-        assert round_trip not in source
+    package = ROOT / "python" / "trunk_kinematics"
+    modules = [package / "view.py", *sorted(package.glob("_view_*.py"))]
+    assert len(modules) > 1
+    for module in modules:
+        source = module.read_text(encoding="utf-8")
+        for round_trip in ("to_json", "to_toml", "from_json", "from_toml", "json.loads"):
+            assert round_trip not in source, module.name
 
 
 # --- Smaller things ---------------------------------------------------------------------
