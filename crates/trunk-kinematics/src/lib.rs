@@ -81,6 +81,8 @@
 //!   ([`jacobian`](ik::jacobian)) and the iterative baselines ([`baselines`](ik::baselines));
 //! - [`run`]: warm-started trajectories, batches in parallel (feature `rayon`, on by
 //!   default), their threads and output buffers;
+//! - [`body`]: whole-body motion: the trunk fitted to a curve ([`fit_curve`](body::fit_curve))
+//!   and fed through a port following the leader ([`follow_the_leader`](body::follow_the_leader));
 //! - [`reach`]: the sampled workspace and the reachability of goal sets;
 //! - [`io`]: robot files in TOML and JSON (feature `serde`, on by default), URDF and MJCF
 //!   export;
@@ -98,6 +100,7 @@ pub use nalgebra;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeExamples;
 
+pub mod body;
 pub mod data;
 pub mod error;
 pub mod fk;

@@ -3,6 +3,7 @@
 //! `common`. Allocation counting has a binary of its own (`tests/allocations.rs`: its global
 //! allocator counts every allocation of its process).
 
+mod body;
 mod common;
 mod constrained;
 mod fk;
