@@ -3,11 +3,13 @@
 //! [`geometric`] (the geometric step), [`locks`] (locked angles and limits), [`files`] (robot files, URDF, pickling),
 //! [`mjcf`] (MJCF export and MuJoCo's `qpos`),
 //! [`solve`] (end-effector IK, trajectories, parallel batches, the test path `helix`),
-//! [`workspace`] (sampled workspace, reachability of goal sets). Each adds its own
+//! [`workspace`] (sampled workspace, reachability of goal sets), [`body`] (whole-body motion: a
+//! curve fitted, the leader followed through a port). Each adds its own
 //! `#[pymethods]` block to `Robot`. No mathematics lives here.
 
 use pyo3::prelude::*;
 
+mod body;
 mod convert;
 mod errors;
 mod files;
@@ -31,6 +33,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<geometric::PyStep>()?;
     m.add_class::<solve::PySolution>()?;
     m.add_class::<solve::PyTrajectory>()?;
+    m.add_class::<body::PyCurveFit>()?;
     m.add("STATUS_NAMES", trunk_kinematics::STATUS_NAMES.to_vec())?;
     m.add_function(wrap_pyfunction!(solve::helix, m)?)?;
     Ok(())

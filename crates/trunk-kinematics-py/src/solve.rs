@@ -83,7 +83,7 @@ fn points(obj: &Bound<'_, PyAny>, name: &str, ndim: &[usize]) -> PyResult<(Vec<V
 
 /// The start of a solve: `angles0` (`(n, 3)` or flat `(3n,)`), or by default the neutral start
 /// (every angle zero, clamped into its angle limits: [`trunk_kinematics::reach::neutral_angles`]).
-fn start_angles(
+pub(crate) fn start_angles(
     robot: &trunk_kinematics::Robot,
     angles0: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Vec<[f64; 3]>> {
@@ -458,7 +458,7 @@ impl PySolution {
 }
 
 /// The class `trunk_kinematics._status.StatusArray`, looked up once.
-fn status_array_class(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
+pub(crate) fn status_array_class(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
     static CLASS: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
     CLASS
         .get_or_try_init(py, || {
@@ -514,6 +514,10 @@ pub struct PyTrajectory {
     /// (``traj.status == "converged"``); an element is a ``Status``.
     #[pyo3(get)]
     status: Py<PyArrayDyn<u8>>,
+    /// The feed depth of every step, (...,), of a trajectory of ``Robot.follow_the_leader``
+    /// (the base at (0, 0, depth - total_length)); ``None`` for the others.
+    #[pyo3(get)]
+    depths: Option<Py<PyArrayDyn<f64>>>,
 }
 
 #[pymethods]
@@ -596,6 +600,12 @@ impl PyTrajectory {
                     copy(self.status.bind(py).as_any())?,
                 ],
             )?;
+            let part = match &self.depths {
+                Some(d) => part.with_depths(
+                    copy(d.bind(py).as_any())?.cast_into::<PyArrayDyn<f64>>()?.unbind(),
+                ),
+                None => part,
+            };
             return Ok(Bound::new(py, part)?.into_any().unbind());
         }
         let n = self.robot.len();
@@ -653,6 +663,10 @@ impl PyTrajectory {
                 this.error.bind(py).clone().into_any(),
                 this.iterations.bind(py).clone().into_any(),
                 status,
+                match &this.depths {
+                    Some(d) => d.bind(py).clone().into_any(),
+                    None => py.None().into_bound(py),
+                },
             ],
         )?;
         let restore = py.get_type::<PyTrajectory>().getattr("_from_arrays")?;
@@ -673,12 +687,13 @@ impl PyTrajectory {
         error: &Bound<'py, PyAny>,
         iterations: &Bound<'py, PyAny>,
         status: &Bound<'py, PyAny>,
+        depths: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Self> {
         let robot = robot
             .cast::<PyRobot>()
             .map_err(|_| invalid("robot: expected a Robot"))?;
         let copy = |a: &Bound<'py, PyAny>| a.call_method0("copy");
-        PyTrajectory::from_arrays(
+        let trajectory = PyTrajectory::from_arrays(
             py,
             Arc::clone(&robot.get().inner),
             [
@@ -690,7 +705,19 @@ impl PyTrajectory {
                 copy(iterations)?,
                 copy(status)?,
             ],
-        )
+        )?;
+        Ok(match depths.filter(|d| !d.is_none()) {
+            Some(d) => {
+                let d = copy(d)?
+                    .cast_into::<PyArrayDyn<f64>>()
+                    .map_err(|_| invalid("depths: expected a float64 numpy array"))?;
+                if d.shape() != trajectory.error.bind(py).shape() {
+                    return Err(invalid("depths: expected one depth per step"));
+                }
+                trajectory.with_depths(d.unbind())
+            }
+            None => trajectory,
+        })
     }
 }
 
@@ -724,7 +751,7 @@ impl PyTrajectory {
     /// filled in place: numpy backs large arrays with huge pages where the kernel offers them,
     /// so their first touch, inside the solve, costs about half of what the pages of a plain
     /// allocation did (a 100,000-step six-link trajectory: 5.3 against 12.1 ms).
-    fn zeros(
+    pub(crate) fn zeros(
         py: Python<'_>,
         lead: &[usize],
         robot: &Arc<Robot>,
@@ -745,7 +772,16 @@ impl PyTrajectory {
             error: zeros(py, lead, what)?.unbind(),
             iterations: zeros(py, lead, what)?.unbind(),
             status: status.unbind(),
+            depths: None,
         })
+    }
+
+    /// The same trajectory with the feed depths of its steps (`depths` of its leading shape).
+    pub(crate) fn with_depths(self, depths: Py<PyArrayDyn<f64>>) -> PyTrajectory {
+        PyTrajectory {
+            depths: Some(depths),
+            ..self
+        }
     }
 
     /// A trajectory of `robot` from arrays (angles, corrections, sequences, rolls, error,
@@ -811,12 +847,13 @@ impl PyTrajectory {
             error: error.unbind(),
             iterations: iterations.unbind(),
             status: status.unbind(),
+            depths: None,
         })
     }
 
     /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
     /// if it likes: the arrays are new, no Python code sees them yet).
-    fn fill(
+    pub(crate) fn fill(
         &self,
         py: Python<'_>,
         fill: impl FnOnce(TrajectoryOut<'_>) -> PyResult<()>,

@@ -74,6 +74,11 @@ pub fn check_samples(name: &'static str, points: &[[f64; 3]]) -> Result<()> {
 pub fn sphere_exit(points: &[Vec3], from: CurvePoint, centre: &Vec3, r: f64) -> Option<CurvePoint> {
     let r2 = r * r;
     for segment in from.segment..points.len().saturating_sub(1) {
+        // A segment ending inside the sphere lies inside it from `from` on (the distance is
+        // convex along it): one test instead of the quadratic.
+        if (points[segment + 1] - centre).norm_squared() < r2 {
+            continue;
+        }
         let a = points[segment];
         let e = points[segment + 1] - a;
         let qa = e.norm_squared();

@@ -1,0 +1,224 @@
+//! Whole-body motion from Python: `Robot.fit_curve` (the trunk laid along one curve or a batch
+//! of them) and `Robot.follow_the_leader` (fed through the port along a path), the `CurveFit`
+//! result, and the link ends at a feed depth (`Robot.positions_at`). The GIL is released
+//! while the core works.
+
+use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use trunk_kinematics::Vec3;
+use trunk_kinematics::body::{self, Failure, Reason};
+
+use crate::convert::{
+    check_finite, f64_array, float_arg, readwrite, shape_text, values, vector, zeros,
+};
+use crate::errors::{detached, guard, invalid};
+use crate::robot::PyRobot;
+use crate::solve::{PyTrajectory, start_angles, status_array_class};
+
+/// The result of ``Robot.fit_curve``: arrays of leading shape ``()`` for one curve, ``(B,)``
+/// for a batch.
+///
+/// ``angles`` (..., n, 3); ``distances`` (..., n), every link end's distance (forward
+/// kinematics) from its place on the curve, or, past the end of a curve too short, from the
+/// curve; ``status`` (...), a ``StatusArray`` (``"converged"``: every link end within 1e-9 of
+/// the reach of its place and every limit kept; ``"unreachable"``: the curve too short;
+/// ``"outside_limits"``: a bend the angle limits or bend cone of a joint cannot make);
+/// ``link`` (...) int, the first link that fails, 1-based (0 when none does); ``reason``
+/// (...) str (``""``, ``"curve too short"``, ``"angle limit"``, ``"bend limit"`` or ``"off
+/// curve"``); ``excess`` (...) by how much (the length missing, or the radians beyond the
+/// limit; 0 when none fails).
+#[pyclass(name = "CurveFit", module = "trunk_kinematics", frozen)]
+pub struct PyCurveFit {
+    /// Activation angles (..., n, 3).
+    #[pyo3(get)]
+    angles: Py<PyArrayDyn<f64>>,
+    /// Distance of every link end from its place on the curve (..., n).
+    #[pyo3(get)]
+    distances: Py<PyArrayDyn<f64>>,
+    /// Status code of every fit (...): a ``StatusArray``.
+    #[pyo3(get)]
+    status: Py<PyArrayDyn<u8>>,
+    /// The first link that fails, 1-based; 0 when none does (...).
+    #[pyo3(get)]
+    link: Py<PyArrayDyn<i64>>,
+    /// Why it fails (...): ``""`` when it does not.
+    #[pyo3(get)]
+    reason: Py<PyAny>,
+    /// By how much it fails (...): a length or radians, 0 when it does not.
+    #[pyo3(get)]
+    excess: Py<PyArrayDyn<f64>>,
+}
+
+#[pymethods]
+impl PyCurveFit {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let status = self.status.bind(py);
+        let codes = crate::convert::readonly(status, "status")?;
+        let converged = codes.as_array().iter().filter(|&&c| c == 0).count();
+        let worst = self.distances.bind(py).call_method0("max")?;
+        Ok(format!(
+            "CurveFit(shape={}, converged={converged} of {}, largest distance={})",
+            shape_text(status.shape()),
+            codes.len(),
+            worst.str()?,
+        ))
+    }
+}
+
+/// The code of a failure's reason, 0 for none.
+fn reason_code(failure: Option<Failure>) -> u8 {
+    failure.map_or(0, |f| f.reason.code())
+}
+
+#[pymethods]
+impl PyRobot {
+    /// Fit the trunk to ``curve``: samples (m, 3) of a space curve starting at the base (the
+    /// origin), joined by straight segments (the polyline through them; sample a smooth curve
+    /// as finely as it must be followed), or a batch (B, m, 3) of curves. Every link end is
+    /// placed on the curve in order along it: the first point of the rest of the curve at the
+    /// link's chord length from the link's start; each link is then turned onto its chord with
+    /// its roll chosen as the default method chooses it (the least turn from ``angles0``,
+    /// within the angle limits where a roll fits them). ``angles0`` (n, 3) defaults to the
+    /// neutral start. Returns a ``CurveFit`` with the angles, every link end's distance to the
+    /// curve and the measured status, the failing link and by how much. The GIL is released.
+    #[pyo3(signature = (curve, angles0=None))]
+    fn fit_curve<'py>(
+        &self,
+        py: Python<'py>,
+        curve: &Bound<'py, PyAny>,
+        angles0: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<PyCurveFit> {
+        let array = f64_array(curve, "curve")?;
+        let shape = array.shape().to_vec();
+        if !matches!(shape.len(), 2 | 3) || shape.last() != Some(&3) {
+            return Err(invalid(format!(
+                "curve: expected shape (m, 3) or (B, m, 3), got {}",
+                shape_text(&shape)
+            )));
+        }
+        let v = values(&array, "curve")?;
+        check_finite(&v, &shape, "curve")?;
+        let rows: &[[f64; 3]] = v.as_chunks::<3>().0;
+        let samples = shape[shape.len() - 2];
+        let lead: Vec<usize> = shape[..shape.len() - 2].to_vec();
+        let start = start_angles(&self.inner, angles0)?;
+        let n = self.inner.len();
+        let with = |tail: &[usize]| -> Vec<usize> { lead.iter().chain(tail).copied().collect() };
+        let what = "fit_curve";
+        let angles = zeros::<f64>(py, &with(&[n, 3]), what)?;
+        let distances = zeros::<f64>(py, &with(&[n]), what)?;
+        let status = zeros::<u8>(py, &lead, what)?;
+        let link = zeros::<i64>(py, &lead, what)?;
+        let codes = zeros::<u8>(py, &lead, what)?;
+        let excess = zeros::<f64>(py, &lead, what)?;
+        {
+            let mut a = readwrite(&angles, what)?;
+            let mut d = readwrite(&distances, what)?;
+            let mut s = readwrite(&status, what)?;
+            let mut l = readwrite(&link, what)?;
+            let mut c = readwrite(&codes, what)?;
+            let mut e = readwrite(&excess, what)?;
+            let contiguous = |e| invalid(format!("{what}: {e}"));
+            let a = a.as_slice_mut().map_err(contiguous)?.as_chunks_mut().0;
+            let d = d.as_slice_mut().map_err(contiguous)?;
+            let (s, l) = (
+                s.as_slice_mut().map_err(contiguous)?,
+                l.as_slice_mut().map_err(contiguous)?,
+            );
+            let (c, e) = (
+                c.as_slice_mut().map_err(contiguous)?,
+                e.as_slice_mut().map_err(contiguous)?,
+            );
+            let robot = &self.inner;
+            detached(py, || {
+                body::fit_curves_into(robot, rows, samples, &start, a, d, |b, status, f| {
+                    s[b] = status.code();
+                    l[b] = f.map_or(0, |f| f.link as i64);
+                    c[b] = reason_code(f);
+                    e[b] = f.map_or(0.0, |f| f.amount);
+                })
+            })?;
+        }
+        let names: Vec<&str> = std::iter::once("")
+            .chain(Reason::ALL.iter().map(|r| r.name()))
+            .collect();
+        let reason = py
+            .import("numpy")?
+            .call_method1("array", (names,))?
+            .get_item(&codes)?;
+        let status = status
+            .call_method1("view", (status_array_class(py)?,))?
+            .cast_into::<PyArrayDyn<u8>>()?;
+        Ok(PyCurveFit {
+            angles: angles.unbind(),
+            distances: distances.unbind(),
+            status: status.unbind(),
+            link: link.unbind(),
+            reason: reason.unbind(),
+            excess: excess.unbind(),
+        })
+    }
+
+    /// Follow the leader through the port: the robot is pushed along the z axis through a port
+    /// at the origin by a linear stage; at feed position ``depth`` its base sits at (0, 0,
+    /// depth - total_length). ``path`` (m, 3): samples of a curve from the port (its first
+    /// sample the origin) leaving it towards +z, the polyline through them. ``depths`` (T,):
+    /// feed positions, never decreasing, each in [0, total_length]. At every depth every link
+    /// end past the port lies on the path, the tip leading, and the link ends behind the port
+    /// on the -z axis, the links there straight; each depth starts from the angles of the
+    /// depth before (``angles0``, by default the neutral start, for the first), so the angles
+    /// move continuously. Returns a ``Trajectory`` with ``depths`` beside the angles; a step's
+    /// ``error`` is the largest distance of a link end from its place, its status the measured
+    /// one (``"unreachable"``: the path too short at that depth; ``"outside_limits"``: a bend a
+    /// joint cannot make). The GIL is released.
+    #[pyo3(signature = (path, depths, angles0=None))]
+    fn follow_the_leader<'py>(
+        &self,
+        py: Python<'py>,
+        path: &Bound<'py, PyAny>,
+        depths: &Bound<'py, PyAny>,
+        angles0: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<PyTrajectory> {
+        let array = f64_array(path, "path")?;
+        let shape = array.shape().to_vec();
+        if shape.len() != 2 || shape[1] != 3 {
+            return Err(invalid(format!(
+                "path: expected shape (m, 3), got {}",
+                shape_text(&shape)
+            )));
+        }
+        let v = values(&array, "path")?;
+        check_finite(&v, &shape, "path")?;
+        let rows: &[[f64; 3]] = v.as_chunks::<3>().0;
+        let depths = vector(depths, "depths", None)?;
+        let start = start_angles(&self.inner, angles0)?;
+        let robot = std::sync::Arc::clone(&self.inner);
+        let steps = depths.len();
+        let trajectory = PyTrajectory::zeros(py, &[steps], &robot, "follow_the_leader")?;
+        let mut distances = vec![0.0; steps * robot.len()];
+        trajectory.fill(py, |out| {
+            detached(py, || {
+                body::follow_the_leader_into(&robot, rows, &depths, &start, out, &mut distances)
+            })
+            .map(|_| ())
+        })?;
+        let depths = crate::convert::array(py, &depths, &[steps], "follow_the_leader")?;
+        Ok(trajectory.with_depths(depths.unbind()))
+    }
+
+    /// The link ends (n+1, 3) of ``angles`` at feed position ``depth``: forward kinematics with
+    /// the base at (0, 0, depth - total_length).
+    fn positions_at<'py>(
+        &self,
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+        depth: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+        let n = self.inner.len();
+        let angles = crate::convert::configuration(angles, "angles", n)?;
+        let depth = float_arg(depth, "depth")?;
+        let ends = guard(|| body::feed::positions_at(&self.inner, &angles, depth))?;
+        let flat: Vec<f64> = ends.iter().flat_map(|p: &Vec3| [p.x, p.y, p.z]).collect();
+        crate::convert::array(py, &flat, &[n + 1, 3], "positions_at")
+    }
+}
