@@ -18,6 +18,7 @@ from trunk_kinematics._status import Status, StatusArray
 
 __all__ = [
     "STATUS_NAMES",
+    "CurveFit",
     "Pose",
     "Robot",
     "Solution",
@@ -122,6 +123,10 @@ class Trajectory:
     @property
     def converged(self) -> npt.NDArray[np.bool_]:
         """Which steps converged, (...,) bool: ``status == "converged"``."""
+    @property
+    def depths(self) -> _Array | None:
+        """The feed depth of every step, (...,), of a trajectory of ``Robot.follow_the_leader``
+        (the base at (0, 0, depth - total_length)); ``None`` for the others."""
     def __len__(self) -> int: ...
     @overload
     def __getitem__(self, key: int | np.integer[Any], /) -> Solution | Trajectory: ...
@@ -137,6 +142,39 @@ _Method: TypeAlias = Literal["geometric", "paper", "rm", "dls"]
 _Policy: TypeAlias = Literal["smallest", "nearest", "limits"]
 _Joints: TypeAlias = Literal["ball", "hinge"]
 _UrdfJoints: TypeAlias = Literal["revolute", "spherical"]
+
+@final
+class CurveFit:
+    """The result of ``Robot.fit_curve``: arrays of leading shape ``()`` for one curve, ``(B,)``
+    for a batch.
+
+    ``angles`` (..., n, 3); ``distances`` (..., n), every link end's distance (forward
+    kinematics) from its place on the curve, or, past the end of a curve too short, from the
+    curve; ``status`` (...), a ``StatusArray`` (``"converged"``: every link end within 1e-9 of
+    the reach of its place and every limit kept; ``"unreachable"``: the curve too short;
+    ``"outside_limits"``: a bend the angle limits or bend cone of a joint cannot make);
+    ``link`` (...) int, the first link that fails, 1-based (0 when none does); ``reason``
+    (...) str (``""``, ``"curve too short"``, ``"angle limit"``, ``"bend limit"`` or ``"off
+    curve"``); ``excess`` (...) by how much (the length missing, or the radians beyond the
+    limit; 0 when none fails)."""
+    @property
+    def angles(self) -> _Array:
+        """Activation angles (..., n, 3)."""
+    @property
+    def distances(self) -> _Array:
+        """Distance of every link end from its place on the curve (..., n)."""
+    @property
+    def status(self) -> StatusArray:
+        """Status code of every fit (...): a ``StatusArray``."""
+    @property
+    def link(self) -> npt.NDArray[np.int64]:
+        """The first link that fails, 1-based; 0 when none does (...)."""
+    @property
+    def reason(self) -> npt.NDArray[np.str_]:
+        """Why it fails (...): ``""`` when it does not."""
+    @property
+    def excess(self) -> _Array:
+        """By how much it fails (...): a length or radians, 0 when it does not."""
 
 @final
 class Pose:
@@ -390,6 +428,34 @@ class Robot:
         least squares). ``direction`` (3,): the last link's kinematic line must point that way.
         ``obstacles`` (k, 4): spheres (centre xyz, radius) no link may enter. ``tol`` defaults
         to 1e-9 of the total length. An unreachable goal is a status, not an exception."""
+    def fit_curve(self, curve: _ArrayLike, angles0: _ArrayLike | None = None) -> CurveFit:
+        """Fit the trunk to ``curve``: samples (m, 3) of a space curve starting at the base (the
+        origin), joined by straight segments (the polyline through them; sample a smooth curve
+        as finely as it must be followed), or a batch (B, m, 3) of curves. Every link end is
+        placed on the curve in order along it: the first point of the rest of the curve at the
+        link's chord length from the link's start; each link is then turned onto its chord with
+        its roll chosen as the default method chooses it (the least turn from ``angles0``,
+        within the angle limits where a roll fits them). ``angles0`` (n, 3) defaults to the
+        neutral start. Returns a ``CurveFit`` with the angles, every link end's distance to the
+        curve and the measured status, the failing link and by how much. The GIL is released."""
+    def follow_the_leader(
+        self, path: _ArrayLike, depths: _ArrayLike, angles0: _ArrayLike | None = None
+    ) -> Trajectory:
+        """Follow the leader through the port: the robot is pushed along the z axis through a port
+        at the origin by a linear stage; at feed position ``depth`` its base sits at (0, 0,
+        depth - total_length). ``path`` (m, 3): samples of a curve from the port (its first
+        sample the origin) leaving it towards +z, the polyline through them. ``depths`` (T,):
+        feed positions, never decreasing, each in [0, total_length]. At every depth every link
+        end past the port lies on the path, the tip leading, and the link ends behind the port
+        on the -z axis, the links there straight; each depth starts from the angles of the
+        depth before (``angles0``, by default the neutral start, for the first), so the angles
+        move continuously. Returns a ``Trajectory`` with ``depths`` beside the angles; a step's
+        ``error`` is the largest distance of a link end from its place, its status the measured
+        one (``"unreachable"``: the path too short at that depth; ``"outside_limits"``: a bend a
+        joint cannot make). The GIL is released."""
+    def positions_at(self, angles: _ArrayLike, depth: float) -> _Array:
+        """The link ends (n+1, 3) of ``angles`` at feed position ``depth``: forward kinematics with
+        the base at (0, 0, depth - total_length)."""
     def workspace(self, samples: int, seed: int | None = None, links: bool = False) -> _Array:
         """Sample the workspace: ``samples`` random configurations within the joint limits (each
         angle uniform in its ``angle_limits``, else in [-pi, pi); a link whose bend exceeds its

@@ -2,7 +2,8 @@
 
 ``demo`` (the paper's robots, a picture, an animation and a view), ``export-urdf`` (a robot
 file as URDF), ``fk`` (forward kinematics of angles from a .npy or .csv file), ``solve``
-(independent end-effector goals), ``trajectory`` (a warm-started goal trajectory) and ``view``
+(independent end-effector goals), ``trajectory`` (a warm-started goal trajectory), ``fit`` (the
+trunk laid along a curve), ``follow`` (fed through a port along a path) and ``view``
 (an interactive 3-D view as one HTML file). Bad input exits with code 2 and one line
 ``trunk-kinematics: error: ...`` on stderr, naming the argument and the file and pointing at the
 subcommand's ``--help``. Every input file and every output (its folder, and that it is none of
@@ -345,6 +346,131 @@ def fk(args: argparse.Namespace) -> int:
     return 0
 
 
+
+def read_curve(path: Path, option: str) -> _Array:
+    """Samples (m, 3) of a curve from a .npy of that shape or a .csv with ``x, y, z`` per row."""
+    values = read_numbers(path, option, "samples")
+    if values.ndim != 2 or values.shape[1] != 3 or len(values) < 2:
+        raise ValueError(
+            f"{option}: {path}: samples of shape {shape(values.shape)}: expected (m, 3) with "
+            "m >= 2, x, y, z per row"
+        )
+    if not np.isfinite(values).all():
+        row = int(np.argwhere(~np.isfinite(values))[0, 0])
+        raise ValueError(f"{option}: {path}: sample {row + 1} is not finite")
+    return values
+
+
+def fit(args: argparse.Namespace) -> int:
+    """Fit the trunk to the curve of ``args.curve`` (``Robot.fit_curve``).
+
+    CSV out: a header, then one row per link ``link, distance, t_x, t_y, t_z`` and a last
+    comment line with the status; ``-o OUT.npz``: arrays ``curve``, ``angles``, ``distances``,
+    ``status``, ``link``, ``reason`` and ``excess``.
+    """
+    inputs = [("--robot", args.robot), ("--curve", args.curve), ("--start", args.start)]
+    output = _output(args.output, (".csv", ".npz"), inputs)
+    check_input(args.robot, "--robot", ROBOT_SUFFIXES)
+    curve_path = check_input(args.curve, "--curve", NUMBER_SUFFIXES)
+    if args.start is not None:
+        check_input(args.start, "--start", NUMBER_SUFFIXES)
+    robot = load_robot(args.robot)
+    curve = read_curve(curve_path, "--curve")
+    start = read_start(args.start, robot)
+    try:
+        result = robot.fit_curve(curve, start)
+    except ValueError as err:
+        raise ValueError(f"--curve: {curve_path}: {err}") from None
+    status = STATUS_NAMES[int(result.status)]
+    what = f"fit: {status}"
+    if int(result.link):
+        what += f" (link {int(result.link)}: {result.reason}, by {float(result.excess):.3g})"
+    if output is not None and output.suffix.lower() == ".npz":
+        atomic_write(
+            output,
+            lambda file: np.savez(
+                file,
+                curve=curve,
+                angles=result.angles,
+                distances=result.distances,
+                status=np.asarray(result.status, dtype=np.uint8),
+                link=result.link,
+                reason=result.reason,
+                excess=result.excess,
+            ),
+        )
+        _confirm(what, output)
+        return 0
+    lines = ["link,distance,t_x,t_y,t_z"]
+    for i, (d, t) in enumerate(zip(result.distances, result.angles, strict=True)):
+        lines.append(",".join([str(i + 1), repr(float(d))] + [repr(float(v)) for v in t]))
+    lines.append(f"# {what}")
+    _emit(output, "\n".join(lines) + "\n")
+    if output is not None:
+        _confirm(what, output)
+    return 0
+
+
+def follow(args: argparse.Namespace) -> int:
+    """Follow the leader along ``args.path`` (``Robot.follow_the_leader``) at ``--steps``
+    depths evenly from 0 to the robot's length.
+
+    CSV out: one row per step ``step, depth, status, error, t1_x, ..., tn_z``; ``-o OUT.npz``:
+    arrays ``path``, ``depths``, ``angles``, ``corrections``, ``sequences``, ``rolls``,
+    ``error``, ``iterations`` and ``status`` (codes into ``status_names``).
+    """
+    inputs = [("--robot", args.robot), ("--path", args.path), ("--start", args.start)]
+    output = _output(args.output, (".csv", ".npz"), inputs)
+    check_input(args.robot, "--robot", ROBOT_SUFFIXES)
+    path_file = check_input(args.path, "--path", NUMBER_SUFFIXES)
+    if args.start is not None:
+        check_input(args.start, "--start", NUMBER_SUFFIXES)
+    robot = load_robot(args.robot)
+    path = read_curve(path_file, "--path")
+    start = read_start(args.start, robot)
+    if args.steps < 2:
+        raise ValueError(f"--steps: expected at least 2 steps, got {args.steps}")
+    depths = np.linspace(0.0, sum(robot.lengths), args.steps)
+    try:
+        result = robot.follow_the_leader(path, depths, start)
+    except ValueError as err:
+        raise ValueError(f"--path: {path_file}: {err}") from None
+    what = _summary(result).replace(" goals:", " depths:", 1)
+    if output is not None and output.suffix.lower() == ".npz":
+        atomic_write(
+            output,
+            lambda file: np.savez(
+                file,
+                path=path,
+                depths=depths,
+                angles=result.angles,
+                corrections=result.corrections,
+                sequences=result.sequences,
+                rolls=result.rolls,
+                error=result.error,
+                iterations=result.iterations,
+                status=np.asarray(result.status, dtype=np.uint8),
+                status_names=np.array(STATUS_NAMES),
+            ),
+        )
+        _confirm(what, output)
+        return 0
+    n = robot.n
+    header = "step,depth,status,error," + ",".join(
+        f"t{i + 1}_{a}" for i in range(n) for a in "xyz"
+    )
+    lines = [header]
+    for k in range(len(depths)):
+        row = [str(k), repr(float(depths[k])), STATUS_NAMES[int(result.status[k])]]
+        row.append(repr(float(result.error[k])))
+        row += [repr(float(v)) for v in result.angles[k].ravel()]
+        lines.append(",".join(row))
+    _emit(output, "\n".join(lines) + "\n")
+    if output is not None:
+        _confirm(what, output)
+    return 0
+
+
 def _count(text: str) -> int:
     """A non-negative integer option value."""
     try:
@@ -388,7 +514,9 @@ COMMANDS = {
     "demo": "run the demonstration on the paper's robots",
     "export-mjcf": "write a robot file as an MJCF (MuJoCo) model",
     "export-urdf": "write a robot file as URDF",
+    "fit": "fit the trunk to a curve from a file",
     "fk": "forward kinematics of angles from a file",
+    "follow": "follow the leader through a port along a path from a file",
     "solve": "solve end-effector goals from a file, independently",
     "trajectory": "solve a goal trajectory from a file, warm-started",
     "view": "write an interactive 3-D view of a robot's motion (HTML)",
@@ -526,6 +654,43 @@ def parser() -> argparse.ArgumentParser:
             p.add_argument(
                 "--progress", action="store_true", help="show a progress bar (needs tqdm)"
             )
+        p.set_defaults(func=func)
+
+
+    for name, func, source, text in [
+        (
+            "fit",
+            fit,
+            "--curve",
+            "Fit the trunk to a curve: every link end on the curve, in order along it (samples "
+            "from the base, a .npy of shape (m, 3) or a .csv with x, y, z per row, joined by "
+            "straight segments). Writes CSV rows link, distance, t_x, t_y, t_z and the status "
+            "(standard output, -o - or -o OUT.csv), or arrays to -o OUT.npz.",
+        ),
+        (
+            "follow",
+            follow,
+            "--path",
+            "Follow the leader: the robot pushed along z through a port at the origin, every "
+            "link end past it on the path (samples from the port, leaving it towards +z), at "
+            "--steps depths from 0 to the robot's length. Writes CSV rows step, depth, status, "
+            "error, t1_x, ..., tn_z, or arrays (with depths) to -o OUT.npz.",
+        ),
+    ]:
+        p = commands.add_parser(name, help=COMMANDS[name], description=text)
+        _robot_option(p)
+        p.add_argument(source, required=True, metavar="FILE", help="samples, .npy or .csv")
+        p.add_argument(
+            "--start",
+            metavar="FILE",
+            help="start angles, one configuration in .npy or .csv (default: zeros, locked "
+            "angles at their values)",
+        )
+        if name == "follow":
+            p.add_argument(
+                "--steps", type=_count, default=101, metavar="T", help="depths (default: 101)"
+            )
+        p.add_argument("-o", "--output", metavar="OUT", help=_OUT_HELP)
         p.set_defaults(func=func)
 
     p = commands.add_parser(
