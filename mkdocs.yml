@@ -14,6 +14,7 @@ nav:
   - Python API: python-api.md
   - Robot files: robot-format.md
   - MuJoCo (MJCF): mjcf.md
+  - Whole-body motion: whole-body.md
   - Performance: performance.md
   - Experiment: experiment.md
   - Scaling out: scale-out.md
