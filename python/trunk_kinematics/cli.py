@@ -346,7 +346,6 @@ def fk(args: argparse.Namespace) -> int:
     return 0
 
 
-
 def read_curve(path: Path, option: str) -> _Array:
     """Samples (m, 3) of a curve from a .npy of that shape or a .csv with ``x, y, z`` per row."""
     values = read_numbers(path, option, "samples")
@@ -456,9 +455,7 @@ def follow(args: argparse.Namespace) -> int:
         _confirm(what, output)
         return 0
     n = robot.n
-    header = "step,depth,status,error," + ",".join(
-        f"t{i + 1}_{a}" for i in range(n) for a in "xyz"
-    )
+    header = "step,depth,status,error," + ",".join(f"t{i + 1}_{a}" for i in range(n) for a in "xyz")
     lines = [header]
     for k in range(len(depths)):
         row = [str(k), repr(float(depths[k])), STATUS_NAMES[int(result.status[k])]]
@@ -656,8 +653,7 @@ def parser() -> argparse.ArgumentParser:
             )
         p.set_defaults(func=func)
 
-
-    for name, func, source, text in [
+    for name, func, samples_option, text in [
         (
             "fit",
             fit,
@@ -679,7 +675,7 @@ def parser() -> argparse.ArgumentParser:
     ]:
         p = commands.add_parser(name, help=COMMANDS[name], description=text)
         _robot_option(p)
-        p.add_argument(source, required=True, metavar="FILE", help="samples, .npy or .csv")
+        p.add_argument(samples_option, required=True, metavar="FILE", help="samples, .npy or .csv")
         p.add_argument(
             "--start",
             metavar="FILE",

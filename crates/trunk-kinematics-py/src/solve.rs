@@ -602,7 +602,9 @@ impl PyTrajectory {
             )?;
             let part = match &self.depths {
                 Some(d) => part.with_depths(
-                    copy(d.bind(py).as_any())?.cast_into::<PyArrayDyn<f64>>()?.unbind(),
+                    copy(d.bind(py).as_any())?
+                        .cast_into::<PyArrayDyn<f64>>()?
+                        .unbind(),
                 ),
                 None => part,
             };

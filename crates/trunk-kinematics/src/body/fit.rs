@@ -183,14 +183,14 @@ pub(crate) fn place_on(
     // The measurement.
     robot.positions_batch_unchecked(angles, &mut sc.positions);
     let mut worst = 0.0f64;
-    for i in 0..n {
+    for (i, distance) in distances.iter_mut().enumerate().take(n) {
         let p = base + sc.positions[i + 1];
-        distances[i] = if i < placed {
+        *distance = if i < placed {
             (p - sc.targets[i]).norm()
         } else {
             distance_to(points, &p)
         };
-        worst = worst.max(distances[i]);
+        worst = worst.max(*distance);
     }
     let tol = tolerance(robot);
     if failure.is_none() {
@@ -368,7 +368,7 @@ pub fn fit_curves_into(
             what: format!("a curve needs at least 2 samples, got {samples}"),
         });
     }
-    if curves.len() % samples != 0 {
+    if !curves.len().is_multiple_of(samples) {
         return Err(Error::InvalidArgument {
             name: "curve",
             what: format!(
