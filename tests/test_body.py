@@ -138,3 +138,38 @@ def test_the_cli_fits_and_follows(tmp_path: Path) -> None:
     bad = tmp_path / "bad.npy"
     np.save(bad, arc(3.0, np.pi) + [1.0, 0.0, 0.0])
     assert main(["fit", "--robot", str(robot_file), "--curve", str(bad)]) == 2
+
+
+def test_the_viewer_draws_the_feed_axis_the_path_and_the_port() -> None:
+    pytest.importorskip("plotly")
+    robot = tk.Robot(lengths=[1.0] * 6)
+    s = np.linspace(0.0, 1.0, 200)
+    path = np.stack([0.8 * np.sin(2 * s), 0.5 * (1 - np.cos(3 * s)), 3 * s], axis=1)
+    depths = np.linspace(0.5, 4.0, 30)
+    traj = robot.follow_the_leader(path, depths)
+    view = tk.view(robot, traj, path=path, tube_radius=0.05)
+    data = view.spec["data"]
+    names = [t.get("name", "") for t in data]
+    tube = data[next(i for i, n in enumerate(names) if n.startswith("path"))]
+    assert "port (feed along z)" in names
+    # The tube's vertices lie at its radius from the path's samples.
+    vertices = np.stack([tube["x"], tube["y"], tube["z"]], axis=1).reshape(-1, 12, 3)
+    radii = np.linalg.norm(vertices - path[:, None, :], axis=2)
+    np.testing.assert_allclose(radii, 0.05, atol=1e-5)
+    # Every frame draws the robot on the feed axis: its link ends those of positions_at.
+    links = data[names.index("links")]
+    drawn = np.stack([links["x"], links["y"], links["z"]], axis=1)
+    np.testing.assert_allclose(drawn, robot.positions_at(traj.angles[0], depths[0]), atol=1e-5)
+    for frame in view.spec["frames"]:
+        step = int(frame["name"])  # the step's index
+        first = frame["data"][0]
+        drawn = np.stack([first["x"], first["y"], first["z"]], axis=1)
+        want = robot.positions_at(traj.angles[step], depths[step])
+        np.testing.assert_allclose(drawn, want, atol=1e-5)
+    # Without depths, no port; a path of one point is refused.
+    plain = tk.view(robot, np.zeros((6, 3)), path=path)
+    assert "port (feed along z)" not in [t.get("name", "") for t in plain.spec["data"]]
+    with pytest.raises(ValueError, match="path"):
+        tk.view(robot, traj, path=[[0.0, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="tube_radius"):
+        tk.view(robot, traj, path=path, tube_radius=0.0)

@@ -420,3 +420,13 @@ def test_the_first_cargo_test_does_not_build_the_benches() -> None:
     assert "crates/docs-examples" in cargo["workspace"]["default-members"]
     docs = (ROOT / "crates" / "docs-examples" / "Cargo.toml").read_text(encoding="utf-8")
     assert "criterion" not in docs
+
+
+def test_a_status_array_prints_and_a_status_formats_as_a_code_or_a_name() -> None:
+    robot = tk.Robot(lengths=[1.0] * 3)
+    traj = robot.solve_batch(np.array([[0.0, 0.0, 2.5], [0.0, 0.0, 9.0]]), np.zeros((3, 3)))
+    assert str(traj.status) == "[0 1]"
+    assert repr(traj.status) == "StatusArray([0, 1], dtype=uint8)"
+    assert f"{tk.Status.UNREACHABLE}" == "unreachable"
+    assert f"{tk.Status.UNREACHABLE:d}" == "1"
+    assert f"{tk.Status.UNREACHABLE:>12}" == " unreachable"

@@ -33,7 +33,8 @@ class Status(enum.IntEnum):
     - 3 ``BLOCKED``: the configuration enters an obstacle;
     - 4 ``OUTSIDE_LIMITS``: on the goal, but an angle or a bend breaks the robot's limits.
 
-    ``str()`` and ``format()`` give the lowercase name (``"converged"``), ``int()`` the code.
+    ``str()`` and ``format()`` give the lowercase name (``"converged"``), ``int()`` and an
+    integer format (``f"{s:d}"``) the code.
     ``Status("converged")`` looks a member up by that name. A member also compares equal to
     its lowercase name, so ``sol.status == "converged"`` holds; its hash is the code's (as for
     every ``IntEnum``), so in sets and as dict keys use members or codes, not names.
@@ -42,8 +43,8 @@ class Status(enum.IntEnum):
     >>> s = tk.Status(0)
     >>> s is tk.Status.CONVERGED, str(s), int(s), s == "converged", s == 0
     (True, 'converged', 0, True, True)
-    >>> tk.Status("outside_limits"), f"{tk.Status.MAX_ITER}"
-    (<Status.OUTSIDE_LIMITS: 4>, 'max_iter')
+    >>> tk.Status("outside_limits"), f"{tk.Status.MAX_ITER}", f"{tk.Status.MAX_ITER:d}"
+    (<Status.OUTSIDE_LIMITS: 4>, 'max_iter', '2')
     """
 
     CONVERGED = 0
@@ -56,6 +57,9 @@ class Status(enum.IntEnum):
         return _NAMES[self]
 
     def __format__(self, format_spec: str) -> str:
+        # An integer presentation type formats the code (numpy prints arrays of statuses so).
+        if format_spec[-1:] in tuple("bcdoxXn"):
+            return int.__format__(int(self), format_spec)
         return format(_NAMES[self], format_spec)
 
     def __eq__(self, other: object) -> bool:

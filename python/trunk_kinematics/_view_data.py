@@ -142,6 +142,51 @@ def margins(robot: Robot, angles: _Array, obstacles: _Array) -> Margins:
     return Margins(bends(robot, angles), distance, nearness, clearance)
 
 
+def feed_offsets(robot: Robot, angles: object, steps: int) -> _Array | None:
+    """For a ``Trajectory`` of ``follow_the_leader`` (its ``depths``), the base of each step
+    on the feed axis, ``(0, 0, depth - total length)`` (steps, 3); else None."""
+    depths = getattr(angles, "depths", None)
+    if depths is None:
+        return None
+    depth = np.asarray(depths, dtype=np.float64).reshape(-1)
+    if depth.shape != (steps,):
+        raise ValueError(f"angles: {depth.shape[0]} depths for {steps} steps")
+    offsets = np.zeros((steps, 3))
+    offsets[:, 2] = depth - robot.total_length
+    return offsets
+
+
+def feed_path(value: object, reach: float, tube_radius: object) -> tuple[_Array | None, float]:
+    """The path drawn as a tube (m, 3), ``m >= 2`` finite points, and the tube's radius
+    (default: 2 % of the reach)."""
+    if value is None:
+        return None, 0.0
+    path = _validate.goals(value, None, "path")
+    if path is None or len(path) < 2:
+        raise ValueError("path: expected (m, 3) points with m >= 2")
+    radius = (
+        0.02 * reach
+        if tube_radius is None
+        else _validate.positive_number(tube_radius, "tube_radius")
+    )
+    return path, radius
+
+
+def shifted_margins(
+    robot: Robot, angles: _Array, obstacles: _Array, offsets: _Array | None
+) -> Margins:
+    """``margins`` of a robot whose base sits at ``offsets`` (F, 3) per step (the feed axis):
+    the obstacles seen from each step's base."""
+    if offsets is None or not len(obstacles):
+        return margins(robot, angles, obstacles)
+    parts = []
+    for f in range(len(angles)):
+        seen = obstacles.copy()
+        seen[:, :3] -= offsets[f]
+        parts.append(margins(robot, angles[f : f + 1], seen))
+    return Margins(*(np.concatenate(column) for column in zip(*parts, strict=True)))
+
+
 def nearest_obstacles(
     robot: Robot, angles: _Array, obstacles: _Array, count: int
 ) -> npt.NDArray[np.int64]:

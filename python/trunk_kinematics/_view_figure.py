@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from trunk_kinematics._core import Robot
-from trunk_kinematics._view_data import frame_steps, limits, margins, nearest_obstacles
+from trunk_kinematics._view_data import frame_steps, limits, nearest_obstacles, shifted_margins
 from trunk_kinematics._view_page import View, _escape
 
 _Array = npt.NDArray[np.float64]
@@ -64,9 +64,15 @@ class _Builder:
         obstacles: _Array,
         cloud: _Array | None,
         title: str | None,
+        offsets: _Array | None = None,
+        path: _Array | None = None,
+        tube_radius: float = 0.0,
     ) -> None:
         self.robot = robot
         self.angles = angles
+        self.offsets = offsets
+        self.path = None if path is None else path[frame_steps(len(path), MAX_PATH)]
+        self.tube_radius = tube_radius
         self.notes = notes
         self.goals = goals
         self.obstacles = obstacles
@@ -82,6 +88,8 @@ class _Builder:
         size = max(self.reach, float(np.abs(obstacles[:, :3]).max(initial=0.0)))
         if goals is not None:
             size = max(size, float(np.abs(goals).max(initial=0.0)))
+        if self.path is not None:
+            size = max(size, float(np.abs(self.path).max(initial=0.0)))
         self.decimals = max(0, DIGITS - 1 - math.floor(math.log10(size)))
         self.static = self._static()
         # The traces that move: links, touching links, joints with and without limits, end
@@ -95,7 +103,20 @@ class _Builder:
         if count <= MAX_OBSTACLES:
             return np.arange(count, dtype=np.int64)
         sample = frame_steps(len(self.angles), 200)
+        if self.offsets is not None:
+            # Seen from the base of the step in the middle of the sample (the feed axis).
+            seen = self.obstacles.copy()
+            seen[:, :3] -= self.offsets[sample[len(sample) // 2]]
+            return nearest_obstacles(self.robot, self.angles[sample], seen, MAX_OBSTACLES)
         return nearest_obstacles(self.robot, self.angles[sample], self.obstacles, MAX_OBSTACLES)
+
+    def positions(self, steps: npt.NDArray[np.int64]) -> _Array:
+        """The link ends of the steps (F, n + 1, 3), each robot's base on the feed axis when
+        the trajectory has depths."""
+        positions = self.robot.fk_batch(self.angles[steps])
+        if self.offsets is not None:
+            positions = positions + self.offsets[steps][:, None, :]
+        return positions
 
     # One step's dynamic data -------------------------------------------------------------
 
@@ -103,7 +124,10 @@ class _Builder:
         """Per step: the dynamic traces' data (links, touching links, joints with and without
         limits, end effector, current goal) and the title."""
         angles = self.angles[steps]
-        bends, distance, nearness, clearance = margins(self.robot, angles, self.obstacles)
+        offsets = None if self.offsets is None else self.offsets[steps]
+        bends, distance, nearness, clearance = shifted_margins(
+            self.robot, angles, self.obstacles, offsets
+        )
         d = self.decimals
         out = []
         for f, step in enumerate(steps):
@@ -152,7 +176,7 @@ class _Builder:
     def frame_size(self, step: int) -> int:
         """Bytes of one frame's JSON and its slider step (an estimate for the budget)."""
         steps = np.array([step], dtype=np.int64)
-        positions = self.robot.fk_batch(self.angles[steps])
+        positions = self.positions(steps)
         frame = self._frame(self._step(positions, steps)[0], step)
         return len(json.dumps(frame)) + len(json.dumps(_slider_step(step)))
 
@@ -167,7 +191,7 @@ class _Builder:
     # The figure ---------------------------------------------------------------------------
 
     def build(self, steps: npt.NDArray[np.int64]) -> View:
-        positions = self.robot.fk_batch(self.angles[steps])
+        positions = self.positions(steps)
         data = list(self.static)
         per_step = self._step(positions, steps)
         data += self._dynamic(per_step[0])
@@ -195,6 +219,10 @@ class _Builder:
             )
         if len(self.obstacles):
             data.append(self._spheres())
+        if self.path is not None:
+            data.append(self._tube())
+        if self.offsets is not None:
+            data.append(self._port())
         length = 0.15 * self.reach
         for k, (axis, color) in enumerate(
             zip("xyz", ["#d62728", "#2ca02c", "#1f77b4"], strict=True)
@@ -226,6 +254,52 @@ class _Builder:
                 }
             )
         return data
+
+    def _tube(self) -> dict[str, Any]:
+        """The path as a tube of radius ``tube_radius``: a ring of 12 points about each sample,
+        perpendicular to the path there, consecutive rings joined by triangles."""
+        path, r = self.path, self.tube_radius
+        assert path is not None
+        tangent = np.gradient(path, axis=0)
+        tangent /= np.maximum(np.linalg.norm(tangent, axis=1, keepdims=True), 1e-300)
+        helper = np.where(np.abs(tangent[:, 2:3]) < 0.9, [[0.0, 0.0, 1.0]], [[1.0, 0.0, 0.0]])
+        a = np.cross(tangent, helper)
+        a /= np.linalg.norm(a, axis=1, keepdims=True)
+        b = np.cross(tangent, a)
+        angle = np.linspace(0.0, 2.0 * np.pi, 13)[:-1]
+        ring = np.cos(angle)[None, :, None] * a[:, None] + np.sin(angle)[None, :, None] * b[:, None]
+        vertices = (path[:, None, :] + r * ring).reshape(-1, 3)
+        grid = np.arange(len(path) * 12).reshape(len(path), 12)
+        right = np.roll(grid, -1, axis=1)
+        quads = np.stack([grid[:-1], right[:-1], right[1:], grid[1:]], -1).reshape(-1, 4)
+        ijk = np.concatenate([quads[:, [0, 1, 2]], quads[:, [0, 2, 3]]])
+        return {
+            "type": "mesh3d",
+            "name": f"path (tube of radius {r:g}{self.units})",
+            "showlegend": True,
+            **_xyz(vertices, self.decimals),
+            "i": ijk[:, 0].tolist(),
+            "j": ijk[:, 1].tolist(),
+            "k": ijk[:, 2].tolist(),
+            "color": "#9467bd",
+            "opacity": 0.2,
+            "hoverinfo": "skip",
+        }
+
+    def _port(self) -> dict[str, Any]:
+        """The port at the origin that the feed axis (z) goes through: a ring in the xy
+        plane."""
+        r = max(2.0 * self.tube_radius, 0.04 * self.reach)
+        angle = np.linspace(0.0, 2.0 * np.pi, 33)
+        ring = np.stack([r * np.cos(angle), r * np.sin(angle), np.zeros_like(angle)], axis=1)
+        return {
+            "type": "scatter3d",
+            "mode": "lines",
+            "name": "port (feed along z)",
+            **_xyz(ring, self.decimals),
+            "line": {"color": "#8c564b", "width": 5},
+            "hoverinfo": "skip",
+        }
 
     def _spheres(self) -> dict[str, Any]:
         """The obstacles as one mesh of UV spheres."""
@@ -373,6 +447,8 @@ class _Builder:
             boxes += [self.obstacles[:, :3] - r, self.obstacles[:, :3] + r]
         if self.cloud is not None:
             boxes.append(self.cloud)
+        if self.path is not None:
+            boxes += [self.path - self.tube_radius, self.path + self.tube_radius]
         everything = np.concatenate(boxes)
         low, high = everything.min(axis=0), everything.max(axis=0)
         center = (low + high) / 2.0

@@ -32,7 +32,14 @@ from trunk_kinematics._validate import goals as _goals
 from trunk_kinematics._validate import obstacles as _obstacles
 from trunk_kinematics._validate import positive_int as _positive_int
 from trunk_kinematics._view_data import MAX_FRAMES as MAX_FRAMES
-from trunk_kinematics._view_data import _angles, _workspace, frame_steps, limits
+from trunk_kinematics._view_data import (
+    _angles,
+    _workspace,
+    feed_offsets,
+    feed_path,
+    frame_steps,
+    limits,
+)
 from trunk_kinematics._view_figure import DIGITS as DIGITS
 from trunk_kinematics._view_figure import MAX_CLOUD as MAX_CLOUD
 from trunk_kinematics._view_figure import MAX_OBSTACLES as MAX_OBSTACLES
@@ -56,6 +63,8 @@ def view(
     workspace: int | npt.ArrayLike | None = None,
     title: str | None = None,
     max_frames: int = MAX_FRAMES,
+    path: npt.ArrayLike | None = None,
+    tube_radius: float | None = None,
 ) -> View:
     """An interactive 3-D view of ``robot`` at ``angles``, shown inline in Jupyter, saved as one
     self-contained HTML file with ``.save("motion.html")``.
@@ -66,8 +75,12 @@ def view(
     drawn as spheres. ``workspace``: points (m, 3), or a number of samples for
     ``robot.workspace(samples, seed=0)``, drawn as a cloud (at most 10,000 points embedded).
     ``title``: the page's title (default: the robot's name). ``max_frames``: steps embedded at
-    most (evenly sampled, the last included; see ``frame_steps``). Bad input raises
-    ``ValueError`` naming the argument; a missing plotly raises ``ImportError``.
+    most (evenly sampled, the last included; see ``frame_steps``). ``path``: points (m, 3) of a
+    path drawn as a tube of radius ``tube_radius`` (default 2 % of the reach), e.g. the path of
+    ``robot.follow_the_leader``; a ``Trajectory`` with ``depths`` (from ``follow_the_leader``)
+    is drawn on the feed axis, each step's base at ``(0, 0, depth - total length)``, with the
+    port at the origin. Bad input raises ``ValueError`` naming the argument; a missing plotly
+    raises ``ImportError``.
     """
     if not isinstance(robot, Robot):
         raise ValueError(f"robot: expected a trunk_kinematics.Robot, got {type(robot).__name__}")
@@ -79,8 +92,12 @@ def view(
     if title is not None and not isinstance(title, str):
         raise ValueError(f"title: expected a str or None, got {type(title).__name__}")
     max_frames = _positive_int(max_frames, "max_frames")
+    offsets = feed_offsets(robot, angles, total)
+    tube, radius = feed_path(path, robot.total_length, tube_radius)
     _require_plotly()
-    builder = _Builder(robot, array, notes, goal_array, obstacle_array, cloud, title)
+    builder = _Builder(
+        robot, array, notes, goal_array, obstacle_array, cloud, title, offsets, tube, radius
+    )
     steps = frame_steps(total, max_frames)
     if len(steps) > 1:
         per_frame = builder.frame_size(int(steps[-1]))
