@@ -677,6 +677,53 @@ impl Robot {
         any
     }
 
+    /// The step of one iteration into `buf.step` (see the module docs): the damped weighted
+    /// least-norm step of the residual `e`, solved again without the angles it pushes out of
+    /// their ranges, and with the [`Contact`]'s row when it would take the nearest link below
+    /// its floor (a Schur complement of the bordered system). Returns the largest turn (NaN if
+    /// the system could not be solved).
+    #[inline(always)]
+    fn solve_step<const R: usize>(
+        buf: &mut TrackBuffers,
+        (m, jz): (&mut SMatrix<f64, R, R>, &mut SVector<f64, R>),
+        e: &SVector<f64, R>,
+        (kappa, damping): (f64, f64),
+        contact: Option<&Contact>,
+        (end, last): (&Vec3, &Vec3),
+    ) -> f64 {
+        let mut big = f64::NAN;
+        for _pass in 0..4 {
+            let mut damped = *m;
+            for k in 0..R {
+                damped[(k, k)] += damping;
+            }
+            let Some(chol) = damped.cholesky() else {
+                break;
+            };
+            let mut mu = chol.solve(&(e - *jz * kappa));
+            let mut row = None;
+            if let Some(c) = contact {
+                let (a, b, gz) = Self::contact_terms::<R>(buf, c, end, last);
+                let change = a.dot(&mu) + kappa * gz;
+                if c.clearance + change < c.floor {
+                    let minv_a = chol.solve(&a);
+                    let s = b - a.dot(&minv_a);
+                    if s > 1e-12 * b && s.is_finite() {
+                        let nu = (c.floor - c.clearance - kappa * gz - a.dot(&mu)) / s;
+                        mu -= minv_a * nu;
+                        row = Some((c, nu));
+                    }
+                }
+            }
+            let held;
+            (big, held) = Self::tracking_step::<R>(buf, &mu, kappa, end, last, m, jz, row);
+            if !held {
+                break;
+            }
+        }
+        big
+    }
+
     #[inline(always)]
     fn track_rows<S: Isa, const R: usize>(
         &self,
@@ -747,40 +794,14 @@ impl Robot {
             } else {
                 None
             };
-            // Solve, and again without the angles that the step pushes out of their ranges.
-            let mut big = f64::NAN;
-            for _pass in 0..4 {
-                let mut damped = m;
-                for k in 0..R {
-                    damped[(k, k)] += (damping + 1e-12) * scale;
-                }
-                let Some(chol) = damped.cholesky() else {
-                    break;
-                };
-                let mut mu = chol.solve(&(e - jz * kappa));
-                // A step that would take the nearest link below its floor: solved again with
-                // the contact's row (a Schur complement of the bordered system).
-                let mut row = None;
-                if let Some(c) = &contact {
-                    let (a, b, gz) = Self::contact_terms::<R>(buf, c, &end, &last);
-                    let change = a.dot(&mu) + kappa * gz;
-                    if c.clearance + change < c.floor {
-                        let minv_a = chol.solve(&a);
-                        let s = b - a.dot(&minv_a);
-                        if s > 1e-12 * b && s.is_finite() {
-                            let nu = (c.floor - c.clearance - kappa * gz - a.dot(&mu)) / s;
-                            mu -= minv_a * nu;
-                            row = Some((c, nu));
-                        }
-                    }
-                }
-                let held;
-                (big, held) =
-                    Self::tracking_step::<R>(buf, &mu, kappa, &end, &last, &mut m, &mut jz, row);
-                if !held {
-                    break;
-                }
-            }
+            let big = Self::solve_step::<R>(
+                buf,
+                (&mut m, &mut jz),
+                &e,
+                (kappa, (damping + 1e-12) * scale),
+                contact.as_ref(),
+                (&end, &last),
+            );
             if !big.is_finite() {
                 break;
             }
