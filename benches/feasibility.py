@@ -334,6 +334,30 @@ def obstacle_row(steps: int) -> str:
     )
 
 
+def constrained_obstacle_row(label: str, robot: tk.Robot, steps: int, seed: int) -> str:
+    """A constrained robot along an in-limit configuration path whose body enters a sphere
+    (beside link 4's end at the middle of the path): the default method slides along it."""
+    lim = robot.angle_limits
+    path = config_path(lim[..., 0], lim[..., 1], steps, seed, turns=1)
+    goals = np.array([robot.end_effector(q) for q in path])
+    middle = robot.fk(path[steps // 2]).positions[4]
+    obstacles = np.array([[middle[0] + 0.3, middle[1], middle[2], 0.3]])
+    step = np.linalg.norm(np.diff(goals, axis=0), axis=1).max() / robot.total_length
+    own = clearance(robot, path, obstacles)
+    conv, clear, change, rate = {}, {}, {}, {}
+    for m in BOTH:
+        tr, rate[m] = timed(robot, goals, path[0], m, obstacles)
+        conv[m] = int((tr.status == 0).sum())
+        clear[m] = clearance(robot, tr.angles, obstacles)
+        change[m] = float(np.abs(np.diff(tr.angles, axis=0)).max()) / step
+    return (
+        f"| {label} (the path's own body: clearance {own:.2f}) | {conv['geometric']}/{steps} / "
+        f"{conv['dls']}/{steps} | {clear['geometric']:.3f} / {clear['dls']:.3f} | "
+        f"{change['geometric']:.1f} / {change['dls']:.1f} | {rate['geometric']:,.0f} / "
+        f"{rate['dls']:,.0f} ({rate['geometric'] / rate['dls']:.1f}x) |"
+    )
+
+
 def pinocchio() -> Any:
     """The `pinocchio` module, or None when it cannot be imported."""
     try:
@@ -473,6 +497,8 @@ def main() -> None:
     )
     print("|---|---:|---:|---:|---:|")
     print(obstacle_row(steps), flush=True)
+    for seed, (label, robot) in enumerate(constrained_robots()[:3], start=21):
+        print(constrained_obstacle_row(label, robot, steps, seed), flush=True)
     print()
     pin = pinocchio()
     print(

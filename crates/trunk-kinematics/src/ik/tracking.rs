@@ -330,7 +330,8 @@ impl Walk {
 /// clearance (distance minus radius) and the clearance to keep, `floor`.
 ///
 /// When a step would take the link below `floor`, the step is solved again with one more row:
-/// the clearance's first-order change `g . dt = floor - clearance`, `g_k = w_k . ((q -
+/// the clearance's first-order change `g . dt = floor - clearance` (0 for a link already nearer
+/// than `floor`, which keeps its clearance), `g_k = w_k . ((q -
 /// p_{i-1}) x n)` for the angles of links `i <= link` (the row of the point `q` along `n`).
 /// The goal's rows stay as they were, so the answer slides along the obstacle towards the goal
 /// (the robot's redundancy takes the link round) instead of stopping where a link meets it.
@@ -705,11 +706,14 @@ impl Robot {
             if let Some(c) = contact {
                 let (a, b, gz) = Self::contact_terms::<R>(buf, c, end, last);
                 let change = a.dot(&mu) + kappa * gz;
-                if c.clearance + change < c.floor {
+                // Down to the floor, and no nearer; a link already nearer (the start of a
+                // solve beside an obstacle) keeps its clearance, so that nothing jumps.
+                let target = (c.floor - c.clearance).min(0.0);
+                if change < target {
                     let minv_a = chol.solve(&a);
                     let s = b - a.dot(&minv_a);
                     if s > 1e-12 * b && s.is_finite() {
-                        let nu = (c.floor - c.clearance - kappa * gz - a.dot(&mu)) / s;
+                        let nu = (target - kappa * gz - a.dot(&mu)) / s;
                         mu -= minv_a * nu;
                         row = Some((c, nu));
                     }
