@@ -173,3 +173,27 @@ def test_the_viewer_draws_the_feed_axis_the_path_and_the_port() -> None:
         tk.view(robot, traj, path=[[0.0, 0.0, 0.0]])
     with pytest.raises(ValueError, match="tube_radius"):
         tk.view(robot, traj, path=path, tube_radius=0.0)
+
+
+def test_a_curve_fit_pickles_and_copies_exactly() -> None:
+    import copy
+
+    robot = tk.Robot(lengths=[1.0] * 4)
+    s = np.linspace(0.0, 1.0, 100)
+    curve = np.stack([0.5 * np.sin(2 * s), 0 * s, 4.5 * s], axis=1)
+    for fits in (robot.fit_curve(curve), robot.fit_curve(np.stack([curve, curve * [1, 1, 0.1]]))):
+        for back in (pickle.loads(pickle.dumps(fits)), copy.deepcopy(fits)):
+            assert isinstance(back, tk.CurveFit)
+            for name in ("angles", "distances", "status", "link", "excess", "reason"):
+                a, b = np.asarray(getattr(fits, name)), np.asarray(getattr(back, name))
+                assert a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+            assert (back.status == "converged").tolist() == (fits.status == "converged").tolist()
+    with pytest.raises(ValueError, match="CurveFit state"):
+        tk.CurveFit._from_arrays(
+            np.zeros((4, 2)),
+            np.zeros(4),
+            np.zeros((), np.uint8),
+            np.zeros((), np.int64),
+            np.str_(""),
+            np.zeros(()),
+        )

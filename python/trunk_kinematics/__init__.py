@@ -18,6 +18,7 @@ configurations are from the robot's limits and from obstacles.
 
 from trunk_kinematics._core import (
     STATUS_NAMES,
+    CurveFit,
     Pose,
     Robot,
     Solution,
@@ -37,6 +38,7 @@ from trunk_kinematics.view import view
 
 __all__ = [
     "STATUS_NAMES",
+    "CurveFit",
     "Pose",
     "Robot",
     "Solution",

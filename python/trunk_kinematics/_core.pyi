@@ -179,6 +179,7 @@ class CurveFit:
     @property
     def excess(self) -> _Array:
         """By how much it fails (...): a length or radians, 0 when it does not."""
+    def __reduce__(self) -> tuple[Callable[..., CurveFit], tuple[Any, ...]]: ...
 
 @final
 class Pose:

@@ -63,6 +63,92 @@ impl PyCurveFit {
             worst.str()?,
         ))
     }
+
+    /// Pickling (and ``copy``): the arrays, restored by ``CurveFit._from_arrays``.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let py = slf.py();
+        let this = slf.get();
+        let status = this
+            .status
+            .bind(py)
+            .call_method1("view", (py.import("numpy")?.getattr("ndarray")?,))?;
+        let args = pyo3::types::PyTuple::new(
+            py,
+            [
+                this.angles.bind(py).clone().into_any(),
+                this.distances.bind(py).clone().into_any(),
+                status,
+                this.link.bind(py).clone().into_any(),
+                this.reason.bind(py).clone(),
+                this.excess.bind(py).clone().into_any(),
+            ],
+        )?;
+        let restore = py.get_type::<PyCurveFit>().getattr("_from_arrays")?;
+        pyo3::types::PyTuple::new(py, [restore, args.into_any()])
+    }
+
+    /// A fit from its arrays (unpickling): dtypes and shapes checked against each other, the
+    /// arrays copied.
+    #[staticmethod]
+    fn _from_arrays<'py>(
+        py: Python<'py>,
+        angles: &Bound<'py, PyAny>,
+        distances: &Bound<'py, PyAny>,
+        status: &Bound<'py, PyAny>,
+        link: &Bound<'py, PyAny>,
+        reason: &Bound<'py, PyAny>,
+        excess: &Bound<'py, PyAny>,
+    ) -> PyResult<Self> {
+        let name = "CurveFit state";
+        let copy = |a: &Bound<'py, PyAny>| a.call_method0("copy");
+        let angles = copy(angles)?
+            .cast_into::<PyArrayDyn<f64>>()
+            .map_err(|_| invalid(format!("{name}: angles must be a float64 array")))?;
+        let lead = angles
+            .shape()
+            .len()
+            .checked_sub(2)
+            .map(|k| angles.shape()[..k].to_vec());
+        let Some(lead) = lead.filter(|_| angles.shape().last() == Some(&3)) else {
+            return Err(invalid(format!("{name}: angles must be (..., n, 3)")));
+        };
+        let n = angles.shape()[lead.len()];
+        let distances = copy(distances)?
+            .cast_into::<PyArrayDyn<f64>>()
+            .map_err(|_| invalid(format!("{name}: distances must be a float64 array")))?;
+        let codes = copy(status)?
+            .cast_into::<PyArrayDyn<u8>>()
+            .map_err(|_| invalid(format!("{name}: status must be a uint8 array")))?;
+        let link = copy(link)?
+            .cast_into::<PyArrayDyn<i64>>()
+            .map_err(|_| invalid(format!("{name}: link must be an int64 array")))?;
+        let excess = copy(excess)?
+            .cast_into::<PyArrayDyn<f64>>()
+            .map_err(|_| invalid(format!("{name}: excess must be a float64 array")))?;
+        let mut per_link = lead.clone();
+        per_link.push(n);
+        let reason = copy(reason)?;
+        let reason_shape: Vec<usize> = reason.getattr("shape")?.extract()?;
+        if distances.shape() != per_link.as_slice()
+            || codes.shape() != lead.as_slice()
+            || link.shape() != lead.as_slice()
+            || excess.shape() != lead.as_slice()
+            || reason_shape != lead
+        {
+            return Err(invalid(format!(
+                "{name}: the arrays' shapes do not fit each other"
+            )));
+        }
+        let status = codes.call_method1("view", (status_array_class(py)?,))?;
+        Ok(PyCurveFit {
+            angles: angles.unbind(),
+            distances: distances.unbind(),
+            status: status.cast_into::<PyArrayDyn<u8>>()?.unbind(),
+            link: link.unbind(),
+            reason: reason.unbind(),
+            excess: excess.unbind(),
+        })
+    }
 }
 
 /// The code of a failure's reason, 0 for none.
