@@ -19,7 +19,7 @@ import importlib.util
 import math
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -271,24 +271,28 @@ def _summary(result: Trajectory) -> str:
     return f"{len(result.status)} goals: " + ", ".join(parts)
 
 
-def _solve_setup(
-    args: argparse.Namespace,
+def _points_setup(
+    args: argparse.Namespace, option: str, read: Callable[[Path], _Array]
 ) -> tuple[Path | None, Robot, _Array, _Array]:
-    inputs = [("--robot", args.robot), ("--goals", args.goals), ("--start", args.start)]
+    """The output, robot, points and start of a command that reads ``--robot``, points of
+    ``option`` (``--goals``, ``--curve``, ``--path``: read by ``read``) and ``--start``, every
+    file checked before any is read."""
+    points_arg = getattr(args, option.removeprefix("--"))
+    inputs = [("--robot", args.robot), (option, points_arg), ("--start", args.start)]
     output = _output(args.output, (".csv", ".npz"), inputs)
     check_input(args.robot, "--robot", ROBOT_SUFFIXES)
-    goals_path = check_input(args.goals, "--goals", NUMBER_SUFFIXES)
+    points_path = check_input(points_arg, option, NUMBER_SUFFIXES)
     if args.start is not None:
         check_input(args.start, "--start", NUMBER_SUFFIXES)
     robot = load_robot(args.robot)
-    goals = read_goals(goals_path)
+    points = read(points_path)
     start = read_start(args.start, robot)
-    return output, robot, goals, start
+    return output, robot, points, start
 
 
 def solve(args: argparse.Namespace) -> int:
     """Solve every goal of ``args.goals`` independently from the start angles (solve_batch)."""
-    output, robot, goals, start = _solve_setup(args)
+    output, robot, goals, start = _points_setup(args, "--goals", read_goals)
     result = robot.solve_batch(
         goals, start, method=args.method, tol=args.tol, max_iter=args.max_iter
     )
@@ -301,7 +305,7 @@ def solve(args: argparse.Namespace) -> int:
 def trajectory(args: argparse.Namespace) -> int:
     """Solve the goals of ``args.goals`` as one trajectory, each step warm-started from the
     previous one (solve_trajectory); ``--progress`` shows a tqdm bar when tqdm is installed."""
-    output, robot, goals, start = _solve_setup(args)
+    output, robot, goals, start = _points_setup(args, "--goals", read_goals)
     progress = bool(args.progress) and importlib.util.find_spec("tqdm") is not None
     if args.progress and not progress:
         print("note: --progress needs tqdm: pip install tqdm", file=sys.stderr)
@@ -367,19 +371,11 @@ def fit(args: argparse.Namespace) -> int:
     comment line with the status; ``-o OUT.npz``: arrays ``curve``, ``angles``, ``distances``,
     ``status``, ``link``, ``reason`` and ``excess``.
     """
-    inputs = [("--robot", args.robot), ("--curve", args.curve), ("--start", args.start)]
-    output = _output(args.output, (".csv", ".npz"), inputs)
-    check_input(args.robot, "--robot", ROBOT_SUFFIXES)
-    curve_path = check_input(args.curve, "--curve", NUMBER_SUFFIXES)
-    if args.start is not None:
-        check_input(args.start, "--start", NUMBER_SUFFIXES)
-    robot = load_robot(args.robot)
-    curve = read_curve(curve_path, "--curve")
-    start = read_start(args.start, robot)
+    output, robot, curve, start = _points_setup(args, "--curve", lambda p: read_curve(p, "--curve"))
     try:
         result = robot.fit_curve(curve, start)
     except ValueError as err:
-        raise ValueError(f"--curve: {curve_path}: {err}") from None
+        raise ValueError(f"--curve: {args.curve}: {err}") from None
     status = STATUS_NAMES[int(result.status)]
     what = f"fit: {status}"
     if int(result.link):
@@ -418,22 +414,14 @@ def follow(args: argparse.Namespace) -> int:
     arrays ``path``, ``depths``, ``angles``, ``corrections``, ``sequences``, ``rolls``,
     ``error``, ``iterations`` and ``status`` (codes into ``status_names``).
     """
-    inputs = [("--robot", args.robot), ("--path", args.path), ("--start", args.start)]
-    output = _output(args.output, (".csv", ".npz"), inputs)
-    check_input(args.robot, "--robot", ROBOT_SUFFIXES)
-    path_file = check_input(args.path, "--path", NUMBER_SUFFIXES)
-    if args.start is not None:
-        check_input(args.start, "--start", NUMBER_SUFFIXES)
-    robot = load_robot(args.robot)
-    path = read_curve(path_file, "--path")
-    start = read_start(args.start, robot)
+    output, robot, path, start = _points_setup(args, "--path", lambda p: read_curve(p, "--path"))
     if args.steps < 2:
         raise ValueError(f"--steps: expected at least 2 steps, got {args.steps}")
     depths = np.linspace(0.0, sum(robot.lengths), args.steps)
     try:
         result = robot.follow_the_leader(path, depths, start)
     except ValueError as err:
-        raise ValueError(f"--path: {path_file}: {err}") from None
+        raise ValueError(f"--path: {args.path}: {err}") from None
     what = _summary(result).replace(" goals:", " depths:", 1)
     if output is not None and output.suffix.lower() == ".npz":
         atomic_write(
