@@ -319,18 +319,25 @@ def obstacle_row(steps: int) -> str:
     path = np.stack([2.5 * np.cos(th), 2.5 * np.sin(th), 3.5 + 0.2 * np.sin(2 * th)], 1)
     obstacles = np.array([[1.2, 0.0, 2.0, 0.5]])
     q0 = robot.solve(path[0], np.zeros((6, 3)), obstacles=obstacles).angles
-    step = np.linalg.norm(np.diff(path, axis=0), axis=1).max() / robot.total_length
+    cells = obstacle_cells(robot, path, q0, obstacles)
+    return f"| six links, helix-like path beside a sphere | {cells}"
+
+
+def obstacle_cells(robot: tk.Robot, goals: Array, q0: Array, obstacles: Array) -> str:
+    """The cells of a row beside obstacles, the default method / dls: steps converged, least
+    clearance, largest angle change over the goal step, steps/s."""
+    steps = len(goals)
+    step = np.linalg.norm(np.diff(goals, axis=0), axis=1).max() / robot.total_length
     conv, clear, change, rate = {}, {}, {}, {}
     for m in BOTH:
-        tr, rate[m] = timed(robot, path, q0, m, obstacles)
+        tr, rate[m] = timed(robot, goals, q0, m, obstacles)
         conv[m] = int((tr.status == 0).sum())
         clear[m] = clearance(robot, tr.angles, obstacles)
         change[m] = float(np.abs(np.diff(tr.angles, axis=0)).max()) / step
     return (
-        f"| six links, helix-like path beside a sphere | {conv['geometric']}/{steps} / "
-        f"{conv['dls']}/{steps} | {clear['geometric']:.3f} / {clear['dls']:.3f} | "
-        f"{change['geometric']:.1f} / {change['dls']:.1f} | {rate['geometric']:,.0f} / "
-        f"{rate['dls']:,.0f} ({rate['geometric'] / rate['dls']:.1f}x) |"
+        f"{conv['geometric']}/{steps} / {conv['dls']}/{steps} | {clear['geometric']:.3f} / "
+        f"{clear['dls']:.3f} | {change['geometric']:.1f} / {change['dls']:.1f} | "
+        f"{rate['geometric']:,.0f} / {rate['dls']:,.0f} ({rate['geometric'] / rate['dls']:.1f}x) |"
     )
 
 
@@ -342,20 +349,9 @@ def constrained_obstacle_row(label: str, robot: tk.Robot, steps: int, seed: int)
     goals = np.array([robot.end_effector(q) for q in path])
     middle = robot.fk(path[steps // 2]).positions[4]
     obstacles = np.array([[middle[0] + 0.3, middle[1], middle[2], 0.3]])
-    step = np.linalg.norm(np.diff(goals, axis=0), axis=1).max() / robot.total_length
     own = clearance(robot, path, obstacles)
-    conv, clear, change, rate = {}, {}, {}, {}
-    for m in BOTH:
-        tr, rate[m] = timed(robot, goals, path[0], m, obstacles)
-        conv[m] = int((tr.status == 0).sum())
-        clear[m] = clearance(robot, tr.angles, obstacles)
-        change[m] = float(np.abs(np.diff(tr.angles, axis=0)).max()) / step
-    return (
-        f"| {label} (the path's own body: clearance {own:.2f}) | {conv['geometric']}/{steps} / "
-        f"{conv['dls']}/{steps} | {clear['geometric']:.3f} / {clear['dls']:.3f} | "
-        f"{change['geometric']:.1f} / {change['dls']:.1f} | {rate['geometric']:,.0f} / "
-        f"{rate['dls']:,.0f} ({rate['geometric'] / rate['dls']:.1f}x) |"
-    )
+    cells = obstacle_cells(robot, goals, path[0], obstacles)
+    return f"| {label} (the path's own body: clearance {own:.2f}) | {cells}"
 
 
 def pinocchio() -> Any:
