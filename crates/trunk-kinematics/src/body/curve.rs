@@ -6,7 +6,7 @@
 //! it is sampled; every distance this module reports is to the polyline itself. Repeated
 //! samples (segments of length zero) are allowed and skipped.
 
-use crate::error::{Error, MAX_MAGNITUDE, Result};
+use crate::error::{Error, Result};
 use crate::model::Vec3;
 
 /// A point of a polyline: on segment `segment` (from sample `segment` to `segment + 1`) at
@@ -33,7 +33,7 @@ impl CurvePoint {
 }
 
 /// Check the samples of a curve: at least two, every coordinate finite and at most
-/// [`MAX_MAGNITUDE`]. `name` is the argument's name in the error.
+/// [`MAX_MAGNITUDE`](crate::MAX_MAGNITUDE). `name` is the argument's name in the error.
 pub fn check_samples(name: &'static str, points: &[[f64; 3]]) -> Result<()> {
     if points.len() < 2 {
         return Err(Error::InvalidArgument {
@@ -44,21 +44,7 @@ pub fn check_samples(name: &'static str, points: &[[f64; 3]]) -> Result<()> {
             ),
         });
     }
-    crate::error::check_finite_rows(name, points)?;
-    for (row, p) in points.iter().enumerate() {
-        for (col, &value) in p.iter().enumerate() {
-            if value.abs() > MAX_MAGNITUDE {
-                return Err(Error::OutOfRange {
-                    name,
-                    row,
-                    col,
-                    value,
-                    limit: MAX_MAGNITUDE,
-                });
-            }
-        }
-    }
-    Ok(())
+    crate::error::check_coordinate_rows(name, points)
 }
 
 /// The first point of the polyline `points` after `from` (along the curve) at the distance `r`
