@@ -356,6 +356,10 @@ pub fn integer_arg<'py, T: FromPyObjectOwned<'py>>(
     what: &str,
 ) -> PyResult<T> {
     let bad = || invalid(format!("{name}: expected {what}, got {}", shown(obj)));
+    if obj.is_exact_instance_of::<pyo3::types::PyInt>() {
+        // A plain int, the common case: no `__index__` call to look up.
+        return obj.extract::<T>().map_err(|_| bad());
+    }
     if obj.is_instance_of::<PyBool>() {
         return Err(bad());
     }
