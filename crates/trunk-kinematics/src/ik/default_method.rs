@@ -10,7 +10,7 @@ use crate::ik::fabrik::BackboneBuffers;
 use crate::ik::measure::Measurement;
 use crate::ik::method::{IkMethod, Table};
 use crate::ik::problem::{Method, Outcome, Problem, Status};
-use crate::ik::step_one::{Bending, BendingBuffers};
+use crate::ik::step_one::{Bending, BendingBuffers, NEAR};
 use crate::ik::step_two::PlaceScratch;
 use crate::ik::tracking::TrackBuffers;
 use crate::model::{Robot, Vec3};
@@ -25,6 +25,8 @@ pub(crate) struct DefaultMethod {
     step: Step,
     /// The tracking solver's buffers (constrained actuators).
     track: TrackBuffers,
+    /// The seed of a tracking solve from afar.
+    seed: Vec<[f64; 3]>,
 }
 
 impl DefaultMethod {
@@ -35,6 +37,7 @@ impl DefaultMethod {
             place: PlaceScratch::default(),
             step: Step::with_links(robot.len()),
             track: TrackBuffers::new(robot),
+            seed: vec![[0.0; 3]; robot.len()],
         }
     }
 }
@@ -75,13 +78,13 @@ impl Robot {
         start_measured: bool,
     ) -> Result<Outcome> {
         if problem.obstacles.is_empty() {
-            return self.solve_open(problem, dm, m, start_measured);
+            return self.solve_open(problem, dm, m, start_measured, true);
         }
         let open = Problem {
             obstacles: &[],
             ..problem.clone()
         };
-        let first = self.solve_open(&open, dm, m, start_measured)?;
+        let first = self.solve_open(&open, dm, m, start_measured, true)?;
         let used = first.iterations;
         let outcome = self.measure(problem, &dm.step.angles, &mut m.measure, used);
         if outcome.status != Status::Blocked {
@@ -100,7 +103,7 @@ impl Robot {
             ..problem.clone()
         };
         let o = if dm.track.active {
-            self.solve_open(&around, dm, m, false)?
+            self.solve_open(&around, dm, m, false, false)?
         } else {
             self.solve_backbone_default(&around, dm, m, false, false)?
         };
@@ -118,11 +121,39 @@ impl Robot {
         dm: &mut DefaultMethod,
         m: &mut Measurement,
         start_measured: bool,
+        seeding: bool,
     ) -> Result<Outcome> {
         if !dm.track.active {
             return self.solve_backbone_default(problem, dm, m, start_measured, true);
         }
-        let iterations = self.solve_tracking(problem, &mut dm.track);
+        let seed = if seeding && !start_measured {
+            self.seed_from_afar(problem, dm, m)?
+        } else {
+            None
+        };
+        let iterations = match seed {
+            Some(seed) => {
+                let seeded = Problem {
+                    start: &seed,
+                    ..problem.clone()
+                };
+                let mut it = self.solve_tracking(&seeded, &mut dm.track);
+                dm.seed = seed;
+                let r_n = self.links()[self.len() - 1].length();
+                let missed = dm.track.miss(problem, r_n).is_none_or(|e| e > problem.tol);
+                if missed && it < problem.max_iter {
+                    // A dead end from the seed (angles stalled at their bounds): from the
+                    // start instead, with the iterations left.
+                    let rest = Problem {
+                        max_iter: problem.max_iter - it,
+                        ..problem.clone()
+                    };
+                    it += self.solve_tracking(&rest, &mut dm.track);
+                }
+                it
+            }
+            None => self.solve_tracking(problem, &mut dm.track),
+        };
         dm.step.angles.clear();
         dm.step.angles.extend_from_slice(&dm.track.angles);
         dm.step
@@ -140,6 +171,52 @@ impl Robot {
             }),
             _ => Ok(self.measure(problem, &dm.step.angles, &mut m.measure, iterations)),
         }
+    }
+
+    /// For a start whose end misses the goal by more than [`NEAR`] of the reach (a cold solve,
+    /// not a trajectory step), the tracking solver's start: the links turned onto the arc seed
+    /// of step I in closed form, inside the ranges ([`Robot::tracking_seed`]), when that lands
+    /// nearer the goal than the start does. From the straight chain the Newton iterations
+    /// would first have to bend it (the chain cannot shorten at first order); from the arc
+    /// they start in their quadratic range, and take about half as many steps.
+    fn seed_from_afar(
+        &self,
+        problem: &Problem<'_>,
+        dm: &mut DefaultMethod,
+        m: &mut Measurement,
+    ) -> Result<Option<Vec<[f64; 3]>>> {
+        let n = self.len();
+        if problem.max_iter == 0 {
+            return Ok(None);
+        }
+        self.load_start(problem, &mut dm.backbone.p, m, false)?;
+        let r_n = self.links()[n - 1].length();
+        let target = problem
+            .direction
+            .map_or(problem.goal, |d| problem.goal - d * r_n);
+        let end = dm.backbone.p[n];
+        let reach = self.total_length();
+        let far_end = (end - problem.goal).norm() > NEAR * reach;
+        if !far_end {
+            return Ok(None);
+        }
+        let mut bending = Bending {
+            buf: &mut dm.bending,
+            target,
+            direction: problem.direction,
+            tol: problem.tol,
+            max_iter: problem.max_iter,
+        };
+        bending.arc_directions();
+        let mut seed = std::mem::take(&mut dm.seed);
+        let seed_end = self.tracking_seed(&dm.track, problem.start, &dm.bending.u, &mut seed);
+        if (seed_end - problem.goal).norm() >= (end - problem.goal).norm() {
+            // The ranges leave too little of the arc (a goal near the base, a chain folded
+            // onto itself): the start is the nearer.
+            dm.seed = seed;
+            return Ok(None);
+        }
+        Ok(Some(seed))
     }
 
     /// Step I (the backbone of least bending when `bending`, FABRIK where it fails or is not

@@ -980,6 +980,27 @@ struct Solve<'s, 'a> {
     start: &'s [Vec3],
 }
 
+/// [`Bending::arc`] as work for the dispatcher.
+struct ArcSeed<'s, 'a> {
+    bending: &'s mut Bending<'a>,
+}
+
+impl crate::simd::Kernel for ArcSeed<'_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: crate::simd::Isa>(self, simd: S) {
+        self.bending.arc(simd);
+    }
+}
+
+impl Bending<'_> {
+    /// The seed of a solve from afar into `buf.u`: the planar arc of constant curvature through
+    /// the base and the target (the last link along the direction, if one is given).
+    pub(crate) fn arc_directions(&mut self) {
+        crate::simd::dispatch(ArcSeed { bending: self });
+    }
+}
+
 impl crate::simd::Kernel for Solve<'_, '_> {
     type Output = BendingRun;
     #[inline(always)]

@@ -354,6 +354,115 @@ fn elementary(axis: Axis, s: f64, c: f64) -> Mat3 {
     }
 }
 
+/// The angle of the turn about the unit axis `w` that takes `x` to `y` (vectors with the same
+/// component along `w`): `atan2(w . (x x y), x_perp . y_perp)`.
+#[inline(always)]
+fn turn_about(w: &Vec3, x: &Vec3, y: &Vec3) -> f64 {
+    crate::math::atan2(w.dot(&x.cross(y)), x.dot(y) - x.dot(w) * y.dot(w))
+}
+
+/// The turns `(t_outer, t_inner)` about the orthogonal unit axes `outer` and `inner` with
+/// `R(outer, t_outer) R(inner, t_inner) p = q` (unit `p`, `q`), both roots (Paden and Kahan's
+/// second subproblem): the middle vector `z = R(inner, t_inner) p` keeps `p`'s component along
+/// `inner` and `q`'s along `outer`, and its third component along `inner x outer` is either
+/// root of the unit length. Where no turn reaches `q` (the roots are complex), the real part:
+/// the nearest direction.
+#[inline(always)]
+fn two_turns(outer: &Vec3, inner: &Vec3, p: &Vec3, q: &Vec3) -> [(f64, f64); 2] {
+    let (a, b) = (p.dot(inner), q.dot(outer));
+    let normal = inner.cross(outer);
+    let h = (1.0 - a * a - b * b).max(0.0).sqrt();
+    [h, -h].map(|h| {
+        let z = inner * a + outer * b + normal * h;
+        (turn_about(outer, &z, q), turn_about(inner, p, &z))
+    })
+}
+
+impl Robot {
+    /// The tracking solver's start for a solve from afar: every link turned onto its wanted
+    /// direction `directions[i]` (global unit vectors, the arc seed of step I), link by link
+    /// from the base, in closed form. The third angle of the activation order (the roll, which
+    /// a 2-DOF actuator locks) stays at the start's value inside its range; a link's direction
+    /// in its parent's frame then fixes the other two (of the two roots, the one nearer to its
+    /// range, then the smaller turn), clamped into their ranges. A braked link, or one with the
+    /// first or second angle locked, keeps the start's angles (clamped), and so does a link
+    /// whose turned angles would break its bend cone. The result lies inside the ranges and
+    /// every cone the start keeps; the Newton iterations take it the rest of the way. Returns
+    /// the seed's end.
+    pub(crate) fn tracking_seed(
+        &self,
+        buf: &TrackBuffers,
+        start: &[[f64; 3]],
+        directions: &[Vec3],
+        out: &mut [[f64; 3]],
+    ) -> Vec3 {
+        let r = &buf.ranges;
+        let [a, b, c] = self.order().axes();
+        let (ia, ib, ic) = (a.index(), b.index(), c.index());
+        let unit = |k: usize| Vec3::from_fn(|j, _| f64::from(u8::from(j == k)));
+        let (ea, eb) = (unit(ia), unit(ib));
+        let mut frame = Mat3::identity();
+        let (mut end, mut prev) = (Vec3::zeros(), Vec3::z());
+        for (i, link) in self.links().iter().enumerate() {
+            let mut t = [0.0; 3];
+            for k in 0..3 {
+                t[k] = start[i][k].clamp(r.lo[i][k], r.hi[i][k]);
+            }
+            let l = if link.along_z() {
+                Vec3::z()
+            } else {
+                link.line() * (1.0 / link.length())
+            };
+            if r.free[i][ia] && r.free[i][ib] {
+                let d = frame.transpose() * directions[i];
+                let (sc, cc) = crate::math::sin_cos(t[ic]);
+                let roll = elementary(c, sc, cc);
+                // Direct: d = Rc Rb Ra l, so Rb Ra l = Rc^T d. Inverse: d = Ra^T Rb^T Rc^T l,
+                // so R(a, -ta) R(b, -tb) (Rc^T l) = d.
+                let roots =
+                    match link.action() {
+                        Action::Direct => two_turns(&eb, &ea, &l, &(roll.transpose() * d))
+                            .map(|(tb, ta)| (ta, tb)),
+                        Action::Inverse => two_turns(&ea, &eb, &(roll.transpose() * l), &d)
+                            .map(|(ta, tb)| (-ta, -tb)),
+                    };
+                let cost = |(ta, tb): (f64, f64)| {
+                    let over = |v: f64, k: usize| (r.lo[i][k] - v).max(v - r.hi[i][k]).max(0.0);
+                    (over(ta, ia) + over(tb, ib), ta * ta + tb * tb)
+                };
+                let best = if cost(roots[1]) < cost(roots[0]) {
+                    roots[1]
+                } else {
+                    roots[0]
+                };
+                t[ia] = best.0.clamp(r.lo[i][ia], r.hi[i][ia]);
+                t[ib] = best.1.clamp(r.lo[i][ib], r.hi[i][ib]);
+            }
+            let turned_by = |t: &[f64; 3]| {
+                let sc = t.map(crate::math::sin_cos);
+                let activation = elementary(c, sc[ic].0, sc[ic].1)
+                    * elementary(b, sc[ib].0, sc[ib].1)
+                    * elementary(a, sc[ia].0, sc[ia].1);
+                frame * link.action().orient(&activation)
+            };
+            let mut turned = turned_by(&t);
+            if !link.bend_fits(&prev, &(turned * link.line())) {
+                // A bend its cone does not allow: the start's own angles (the bend is theirs
+                // alone, whatever the parent's frame).
+                for k in 0..3 {
+                    t[k] = start[i][k].clamp(r.lo[i][k], r.hi[i][k]);
+                }
+                turned = turned_by(&t);
+            }
+            out[i] = t;
+            prev = turned * link.line();
+            end += prev;
+            frame = link.child_frame(&turned);
+        }
+        end
+    }
+}
+
 impl Robot {
     /// One walk of `angles`: the global axes of every angle (`axes[i][k]` for angle `k` of link
     /// `i`) and the links' starts; returns the end `p_n` and the last link's projection.
@@ -925,4 +1034,207 @@ fn same_bits(a: &[[f64; 3]], b: &[[f64; 3]]) -> bool {
             .iter()
             .zip(b.as_flattened())
             .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+#[cfg(test)]
+#[allow(clippy::needless_range_loop)] // (per link and angle, as the ranges are indexed)
+mod tests {
+    use super::*;
+    use crate::math::tests::uniform;
+    use crate::model::Link;
+    use crate::model::rotation::ActivationOrder;
+
+    /// A random robot of every kind: straight and curved links (with end faces), direct and
+    /// inverse actions, every order; ranges that leave the roll at a value (2-DOF), lock
+    /// every angle (braked) or are uneven.
+    fn random_robot(state: &mut u64, case: usize) -> Robot {
+        let n = 2 + case % 9;
+        let orders = ["xyz", "xzy", "yxz", "yzx", "zxy", "zyx"];
+        let order: ActivationOrder = orders[case % 6].parse().unwrap();
+        let links = (0..n)
+            .map(|i| {
+                let r = uniform(state, 0.3, 1.5);
+                let mut link = if (case + i).is_multiple_of(3) {
+                    let line = Vec3::new(uniform(state, -0.3, 0.3), uniform(state, -0.3, 0.3), 1.0);
+                    let (s, c) = crate::math::sin_cos(uniform(state, -0.4, 0.4));
+                    Link::curved(line.normalize() * r).with_end_face(elementary(Axis::X, s, c))
+                } else {
+                    Link::straight(r)
+                };
+                if (case / 2 + i) % 2 == 1 {
+                    link = link.with_action(Action::Inverse);
+                }
+                let mut lims = [[0.0; 2]; 3];
+                for lim in &mut lims {
+                    let lo = uniform(state, -0.9, 0.1);
+                    *lim = [lo, lo + uniform(state, 0.3, 1.2)];
+                }
+                match (case + 2 * i) % 4 {
+                    0 => {
+                        let c = order.axes()[2].index();
+                        let v = uniform(state, -0.3, 0.3);
+                        lims[c] = [v, v];
+                    }
+                    1 if i > 0 => {
+                        for lim in &mut lims {
+                            let v = uniform(state, -0.3, 0.3);
+                            *lim = [v, v];
+                        }
+                    }
+                    _ => {}
+                }
+                link = link.with_angle_limits(lims);
+                if (case + i) % 5 == 1 {
+                    link = link.with_bend_limit(uniform(state, 0.2, 0.6));
+                }
+                link
+            })
+            .collect();
+        Robot::with_order(links, order).unwrap()
+    }
+
+    /// Both roots of the two turns take `p` onto `q`, and one of them is the pair of turns
+    /// that made `q`.
+    #[test]
+    fn two_turns_are_both_roots() {
+        let mut state = 3;
+        let e = [Vec3::x(), Vec3::y(), Vec3::z()];
+        for case in 0..3000 {
+            let (o, i) = (case % 3, (case / 3 + 1 + case % 3) % 3);
+            if o == i {
+                continue;
+            }
+            let (outer, inner) = (e[o], e[i]);
+            let p = Vec3::new(
+                uniform(&mut state, -1.0, 1.0),
+                uniform(&mut state, -1.0, 1.0),
+                uniform(&mut state, -1.0, 1.0),
+            )
+            .normalize();
+            let (to, ti) = (
+                uniform(&mut state, -3.0, 3.0),
+                uniform(&mut state, -3.0, 3.0),
+            );
+            let rot = |w: &Vec3, t: f64| {
+                nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(*w), t)
+            };
+            let q = rot(&outer, to) * rot(&inner, ti) * p;
+            let roots = two_turns(&outer, &inner, &p, &q);
+            for (a, b) in roots {
+                let got = rot(&outer, a) * rot(&inner, b) * p;
+                assert!((got - q).norm() < 1e-12, "case {case}: {got} vs {q}");
+            }
+            let wrap = |x: f64| {
+                (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+            };
+            let found = roots.iter().any(|(a, b)| {
+                let same = |x: f64, y: f64| wrap(x - y).abs() < 1e-7;
+                same(*a, to) && same(*b, ti)
+            });
+            // (Near the fold, where both roots meet, the pair that made q may be either.)
+            assert!(
+                found || (roots[0].0 - roots[1].0).abs() < 1e-6,
+                "case {case}: {roots:?} vs {to}, {ti}"
+            );
+        }
+    }
+
+    /// A direction that a link realises from its parent's frame (FK of random angles inside
+    /// the ranges, the roll at the start's) is met exactly: single links of every kind, and
+    /// the first link of every chain; with the start's roll and the braked links' angles
+    /// kept, inside every range; the returned end is the seed's.
+    #[test]
+    fn the_seed_turns_a_link_onto_a_reachable_direction() {
+        let mut state = 7;
+        for case in 0..1200 {
+            let robot = random_robot(&mut state, case);
+            let n = robot.len();
+            let buf = TrackBuffers::new(&robot);
+            let r = &buf.ranges;
+            let c = robot.order().axes()[2].index();
+            let mut start = vec![[0.0; 3]; n];
+            let mut wanted = vec![[0.0; 3]; n];
+            for i in 0..n {
+                for k in 0..3 {
+                    start[i][k] = uniform(&mut state, r.lo[i][k], r.hi[i][k]);
+                    wanted[i][k] = uniform(&mut state, r.lo[i][k], r.hi[i][k]);
+                }
+                wanted[i][c] = start[i][c];
+            }
+            let pose = robot.fk(&wanted).unwrap();
+            let dirs: Vec<Vec3> = pose.projections.iter().map(|p| p.normalize()).collect();
+            let mut seed = vec![[0.0; 3]; n];
+            let end = robot.tracking_seed(&buf, &start, &dirs, &mut seed);
+            let got = robot.fk(&seed).unwrap();
+            let along = got.projections[0].normalize().dot(&dirs[0]);
+            if robot.links()[0].bend_fits(&Vec3::z(), &pose.projections[0]) {
+                assert!(along > 1.0 - 1e-12, "case {case}: {along}");
+            }
+            for i in 0..n {
+                assert_eq!(
+                    seed[i][c], start[i][c],
+                    "case {case}, link {i}: the roll moved"
+                );
+                for k in 0..3 {
+                    assert!(r.lo[i][k] <= seed[i][k] && seed[i][k] <= r.hi[i][k]);
+                    if !r.free[i][k] {
+                        assert_eq!(seed[i][k], r.lo[i][k]);
+                    }
+                }
+            }
+            assert!((end - got.positions[n]).norm() < 1e-12 * robot.total_length());
+        }
+    }
+
+    /// Directions no range realises give a seed inside the ranges all the same, braked links
+    /// untouched, every bend inside its cone (the start's are).
+    #[test]
+    fn the_seed_stays_inside_the_ranges() {
+        let mut state = 11;
+        for case in 0..600 {
+            let robot = random_robot(&mut state, case);
+            let n = robot.len();
+            let buf = TrackBuffers::new(&robot);
+            let r = &buf.ranges;
+            let start = vec![[0.0; 3]; n];
+            let dirs: Vec<Vec3> = (0..n)
+                .map(|_| {
+                    Vec3::new(
+                        uniform(&mut state, -1.0, 1.0),
+                        uniform(&mut state, -1.0, 1.0),
+                        uniform(&mut state, -1.0, 1.0),
+                    )
+                    .normalize()
+                })
+                .collect();
+            let mut seed = vec![[0.0; 3]; n];
+            robot.tracking_seed(&buf, &start, &dirs, &mut seed);
+            // (A bend is a function of the link's own angles: the clamped start's bends are
+            // those of its pose.)
+            let clamped: Vec<[f64; 3]> = (0..n)
+                .map(|i| std::array::from_fn(|k| start[i][k].clamp(r.lo[i][k], r.hi[i][k])))
+                .collect();
+            let (pose, at_start) = (robot.fk(&seed).unwrap(), robot.fk(&clamped).unwrap());
+            let (mut prev, mut prev_start) = (Vec3::z(), Vec3::z());
+            for (i, link) in robot.links().iter().enumerate() {
+                let (p, q) = (pose.projections[i], at_start.projections[i]);
+                if link.bend_fits(&prev_start, &q) {
+                    assert!(
+                        link.bend_fits(&prev, &p),
+                        "case {case}, link {i}: out of its cone"
+                    );
+                }
+                (prev, prev_start) = (p, q);
+            }
+            for i in 0..n {
+                for k in 0..3 {
+                    assert!(seed[i][k].is_finite());
+                    assert!(r.lo[i][k] <= seed[i][k] && seed[i][k] <= r.hi[i][k]);
+                    if !r.free[i][k] {
+                        assert_eq!(seed[i][k], r.lo[i][k]);
+                    }
+                }
+            }
+        }
+    }
 }
