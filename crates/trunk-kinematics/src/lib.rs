@@ -121,6 +121,6 @@ pub use fk::Pose;
 pub use geometric::{Correction, Policy, Sequence, Step};
 pub use ik::solve::{Method, Solution, SolveOptions, Solver, Sphere, Status};
 pub use io::joints::JointKind;
-pub use model::{Action, ActivationOrder, Axis, Link, Mat3, Robot, Vec3};
+pub use model::{Action, ActivationOrder, Axis, Feed, Link, Mat3, Robot, Vec3};
 pub use reach::Workspace;
 pub use run::{BatchPart, NO_SEQUENCE, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut};

@@ -348,10 +348,60 @@ pub fn fit_curve_into(
     Ok((outcome.status, outcome.failure))
 }
 
+/// An error of item `b` of a batch (`rows` rows each, named `what` in messages): the message
+/// of an invalid argument prefixed with `"{what} {b}: "`, a value that is not finite at its
+/// row in the whole batch.
+pub(crate) fn in_batch(e: Error, what: &str, b: usize, rows: usize) -> Error {
+    match e {
+        Error::InvalidArgument { name, what: why } => Error::InvalidArgument {
+            name,
+            what: format!("{what} {b}: {why}"),
+        },
+        Error::NotFinite {
+            name,
+            row,
+            col,
+            value,
+        } => Error::NotFinite {
+            name,
+            row: b * rows + row,
+            col,
+            value,
+        },
+        e => e,
+    }
+}
+
+/// The number of items of a batch of `rows` rows, `per` rows each (`name` the argument):
+/// an error unless `per >= 2` and the rows are a whole number of items.
+pub(crate) fn batch_count(name: &'static str, rows: usize, per: usize) -> Result<usize> {
+    if per < 2 {
+        return Err(Error::InvalidArgument {
+            name,
+            what: format!("a {name} needs at least 2 samples, got {per}"),
+        });
+    }
+    if !rows.is_multiple_of(per) {
+        return Err(Error::InvalidArgument {
+            name,
+            what: format!("{rows} rows are not a whole number of {name}s of {per} samples"),
+        });
+    }
+    Ok(rows / per)
+}
+
+/// Items of a batch per task on the thread pool: about eight tasks per thread (so that
+/// uneven items even out), at least one item each.
+pub(crate) fn per_task(count: usize) -> usize {
+    count.div_ceil(8 * crate::run::threads()).max(1)
+}
+
 /// Many curves, each fitted from `start` ([`fit_curve`]): `curves` is `B` curves of `m`
 /// samples each, one after the other (`B * m` rows); `angles` receives `B * n` rows,
-/// `distances` `B * n`, and `out` the `B` statuses and failures. Every curve is checked
-/// before any is fitted (an error names the curve).
+/// `distances` `B * n`, and `out` the `B` statuses and failures, in order. Every curve is
+/// checked before any is fitted (an error names the curve). The curves are fitted in parallel
+/// on the crate's thread pool ([`crate::run::pool`]), each as [`fit_curve`] fits it alone:
+/// the results are bit-identical to one call per curve, whatever the number of threads.
 pub fn fit_curves_into(
     robot: &Robot,
     curves: &[[f64; 3]],
@@ -362,22 +412,7 @@ pub fn fit_curves_into(
     mut out: impl FnMut(usize, Status, Option<Failure>),
 ) -> Result<()> {
     let n = robot.len();
-    if samples < 2 {
-        return Err(Error::InvalidArgument {
-            name: "curve",
-            what: format!("a curve needs at least 2 samples, got {samples}"),
-        });
-    }
-    if !curves.len().is_multiple_of(samples) {
-        return Err(Error::InvalidArgument {
-            name: "curve",
-            what: format!(
-                "{} rows are not a whole number of curves of {samples} samples",
-                curves.len()
-            ),
-        });
-    }
-    let count = curves.len() / samples;
+    let count = batch_count("curve", curves.len(), samples)?;
     if angles.len() != count * n || distances.len() != count * n {
         return Err(Error::WrongLength {
             name: "angles",
@@ -386,38 +421,35 @@ pub fn fit_curves_into(
         });
     }
     for (b, curve) in curves.chunks_exact(samples).enumerate() {
-        check(robot, curve, start, &Vec3::zeros()).map_err(|e| match e {
-            Error::InvalidArgument { name, what } => Error::InvalidArgument {
-                name,
-                what: format!("curve {b}: {what}"),
-            },
-            Error::NotFinite {
-                name,
-                row,
-                col,
-                value,
-            } => Error::NotFinite {
-                name,
-                row: b * samples + row,
-                col,
-                value,
-            },
-            e => e,
-        })?;
+        check(robot, curve, start, &Vec3::zeros()).map_err(|e| in_batch(e, "curve", b, samples))?;
     }
-    let mut scratch = FitScratch::default();
-    let mut points = Vec::with_capacity(samples);
-    for (b, ((curve, a), d)) in curves
-        .chunks_exact(samples)
-        .zip(angles.chunks_exact_mut(n))
-        .zip(distances.chunks_exact_mut(n))
-        .enumerate()
-    {
-        points.clear();
-        points.extend(curve.iter().map(|p| Vec3::from(*p)));
-        points[0] = Vec3::zeros();
-        let outcome = place_on(robot, &points, start, a, d, &mut scratch);
-        out(b, outcome.status, outcome.failure);
+    let mut outcomes = vec![(Status::Converged, None); count];
+    let per = per_task(count);
+    let tasks: Vec<_> = curves
+        .chunks(per * samples)
+        .zip(angles.chunks_mut(per * n))
+        .zip(distances.chunks_mut(per * n))
+        .zip(outcomes.chunks_mut(per))
+        .collect();
+    crate::run::pool::try_for_each(tasks, |(((curves, angles), distances), outcomes)| {
+        let mut scratch = FitScratch::default();
+        let mut points = Vec::with_capacity(samples);
+        for (((curve, a), d), o) in curves
+            .chunks_exact(samples)
+            .zip(angles.chunks_exact_mut(n))
+            .zip(distances.chunks_exact_mut(n))
+            .zip(outcomes.iter_mut())
+        {
+            points.clear();
+            points.extend(curve.iter().map(|p| Vec3::from(*p)));
+            points[0] = Vec3::zeros();
+            let outcome = place_on(robot, &points, start, a, d, &mut scratch);
+            *o = (outcome.status, outcome.failure);
+        }
+        Ok::<(), Error>(())
+    })?;
+    for (b, (status, failure)) in outcomes.into_iter().enumerate() {
+        out(b, status, failure);
     }
     Ok(())
 }

@@ -15,6 +15,14 @@
 //! | `units` | string | none (`"m"` by convention) | unit of length of the link lengths, informational only ([`Robot::units`]) |
 //! | `order` | string | `"xyz"` | activation sequence, a permutation of `x`, `y`, `z` ([`ActivationOrder`]) |
 //! | `links` | array of tables | required | the links, base first; at least one |
+//! | `feed` | table | none | the robot is carried by a feed axis ([`Robot::with_feed`]): a linear stage along z through a port at the origin |
+//!
+//! The `feed` table (unknown keys are errors; `[feed]` alone, or `feed = {}`, declares a
+//! feed axis whose stage travels the whole of `[0, L]`, `L` the total length):
+//!
+//! | key | type | default | meaning |
+//! |---|---|---|---|
+//! | `range` | `[min, max]`, `0 <= min <= max <= L` | `[0, L]` | the depths the stage reaches (depth `d` puts the base at `(0, 0, d - L)`) |
 //!
 //! Each link (unknown keys are errors):
 //!
@@ -97,7 +105,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::model::rotation::{ActivationOrder, Axis, Mat3, rpy};
-use crate::model::{Action, Link, Robot, Vec3};
+use crate::model::{Action, Feed, Link, Robot, Vec3};
 
 /// The file formats, chosen by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -141,6 +149,16 @@ struct RobotFile {
     #[serde(default)]
     order: OrderField,
     links: Vec<RawLink>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    feed: Option<FeedTable>,
+}
+
+/// The `feed` key: the robot's feed axis, with the travel of its stage if not the whole.
+#[derive(Clone, Copy, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FeedTable {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    range: Option<Exactly<f64, 2>>,
 }
 
 /// The `order` key: parsed while deserializing, so a bad order is reported with its line.
@@ -392,6 +410,9 @@ impl RobotFile {
                 .iter()
                 .map(|link| RawLink::of(link, robot.order()))
                 .collect(),
+            feed: robot.feed().map(|f| FeedTable {
+                range: f.range().map(Exactly),
+            }),
         }
     }
 
@@ -412,7 +433,7 @@ impl RobotFile {
             .collect::<Result<Vec<Link>>>()?;
         let mut robot =
             Robot::with_order(links, self.order.0).map_err(|e| Error::InvalidRobot {
-                path,
+                path: path.clone(),
                 source: Box::new(e),
             })?;
         if let Some(name) = self.name {
@@ -420,6 +441,16 @@ impl RobotFile {
         }
         if let Some(units) = self.units {
             robot = robot.with_units(units);
+        }
+        if let Some(feed) = self.feed {
+            let feed = feed.range.map_or(Feed::new(), |Exactly([min, max])| {
+                Feed::with_range(min, max)
+            });
+            robot = robot.with_feed(feed).map_err(|e| Error::Parse {
+                path,
+                format: format.name(),
+                message: e.to_string(),
+            })?;
         }
         Ok(robot)
     }

@@ -1,6 +1,7 @@
 //! The robot: a validated chain of links joined by spherical actuators.
 
 use crate::error::{Error, Result};
+use crate::model::feed::Feed;
 use crate::model::link::{Action, Link};
 use crate::model::rotation::{ActivationOrder, Axis, Mat3};
 
@@ -21,6 +22,8 @@ pub struct Robot {
     order: ActivationOrder,
     name: Option<String>,
     units: Option<String>,
+    /// The feed axis the robot is pushed along, if it has one.
+    feed: Option<Feed>,
     /// Every link's line along its local z and no end face (straight links, the common case):
     /// FK then walks without looking at each link's kind.
     along_z: bool,
@@ -70,6 +73,7 @@ impl Robot {
             order,
             name: None,
             units: None,
+            feed: None,
             along_z,
             any_bend_limit,
         })
@@ -99,6 +103,20 @@ impl Robot {
     pub fn with_units(mut self, units: impl Into<String>) -> Robot {
         self.units = Some(units.into());
         self
+    }
+
+    /// The same robot on a feed axis (a linear stage along `z` through a port at the origin,
+    /// [`Feed`]). Errors ([`Error::InvalidArgument`] naming `feed.range`) for a travel that is
+    /// not finite or does not lie within `[0, L]`.
+    pub fn with_feed(mut self, feed: Feed) -> Result<Robot> {
+        feed.validate(self.total_length())?;
+        self.feed = Some(feed);
+        Ok(self)
+    }
+
+    /// The robot's feed axis, if it has one.
+    pub fn feed(&self) -> Option<Feed> {
+        self.feed
     }
 
     /// The robot's name, if it has one.
@@ -183,6 +201,7 @@ impl Robot {
             order,
             name,
             units,
+            feed,
             ..
         } = self;
         for &(i, values) in locks {
@@ -203,6 +222,7 @@ impl Robot {
         let mut robot = Robot::with_order(all, order)?;
         robot.name = name;
         robot.units = units;
+        robot.feed = feed;
         Ok(robot)
     }
 

@@ -4,9 +4,9 @@
 use nalgebra::Vector3;
 use proptest::prelude::*;
 use trunk_kinematics::body::{self, Reason};
-use trunk_kinematics::{Action, Link, Robot, Status, Vec3};
+use trunk_kinematics::{Action, Feed, Link, Robot, Status, TrajectoryBuffers, Vec3};
 
-use crate::common::{arb_link, arb_order, reference_positions};
+use crate::common::{arb_angles, arb_link, arb_order, reference_positions};
 
 /// The point of the polyline at the parameter `(segment, t)`.
 fn at(points: &[Vec3], (s, t): (usize, f64)) -> Vec3 {
@@ -396,4 +396,286 @@ fn the_feed_axis_moves_the_base() {
     let ends = body::feed::positions_at(&robot, &[[0.0; 3]; 2], 1.0).unwrap();
     assert_eq!(ends[0], Vec3::new(0.0, 0.0, -2.0));
     assert_eq!(ends[2], Vec3::new(0.0, 0.0, 1.0));
+}
+
+/// A robot of `links` on a feed axis whose stage travels `[lo, hi]` of its total length.
+fn fed(links: Vec<Link>, order: trunk_kinematics::ActivationOrder, lo: f64, hi: f64) -> Robot {
+    let robot = Robot::with_order(links, order).unwrap();
+    let total = robot.total_length();
+    robot
+        .with_feed(Feed::with_range(lo * total, hi * total))
+        .unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Forward kinematics at a depth is the independent chain of 4x4 matrices with its base
+    /// translated to `(0, 0, depth - L)`: one pose, one batch, and depths outside the stage's
+    /// travel refused.
+    #[test]
+    fn forward_kinematics_at_a_depth_translates_the_base(
+        (links, angles) in prop::collection::vec(arb_link(), 1..=8)
+            .prop_flat_map(|l| { let n = l.len(); (Just(l), arb_angles(n)) }),
+        order in arb_order(),
+        lo in 0.0f64..0.5,
+        width in 0.0f64..0.5,
+        at in 0.0f64..=1.0,
+    ) {
+        let robot = fed(links, order, lo, lo + width);
+        let total = robot.total_length();
+        let [min, max] = body::depth_range(&robot);
+        prop_assert_eq!([min, max], [lo * total, (lo + width) * total]);
+        let depth = min + at * (max - min);
+        let base = Vec3::new(0.0, 0.0, depth - total);
+        let pose = body::pose_at(&robot, &angles, depth).unwrap();
+        let plain = robot.fk(&angles).unwrap();
+        for (p, q) in pose.positions.iter().zip(reference_positions(&robot, &angles)) {
+            prop_assert!((p - (v(&q) + base)).norm() <= 1e-12 * total, "{p} {q}");
+        }
+        prop_assert_eq!(&pose.rotations, &plain.rotations);
+        prop_assert_eq!(&pose.projections, &plain.projections);
+        prop_assert_eq!(&body::positions_at(&robot, &angles, depth).unwrap(), &pose.positions);
+        // A batch of the same configuration at the ends of the travel and in between.
+        let n = robot.len();
+        let depths = [min, depth, max];
+        let rows: Vec<[f64; 3]> = angles.iter().cycle().take(3 * n).copied().collect();
+        let mut out = vec![Vec3::zeros(); 3 * (n + 1)];
+        let done = body::fk_batch_at(&robot, &rows, &depths, &mut out, |_| std::ops::ControlFlow::Continue(())).unwrap();
+        prop_assert_eq!(done, 3);
+        for (ends, &d) in out.chunks_exact(n + 1).zip(&depths) {
+            prop_assert_eq!(ends, &body::positions_at(&robot, &angles, d).unwrap()[..]);
+        }
+        let below = min - 1e-6 * total - 1e-9;
+        let e = body::pose_at(&robot, &angles, below).unwrap_err();
+        prop_assert!(e.to_string().starts_with("depth: depth is"), "{}", e);
+        let e = body::fk_batch_at(&robot, &rows, &[min, max + 1e-6 * total + 1e-9, min], &mut out, |_| std::ops::ControlFlow::Continue(())).unwrap_err();
+        prop_assert!(e.to_string().starts_with("depths: depth 1 is"), "{}", e);
+    }
+}
+
+#[test]
+fn follow_the_leader_keeps_to_the_travel_of_the_feed_axis() {
+    let robot = fed(vec![Link::straight(1.0); 4], Default::default(), 0.25, 0.75);
+    let path = port_path(3.0, 0.01);
+    let start = [[0.0; 3]; 4];
+    let follow = body::follow_the_leader(&robot, &path, &[1.0, 2.0, 3.0], &start).unwrap();
+    assert!(follow.trajectory.all_converged());
+    for depths in [&[0.5, 1.0][..], &[1.0, 3.5][..]] {
+        let e = body::follow_the_leader(&robot, &path, depths, &start).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("outside [1, 3] (the robot's feed range)"),
+            "{e}"
+        );
+    }
+    // Without a feed axis, [0, L].
+    let plain = Robot::straight(&[1.0; 4], Action::Direct).unwrap();
+    assert_eq!(body::depth_range(&plain), [0.0, 4.0]);
+    assert!(body::follow_the_leader(&plain, &path, &[0.0, 4.0], &start).is_ok());
+}
+
+/// Paths out of the port of different bends (every fourth too short for the whole robot).
+fn many_paths(count: usize, samples: usize) -> Vec<[f64; 3]> {
+    (0..count)
+        .flat_map(|b| {
+            let radius = 2.0 + 0.37 * b as f64;
+            let length = if b % 4 == 3 { 3.0 } else { 12.0 };
+            (0..samples).map(move |k| {
+                let s = length * k as f64 / (samples - 1) as f64;
+                let a = s / radius;
+                let twist = 0.05 * b as f64 * s;
+                [
+                    radius * (1.0 - a.cos()) * twist.cos(),
+                    radius * (1.0 - a.cos()) * twist.sin(),
+                    radius * a.sin(),
+                ]
+            })
+        })
+        .collect()
+}
+
+/// `f` in pools of 1, 2 and 3 threads.
+fn in_pools(mut f: impl FnMut(usize) + Send) {
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| f(threads));
+    }
+}
+
+#[test]
+fn a_batch_of_paths_is_the_paths_one_by_one() {
+    let robot = Robot::new(
+        (0..6)
+            .map(|i| Link::straight(1.0 + 0.1 * i as f64).with_bend_limit(0.6))
+            .collect(),
+    )
+    .unwrap();
+    let (n, total) = (robot.len(), robot.total_length());
+    let (count, samples, steps) = (37, 300, 25);
+    let paths = many_paths(count, samples);
+    let start = [[0.05, -0.02, 0.1]; 6];
+    let shared: Vec<f64> = (0..steps)
+        .map(|k| total * k as f64 / (steps - 1) as f64)
+        .collect();
+    let own: Vec<f64> = (0..count)
+        .flat_map(|b| {
+            shared
+                .iter()
+                .map(move |d| d * (0.5 + 0.5 * (b % 3) as f64 / 2.0))
+        })
+        .collect();
+    for per_path in [false, true] {
+        let depths = if per_path { &own } else { &shared };
+        let depths_of = |b: usize| {
+            if per_path {
+                &own[b * steps..(b + 1) * steps]
+            } else {
+                &shared[..]
+            }
+        };
+        let ones: Vec<body::Follow> = (0..count)
+            .map(|b| {
+                let path = &paths[b * samples..(b + 1) * samples];
+                body::follow_the_leader(&robot, path, depths_of(b), &start).unwrap()
+            })
+            .collect();
+        assert!(ones.iter().any(|f| f.first_failure.is_some()));
+        assert!(ones.iter().any(|f| f.trajectory.all_converged()));
+        in_pools(|threads| {
+            let mut buffers = TrajectoryBuffers::zeros(count * steps, n);
+            let mut distances = vec![0.0; count * steps * n];
+            let failures = body::follow_the_leader_batch_into(
+                &robot,
+                &paths,
+                samples,
+                depths,
+                steps,
+                &start,
+                buffers.as_out(),
+                &mut distances,
+            )
+            .unwrap();
+            let batch = buffers.into_trajectory();
+            for (b, one) in ones.iter().enumerate() {
+                let rows = b * steps * n..(b + 1) * steps * n;
+                let t = &one.trajectory;
+                assert_eq!(
+                    batch.angles[rows.clone()],
+                    t.angles[..],
+                    "{threads} threads, path {b}"
+                );
+                assert_eq!(distances[rows.clone()], one.distances[..], "path {b}");
+                assert_eq!(batch.status[b * steps..(b + 1) * steps], t.status[..]);
+                assert_eq!(batch.error[b * steps..(b + 1) * steps], t.error[..]);
+                let table: Vec<_> = batch
+                    .corrections()
+                    .unwrap()
+                    .skip(rows.start)
+                    .take(rows.len())
+                    .collect();
+                assert_eq!(
+                    table,
+                    t.corrections().unwrap().collect::<Vec<_>>(),
+                    "path {b}"
+                );
+                assert_eq!(failures[b], one.first_failure, "path {b}");
+            }
+        });
+    }
+    // Errors name the path (and the depth).
+    let mut buffers = TrajectoryBuffers::zeros(count * steps, n);
+    let mut distances = vec![0.0; count * steps * n];
+    let mut bad = paths.clone();
+    bad[5 * samples] = [0.0, 0.0, 1.0];
+    let e = body::follow_the_leader_batch_into(
+        &robot,
+        &bad,
+        samples,
+        &shared,
+        steps,
+        &start,
+        buffers.as_out(),
+        &mut distances,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("path: path 5: the path must start at the port"),
+        "{e}"
+    );
+    let mut bad = own.clone();
+    bad[7 * steps + 3] = 2.0 * total;
+    let e = body::follow_the_leader_batch_into(
+        &robot,
+        &paths,
+        samples,
+        &bad,
+        steps,
+        &start,
+        buffers.as_out(),
+        &mut distances,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().starts_with("depths: path 7: depth 3 is"),
+        "{e}"
+    );
+    let e = body::follow_the_leader_batch_into(
+        &robot,
+        &paths,
+        samples,
+        &shared[1..],
+        steps,
+        &start,
+        buffers.as_out(),
+        &mut distances,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().starts_with("depths: expected 25 depths"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_batch_of_curves_is_the_curves_one_by_one_in_any_pool() {
+    let robot = Robot::straight(&[0.8, 1.0, 1.2, 0.9, 1.1], Action::Inverse).unwrap();
+    let (count, samples, n) = (61, 200, robot.len());
+    let curves = many_paths(count, samples);
+    let start = [[0.1, 0.0, -0.2]; 5];
+    let ones: Vec<body::Fit> = curves
+        .chunks_exact(samples)
+        .map(|c| body::fit_curve(&robot, c, &start).unwrap())
+        .collect();
+    assert!(ones.iter().any(|f| f.status != Status::Converged));
+    in_pools(|threads| {
+        let mut angles = vec![[0.0; 3]; count * n];
+        let mut distances = vec![0.0; count * n];
+        let mut seen = Vec::new();
+        body::fit_curves_into(
+            &robot,
+            &curves,
+            samples,
+            &start,
+            &mut angles,
+            &mut distances,
+            |b, s, f| {
+                seen.push((b, s, f));
+            },
+        )
+        .unwrap();
+        for (b, one) in ones.iter().enumerate() {
+            assert_eq!(
+                angles[b * n..(b + 1) * n],
+                one.angles[..],
+                "{threads} threads, curve {b}"
+            );
+            assert_eq!(distances[b * n..(b + 1) * n], one.distances[..]);
+            assert_eq!(seen[b], (b, one.status, one.failure));
+        }
+    });
 }

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::common::*;
 use proptest::prelude::*;
-use trunk_kinematics::{Action, Error, Link, Mat3, Robot, Vec3};
+use trunk_kinematics::{Action, Error, Feed, Link, Mat3, Robot, Vec3};
 
 /// A fresh path in a new directory under the system's temporary directory (no file is
 /// created); the directory is removed when this is dropped.
@@ -77,9 +77,21 @@ fn arb_robot() -> impl Strategy<Value = Robot> {
         arb_order(),
         prop::option::of("[a-zA-Z0-9 _\"'\\\\#\\[\\]{}=\u{e9}\u{3bb}\n-]{0,16}"),
         prop::option::of(prop::sample::select(vec!["m", "mm", "cm", ""])),
+        prop::option::of(prop::option::of((0.0f64..=1.0, 0.0f64..=1.0))),
     )
-        .prop_map(|(links, order, name, units)| {
+        .prop_map(|(links, order, name, units, feed)| {
             let mut robot = Robot::with_order(links, order).unwrap();
+            // A feed axis: the whole travel, or a range of fractions of the length (both
+            // ends of [0, L] included).
+            let total = robot.total_length();
+            robot = match feed {
+                None => robot,
+                Some(None) => robot.with_feed(Feed::new()).unwrap(),
+                Some(Some((a, b))) => {
+                    let (lo, hi) = (a.min(b) * total, (a.max(b) * total).min(total));
+                    robot.with_feed(Feed::with_range(lo, hi)).unwrap()
+                }
+            };
             if let Some(name) = name {
                 robot = robot.with_name(name);
             }
@@ -651,4 +663,76 @@ fn a_fifo_is_refused_without_blocking() {
         ),
         "{err:?}"
     );
+}
+
+#[test]
+fn the_feed_axis_is_read_written_and_checked() {
+    let two = "[[links]]\nlength = 1.0\n\n[[links]]\nlength = 2.0\n";
+    // Old files have none; `[feed]` alone is the whole travel; a range is kept as written.
+    let plain = trunk_kinematics::io::format::from_toml_str(two).unwrap();
+    assert_eq!(plain.feed(), None);
+    let whole = trunk_kinematics::io::format::from_toml_str(&format!("{two}\n[feed]\n")).unwrap();
+    assert_eq!(whole.feed(), Some(Feed::new()));
+    assert_eq!(trunk_kinematics::body::depth_range(&whole), [0.0, 3.0]);
+    let toml = format!("feed = {{ range = [0.5, 2.5] }}\n{two}");
+    let ranged = trunk_kinematics::io::format::from_toml_str(&toml).unwrap();
+    assert_eq!(ranged.feed().and_then(|f| f.range()), Some([0.5, 2.5]));
+    let json = r#"{"links": [{"length": 1.0}, {"length": 2.0}], "feed": {"range": [0.0, 3.0]}}"#;
+    let from_json = trunk_kinematics::io::format::from_json_str(json).unwrap();
+    assert_eq!(from_json.feed(), Some(Feed::with_range(0.0, 3.0)));
+    assert_ne!(
+        from_json, whole,
+        "a declared range is kept apart from the default"
+    );
+    for robot in [&whole, &ranged, &from_json] {
+        let text = trunk_kinematics::io::format::to_toml_string(robot).unwrap();
+        assert_eq!(
+            &trunk_kinematics::io::format::from_toml_str(&text).unwrap(),
+            robot
+        );
+        let text = trunk_kinematics::io::format::to_json_string(robot).unwrap();
+        assert_eq!(
+            &trunk_kinematics::io::format::from_json_str(&text).unwrap(),
+            robot
+        );
+    }
+    // Bad values name the key and the file.
+    for (feed, parts) in [
+        (
+            "[feed]\nrange = [2.0, 1.0]\n",
+            &["feed.range: [2, 1] has min > max"][..],
+        ),
+        (
+            "[feed]\nrange = [-0.5, 1.0]\n",
+            &["feed.range: [-0.5, 1]", "within [0, 3]"][..],
+        ),
+        (
+            "[feed]\nrange = [0.0, 3.5]\n",
+            &["feed.range: [0, 3.5]", "within [0, 3]"][..],
+        ),
+        (
+            "[feed]\nrange = [nan, 1.0]\n",
+            &["feed.range: [NaN, 1] is not finite"][..],
+        ),
+        ("[feed]\nrange = [1.0]\n", &["line 8", "exactly 2"][..]),
+        (
+            "[feed]\ntravel = [0.0, 1.0]\n",
+            &["line 8", "unknown field `travel`"][..],
+        ),
+    ] {
+        let (err, message) = load_error("robot.toml", &format!("{two}\n{feed}"));
+        assert!(matches!(err, Error::Parse { .. }), "{err:?}");
+        assert_contains(&message, parts);
+    }
+    let (_, message) = load_error("robot.toml", &format!("feed = true\n{two}"));
+    assert_contains(&message, &["line 1", "invalid type", "feed"]);
+    let json = r#"{"links": [{"length": 1.0}], "feed": {"range": [0.0, 2.0]}}"#;
+    let (_, message) = load_error("robot.json", json);
+    assert_contains(
+        &message,
+        &["invalid JSON robot description", "feed.range: [0, 2]"],
+    );
+    // A robot's locks keep its feed axis.
+    let locked = ranged.clone().with_two_dof(&[0], 0.0).unwrap();
+    assert_eq!(locked.feed(), ranged.feed());
 }
