@@ -197,3 +197,145 @@ def test_a_curve_fit_pickles_and_copies_exactly() -> None:
             np.str_(""),
             np.zeros(()),
         )
+
+
+def feed_curve(path: np.ndarray, depth: float, reach: float) -> np.ndarray:
+    """The curve of a feed depth, independently: the -z axis from the base to the port, then
+    the path."""
+    return np.concatenate([[[0.0, 0.0, depth - reach]], path])
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(1, 9),
+    seed=st.integers(0, 2**32 - 1),
+    lo=st.floats(0.0, 0.5),
+    width=st.floats(0.0, 0.5),
+    at=st.floats(0.0, 1.0),
+)
+def test_forward_kinematics_at_a_depth_translates_the_base(
+    n: int, seed: int, lo: float, width: float, at: float
+) -> None:
+    rng = np.random.default_rng(seed)
+    lengths = rng.uniform(0.3, 2.0, n)
+    reach = float(np.sum(lengths))
+    travel = (lo * reach, min((lo + width) * reach, reach))
+    robot = tk.Robot(lengths=lengths, order=str(rng.choice(["xyz", "zyx", "yxz"])), feed=travel)
+    assert robot.feed == pytest.approx(travel, abs=0.0)
+    depth = travel[0] + at * (travel[1] - travel[0])
+    angles = rng.uniform(-2.0, 2.0, (n, 3))
+    base = np.array([0.0, 0.0, depth - robot.total_length])
+    plain = robot.fk(angles)
+    pose = robot.fk(angles, depth=depth)
+    np.testing.assert_allclose(pose.positions, plain.positions + base, rtol=0, atol=1e-12 * reach)
+    np.testing.assert_array_equal(pose.rotations, plain.rotations)
+    np.testing.assert_array_equal(robot.positions_at(angles, depth), pose.positions)
+    np.testing.assert_allclose(
+        robot.end_effector(angles, depth=depth), pose.end, rtol=0, atol=1e-12 * reach
+    )
+    batch = np.stack([angles, -angles, 0.5 * angles])
+    depths = np.array([travel[0], depth, travel[1]])
+    ends = robot.fk_batch(batch, depths=depths)
+    for k in range(3):
+        np.testing.assert_array_equal(ends[k], robot.positions_at(batch[k], depths[k]))
+    np.testing.assert_array_equal(robot.fk_batch(batch)[1] + base, ends[1])
+    with pytest.raises(ValueError, match="^depth: depth is .* outside"):
+        robot.fk(angles, depth=travel[1] + 1e-6 * reach + 1e-9)
+    with pytest.raises(ValueError, match="^depths: depth 2 is .* outside"):
+        robot.fk_batch(batch, depths=[travel[0], travel[0], -1.0])
+    with pytest.raises(ValueError, match="^depths"):
+        robot.fk_batch(batch, depths=[travel[0]])
+
+
+def test_the_feed_axis_in_robot_files_and_pickles(tmp_path: Path) -> None:
+    robot = tk.Robot(lengths=[1.0, 2.0], feed=(0.5, 2.5), name="fed")
+    assert robot.feed == (0.5, 2.5) and "feed=(0.5, 2.5)" in repr(robot)
+    assert tk.Robot(lengths=[1.0, 2.0]).feed is None
+    assert tk.Robot(lengths=[1.0, 2.0], feed=True).feed == (0.0, 3.0)
+    assert tk.Robot(lengths=[1.0, 2.0], feed=False).feed is None
+    assert tk.Robot(lengths=[1.0, 2.0], feed=True) == tk.Robot(lengths=[1.0, 2.0], feed=(0, 3))
+    for name in ("fed.toml", "fed.json"):
+        robot.save(tmp_path / name)
+        again = tk.Robot.load(tmp_path / name)
+        assert again == robot and again.feed == (0.5, 2.5)
+    assert pickle.loads(pickle.dumps(robot)) == robot
+    assert "[feed]\nrange = [0.5, 2.5]" in robot.to_toml()
+    for bad, match in (
+        ((2.0, 1.0), "^feed.range: .* min > max"),
+        ((0.0, 3.5), "^feed.range: .* within \\[0, 3\\]"),
+        ((np.nan, 1.0), "^feed"),
+        ((1.0,), "^feed"),
+        ("yes", "^feed"),
+    ):
+        with pytest.raises(ValueError, match=match):
+            tk.Robot(lengths=[1.0, 2.0], feed=bad)
+    text = "[[links]]\nlength = 1.0\n\n[feed]\nrange = [0.0, 2.0]\n"
+    with pytest.raises(ValueError, match="feed.range"):
+        tk.Robot.from_toml(text)
+    # Depths of follow_the_leader keep to the travel.
+    with pytest.raises(ValueError, match="^depths: depth 0 is 0.25, outside \\[0.5, 2.5\\]"):
+        robot.follow_the_leader(arc(3.0, 1.0), [0.25, 1.0])
+
+
+def test_follow_the_leader_through_fk_at_its_depths_and_its_distances() -> None:
+    robot = tk.Robot(lengths=[1.0] * 8, feed=True)
+    reach = robot.total_length
+    path = arc(3.0, 2.0, 600)[:450]  # about 6 long: too short for the last depths
+    depths = np.linspace(0.0, reach, 81)
+    traj = robot.follow_the_leader(path, depths)
+    assert traj.distances is not None and traj.distances.shape == (81, 8)
+    np.testing.assert_array_equal(traj.error, traj.distances.max(axis=1))
+    assert (traj.status == "unreachable").any() and (traj.status == "converged").any()
+    ends = robot.fk_batch(traj.angles, depths=depths)
+    for k, depth in enumerate(depths):
+        np.testing.assert_array_equal(ends[k], robot.positions_at(traj.angles[k], depth))
+        np.testing.assert_array_equal(
+            robot.fk(traj.angles[k], depth=depth).positions, robot.positions_at(traj.angles[k], depth)
+        )
+        curve = feed_curve(path, depth, reach)
+        off = np.array([polyline_distance(curve, p) for p in ends[k, 1:]])
+        # A place is a point of the curve: the distance to the curve is at most the distance
+        # from the place, and both vanish where the step converged.
+        assert np.all(off <= traj.distances[k] + 1e-12 * reach)
+        if traj.status[k] == "converged":
+            assert traj.distances[k].max() <= 1e-9 * reach
+        else:
+            # Past the end of the path, the distance is the distance to the polyline itself.
+            link = int(np.argmax(traj.distances[k] > 1e-9 * reach))
+            np.testing.assert_allclose(
+                traj.distances[k, link:], off[link:], rtol=1e-12, atol=1e-12 * reach
+            )
+    again = pickle.loads(pickle.dumps(traj))
+    np.testing.assert_array_equal(again.distances, traj.distances)
+    np.testing.assert_array_equal(traj[10:20].distances, traj.distances[10:20])
+
+
+def test_a_batch_of_paths_is_the_paths_one_by_one() -> None:
+    robot = tk.Robot(lengths=[1.0, 1.2, 0.8, 1.0, 1.1], bend_limits=[0.7] * 5)
+    reach = robot.total_length
+    paths = np.stack([arc(r, 3.0, 500) for r in (1.0, 1.5, 2.0, 3.0, 5.0, 8.0, 0.6)])
+    shared = np.linspace(0.0, reach, 41)
+    own = shared * np.linspace(0.4, 1.0, len(paths))[:, None]
+    start = np.full((5, 3), 0.05)
+    for depths in (shared, own):
+        batch = robot.follow_the_leader(paths, depths, start)
+        assert batch.angles.shape == (7, 41, 5, 3) and batch.distances is not None
+        assert batch.depths is not None and batch.depths.shape == (7, 41)
+        for b, path in enumerate(paths):
+            mine = depths if depths.ndim == 1 else depths[b]
+            one = robot.follow_the_leader(path, mine, start)
+            np.testing.assert_array_equal(batch.depths[b], mine)
+            for name in ("angles", "corrections", "sequences", "rolls", "error", "status"):
+                np.testing.assert_array_equal(getattr(batch, name)[b], getattr(one, name))
+            np.testing.assert_array_equal(batch.distances[b], one.distances)
+        assert not batch.converged.all() and batch.converged.any()
+    with pytest.raises(ValueError, match="^depths: expected shape \\(T,\\) or \\(7, T\\)"):
+        robot.follow_the_leader(paths, own[:3])
+    bad = paths.copy()
+    bad[4, 0] = [0.0, 0.0, 0.5]
+    with pytest.raises(ValueError, match="^path: path 4: the path must start at the port"):
+        robot.follow_the_leader(bad, shared)
+    wrong = own.copy()
+    wrong[2, 5] = 2 * reach
+    with pytest.raises(ValueError, match="^depths: path 2: depth 5 is"):
+        robot.follow_the_leader(paths, wrong)

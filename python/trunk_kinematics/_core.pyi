@@ -131,6 +131,12 @@ class Trajectory:
     def depths(self) -> _Array | None:
         """The feed depth of every step, (...,), of a trajectory of ``Robot.follow_the_leader``
         (the base at (0, 0, depth - total_length)); ``None`` for the others."""
+    @property
+    def distances(self) -> _Array | None:
+        """Every link end's distance from its place at every step, (..., n), of a trajectory of
+        ``Robot.follow_the_leader`` (past the port: its place on the path; behind it: on the -z
+        axis; past the end of a path too short: the nearest point of the path); ``error`` is
+        their largest. ``None`` for the others."""
     def __len__(self) -> int: ...
     @overload
     def __getitem__(self, key: int | np.integer[Any], /) -> Solution | Trajectory: ...
@@ -230,7 +236,8 @@ class Robot:
     """A trunk-like robot: links joined by spherical piezo actuators.
 
     Robot(lengths=None, actions="direct", order="xyz", *, lines=None, bend_limits=None,
-          angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None)
+          angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None,
+          feed=None)
 
     Give either ``lengths`` (n,) for straight links along their local z axis, or ``lines``
     (n, 3) for the kinematic-line vectors of curved links. ``actions`` is "direct" or "inverse",
@@ -245,6 +252,9 @@ class Robot:
     ``brakes``, a mapping {link index: (tx, ty, tz)}, brakes joints, all three angles locked
     (the paper's braking "to lock the joints with passive links"). Link indices are 0-based.
     ``name`` and ``units`` (the unit of length, e.g. "m") are metadata kept in robot files.
+    ``feed``: the robot rides a feed axis (a linear stage along z through a port at the
+    origin; at depth d the base sits at (0, 0, d - total_length)): True for a stage that
+    travels the whole of [0, total_length], or its travel (min, max) within it.
     Invalid input raises ``ValueError`` naming the argument and link."""
     def __new__(
         cls,
@@ -260,6 +270,7 @@ class Robot:
         brakes: Mapping[int, _ArrayLike] | None = None,
         name: str | None = None,
         units: str | None = None,
+        feed: bool | tuple[float, float] | Sequence[float] | _Array | None = None,
     ) -> Robot: ...
     @staticmethod
     def paper_six_link(length: float = 1.0) -> Robot:
@@ -324,6 +335,10 @@ class Robot:
     @property
     def units(self) -> str | None:
         """The unit of length of the link lengths (informational, e.g. "m"), or None."""
+    @property
+    def feed(self) -> tuple[float, float] | None:
+        """The travel (min, max) of the robot's feed axis (the depths its stage reaches; (0,
+        total_length) unless the robot declares less), or None for a robot without one."""
     @staticmethod
     def load(path: str | os.PathLike[str]) -> Robot:
         """Read a robot file, TOML or JSON by its extension (``.toml`` or ``.json``).
@@ -375,20 +390,25 @@ class Robot:
     def mjcf_nq(self, joints: _Joints = "ball") -> int:
         """The length ``nq`` of ``mjcf_qpos`` for ``joints``: 4 per ball joint, 1 per hinge."""
     def __reduce__(self) -> tuple[Callable[[str], Robot], tuple[str]]: ...
-    def fk(self, angles: _ArrayLike) -> Pose:
+    def fk(self, angles: _ArrayLike, depth: float | None = None) -> Pose:
         """Forward kinematics for activation angles (n, 3) in radians, (tx, ty, tz) per joint, or
-        the same numbers flat, (3n,)."""
-    def fk_batch(self, angles: _ArrayLike, out: _Array | None = None) -> _Array:
+        the same numbers flat, (3n,). With ``depth``, the robot on its feed axis at that feed
+        position: the link ends translated to the base at (0, 0, depth - total_length), the
+        depth within the stage's travel (``feed``, by default [0, total_length])."""
+    def fk_batch(
+        self, angles: _ArrayLike, out: _Array | None = None, *, depths: _ArrayLike | None = None
+    ) -> _Array:
         """Forward kinematics of a batch: angles (B, n, 3) -> link ends (B, n+1, 3), in parallel
         with the GIL released (results identical whatever the number of threads), a piece of
         configurations at a time (Ctrl-C interrupts between pieces with ``KeyboardInterrupt``).
         With `out` (a writeable C-contiguous float64 array of that shape) the points go there
         and `out` is returned: reusing one buffer saves the first-touch page faults of a fresh
         result (about a fifth of the time on large batches). On an error (non-finite angles) or
-        an interrupt, `out` may have been partly written."""
-    def end_effector(self, angles: _ArrayLike) -> _Array:
+        an interrupt, `out` may have been partly written. With ``depths`` (B,), configuration
+        b on the feed axis at ``depths[b]``, as ``fk(angles[b], depth=depths[b])``."""
+    def end_effector(self, angles: _ArrayLike, depth: float | None = None) -> _Array:
         """The end effector p_n for activation angles (n, 3) (or flat, (3n,)): a (3,) array,
-        equal to ``fk(angles).end`` without computing the rest of the pose."""
+        equal to ``fk(angles, depth).end`` without computing the rest of the pose."""
     def end_effector_batch(self, angles: _ArrayLike) -> _Array:
         """The end effectors of a batch: angles (B, n, 3) -> (B, 3), row k equal to
         ``end_effector(angles[k])`` and to ``fk_batch(angles)[:, -1]``; in parallel with the GIL
@@ -447,20 +467,25 @@ class Robot:
         self, path: _ArrayLike, depths: _ArrayLike, angles0: _ArrayLike | None = None
     ) -> Trajectory:
         """Follow the leader through the port: the robot is pushed along the z axis through a port
-        at the origin by a linear stage; at feed position ``depth`` its base sits at (0, 0,
-        depth - total_length). ``path`` (m, 3): samples of a curve from the port (its first
-        sample the origin) leaving it towards +z, the polyline through them. ``depths`` (T,):
-        feed positions, never decreasing, each in [0, total_length]. At every depth every link
-        end past the port lies on the path, the tip leading, and the link ends behind the port
-        on the -z axis, the links there straight; each depth starts from the angles of the
+        at the origin by a linear stage (its feed axis, see ``Robot.feed``); at feed position
+        ``depth`` its base sits at (0, 0, depth - total_length). ``path`` (m, 3): samples of a
+        curve from the port (its first sample the origin) leaving it towards +z, the polyline
+        through them; or a batch (B, m, 3) of paths. ``depths`` (T,): feed positions, never
+        decreasing, each in the stage's travel (``Robot.feed``, by default [0, total_length]);
+        for a batch, (T,) shared by every path or (B, T), each path's own. At every depth every
+        link end past the port lies on the path, the tip leading, and the link ends behind the
+        port on the -z axis, the links there straight; each depth starts from the angles of the
         depth before (``angles0``, by default the neutral start, for the first), so the angles
-        move continuously. Returns a ``Trajectory`` with ``depths`` beside the angles; a step's
-        ``error`` is the largest distance of a link end from its place, its status the measured
-        one (``"unreachable"``: the path too short at that depth; ``"outside_limits"``: a bend a
-        joint cannot make). The GIL is released."""
+        move continuously. Returns a ``Trajectory`` of shape (T,), or (B, T) for a batch (row b
+        bit-identical to the call with ``path[b]`` alone), with ``depths`` beside the angles
+        and ``distances`` (..., n), every link end's distance from its place; a step's
+        ``error`` is the largest of them, its status the measured one (``"unreachable"``: the
+        path too short at that depth; ``"outside_limits"``: a bend a joint cannot make). The
+        GIL is released; the paths of a batch are followed on several threads."""
     def positions_at(self, angles: _ArrayLike, depth: float) -> _Array:
         """The link ends (n+1, 3) of ``angles`` at feed position ``depth``: forward kinematics with
-        the base at (0, 0, depth - total_length)."""
+        the base at (0, 0, depth - total_length), the depth within the stage's travel
+        (``feed``, by default [0, total_length]); the same as ``fk(angles, depth).positions``."""
     def workspace(self, samples: int, seed: int | None = None, links: bool = False) -> _Array:
         """Sample the workspace: ``samples`` random configurations within the joint limits (each
         angle uniform in its ``angle_limits``, else in [-pi, pi); a link whose bend exceeds its

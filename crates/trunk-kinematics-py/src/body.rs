@@ -5,8 +5,8 @@
 
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use trunk_kinematics::Vec3;
 use trunk_kinematics::body::{self, Failure, Reason};
+use trunk_kinematics::{Feed, Vec3};
 
 use crate::convert::{
     check_finite, f64_array, float_arg, readwrite, shape_text, values, vector, zeros,
@@ -151,6 +151,19 @@ impl PyCurveFit {
     }
 }
 
+/// The ``feed`` argument of the constructor: None or False for none, True for a stage that
+/// travels the whole of [0, total_length], (min, max) for its travel.
+pub(crate) fn feed_arg(feed: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Feed>> {
+    let Some(feed) = feed.filter(|f| !f.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(flag) = feed.cast::<pyo3::types::PyBool>() {
+        return Ok(flag.is_true().then_some(Feed::new()));
+    }
+    let range = vector(feed, "feed", Some(2))?;
+    Ok(Some(Feed::with_range(range[0], range[1])))
+}
+
 /// The code of a failure's reason, 0 for none.
 fn reason_code(failure: Option<Failure>) -> u8 {
     failure.map_or(0, |f| f.reason.code())
@@ -246,17 +259,21 @@ impl PyRobot {
     }
 
     /// Follow the leader through the port: the robot is pushed along the z axis through a port
-    /// at the origin by a linear stage; at feed position ``depth`` its base sits at (0, 0,
-    /// depth - total_length). ``path`` (m, 3): samples of a curve from the port (its first
-    /// sample the origin) leaving it towards +z, the polyline through them. ``depths`` (T,):
-    /// feed positions, never decreasing, each in [0, total_length]. At every depth every link
-    /// end past the port lies on the path, the tip leading, and the link ends behind the port
-    /// on the -z axis, the links there straight; each depth starts from the angles of the
+    /// at the origin by a linear stage (its feed axis, see ``Robot.feed``); at feed position
+    /// ``depth`` its base sits at (0, 0, depth - total_length). ``path`` (m, 3): samples of a
+    /// curve from the port (its first sample the origin) leaving it towards +z, the polyline
+    /// through them; or a batch (B, m, 3) of paths. ``depths`` (T,): feed positions, never
+    /// decreasing, each in the stage's travel (``Robot.feed``, by default [0, total_length]);
+    /// for a batch, (T,) shared by every path or (B, T), each path's own. At every depth every
+    /// link end past the port lies on the path, the tip leading, and the link ends behind the
+    /// port on the -z axis, the links there straight; each depth starts from the angles of the
     /// depth before (``angles0``, by default the neutral start, for the first), so the angles
-    /// move continuously. Returns a ``Trajectory`` with ``depths`` beside the angles; a step's
-    /// ``error`` is the largest distance of a link end from its place, its status the measured
-    /// one (``"unreachable"``: the path too short at that depth; ``"outside_limits"``: a bend a
-    /// joint cannot make). The GIL is released.
+    /// move continuously. Returns a ``Trajectory`` of shape (T,), or (B, T) for a batch (row b
+    /// bit-identical to the call with ``path[b]`` alone), with ``depths`` beside the angles
+    /// and ``distances`` (..., n), every link end's distance from its place; a step's
+    /// ``error`` is the largest of them, its status the measured one (``"unreachable"``: the
+    /// path too short at that depth; ``"outside_limits"``: a bend a joint cannot make). The
+    /// GIL is released; the paths of a batch are followed on several threads.
     #[pyo3(signature = (path, depths, angles0=None))]
     fn follow_the_leader<'py>(
         &self,
@@ -267,33 +284,85 @@ impl PyRobot {
     ) -> PyResult<PyTrajectory> {
         let array = f64_array(path, "path")?;
         let shape = array.shape().to_vec();
-        if shape.len() != 2 || shape[1] != 3 {
+        if !matches!(shape.len(), 2 | 3) || shape.last() != Some(&3) {
             return Err(invalid(format!(
-                "path: expected shape (m, 3), got {}",
+                "path: expected shape (m, 3) or (B, m, 3), got {}",
                 shape_text(&shape)
             )));
         }
         let v = values(&array, "path")?;
         check_finite(&v, &shape, "path")?;
         let rows: &[[f64; 3]] = v.as_chunks::<3>().0;
-        let depths = vector(depths, "depths", None)?;
+        let samples = shape[shape.len() - 2];
+        let batch = (shape.len() == 3).then_some(shape[0]);
+        let depth_array = f64_array(depths, "depths")?;
+        let depth_shape = depth_array.shape().to_vec();
+        let steps = match (batch, depth_shape.as_slice()) {
+            (_, &[t]) => t,
+            (Some(b), &[c, t]) if c == b => t,
+            _ => {
+                let want = batch.map_or("(T,)".to_string(), |b| format!("(T,) or ({b}, T)"));
+                return Err(invalid(format!(
+                    "depths: expected shape {want}, got {}",
+                    shape_text(&depth_shape)
+                )));
+            }
+        };
+        let depths = values(&depth_array, "depths")?;
+        check_finite(&depths, &depth_shape, "depths")?;
         let start = start_angles(&self.inner, angles0)?;
         let robot = std::sync::Arc::clone(&self.inner);
-        let steps = depths.len();
-        let trajectory = PyTrajectory::zeros(py, &[steps], &robot, "follow_the_leader")?;
-        let mut distances = vec![0.0; steps * robot.len()];
-        trajectory.fill(py, |out| {
-            detached(py, || {
-                body::follow_the_leader_into(&robot, rows, &depths, &start, out, &mut distances)
-            })
-            .map(|_| ())
-        })?;
-        let depths = crate::convert::array(py, &depths, &[steps], "follow_the_leader")?;
-        Ok(trajectory.with_depths(depths.unbind()))
+        let n = robot.len();
+        let lead: Vec<usize> = batch.into_iter().chain([steps]).collect();
+        let what = "follow_the_leader";
+        let trajectory = PyTrajectory::zeros(py, &lead, &robot, what)?;
+        let per_link: Vec<usize> = lead.iter().chain([&n]).copied().collect();
+        let distances = zeros::<f64>(py, &per_link, what)?;
+        {
+            let mut d = readwrite(&distances, what)?;
+            let d = d
+                .as_slice_mut()
+                .map_err(|e| invalid(format!("{what}: {e}")))?;
+            trajectory.fill(py, |out| {
+                detached(py, || match batch {
+                    Some(_) => body::follow_the_leader_batch_into(
+                        &robot, rows, samples, &depths, steps, &start, out, d,
+                    )
+                    .map(|_| ()),
+                    None => body::follow_the_leader_into(&robot, rows, &depths, &start, out, d)
+                        .map(|_| ()),
+                })
+            })?;
+        }
+        // The depths of every step, (T,) or (B, T).
+        let all: Vec<f64> = if depths.len() == steps {
+            depths
+                .iter()
+                .copied()
+                .cycle()
+                .take(lead.iter().product())
+                .collect()
+        } else {
+            depths.to_vec()
+        };
+        let depths = crate::convert::array(py, &all, &lead, what)?;
+        Ok(trajectory.with_feed(depths.unbind(), distances.unbind()))
+    }
+
+    /// The travel (min, max) of the robot's feed axis (the depths its stage reaches; (0,
+    /// total_length) unless the robot declares less), or None for a robot without one.
+    #[getter]
+    fn feed(&self) -> Option<(f64, f64)> {
+        let robot = &self.inner;
+        robot.feed().map(|f| {
+            let [lo, hi] = f.travel(robot.total_length());
+            (lo, hi)
+        })
     }
 
     /// The link ends (n+1, 3) of ``angles`` at feed position ``depth``: forward kinematics with
-    /// the base at (0, 0, depth - total_length).
+    /// the base at (0, 0, depth - total_length), the depth within the stage's travel
+    /// (``feed``, by default [0, total_length]); the same as ``fk(angles, depth).positions``.
     fn positions_at<'py>(
         &self,
         py: Python<'py>,

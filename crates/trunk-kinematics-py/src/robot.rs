@@ -35,7 +35,8 @@ fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> 
 /// A trunk-like robot: links joined by spherical piezo actuators.
 ///
 /// Robot(lengths=None, actions="direct", order="xyz", *, lines=None, bend_limits=None,
-///       angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None)
+///       angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None,
+///       feed=None)
 ///
 /// Give either ``lengths`` (n,) for straight links along their local z axis, or ``lines``
 /// (n, 3) for the kinematic-line vectors of curved links. ``actions`` is "direct" or "inverse",
@@ -50,6 +51,9 @@ fn parse_actions(actions: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<Action>> 
 /// ``brakes``, a mapping {link index: (tx, ty, tz)}, brakes joints, all three angles locked
 /// (the paper's braking "to lock the joints with passive links"). Link indices are 0-based.
 /// ``name`` and ``units`` (the unit of length, e.g. "m") are metadata kept in robot files.
+/// ``feed``: the robot rides a feed axis (a linear stage along z through a port at the
+/// origin; at depth d the base sits at (0, 0, d - total_length)): True for a stage that
+/// travels the whole of [0, total_length], or its travel (min, max) within it.
 /// Invalid input raises ``ValueError`` naming the argument and link.
 #[pyclass(name = "Robot", module = "trunk_kinematics", frozen, subclass)]
 pub struct PyRobot {
@@ -86,8 +90,8 @@ impl PyRobot {
 impl PyRobot {
     #[new]
     #[pyo3(
-        signature = (lengths=None, actions=None, order=None, *, lines=None, bend_limits=None, angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None),
-        text_signature = "(lengths=None, actions=None, order='xyz', *, lines=None, bend_limits=None, angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None)"
+        signature = (lengths=None, actions=None, order=None, *, lines=None, bend_limits=None, angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None, feed=None),
+        text_signature = "(lengths=None, actions=None, order='xyz', *, lines=None, bend_limits=None, angle_limits=None, two_dof=None, locks=None, brakes=None, name=None, units=None, feed=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -102,6 +106,7 @@ impl PyRobot {
         brakes: Option<&Bound<'_, PyAny>>,
         name: Option<&Bound<'_, PyAny>>,
         units: Option<&Bound<'_, PyAny>>,
+        feed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mut links: Vec<Link> = match (lengths, lines) {
             (Some(l), None) => vector(l, "lengths", None)?
@@ -157,6 +162,9 @@ impl PyRobot {
         }
         if let Some(units) = units {
             robot = robot.with_units(str_arg(units, "units")?);
+        }
+        if let Some(feed) = crate::body::feed_arg(feed)? {
+            robot = robot.with_feed(feed).map_err(to_py)?;
         }
         Ok(PyRobot::from_robot(robot))
     }
@@ -306,6 +314,10 @@ impl PyRobot {
         if faces > 0 {
             parts.push(format!("end_faces on {faces} of {} links", links.len()));
         }
+        if let Some(feed) = self.inner.feed() {
+            let [lo, hi] = feed.travel(self.inner.total_length());
+            parts.push(format!("feed=({lo}, {hi})"));
+        }
         format!("Robot({})", parts.join(", "))
     }
 
@@ -316,10 +328,19 @@ impl PyRobot {
     }
 
     /// Forward kinematics for activation angles (n, 3) in radians, (tx, ty, tz) per joint, or
-    /// the same numbers flat, (3n,).
-    fn fk(&self, angles: &Bound<'_, PyAny>) -> PyResult<PyPose> {
+    /// the same numbers flat, (3n,). With ``depth``, the robot on its feed axis at that feed
+    /// position: the link ends translated to the base at (0, 0, depth - total_length), the
+    /// depth within the stage's travel (``feed``, by default [0, total_length]).
+    #[pyo3(signature = (angles, depth=None))]
+    fn fk(&self, angles: &Bound<'_, PyAny>, depth: Option<&Bound<'_, PyAny>>) -> PyResult<PyPose> {
         let angles = configuration(angles, "angles", self.inner.len())?;
-        let pose = guard(|| self.inner.fk(&angles))?;
+        let pose = match depth {
+            Some(d) => {
+                let d = float_arg(d, "depth")?;
+                guard(|| trunk_kinematics::body::pose_at(&self.inner, &angles, d))?
+            }
+            None => guard(|| self.inner.fk(&angles))?,
+        };
         Ok(PyPose { inner: pose })
     }
 
@@ -329,16 +350,19 @@ impl PyRobot {
     /// With `out` (a writeable C-contiguous float64 array of that shape) the points go there
     /// and `out` is returned: reusing one buffer saves the first-touch page faults of a fresh
     /// result (about a fifth of the time on large batches). On an error (non-finite angles) or
-    /// an interrupt, `out` may have been partly written.
-    #[pyo3(signature = (angles, out=None))]
+    /// an interrupt, `out` may have been partly written. With ``depths`` (B,), configuration
+    /// b on the feed axis at ``depths[b]``, as ``fk(angles[b], depth=depths[b])``.
+    #[pyo3(signature = (angles, out=None, *, depths=None))]
     fn fk_batch<'py>(
         &self,
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
         out: Option<Bound<'py, PyAny>>,
+        depths: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (robot, n) = (&self.inner, self.inner.len());
         configurations(angles, "angles", n, |rows, b| {
+            let depths = depths.map(|d| vector(d, "depths", Some(b))).transpose()?;
             // A fresh result is numpy's zeroed allocation (calloc: pages mapped on first
             // touch), first written by the worker threads, in parallel, instead of zeroed by one
             // thread and then written again.
@@ -352,8 +376,11 @@ impl PyRobot {
                 .map_err(|e| invalid(format!("out: {e}")))?;
             let points: &mut [Vec3] = bytemuck::cast_slice_mut(slice);
             let mut signals = Signals::new();
-            detached(py, || {
-                trunk_kinematics::run::fk_batch(robot, rows, points, |_| signals.check())
+            detached(py, || match &depths {
+                Some(d) => {
+                    trunk_kinematics::body::fk_batch_at(robot, rows, d, points, |_| signals.check())
+                }
+                None => trunk_kinematics::run::fk_batch(robot, rows, points, |_| signals.check()),
             })?;
             signals.result()?;
             drop(target);
@@ -362,14 +389,22 @@ impl PyRobot {
     }
 
     /// The end effector p_n for activation angles (n, 3) (or flat, (3n,)): a (3,) array,
-    /// equal to ``fk(angles).end`` without computing the rest of the pose.
+    /// equal to ``fk(angles, depth).end`` without computing the rest of the pose.
+    #[pyo3(signature = (angles, depth=None))]
     fn end_effector<'py>(
         &self,
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
+        depth: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let angles = configuration(angles, "angles", self.inner.len())?;
-        let end = guard(|| self.inner.end_effector(&angles))?;
+        let end = match depth {
+            Some(d) => {
+                let d = float_arg(d, "depth")?;
+                guard(|| trunk_kinematics::body::end_effector_at(&self.inner, &angles, d))?
+            }
+            None => guard(|| self.inner.end_effector(&angles))?,
+        };
         array(py, &[end.x, end.y, end.z], &[3], "end_effector")
     }
 

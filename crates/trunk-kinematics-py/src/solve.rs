@@ -518,6 +518,12 @@ pub struct PyTrajectory {
     /// (the base at (0, 0, depth - total_length)); ``None`` for the others.
     #[pyo3(get)]
     depths: Option<Py<PyArrayDyn<f64>>>,
+    /// Every link end's distance from its place at every step, (..., n), of a trajectory of
+    /// ``Robot.follow_the_leader`` (past the port: its place on the path; behind it: on the -z
+    /// axis; past the end of a path too short: the nearest point of the path); ``error`` is
+    /// their largest. ``None`` for the others.
+    #[pyo3(get)]
+    distances: Option<Py<PyArrayDyn<f64>>>,
 }
 
 #[pymethods]
@@ -600,13 +606,16 @@ impl PyTrajectory {
                     copy(self.status.bind(py).as_any())?,
                 ],
             )?;
-            let part = match &self.depths {
-                Some(d) => part.with_depths(
+            let part = match (&self.depths, &self.distances) {
+                (Some(d), Some(e)) => part.with_feed(
                     copy(d.bind(py).as_any())?
                         .cast_into::<PyArrayDyn<f64>>()?
                         .unbind(),
+                    copy(e.bind(py).as_any())?
+                        .cast_into::<PyArrayDyn<f64>>()?
+                        .unbind(),
                 ),
-                None => part,
+                _ => part,
             };
             return Ok(Bound::new(py, part)?.into_any().unbind());
         }
@@ -669,6 +678,10 @@ impl PyTrajectory {
                     Some(d) => d.bind(py).clone().into_any(),
                     None => py.None().into_bound(py),
                 },
+                match &this.distances {
+                    Some(d) => d.bind(py).clone().into_any(),
+                    None => py.None().into_bound(py),
+                },
             ],
         )?;
         let restore = py.get_type::<PyTrajectory>().getattr("_from_arrays")?;
@@ -690,6 +703,7 @@ impl PyTrajectory {
         iterations: &Bound<'py, PyAny>,
         status: &Bound<'py, PyAny>,
         depths: Option<&Bound<'py, PyAny>>,
+        distances: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Self> {
         let robot = robot
             .cast::<PyRobot>()
@@ -708,17 +722,36 @@ impl PyTrajectory {
                 copy(status)?,
             ],
         )?;
-        Ok(match depths.filter(|d| !d.is_none()) {
-            Some(d) => {
-                let d = copy(d)?
-                    .cast_into::<PyArrayDyn<f64>>()
-                    .map_err(|_| invalid("depths: expected a float64 numpy array"))?;
-                if d.shape() != trajectory.error.bind(py).shape() {
+        let (depths, distances) = (
+            depths.filter(|a| !a.is_none()),
+            distances.filter(|a| !a.is_none()),
+        );
+        Ok(match (depths, distances) {
+            (Some(d), Some(e)) => {
+                let float = |a: &Bound<'py, PyAny>, name: &str| {
+                    copy(a)?
+                        .cast_into::<PyArrayDyn<f64>>()
+                        .map_err(|_| invalid(format!("{name}: expected a float64 numpy array")))
+                };
+                let (d, e) = (float(d, "depths")?, float(e, "distances")?);
+                let lead = trajectory.error.bind(py).shape().to_vec();
+                if d.shape() != lead.as_slice() {
                     return Err(invalid("depths: expected one depth per step"));
                 }
-                trajectory.with_depths(d.unbind())
+                let per_link: Vec<usize> = lead
+                    .iter()
+                    .chain([&trajectory.robot.len()])
+                    .copied()
+                    .collect();
+                if e.shape() != per_link.as_slice() {
+                    return Err(invalid(
+                        "distances: expected one distance per step and link",
+                    ));
+                }
+                trajectory.with_feed(d.unbind(), e.unbind())
             }
-            None => trajectory,
+            (None, None) => trajectory,
+            _ => return Err(invalid("depths and distances: give both or neither")),
         })
     }
 }
@@ -775,13 +808,20 @@ impl PyTrajectory {
             iterations: zeros(py, lead, what)?.unbind(),
             status: status.unbind(),
             depths: None,
+            distances: None,
         })
     }
 
-    /// The same trajectory with the feed depths of its steps (`depths` of its leading shape).
-    pub(crate) fn with_depths(self, depths: Py<PyArrayDyn<f64>>) -> PyTrajectory {
+    /// The same trajectory with the feed depths of its steps (`depths` of its leading shape)
+    /// and its link ends' distances from their places (that shape and `n`).
+    pub(crate) fn with_feed(
+        self,
+        depths: Py<PyArrayDyn<f64>>,
+        distances: Py<PyArrayDyn<f64>>,
+    ) -> PyTrajectory {
         PyTrajectory {
             depths: Some(depths),
+            distances: Some(distances),
             ..self
         }
     }
@@ -850,6 +890,7 @@ impl PyTrajectory {
             iterations: iterations.unbind(),
             status: status.unbind(),
             depths: None,
+            distances: None,
         })
     }
 

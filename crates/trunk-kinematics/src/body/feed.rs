@@ -98,6 +98,13 @@ pub fn pose_at(robot: &Robot, angles: &[[f64; 3]], depth: f64) -> Result<Pose> {
     Ok(pose)
 }
 
+/// The end effector `p_n` of `angles` at feed position `depth`: [`Robot::end_effector`]'s,
+/// translated to the base at [`base_at`]. Errors as [`positions_at`]'s.
+pub fn end_effector_at(robot: &Robot, angles: &[[f64; 3]], depth: f64) -> Result<Vec3> {
+    check_depth(robot, "depth", None, depth)?;
+    Ok(robot.end_effector(angles)? + base_at(robot, depth))
+}
+
 /// Forward kinematics of a batch at feed depths: [`run::fk_batch`](crate::run::fk_batch) of
 /// `angles` (`B * n` rows) into `out` (`B * (n + 1)` points), every configuration `b`
 /// translated to the base at [`base_at`] for `depths[b]`. Every depth is checked first (an

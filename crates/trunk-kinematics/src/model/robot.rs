@@ -107,10 +107,15 @@ impl Robot {
 
     /// The same robot on a feed axis (a linear stage along `z` through a port at the origin,
     /// [`Feed`]). Errors ([`Error::InvalidArgument`] naming `feed.range`) for a travel that is
-    /// not finite or does not lie within `[0, L]`.
+    /// not finite or does not lie within `[0, L]`. A range of the whole `[0, L]` is the
+    /// same as none ([`Feed::new`]).
     pub fn with_feed(mut self, feed: Feed) -> Result<Robot> {
-        feed.validate(self.total_length())?;
-        self.feed = Some(feed);
+        let total = self.total_length();
+        feed.validate(total)?;
+        self.feed = Some(match feed.range() {
+            Some([lo, hi]) if lo == 0.0 && hi == total => Feed::new(),
+            _ => feed,
+        });
         Ok(self)
     }
 
