@@ -135,6 +135,16 @@ def test_the_cli_fits_and_follows(tmp_path: Path) -> None:
     with np.load(out) as data:
         np.testing.assert_array_equal(data["depths"], np.linspace(0, 4, 9))
         assert (data["status"] == 0).all()
+        np.testing.assert_array_equal(
+            data["distances"], robot.follow_the_leader(arc(3.0, np.pi), data["depths"]).distances
+        )
+    # A robot file that declares a feed axis: the depths over its travel.
+    fed = tmp_path / "fed.toml"
+    fed.write_text(robot_file.read_text() + "\n[feed]\nrange = [1.0, 3.0]\n")
+    argv = ["follow", "--robot", str(fed), "--path", str(curve), "--steps", "5"]
+    assert main([*argv, "-o", str(out)]) == 0
+    with np.load(out) as data:
+        np.testing.assert_array_equal(data["depths"], np.linspace(1, 3, 5))
     bad = tmp_path / "bad.npy"
     np.save(bad, arc(3.0, np.pi) + [1.0, 0.0, 0.0])
     assert main(["fit", "--robot", str(robot_file), "--curve", str(bad)]) == 2
@@ -290,7 +300,8 @@ def test_follow_the_leader_through_fk_at_its_depths_and_its_distances() -> None:
     for k, depth in enumerate(depths):
         np.testing.assert_array_equal(ends[k], robot.positions_at(traj.angles[k], depth))
         np.testing.assert_array_equal(
-            robot.fk(traj.angles[k], depth=depth).positions, robot.positions_at(traj.angles[k], depth)
+            robot.fk(traj.angles[k], depth=depth).positions,
+            robot.positions_at(traj.angles[k], depth),
         )
         curve = feed_curve(path, depth, reach)
         off = np.array([polyline_distance(curve, p) for p in ends[k, 1:]])

@@ -59,3 +59,20 @@ def test_typed_usage() -> None:
         robot.solve(path[0], np.zeros((2, 3)), method="newton")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="policy"):
         robot.correct(angles, robot.fk(angles).projections, policy="best")  # type: ignore[arg-type]
+
+
+def test_typed_feed_axis() -> None:
+    robot = tk.Robot(lengths=[1.0, 1.0, 1.0], feed=(0.5, 3.0))
+    travel: tuple[float, float] | None = robot.feed
+    assert travel == (0.5, 3.0)
+    angles = np.zeros((3, 3))
+    pose: tk.Pose = robot.fk(angles, depth=1.0)
+    end: npt.NDArray[np.float64] = robot.end_effector(angles, depth=1.0)
+    ends: npt.NDArray[np.float64] = robot.fk_batch(np.zeros((2, 3, 3)), depths=[0.5, 3.0])
+    assert pose.positions[0, 2] == -2.0 and end[2] == 1.0 and ends.shape == (2, 4, 3)
+    s = np.linspace(0.0, 4.0, 50)
+    path = np.stack([0 * s, 0 * s, s], axis=1)
+    paths = np.stack([path, path])
+    batch: tk.Trajectory = robot.follow_the_leader(paths, np.linspace(0.5, 3.0, 6))
+    distances: npt.NDArray[np.float64] | None = batch.distances
+    assert distances is not None and distances.shape == (2, 6, 3)

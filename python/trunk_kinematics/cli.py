@@ -387,7 +387,7 @@ def fit(args: argparse.Namespace) -> int:
                 file,
                 curve=curve,
                 angles=result.angles,
-                distances=result.distances,
+                distances=distances,
                 status=np.asarray(result.status, dtype=np.uint8),
                 link=result.link,
                 reason=result.reason,
@@ -408,21 +408,26 @@ def fit(args: argparse.Namespace) -> int:
 
 def follow(args: argparse.Namespace) -> int:
     """Follow the leader along ``args.path`` (``Robot.follow_the_leader``) at ``--steps``
-    depths evenly from 0 to the robot's length.
+    depths evenly over the travel of the robot's feed axis (``Robot.feed``, as its file
+    declares it), by default from 0 to the robot's length.
 
     CSV out: one row per step ``step, depth, status, error, t1_x, ..., tn_z``; ``-o OUT.npz``:
     arrays ``path``, ``depths``, ``angles``, ``corrections``, ``sequences``, ``rolls``,
-    ``error``, ``iterations`` and ``status`` (codes into ``status_names``).
+    ``error``, ``distances`` (steps, n), ``iterations`` and ``status`` (codes into
+    ``status_names``).
     """
     output, robot, path, start = _points_setup(args, "--path", lambda p: read_curve(p, "--path"))
     if args.steps < 2:
         raise ValueError(f"--steps: expected at least 2 steps, got {args.steps}")
-    depths = np.linspace(0.0, sum(robot.lengths), args.steps)
+    low, high = robot.feed or (0.0, robot.total_length)
+    depths = np.linspace(low, high, args.steps)
     try:
         result = robot.follow_the_leader(path, depths, start)
     except ValueError as err:
         raise ValueError(f"--path: {args.path}: {err}") from None
     what = _summary(result).replace(" goals:", " depths:", 1)
+    distances = result.distances
+    assert distances is not None  # a trajectory of follow_the_leader has them
     if output is not None and output.suffix.lower() == ".npz":
         atomic_write(
             output,
@@ -435,6 +440,7 @@ def follow(args: argparse.Namespace) -> int:
                 sequences=result.sequences,
                 rolls=result.rolls,
                 error=result.error,
+                distances=distances,
                 iterations=result.iterations,
                 status=np.asarray(result.status, dtype=np.uint8),
                 status_names=np.array(STATUS_NAMES),
@@ -657,7 +663,8 @@ def parser() -> argparse.ArgumentParser:
             "--path",
             "Follow the leader: the robot pushed along z through a port at the origin, every "
             "link end past it on the path (samples from the port, leaving it towards +z), at "
-            "--steps depths from 0 to the robot's length. Writes CSV rows step, depth, status, "
+            "--steps depths over the travel of the robot's feed axis (its file's [feed] range; "
+            "by default 0 to the robot's length). Writes CSV rows step, depth, status, "
             "error, t1_x, ..., tn_z, or arrays (with depths) to -o OUT.npz.",
         ),
     ]:
