@@ -387,7 +387,7 @@ def fit(args: argparse.Namespace) -> int:
                 file,
                 curve=curve,
                 angles=result.angles,
-                distances=distances,
+                distances=result.distances,
                 status=np.asarray(result.status, dtype=np.uint8),
                 link=result.link,
                 reason=result.reason,
