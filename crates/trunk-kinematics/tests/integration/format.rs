@@ -679,11 +679,12 @@ fn the_feed_axis_is_read_written_and_checked() {
     assert_eq!(ranged.feed().and_then(|f| f.range()), Some([0.5, 2.5]));
     let json = r#"{"links": [{"length": 1.0}, {"length": 2.0}], "feed": {"range": [0.0, 3.0]}}"#;
     let from_json = trunk_kinematics::io::format::from_json_str(json).unwrap();
-    assert_eq!(from_json.feed(), Some(Feed::with_range(0.0, 3.0)));
-    assert_ne!(
-        from_json, whole,
-        "a declared range is kept apart from the default"
+    assert_eq!(
+        from_json.feed(),
+        Some(Feed::new()),
+        "the whole travel, declared"
     );
+    assert_eq!(from_json, whole);
     for robot in [&whole, &ranged, &from_json] {
         let text = trunk_kinematics::io::format::to_toml_string(robot).unwrap();
         assert_eq!(
