@@ -748,10 +748,17 @@ impl Bending<'_> {
             Vec3::x()
         };
         let rho = (t.norm() / reach).clamp(0.0, 1.0);
-        let mut x = (6.0 * (1.0 - rho)).sqrt().min(std::f64::consts::PI);
+        // The seed: the series of sin(x) / x = 1 - x^2/6 + x^4/120 - ... inverted to third
+        // order in y = 6 (1 - rho), x^2 = y + y^2/20 + 2 y^3/525 (exact to 1e-7 for goals
+        // beyond half the reach, where one Newton step then lands to rounding).
+        let y = 6.0 * (1.0 - rho);
+        let mut x = (y * (1.0 + y * (1.0 / 20.0 + y * (2.0 / 525.0))))
+            .sqrt()
+            .min(std::f64::consts::PI);
         let (mut lo, mut hi) = (0.0, std::f64::consts::PI);
-        // Newton's method, safeguarded by bisection; quadratic from the seed, so it stops
-        // once a step no longer moves x (at most 12 steps).
+        // Newton's method, safeguarded by bisection. It is quadratic here: once a step is below
+        // 1e-8 of x, that step leaves x exact to rounding, and it is the last (two steps for
+        // goals beyond nine tenths of the reach, at most twelve).
         for _ in 0..12 {
             let (s, c) = crate::math::sin_cos(x);
             let f = s - rho * x;
@@ -762,15 +769,15 @@ impl Bending<'_> {
             }
             let step = f / (c - rho);
             let next = x - step;
-            let done = step.abs() <= 1e-15 * x;
+            if step.abs() <= 1e-8 * x {
+                x = next.clamp(lo, hi);
+                break;
+            }
             x = if next.is_finite() && next > lo && next < hi {
                 next
             } else {
                 0.5 * (lo + hi)
             };
-            if done {
-                break;
-            }
         }
         let k = 2.0 * x / reach;
         // The arc's direction at the middle of every link (sines and cosines four lanes at a
@@ -1062,6 +1069,49 @@ mod tests {
             assert!(
                 apart < STEP_TOL,
                 "case {case}: the shapes are {apart} apart"
+            );
+        }
+    }
+
+    /// The arc seed's half turn `x` solves `sin(x) = rho x` to rounding (read back from the
+    /// turn between the first two links of equal length, `k r = 2 x r / reach`), for goals
+    /// from near the base to full reach.
+    #[test]
+    fn the_arc_solves_its_equation() {
+        let mut state = 5;
+        for case in 0..400 {
+            let n = 2 + case % 13;
+            let robot = Robot::straight(&vec![0.7; n], Action::Direct).unwrap();
+            let reach = robot.total_length();
+            let rho = if case % 4 == 0 {
+                1.0 - 10f64.powf(-crate::math::tests::uniform(&mut state, 1.0, 6.0))
+            } else {
+                crate::math::tests::uniform(&mut state, 0.01, 0.99)
+            };
+            let dir = Vec3::new(
+                crate::math::tests::uniform(&mut state, -1.0, 1.0),
+                crate::math::tests::uniform(&mut state, -1.0, 1.0),
+                crate::math::tests::uniform(&mut state, 0.1, 1.0),
+            )
+            .normalize();
+            let mut buf = BendingBuffers::new(&robot);
+            let mut bending = Bending {
+                buf: &mut buf,
+                target: dir * (rho * reach),
+                direction: None,
+                tol: 1e-9 * reach,
+                max_iter: DEFAULT_CAP,
+            };
+            bending.arc(crate::simd::Baseline);
+            let turn = buf.u[0]
+                .cross(&buf.u[1])
+                .norm()
+                .atan2(buf.u[0].dot(&buf.u[1]));
+            let x = turn * reach / (2.0 * 0.7);
+            let residual = (x.sin() - rho * x).abs();
+            assert!(
+                residual <= 1e-14,
+                "case {case}: rho {rho}, x {x}, residual {residual:e}"
             );
         }
     }
