@@ -354,28 +354,50 @@ fn elementary(axis: Axis, s: f64, c: f64) -> Mat3 {
     }
 }
 
-/// The angle of the turn about the unit axis `w` that takes `x` to `y` (vectors with the same
-/// component along `w`): `atan2(w . (x x y), x_perp . y_perp)`.
+/// The `atan2` arguments `(y, x)` of the turn about the unit axis `w` that takes `x` to `y`
+/// (vectors with the same component along `w`): `(w . (x x y), x_perp . y_perp)`.
 #[inline(always)]
-fn turn_about(w: &Vec3, x: &Vec3, y: &Vec3) -> f64 {
-    crate::math::atan2(w.dot(&x.cross(y)), x.dot(y) - x.dot(w) * y.dot(w))
+fn turn_about(w: &Vec3, x: &Vec3, y: &Vec3) -> (f64, f64) {
+    (w.dot(&x.cross(y)), x.dot(y) - x.dot(w) * y.dot(w))
 }
 
 /// The turns `(t_outer, t_inner)` about the orthogonal unit axes `outer` and `inner` with
 /// `R(outer, t_outer) R(inner, t_inner) p = q` (unit `p`, `q`), both roots (Paden and Kahan's
-/// second subproblem): the middle vector `z = R(inner, t_inner) p` keeps `p`'s component along
-/// `inner` and `q`'s along `outer`, and its third component along `inner x outer` is either
-/// root of the unit length. Where no turn reaches `q` (the roots are complex), the real part:
-/// the nearest direction.
+/// second subproblem), as the `atan2` arguments `(y, x)` of `[t_outer, t_inner, t_outer',
+/// t_inner']`: the middle vector `z = R(inner, t_inner) p` keeps `p`'s component along `inner`
+/// and `q`'s along `outer`, and its third component along `inner x outer` is either root of
+/// the unit length. Where no turn reaches `q` (the roots are complex), the real part: the
+/// nearest direction.
 #[inline(always)]
-fn two_turns(outer: &Vec3, inner: &Vec3, p: &Vec3, q: &Vec3) -> [(f64, f64); 2] {
+fn two_turns(outer: &Vec3, inner: &Vec3, p: &Vec3, q: &Vec3) -> ([f64; 4], [f64; 4]) {
     let (a, b) = (p.dot(inner), q.dot(outer));
     let normal = inner.cross(outer);
     let h = (1.0 - a * a - b * b).max(0.0).sqrt();
-    [h, -h].map(|h| {
+    let (mut y, mut x) = ([0.0; 4], [0.0; 4]);
+    for (k, h) in [h, -h].into_iter().enumerate() {
         let z = inner * a + outer * b + normal * h;
-        (turn_about(outer, &z, q), turn_about(inner, p, &z))
-    })
+        (y[2 * k], x[2 * k]) = turn_about(outer, &z, q);
+        (y[2 * k + 1], x[2 * k + 1]) = turn_about(inner, p, &z);
+    }
+    (y, x)
+}
+
+/// [`Robot::tracking_seed`] as work for [`crate::simd::dispatch`].
+struct Seed<'s> {
+    robot: &'s Robot,
+    buf: &'s TrackBuffers,
+    start: &'s [[f64; 3]],
+    directions: &'s [Vec3],
+    out: &'s mut [[f64; 3]],
+}
+
+impl crate::simd::Kernel for Seed<'_> {
+    type Output = Vec3;
+    #[inline(always)]
+    fn run<S: Isa>(self, simd: S) -> Vec3 {
+        self.robot
+            .seed_here(simd, self.buf, self.start, self.directions, self.out)
+    }
 }
 
 impl Robot {
@@ -396,7 +418,26 @@ impl Robot {
         directions: &[Vec3],
         out: &mut [[f64; 3]],
     ) -> Vec3 {
+        crate::simd::dispatch(Seed {
+            robot: self,
+            buf,
+            start,
+            directions,
+            out,
+        })
+    }
+
+    #[inline(always)]
+    fn seed_here<S: Isa>(
+        &self,
+        simd: S,
+        buf: &TrackBuffers,
+        start: &[[f64; 3]],
+        directions: &[Vec3],
+        out: &mut [[f64; 3]],
+    ) -> Vec3 {
         let r = &buf.ranges;
+        let xyz = self.order().is_xyz();
         let [a, b, c] = self.order().axes();
         let (ia, ib, ic) = (a.index(), b.index(), c.index());
         let unit = |k: usize| Vec3::from_fn(|j, _| f64::from(u8::from(j == k)));
@@ -413,19 +454,26 @@ impl Robot {
             } else {
                 link.line() * (1.0 / link.length())
             };
+            // The sines and cosines of the angles (the start's, clamped), four lanes at once.
+            let trig = |t: &[f64; 3]| {
+                let ([s], [c]) = simd.sin_cos4([[t[0], t[1], t[2], 0.0]]);
+                ([s[0], s[1], s[2]], [c[0], c[1], c[2]])
+            };
+            let (mut sn, mut cs) = trig(&t);
             if r.free[i][ia] && r.free[i][ib] {
                 let d = frame.transpose() * directions[i];
-                let (sc, cc) = crate::math::sin_cos(t[ic]);
-                let roll = elementary(c, sc, cc);
+                let roll = elementary(c, sn[ic], cs[ic]);
                 // Direct: d = Rc Rb Ra l, so Rb Ra l = Rc^T d. Inverse: d = Ra^T Rb^T Rc^T l,
                 // so R(a, -ta) R(b, -tb) (Rc^T l) = d.
-                let roots =
-                    match link.action() {
-                        Action::Direct => two_turns(&eb, &ea, &l, &(roll.transpose() * d))
-                            .map(|(tb, ta)| (ta, tb)),
-                        Action::Inverse => two_turns(&ea, &eb, &(roll.transpose() * l), &d)
-                            .map(|(ta, tb)| (-ta, -tb)),
-                    };
+                let (roots, sign) = match link.action() {
+                    Action::Direct => (two_turns(&eb, &ea, &l, &(roll.transpose() * d)), 1.0),
+                    Action::Inverse => (two_turns(&ea, &eb, &(roll.transpose() * l), &d), -1.0),
+                };
+                let [t0, t1, t2, t3] = simd.atan2_4([roots.0], [roots.1])[0].map(|v| sign * v);
+                let roots = match link.action() {
+                    Action::Direct => [(t1, t0), (t3, t2)],
+                    Action::Inverse => [(t0, t1), (t2, t3)],
+                };
                 let cost = |(ta, tb): (f64, f64)| {
                     let over = |v: f64, k: usize| (r.lo[i][k] - v).max(v - r.hi[i][k]).max(0.0);
                     (over(ta, ia) + over(tb, ib), ta * ta + tb * tb)
@@ -437,22 +485,27 @@ impl Robot {
                 };
                 t[ia] = best.0.clamp(r.lo[i][ia], r.hi[i][ia]);
                 t[ib] = best.1.clamp(r.lo[i][ib], r.hi[i][ib]);
+                (sn, cs) = trig(&t);
             }
-            let turned_by = |t: &[f64; 3]| {
-                let sc = t.map(crate::math::sin_cos);
-                let activation = elementary(c, sc[ic].0, sc[ic].1)
-                    * elementary(b, sc[ib].0, sc[ib].1)
-                    * elementary(a, sc[ia].0, sc[ia].1);
+            let turned_by = |s: &[f64; 3], co: &[f64; 3]| {
+                let activation = if xyz {
+                    rpy_from(*s, *co)
+                } else {
+                    elementary(c, s[ic], co[ic])
+                        * elementary(b, s[ib], co[ib])
+                        * elementary(a, s[ia], co[ia])
+                };
                 frame * link.action().orient(&activation)
             };
-            let mut turned = turned_by(&t);
+            let mut turned = turned_by(&sn, &cs);
             if !link.bend_fits(&prev, &(turned * link.line())) {
                 // A bend its cone does not allow: the start's own angles (the bend is theirs
                 // alone, whatever the parent's frame).
                 for k in 0..3 {
                     t[k] = start[i][k].clamp(r.lo[i][k], r.hi[i][k]);
                 }
-                turned = turned_by(&t);
+                (sn, cs) = trig(&t);
+                turned = turned_by(&sn, &cs);
             }
             out[i] = t;
             prev = turned * link.line();
@@ -1119,7 +1172,9 @@ mod tests {
                 nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(*w), t)
             };
             let q = rot(&outer, to) * rot(&inner, ti) * p;
-            let roots = two_turns(&outer, &inner, &p, &q);
+            let (y, x) = two_turns(&outer, &inner, &p, &q);
+            let t: [f64; 4] = std::array::from_fn(|k| crate::math::atan2(y[k], x[k]));
+            let roots = [(t[0], t[1]), (t[2], t[3])];
             for (a, b) in roots {
                 let got = rot(&outer, a) * rot(&inner, b) * p;
                 assert!((got - q).norm() < 1e-12, "case {case}: {got} vs {q}");
