@@ -353,7 +353,7 @@ impl Robot {
             });
         }
         let start = self.neutral_angles();
-        self.validate_trajectory(goals, None, &start, options)?;
+        crate::run::Runner::new(self, options).validate(goals, None, &start)?;
         let n = self.len();
         let piece = (REACH_PIECE_LINK_GOALS / n.max(1))
             .max(crate::run::threads())
@@ -364,7 +364,7 @@ impl Robot {
         while lo < goals.len() {
             let hi = (lo + piece).min(goals.len());
             let within = solutions.steps_mut(0..hi - lo);
-            self.solve_trajectories_into(&goals[lo..hi], 1, None, &start, options, within)?;
+            crate::run::batch::solve_whole(self, options, &goals[lo..hi], 1, None, &start, within)?;
             for (reached, &status) in out[lo..hi].iter_mut().zip(&solutions.status) {
                 *reached = status == converged;
             }
@@ -793,8 +793,8 @@ mod tests {
             .map(|(k, g)| if k % 3 == 0 { g * 0.5 } else { g })
             .collect();
         let opts = SolveOptions::default();
-        let batch = robot
-            .solve_batch(&goals, None, &robot.neutral_angles(), &opts)
+        let batch = crate::run::Runner::new(&robot, &opts)
+            .batch(&goals, None, &robot.neutral_angles())
             .unwrap();
         let want: Vec<bool> = batch
             .status

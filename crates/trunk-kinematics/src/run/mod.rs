@@ -10,8 +10,9 @@ pub mod pool;
 mod runner;
 pub mod trajectory;
 
+pub use batch::fk_batch;
 pub use output::{
     BatchPart, NO_SEQUENCE, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut,
 };
 pub use pool::{pool_usable, threads};
-pub use runner::{Runner, fk_batch};
+pub use runner::Runner;

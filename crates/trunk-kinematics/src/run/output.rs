@@ -52,42 +52,288 @@ impl TableRows<'_> {
     }
 }
 
-/// Output buffers of `T` solved steps of an `n`-link robot.
+/// The element type of a [`Column`]'s values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Element {
+    /// `f64`.
+    F64,
+    /// `u8` (sequence and status codes).
+    U8,
+    /// `u32` (iteration counts).
+    U32,
+}
+
+impl Element {
+    /// The element type's name: `"float64"`, `"uint8"`, `"uint32"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Element::F64 => "float64",
+            Element::U8 => "uint8",
+            Element::U32 => "uint32",
+        }
+    }
+}
+
+/// One column of the per-step table of trajectories and batches ([`COLUMNS`]): its name, the
+/// shape of one step's values and their element type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Column {
+    /// The column's name, that of its field of [`TrajectoryOut`] and [`TrajectoryBuffers`].
+    pub name: &'static str,
+    /// Whether a step has one row per link (`n` rows) or a single row.
+    pub per_link: bool,
+    /// The shape of one row: `[]` for a number, `[3]` for the three angles of a link.
+    pub row: &'static [usize],
+    /// The element type of the values.
+    pub element: Element,
+    /// What the column holds, as the lines of its field's documentation
+    /// ([`description`](Column::description) joins them).
+    pub doc: &'static str,
+}
+
+impl Column {
+    /// The shape of one step's values for an `n`-link robot: `[n]` (if per link) then
+    /// [`row`](Column::row); `[]` for a single number.
+    pub fn step_shape(&self, n: usize) -> Vec<usize> {
+        let links = self.per_link.then_some(n);
+        links.into_iter().chain(self.row.iter().copied()).collect()
+    }
+
+    /// What the column holds, in one line.
+    pub fn description(&self) -> String {
+        self.doc.split_whitespace().collect::<Vec<_>>().join(" ")
+    }
+
+    /// The number of rows of `steps` steps of an `n`-link robot (`steps * n` if per link).
+    #[inline]
+    pub fn rows(&self, steps: usize, n: usize) -> usize {
+        if self.per_link { steps * n } else { steps }
+    }
+}
+
+/// The values of one column, flat (row after row), of their element type.
 #[derive(Debug)]
-pub struct TrajectoryOut<'a> {
-    /// `T * n` rows of activation angles.
-    pub angles: &'a mut [[f64; 3]],
-    /// `T * n` correction angles `(fx, fy)` from the previous step, in the order of
-    /// `sequences` (NaN for the Jacobian baselines, which produce no correction table).
-    pub corrections: &'a mut [[f64; 2]],
-    /// `T * n` correction sequences S ([`Sequence::index`]: 1 for x then y, 2 for y then x;
-    /// [`NO_SEQUENCE`] for the Jacobian baselines).
-    pub sequences: &'a mut [u8],
-    /// `T * n` rolls ([`Correction::roll`](crate::Correction::roll)) from the previous step
+pub enum ColumnMut<'a> {
+    /// `f64` values.
+    F64(&'a mut [f64]),
+    /// `u8` values.
+    U8(&'a mut [u8]),
+    /// `u32` values.
+    U32(&'a mut [u32]),
+}
+
+/// A value type of the columns' elements.
+trait Scalar: Sized {
+    const ELEMENT: Element;
+    fn wrap(values: &mut [Self]) -> ColumnMut<'_>;
+    fn unwrap(column: ColumnMut<'_>) -> Option<&mut [Self]>;
+}
+
+macro_rules! scalar {
+    ($($t:ty => $variant:ident),+) => {$(
+        impl Scalar for $t {
+            const ELEMENT: Element = Element::$variant;
+            fn wrap(values: &mut [$t]) -> ColumnMut<'_> {
+                ColumnMut::$variant(values)
+            }
+            fn unwrap(column: ColumnMut<'_>) -> Option<&mut [$t]> {
+                match column {
+                    ColumnMut::$variant(v) => Some(v),
+                    _ => None,
+                }
+            }
+        }
+    )+};
+}
+scalar!(f64 => F64, u8 => U8, u32 => U32);
+
+/// A row type of the columns: a number, or an array of them.
+trait Row: Copy + Default {
+    type Elem: Scalar;
+    const SHAPE: &'static [usize];
+    fn flat(rows: &mut [Self]) -> &mut [Self::Elem];
+    fn rows(flat: &mut [Self::Elem]) -> Option<&mut [Self]>;
+}
+
+macro_rules! row_scalar {
+    ($($t:ty),+) => {$(
+        impl Row for $t {
+            type Elem = $t;
+            const SHAPE: &'static [usize] = &[];
+            fn flat(rows: &mut [$t]) -> &mut [$t] {
+                rows
+            }
+            fn rows(flat: &mut [$t]) -> Option<&mut [$t]> {
+                Some(flat)
+            }
+        }
+    )+};
+}
+row_scalar!(f64, u8, u32);
+
+macro_rules! row_array {
+    ($($k:literal),+) => {$(
+        impl Row for [f64; $k] {
+            type Elem = f64;
+            const SHAPE: &'static [usize] = &[$k];
+            fn flat(rows: &mut [[f64; $k]]) -> &mut [f64] {
+                rows.as_flattened_mut()
+            }
+            fn rows(flat: &mut [f64]) -> Option<&mut [[f64; $k]]> {
+                match flat.as_chunks_mut() {
+                    (rows, []) => Some(rows),
+                    _ => None,
+                }
+            }
+        }
+    )+};
+}
+row_array!(2, 3);
+
+/// The table's columns, once: the fields of [`TrajectoryOut`] (borrowed) and
+/// [`TrajectoryBuffers`] (owned), [`COLUMNS`] and the per-column work on them (sizes,
+/// splitting, views). Each column is `doc, name: row type, per link | per step`.
+macro_rules! table {
+    (@links link) => { true };
+    (@links step) => { false };
+    ($( $(#[doc = $doc:literal])+ $name:ident: $row:ty, per $per:ident; )+) => {
+        /// The number of columns of the table.
+        pub const COLUMN_COUNT: usize = [$(stringify!($name)),+].len();
+
+        /// The columns of the per-step table, in the order of the fields of
+        /// [`TrajectoryOut`]: a caller that allocates the buffers (a binding's arrays) sizes
+        /// and types them from here, and hands them over with [`TrajectoryOut::from_columns`].
+        pub const COLUMNS: [Column; COLUMN_COUNT] = [$(
+            Column {
+                name: stringify!($name),
+                per_link: table!(@links $per),
+                row: <$row as Row>::SHAPE,
+                element: <<$row as Row>::Elem as Scalar>::ELEMENT,
+                doc: concat!($($doc, "\n"),+),
+            }
+        ),+];
+
+        /// Output buffers of `T` solved steps of an `n`-link robot, one per [`Column`]
+        /// ([`COLUMNS`]): `T * n` rows of the per-link columns, `T` of the others.
+        #[derive(Debug)]
+        pub struct TrajectoryOut<'a> {
+            $( $(#[doc = $doc])+ pub $name: &'a mut [$row], )+
+        }
+
+        /// Owned raw buffers of a trajectory, in the layout of [`TrajectoryOut`] (status and
+        /// sequence codes): to solve a result in parts straight into place
+        /// ([`steps_mut`](TrajectoryBuffers::steps_mut)), then read it typed
+        /// ([`into_trajectory`](TrajectoryBuffers::into_trajectory)).
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct TrajectoryBuffers {
+            $( $(#[doc = $doc])+ pub $name: Vec<$row>, )+
+        }
+
+        impl<'a> TrajectoryOut<'a> {
+            /// All the buffers, reborrowed (to hand them to a solver and keep them).
+            pub fn reborrow(&mut self) -> TrajectoryOut<'_> {
+                TrajectoryOut { $( $name: &mut *self.$name, )+ }
+            }
+
+            /// The buffers as flat columns, in the order of [`COLUMNS`].
+            pub fn into_columns(self) -> [ColumnMut<'a>; COLUMN_COUNT] {
+                [$( Scalar::wrap(Row::flat(self.$name)), )+]
+            }
+
+            /// Buffers from flat columns in the order of [`COLUMNS`] (a binding's arrays, say),
+            /// each of its column's element type and a whole number of its rows. Their sizes
+            /// are checked where they are used.
+            ///
+            /// Errors ([`Error::InvalidArgument`], naming the column) for a column of another
+            /// element type, or one that is not a whole number of rows.
+            pub fn from_columns(columns: [ColumnMut<'a>; COLUMN_COUNT]) -> Result<TrajectoryOut<'a>> {
+                let [$( $name, )+] = columns;
+                Ok(TrajectoryOut { $(
+                    $name: Scalar::unwrap($name)
+                        .and_then(Row::rows)
+                        .ok_or_else(|| wrong_column(stringify!($name)))?,
+                )+ })
+            }
+
+            /// The first `steps` steps and the rest.
+            pub(crate) fn split_at(self, steps: usize, n: usize) -> (TrajectoryOut<'a>, TrajectoryOut<'a>) {
+                $( let $name = self.$name.split_at_mut(if table!(@links $per) { steps * n } else { steps }); )+
+                (TrajectoryOut { $( $name: $name.0, )+ }, TrajectoryOut { $( $name: $name.1, )+ })
+            }
+
+            /// Map every page of the buffers ahead of their first write, their values unchanged
+            /// ([`pages::prefault`](crate::run::pages)): fresh memory (a new numpy array,
+            /// [`TrajectoryBuffers::zeros`]) is mapped and zeroed by the kernel on its first
+            /// write, which the solve then need not wait for.
+            pub(crate) fn touch_pages(self) {
+                $( crate::run::pages::prefault(self.$name); )+
+            }
+
+            /// Whether the buffers hold `steps` steps of `n` links (the first that does not
+            /// is the error).
+            pub(crate) fn check(&self, steps: usize, n: usize) -> Result<()> {
+                for (column, got) in COLUMNS.iter().zip([$( self.$name.len() ),+]) {
+                    let expected = column.rows(steps, n);
+                    if got != expected {
+                        return Err(Error::WrongLength { name: column.name, expected, got });
+                    }
+                }
+                Ok(())
+            }
+        }
+
+        impl TrajectoryBuffers {
+            /// A zeroed result for `steps` steps of an `n`-link robot (sequence codes
+            /// [`NO_SEQUENCE`]).
+            pub fn zeros(steps: usize, n: usize) -> TrajectoryBuffers {
+                let [$( $name, )+] = COLUMNS.map(|c| c.rows(steps, n));
+                TrajectoryBuffers { $( $name: vec![<$row>::default(); $name], )+ }
+            }
+
+            /// Mutable views of the buffers.
+            pub fn as_out(&mut self) -> TrajectoryOut<'_> {
+                TrajectoryOut { $( $name: &mut self.$name, )+ }
+            }
+        }
+    };
+}
+
+/// A column of [`TrajectoryOut::from_columns`] that does not fit its [`Column`].
+fn wrong_column(name: &'static str) -> Error {
+    let column = COLUMNS.iter().find(|c| c.name == name).expect("a column");
+    Error::InvalidArgument {
+        name,
+        what: format!(
+            "expected {} values, a whole number of rows of shape {:?}",
+            column.element.name(),
+            column.row
+        ),
+    }
+}
+
+table! {
+    /// Activation angles of every link.
+    angles: [f64; 3], per link;
+    /// The correction angles `(fx, fy)` of every link from the previous step, in the order of
+    /// its sequence (NaN for the Jacobian baselines, which produce no correction table).
+    corrections: [f64; 2], per link;
+    /// The axis sequence S of every correction (1 for x then y, 2 for y then x; 0,
+    /// `NO_SEQUENCE`, for the Jacobian baselines).
+    sequences: u8, per link;
+    /// The roll of every link after its correction, its turn about its own kinematic line
     /// (NaN for the Jacobian baselines).
-    pub rolls: &'a mut [f64],
-    /// `T` measured errors.
-    pub error: &'a mut [f64],
-    /// `T` iteration counts.
-    pub iterations: &'a mut [u32],
-    /// `T` status codes ([`Status::code`]).
-    pub status: &'a mut [u8],
+    rolls: f64, per link;
+    /// The measured error of every step, a length: the distance of FK of the answer from
+    /// the goal, plus the end direction's miss when one is asked for.
+    error: f64, per step;
+    /// The iterations of every step.
+    iterations: u32, per step;
+    /// The status code of every step (`Status::code`: 0 converged, 1 unreachable, 2
+    /// max_iter, 3 blocked, 4 outside_limits).
+    status: u8, per step;
 }
 
 impl<'a> TrajectoryOut<'a> {
-    /// All the buffers, reborrowed (to hand them to a solver and keep them).
-    pub fn reborrow(&mut self) -> TrajectoryOut<'_> {
-        TrajectoryOut {
-            angles: self.angles,
-            corrections: self.corrections,
-            sequences: self.sequences,
-            rolls: self.rolls,
-            error: self.error,
-            iterations: self.iterations,
-            status: self.status,
-        }
-    }
-
     /// The buffers of the steps in `range` only, reborrowed (rows `range.start * n ..
     /// range.end * n` of `angles` and the table): what [`TrajectoryBuffers::steps_mut`] gives, for
     /// buffers the caller owns (a binding's arrays, say). The number of links `n` is that of
@@ -170,125 +416,9 @@ impl<'a> TrajectoryOut<'a> {
         }
         pieces
     }
-
-    /// Map every page of the buffers ahead of their first write, their values unchanged
-    /// ([`pages::prefault`](crate::run::pages)): fresh memory (a new numpy array,
-    /// [`TrajectoryBuffers::zeros`]) is mapped and zeroed by the kernel on its first write,
-    /// which the solve then need not wait for.
-    pub(crate) fn touch_pages(self) {
-        use crate::run::pages::prefault;
-        prefault(self.angles);
-        prefault(self.corrections);
-        prefault(self.sequences);
-        prefault(self.rolls);
-        prefault(self.error);
-        prefault(self.iterations);
-        prefault(self.status);
-    }
-
-    /// The first `steps` steps and the rest.
-    pub(crate) fn split_at(self, steps: usize, n: usize) -> (TrajectoryOut<'a>, TrajectoryOut<'a>) {
-        let (angles, angles_rest) = self.angles.split_at_mut(steps * n);
-        let (corrections, corrections_rest) = self.corrections.split_at_mut(steps * n);
-        let (sequences, sequences_rest) = self.sequences.split_at_mut(steps * n);
-        let (rolls, rolls_rest) = self.rolls.split_at_mut(steps * n);
-        let (error, error_rest) = self.error.split_at_mut(steps);
-        let (iterations, iterations_rest) = self.iterations.split_at_mut(steps);
-        let (status, status_rest) = self.status.split_at_mut(steps);
-        (
-            TrajectoryOut {
-                angles,
-                corrections,
-                sequences,
-                rolls,
-                error,
-                iterations,
-                status,
-            },
-            TrajectoryOut {
-                angles: angles_rest,
-                corrections: corrections_rest,
-                sequences: sequences_rest,
-                rolls: rolls_rest,
-                error: error_rest,
-                iterations: iterations_rest,
-                status: status_rest,
-            },
-        )
-    }
-
-    pub(crate) fn check(&self, steps: usize, n: usize) -> Result<()> {
-        let sizes = [
-            ("angles", self.angles.len(), steps * n),
-            ("corrections", self.corrections.len(), steps * n),
-            ("sequences", self.sequences.len(), steps * n),
-            ("rolls", self.rolls.len(), steps * n),
-            ("error", self.error.len(), steps),
-            ("iterations", self.iterations.len(), steps),
-            ("status", self.status.len(), steps),
-        ];
-        for (name, got, expected) in sizes {
-            if got != expected {
-                return Err(Error::WrongLength {
-                    name,
-                    expected,
-                    got,
-                });
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Owned raw buffers of a trajectory, in the layout of [`TrajectoryOut`] (status and
-/// sequence codes): to solve a result in parts straight into place
-/// ([`steps_mut`](TrajectoryBuffers::steps_mut)), then read it typed
-/// ([`into_trajectory`](TrajectoryBuffers::into_trajectory)).
-#[derive(Debug, Clone, PartialEq)]
-pub struct TrajectoryBuffers {
-    /// `T * n` rows of activation angles.
-    pub angles: Vec<[f64; 3]>,
-    /// `T * n` correction angles `(fx, fy)`.
-    pub corrections: Vec<[f64; 2]>,
-    /// `T * n` correction sequences ([`Sequence::index`], or [`NO_SEQUENCE`]).
-    pub sequences: Vec<u8>,
-    /// `T * n` rolls.
-    pub rolls: Vec<f64>,
-    /// `T` errors.
-    pub error: Vec<f64>,
-    /// `T` iteration counts.
-    pub iterations: Vec<u32>,
-    /// `T` status codes ([`Status::code`]).
-    pub status: Vec<u8>,
 }
 
 impl TrajectoryBuffers {
-    /// A zeroed result for `steps` steps of an `n`-link robot.
-    pub fn zeros(steps: usize, n: usize) -> TrajectoryBuffers {
-        TrajectoryBuffers {
-            angles: vec![[0.0; 3]; steps * n],
-            corrections: vec![[0.0; 2]; steps * n],
-            sequences: vec![NO_SEQUENCE; steps * n],
-            rolls: vec![0.0; steps * n],
-            error: vec![0.0; steps],
-            iterations: vec![0; steps],
-            status: vec![0; steps],
-        }
-    }
-
-    /// Mutable views of the buffers.
-    pub fn as_out(&mut self) -> TrajectoryOut<'_> {
-        TrajectoryOut {
-            angles: &mut self.angles,
-            corrections: &mut self.corrections,
-            sequences: &mut self.sequences,
-            rolls: &mut self.rolls,
-            error: &mut self.error,
-            iterations: &mut self.iterations,
-            status: &mut self.status,
-        }
-    }
-
     /// Mutable views of the buffers of the steps in `range` only (rows `range.start * n ..
     /// range.end * n` of `angles` and the table): the output of a part of the steps, for
     /// example a chunk solved with [`Runner::trajectory_into`](crate::run::Runner::trajectory_into) or

@@ -8,7 +8,11 @@ use std::ops::{ControlFlow, Range};
 use crate::error::Result;
 use crate::ik::problem::SolveOptions;
 use crate::model::{Robot, Vec3};
-use crate::run::output::{BatchPart, Trajectory, TrajectoryOut};
+use crate::run::batch::{
+    PART_LINK_STEPS, check_whole_trajectories, solve_validated_part, solve_whole,
+};
+use crate::run::output::{BatchPart, Trajectory, TrajectoryBuffers, TrajectoryOut};
+use crate::run::trajectory::{piece_steps, solve_in_pieces, validate_goals};
 
 /// Solves many goals of one robot with one set of options (see the [module docs](crate::run)).
 ///
@@ -66,8 +70,7 @@ impl<'a> Runner<'a> {
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
     ) -> Result<()> {
-        self.robot
-            .validate_trajectory(goals, directions, start, self.options)
+        validate_goals(self.robot, 0, goals, directions, start, self.options).map(|_| ())
     }
 
     /// Solve a trajectory of goals, each step warm-started from the previous answer (the
@@ -79,8 +82,11 @@ impl<'a> Runner<'a> {
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
     ) -> Result<Trajectory> {
-        self.robot
-            .solve_trajectory(goals, directions, start, self.options)
+        let mut out = TrajectoryBuffers::zeros(goals.len(), self.robot.len());
+        self.trajectory_into(goals, directions, start, out.as_out(), |_| {
+            ControlFlow::Continue(())
+        })?;
+        Ok(out.into_trajectory())
     }
 
     /// [`trajectory`](Runner::trajectory) into the caller's buffers `out`, a piece of steps
@@ -122,8 +128,17 @@ impl<'a> Runner<'a> {
         out: TrajectoryOut<'_>,
         between: impl FnMut(Range<usize>) -> ControlFlow<()>,
     ) -> Result<usize> {
-        self.robot
-            .solve_trajectory_with(goals, directions, start, self.options, out, between)
+        let (robot, piece) = (self.robot, piece_steps(self.robot));
+        solve_in_pieces(
+            robot,
+            goals,
+            directions,
+            start,
+            self.options,
+            out,
+            piece,
+            between,
+        )
     }
 
     /// Independent problems: every goal solved from `start` (a trajectory of one step each),
@@ -134,8 +149,11 @@ impl<'a> Runner<'a> {
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
     ) -> Result<Trajectory> {
-        self.robot
-            .solve_batch(goals, directions, start, self.options)
+        if goals.is_empty() {
+            self.robot.check_rows("start", start)?;
+            return Ok(TrajectoryBuffers::zeros(0, self.robot.len()).into_trajectory());
+        }
+        self.trajectories(goals, 1, directions, start)
     }
 
     /// Independent trajectories: `goals` holds trajectories of `steps` goals each, one after
@@ -147,8 +165,18 @@ impl<'a> Runner<'a> {
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
     ) -> Result<Trajectory> {
-        self.robot
-            .solve_trajectories(goals, steps, directions, start, self.options)
+        let mut out = TrajectoryBuffers::zeros(goals.len(), self.robot.len());
+        let (robot, options) = (self.robot, self.options);
+        solve_whole(
+            robot,
+            options,
+            goals,
+            steps,
+            directions,
+            start,
+            out.as_out(),
+        )?;
+        Ok(out.into_trajectory())
     }
 
     /// [`trajectories`](Runner::trajectories) into the caller's buffers (one row block per
@@ -186,45 +214,54 @@ impl<'a> Runner<'a> {
         steps: usize,
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
-        out: TrajectoryOut<'_>,
-        between: impl FnMut(&BatchPart) -> ControlFlow<()>,
+        mut out: TrajectoryOut<'_>,
+        mut between: impl FnMut(&BatchPart) -> ControlFlow<()>,
     ) -> Result<usize> {
-        self.robot.solve_trajectories_with(
-            goals,
-            steps,
-            directions,
-            start,
-            self.options,
-            out,
-            between,
-        )
+        let robot = self.robot;
+        out.check(goals.len(), robot.len())?;
+        if goals.is_empty() {
+            // Nothing to solve (any number of empty trajectories); the start is still checked.
+            robot.check_rows("start", start)?;
+            return Ok(0);
+        }
+        check_whole_trajectories(goals, steps)?;
+        // Every goal and direction before any part is solved; the parts are then not checked
+        // again.
+        let Some(settings) = validate_goals(robot, 0, goals, directions, start, self.options)?
+        else {
+            return Ok(0);
+        };
+        let problems = goals.len() / steps;
+        let threads = crate::run::threads();
+        let part_steps = (PART_LINK_STEPS / robot.len()).max(1);
+        let per_part = (part_steps / steps).max(threads).min(problems).max(1);
+        let range = (part_steps / per_part).clamp(1, steps);
+        let mut solved = 0;
+        for lo in (0..problems).step_by(per_part) {
+            let hi = (lo + per_part).min(problems);
+            for s0 in (0..steps).step_by(range) {
+                let part = BatchPart {
+                    trajectories: lo..hi,
+                    steps: s0..(s0 + range).min(steps),
+                };
+                let out = out.reborrow();
+                let (dirs, done) = (directions, part.trajectories.len() * part.steps.len());
+                solve_validated_part(
+                    robot,
+                    goals,
+                    steps,
+                    part.clone(),
+                    dirs,
+                    start,
+                    &settings,
+                    out,
+                )?;
+                solved += done;
+                if between(&part).is_break() {
+                    return Ok(solved);
+                }
+            }
+        }
+        Ok(solved)
     }
-}
-
-/// Link ends of every configuration: `angles` is `B * n` rows, `out` receives `B * (n + 1)`
-/// points (configuration k at `out[k * (n + 1)..]`), a piece of configurations at a time
-/// (about 2^20 rows, in parallel on rayon's pool with the `rayon` feature), calling `between`
-/// on the calling thread with the range of configurations of each piece: to report progress,
-/// or to stop (return [`ControlFlow::Break`]). Returns the number of configurations
-/// computed (the later points of `out` are left as they were). The points are those of
-/// [`crate::fk::positions_into`] bit for bit whatever the number of threads; on a non-finite
-/// angle, the first in batch order is the error.
-///
-/// ```
-/// use std::ops::ControlFlow;
-/// use trunk_kinematics::Vec3;
-/// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
-/// let angles = vec![[0.1, -0.2, 0.3]; 3 * 6];
-/// let mut out = vec![Vec3::zeros(); 3 * 7];
-/// let done = trunk_kinematics::run::fk_batch(&robot, &angles, &mut out, |_| ControlFlow::Continue(()));
-/// assert_eq!(done.unwrap(), 3);
-/// assert_eq!(out[6], robot.end_effector(&angles[..6]).unwrap());
-/// ```
-pub fn fk_batch(
-    robot: &Robot,
-    angles: &[[f64; 3]],
-    out: &mut [Vec3],
-    between: impl FnMut(Range<usize>) -> ControlFlow<()>,
-) -> Result<usize> {
-    robot.par_fk_batch_with(angles, out, between)
 }

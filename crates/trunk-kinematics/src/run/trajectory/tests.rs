@@ -3,8 +3,47 @@ use crate::data::helix;
 use crate::ik::problem::{Method, Sphere};
 use crate::ik::solve::Methods;
 use crate::model::{Action, Link};
-use crate::run::output::BatchPart;
+use crate::run::Runner;
+use crate::run::batch::{solve_part, solve_whole};
+use crate::run::output::{BatchPart, TrajectoryBuffers};
 use crate::simd;
+
+/// [`Runner::trajectory_into`] into new raw buffers.
+fn trajectory_buffers(
+    robot: &Robot,
+    goals: &[Vec3],
+    directions: Option<&[Vec3]>,
+    start: &[[f64; 3]],
+    options: &SolveOptions,
+) -> Result<TrajectoryBuffers> {
+    let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
+    Runner::new(robot, options).trajectory_into(goals, directions, start, out.as_out(), |_| {
+        ControlFlow::Continue(())
+    })?;
+    Ok(out)
+}
+
+/// The batch of trajectories into new raw buffers, in one part ([`solve_whole`]).
+fn trajectories_buffers(
+    robot: &Robot,
+    goals: &[Vec3],
+    steps: usize,
+    directions: Option<&[Vec3]>,
+    start: &[[f64; 3]],
+    options: &SolveOptions,
+) -> Result<TrajectoryBuffers> {
+    let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
+    solve_whole(
+        robot,
+        options,
+        goals,
+        steps,
+        directions,
+        start,
+        out.as_out(),
+    )?;
+    Ok(out)
+}
 
 fn goals(count: usize) -> Vec<Vec3> {
     (0..count)
@@ -99,20 +138,20 @@ fn in_pieces(
 ) -> TrajectoryBuffers {
     let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
     let mut pieces = Vec::new();
-    let solved = robot
-        .solve_trajectory_pieces(
-            goals,
-            directions,
-            start,
-            options,
-            out.as_out(),
-            piece,
-            |r| {
-                pieces.push(r);
-                ControlFlow::Continue(())
-            },
-        )
-        .unwrap();
+    let solved = solve_in_pieces(
+        &robot,
+        goals,
+        directions,
+        start,
+        options,
+        out.as_out(),
+        piece,
+        |r| {
+            pieces.push(r);
+            ControlFlow::Continue(())
+        },
+    )
+    .unwrap();
     assert_eq!(solved, goals.len());
     assert_eq!(pieces, piece_ranges(goals.len(), piece));
     out
@@ -199,9 +238,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         goals[21] = Vec3::new(0.0, 0.0, 1e-3); // near the base
         goals[30] = Vec3::new(1.5, 0.0, 2.5); // inside the obstacle
         let start = vec![[0.05; 3]; n];
-        let whole = robot
-            .trajectory_buffers(&goals, None, &start, &opts)
-            .unwrap();
+        let whole = trajectory_buffers(&robot, &goals, None, &start, &opts).unwrap();
         let want = step_by_step(robot, &goals, None, &start, &opts);
         assert_bits_eq(&whole, &want, name);
         seen.extend(whole.status.iter().copied());
@@ -212,20 +249,14 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         let dirs: Vec<Vec3> = (0..goals.len())
             .map(|k| Vec3::new(0.1 * k as f64, -0.2, 1e-3 + k as f64))
             .collect();
-        let whole = robot
-            .trajectory_buffers(&goals, Some(&dirs), &start, &opts)
-            .unwrap();
+        let whole = trajectory_buffers(&robot, &goals, Some(&dirs), &start, &opts).unwrap();
         let want = step_by_step(robot, &goals, Some(&dirs), &start, &opts);
         assert_bits_eq(&whole, &want, &format!("{name}, directions"));
         let got = in_pieces(robot, &goals, Some(&dirs), &start, &opts, 6);
         assert_bits_eq(&got, &want, &format!("{name}, directions, pieces"));
         // Independent trajectories and problems share a workspace per group.
-        let trajs = robot
-            .trajectories_buffers(&goals, 10, None, &start, &opts)
-            .unwrap();
-        let batch = robot
-            .trajectories_buffers(&goals, 1, None, &start, &opts)
-            .unwrap();
+        let trajs = trajectories_buffers(&robot, &goals, 10, None, &start, &opts).unwrap();
+        let batch = trajectories_buffers(&robot, &goals, 1, None, &start, &opts).unwrap();
         for b in 0..4 {
             let part = &goals[10 * b..10 * (b + 1)];
             let want = step_by_step(robot, part, None, &start, &opts);
@@ -274,9 +305,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         let goals = helix(robot.total_length(), 30).unwrap();
         let start = vec![[3e6, -2e7, 1.5e6]; robot.len()];
         let opts = SolveOptions::default();
-        let whole = robot
-            .trajectory_buffers(&goals, None, &start, &opts)
-            .unwrap();
+        let whole = trajectory_buffers(&robot, &goals, None, &start, &opts).unwrap();
         let want = step_by_step(robot, &goals, None, &start, &opts);
         assert_bits_eq(&whole, &want, "huge angles");
     }
@@ -442,15 +471,15 @@ fn steps_mut_out_of_range_panics() {
 fn step_angles_are_the_rows_of_their_step() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let opts = SolveOptions::default();
-    let traj = robot
-        .solve_trajectory(&goals(5), None, &[[0.0; 3]; 6], &opts)
+    let traj = Runner::new(&robot, &opts)
+        .trajectory(&goals(5), None, &[[0.0; 3]; 6])
         .unwrap();
     assert_eq!(traj.len(), 5);
     for k in 0..5 {
         assert_eq!(traj.step_angles(k), &traj.angles[6 * k..6 * (k + 1)]);
     }
-    let empty = robot
-        .solve_trajectory(&[], None, &[[0.0; 3]; 6], &opts)
+    let empty = Runner::new(&robot, &opts)
+        .trajectory(&[], None, &[[0.0; 3]; 6])
         .unwrap();
     assert!(empty.is_empty() && empty.all_converged());
     let outside = std::panic::catch_unwind(|| traj.step_angles(5).len());
@@ -512,29 +541,26 @@ fn out_steps_mut_rejects_bad_buffers_and_ranges() {
 fn chunks_solved_into_steps_mut_equal_one_solve() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (goals, start, opts) = (goals(30), [[0.1; 3]; 6], SolveOptions::default());
-    let whole = robot
-        .trajectory_buffers(&goals, None, &start, &opts)
-        .unwrap();
+    let whole = trajectory_buffers(&robot, &goals, None, &start, &opts).unwrap();
     let mut out = TrajectoryBuffers::zeros(30, 6);
     let mut previous = start.to_vec();
     for (lo, hi) in [(0, 7), (7, 8), (8, 30)] {
         let part = out.steps_mut(lo..hi);
-        robot
-            .solve_trajectory_into(&goals[lo..hi], None, &previous, &opts, part)
+        Runner::new(&robot, &opts)
+            .trajectory_into(&goals[lo..hi], None, &previous, part, |_| {
+                ControlFlow::Continue(())
+            })
+            .map(|_| ())
             .unwrap();
         previous = out.angles[(hi - 1) * 6..hi * 6].to_vec();
     }
     assert_eq!(out, whole);
 
-    let whole = robot
-        .trajectories_buffers(&goals, 5, None, &start, &opts)
-        .unwrap();
+    let whole = trajectories_buffers(&robot, &goals, 5, None, &start, &opts).unwrap();
     let mut out = TrajectoryBuffers::zeros(30, 6);
     for (lo, hi) in [(0, 10), (10, 15), (15, 30)] {
         let part = out.steps_mut(lo..hi);
-        robot
-            .solve_trajectories_into(&goals[lo..hi], 5, None, &start, &opts, part)
-            .unwrap();
+        solve_whole(&robot, &opts, &goals[lo..hi], 5, None, &start, part).unwrap();
     }
     assert_eq!(out, whole);
 }
@@ -547,9 +573,7 @@ fn a_trajectory_stops_between_pieces() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (start, opts) = ([[0.1; 3]; 6], SolveOptions::default());
     let goals = helix(6.0, 3000).unwrap();
-    let whole = robot
-        .trajectory_buffers(&goals, None, &start, &opts)
-        .unwrap();
+    let whole = trajectory_buffers(&robot, &goals, None, &start, &opts).unwrap();
     let mut out = TrajectoryBuffers::zeros(3000, 6);
     out.angles.fill([7.0, -0.0, f64::NAN]);
     out.corrections.fill([1e300; 2]);
@@ -560,16 +584,24 @@ fn a_trajectory_stops_between_pieces() {
     out.status.fill(9);
     let before = out.clone();
     let mut calls = Vec::new();
-    let solved = robot
-        .solve_trajectory_pieces(&goals, None, &start, &opts, out.as_out(), 1000, |r| {
+    let solved = solve_in_pieces(
+        &robot,
+        &goals,
+        None,
+        &start,
+        &opts,
+        out.as_out(),
+        1000,
+        |r| {
             calls.push(r.clone());
             if r.end >= 2000 {
                 ControlFlow::Break(())
             } else {
                 ControlFlow::Continue(())
             }
-        })
-        .unwrap();
+        },
+    )
+    .unwrap();
     // Pieces growing from 32 steps, then shrinking: stopped after the one that passes step
     // 2000.
     assert_eq!(
@@ -595,20 +627,21 @@ fn a_trajectory_stops_between_pieces() {
 
     let mut never = |_: Range<usize>| -> ControlFlow<()> { panic!("nothing to solve") };
     let mut empty = TrajectoryBuffers::zeros(0, 6);
-    let solved = robot.solve_trajectory_with(&[], None, &start, &opts, empty.as_out(), &mut never);
+    let solved =
+        Runner::new(&robot, &opts).trajectory_into(&[], None, &start, empty.as_out(), &mut never);
     assert_eq!(solved.unwrap(), 0);
     let mut bad = goals.clone();
     bad[2500].y = f64::NAN;
     let mut out = TrajectoryBuffers::zeros(3000, 6);
-    let err = robot
-        .solve_trajectory_with(&bad, None, &start, &opts, out.as_out(), &mut never)
+    let err = Runner::new(&robot, &opts)
+        .trajectory_into(&bad, None, &start, out.as_out(), &mut never)
         .unwrap_err();
     assert!(err.to_string().contains("row 2500"), "{err}");
     assert!(out.error.iter().all(|&e| e == 0.0));
     // Buffers for another number of steps, a start of another robot, a NaN start.
     let mut short = TrajectoryBuffers::zeros(2999, 6);
-    let err = robot
-        .solve_trajectory_with(&goals, None, &start, &opts, short.as_out(), &mut never)
+    let err = Runner::new(&robot, &opts)
+        .trajectory_into(&goals, None, &start, short.as_out(), &mut never)
         .unwrap_err();
     assert!(
         matches!(err, Error::WrongLength { name: "angles", .. }),
@@ -616,8 +649,8 @@ fn a_trajectory_stops_between_pieces() {
     );
     let nan_start = [[0.1, f64::NAN, 0.0]; 6];
     for bad in [&start[..5], &nan_start[..]] {
-        let err = robot
-            .solve_trajectory_with(&goals, None, bad, &opts, out.as_out(), &mut never)
+        let err = Runner::new(&robot, &opts)
+            .trajectory_into(&goals, None, bad, out.as_out(), &mut never)
             .unwrap_err();
         assert!(err.to_string().contains("start"), "{err}");
     }
@@ -633,9 +666,7 @@ fn a_batch_solved_part_by_part_equals_one_solve() {
         .map(|k| Vec3::new(0.1 * (k as f64).sin(), 0.2, 1.0))
         .collect();
     for dirs in [None, Some(directions.as_slice())] {
-        let whole = robot
-            .trajectories_buffers(&goals, 12, dirs, &start, &opts)
-            .unwrap();
+        let whole = trajectories_buffers(&robot, &goals, 12, dirs, &start, &opts).unwrap();
         // 5 trajectories of 12 steps: blocks of 2, 2 and 1 trajectories, each a few step
         // ranges at a time (one of them empty, which solves nothing).
         let mut out = TrajectoryBuffers::zeros(60, 6);
@@ -645,17 +676,7 @@ fn a_batch_solved_part_by_part_equals_one_solve() {
                     trajectories: trajectories.clone(),
                     steps,
                 };
-                robot
-                    .solve_trajectories_part_into(
-                        &goals,
-                        12,
-                        part,
-                        dirs,
-                        &start,
-                        &opts,
-                        out.as_out(),
-                    )
-                    .unwrap();
+                solve_part(&robot, &opts, &goals, 12, part, dirs, &start, out.as_out()).unwrap();
             }
         }
         assert_bits_eq(&out, &whole, "parts");
@@ -669,7 +690,7 @@ fn a_part_is_checked_before_anything_is_computed() {
     let (goals, start, opts) = (goals(12), [[0.0; 3]; 6], SolveOptions::default());
     let mut out = TrajectoryBuffers::zeros(12, 6);
     let solve = |part: BatchPart, goals: &[Vec3], out: &mut TrajectoryBuffers| {
-        robot.solve_trajectories_part_into(goals, 4, part, None, &start, &opts, out.as_out())
+        solve_part(&robot, &opts, goals, 4, part, None, &start, out.as_out())
     };
     for (trajectories, steps) in [(0..4, 0..4), (2..1, 0..4), (0..3, 0..5), (0..1, 3..2)] {
         let err = solve(
@@ -710,9 +731,7 @@ fn solve_trajectories_into_checks_its_buffers_and_inputs_first() {
     let robot = crate::data::paper_six_link(1.0).unwrap();
     let (goals, start, opts) = (goals(6), [[0.0; 3]; 6], SolveOptions::default());
     let mut out = TrajectoryBuffers::zeros(6, 6);
-    let err = robot
-        .solve_trajectories_into(&goals, 3, None, &start, &opts, out.steps_mut(0..5))
-        .unwrap_err();
+    let err = solve_whole(&robot, &opts, &goals, 3, None, &start, out.steps_mut(0..5)).unwrap_err();
     assert_eq!(
         err,
         Error::WrongLength {
@@ -723,14 +742,8 @@ fn solve_trajectories_into_checks_its_buffers_and_inputs_first() {
     );
     let mut bad = goals.clone();
     bad[4].z = f64::INFINITY;
-    let err = robot
-        .solve_trajectories_into(&bad, 3, None, &start, &opts, out.as_out())
-        .unwrap_err();
+    let err = solve_whole(&robot, &opts, &bad, 3, None, &start, out.as_out()).unwrap_err();
     assert!(err.to_string().contains("goals: value at row 4"), "{err}");
-    assert!(
-        robot
-            .solve_trajectories_into(&goals, 4, None, &start, &opts, out.as_out())
-            .is_err()
-    );
+    assert!(solve_whole(&robot, &opts, &goals, 4, None, &start, out.as_out()).is_err());
     assert_eq!(out, TrajectoryBuffers::zeros(6, 6), "nothing computed");
 }
