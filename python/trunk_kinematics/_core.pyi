@@ -97,28 +97,38 @@ class Trajectory:
     and masks (a ``Trajectory``), ``for step in traj``. It pickles and copies exactly."""
     @property
     def angles(self) -> _Array:
-        """Activation angles of every step, (..., n, 3)."""
+        """Activation angles of every link.
+        Shape (..., n, 3), dtype float64."""
     @property
     def corrections(self) -> _Array:
-        """The correction angles fx, fy of every link from the previous step, (..., n, 2); NaN for
-        the Jacobian baselines, which produce no table."""
+        """The correction angles `(fx, fy)` of every link from the previous step, in the order of
+        its sequence (NaN for the Jacobian baselines, which produce no correction table).
+        Shape (..., n, 2), dtype float64."""
     @property
     def sequences(self) -> npt.NDArray[np.uint8]:
-        """The axis sequence S of every correction, (..., n): 1 = x then y, 2 = y then x; 0 for
-        the Jacobian baselines."""
+        """The axis sequence S of every correction (1 for x then y, 2 for y then x; 0 for the
+        Jacobian baselines).
+        Shape (..., n), dtype uint8."""
     @property
     def rolls(self) -> _Array:
-        """The roll of every link after its correction, (..., n); NaN for the Jacobian baselines."""
+        """The roll of every link after its correction, its turn about its own kinematic line
+        (NaN for the Jacobian baselines).
+        Shape (..., n), dtype float64."""
     @property
     def error(self) -> _Array:
-        """Measured error of every step (a length), (...,)."""
+        """The measured error of every step, a length: the distance of FK of the answer from
+        the goal, plus the end direction's miss when one is asked for.
+        Shape (...,), dtype float64."""
     @property
     def iterations(self) -> npt.NDArray[np.uint32]:
-        """Iterations of every step, (...,) uint32."""
+        """The iterations of every step.
+        Shape (...,), dtype uint32."""
     @property
     def status(self) -> StatusArray:
-        """Status code of every step, (...,): a ``StatusArray`` (uint8 codes of
-        ``trunk_kinematics.Status``) that compares with names and members
+        """The status code of every step (0 converged, 1 unreachable, 2 max_iter, 3 blocked, 4
+        outside_limits).
+        Shape (...,), dtype uint8.
+        A ``StatusArray`` that compares with names and members
         (``traj.status == "converged"``); an element is a ``Status``."""
     @property
     def status_names(self) -> list[str]:

@@ -13,13 +13,13 @@ use std::path::PathBuf;
 use numpy::npyffi::{PY_ARRAY_API, npy_intp};
 use numpy::{
     PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyReadonlyArrayDyn, PyReadwriteArrayDyn,
-    PyUntypedArrayMethods,
+    PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBool, PyBytes, PyString, PyTuple};
-use trunk_kinematics::Correction;
+use trunk_kinematics::{ColumnMut, Correction, Element, Sphere, Vec3};
 
 use crate::errors::{invalid, to_py};
 
@@ -189,6 +189,26 @@ pub fn finite<R>(
     let v = values(&array, name)?;
     check_finite(&v, array.shape(), name)?;
     Ok(read(&v))
+}
+
+/// Obstacle spheres: a finite `(k, 4)` array named `name`, rows `(x, y, z, radius)` (the core
+/// checks the radii).
+pub fn spheres(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<Sphere>> {
+    let array = f64_array(obj, name)?;
+    if !matches!(array.shape(), [_, 4]) {
+        return Err(invalid(format!(
+            "{name}: expected (k, 4): x, y, z, radius, got shape {}",
+            shape_text(array.shape())
+        )));
+    }
+    let v = values(&array, name)?;
+    check_finite(&v, array.shape(), name)?;
+    let mut out = fallible_vec(name, v.len() / 4)?;
+    out.extend(
+        v.chunks_exact(4)
+            .map(|c| Sphere::new(Vec3::new(c[0], c[1], c[2]), c[3])),
+    );
+    Ok(out)
 }
 
 /// A finite `(rows, 3)` table (rows given or free) as `[f64; 3]` rows.
@@ -464,6 +484,80 @@ pub fn zeros<'py, T: numpy::Element>(
             )));
         }
         Ok(Bound::from_owned_ptr(py, ptr).cast_into_unchecked())
+    }
+}
+
+/// A new zero-filled array of `shape` of `element`'s dtype (made by [`zeros`]): a column of
+/// a per-step table ([`trunk_kinematics::run::COLUMNS`]).
+pub fn zeros_of<'py>(
+    py: Python<'py>,
+    element: Element,
+    shape: &[usize],
+    what: &str,
+) -> PyResult<Bound<'py, PyUntypedArray>> {
+    let array = match element {
+        Element::F64 => zeros::<f64>(py, shape, what)?.into_any(),
+        Element::U8 => zeros::<u8>(py, shape, what)?.into_any(),
+        Element::U32 => zeros::<u32>(py, shape, what)?.into_any(),
+    };
+    Ok(array.cast_into::<PyUntypedArray>()?)
+}
+
+/// `obj` as a numpy array of `element`'s dtype exactly (no conversion), or a `ValueError`
+/// naming `name`.
+pub fn of_element<'py>(
+    obj: Bound<'py, PyAny>,
+    element: Element,
+    name: &str,
+) -> PyResult<Bound<'py, PyUntypedArray>> {
+    let fits = match element {
+        Element::F64 => obj.cast::<PyArrayDyn<f64>>().is_ok(),
+        Element::U8 => obj.cast::<PyArrayDyn<u8>>().is_ok(),
+        Element::U32 => obj.cast::<PyArrayDyn<u32>>().is_ok(),
+    };
+    if !fits {
+        return Err(invalid(format!(
+            "{name}: expected a {} numpy array",
+            element.name()
+        )));
+    }
+    Ok(obj.cast_into::<PyUntypedArray>()?)
+}
+
+/// An array of `element`'s dtype borrowed for writing ([`readwrite`]), to hand its numbers to
+/// the core as a [`ColumnMut`].
+pub enum Writing<'py> {
+    /// A float64 array.
+    F64(PyReadwriteArrayDyn<'py, f64>),
+    /// A uint8 array.
+    U8(PyReadwriteArrayDyn<'py, u8>),
+    /// A uint32 array.
+    U32(PyReadwriteArrayDyn<'py, u32>),
+}
+
+impl<'py> Writing<'py> {
+    /// Borrow `array` (of `element`'s dtype) for writing; errors name `what`.
+    pub fn new(
+        array: &Bound<'py, PyUntypedArray>,
+        element: Element,
+        what: &str,
+    ) -> PyResult<Writing<'py>> {
+        Ok(match element {
+            Element::F64 => Writing::F64(readwrite(array.cast::<PyArrayDyn<f64>>()?, what)?),
+            Element::U8 => Writing::U8(readwrite(array.cast::<PyArrayDyn<u8>>()?, what)?),
+            Element::U32 => Writing::U32(readwrite(array.cast::<PyArrayDyn<u32>>()?, what)?),
+        })
+    }
+
+    /// The array's numbers, flat in row-major order (a `ValueError` naming `what` if it is not
+    /// C-contiguous).
+    pub fn column(&mut self, what: &str) -> PyResult<ColumnMut<'_>> {
+        let contiguous = |e| invalid(format!("{what}: {e}"));
+        Ok(match self {
+            Writing::F64(a) => ColumnMut::F64(a.as_slice_mut().map_err(contiguous)?),
+            Writing::U8(a) => ColumnMut::U8(a.as_slice_mut().map_err(contiguous)?),
+            Writing::U32(a) => ColumnMut::U32(a.as_slice_mut().map_err(contiguous)?),
+        })
     }
 }
 

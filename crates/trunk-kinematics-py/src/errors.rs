@@ -78,8 +78,8 @@ pub fn detached<T: Send>(
         .map_err(to_py)
 }
 
-/// Ctrl-C during long core work: the core calls back between pieces of its work (a few
-/// milliseconds each) on the thread that released the GIL, and [`Signals::check`] takes the
+/// Ctrl-C during long core work: the core calls back between pieces of its work (small enough
+/// for an interruption to be prompt) on the thread that released the GIL, and [`Signals::check`] takes the
 /// GIL back there to run Python's signal handlers, at most every [`Signals::EVERY`]; an
 /// exception from a handler (`KeyboardInterrupt`) stops the work, and [`Signals::result`]
 /// raises it once the core has returned.

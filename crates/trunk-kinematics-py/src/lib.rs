@@ -35,6 +35,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<geometric::PyStep>()?;
     m.add_class::<solve::PySolution>()?;
     m.add_class::<solve::PyTrajectory>()?;
+    solve::column_getters(&m.getattr("Trajectory")?)?;
     m.add_class::<body::PyCurveFit>()?;
     m.add("STATUS_NAMES", trunk_kinematics::STATUS_NAMES.to_vec())?;
     m.add_function(wrap_pyfunction!(solve::helix, m)?)?;

@@ -8,9 +8,11 @@ use std::sync::Arc;
 use numpy::PyUntypedArrayMethods;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use trunk_kinematics::{Robot, Sphere, Vec3};
+use trunk_kinematics::Robot;
 
-use crate::convert::{check_finite, f64_array, readwrite, shape_text, type_name, values, zeros};
+use crate::convert::{
+    check_finite, f64_array, readwrite, shape_text, spheres, type_name, values, zeros,
+};
 use crate::errors::{detached, invalid};
 use crate::robot::PyRobot;
 
@@ -23,23 +25,6 @@ fn robot_arg(obj: &Bound<'_, PyAny>) -> PyResult<Arc<Robot>> {
         ))
     })?;
     Ok(Arc::clone(&robot.get().inner))
-}
-
-/// The obstacles argument: spheres `(k, 4)`, rows `(x, y, z, radius)` (the core checks the
-/// radii).
-fn obstacles_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Sphere>> {
-    let array = f64_array(obj, "obstacles")?;
-    if !matches!(array.shape(), [_, 4]) {
-        return Err(invalid(format!(
-            "obstacles: expected (k, 4): x, y, z, radius, got shape {}",
-            shape_text(array.shape())
-        )));
-    }
-    let v = values(&array, "obstacles")?;
-    check_finite(&v, array.shape(), "obstacles")?;
-    Ok(v.chunks_exact(4)
-        .map(|c| Sphere::new(Vec3::new(c[0], c[1], c[2]), c[3]))
-        .collect())
 }
 
 /// `angles` of one configuration `(n, 3)` or a batch `(B, n, 3)`, handed to `work` as rows
@@ -155,7 +140,7 @@ pub fn clearances<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let robot = robot_arg(robot)?;
     let n = robot.len();
-    let spheres = obstacles_arg(obstacles)?;
+    let spheres = spheres(obstacles, "obstacles")?;
     with_angles(angles, n, |rows, lead| {
         computed(py, &with(lead, &[n, spheres.len()]), "clearances", |out| {
             trunk_kinematics::margins::clearances_into(&robot, rows, &spheres, out)
@@ -178,7 +163,7 @@ pub fn nearest_clearances<'py>(
 ) -> PyResult<Bound<'py, PyTuple>> {
     let robot = robot_arg(robot)?;
     let n = robot.len();
-    let spheres = obstacles_arg(obstacles)?;
+    let spheres = spheres(obstacles, "obstacles")?;
     let k = spheres.len();
     with_angles(angles, n, |rows, lead| {
         let per_obstacle = zeros::<f64>(py, &[k], "nearest_clearances")?;

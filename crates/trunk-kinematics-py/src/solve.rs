@@ -6,7 +6,7 @@
 
 use std::ops::ControlFlow;
 
-use numpy::{PyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,16 +16,16 @@ use pyo3::exceptions::PyIndexError;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBool, PyTuple};
 use trunk_kinematics::{
-    BatchPart, Correction, Method, Robot, STATUS_NAMES, Sequence, Solution, SolveOptions, Sphere,
-    Status, TrajectoryOut, Vec3,
+    BatchPart, COLUMN_COUNT, COLUMNS, Column, Correction, Method, Robot, STATUS_NAMES, Sequence,
+    Solution, SolveOptions, Status, TrajectoryOut, Vec3,
 };
 
 use crate::convert::{
-    array, bool_arg, check_finite, choice_arg, configuration, correction_table, count_arg, exact,
-    f64_array, finite, flat_rows, float_arg, opt_count_arg, opt_float_arg, readwrite, shape_text,
-    values, vec3, zeros,
+    Writing, array, bool_arg, check_finite, choice_arg, configuration, correction_table, count_arg,
+    exact, f64_array, flat_rows, float_arg, of_element, opt_count_arg, opt_float_arg, readwrite,
+    shape_text, spheres, values, vec3, zeros, zeros_of,
 };
-use crate::errors::{detached, guard, invalid};
+use crate::errors::{detached, guard, invalid, to_py};
 use crate::robot::PyRobot;
 
 /// Build [`SolveOptions`] from the keyword arguments shared by every solve entry point.
@@ -44,11 +44,7 @@ pub(crate) fn options(
     };
     let obstacles = match obstacles {
         None => Vec::new(),
-        Some(o) => finite(o, "obstacles", &[None, Some(4)], |v| {
-            v.chunks_exact(4)
-                .map(|c| Sphere::new(Vec3::new(c[0], c[1], c[2]), c[3]))
-                .collect()
-        })?,
+        Some(o) => spheres(o, "obstacles")?,
     };
     Ok(SolveOptions {
         tol,
@@ -489,31 +485,10 @@ pub(crate) fn status_array_class(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> 
 pub struct PyTrajectory {
     /// The robot the trajectory was solved for (for ``within_limits`` of its steps).
     robot: Arc<Robot>,
-    /// Activation angles of every step, (..., n, 3).
-    #[pyo3(get)]
-    angles: Py<PyArrayDyn<f64>>,
-    /// The correction angles fx, fy of every link from the previous step, (..., n, 2); NaN for
-    /// the Jacobian baselines, which produce no table.
-    #[pyo3(get)]
-    corrections: Py<PyArrayDyn<f64>>,
-    /// The axis sequence S of every correction, (..., n): 1 = x then y, 2 = y then x; 0 for
-    /// the Jacobian baselines.
-    #[pyo3(get)]
-    sequences: Py<PyArrayDyn<u8>>,
-    /// The roll of every link after its correction, (..., n); NaN for the Jacobian baselines.
-    #[pyo3(get)]
-    rolls: Py<PyArrayDyn<f64>>,
-    /// Measured error of every step (a length), (...,).
-    #[pyo3(get)]
-    error: Py<PyArrayDyn<f64>>,
-    /// Iterations of every step, (...,) uint32.
-    #[pyo3(get)]
-    iterations: Py<PyArrayDyn<u32>>,
-    /// Status code of every step, (...,): a ``StatusArray`` (uint8 codes of
-    /// ``trunk_kinematics.Status``) that compares with names and members
-    /// (``traj.status == "converged"``); an element is a ``Status``.
-    #[pyo3(get)]
-    status: Py<PyArrayDyn<u8>>,
+    /// The table's arrays, one per column of [`COLUMNS`] and in its order, each of its
+    /// column's dtype and of shape (..., step shape); the status viewed as a ``StatusArray``.
+    /// Python reads them as the attributes of their columns' names ([`column_getters`]).
+    columns: [Py<PyUntypedArray>; COLUMN_COUNT],
     /// The feed depth of every step, (...,), of a trajectory of ``Robot.follow_the_leader``
     /// (the base at (0, 0, depth - total_length)); ``None`` for the others.
     #[pyo3(get)]
@@ -524,6 +499,60 @@ pub struct PyTrajectory {
     /// their largest. ``None`` for the others.
     #[pyo3(get)]
     distances: Option<Py<PyArrayDyn<f64>>>,
+}
+
+/// The position of the column `name` in [`COLUMNS`].
+fn column_index(name: &str) -> usize {
+    COLUMNS
+        .iter()
+        .position(|c| c.name == name)
+        .expect("a column of the table")
+}
+
+/// The Python docstring of a column's attribute: what it holds (the lines of the core's
+/// description), then its shape and dtype.
+fn column_doc(column: &Column) -> String {
+    let mut shape = vec!["...".to_string()];
+    shape.extend(column.per_link.then(|| "n".to_string()));
+    shape.extend(column.row.iter().map(usize::to_string));
+    let shape = match shape.len() {
+        1 => "(...,)".to_string(),
+        _ => format!("({})", shape.join(", ")),
+    };
+    let mut lines: Vec<String> = column.doc.lines().map(|l| l.trim().to_string()).collect();
+    lines.push(format!("Shape {shape}, dtype {}.", column.element.name()));
+    if column.name == "status" {
+        lines.push("A ``StatusArray`` that compares with names and members".into());
+        lines.push("(``traj.status == \"converged\"``); an element is a ``Status``.".into());
+    }
+    lines.join("\n")
+}
+
+/// Add to the class `Trajectory` a read-only attribute per column of [`COLUMNS`], of the
+/// column's name, that gives its array.
+pub(crate) fn column_getters(class: &Bound<'_, PyAny>) -> PyResult<()> {
+    let py = class.py();
+    let property = py.import("builtins")?.getattr("property")?;
+    for (k, column) in COLUMNS.iter().enumerate() {
+        let get = pyo3::types::PyCFunction::new_closure(
+            py,
+            None,
+            None,
+            move |args: &Bound<'_, PyTuple>, _| -> PyResult<Py<PyAny>> {
+                let this = args.get_item(0)?;
+                let this = this
+                    .cast::<PyTrajectory>()
+                    .map_err(|_| invalid("expected a Trajectory"))?;
+                Ok(this.get().columns[k].clone_ref(args.py()).into_any())
+            },
+        )?;
+        let doc = column_doc(column);
+        class.setattr(
+            column.name,
+            property.call1((get, py.None(), py.None(), doc))?,
+        )?;
+    }
+    Ok(())
 }
 
 #[pymethods]
@@ -538,19 +567,23 @@ impl PyTrajectory {
     /// Which steps converged, (...,) bool: ``status == "converged"``.
     #[getter]
     fn converged<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<bool>>> {
-        let status = self.status.bind(py);
-        let codes = crate::convert::readonly(status, "status")?;
+        let status = self.status(py)?;
+        let codes = crate::convert::readonly(&status, "status")?;
         let v: Vec<bool> = codes.as_array().iter().map(|&c| c == 0).collect();
         array(py, &v, status.shape(), "converged")
     }
 
     fn __len__(&self, py: Python<'_>) -> usize {
-        self.error.bind(py).shape().first().copied().unwrap_or(0)
+        self.column(py, "error")
+            .shape()
+            .first()
+            .copied()
+            .unwrap_or(0)
     }
 
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        let status = self.status.bind(py);
-        let codes = crate::convert::readonly(status, "status")?;
+        let status = self.status(py)?;
+        let codes = crate::convert::readonly(&status, "status")?;
         let mut counts = [0usize; 256];
         for &c in codes.as_array().iter() {
             counts[usize::from(c)] += 1;
@@ -587,25 +620,18 @@ impl PyTrajectory {
         }
         // The steps' axes first: an index into another axis, or out of range, is numpy's
         // IndexError here.
-        let error = self.error.bind(py).get_item(key)?;
+        let error = self.column(py, "error").get_item(key)?;
         let numpy = py.import("numpy")?;
         if error.is_instance(&numpy.getattr("ndarray")?)? {
             let copy = |a: &Bound<'py, PyAny>| -> PyResult<Bound<'py, PyAny>> {
                 a.get_item(key)?.call_method0("copy")
             };
-            let part = PyTrajectory::from_arrays(
-                py,
-                Arc::clone(&self.robot),
-                [
-                    copy(self.angles.bind(py).as_any())?,
-                    copy(self.corrections.bind(py).as_any())?,
-                    copy(self.sequences.bind(py).as_any())?,
-                    copy(self.rolls.bind(py).as_any())?,
-                    error.call_method0("copy")?,
-                    copy(self.iterations.bind(py).as_any())?,
-                    copy(self.status.bind(py).as_any())?,
-                ],
-            )?;
+            let copies = self
+                .columns
+                .iter()
+                .map(|c| copy(c.bind(py).as_any()))
+                .collect::<PyResult<Vec<_>>>()?;
+            let part = PyTrajectory::from_arrays(py, Arc::clone(&self.robot), copies)?;
             let part = match (&self.depths, &self.distances) {
                 (Some(d), Some(e)) => part.with_feed(
                     copy(d.bind(py).as_any())?
@@ -620,24 +646,21 @@ impl PyTrajectory {
             return Ok(Bound::new(py, part)?.into_any().unbind());
         }
         let n = self.robot.len();
-        let angles = exact(&self.angles.bind(py).get_item(key)?, "angles", &[n, 3])?;
-        let pairs = exact(
-            &self.corrections.bind(py).get_item(key)?,
-            "corrections",
-            &[n, 2],
-        )?;
-        let codes = exact(&self.sequences.bind(py).get_item(key)?, "sequences", &[n])?;
-        let rolls = exact(&self.rolls.bind(py).get_item(key)?, "rolls", &[n])?;
+        let step = |name: &str| self.column(py, name).get_item(key);
+        let angles = exact(&step("angles")?, "angles", &[n, 3])?;
+        let pairs = exact(&step("corrections")?, "corrections", &[n, 2])?;
+        let codes = exact(&step("sequences")?, "sequences", &[n])?;
+        let rolls = exact(&step("rolls")?, "rolls", &[n])?;
         let angles = angles.as_chunks::<3>().0.to_vec();
         let within_limits =
             guard(|| trunk_kinematics::ik::solve::within_limits(&self.robot, &angles))?;
-        let status = float_arg(&self.status.bind(py).get_item(key)?, "status")?;
+        let status = float_arg(&step("status")?, "status")?;
         let solution = PySolution {
             inner: Solution {
                 angles,
                 corrections: table_from(&pairs, &codes, &rolls, "Trajectory")?,
                 error: float_arg(&error, "error")?,
-                iterations: count_arg(&self.iterations.bind(py).get_item(key)?, "iterations")?,
+                iterations: count_arg(&step("iterations")?, "iterations")?,
                 status: status_from(status, "status")?,
                 within_limits,
             },
@@ -659,82 +682,64 @@ impl PyTrajectory {
         let py = slf.py();
         let this = slf.get();
         let robot = Bound::new(py, PyRobot::from_robot((*this.robot).clone()))?;
-        let status = this
-            .status
-            .bind(py)
-            .call_method1("view", (py.import("numpy")?.getattr("ndarray")?,))?;
-        let args = PyTuple::new(
-            py,
-            [
-                robot.into_any(),
-                this.angles.bind(py).clone().into_any(),
-                this.corrections.bind(py).clone().into_any(),
-                this.sequences.bind(py).clone().into_any(),
-                this.rolls.bind(py).clone().into_any(),
-                this.error.bind(py).clone().into_any(),
-                this.iterations.bind(py).clone().into_any(),
-                status,
-                match &this.depths {
-                    Some(d) => d.bind(py).clone().into_any(),
-                    None => py.None().into_bound(py),
-                },
-                match &this.distances {
-                    Some(d) => d.bind(py).clone().into_any(),
-                    None => py.None().into_bound(py),
-                },
-            ],
-        )?;
+        let ndarray = py.import("numpy")?.getattr("ndarray")?;
+        let mut args = vec![robot.into_any()];
+        for (column, array) in COLUMNS.iter().zip(&this.columns) {
+            let array = array.bind(py).clone().into_any();
+            args.push(match column.name {
+                // (Pickled as a plain array; restored as a `StatusArray`.)
+                "status" => array.call_method1("view", (&ndarray,))?,
+                _ => array,
+            });
+        }
+        for feed in [&this.depths, &this.distances] {
+            args.push(match feed {
+                Some(d) => d.bind(py).clone().into_any(),
+                None => py.None().into_bound(py),
+            });
+        }
+        let args = PyTuple::new(py, args)?;
         let restore = py.get_type::<PyTrajectory>().getattr("_from_arrays")?;
         PyTuple::new(py, [restore, args.into_any()])
     }
 
-    /// A trajectory of ``robot`` from its arrays (unpickling): shapes and dtypes checked,
-    /// the arrays copied.
+    /// A trajectory of ``robot`` from its arrays (unpickling): one per column, in the order of
+    /// ``__reduce__``, then the depths and the distances (both or neither, ``None``); shapes
+    /// and dtypes checked, the arrays copied.
     #[staticmethod]
-    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (robot, *arrays))]
     fn _from_arrays<'py>(
         py: Python<'py>,
         robot: &Bound<'py, PyAny>,
-        angles: &Bound<'py, PyAny>,
-        corrections: &Bound<'py, PyAny>,
-        sequences: &Bound<'py, PyAny>,
-        rolls: &Bound<'py, PyAny>,
-        error: &Bound<'py, PyAny>,
-        iterations: &Bound<'py, PyAny>,
-        status: &Bound<'py, PyAny>,
-        depths: Option<&Bound<'py, PyAny>>,
-        distances: Option<&Bound<'py, PyAny>>,
+        arrays: &Bound<'py, PyTuple>,
     ) -> PyResult<Self> {
         let robot = robot
             .cast::<PyRobot>()
             .map_err(|_| invalid("robot: expected a Robot"))?;
+        if !(COLUMN_COUNT..=COLUMN_COUNT + 2).contains(&arrays.len()) {
+            return Err(invalid(format!(
+                "Trajectory state: expected the {COLUMN_COUNT} arrays of its columns, the \
+                 depths and the distances, got {} items",
+                arrays.len()
+            )));
+        }
         let copy = |a: &Bound<'py, PyAny>| a.call_method0("copy");
-        let trajectory = PyTrajectory::from_arrays(
-            py,
-            Arc::clone(&robot.get().inner),
-            [
-                copy(angles)?,
-                copy(corrections)?,
-                copy(sequences)?,
-                copy(rolls)?,
-                copy(error)?,
-                copy(iterations)?,
-                copy(status)?,
-            ],
-        )?;
-        let (depths, distances) = (
-            depths.filter(|a| !a.is_none()),
-            distances.filter(|a| !a.is_none()),
-        );
-        Ok(match (depths, distances) {
+        let copies = arrays
+            .iter()
+            .take(COLUMN_COUNT)
+            .map(|a| copy(&a))
+            .collect::<PyResult<Vec<_>>>()?;
+        let trajectory = PyTrajectory::from_arrays(py, Arc::clone(&robot.get().inner), copies)?;
+        let feed = |k: usize| arrays.get_item(COLUMN_COUNT + k).ok().filter(|a| !a.is_none());
+        Ok(match (feed(0), feed(1)) {
             (Some(d), Some(e)) => {
                 let float = |a: &Bound<'py, PyAny>, name: &str| {
                     copy(a)?
                         .cast_into::<PyArrayDyn<f64>>()
                         .map_err(|_| invalid(format!("{name}: expected a float64 numpy array")))
                 };
-                let (d, e) = (float(d, "depths")?, float(e, "distances")?);
-                let lead = trajectory.error.bind(py).shape().to_vec();
+                let (d, e) = (float(&d, "depths")?, float(&e, "distances")?);
+                let lead = trajectory.column(py, "error").shape().to_vec();
                 if d.shape() != lead.as_slice() {
                     return Err(invalid("depths: expected one depth per step"));
                 }
@@ -782,10 +787,42 @@ impl PyTrajectoryIter {
 }
 
 impl PyTrajectory {
+    /// The array of the column `name`.
+    fn column<'py>(&self, py: Python<'py>, name: &str) -> &Bound<'py, PyUntypedArray> {
+        self.columns[column_index(name)].bind(py)
+    }
+
+    /// The status codes.
+    fn status<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<u8>>> {
+        Ok(self.column(py, "status").cast::<PyArrayDyn<u8>>()?.clone())
+    }
+
+    /// A trajectory of `robot` from the arrays of its columns (in the order of [`COLUMNS`]),
+    /// the status viewed as a `StatusArray`.
+    fn new(
+        py: Python<'_>,
+        robot: Arc<Robot>,
+        columns: Vec<Bound<'_, PyUntypedArray>>,
+    ) -> PyResult<PyTrajectory> {
+        let mut columns = columns;
+        let status = &mut columns[column_index("status")];
+        *status = status
+            .call_method1("view", (status_array_class(py)?,))?
+            .cast_into::<PyUntypedArray>()?;
+        let columns: Vec<Py<PyUntypedArray>> = columns.into_iter().map(Bound::unbind).collect();
+        Ok(PyTrajectory {
+            robot,
+            columns: columns
+                .try_into()
+                .map_err(|_| invalid("Trajectory: the arrays of its columns"))?,
+            depths: None,
+            distances: None,
+        })
+    }
+
     /// Output arrays of leading shape `lead` for `robot`, zeros, created once by numpy and
     /// filled in place: numpy backs large arrays with huge pages where the kernel offers them,
-    /// so their first touch, inside the solve, costs less than the pages of a plain allocation
-    /// (figures in `docs/performance.md`).
+    /// so their first touch, inside the solve, costs less than the pages of a plain allocation.
     pub(crate) fn zeros(
         py: Python<'_>,
         lead: &[usize],
@@ -793,23 +830,14 @@ impl PyTrajectory {
         what: &str,
     ) -> PyResult<PyTrajectory> {
         let n = robot.len();
-        let shape = |tail: &[usize]| -> Vec<usize> { lead.iter().chain(tail).copied().collect() };
-        let status = zeros::<u8>(py, lead, what)?;
-        let status = status
-            .call_method1("view", (status_array_class(py)?,))?
-            .cast_into::<PyArrayDyn<u8>>()?;
-        Ok(PyTrajectory {
-            robot: Arc::clone(robot),
-            angles: zeros(py, &shape(&[n, 3]), what)?.unbind(),
-            corrections: zeros(py, &shape(&[n, 2]), what)?.unbind(),
-            sequences: zeros(py, &shape(&[n]), what)?.unbind(),
-            rolls: zeros(py, &shape(&[n]), what)?.unbind(),
-            error: zeros(py, lead, what)?.unbind(),
-            iterations: zeros(py, lead, what)?.unbind(),
-            status: status.unbind(),
-            depths: None,
-            distances: None,
-        })
+        let columns = COLUMNS
+            .iter()
+            .map(|c| {
+                let shape: Vec<usize> = lead.iter().copied().chain(c.step_shape(n)).collect();
+                zeros_of(py, c.element, &shape, what)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        PyTrajectory::new(py, Arc::clone(robot), columns)
     }
 
     /// The same trajectory with the feed depths of its steps (`depths` of its leading shape)
@@ -826,72 +854,41 @@ impl PyTrajectory {
         }
     }
 
-    /// A trajectory of `robot` from arrays (angles, corrections, sequences, rolls, error,
-    /// iterations, status): each of its dtype, their shapes those of one leading shape for
-    /// the robot's links; the status viewed as a `StatusArray`.
+    /// A trajectory of `robot` from arrays, one per column of [`COLUMNS`] in its order: each of
+    /// its column's dtype, their shapes those of one leading shape (that of the first column
+    /// of one number a step, the error) for the robot's links.
     fn from_arrays<'py>(
         py: Python<'py>,
         robot: Arc<Robot>,
-        arrays: [Bound<'py, PyAny>; 7],
+        arrays: Vec<Bound<'py, PyAny>>,
     ) -> PyResult<PyTrajectory> {
-        let [
-            angles,
-            corrections,
-            sequences,
-            rolls,
-            error,
-            iterations,
-            status,
-        ] = arrays;
-        fn typed<'py, T: numpy::Element>(
-            a: Bound<'py, PyAny>,
-            name: &str,
-            dtype: &str,
-        ) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
-            a.cast_into::<PyArrayDyn<T>>()
-                .map_err(|_| invalid(format!("{name}: expected a {dtype} numpy array")))
-        }
-        let error = typed::<f64>(error, "error", "float64")?;
-        let lead = error.shape().to_vec();
         let n = robot.len();
-        let check = |name: &str, shape: &[usize], tail: &[usize]| -> PyResult<()> {
-            let want: Vec<usize> = lead.iter().chain(tail).copied().collect();
-            if shape != want.as_slice() {
-                return Err(invalid(format!(
-                    "{name}: expected shape {}, got {}",
-                    shape_text(&want),
-                    shape_text(shape)
-                )));
-            }
-            Ok(())
-        };
-        let angles = typed::<f64>(angles, "angles", "float64")?;
-        check("angles", angles.shape(), &[n, 3])?;
-        let corrections = typed::<f64>(corrections, "corrections", "float64")?;
-        check("corrections", corrections.shape(), &[n, 2])?;
-        let sequences = typed::<u8>(sequences, "sequences", "uint8")?;
-        check("sequences", sequences.shape(), &[n])?;
-        let rolls = typed::<f64>(rolls, "rolls", "float64")?;
-        check("rolls", rolls.shape(), &[n])?;
-        let iterations = typed::<u32>(iterations, "iterations", "uint32")?;
-        check("iterations", iterations.shape(), &[])?;
-        let status = typed::<u8>(status, "status", "uint8")?;
-        check("status", status.shape(), &[])?;
-        let status = status
-            .call_method1("view", (status_array_class(py)?,))?
-            .cast_into::<PyArrayDyn<u8>>()?;
-        Ok(PyTrajectory {
-            robot,
-            angles: angles.unbind(),
-            corrections: corrections.unbind(),
-            sequences: sequences.unbind(),
-            rolls: rolls.unbind(),
-            error: error.unbind(),
-            iterations: iterations.unbind(),
-            status: status.unbind(),
-            depths: None,
-            distances: None,
-        })
+        let lead_at = COLUMNS
+            .iter()
+            .position(|c| c.step_shape(n).is_empty())
+            .expect("a column of one number a step");
+        let first = &COLUMNS[lead_at];
+        let lead = of_element(arrays[lead_at].clone(), first.element, first.name)?
+            .shape()
+            .to_vec();
+        let columns = COLUMNS
+            .iter()
+            .zip(arrays)
+            .map(|(c, a)| {
+                let a = of_element(a, c.element, c.name)?;
+                let want: Vec<usize> = lead.iter().copied().chain(c.step_shape(n)).collect();
+                if a.shape() != want.as_slice() {
+                    return Err(invalid(format!(
+                        "{}: expected shape {}, got {}",
+                        c.name,
+                        shape_text(&want),
+                        shape_text(a.shape())
+                    )));
+                }
+                Ok(a)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        PyTrajectory::new(py, robot, columns)
     }
 
     /// The arrays as the core's output buffers, for `fill` (with the GIL released inside it
@@ -902,31 +899,19 @@ impl PyTrajectory {
         fill: impl FnOnce(TrajectoryOut<'_>) -> PyResult<()>,
     ) -> PyResult<()> {
         let what = "Trajectory";
-        let (mut angles, mut corrections, mut sequences, mut rolls) = (
-            readwrite(self.angles.bind(py), what)?,
-            readwrite(self.corrections.bind(py), what)?,
-            readwrite(self.sequences.bind(py), what)?,
-            readwrite(self.rolls.bind(py), what)?,
-        );
-        let (mut error, mut iterations, mut status) = (
-            readwrite(self.error.bind(py), what)?,
-            readwrite(self.iterations.bind(py), what)?,
-            readwrite(self.status.bind(py), what)?,
-        );
-        let contiguous = |e| invalid(format!("{what}: {e}"));
-        fill(TrajectoryOut {
-            angles: angles.as_slice_mut().map_err(contiguous)?.as_chunks_mut().0,
-            corrections: corrections
-                .as_slice_mut()
-                .map_err(contiguous)?
-                .as_chunks_mut()
-                .0,
-            sequences: sequences.as_slice_mut().map_err(contiguous)?,
-            rolls: rolls.as_slice_mut().map_err(contiguous)?,
-            error: error.as_slice_mut().map_err(contiguous)?,
-            iterations: iterations.as_slice_mut().map_err(contiguous)?,
-            status: status.as_slice_mut().map_err(contiguous)?,
-        })
+        let mut writing = COLUMNS
+            .iter()
+            .zip(&self.columns)
+            .map(|(c, a)| Writing::new(a.bind(py), c.element, what))
+            .collect::<PyResult<Vec<_>>>()?;
+        let columns = writing
+            .iter_mut()
+            .map(|w| w.column(what))
+            .collect::<PyResult<Vec<_>>>()?;
+        let columns = columns
+            .try_into()
+            .map_err(|_| invalid(format!("{what}: the arrays of its columns")))?;
+        fill(TrajectoryOut::from_columns(columns).map_err(to_py)?)
     }
 }
 

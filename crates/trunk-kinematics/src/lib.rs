@@ -123,4 +123,7 @@ pub use ik::solve::{Method, Solution, SolveOptions, Solver, Sphere, Status};
 pub use io::joints::JointKind;
 pub use model::{Action, ActivationOrder, Axis, Feed, Link, Mat3, Robot, Vec3};
 pub use reach::Workspace;
-pub use run::{BatchPart, NO_SEQUENCE, STATUS_NAMES, Trajectory, TrajectoryBuffers, TrajectoryOut};
+pub use run::output::{
+    BatchPart, COLUMN_COUNT, COLUMNS, Column, ColumnMut, Element, NO_SEQUENCE, STATUS_NAMES,
+    Trajectory, TrajectoryBuffers, TrajectoryOut,
+};

@@ -49,9 +49,10 @@ pub struct Workspace {
     pub links: Option<Vec<Vec3>>,
 }
 
-/// Work (samples times links) of one piece of [`workspace_with`](crate::reach::workspace_with): about half a
-/// million link samples, some milliseconds on two threads; the calls of its callback come
-/// between pieces. Results do not depend on it.
+/// Work (samples times links) of one piece of [`workspace_with`](crate::reach::workspace_with):
+/// the calls of its callback come between pieces, so a piece is small enough for progress and
+/// Ctrl-C to be prompt and large enough to keep every thread busy. Results do not depend on
+/// it.
 pub(crate) const PIECE_LINK_SAMPLES: usize = 1 << 19;
 
 /// One task of a piece: consecutive samples of one chunk, drawn from the chunk's generator
@@ -377,8 +378,9 @@ impl Robot {
     }
 }
 
-/// Goals times links of one piece of [`reachable_with`](crate::reach::reachable_with) (4096 six-link goals, tens of
-/// milliseconds on two threads). Results do not depend on it.
+/// Goals times links of one piece of [`reachable_with`](crate::reach::reachable_with): the
+/// goals between two calls of its callback, enough of them to keep every thread busy. Results
+/// do not depend on it.
 pub(crate) const REACH_PIECE_LINK_GOALS: usize = 4096 * 6;
 
 /// The activation angles of [`workspace`]'s samples for `seed`:
@@ -422,7 +424,7 @@ pub fn workspace_links(robot: &Robot, samples: usize, seed: u64) -> Result<Works
 
 /// [`workspace`] and [`workspace_links`] into
 /// caller-provided buffers, a piece at a time (about 2^19 links'
-/// worth of samples, some milliseconds), calling `between` on the calling thread after
+/// worth of samples), calling `between` on the calling thread after
 /// each piece with the number of samples it drew: to report progress, or to stop (return
 /// [`ControlFlow::Break`]). `ends` (`samples` points) receives the end effectors and
 /// `links` (`samples * (n + 1)` points) every link end, either or both. Returns the
@@ -486,7 +488,7 @@ pub fn reachable(robot: &Robot, goals: &[Vec3], options: &SolveOptions) -> Resul
 }
 
 /// [`reachable`] into `out` (one per goal), a piece of goals at a time
-/// (about 24,576 goals times links, tens of milliseconds), calling
+/// (about 24,576 goals times links), calling
 /// `between` on the calling thread with the range of goals of each piece once it is
 /// solved: to report progress, or to stop (return [`ControlFlow::Break`]). Returns the
 /// number of goals solved: all of them, or those up to the piece after which `between`

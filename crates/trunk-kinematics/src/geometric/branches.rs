@@ -103,7 +103,8 @@ impl<B: FnMut() -> ControlFlow<()>> simd::Kernel for AllBranches<'_, B> {
 /// Results below this many bytes are stored in one pass, without counting first.
 const SMALL_RESULT: usize = 64 << 20;
 
-/// Candidates tried between two calls of the caller's `between` (a few milliseconds).
+/// Candidates tried between two calls of the caller's `between`: often enough for a
+/// cancellation to be prompt, rarely enough to cost nothing beside the candidates.
 const CHECK_EVERY: usize = 4096;
 
 /// The bytes one stored branch of `n` links takes.
@@ -362,7 +363,7 @@ pub fn correct_all_bounded(
 }
 
 /// [`correct_all_bounded`](crate::geometric::correct_all_bounded), calling `between` every few
-/// thousand candidates (a few milliseconds): to honour a cancellation, return
+/// thousand candidates: to honour a cancellation, return
 /// [`ControlFlow::Break`], and the enumeration stops at once with `Ok` of the branches
 /// stored so far (none while it is still counting).
 pub fn correct_all_with(

@@ -18,8 +18,9 @@ use crate::run::trajectory::{check_directions, run_steps, start_of_step, validat
 #[cfg(feature = "rayon")]
 const CHUNK: usize = 1024;
 
-/// Work handed to one parallel task, in steps times links (256 six-link steps, a few hundred
-/// microseconds; trajectories are never split between tasks). Results do not depend on it.
+/// Work handed to one parallel task, in steps times links: enough to outweigh handing it
+/// over, little enough for the tasks to balance across the threads (trajectories are never
+/// split between tasks). Results do not depend on it.
 const GROUP_LINK_STEPS: usize = 256 * 6;
 
 /// The lengths of a batch of `robot` (finiteness is checked chunk by chunk, next to the work).

@@ -317,8 +317,8 @@ table! {
     /// The correction angles `(fx, fy)` of every link from the previous step, in the order of
     /// its sequence (NaN for the Jacobian baselines, which produce no correction table).
     corrections: [f64; 2], per link;
-    /// The axis sequence S of every correction (1 for x then y, 2 for y then x; 0,
-    /// `NO_SEQUENCE`, for the Jacobian baselines).
+    /// The axis sequence S of every correction (1 for x then y, 2 for y then x; 0 for the
+    /// Jacobian baselines).
     sequences: u8, per link;
     /// The roll of every link after its correction, its turn about its own kinematic line
     /// (NaN for the Jacobian baselines).
@@ -328,8 +328,8 @@ table! {
     error: f64, per step;
     /// The iterations of every step.
     iterations: u32, per step;
-    /// The status code of every step (`Status::code`: 0 converged, 1 unreachable, 2
-    /// max_iter, 3 blocked, 4 outside_limits).
+    /// The status code of every step (0 converged, 1 unreachable, 2 max_iter, 3 blocked, 4
+    /// outside_limits).
     status: u8, per step;
 }
 

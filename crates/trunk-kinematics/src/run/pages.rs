@@ -7,9 +7,8 @@
 //! [`Runner::trajectory_into`](crate::run::Runner::trajectory_into)).
 //!
 //! On Linux one `madvise(MADV_POPULATE_WRITE)` maps a whole buffer's pages at once (Linux 5.14
-//! and later): cheaper a page than a write a page, and without the faults of such writes,
-//! which slow the solving thread as well (the figures are in `docs/performance.md`).
-//! Elsewhere, or where the kernel refuses the call, a write a page.
+//! and later): one call instead of a fault a page, and none of those faults on the solving
+//! thread. Elsewhere, or where the kernel refuses the call, a write a page.
 #![deny(clippy::undocumented_unsafe_blocks)]
 
 /// Map every page of `v` for writing, leaving its values as they are.

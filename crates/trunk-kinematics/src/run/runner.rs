@@ -90,13 +90,14 @@ impl<'a> Runner<'a> {
     }
 
     /// [`trajectory`](Runner::trajectory) into the caller's buffers `out`, a piece of steps
-    /// at a time (a few milliseconds each), calling `between` with the range of steps of each
-    /// piece once it is solved: to report progress, or to stop (return
-    /// [`ControlFlow::Break`]). Returns the number of steps solved: all of them, or those up
-    /// to the piece after which `between` stopped (the later steps of `out` are left as they
-    /// were). The steps and `between` run on the calling thread; with a thread pool, the
-    /// default method's correction table of a piece may be filled beside the next piece, and
-    /// every solved step's table is filled when the call returns.
+    /// at a time (short pieces, so that progress and Ctrl-C are prompt), calling `between` on
+    /// the calling thread with the range of steps of each piece once it is solved: to report
+    /// progress, or to stop (return [`ControlFlow::Break`]). Returns the number of steps
+    /// solved: all of them, or those up to the piece after which `between` stopped (the later
+    /// steps of `out` are left as they were). Every solved step is complete in `out` when the
+    /// call returns; when `between` is called, the default method's correction table of the
+    /// steps it is given may still be to fill (it is a function of the angles, filled beside
+    /// the next piece's solve).
     ///
     /// ```
     /// use std::ops::ControlFlow;

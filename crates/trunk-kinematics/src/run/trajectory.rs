@@ -31,9 +31,12 @@ use crate::model::{Robot, Vec3};
 use crate::run::output::{Table, TableRows, TrajectoryOut};
 use crate::run::pool::alongside;
 
-/// Work of one piece of a trajectory in [`Runner::trajectory_into`](crate::run::Runner::trajectory_into), in steps times links
-/// (5462 six-link steps, a few milliseconds; 1.5 MB of outputs): the steps between two calls
-/// of its callback, and what another thread prepares ahead. Results do not depend on it.
+/// Work of one piece of a trajectory in
+/// [`Runner::trajectory_into`](crate::run::Runner::trajectory_into), in steps times links:
+/// the steps between two calls of its callback, so small enough for progress and Ctrl-C to be
+/// prompt, and what is prepared beside the solve of the next piece (its output pages, this
+/// piece's correction table), so large enough to be worth handing to another thread. Results
+/// do not depend on it.
 const PIECE_LINK_STEPS: usize = 32 * 1024;
 
 /// The length of the piece of a trajectory that starts after `done` steps, with `left` to
