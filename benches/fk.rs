@@ -9,7 +9,7 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use trunk_kinematics::Pose;
+use trunk_kinematics::fk::Pose;
 use trunk_kinematics_benches::{SIZES, angles, robot};
 
 fn bench_fk(c: &mut Criterion) {

@@ -136,7 +136,7 @@ def test_workspace_rejects_a_bend_limit_too_tight_to_sample() -> None:
         ([[1.0, 2.0, 3.0]], {"tol": -1.0}, "tol: must be positive"),
         ([[1.0, 2.0, 3.0]], {"tol": float("nan")}, "tol: must be positive"),
         ([[1.0, 2.0, 3.0]], {"max_iter": -1}, "max_iter: expected a non-negative integer"),
-        ([[1.0, 2.0, 3.0]], {"obstacles": [[0.0, 0.0, 1.0]]}, r"obstacles: expected shape"),
+        ([[1.0, 2.0, 3.0]], {"obstacles": [[0.0, 0.0, 1.0]]}, r"obstacles: expected \(k, 4\)"),
         ([[1.0, 2.0, 3.0]], {"obstacles": [[0.0, 0.0, 1.0, -1.0]]}, "radius must be non-neg"),
     ],
 )

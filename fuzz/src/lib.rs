@@ -96,7 +96,7 @@ impl RobotIn {
                 }
                 if let Some(f) = &l.end_face_rpy {
                     let [a, b, c] = v3(f);
-                    link = link.with_end_face(trunk_kinematics::model::rotation::rpy(a, b, c));
+                    link = link.with_end_face(trunk_kinematics::model::rpy(a, b, c));
                 }
                 if let Some(b) = l.bend_limit {
                     link = link.with_bend_limit(b.0);

@@ -488,7 +488,7 @@ pub fn zeros<'py, T: numpy::Element>(
 }
 
 /// A new zero-filled array of `shape` of `element`'s dtype (made by [`zeros`]): a column of
-/// a per-step table ([`trunk_kinematics::run::COLUMNS`]).
+/// a per-step table ([`trunk_kinematics::COLUMNS`]).
 pub fn zeros_of<'py>(
     py: Python<'py>,
     element: Element,

@@ -230,7 +230,7 @@ impl PyRobot {
     /// "z" ("z" for the default "xyz").
     #[getter]
     fn two_dof_axis(&self) -> String {
-        trunk_kinematics::model::robot::two_dof_axis(&self.inner)
+        trunk_kinematics::model::two_dof_axis(&self.inner)
             .letter()
             .to_string()
     }

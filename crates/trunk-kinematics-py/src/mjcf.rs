@@ -3,7 +3,7 @@
 
 use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use trunk_kinematics::JointKind;
+use trunk_kinematics::io::joints::JointKind;
 
 use crate::convert::{array, choice_arg, f64_array, str_arg, values};
 use crate::errors::{guard, invalid};

@@ -6,7 +6,8 @@ use pyo3::types::PyString;
 use std::sync::{Arc, Mutex};
 
 use pyo3::types::PyTuple;
-use trunk_kinematics::{Action, Link, Mat3, Pose, Robot, Solver, Vec3};
+use trunk_kinematics::fk::Pose;
+use trunk_kinematics::{Action, Link, Mat3, Robot, Solver, Vec3};
 
 use crate::convert::{
     array, choice_arg, configuration, configurations, exact, fallible_vec, finite, flat_matrices,

@@ -261,7 +261,7 @@ impl PySolution {
             return Ok(table);
         }
         let table = guard(|| {
-            trunk_kinematics::ik::solve::correction_table(&d.robot, &d.start, &self.inner.angles)
+            trunk_kinematics::ik::correction_table(&d.robot, &d.start, &self.inner.angles)
         })?;
         Ok(d.table.get_or_init(|| table))
     }
@@ -652,8 +652,7 @@ impl PyTrajectory {
         let codes = exact(&step("sequences")?, "sequences", &[n])?;
         let rolls = exact(&step("rolls")?, "rolls", &[n])?;
         let angles = angles.as_chunks::<3>().0.to_vec();
-        let within_limits =
-            guard(|| trunk_kinematics::ik::solve::within_limits(&self.robot, &angles))?;
+        let within_limits = guard(|| trunk_kinematics::ik::within_limits(&self.robot, &angles))?;
         let status = float_arg(&step("status")?, "status")?;
         let solution = PySolution {
             inner: Solution {

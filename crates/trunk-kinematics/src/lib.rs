@@ -69,13 +69,12 @@
 //!
 //! # Crate layout
 //! One concept per module:
-//! - [`model`]: [`rotation`](mod@model::rotation) (elementary rotations, activation orders, Euler
-//!   decomposition), [`link`](model::link) (a link, its actuator's action, its limits),
-//!   [`robot`](model::robot) (the validated chain);
+//! - [`model`]: elementary rotations, activation orders, Euler decomposition, a link (its
+//!   actuator's action, its limits) and the validated chain ([`Robot`]);
 //! - [`fk`]: forward kinematics;
 //! - [`geometric`]: the paper's geometric IK step (correction angles and axis sequence per
 //!   link, every branch);
-//! - [`ik`]: [`Robot::solve`] and its measured status ([`solve`](ik::solve)), the default
+//! - [`ik`]: [`Robot::solve`] and its measured status, the default
 //!   method's backbone of least bending ([`bending`](ik::step_one)) and placement with a chosen
 //!   roll ([`roll`](ik::step_two)), FABRIK ([`backbone`](ik::fabrik)), the Jacobian
 //!   ([`jacobian`](ik::jacobian)) and the iterative baselines ([`baselines`](ik::baselines));
@@ -89,7 +88,8 @@
 //! - [`io`]: robot files in TOML and JSON (feature `serde`, on by default), URDF and MJCF
 //!   export;
 //! - [`data`]: the paper's robot and the helix path of the examples and tests;
-//! - [`error`]: the one error type.
+//! - the root: the crate's types ([`Robot`], [`SolveOptions`], [`Solution`], [`Trajectory`],
+//!   ...) and [`Error`], the one error type; each item has one path.
 
 /// The `nalgebra` crate this crate is built on (its [`Vec3`] and [`Mat3`] are `nalgebra`
 /// types): `use trunk_kinematics::nalgebra;` gives the same version without a dependency of
@@ -104,7 +104,7 @@ pub struct ReadmeExamples;
 
 pub mod body;
 pub mod data;
-pub mod error;
+mod error;
 pub mod fk;
 pub mod geometric;
 pub mod ik;
@@ -116,13 +116,16 @@ pub mod reach;
 pub mod run;
 mod simd;
 
+// The crate's vocabulary, each at the root only: the modules that define these are private,
+// or keep them crate-private (`tools/public_paths.py` checks that no item has two paths).
 pub use error::{Error, MAX_MAGNITUDE, MAX_TOTAL_LENGTH, MIN_LENGTH, MIN_RELATIVE_LENGTH, Result};
-pub use fk::Pose;
-pub use geometric::{Correction, Policy, Sequence, Step};
-pub use ik::solve::{Method, Solution, SolveOptions, Solver, Sphere, Status};
-pub use io::joints::JointKind;
-pub use model::{Action, ActivationOrder, Axis, Feed, Link, Mat3, Robot, Vec3};
-pub use reach::Workspace;
+pub use geometric::correction::{Correction, Policy, Sequence, Step};
+pub use ik::problem::{Method, Solution, SolveOptions, Sphere, Status};
+pub use ik::solve::Solver;
+pub use model::feed::Feed;
+pub use model::link::{Action, Link, Vec3};
+pub use model::robot::Robot;
+pub use model::rotation::{ActivationOrder, Axis, Mat3};
 pub use run::output::{
     BatchPart, COLUMN_COUNT, COLUMNS, Column, ColumnMut, Element, NO_SEQUENCE, STATUS_NAMES,
     Trajectory, TrajectoryBuffers, TrajectoryOut,

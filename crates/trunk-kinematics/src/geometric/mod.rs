@@ -52,7 +52,7 @@ mod block;
 mod branches;
 mod candidates;
 mod chain;
-mod correction;
+pub(crate) mod correction;
 mod nearest;
 mod pair;
 
@@ -60,7 +60,8 @@ pub(crate) use block::ChainScratch;
 pub use branches::{correct_all, correct_all_bounded, correct_all_with};
 use chain::Chain;
 pub(crate) use correction::NO_CORRECTION;
-pub use correction::{Correction, DEFAULT_MAX_BRANCHES, LENGTH_TOLERANCE, Policy, Sequence, Step};
+pub(crate) use correction::{Correction, Policy, Sequence, Step};
+pub use correction::{DEFAULT_MAX_BRANCHES, LENGTH_TOLERANCE};
 pub(crate) use pair::correction_onto;
 
 /// [`Robot::correct`] into a reusable [`Step`] (its vectors are cleared and

@@ -6,21 +6,7 @@
 //! method (FABRIK of [`crate::ik::fabrik`] and the paper's step) or one of the Jacobian baselines
 //! of [`crate::ik::baselines`] — and then
 //! decides the [`Status`] by *measuring* forward kinematics of the returned angles against the
-//! goal, never by trusting the method's own bookkeeping:
-//!
-//! * `error = |FK(angles).end - goal|`, plus `r_n |u_n - direction|` when a goal direction is
-//!   given (`u_n` the unit direction of the last link's kinematic line, `r_n` its length, so
-//!   that both terms are lengths and one tolerance applies);
-//! * [`Status::Blocked`] if any link segment `p_{i-1} p_i` enters an obstacle (segment–sphere
-//!   distance below the radius), whatever the error;
-//! * else, if `error <= tol`, [`Status::Converged`] when every angle and bend lies within the
-//!   robot's limits, [`Status::OutsideLimits`] when one does not;
-//! * else [`Status::Unreachable`] iff the goal is provably out of reach by more than `tol`:
-//!   farther than the total length, or closer than the chain's inner radius
-//!   `max(0, 2 r_max - sum r)` (with a direction, the same bounds for `goal - r_n direction`
-//!   and the first `n - 1` links), or inside an obstacle by more than `tol`; bend limits and
-//!   obstacles between base and goal are not part of this proof;
-//! * else [`Status::MaxIter`].
+//! goal (see the [module docs](crate::ik)).
 //!
 //! Solving is a pure function of its inputs: no randomness, no global state. Each method is a
 //! value that owns its buffers (`method.rs`); a [`Solver`] keeps them from call to call, and
@@ -36,9 +22,8 @@ use crate::ik::paper_method::PaperMethod;
 use crate::ik::step_two::PlaceScratch;
 use crate::model::{Robot, Vec3};
 
-pub use crate::ik::problem::{
-    DEFAULT_MAX_ITER, DEFAULT_RELATIVE_TOL, Method, Solution, SolveOptions, Sphere, Status,
-};
+use crate::ik::problem::{DEFAULT_MAX_ITER, DEFAULT_RELATIVE_TOL};
+pub(crate) use crate::ik::problem::{Method, Solution, SolveOptions, Status};
 use crate::ik::problem::{Problem, Settings, check_obstacles, unit_direction};
 /// Every method's value for one robot, made when first used, and the measurement they share.
 /// The one dispatch point from a [`Method`] to its solver: [`crate::Solver`] and the
@@ -247,7 +232,7 @@ impl Robot {
     ///
     /// Input errors (non-finite goal or start, wrong start length, non-positive tolerance, zero
     /// direction, negative obstacle radius) are `Err`; an unreachable goal is not an error but a
-    /// [`Status`]. See the [module docs](crate::ik::solve) for how the status is measured.
+    /// [`Status`]. See the [module docs](crate::ik) for how the status is measured.
     ///
     /// ```
     /// use trunk_kinematics::{Robot, SolveOptions, Status, Vec3};
@@ -344,7 +329,7 @@ impl Robot {
 /// let mut solver = Solver::new(&robot);
 /// let bare = solver.solve_without_table(&goal, &start, &SolveOptions::default()).unwrap();
 /// assert!(bare.corrections.is_empty() && bare.angles == sol.angles);
-/// assert_eq!(trunk_kinematics::ik::solve::correction_table(&robot, &start, &sol.angles).unwrap(), sol.corrections);
+/// assert_eq!(trunk_kinematics::ik::correction_table(&robot, &start, &sol.angles).unwrap(), sol.corrections);
 /// ```
 pub fn correction_table(
     robot: &Robot,
@@ -363,7 +348,7 @@ pub fn correction_table(
 /// ```
 /// use trunk_kinematics::{Link, Robot};
 /// let robot = Robot::new(vec![Link::straight(1.0).with_angle_limits([[-0.5, 0.5]; 3])])?;
-/// use trunk_kinematics::ik::solve::within_limits;
+/// use trunk_kinematics::ik::within_limits;
 /// assert!(within_limits(&robot, &[[0.5, 0.0, -0.5]])?);
 /// assert!(!within_limits(&robot, &[[0.6, 0.0, 0.0]])?);
 /// # Ok::<(), trunk_kinematics::Error>(())
@@ -388,6 +373,7 @@ pub fn within_limits(robot: &Robot, angles: &[[f64; 3]]) -> Result<bool> {
 mod tests {
     use super::*;
     use crate::Link;
+    use crate::Sphere;
     use crate::ik::measure::shell_distance;
 
     /// No iterations allowed: every method answers with a status, never an input error (the

@@ -277,7 +277,8 @@ impl Robot {
 /// (the model cannot take it).
 ///
 /// ```
-/// use trunk_kinematics::{Action, JointKind, Robot};
+/// use trunk_kinematics::io::joints::JointKind;
+/// use trunk_kinematics::{Action, Robot};
 /// let robot = Robot::straight(&[1.0, 1.0], Action::Direct).unwrap();
 /// let qpos = trunk_kinematics::io::joints::mjcf_qpos(&robot, &[[0.0, 0.0, 0.5], [0.0; 3]], JointKind::Ball).unwrap();
 /// let (s, c) = 0.25f64.sin_cos();
@@ -307,7 +308,7 @@ pub fn mjcf_nq(robot: &Robot, joints: JointKind) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::ActivationOrder;
+    use crate::ActivationOrder;
 
     /// `fixed * prod Rot(direction, t)` of a plan.
     fn rebuild(plan: &Plan, t: &[f64; 3]) -> Mat3 {

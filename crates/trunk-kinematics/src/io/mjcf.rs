@@ -23,7 +23,7 @@
 //!   i and i + 2 do not touch in the straight chain), mass 1 (a placeholder: the model is
 //!   kinematic); capsules of non-adjacent links collide.
 //! - Site `tip` in `link{n}` at `pos = T_n^pr`, `quat = E_n`: the end effector `p_n` with the
-//!   orientation `R_n^0` of [`crate::Pose::rotations`].
+//!   orientation `R_n^0` of [`crate::fk::Pose::rotations`].
 //!
 //! Bend cones are not carried over: a cone bounds the angle between two links' lines, which no
 //! MuJoCo joint limit expresses. Numbers are written in full precision.
@@ -140,7 +140,7 @@ impl Robot {
 /// the document is always well-formed.
 ///
 /// ```
-/// use trunk_kinematics::JointKind;
+/// use trunk_kinematics::io::joints::JointKind;
 /// let robot = trunk_kinematics::data::paper_six_link(1.0).unwrap();
 /// let mjcf = trunk_kinematics::io::mjcf::to_mjcf(&robot, "six", JointKind::Ball);
 /// assert!(mjcf.contains(r#"<mujoco model="six">"#));

@@ -1,13 +1,21 @@
-//! The model of a trunk: [`rotation`] (elementary rotations, activation orders, Euler
-//! decomposition), [`link`] (a link, its actuator's action and its limits), [`robot`] (the
-//! validated chain) and [`feed`] (the linear stage a robot may be fed through a port by).
+//! The model of a trunk: elementary rotations, activation orders and Euler decomposition
+//! (`rotation.rs`), a link, its actuator's action and its limits (`link.rs`), the
+//! validated chain (`robot.rs`) and the linear stage a robot may be fed through a port by
+//! (`feed.rs`). Its types ([`Robot`], [`Link`], [`Action`],
+//! [`ActivationOrder`](crate::ActivationOrder), [`Axis`](crate::Axis), [`Vec3`], [`Mat3`],
+//! [`Feed`](crate::Feed)) are at the crate root; the functions on them are here.
 
-pub mod feed;
-pub mod link;
-pub mod robot;
-pub mod rotation;
+pub(crate) mod feed;
+pub(crate) mod link;
+pub(crate) mod robot;
+pub(crate) mod rotation;
 
-pub use feed::Feed;
-pub use link::{Action, Link, Vec3};
-pub use robot::Robot;
-pub use rotation::{ActivationOrder, Axis, Mat3};
+pub(crate) use link::{Action, Link, Vec3};
+pub use link::{BEND_SLACK, bend_angle};
+pub(crate) use robot::Robot;
+pub use robot::{activation_angles, free_angles, local_rotation, two_dof_axis};
+pub(crate) use rotation::Mat3;
+pub use rotation::{
+    MAX_UNWRAPPED_ANGLE, rot, rot_x, rot_y, rot_z, rotation_angle, rpy, rpy_decompose,
+    rpy_decompose_hint, unwrap_near, wrap,
+};

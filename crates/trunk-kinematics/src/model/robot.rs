@@ -162,9 +162,9 @@ impl Robot {
     ///     .unwrap()
     ///     .with_two_dof(&[0, 1, 2, 3], 0.0)
     ///     .unwrap();
-    /// assert_eq!(trunk_kinematics::model::robot::two_dof_axis(&robot), Axis::Z);
+    /// assert_eq!(trunk_kinematics::model::two_dof_axis(&robot), Axis::Z);
     /// assert_eq!(robot.links()[2].locked_axes(), [None, None, Some(0.0)]);
-    /// assert_eq!(trunk_kinematics::model::robot::free_angles(&robot), 8);
+    /// assert_eq!(trunk_kinematics::model::free_angles(&robot), 8);
     /// // Solutions keep tz at 0 (a solve of a reachable point).
     /// let goal = robot.end_effector(&[[0.3, -0.2, 0.0]; 4]).unwrap();
     /// let sol = robot.solve(&goal, &[[0.0; 3]; 4], &Default::default()).unwrap();
@@ -197,7 +197,7 @@ impl Robot {
     ///     .unwrap();
     /// assert_eq!(robot.links()[0].locked_axes(), [Some(0.5), None, None]);
     /// assert!(robot.links()[2].is_braked());
-    /// assert_eq!(trunk_kinematics::model::robot::free_angles(&robot), 2 + 3);
+    /// assert_eq!(trunk_kinematics::model::free_angles(&robot), 2 + 3);
     /// ```
     pub fn with_locks(self, locks: &[(usize, [Option<f64>; 3])]) -> Result<Robot> {
         let n = self.len();

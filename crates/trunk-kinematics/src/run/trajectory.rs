@@ -1,23 +1,6 @@
-//! Warm-started trajectories of end-effector goals.
-//!
-//! A trajectory is solved step by step, each step starting from the previous step's answer
-//! (the paper's framing: corrections from the previous configuration to the next). A step that
-//! does not converge is reported in its status and the next step starts from the configuration
-//! it returned, the nearest one found; the trajectory never aborts. Each step is
-//! [`Robot::solve`] of its goal from the previous step's angles, bit for bit.
-//!
-//! Results are written into caller-provided flat buffers ([`TrajectoryOut`]) so that a million
-//! goals cost the output arrays and nothing more; [`helix`](crate::data::helix) is the smooth
-//! goal path of the tests, benchmarks and examples.
-//!
-//! # Continuity
-//! The default method moves each actuator as little as its roll rule allows (see
-//! [`roll`](crate::ik::step_two)): on smooth paths its angles change in proportion to the goal and
-//! do not wind up (`benches/feasibility.py` measures it). The paper's method
-//! ([`Method::Paper`]) carries each link's roll along in its correction `C R`: the roll
-//! accumulates around closed paths, and near bends of 90 degrees (where both axis sequences of
-//! the correction lose rank) the angles can change by much more than the goal, while the link
-//! directions stay continuous.
+//! Warm-started trajectories of end-effector goals (see the [module docs](crate::run)): the
+//! checks of their inputs, the steps of one trajectory, and a trajectory in pieces with the
+//! correction table of each piece filled beside the next.
 
 use std::ops::{ControlFlow, Range};
 

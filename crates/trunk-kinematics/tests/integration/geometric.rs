@@ -46,7 +46,7 @@ fn lands(robot: &Robot, step: &Step, projections: &[[f64; 3]], tol: f64) -> Resu
     }
     // The stored local rotations are the ones FK computes from the angles.
     for (i, r) in step.local.iter().enumerate() {
-        let again = trunk_kinematics::model::robot::local_rotation(robot, i, &step.angles[i]);
+        let again = trunk_kinematics::model::local_rotation(robot, i, &step.angles[i]);
         if (r - again).abs().max() > 1e-12 {
             return Err(format!(
                 "link {}: angles do not reproduce the rotation",

@@ -208,7 +208,7 @@ fn huge_previous_angles_still_give_exact_steps() {
                 step.angles
                     .iter()
                     .flatten()
-                    .all(|t| t.abs() <= trunk_kinematics::model::rotation::MAX_UNWRAPPED_ANGLE),
+                    .all(|t| t.abs() <= trunk_kinematics::model::MAX_UNWRAPPED_ANGLE),
                 "{big}: {:?}",
                 step.angles
             );
@@ -243,8 +243,7 @@ fn correction_tables_of_bad_angles_are_errors() {
         ("start", vec![[f64::NAN, 0.0, 0.0]; 6], good.to_vec()),
         ("angles", good.to_vec(), vec![[0.0, f64::INFINITY, 0.0]; 6]),
     ] {
-        let err =
-            trunk_kinematics::ik::solve::correction_table(&robot, &start, &angles).unwrap_err();
+        let err = trunk_kinematics::ik::correction_table(&robot, &start, &angles).unwrap_err();
         assert!(err.to_string().contains(name), "{name}: {err}");
     }
     let sol = robot
@@ -255,7 +254,7 @@ fn correction_tables_of_bad_angles_are_errors() {
         )
         .unwrap();
     assert_eq!(
-        trunk_kinematics::ik::solve::correction_table(&robot, &good, &sol.angles).unwrap(),
+        trunk_kinematics::ik::correction_table(&robot, &good, &sol.angles).unwrap(),
         sol.corrections
     );
 }

@@ -57,7 +57,7 @@ fn two_dof_locks_the_last_axis_of_the_order() {
             .with_units("mm")
             .with_two_dof(&[0, 2], 0.0)
             .unwrap();
-        assert_eq!(trunk_kinematics::model::robot::two_dof_axis(&robot), axis);
+        assert_eq!(trunk_kinematics::model::two_dof_axis(&robot), axis);
         assert_eq!((robot.name(), robot.units()), (Some("r"), Some("mm")));
         let mut expected = [None; 3];
         expected[axis.index()] = Some(0.0);
@@ -66,7 +66,7 @@ fn two_dof_locks_the_last_axis_of_the_order() {
         assert_eq!(robot.links()[2].locked_axes(), expected);
         let other = (axis.index() + 1) % 3;
         assert_eq!(robot.links()[2].angle_limits().unwrap()[other], [-0.8, 0.8]);
-        assert_eq!(trunk_kinematics::model::robot::free_angles(&robot), 7);
+        assert_eq!(trunk_kinematics::model::free_angles(&robot), 7);
     }
     let robot = Robot::straight(&[1.0; 2], Action::Direct).unwrap();
     let err = robot.clone().with_two_dof(&[2], 0.0).unwrap_err();
@@ -378,7 +378,7 @@ fn example_files_with_locks() {
         trunk_kinematics::io::format::load(dir.join("two_dof.toml")).unwrap(),
         two_dof
     );
-    assert_eq!(trunk_kinematics::model::robot::free_angles(&two_dof), 16);
+    assert_eq!(trunk_kinematics::model::free_angles(&two_dof), 16);
     let braked = trunk_kinematics::io::format::load(dir.join("braked.toml")).unwrap();
     let mut links = two_dof.links().to_vec();
     links[3] = Link::straight(1.0).with_brake([0.3, 0.0, 0.0]);
@@ -389,7 +389,7 @@ fn example_files_with_locks() {
             .with_name("two-dof-braked")
             .with_units("m")
     );
-    assert_eq!(trunk_kinematics::model::robot::free_angles(&braked), 14);
+    assert_eq!(trunk_kinematics::model::free_angles(&braked), 14);
     // Both read back from their own writing, TOML and JSON.
     for robot in [two_dof, braked] {
         let json = trunk_kinematics::io::format::to_json_string(&robot).unwrap();

@@ -8,7 +8,8 @@
 use crate::common::*;
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;
-use trunk_kinematics::{Action, Axis, JointKind, Link, Mat3, Robot, Vec3};
+use trunk_kinematics::io::joints::JointKind;
+use trunk_kinematics::{Action, Axis, Link, Mat3, Robot, Vec3};
 
 fn numbers(s: &str) -> Vec<f64> {
     s.split_whitespace()

@@ -2,7 +2,7 @@
 //! path is [`helix`]: two turns at 57 % to 74 % of the reach of `n` unit links.
 
 use trunk_kinematics::data::helix;
-use trunk_kinematics::model::rotation::rotation_angle;
+use trunk_kinematics::model::rotation_angle;
 use trunk_kinematics::{Action, Link, Method, Robot, SolveOptions, Status, Vec3};
 
 fn robot(n: usize) -> Robot {
@@ -69,8 +69,8 @@ fn smooth_path_stays_on_one_branch() {
             for i in 0..n {
                 let (a, b) = (traj.angles[(k - 1) * n + i], traj.angles[k * n + i]);
                 let (ra, rb) = (
-                    trunk_kinematics::model::robot::local_rotation(&robot, i, &a),
-                    trunk_kinematics::model::robot::local_rotation(&robot, i, &b),
+                    trunk_kinematics::model::local_rotation(&robot, i, &a),
+                    trunk_kinematics::model::local_rotation(&robot, i, &b),
                 );
                 worst_rotation = worst_rotation.max(rotation_angle(&(ra.transpose() * rb)));
                 if a[1].cos().abs() > 0.2 && b[1].cos().abs() > 0.2 {
