@@ -139,7 +139,7 @@ fn in_pieces(
     let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
     let mut pieces = Vec::new();
     let solved = solve_in_pieces(
-        &robot,
+        robot,
         goals,
         directions,
         start,
@@ -238,7 +238,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         goals[21] = Vec3::new(0.0, 0.0, 1e-3); // near the base
         goals[30] = Vec3::new(1.5, 0.0, 2.5); // inside the obstacle
         let start = vec![[0.05; 3]; n];
-        let whole = trajectory_buffers(&robot, &goals, None, &start, &opts).unwrap();
+        let whole = trajectory_buffers(robot, &goals, None, &start, &opts).unwrap();
         let want = step_by_step(robot, &goals, None, &start, &opts);
         assert_bits_eq(&whole, &want, name);
         seen.extend(whole.status.iter().copied());
@@ -249,14 +249,14 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         let dirs: Vec<Vec3> = (0..goals.len())
             .map(|k| Vec3::new(0.1 * k as f64, -0.2, 1e-3 + k as f64))
             .collect();
-        let whole = trajectory_buffers(&robot, &goals, Some(&dirs), &start, &opts).unwrap();
+        let whole = trajectory_buffers(robot, &goals, Some(&dirs), &start, &opts).unwrap();
         let want = step_by_step(robot, &goals, Some(&dirs), &start, &opts);
         assert_bits_eq(&whole, &want, &format!("{name}, directions"));
         let got = in_pieces(robot, &goals, Some(&dirs), &start, &opts, 6);
         assert_bits_eq(&got, &want, &format!("{name}, directions, pieces"));
         // Independent trajectories and problems share a workspace per group.
-        let trajs = trajectories_buffers(&robot, &goals, 10, None, &start, &opts).unwrap();
-        let batch = trajectories_buffers(&robot, &goals, 1, None, &start, &opts).unwrap();
+        let trajs = trajectories_buffers(robot, &goals, 10, None, &start, &opts).unwrap();
+        let batch = trajectories_buffers(robot, &goals, 1, None, &start, &opts).unwrap();
         for b in 0..4 {
             let part = &goals[10 * b..10 * (b + 1)];
             let want = step_by_step(robot, part, None, &start, &opts);
@@ -305,7 +305,7 @@ fn runner_equals_solve_per_step_bit_for_bit() {
         let goals = helix(robot.total_length(), 30).unwrap();
         let start = vec![[3e6, -2e7, 1.5e6]; robot.len()];
         let opts = SolveOptions::default();
-        let whole = trajectory_buffers(&robot, &goals, None, &start, &opts).unwrap();
+        let whole = trajectory_buffers(robot, &goals, None, &start, &opts).unwrap();
         let want = step_by_step(robot, &goals, None, &start, &opts);
         assert_bits_eq(&whole, &want, "huge angles");
     }
