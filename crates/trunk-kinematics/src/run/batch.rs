@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::ik::problem::{Settings, SolveOptions};
 use crate::ik::solve::Methods;
 use crate::model::{Robot, Vec3};
-use crate::run::output::{BatchPart, TrajectoryOut};
+use crate::run::output::{BatchPart, TrajectoryBuffers, TrajectoryOut};
 use crate::run::trajectory::{check_directions, run_steps, start_of_step, validate_goals};
 
 /// Configurations handed to one rayon task: large enough to amortise scheduling, small enough
@@ -251,6 +251,28 @@ pub(crate) fn solve_whole(
         steps: 0..steps,
     };
     solve_part(robot, options, goals, steps, whole, directions, start, out)
+}
+
+/// [`solve_whole`] into new raw buffers.
+pub(crate) fn trajectories_buffers(
+    robot: &Robot,
+    goals: &[Vec3],
+    steps: usize,
+    directions: Option<&[Vec3]>,
+    start: &[[f64; 3]],
+    options: &SolveOptions,
+) -> Result<TrajectoryBuffers> {
+    let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
+    solve_whole(
+        robot,
+        options,
+        goals,
+        steps,
+        directions,
+        start,
+        out.as_out(),
+    )?;
+    Ok(out)
 }
 
 /// The part `part` of a batch of `robot` whose inputs (and `out`'s sizes) are checked, and

@@ -9,7 +9,7 @@ use crate::error::Result;
 use crate::ik::problem::SolveOptions;
 use crate::model::{Robot, Vec3};
 use crate::run::batch::{
-    PART_LINK_STEPS, check_whole_trajectories, solve_validated_part, solve_whole,
+    PART_LINK_STEPS, check_whole_trajectories, solve_validated_part, trajectories_buffers,
 };
 use crate::run::output::{BatchPart, Trajectory, TrajectoryBuffers, TrajectoryOut};
 use crate::run::trajectory::{piece_steps, solve_in_pieces, validate_goals};
@@ -166,18 +166,11 @@ impl<'a> Runner<'a> {
         directions: Option<&[Vec3]>,
         start: &[[f64; 3]],
     ) -> Result<Trajectory> {
-        let mut out = TrajectoryBuffers::zeros(goals.len(), self.robot.len());
         let (robot, options) = (self.robot, self.options);
-        solve_whole(
-            robot,
-            options,
-            goals,
-            steps,
-            directions,
-            start,
-            out.as_out(),
-        )?;
-        Ok(out.into_trajectory())
+        Ok(
+            trajectories_buffers(robot, goals, steps, directions, start, options)?
+                .into_trajectory(),
+        )
     }
 
     /// [`trajectories`](Runner::trajectories) into the caller's buffers (one row block per

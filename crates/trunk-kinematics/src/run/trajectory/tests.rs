@@ -4,7 +4,7 @@ use crate::ik::problem::{Method, Sphere};
 use crate::ik::solve::Methods;
 use crate::model::{Action, Link};
 use crate::run::Runner;
-use crate::run::batch::{solve_part, solve_whole};
+use crate::run::batch::{solve_part, solve_whole, trajectories_buffers};
 use crate::run::output::{BatchPart, TrajectoryBuffers};
 use crate::simd;
 
@@ -20,28 +20,6 @@ fn trajectory_buffers(
     Runner::new(robot, options).trajectory_into(goals, directions, start, out.as_out(), |_| {
         ControlFlow::Continue(())
     })?;
-    Ok(out)
-}
-
-/// The batch of trajectories into new raw buffers, in one part ([`solve_whole`]).
-fn trajectories_buffers(
-    robot: &Robot,
-    goals: &[Vec3],
-    steps: usize,
-    directions: Option<&[Vec3]>,
-    start: &[[f64; 3]],
-    options: &SolveOptions,
-) -> Result<TrajectoryBuffers> {
-    let mut out = TrajectoryBuffers::zeros(goals.len(), robot.len());
-    solve_whole(
-        robot,
-        options,
-        goals,
-        steps,
-        directions,
-        start,
-        out.as_out(),
-    )?;
     Ok(out)
 }
 
