@@ -302,6 +302,39 @@ fn table_from(
         .collect()
 }
 
+/// A solution of `n` links from the values of one step of the table's columns (`value` of a
+/// column's name), its `within_limits` from its angles; a value that does not fit its column
+/// is a `ValueError` naming `what` of the column (the correction table as a whole: `table`).
+fn step_solution<'py>(
+    n: usize,
+    value: impl Fn(&str) -> PyResult<Bound<'py, PyAny>>,
+    what: impl Fn(&'static str) -> &str,
+    table: &str,
+    within: impl FnOnce(&[[f64; 3]]) -> PyResult<bool>,
+) -> PyResult<Solution> {
+    let exact_of = |c: &'static str, shape: &[usize]| exact(&value(c)?, what(c), shape);
+    let angles = exact_of("angles", &[n, 3])?.as_chunks::<3>().0.to_vec();
+    let pairs = exact_of("corrections", &[n, 2])?;
+    let codes = exact_of("sequences", &[n])?;
+    let rolls = exact_of("rolls", &[n])?;
+    let corrections = table_from(&pairs, &codes, &rolls, table)?;
+    let error = float_arg(&value("error")?, what("error"))?;
+    let iterations = count_arg(&value("iterations")?, what("iterations"))?;
+    let status = status_from(
+        float_arg(&value("status")?, what("status"))?,
+        what("status"),
+    )?;
+    let within_limits = within(&angles)?;
+    Ok(Solution {
+        angles,
+        corrections,
+        error,
+        iterations,
+        status,
+        within_limits,
+    })
+}
+
 /// A status from its code, or a `ValueError` naming `name`.
 fn status_from(code: f64, name: &str) -> PyResult<Status> {
     (code.fract() == 0.0 && (0.0..=255.0).contains(&code))
@@ -416,38 +449,17 @@ impl PySolution {
     #[staticmethod]
     fn _from_state(state: &Bound<'_, PyAny>) -> PyResult<Self> {
         let name = "Solution state";
-        let items = crate::convert::state_items(state, name, 8)?;
-        let [
-            angles,
-            corrections,
-            sequences,
-            rolls,
-            error,
-            iterations,
-            status,
-            within,
-        ] = &items[..]
-        else {
-            unreachable!("eight items")
-        };
-        let n = f64_array(angles, name)?
+        let items = crate::convert::state_items(state, name, COLUMN_COUNT + 1)?;
+        let item = |column: &str| Ok(items[column_index(column)].clone());
+        let n = f64_array(&items[column_index("angles")], name)?
             .shape()
             .first()
             .copied()
             .unwrap_or(0);
-        let angles = exact(angles, name, &[n, 3])?;
-        let pairs = exact(corrections, name, &[n, 2])?;
-        let codes = exact(sequences, name, &[n])?;
-        let rolls = exact(rolls, name, &[n])?;
+        let within = &items[COLUMN_COUNT];
+        let inner = step_solution(n, item, |_| name, name, |_| bool_arg(within, name))?;
         Ok(PySolution {
-            inner: Solution {
-                angles: angles.as_chunks::<3>().0.to_vec(),
-                corrections: table_from(&pairs, &codes, &rolls, name)?,
-                error: float_arg(error, name)?,
-                iterations: count_arg(iterations, name)?,
-                status: status_from(float_arg(status, name)?, name)?,
-                within_limits: bool_arg(within, name)?,
-            },
+            inner,
             deferred: None,
         })
     }
@@ -647,22 +659,11 @@ impl PyTrajectory {
         }
         let n = self.robot.len();
         let step = |name: &str| self.column(py, name).get_item(key);
-        let angles = exact(&step("angles")?, "angles", &[n, 3])?;
-        let pairs = exact(&step("corrections")?, "corrections", &[n, 2])?;
-        let codes = exact(&step("sequences")?, "sequences", &[n])?;
-        let rolls = exact(&step("rolls")?, "rolls", &[n])?;
-        let angles = angles.as_chunks::<3>().0.to_vec();
-        let within_limits = guard(|| trunk_kinematics::ik::within_limits(&self.robot, &angles))?;
-        let status = float_arg(&step("status")?, "status")?;
+        let within = |angles: &[[f64; 3]]| {
+            guard(|| trunk_kinematics::ik::within_limits(&self.robot, angles))
+        };
         let solution = PySolution {
-            inner: Solution {
-                angles,
-                corrections: table_from(&pairs, &codes, &rolls, "Trajectory")?,
-                error: float_arg(&error, "error")?,
-                iterations: count_arg(&step("iterations")?, "iterations")?,
-                status: status_from(status, "status")?,
-                within_limits,
-            },
+            inner: step_solution(n, step, |c| c, "Trajectory", within)?,
             deferred: None,
         };
         Ok(Bound::new(py, solution)?.into_any().unbind())
