@@ -429,7 +429,7 @@ impl PyRobot {
             );
             // The core's parallel batch FK a block of configurations at a time (enough of
             // them to keep every thread busy), into one reused buffer of their link ends.
-            let block = (4096 * trunk_kinematics::run::threads().max(1)).clamp(1, b.max(1));
+            let block = (4096 * trunk_kinematics::run::pool::threads().max(1)).clamp(1, b.max(1));
             let mut points = fallible_vec("angles", block * (n + 1))?;
             points.resize(block * (n + 1), Vec3::zeros());
             let mut signals = Signals::new();

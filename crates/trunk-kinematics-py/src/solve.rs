@@ -730,7 +730,12 @@ impl PyTrajectory {
             .map(|a| copy(&a))
             .collect::<PyResult<Vec<_>>>()?;
         let trajectory = PyTrajectory::from_arrays(py, Arc::clone(&robot.get().inner), copies)?;
-        let feed = |k: usize| arrays.get_item(COLUMN_COUNT + k).ok().filter(|a| !a.is_none());
+        let feed = |k: usize| {
+            arrays
+                .get_item(COLUMN_COUNT + k)
+                .ok()
+                .filter(|a| !a.is_none())
+        };
         Ok(match (feed(0), feed(1)) {
             (Some(d), Some(e)) => {
                 let float = |a: &Bound<'py, PyAny>, name: &str| {

@@ -104,8 +104,9 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+use crate::model::feed::Feed;
 use crate::model::rotation::{ActivationOrder, Axis, Mat3, rpy};
-use crate::model::{Action, Feed, Link, Robot, Vec3};
+use crate::model::{Action, Link, Robot, Vec3};
 
 /// The file formats, chosen by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -163,7 +163,7 @@ pub(super) fn check_whole_trajectories(goals: &[Vec3], steps: usize) -> Result<(
 /// Solving a batch part by part, each trajectory's steps in order, gives the results of one
 /// [`Runner::trajectories_into`](crate::run::Runner::trajectories_into) bit for bit. The
 /// trajectories of a part run in parallel with the `rayon` feature, so a part of long
-/// trajectories should hold at least [`threads`](crate::run::threads) of them (or all there
+/// trajectories should hold at least [`threads`](crate::run::pool::threads) of them (or all there
 /// are).
 ///
 /// The inputs of the part are validated before anything is computed (the goals and

@@ -1,9 +1,8 @@
 //! Running many solves for one robot: warm-started trajectories and independent trajectories
 //! or problems ([`Runner`]), forward kinematics of many configurations ([`fk_batch`]), in
-//! parallel with the `rayon` feature on the threads of [`threads`]. Their results are the
-//! crate's per-step table ([`Trajectory`], or the caller's
-//! [`TrajectoryOut`] buffers; the columns in
-//! [`COLUMNS`](crate::COLUMNS)).
+//! parallel with the `rayon` feature on the threads of [`pool`]. Their results are the
+//! crate's per-step table ([`Trajectory`], or the caller's [`TrajectoryOut`] buffers; the
+//! columns in [`COLUMNS`](crate::COLUMNS)).
 //!
 //! A trajectory is solved step by step, each step starting from the previous step's answer
 //! (the paper's framing: corrections from the previous configuration to the next). A step that
@@ -27,11 +26,11 @@
 pub(crate) mod batch;
 pub(crate) mod output;
 pub(crate) mod pages;
-pub(crate) mod pool;
+pub mod pool;
 mod runner;
 pub(crate) mod trajectory;
 
 pub use batch::fk_batch;
 pub(crate) use output::{Trajectory, TrajectoryBuffers, TrajectoryOut};
-pub use pool::{pool_usable, threads};
+pub(crate) use pool::threads;
 pub use runner::Runner;
