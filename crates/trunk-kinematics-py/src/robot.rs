@@ -6,7 +6,8 @@ use pyo3::types::PyString;
 use std::sync::{Arc, Mutex};
 
 use pyo3::types::PyTuple;
-use trunk_kinematics::{Action, Link, Mat3, Pose, Robot, Solver, Vec3};
+use trunk_kinematics::fk::Pose;
+use trunk_kinematics::{Action, Link, Mat3, Robot, Solver, Vec3};
 
 use crate::convert::{
     array, choice_arg, configuration, configurations, exact, fallible_vec, finite, flat_matrices,
@@ -428,7 +429,7 @@ impl PyRobot {
             );
             // The core's parallel batch FK a block of configurations at a time (enough of
             // them to keep every thread busy), into one reused buffer of their link ends.
-            let block = (4096 * trunk_kinematics::run::threads().max(1)).clamp(1, b.max(1));
+            let block = (4096 * trunk_kinematics::run::pool::threads().max(1)).clamp(1, b.max(1));
             let mut points = fallible_vec("angles", block * (n + 1))?;
             points.resize(block * (n + 1), Vec3::zeros());
             let mut signals = Signals::new();

@@ -49,9 +49,10 @@ pub struct Workspace {
     pub links: Option<Vec<Vec3>>,
 }
 
-/// Work (samples times links) of one piece of [`workspace_with`](crate::reach::workspace_with): about half a
-/// million link samples, some milliseconds on two threads; the calls of its callback come
-/// between pieces. Results do not depend on it.
+/// Work (samples times links) of one piece of [`workspace_with`](crate::reach::workspace_with):
+/// the calls of its callback come between pieces, so a piece is small enough for progress and
+/// Ctrl-C to be prompt and large enough to keep every thread busy. Results do not depend on
+/// it.
 pub(crate) const PIECE_LINK_SAMPLES: usize = 1 << 19;
 
 /// One task of a piece: consecutive samples of one chunk, drawn from the chunk's generator
@@ -353,7 +354,7 @@ impl Robot {
             });
         }
         let start = self.neutral_angles();
-        self.validate_trajectory(goals, None, &start, options)?;
+        crate::run::Runner::new(self, options).validate(goals, None, &start)?;
         let n = self.len();
         let piece = (REACH_PIECE_LINK_GOALS / n.max(1))
             .max(crate::run::threads())
@@ -364,7 +365,7 @@ impl Robot {
         while lo < goals.len() {
             let hi = (lo + piece).min(goals.len());
             let within = solutions.steps_mut(0..hi - lo);
-            self.solve_trajectories_into(&goals[lo..hi], 1, None, &start, options, within)?;
+            crate::run::batch::solve_whole(self, options, &goals[lo..hi], 1, None, &start, within)?;
             for (reached, &status) in out[lo..hi].iter_mut().zip(&solutions.status) {
                 *reached = status == converged;
             }
@@ -377,8 +378,9 @@ impl Robot {
     }
 }
 
-/// Goals times links of one piece of [`reachable_with`](crate::reach::reachable_with) (4096 six-link goals, tens of
-/// milliseconds on two threads). Results do not depend on it.
+/// Goals times links of one piece of [`reachable_with`](crate::reach::reachable_with): the
+/// goals between two calls of its callback, enough of them to keep every thread busy. Results
+/// do not depend on it.
 pub(crate) const REACH_PIECE_LINK_GOALS: usize = 4096 * 6;
 
 /// The activation angles of [`workspace`]'s samples for `seed`:
@@ -422,7 +424,7 @@ pub fn workspace_links(robot: &Robot, samples: usize, seed: u64) -> Result<Works
 
 /// [`workspace`] and [`workspace_links`] into
 /// caller-provided buffers, a piece at a time (about 2^19 links'
-/// worth of samples, some milliseconds), calling `between` on the calling thread after
+/// worth of samples), calling `between` on the calling thread after
 /// each piece with the number of samples it drew: to report progress, or to stop (return
 /// [`ControlFlow::Break`]). `ends` (`samples` points) receives the end effectors and
 /// `links` (`samples * (n + 1)` points) every link end, either or both. Returns the
@@ -486,7 +488,7 @@ pub fn reachable(robot: &Robot, goals: &[Vec3], options: &SolveOptions) -> Resul
 }
 
 /// [`reachable`] into `out` (one per goal), a piece of goals at a time
-/// (about 24,576 goals times links, tens of milliseconds), calling
+/// (about 24,576 goals times links), calling
 /// `between` on the calling thread with the range of goals of each piece once it is
 /// solved: to report progress, or to stop (return [`ControlFlow::Break`]). Returns the
 /// number of goals solved: all of them, or those up to the piece after which `between`
@@ -793,8 +795,8 @@ mod tests {
             .map(|(k, g)| if k % 3 == 0 { g * 0.5 } else { g })
             .collect();
         let opts = SolveOptions::default();
-        let batch = robot
-            .solve_batch(&goals, None, &robot.neutral_angles(), &opts)
+        let batch = crate::run::Runner::new(&robot, &opts)
+            .batch(&goals, None, &robot.neutral_angles())
             .unwrap();
         let want: Vec<bool> = batch
             .status
