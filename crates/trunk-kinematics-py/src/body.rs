@@ -372,7 +372,7 @@ impl PyRobot {
         let n = self.inner.len();
         let angles = crate::convert::configuration(angles, "angles", n)?;
         let depth = float_arg(depth, "depth")?;
-        let ends = guard(|| body::feed::positions_at(&self.inner, &angles, depth))?;
+        let ends = guard(|| body::positions_at(&self.inner, &angles, depth))?;
         let flat: Vec<f64> = ends.iter().flat_map(|p: &Vec3| [p.x, p.y, p.z]).collect();
         crate::convert::array(py, &flat, &[n + 1, 3], "positions_at")
     }

@@ -9,7 +9,7 @@
 //! ([`depth_range`]) then bounds every depth; without one, depths lie in `[0, L]`.
 //!
 //! [`follow_the_leader`] moves the robot along a path that leaves the port: for each depth the
-//! robot is fitted ([`crate::body::fit`]) to the curve made of the `-z` axis from its base to
+//! robot is fitted ([`crate::body`]) to the curve made of the `-z` axis from its base to
 //! the port and then the path. Every link end past the port lies on the path, the tip leading;
 //! the link ends still behind the port lie on the axis, the links there straight along it. Each
 //! depth is warm-started from the depth before (from the start angles for the first), so that
@@ -142,7 +142,7 @@ pub fn fk_batch_at(
 pub struct Follow {
     /// One step per depth: the angles, the correction table from the step before, the
     /// largest distance of a link end from its place as the step's error, one iteration, and
-    /// the measured status of the [fit](crate::body::fit).
+    /// the measured status of the [fit](crate::body).
     pub trajectory: Trajectory,
     /// The feed depths, one per step.
     pub depths: Vec<f64>,
@@ -210,7 +210,7 @@ fn check_depths(robot: &Robot, depths: &[f64]) -> Result<()> {
 /// towards `+z`; the polyline through them) at every feed position of `depths` (never
 /// decreasing, each in [`depth_range`]: `[0, L]`, or the travel of the robot's feed axis),
 /// from the start angles `start`: see the [module
-/// docs](crate::body::feed). A depth at which the robot cannot lie on the path (the path too
+/// docs](crate::body). A depth at which the robot cannot lie on the path (the path too
 /// short, a bend its limits cannot make) is a step's status, and
 /// [`first_failure`](Follow::first_failure) names it; bad input is an error naming the
 /// argument.

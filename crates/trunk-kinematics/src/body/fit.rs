@@ -93,7 +93,7 @@ pub struct Fit {
     /// its place on the curve, or for a link end the curve was too short to place, its
     /// distance to the curve (the nearest point of the polyline).
     pub distances: Vec<f64>,
-    /// The measured status (see the [module docs](crate::body::fit)).
+    /// The measured status (see the [module docs](crate::body)).
     pub status: Status,
     /// The first link that is not placed as asked, if any.
     pub failure: Option<Failure>,
@@ -271,7 +271,7 @@ fn check(robot: &Robot, curve: &[[f64; 3]], start: &[[f64; 3]], base: &Vec3) -> 
 
 /// The trunk fitted to `curve` (samples of a space curve from the base, the polyline through
 /// them), from the start angles `start` (one row per link): see the [module
-/// docs](crate::body::fit). Bad input (fewer than two samples, a value not finite, a curve
+/// docs](crate::body). Bad input (fewer than two samples, a value not finite, a curve
 /// not starting at the base, start angles of another robot) is an error naming the argument;
 /// a curve the robot cannot follow is a status.
 ///

@@ -393,7 +393,7 @@ fn a_path_too_short_and_bad_depths() {
 #[test]
 fn the_feed_axis_moves_the_base() {
     let robot = Robot::straight(&[1.0, 2.0], Action::Direct).unwrap();
-    let ends = body::feed::positions_at(&robot, &[[0.0; 3]; 2], 1.0).unwrap();
+    let ends = body::positions_at(&robot, &[[0.0; 3]; 2], 1.0).unwrap();
     assert_eq!(ends[0], Vec3::new(0.0, 0.0, -2.0));
     assert_eq!(ends[2], Vec3::new(0.0, 0.0, 1.0));
 }
