@@ -138,28 +138,37 @@ def load(xml: str) -> tuple[Any, Any]:
 
 
 def expected_frames(
-    robot: tk.Robot, angles: npt.NDArray[np.float64]
+    robot: tk.Robot, angles: npt.NDArray[np.float64], depth: float | None = None
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """The robot's frames the bodies must have: at the link's start, turned by the actuator
-    (the frame of the robot before the link's end face)."""
-    pose = robot.fk(angles)
+    (the frame of the robot before the link's end face); at feed depth ``depth`` if given."""
+    pose = robot.fk(angles, depth=depth)
     parents = np.concatenate([np.eye(3)[None], pose.rotations[:-1]])
     return pose.positions[:-1], parents @ pose.local_rotations
 
 
 def check_kinematics(
-    robot: tk.Robot, model: Any, data: Any, angles: npt.NDArray[np.float64], kind: Joints
+    robot: tk.Robot,
+    model: Any,
+    data: Any,
+    angles: npt.NDArray[np.float64],
+    kind: Joints,
+    depth: float | None = None,
 ) -> float:
-    """Set qpos, run mj_kinematics, compare every body and the tip; returns the largest
-    position error relative to the reach."""
-    data.qpos[:] = robot.mjcf_qpos(angles, kind)
+    """Set qpos (at feed depth ``depth`` for a robot with a feed axis), run mj_kinematics,
+    compare every body and the tip; returns the largest position error relative to the
+    reach."""
+    if depth is None:
+        data.qpos[:] = robot.mjcf_qpos(angles, kind)
+    else:
+        data.qpos[:] = robot.mjcf_qpos(angles, kind, depths=depth)
     mujoco.mj_kinematics(model, data)
     ids = [model.body(f"link{i}").id for i in range(1, robot.n + 1)]
-    positions, rotations = expected_frames(robot, angles)
+    positions, rotations = expected_frames(robot, angles, depth)
     reach = robot.total_length
     body_error = np.abs(data.xpos[ids] - positions).max() / reach
     turn_error = np.abs(data.xmat[ids].reshape(-1, 3, 3) - rotations).max()
-    pose = robot.fk(angles)
+    pose = robot.fk(angles, depth=depth)
     tip = data.site("tip")
     tip_error = np.abs(tip.xpos - pose.end).max() / reach
     tip_turn = np.abs(tip.xmat.reshape(3, 3) - pose.rotations[-1]).max()
@@ -360,6 +369,173 @@ def test_spherical_urdf_in_mujoco_and_revolute_urdf_in_pinocchio(
         placement = pdata.oMf[tip_frame]
         assert np.abs(placement.translation - tip.xpos).max() <= TOLERANCE * reach
         assert np.abs(placement.rotation - tip.xmat.reshape(3, 3)).max() <= TOLERANCE
+
+
+def with_feed(robot: tk.Robot, travel: tuple[float, float] | None) -> tk.Robot:
+    """The robot on a feed axis of travel ``travel`` (None: the whole of [0, L]), through its
+    TOML description (the ``feed`` table of robot files)."""
+    assert "[feed]" not in robot.to_toml()
+    table = "" if travel is None else f"range = [{travel[0]!r}, {travel[1]!r}]\n"
+    return tk.Robot.from_toml(robot.to_toml() + "\n[feed]\n" + table)
+
+
+def random_travel(robot: tk.Robot, seed: int) -> tuple[float, float] | None:
+    """A random travel within [0, L] (None, the whole, for some seeds)."""
+    if seed % 4 == 0:
+        return None
+    lo, hi = np.sort(np.random.default_rng(seed).uniform(0.0, robot.total_length, 2))
+    return (float(lo), float(hi))
+
+
+def random_depths(robot: tk.Robot, count: int, seed: int) -> npt.NDArray[np.float64]:
+    """Random depths in the robot's travel, its ends included."""
+    assert robot.feed is not None
+    lo, hi = robot.feed
+    depths = np.random.default_rng(seed).uniform(lo, hi, count)
+    depths[:2] = [lo, hi]
+    return depths
+
+
+FED = [
+    (label, with_feed(robot, random_travel(robot, k)))
+    for k, (label, robot) in enumerate(ROBOTS)
+    if label.startswith(("mixed", "curved", "paper", "braked", "locked", "open"))
+]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize(("label", "robot"), FED, ids=[label for label, _ in FED])
+def test_a_feed_axis_is_a_slide_joint_carrying_the_base(
+    label: str, robot: tk.Robot, kind: Joints, no_mujoco_warning: list[str]
+) -> None:
+    """Body ``base`` slides along z by joint ``feed``, its qpos depth - L (first in qpos), its
+    range the travel mapped so; every body and the tip are ``fk(angles, depth)``'s."""
+    assert robot.feed is not None
+    lo, hi = robot.feed
+    total = robot.total_length
+    model, data = load(robot.to_mjcf(kind, label))
+    assert model.nbody == robot.n + 2  # the world body, base and one body a link
+    assert model.nq == robot.mjcf_nq(kind)
+    slide = model.joint("feed")
+    assert slide.type[0] == mujoco.mjtJoint.mjJNT_SLIDE
+    assert slide.qposadr[0] == 0 and slide.limited[0] == 1
+    assert tuple(slide.range) == (lo - total, hi - total)
+    np.testing.assert_array_equal(model.jnt_axis[slide.id], [0.0, 0.0, 1.0])
+    assert model.body_parentid[model.body("link1").id] == model.body("base").id
+    seed = zlib.crc32(label.encode())
+    angles = configurations(robot, 20, seed)
+    depths = random_depths(robot, 20, seed)
+    for a, d in zip(angles, depths, strict=True):
+        check_kinematics(robot, model, data, a, kind, float(d))
+        assert data.qpos[0] == d - total
+        np.testing.assert_array_equal(data.body("base").xpos, [0.0, 0.0, d - total])
+    batch = robot.mjcf_qpos(angles, kind, depths=depths)
+    assert batch.shape == (20, model.nq)
+    for k in range(20):
+        np.testing.assert_array_equal(batch[k], robot.mjcf_qpos(angles[k], kind, depths=depths[k]))
+    # The slide holds the base at its travel's ends while the model runs.
+    mujoco.mj_forward(model, data)
+    for _ in range(10):
+        mujoco.mj_step(model, data)
+    counts = {mujoco.mjtWarning(k).name: data.warning[k].number for k in range(len(data.warning))}
+    assert not any(counts.values()), counts
+
+
+def test_a_feed_axis_without_travel_is_a_fixed_base(no_mujoco_warning: list[str]) -> None:
+    """A travel of one depth is no joint (MuJoCo refuses an empty range): ``base`` fixed at
+    depth - L, no qpos entry, the depth still checked."""
+    robot = with_feed(tk.Robot.paper_six_link(1.0), (2.5, 2.5))
+    total = robot.total_length
+    plain = tk.Robot.paper_six_link(1.0)
+    for kind in KINDS:
+        model, data = load(robot.to_mjcf(kind))
+        names = {model.joint(j).name for j in range(model.njnt)}
+        assert "feed" not in names
+        assert model.nq == robot.mjcf_nq(kind) == plain.mjcf_nq(kind)
+        np.testing.assert_array_equal(model.body("base").pos, [0.0, 0.0, 2.5 - total])
+        for angles in configurations(robot, 5, 11):
+            check_kinematics(robot, model, data, angles, kind, 2.5)
+            np.testing.assert_array_equal(
+                robot.mjcf_qpos(angles, kind, depths=2.5), plain.mjcf_qpos(angles, kind)
+            )
+        with pytest.raises(ValueError, match=r"^depths: depth is 2.6, outside \[2.5, 2.5\]"):
+            robot.mjcf_qpos(angles, kind, depths=2.6)
+    urdf = mujoco.MjModel.from_xml_string(robot.to_urdf("fixed", joints="spherical"))
+    assert urdf.nq == robot.mjcf_nq("ball")
+
+
+def test_feed_qpos_needs_depths_and_checks_them() -> None:
+    robot = with_feed(toml_robot(3, 4, "zxy"), (0.5, 2.0))
+    plain = toml_robot(3, 4, "zxy")
+    angles = configurations(robot, 3, 1)
+    with pytest.raises(ValueError, match=r"^depths: the robot has a feed axis"):
+        robot.mjcf_qpos(angles[0])
+    with pytest.raises(ValueError, match=r"^depths: the robot has a feed axis"):
+        robot.mjcf_qpos(angles, "hinge")
+    with pytest.raises(ValueError, match=r"^depths: the robot has no feed axis"):
+        plain.mjcf_qpos(angles[0], depths=1.0)
+    cases: list[tuple[Any, Any, str]] = [
+        (angles[0], 2.5, r"^depths: depth is 2.5, outside \[0.5, 2\] \(the robot's feed range\)"),
+        (angles[0], float("nan"), r"^depths: depth is not finite"),
+        (angles[0], "1", r"^depths: expected a number"),
+        (angles, [1.0, 1.0], r"^depths: "),
+        (angles, [1.0, 0.1, 1.0], r"^depths: depth 1 is 0.1, outside"),
+        (angles, [1.0, np.inf, 1.0], r"^depths: "),
+    ]
+    for a, depths, message in cases:
+        with pytest.raises(ValueError, match=message):
+            robot.mjcf_qpos(a, depths=depths)
+    # Without a feed axis, depths=None is the plain qpos.
+    np.testing.assert_array_equal(plain.mjcf_qpos(angles, depths=None), plain.mjcf_qpos(angles))
+
+
+@pytest.mark.parametrize(("label", "robot"), FED[:6], ids=[label for label, _ in FED[:6]])
+def test_feed_axis_in_the_spherical_urdf_and_in_pinocchio(
+    label: str, robot: tk.Robot, no_mujoco_warning: list[str]
+) -> None:
+    """The URDF's prismatic joint ``feed`` (port to base, along z, limits the travel less L)
+    in MuJoCo (spherical variant) and Pinocchio (revolute): the tip is ``fk(angles, depth)``'s."""
+    pin: Any = pytest.importorskip("pinocchio", reason="Pinocchio (pip install pin) not installed")
+    assert robot.feed is not None
+    total = robot.total_length
+    model, data = urdf_model(robot.to_urdf(label, joints="spherical"))
+    slide = model.joint("feed")
+    assert slide.type[0] == mujoco.mjtJoint.mjJNT_SLIDE
+    assert tuple(slide.range) == (robot.feed[0] - total, robot.feed[1] - total)
+    revolute = pin.buildModelFromXML(robot.to_urdf(label))
+    feed = revolute.getJointId("feed")
+    assert revolute.lowerPositionLimit[revolute.idx_qs[feed]] == robot.feed[0] - total
+    assert revolute.upperPositionLimit[revolute.idx_qs[feed]] == robot.feed[1] - total
+    pdata = revolute.createData()
+    tip_frame = revolute.getFrameId("tip")
+    reach = robot.total_length
+    seed = zlib.crc32(label.encode())
+    for angles, depth in zip(
+        configurations(robot, 10, seed), random_depths(robot, 10, seed), strict=True
+    ):
+        values = joint_values(dict(ROBOTS)[label], angles)
+        values["feed"] = np.array([depth - total])
+        data.qpos[:] = qpos_by_name(model, values)
+        mujoco.mj_kinematics(model, data)
+        pose = robot.fk(angles, depth=float(depth))
+        positions, rotations = expected_frames(robot, angles, float(depth))
+        for i in range(robot.n):
+            body = data.body(f"link{i + 1}")
+            assert np.abs(body.xpos - positions[i]).max() <= TOLERANCE * reach
+            assert np.abs(body.xmat.reshape(3, 3) - rotations[i]).max() <= TOLERANCE
+        tip = data.body("tip")
+        assert np.abs(tip.xpos - pose.end).max() <= TOLERANCE * reach
+        q = pin.neutral(revolute)
+        for joint_id, name in enumerate(revolute.names):
+            if name == "feed":
+                q[revolute.idx_qs[joint_id]] = depth - total
+            elif joint_id:
+                index, axis = name[1:].split("_")
+                q[revolute.idx_qs[joint_id]] = angles[int(index) - 1, "xyz".index(axis)]
+        pin.framesForwardKinematics(revolute, pdata, q)
+        placement = pdata.oMf[tip_frame]
+        assert np.abs(placement.translation - pose.end).max() <= TOLERANCE * reach
+        assert np.abs(placement.rotation - pose.rotations[-1]).max() <= TOLERANCE
 
 
 def test_export_mjcf_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -166,3 +166,27 @@ def test_locked_angles_are_revolute_joints_without_range() -> None:
                 assert lower == upper == robot.lock_values[i, a]
             else:
                 assert lower < upper
+
+
+def test_exports_without_a_feed_axis_are_unchanged() -> None:
+    """A robot without a feed axis exports byte for byte as before the feed axis was exported:
+    the SHA-256 of every URDF and MJCF document of these robots and the shipped robot files,
+    recorded in tests/data/exports_without_feed.json."""
+    import hashlib
+    import json
+
+    here = Path(__file__).resolve().parent
+    recorded = json.loads((here / "data" / "exports_without_feed.json").read_text())
+    shipped = sorted((here.parent / "robots").glob("*.toml"))
+    robots = [*ROBOTS, *((path.stem, tk.Robot.load(path)) for path in shipped)]
+    assert set(recorded) == {label for label, _ in robots}
+    for label, robot in robots:
+        assert robot.feed is None
+        texts = {
+            "urdf": robot.to_urdf(label),
+            "urdf-spherical": robot.to_urdf(label, joints="spherical"),
+            "mjcf-ball": robot.to_mjcf("ball", label),
+            "mjcf-hinge": robot.to_mjcf("hinge", label),
+        }
+        digests = {k: hashlib.sha256(v.encode()).hexdigest() for k, v in texts.items()}
+        assert digests == recorded[label], label

@@ -372,23 +372,30 @@ class Robot:
         activation angle t_x, t_y or t_z of actuator i unchanged; ``link{i}`` is link i and
         ``tip`` the end effector. With ``joints="spherical"`` (MuJoCo's URDF extension), an
         actuator whose three angles are free is the spherical joint ``j{i}``; locked angles
-        have no joint (see docs/mjcf.md)."""
+        have no joint. A robot with a feed axis has the root link ``port`` and the prismatic
+        joint ``feed`` along z to ``base`` (position depth - total_length; see docs/mjcf.md)."""
     def to_mjcf(self, joints: _Joints = "ball", name: str | None = None) -> str:
         """The robot as an MJCF (MuJoCo) model named ``name`` (by default the robot's ``name``,
         or "trunk"), with ``joints="ball"`` (one ball
         joint ``j{i}`` per actuator whose three angles are free) or ``"hinge"`` (one hinge
         ``j{i}_{x|y|z}`` per free activation angle, its range the angle limits). Body
         ``link{i}`` is link i (its frame at the link's start), site ``tip`` the end effector;
-        locked angles have no joint. ``mjcf_qpos`` gives the ``qpos`` of angles. See
-        docs/mjcf.md."""
-    def mjcf_qpos(self, angles: _ArrayLike, joints: _Joints = "ball") -> _Array:
+        locked angles have no joint. ``mjcf_qpos`` gives the ``qpos`` of angles. A robot with
+        a feed axis has body ``base`` on the slide joint ``feed`` along z (qpos the base's z,
+        depth - total_length; range the travel so mapped). See docs/mjcf.md."""
+    def mjcf_qpos(
+        self, angles: _ArrayLike, joints: _Joints = "ball", depths: _ArrayLike | None = None
+    ) -> _Array:
         """The MuJoCo ``qpos`` of activation angles for the model of ``to_mjcf(joints)``: angles
         (n, 3) -> (nq,), or a trajectory (T, n, 3) -> (T, nq). Per link in order: a ball joint's
         unit quaternion (w, x, y, z) of R_i^{i-1} (w >= 0), or its hinges' angles, the
         activation angles unchanged. Locked angles have no entry, and must equal their lock
-        value (``ValueError`` otherwise)."""
+        value (``ValueError`` otherwise). A robot with a feed axis needs ``depths`` (a number
+        for angles (n, 3), (T,) for a trajectory): its qpos starts with the slide joint
+        ``feed``'s position, the base's z, depth - total_length."""
     def mjcf_nq(self, joints: _Joints = "ball") -> int:
-        """The length ``nq`` of ``mjcf_qpos`` for ``joints``: 4 per ball joint, 1 per hinge."""
+        """The length ``nq`` of ``mjcf_qpos`` for ``joints``: 4 per ball joint, 1 per hinge, 1 for
+        the slide joint ``feed`` of a feed axis."""
     def __reduce__(self) -> tuple[Callable[[str], Robot], tuple[str]]: ...
     def fk(self, angles: _ArrayLike, depth: float | None = None) -> Pose:
         """Forward kinematics for activation angles (n, 3) in radians, (tx, ty, tz) per joint, or

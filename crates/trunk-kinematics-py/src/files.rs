@@ -74,7 +74,8 @@ impl PyRobot {
     /// activation angle t_x, t_y or t_z of actuator i unchanged; ``link{i}`` is link i and
     /// ``tip`` the end effector. With ``joints="spherical"`` (MuJoCo's URDF extension), an
     /// actuator whose three angles are free is the spherical joint ``j{i}``; locked angles
-    /// have no joint (see docs/mjcf.md).
+    /// have no joint. A robot with a feed axis has the root link ``port`` and the prismatic
+    /// joint ``feed`` along z to ``base`` (position depth - total_length; see docs/mjcf.md).
     #[pyo3(signature = (name=None, joints=None), text_signature = "($self, name=None, joints='revolute')")]
     fn to_urdf(
         &self,

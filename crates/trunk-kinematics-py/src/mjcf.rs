@@ -5,7 +5,7 @@ use numpy::{PyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use trunk_kinematics::JointKind;
 
-use crate::convert::{array, choice_arg, f64_array, str_arg, values};
+use crate::convert::{array, choice_arg, f64_array, float_arg, str_arg, values, vector};
 use crate::errors::{guard, invalid};
 use crate::robot::PyRobot;
 
@@ -31,8 +31,9 @@ impl PyRobot {
     /// joint ``j{i}`` per actuator whose three angles are free) or ``"hinge"`` (one hinge
     /// ``j{i}_{x|y|z}`` per free activation angle, its range the angle limits). Body
     /// ``link{i}`` is link i (its frame at the link's start), site ``tip`` the end effector;
-    /// locked angles have no joint. ``mjcf_qpos`` gives the ``qpos`` of angles. See
-    /// docs/mjcf.md.
+    /// locked angles have no joint. ``mjcf_qpos`` gives the ``qpos`` of angles. A robot with
+    /// a feed axis has body ``base`` on the slide joint ``feed`` along z (qpos the base's z,
+    /// depth - total_length; range the travel so mapped). See docs/mjcf.md.
     #[pyo3(signature = (joints=None, name=None), text_signature = "($self, joints='ball', name=None)")]
     fn to_mjcf(
         &self,
@@ -54,13 +55,16 @@ impl PyRobot {
     /// (n, 3) -> (nq,), or a trajectory (T, n, 3) -> (T, nq). Per link in order: a ball joint's
     /// unit quaternion (w, x, y, z) of R_i^{i-1} (w >= 0), or its hinges' angles, the
     /// activation angles unchanged. Locked angles have no entry, and must equal their lock
-    /// value (``ValueError`` otherwise).
-    #[pyo3(signature = (angles, joints=None), text_signature = "($self, angles, joints='ball')")]
+    /// value (``ValueError`` otherwise). A robot with a feed axis needs ``depths`` (a number
+    /// for angles (n, 3), (T,) for a trajectory): its qpos starts with the slide joint
+    /// ``feed``'s position, the base's z, depth - total_length.
+    #[pyo3(signature = (angles, joints=None, depths=None), text_signature = "($self, angles, joints='ball', depths=None)")]
     fn mjcf_qpos<'py>(
         &self,
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
         joints: Option<&Bound<'py, PyAny>>,
+        depths: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let joints = choice_arg(joints, "joints", JointKind::Ball)?;
         let n = self.inner.len();
@@ -75,10 +79,19 @@ impl PyRobot {
                 )));
             }
         };
+        let depths = match (depths.filter(|d| !d.is_none()), batch) {
+            (None, _) => None,
+            (Some(d), None) => Some(vec![float_arg(d, "depths")?]),
+            (Some(d), Some(t)) => Some(vector(d, "depths", Some(t))?),
+        };
         let v = values(&input, "angles")?;
         let rows = v.as_chunks::<3>().0;
-        let qpos =
-            guard(|| trunk_kinematics::io::joints::mjcf_qpos_batch(&self.inner, rows, joints))?;
+        let qpos = guard(|| match &depths {
+            Some(d) => {
+                trunk_kinematics::io::joints::mjcf_qpos_batch_at(&self.inner, rows, d, joints)
+            }
+            None => trunk_kinematics::io::joints::mjcf_qpos_batch(&self.inner, rows, joints),
+        })?;
         let nq = trunk_kinematics::io::joints::mjcf_nq(&self.inner, joints);
         match batch {
             None => array(py, &qpos, &[nq], "mjcf_qpos"),
@@ -86,7 +99,8 @@ impl PyRobot {
         }
     }
 
-    /// The length ``nq`` of ``mjcf_qpos`` for ``joints``: 4 per ball joint, 1 per hinge.
+    /// The length ``nq`` of ``mjcf_qpos`` for ``joints``: 4 per ball joint, 1 per hinge, 1 for
+    /// the slide joint ``feed`` of a feed axis.
     #[pyo3(signature = (joints=None), text_signature = "($self, joints='ball')")]
     fn mjcf_nq(&self, joints: Option<&Bound<'_, PyAny>>) -> PyResult<usize> {
         let joints = choice_arg(joints, "joints", JointKind::Ball)?;

@@ -40,7 +40,12 @@ pub fn depth_range(robot: &Robot) -> [f64; 2] {
 
 /// Check one feed depth (`name` the argument, `k` its index in a list if any): finite and in
 /// [`depth_range`].
-fn check_depth(robot: &Robot, name: &'static str, k: Option<usize>, depth: f64) -> Result<()> {
+pub(crate) fn check_depth(
+    robot: &Robot,
+    name: &'static str,
+    k: Option<usize>,
+    depth: f64,
+) -> Result<()> {
     let [lo, hi] = depth_range(robot);
     let which = k.map_or(String::from("depth"), |k| format!("depth {k}"));
     let what = if !depth.is_finite() {

@@ -196,21 +196,32 @@ pub(crate) fn quaternion(m: &Mat3) -> [f64; 4] {
     [s * q.w, s * q.i, s * q.j, s * q.k]
 }
 
+/// The travel of `robot`'s feed axis as the `z` of its base, `[min - L, max - L]` (the base
+/// sits at `depth - L`, see [`crate::body::feed`]), or `None` without a feed axis.
+pub(crate) fn base_travel(robot: &Robot) -> Option<[f64; 2]> {
+    let total = robot.total_length();
+    robot.feed().map(|f| f.travel(total).map(|d| d - total))
+}
+
+/// Whether the exported model of `robot` has the slide joint `feed` (a feed axis whose travel
+/// is more than one depth).
+pub(crate) fn has_slide(robot: &Robot) -> bool {
+    base_travel(robot).is_some_and(|[lo, hi]| lo < hi)
+}
+
 impl Robot {
     /// The body of [`joints::mjcf_nq`](crate::io::joints::mjcf_nq).
     pub(crate) fn mjcf_nq(&self, joints: JointKind) -> usize {
-        plans(self, joints).iter().map(Plan::nq).sum()
+        usize::from(has_slide(self)) + plans(self, joints).iter().map(Plan::nq).sum::<usize>()
     }
 
-    /// The body of [`joints::mjcf_qpos`](crate::io::joints::mjcf_qpos).
-    pub(crate) fn mjcf_qpos(&self, angles: &[[f64; 3]], joints: JointKind) -> Result<Vec<f64>> {
-        self.mjcf_qpos_batch(angles, joints)
-    }
-
-    /// The body of [`joints::mjcf_qpos_batch`](crate::io::joints::mjcf_qpos_batch).
+    /// The `qpos` of a batch of configurations (`angles`, whole configurations of `n` rows),
+    /// with the feed depth of each (`depths`, named by the argument it came from) for a robot
+    /// with a feed axis.
     pub(crate) fn mjcf_qpos_batch(
         &self,
         angles: &[[f64; 3]],
+        depths: Option<(&'static str, &[f64])>,
         joints: JointKind,
     ) -> Result<Vec<f64>> {
         let n = self.len();
@@ -224,22 +235,54 @@ impl Robot {
             });
         }
         crate::error::check_finite_rows("angles", angles)?;
+        let count = angles.len() / n;
+        let depths = match (depths, self.feed()) {
+            (None, None) => None,
+            (None, Some(_)) => {
+                return Err(Error::InvalidArgument {
+                    name: "depths",
+                    what: "the robot has a feed axis: its model's qpos holds the slide joint \
+                           feed (the base's z), so every configuration needs its feed depth"
+                        .into(),
+                });
+            }
+            (Some((name, _)), None) => {
+                return Err(Error::InvalidArgument {
+                    name,
+                    what: "the robot has no feed axis (its model has no slide joint)".into(),
+                });
+            }
+            (Some((name, depths)), Some(_)) => {
+                if depths.len() != count {
+                    return Err(Error::WrongLength {
+                        name,
+                        expected: count,
+                        got: depths.len(),
+                    });
+                }
+                for (k, &d) in depths.iter().enumerate() {
+                    crate::body::feed::check_depth(self, name, (count > 1).then_some(k), d)?;
+                }
+                Some(depths)
+            }
+        };
+        let slide = has_slide(self);
         let plans = plans(self, joints);
-        let nq: usize = plans.iter().map(Plan::nq).sum();
+        let nq = usize::from(slide) + plans.iter().map(Plan::nq).sum::<usize>();
         let mut out = Vec::new();
-        out.try_reserve_exact(nq * (angles.len() / n))
+        out.try_reserve_exact(nq * count)
             .map_err(|_| Error::InvalidArgument {
                 name: "angles",
-                what: format!(
-                    "cannot allocate the qpos of {} configurations",
-                    angles.len() / n
-                ),
+                what: format!("cannot allocate the qpos of {count} configurations"),
             })?;
         for (k, config) in angles.chunks_exact(n).enumerate() {
+            if let (true, Some(depths)) = (slide, depths) {
+                out.push(crate::body::base_at(self, depths[k]).z);
+            }
             for (i, ((link, plan), t)) in self.links().iter().zip(&plans).zip(config).enumerate() {
                 for (axis, lock) in Axis::ALL.into_iter().zip(link.locked_axes()) {
                     if let Some(v) = lock.filter(|v| *v != t[axis.index()]) {
-                        let at = if angles.len() == n {
+                        let at = if count == 1 {
                             String::new()
                         } else {
                             format!("configuration {k}: ")
@@ -270,11 +313,12 @@ impl Robot {
 /// [`to_mjcf`](crate::io::mjcf::to_mjcf) with joints of kind `joints`: per link in order, a ball joint's unit
 /// quaternion `(w, x, y, z)` of `R_i^{i-1}` (`w >= 0`), or its hinges' angles in the order
 /// of its joints (the activation angles unchanged; see [`crate::io::joints`]). Locked
-/// angles have no entry.
+/// angles have no entry. For a robot with a feed axis, see [`mjcf_qpos_at`].
 ///
 /// Errors: [`Error::WrongLength`] / [`Error::NotFinite`] for `angles`;
 /// [`Error::InvalidArgument`] naming `angles` when a locked angle differs from its lock
-/// (the model cannot take it).
+/// (the model cannot take it), naming `depths` for a robot with a feed axis (its model's
+/// `qpos` needs the depth).
 ///
 /// ```
 /// use trunk_kinematics::{Action, JointKind, Robot};
@@ -288,18 +332,57 @@ impl Robot {
 /// assert_eq!(qpos, [0.3, 0.2, 0.1, 0.6, 0.5, 0.4]);
 /// ```
 pub fn mjcf_qpos(robot: &Robot, angles: &[[f64; 3]], joints: JointKind) -> Result<Vec<f64>> {
-    robot.mjcf_qpos(angles, joints)
+    robot.mjcf_qpos_batch(angles, None, joints)
+}
+
+/// [`mjcf_qpos`] of a robot with a [feed axis](crate::Feed) at feed depth `depth`: the slide
+/// joint `feed`'s position first, the base's `z`, `depth - L` (`L` the robot's total length;
+/// no entry when the travel is a single depth, which has no joint), then the actuators'
+/// entries of [`mjcf_qpos`].
+///
+/// Errors: those of [`mjcf_qpos`]; [`Error::InvalidArgument`] naming `depth` for a depth that
+/// is not finite or lies outside the feed axis's travel, or for a robot without a feed axis.
+///
+/// ```
+/// use trunk_kinematics::{Action, Feed, JointKind, Robot};
+/// let robot = Robot::straight(&[1.0, 1.0], Action::Direct)?.with_feed(Feed::with_range(0.5, 2.0))?;
+/// let qpos = trunk_kinematics::io::joints::mjcf_qpos_at(&robot, &[[0.1, 0.2, 0.3]; 2], 1.5, JointKind::Hinge)?;
+/// // The base half a link below the port, then the hinges.
+/// assert_eq!(qpos, [-0.5, 0.3, 0.2, 0.1, 0.3, 0.2, 0.1]);
+/// assert!(trunk_kinematics::io::joints::mjcf_qpos_at(&robot, &[[0.0; 3]; 2], 0.2, JointKind::Ball).is_err());
+/// # Ok::<(), trunk_kinematics::Error>(())
+/// ```
+pub fn mjcf_qpos_at(
+    robot: &Robot,
+    angles: &[[f64; 3]],
+    depth: f64,
+    joints: JointKind,
+) -> Result<Vec<f64>> {
+    robot.check_rows("angles", angles)?;
+    robot.mjcf_qpos_batch(angles, Some(("depth", &[depth])), joints)
 }
 
 /// [`mjcf_qpos`] of a batch: `angles` holds `T` configurations of `n` rows each,
 /// one after the other; the result holds their `T` `qpos` vectors, each
 /// [`mjcf_nq`] long, one after the other.
 pub fn mjcf_qpos_batch(robot: &Robot, angles: &[[f64; 3]], joints: JointKind) -> Result<Vec<f64>> {
-    robot.mjcf_qpos_batch(angles, joints)
+    robot.mjcf_qpos_batch(angles, None, joints)
+}
+
+/// [`mjcf_qpos_at`] of a batch: `T` configurations of `n` rows each in `angles`, one after
+/// the other, at the `T` feed depths `depths`; the result holds their `T` `qpos` vectors, each
+/// [`mjcf_nq`] long. Errors name `depths` (and the index of a depth outside the travel).
+pub fn mjcf_qpos_batch_at(
+    robot: &Robot,
+    angles: &[[f64; 3]],
+    depths: &[f64],
+    joints: JointKind,
+) -> Result<Vec<f64>> {
+    robot.mjcf_qpos_batch(angles, Some(("depths", depths)), joints)
 }
 
 /// The length of [`mjcf_qpos`] for joints of kind `joints`: 4 per ball joint, 1 per
-/// hinge (locked angles have none).
+/// hinge (locked angles have none), and 1 for the slide joint of a feed axis.
 pub fn mjcf_nq(robot: &Robot, joints: JointKind) -> usize {
     robot.mjcf_nq(joints)
 }
@@ -371,6 +454,58 @@ mod tests {
                 let back = quaternion(&m);
                 assert!(back.iter().zip(q).all(|(a, b)| (a - b).abs() < 1e-15));
             }
+        }
+    }
+
+    #[test]
+    fn a_feed_axis_puts_the_base_z_first() {
+        use crate::Feed;
+        let plain = Robot::straight(&[1.0, 2.0, 0.5], Action::Inverse).unwrap();
+        let total = plain.total_length();
+        let angles = [[0.3, -0.2, 0.1], [0.0, 0.4, -0.6], [1.0, 0.5, -0.5]];
+        let depths = [0.75, 1.5, 3.5];
+        let fed = plain.clone().with_feed(Feed::with_range(0.5, 3.5)).unwrap();
+        for kind in [JointKind::Ball, JointKind::Hinge] {
+            assert_eq!(mjcf_nq(&fed, kind), mjcf_nq(&plain, kind) + 1);
+            let rest = mjcf_qpos(&plain, &angles, kind).unwrap();
+            for d in depths {
+                let q = mjcf_qpos_at(&fed, &angles, d, kind).unwrap();
+                assert_eq!(q[0], d - total);
+                assert_eq!(q[1..], rest[..]);
+            }
+            let all: Vec<[f64; 3]> = angles.iter().copied().cycle().take(9).collect();
+            let batch = mjcf_qpos_batch_at(&fed, &all, &depths, kind).unwrap();
+            for (k, q) in batch.chunks_exact(mjcf_nq(&fed, kind)).enumerate() {
+                assert_eq!(q, mjcf_qpos_at(&fed, &angles, depths[k], kind).unwrap());
+            }
+            let names = |e: Error| e.to_string();
+            let missing = names(mjcf_qpos(&fed, &angles, kind).unwrap_err());
+            assert!(
+                missing.starts_with("depths: the robot has a feed axis"),
+                "{missing}"
+            );
+            let none = names(mjcf_qpos_at(&plain, &angles, 1.0, kind).unwrap_err());
+            assert!(
+                none.starts_with("depth: the robot has no feed axis"),
+                "{none}"
+            );
+            let out = names(mjcf_qpos_at(&fed, &angles, 0.25, kind).unwrap_err());
+            assert!(
+                out.starts_with("depth: depth is 0.25, outside [0.5, 3.5]"),
+                "{out}"
+            );
+            let late = names(mjcf_qpos_batch_at(&fed, &all, &[1.0, 4.0, 1.0], kind).unwrap_err());
+            assert!(late.starts_with("depths: depth 1 is 4"), "{late}");
+            let short = mjcf_qpos_batch_at(&fed, &all, &[1.0], kind).unwrap_err();
+            assert!(
+                matches!(short, Error::WrongLength { name: "depths", .. }),
+                "{short}"
+            );
+            // A travel of one depth has no joint: no entry, the depth still checked.
+            let fixed = plain.clone().with_feed(Feed::with_range(1.0, 1.0)).unwrap();
+            assert_eq!(mjcf_nq(&fixed, kind), mjcf_nq(&plain, kind));
+            assert_eq!(mjcf_qpos_at(&fixed, &angles, 1.0, kind).unwrap(), rest);
+            assert!(mjcf_qpos_at(&fixed, &angles, 1.5, kind).is_err());
         }
     }
 
