@@ -257,6 +257,53 @@ def test_forward_kinematics_at_a_depth_translates_the_base(
         robot.fk_batch(batch, depths=[travel[0]])
 
 
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(1, 8), b=st.integers(0, 30), seed=st.integers(0, 2**32 - 1))
+def test_end_effector_batch_at_depths_is_fk_batch_at_depths(n: int, b: int, seed: int) -> None:
+    """Row k is the end effector at ``depths[k]``: fk_batch's last link end at the same depths
+    bit for bit, and the plain end effector plus the base (0, 0, depth - L) in numpy."""
+    rng = np.random.default_rng(seed)
+    lengths = rng.uniform(0.3, 2.0, n)
+    reach = float(np.sum(lengths))
+    travel = tuple(sorted(rng.uniform(0.0, reach, 2).tolist()))
+    robot = tk.Robot(
+        lengths=lengths, actions=list(rng.choice(["direct", "inverse"], n)), feed=travel
+    )
+    angles = rng.uniform(-np.pi, np.pi, (b, n, 3))
+    depths = rng.uniform(travel[0], travel[1], b)
+    ends = robot.end_effector_batch(angles, depths=depths)
+    assert ends.shape == (b, 3) and ends.dtype == np.float64
+    np.testing.assert_array_equal(ends, robot.fk_batch(angles, depths=depths)[:, -1])
+    plain = robot.end_effector_batch(angles)
+    bases = np.stack([np.zeros(b), np.zeros(b), depths - reach], axis=1)
+    np.testing.assert_allclose(ends, plain + bases, rtol=0, atol=1e-12 * reach)
+    for k in range(b):
+        np.testing.assert_allclose(
+            ends[k], robot.end_effector(angles[k], depth=depths[k]), rtol=0, atol=1e-13 * reach
+        )
+    np.testing.assert_array_equal(robot.end_effector_batch(angles, depths=None), plain)
+
+
+def test_end_effector_batch_at_depths_spans_blocks_and_checks_depths() -> None:
+    robot = tk.Robot(lengths=[1.0, 2.0, 1.5], feed=(0.5, 4.0))
+    rng = np.random.default_rng(4)
+    angles = rng.uniform(-np.pi, np.pi, (20_000, 3, 3))  # more than one block of 4096 a thread
+    depths = rng.uniform(0.5, 4.0, 20_000)
+    ends = robot.end_effector_batch(angles, depths)
+    np.testing.assert_array_equal(ends, robot.fk_batch(angles, depths=depths)[:, -1])
+    bad = depths.copy()
+    bad[12_345] = 4.5
+    with pytest.raises(ValueError, match=r"^depths: depth 12345 is 4.5, outside \[0.5, 4\]"):
+        robot.end_effector_batch(angles, bad)
+    bad[12_345] = np.nan
+    with pytest.raises(ValueError, match=r"^depths: "):
+        robot.end_effector_batch(angles, bad)
+    with pytest.raises(ValueError, match=r"^depths: "):
+        robot.end_effector_batch(angles, depths[:-1])
+    with pytest.raises(ValueError, match=r"^depths: "):
+        robot.end_effector_batch(angles, "deep")
+
+
 def test_the_feed_axis_in_robot_files_and_pickles(tmp_path: Path) -> None:
     robot = tk.Robot(lengths=[1.0, 2.0], feed=(0.5, 2.5), name="fed")
     assert robot.feed == (0.5, 2.5) and "feed=(0.5, 2.5)" in repr(robot)

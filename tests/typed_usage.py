@@ -70,6 +70,10 @@ def test_typed_feed_axis() -> None:
     end: npt.NDArray[np.float64] = robot.end_effector(angles, depth=1.0)
     ends: npt.NDArray[np.float64] = robot.fk_batch(np.zeros((2, 3, 3)), depths=[0.5, 3.0])
     assert pose.positions[0, 2] == -2.0 and end[2] == 1.0 and ends.shape == (2, 4, 3)
+    tips: npt.NDArray[np.float64] = robot.end_effector_batch(np.zeros((2, 3, 3)), depths=[0.5, 3.0])
+    assert tips[:, 2].tolist() == [0.5, 3.0]
+    qpos: npt.NDArray[np.float64] = robot.mjcf_qpos(angles, "hinge", depths=1.0)
+    assert qpos[0] == -2.0 and qpos.shape == (robot.mjcf_nq("hinge"),)
     s = np.linspace(0.0, 4.0, 50)
     path = np.stack([0 * s, 0 * s, s], axis=1)
     paths = np.stack([path, path])

@@ -416,11 +416,13 @@ class Robot:
     def end_effector(self, angles: _ArrayLike, depth: float | None = None) -> _Array:
         """The end effector p_n for activation angles (n, 3) (or flat, (3n,)): a (3,) array,
         equal to ``fk(angles, depth).end`` without computing the rest of the pose."""
-    def end_effector_batch(self, angles: _ArrayLike) -> _Array:
+    def end_effector_batch(self, angles: _ArrayLike, depths: _ArrayLike | None = None) -> _Array:
         """The end effectors of a batch: angles (B, n, 3) -> (B, 3), row k equal to
         ``end_effector(angles[k])`` and to ``fk_batch(angles)[:, -1]``; in parallel with the GIL
         released (results identical whatever the number of threads), without holding every link
-        end of the batch at once; Ctrl-C interrupts between blocks."""
+        end of the batch at once; Ctrl-C interrupts between blocks. With ``depths`` (B,), row k
+        is configuration k on the feed axis at ``depths[k]``, as ``end_effector(angles[k],
+        depths[k])`` and ``fk_batch(angles, depths=depths)[:, -1]``."""
     def jacobian(self, angles: _ArrayLike) -> _Array:
         """The positional Jacobian of the end effector at activation angles (n, 3) (or flat,
         (3n,)): a (3, 3n) array, d p_n / d angles. Column ``3 i + k`` is the derivative with

@@ -411,14 +411,26 @@ impl PyRobot {
     /// The end effectors of a batch: angles (B, n, 3) -> (B, 3), row k equal to
     /// ``end_effector(angles[k])`` and to ``fk_batch(angles)[:, -1]``; in parallel with the GIL
     /// released (results identical whatever the number of threads), without holding every link
-    /// end of the batch at once; Ctrl-C interrupts between blocks.
+    /// end of the batch at once; Ctrl-C interrupts between blocks. With ``depths`` (B,), row k
+    /// is configuration k on the feed axis at ``depths[k]``, as ``end_effector(angles[k],
+    /// depths[k])`` and ``fk_batch(angles, depths=depths)[:, -1]``.
+    #[pyo3(signature = (angles, depths=None))]
     fn end_effector_batch<'py>(
         &self,
         py: Python<'py>,
         angles: &Bound<'py, PyAny>,
+        depths: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
         let (robot, n) = (&self.inner, self.inner.len());
         configurations(angles, "angles", n, |rows, b| {
+            let depths = match depths.filter(|d| !d.is_none()) {
+                Some(d) => {
+                    let d = vector(d, "depths", Some(b))?;
+                    guard(|| trunk_kinematics::body::check_batch_depths(robot, rows, &d))?;
+                    Some(d)
+                }
+                None => None,
+            };
             let out = zeros::<f64>(py, &[b, 3], "end_effector_batch")?;
             let mut target = readwrite(&out, "end_effector_batch")?;
             let ends: &mut [Vec3] = bytemuck::cast_slice_mut(
@@ -433,14 +445,22 @@ impl PyRobot {
             points.resize(block * (n + 1), Vec3::zeros());
             let mut signals = Signals::new();
             detached(py, || {
-                for (configs, ends) in rows.chunks(block * n).zip(ends.chunks_mut(block)) {
+                let blocks = rows.chunks(block * n).zip(ends.chunks_mut(block));
+                for (j, (configs, ends)) in blocks.enumerate() {
                     let links = &mut points[..configs.len() / n * (n + 1)];
                     trunk_kinematics::run::fk_batch(robot, configs, links, |_| {
                         std::ops::ControlFlow::Continue(())
                     })
                     .map(|_| ())?;
-                    for (end, p) in ends.iter_mut().zip(links.chunks_exact(n + 1)) {
-                        *end = p[n];
+                    for (k, (end, p)) in ends.iter_mut().zip(links.chunks_exact(n + 1)).enumerate()
+                    {
+                        // At a depth: translated to the base, as `body::fk_batch_at` does.
+                        *end = match &depths {
+                            Some(d) => {
+                                p[n] + trunk_kinematics::body::base_at(robot, d[j * block + k])
+                            }
+                            None => p[n],
+                        };
                     }
                     if signals.check().is_break() {
                         break;

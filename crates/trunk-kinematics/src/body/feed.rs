@@ -110,6 +110,24 @@ pub fn end_effector_at(robot: &Robot, angles: &[[f64; 3]], depth: f64) -> Result
     Ok(robot.end_effector(angles)? + base_at(robot, depth))
 }
 
+/// Check the feed depths of a batch of configurations (`angles`, `B * n` rows): `B` depths,
+/// each finite and in [`depth_range`] (an error names `depths` and the depth's index), as
+/// [`fk_batch_at`] checks them before any work.
+pub fn check_batch_depths(robot: &Robot, angles: &[[f64; 3]], depths: &[f64]) -> Result<()> {
+    let n = robot.len();
+    if depths.len() * n != angles.len() {
+        return Err(Error::WrongLength {
+            name: "depths",
+            expected: angles.len() / n,
+            got: depths.len(),
+        });
+    }
+    for (k, &d) in depths.iter().enumerate() {
+        check_depth(robot, "depths", Some(k), d)?;
+    }
+    Ok(())
+}
+
 /// Forward kinematics of a batch at feed depths: [`run::fk_batch`](crate::run::fk_batch) of
 /// `angles` (`B * n` rows) into `out` (`B * (n + 1)` points), every configuration `b`
 /// translated to the base at [`base_at`] for `depths[b]`. Every depth is checked first (an
@@ -122,16 +140,7 @@ pub fn fk_batch_at(
     between: impl FnMut(Range<usize>) -> ControlFlow<()>,
 ) -> Result<usize> {
     let n = robot.len();
-    if depths.len() * n != angles.len() {
-        return Err(Error::WrongLength {
-            name: "depths",
-            expected: angles.len() / n,
-            got: depths.len(),
-        });
-    }
-    for (k, &d) in depths.iter().enumerate() {
-        check_depth(robot, "depths", Some(k), d)?;
-    }
+    check_batch_depths(robot, angles, depths)?;
     let done = crate::run::fk_batch(robot, angles, out, between)?;
     for (ends, &depth) in out.chunks_exact_mut(n + 1).zip(depths).take(done) {
         let base = base_at(robot, depth);

@@ -14,7 +14,7 @@ pub mod feed;
 pub mod fit;
 
 pub use feed::{
-    Follow, base_at, depth_range, end_effector_at, fk_batch_at, follow_the_leader,
-    follow_the_leader_batch_into, follow_the_leader_into, pose_at, positions_at,
+    Follow, base_at, check_batch_depths, depth_range, end_effector_at, fk_batch_at,
+    follow_the_leader, follow_the_leader_batch_into, follow_the_leader_into, pose_at, positions_at,
 };
 pub use fit::{Failure, Fit, FitScratch, Reason, fit_curve, fit_curve_into, fit_curves_into};
