@@ -798,3 +798,114 @@ def test_cli_view_has_help(capsys: pytest.CaptureFixture[str]) -> None:
     assert exc.value.code == 0
     out = capsys.readouterr().out
     assert "usage: trunk-kinematics view" in out and "--trajectory OUT.npz" in out
+
+
+# --- the feed axis ----------------------------------------------------------------------------
+
+
+FED = tk.Robot(lengths=[1.0, 0.8, 1.2, 1.0], feed=(1.0, 3.5), name="fed")
+
+
+def test_plain_angles_at_given_depths_are_drawn_on_the_feed_axis_with_the_port() -> None:
+    angles = wavy(FED, 25)
+    depths = np.linspace(1.0, 3.5, 25)
+    shown = tk.view(FED, angles, depths=depths)
+    spec = shown.spec
+    assert trace(spec, "port (feed along z)")
+    tolerance = 1e-5 * FED.total_length
+    for k in [0, 7, 24]:
+        frame = spec["frames"][k]
+        want = FED.positions_at(angles[k], float(depths[k]))
+        # Independently: the plain link ends with the base at (0, 0, depth - L).
+        base = np.array([0.0, 0.0, depths[k] - FED.total_length])
+        np.testing.assert_allclose(want, FED.fk(angles[k]).positions + base, atol=1e-12)
+        np.testing.assert_allclose(xyz(drawn(spec, frame, "links")), want, atol=tolerance)
+        np.testing.assert_allclose(shown.positions[k], want, atol=1e-12)
+        np.testing.assert_allclose(
+            xyz(drawn(spec, frame, "end effector"))[0], want[-1], atol=tolerance
+        )
+    # One number is the depth of every step; one configuration takes a number too.
+    same = tk.view(FED, angles, depths=2.0)
+    for k in [0, 24]:
+        want = FED.fk(angles[k], depth=2.0).positions
+        np.testing.assert_allclose(same.positions[k], want, atol=1e-12)
+    one = tk.view(FED, angles[3], depths=1.5)
+    np.testing.assert_allclose(
+        xyz(trace(one.spec, "links")), FED.fk(angles[3], depth=1.5).positions, atol=tolerance
+    )
+    assert trace(one.spec, "port (feed along z)")
+    # A follow_the_leader trajectory is drawn as with its own depths, given or carried.
+    s = np.linspace(0.0, 1.0, 300)
+    path = np.stack([0.6 * np.sin(2 * s), 0 * s, 4.0 * s], axis=1)
+    traj = FED.follow_the_leader(path, np.linspace(1.0, 3.5, 12))
+    assert traj.depths is not None
+    carried = tk.view(FED, traj, path=path)
+    given = tk.view(FED, traj.angles, depths=traj.depths, path=path)
+    np.testing.assert_array_equal(carried.positions, given.positions)
+
+
+def test_depths_of_a_view_are_checked_against_the_travel() -> None:
+    angles = wavy(FED, 5)
+    cases: list[tuple[Any, str]] = [
+        (0.5, r"^depths: depth 0 is 0.5, outside \[1, 3.5\] \(the robot's feed range\)"),
+        ([1.0, 2.0, 3.0, 4.0, 2.0], r"^depths: depth 3 is 4"),
+        ([1.0, 2.0], r"^depths: expected a number or \(5,\) depths, one per step"),
+        ([1.0, np.nan, 1.0, 1.0, 1.0], r"^depths: "),
+        ("deep", r"^depths: "),
+    ]
+    for depths, message in cases:
+        with pytest.raises(ValueError, match=message):
+            tk.view(FED, angles, depths=depths)
+    s = np.linspace(0.0, 1.0, 100)
+    traj = FED.follow_the_leader(np.stack([0 * s, 0 * s, 4.0 * s], axis=1), [1.0, 2.0])
+    with pytest.raises(ValueError, match=r"^depths: the Trajectory carries its own depths"):
+        tk.view(FED, traj, depths=[1.0, 2.0])
+    # A robot without a feed axis takes depths within [0, L].
+    plain = tk.Robot(lengths=[1.0, 1.0])
+    shown = tk.view(plain, np.zeros((2, 3)), depths=0.5)
+    np.testing.assert_allclose(shown.positions[0][:, 2], [-1.5, -0.5, 0.5], atol=1e-12)
+    with pytest.raises(ValueError, match=r"^depths: depth 0 is 2.5, outside \[0, 2\]"):
+        tk.view(plain, np.zeros((2, 3)), depths=2.5)
+
+
+def test_cli_view_of_a_follow_file_draws_its_depths_and_path(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot_file = tmp_path / "fed.toml"
+    FED.save(robot_file)
+    s = np.linspace(0.0, 1.0, 300)
+    path = np.stack([0.6 * np.sin(2 * s), 0.2 * s, 4.0 * s], axis=1)
+    np.save(tmp_path / "path.npy", path)
+    followed = tmp_path / "follow.npz"
+    args = ["--robot", str(robot_file)]
+    assert (
+        cli(
+            ["follow", *args, "--path", str(tmp_path / "path.npy"), "--steps", "9"]
+            + ["-o", str(followed)]
+        )
+        == 0
+    )
+    out = tmp_path / "view.html"
+    assert cli(["view", *args, "--trajectory", str(followed), "-o", str(out)]) == 0
+    assert "view of 9 step(s)" in capsys.readouterr().out
+    with np.load(followed) as saved:
+        angles, depths = saved["angles"], saved["depths"]
+        np.testing.assert_array_equal(saved["path"], path)
+    np.testing.assert_array_equal(depths, np.linspace(1.0, 3.5, 9))
+    shown = tk.view(FED, angles, depths=depths, path=path)
+    assert out.read_text(encoding="utf-8") == shown.to_html()
+    for k in range(9):
+        np.testing.assert_allclose(
+            shown.positions[k], FED.positions_at(angles[k], float(depths[k])), atol=1e-12
+        )
+    # Depths outside the robot's travel (a motion of another robot) are refused, naming the file.
+    np.savez(tmp_path / "other.npz", angles=angles, depths=depths + 0.5, path=path)
+    assert cli(["view", *args, "--trajectory", str(tmp_path / "other.npz"), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "other.npz: depths: depth 7 is 3.6875, outside [1, 3.5]" in err
+    np.savez(tmp_path / "short.npz", angles=angles, depths=depths[:3])
+    assert cli(["view", *args, "--trajectory", str(tmp_path / "short.npz"), "-o", str(out)]) == 2
+    assert "depths of shape (3,) for 9 steps" in capsys.readouterr().err
+    np.savez(tmp_path / "flat.npz", angles=angles, path=path[:, :2])
+    assert cli(["view", *args, "--trajectory", str(tmp_path / "flat.npz"), "-o", str(out)]) == 2
+    assert "path of shape (300, 2)" in capsys.readouterr().err

@@ -142,15 +142,38 @@ def margins(robot: Robot, angles: _Array, obstacles: _Array) -> Margins:
     return Margins(bends(robot, angles), distance, nearness, clearance)
 
 
-def feed_offsets(robot: Robot, angles: object, steps: int) -> _Array | None:
-    """For a ``Trajectory`` of ``follow_the_leader`` (its ``depths``), the base of each step
-    on the feed axis, ``(0, 0, depth - total length)`` (steps, 3); else None."""
-    depths = getattr(angles, "depths", None)
-    if depths is None:
+def feed_offsets(
+    robot: Robot, angles: object, array: _Array, depths: object = None
+) -> _Array | None:
+    """The base of each step on the feed axis, ``(0, 0, depth - total length)`` (T, 3), for
+    the ``depths`` of a ``Trajectory`` of ``follow_the_leader`` or the ``depths`` given (one
+    number for every step, or one per step) with the angles ``array`` (T, n, 3); else None.
+    Given depths are checked by the core (finite, within the robot's travel: ``feed``, else
+    [0, total length]), as ``Robot.end_effector_batch(angles, depths)`` checks them."""
+    steps = len(array)
+    carried = getattr(angles, "depths", None)
+    if depths is not None:
+        if carried is not None:
+            raise ValueError(
+                "depths: the Trajectory carries its own depths (from follow_the_leader); "
+                "give one or the other"
+            )
+        given = _array(depths, "depths")
+        if given.ndim == 0:
+            given = np.full(steps, float(given))
+        if given.shape != (steps,):
+            raise ValueError(
+                f"depths: expected a number or ({steps},) depths, one per step, got shape "
+                f"{_validate.shape(given.shape)}"
+            )
+        robot.end_effector_batch(array, depths=given)
+        depth = given
+    elif carried is None:
         return None
-    depth = np.asarray(depths, dtype=np.float64).reshape(-1)
-    if depth.shape != (steps,):
-        raise ValueError(f"angles: {depth.shape[0]} depths for {steps} steps")
+    else:
+        depth = np.asarray(carried, dtype=np.float64).reshape(-1)
+        if depth.shape != (steps,):
+            raise ValueError(f"angles: {depth.shape[0]} depths for {steps} steps")
     offsets = np.zeros((steps, 3))
     offsets[:, 2] = depth - robot.total_length
     return offsets

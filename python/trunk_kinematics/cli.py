@@ -141,7 +141,9 @@ def read_start(path: str | None, robot: Robot) -> _Array:
 def view(args: argparse.Namespace) -> int:
     """Write the interactive 3-D view (``tk.view``) of a robot at the angles of ``--angles``
     (one configuration or a trajectory, as for ``fk``) or along a trajectory solved by
-    ``trunk-kinematics trajectory -o OUT.npz`` (its angles and goals) to ``args.output``."""
+    ``trunk-kinematics trajectory -o OUT.npz`` (its angles and goals) or followed by
+    ``trunk-kinematics follow -o OUT.npz`` (its angles on the feed axis at its depths, with the
+    port and its path as a tube) to ``args.output``."""
     source = ("--angles", args.angles) if args.angles is not None else None
     source = source or ("--trajectory", args.trajectory)
     output = _output(args.output, HTML_SUFFIXES, [("--robot", args.robot), source])
@@ -156,14 +158,16 @@ def view(args: argparse.Namespace) -> int:
     else:
         trajectory_path = check_input(args.trajectory, "--trajectory", (".npz",))
     robot = load_robot(args.robot)
-    goals = None
+    goals = depths = path = None
     if args.angles is not None:
         angles = read_angles(angles_path, robot.n)
     else:
-        angles, goals = _read_trajectory(trajectory_path, robot.n)
+        angles, goals, depths, path = _read_trajectory(trajectory_path, robot)
     from trunk_kinematics.view import view as make_view
 
-    shown = make_view(robot, angles if len(angles) > 1 else angles[0], goals=goals)
+    shown = make_view(
+        robot, angles if len(angles) > 1 else angles[0], goals=goals, depths=depths, path=path
+    )
     if output is None:
         _emit(None, shown.to_html())
         return 0
@@ -173,12 +177,19 @@ def view(args: argparse.Namespace) -> int:
     return 0
 
 
-def _read_trajectory(path: Path, n: int) -> tuple[_Array, _Array | None]:
-    """The angles (T, n, 3) and goals (T, 3) of a .npz of ``trunk-kinematics trajectory``."""
+def _read_trajectory(
+    path: Path, robot: Robot
+) -> tuple[_Array, _Array | None, _Array | None, _Array | None]:
+    """The angles (T, n, 3), goals (T, 3), feed depths (T,) and path (m, 3) of a .npz of
+    ``trunk-kinematics trajectory`` (angles and goals) or ``follow`` (angles, depths and
+    path); the arrays a file does not hold are None. The depths are checked against the
+    robot's travel."""
+    n = robot.n
     where = f"--trajectory: {path}"
     try:
         with np.load(path, allow_pickle=False) as saved:
-            arrays = {key: saved[key] for key in ("angles", "goals") if key in saved}
+            keys = ("angles", "goals", "depths", "path")
+            arrays = {key: saved[key] for key in keys if key in saved}
     except MemoryError:
         raise ValueError(f"{where}: not enough memory to read it") from None
     except Exception as err:
@@ -197,7 +208,27 @@ def _read_trajectory(path: Path, n: int) -> tuple[_Array, _Array | None]:
             f"{where}: goals of shape {shape(goals.shape)} for {len(angles)} steps "
             f"(expected ({len(angles)}, 3))"
         )
-    return angles, goals
+    depths, feed_path = arrays.get("depths"), arrays.get("path")
+    if depths is not None:
+        if depths.shape != (len(angles),) or not np.issubdtype(depths.dtype, np.number):
+            raise ValueError(
+                f"{where}: depths of shape {shape(depths.shape)} for {len(angles)} steps "
+                f"(expected ({len(angles)},))"
+            )
+        depths = np.asarray(depths, dtype=np.float64)
+        try:
+            robot.end_effector_batch(angles, depths=depths)
+        except ValueError as err:
+            raise ValueError(f"{where}: {err} (a motion of another robot?)") from None
+    if feed_path is not None:
+        if feed_path.ndim != 2 or feed_path.shape[1:] != (3,) or len(feed_path) < 2:
+            raise ValueError(
+                f"{where}: path of shape {shape(feed_path.shape)} (expected (m, 3) with m >= 2)"
+            )
+        feed_path = np.asarray(feed_path, dtype=np.float64)
+        if not np.isfinite(feed_path).all():
+            raise ValueError(f"{where}: the path has a value that is not finite")
+    return angles, goals, depths, feed_path
 
 
 def export_urdf(args: argparse.Namespace) -> int:
@@ -696,7 +727,9 @@ def parser() -> argparse.ArgumentParser:
     source = p.add_mutually_exclusive_group(required=True)
     source.add_argument("--angles", metavar="FILE", help="angles, .npy or .csv")
     source.add_argument(
-        "--trajectory", metavar="OUT.npz", help="the .npz of trunk-kinematics trajectory -o"
+        "--trajectory",
+        metavar="OUT.npz",
+        help="the .npz of trunk-kinematics trajectory -o or follow -o (drawn at its depths)",
     )
     p.add_argument(
         "-o",

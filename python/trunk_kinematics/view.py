@@ -65,6 +65,7 @@ def view(
     max_frames: int = MAX_FRAMES,
     path: npt.ArrayLike | None = None,
     tube_radius: float | None = None,
+    depths: npt.ArrayLike | None = None,
 ) -> View:
     """An interactive 3-D view of ``robot`` at ``angles``, shown inline in Jupyter, saved as one
     self-contained HTML file with ``.save("motion.html")``.
@@ -79,8 +80,10 @@ def view(
     path drawn as a tube of radius ``tube_radius`` (default 2 % of the reach), e.g. the path of
     ``robot.follow_the_leader``; a ``Trajectory`` with ``depths`` (from ``follow_the_leader``)
     is drawn on the feed axis, each step's base at ``(0, 0, depth - total length)``, with the
-    port at the origin. Bad input raises ``ValueError`` naming the argument; a missing plotly
-    raises ``ImportError``.
+    port at the origin. ``depths``: the feed depths of plain angles, one number for every step
+    or one per step (T,), within the robot's travel (``robot.feed``, else [0, total length]),
+    drawn the same way (a ``Trajectory`` with ``depths`` takes none). Bad input raises
+    ``ValueError`` naming the argument; a missing plotly raises ``ImportError``.
     """
     if not isinstance(robot, Robot):
         raise ValueError(f"robot: expected a trunk_kinematics.Robot, got {type(robot).__name__}")
@@ -92,7 +95,7 @@ def view(
     if title is not None and not isinstance(title, str):
         raise ValueError(f"title: expected a str or None, got {type(title).__name__}")
     max_frames = _positive_int(max_frames, "max_frames")
-    offsets = feed_offsets(robot, angles, total)
+    offsets = feed_offsets(robot, angles, array, depths)
     tube, radius = feed_path(path, robot.total_length, tube_radius)
     _require_plotly()
     builder = _Builder(
