@@ -440,7 +440,7 @@ def test_fk_and_fk_batch(robot: tk.Robot, data: st.DataObject) -> None:
     if pose is not None:
         assert finite(pose.positions) and finite(pose.rotations)
         np.testing.assert_array_equal(pose.end, pose.positions[-1])
-        a = np.asarray(angles, dtype=np.float64)
+        a = np.asarray(angles, dtype=np.float64).reshape(n, 3)  # flat (3n,) too
         scale = robot.total_length
         np.testing.assert_allclose(pose.positions, reference_ends(robot, a), atol=1e-9 * scale)
     end = outcome(valid, robot.end_effector, angles)
