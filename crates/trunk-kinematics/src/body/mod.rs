@@ -46,6 +46,7 @@ pub mod curve;
 mod feed;
 mod fit;
 
+pub(crate) use feed::check_depth;
 pub use feed::{
     Follow, base_at, check_batch_depths, depth_range, end_effector_at, fk_batch_at,
     follow_the_leader, follow_the_leader_batch_into, follow_the_leader_into, pose_at, positions_at,

@@ -197,7 +197,7 @@ pub(crate) fn quaternion(m: &Mat3) -> [f64; 4] {
 }
 
 /// The travel of `robot`'s feed axis as the `z` of its base, `[min - L, max - L]` (the base
-/// sits at `depth - L`, see [`crate::body::feed`]), or `None` without a feed axis.
+/// sits at `depth - L`, see [`crate::body`]), or `None` without a feed axis.
 pub(crate) fn base_travel(robot: &Robot) -> Option<[f64; 2]> {
     let total = robot.total_length();
     robot.feed().map(|f| f.travel(total).map(|d| d - total))
@@ -261,7 +261,7 @@ impl Robot {
                     });
                 }
                 for (k, &d) in depths.iter().enumerate() {
-                    crate::body::feed::check_depth(self, name, (count > 1).then_some(k), d)?;
+                    crate::body::check_depth(self, name, (count > 1).then_some(k), d)?;
                 }
                 Some(depths)
             }

@@ -28,7 +28,7 @@
 //! - A robot with a [feed axis](crate::Feed) is carried by body `base` in the world body (at
 //!   the origin, no rotation), its slide joint `feed` along `z`: `link1` is nested in `base`.
 //!   The slide's `qpos` is the base's `z`, `depth - L` at feed depth `depth` (`L` the robot's
-//!   total length; see [`crate::body::feed`]), its `range` the stage's travel `[min, max]`
+//!   total length; see [`crate::body`]), its `range` the stage's travel `[min, max]`
 //!   mapped the same way, `[min - L, max - L]`. `qpos` 0 is depth `L`, the base at the port.
 //!   `base` has a placeholder mass of 1 too. A travel of one depth (`min == max`) is no joint
 //!   (MuJoCo refuses an empty range), as a locked angle: `base` is fixed at `z = min - L`

@@ -38,7 +38,7 @@
 //! A robot with a [feed axis](crate::Feed) has the fixed root link `port` (the world frame,
 //! the port at its origin) and the prismatic joint `feed` along `z` from `port` to `base`: its
 //! position is the base's `z`, `depth - L` at feed depth `depth` (`L` the robot's total length,
-//! see [`crate::body::feed`]), its limits the stage's travel `[min, max]` mapped the same way,
+//! see [`crate::body`]), its limits the stage's travel `[min, max]` mapped the same way,
 //! `[min - L, max - L]`; `base` then has a placeholder mass (`1e-6`) as the intermediate links.
 //! Without a feed axis `base` is the root.
 //!

@@ -1,5 +1,5 @@
 //! The feed axis a robot may carry: a linear stage that pushes it along `z` through a port at
-//! the origin (see [`crate::body::feed`] for the geometry and follow the leader).
+//! the origin (see [`crate::body`] for the geometry and follow the leader).
 
 use crate::error::{Error, Result};
 
