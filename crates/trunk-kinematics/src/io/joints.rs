@@ -345,7 +345,8 @@ pub fn mjcf_qpos(robot: &Robot, angles: &[[f64; 3]], joints: JointKind) -> Resul
 /// is not finite or lies outside the feed axis's travel, or for a robot without a feed axis.
 ///
 /// ```
-/// use trunk_kinematics::{Action, Feed, JointKind, Robot};
+/// use trunk_kinematics::io::joints::JointKind;
+/// use trunk_kinematics::{Action, Feed, Robot};
 /// let robot = Robot::straight(&[1.0, 1.0], Action::Direct)?.with_feed(Feed::with_range(0.5, 2.0))?;
 /// let qpos = trunk_kinematics::io::joints::mjcf_qpos_at(&robot, &[[0.1, 0.2, 0.3]; 2], 1.5, JointKind::Hinge)?;
 /// // The base half a link below the port, then the hinges.
