@@ -233,16 +233,7 @@ fn in_pieces<T: Send, R: Send>(
     work: impl Fn(&[[f64; 3]], &[Vec3], &mut [T]) -> R + Sync,
 ) -> Result<Vec<R>> {
     let n = robot.len();
-    if !angles.len().is_multiple_of(n) {
-        return Err(Error::InvalidArgument {
-            name: "angles",
-            what: format!(
-                "{} rows is not a whole number of {n}-link configurations",
-                angles.len()
-            ),
-        });
-    }
-    let b = angles.len() / n;
+    let b = crate::run::batch::configuration_count(robot, angles)?;
     check_len("out", b * width, out.len())?;
     let configs = (PIECE_ROWS / n).max(1);
     let piece = |k: usize, rows: &[[f64; 3]], out: &mut [T]| -> Result<R> {

@@ -23,8 +23,9 @@ const CHUNK: usize = 1024;
 /// split between tasks). Results do not depend on it.
 const GROUP_LINK_STEPS: usize = 256 * 6;
 
-/// The lengths of a batch of `robot` (finiteness is checked chunk by chunk, next to the work).
-fn check_batch_shape(robot: &Robot, angles: &[[f64; 3]], out: &[Vec3]) -> Result<usize> {
+/// The number of configurations of `robot` in the rows `angles`, or the error naming `angles`
+/// when they are not a whole number of them.
+pub(crate) fn configuration_count(robot: &Robot, angles: &[[f64; 3]]) -> Result<usize> {
     let n = robot.len();
     if !angles.len().is_multiple_of(n) {
         return Err(Error::InvalidArgument {
@@ -35,7 +36,13 @@ fn check_batch_shape(robot: &Robot, angles: &[[f64; 3]], out: &[Vec3]) -> Result
             ),
         });
     }
-    let b = angles.len() / n;
+    Ok(angles.len() / n)
+}
+
+/// The lengths of a batch of `robot` (finiteness is checked chunk by chunk, next to the work).
+fn check_batch_shape(robot: &Robot, angles: &[[f64; 3]], out: &[Vec3]) -> Result<usize> {
+    let n = robot.len();
+    let b = configuration_count(robot, angles)?;
     if out.len() != b * (n + 1) {
         return Err(Error::WrongLength {
             name: "out",
