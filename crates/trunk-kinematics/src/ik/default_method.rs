@@ -126,33 +126,27 @@ impl Robot {
         if !dm.track.active {
             return self.solve_backbone_default(problem, dm, m, start_measured, true);
         }
-        let seed = if seeding && !start_measured {
-            self.seed_from_afar(problem, dm, m)?
-        } else {
-            None
-        };
-        let iterations = match seed {
-            Some(seed) => {
-                let seeded = Problem {
-                    start: &seed,
+        let r_n = self.links()[self.len() - 1].length();
+        let seeded = seeding && !start_measured && self.seed_from_afar(problem, dm, m)?;
+        let iterations = if seeded {
+            let from_seed = Problem {
+                start: &dm.seed,
+                ..problem.clone()
+            };
+            let mut it = self.solve_tracking(&from_seed, &mut dm.track);
+            let missed = dm.track.miss(problem, r_n).is_none_or(|e| e > problem.tol);
+            if missed && it < problem.max_iter {
+                // A dead end from the seed (angles stalled at their bounds): from the start
+                // instead, with the iterations left.
+                let rest = Problem {
+                    max_iter: problem.max_iter - it,
                     ..problem.clone()
                 };
-                let mut it = self.solve_tracking(&seeded, &mut dm.track);
-                dm.seed = seed;
-                let r_n = self.links()[self.len() - 1].length();
-                let missed = dm.track.miss(problem, r_n).is_none_or(|e| e > problem.tol);
-                if missed && it < problem.max_iter {
-                    // A dead end from the seed (angles stalled at their bounds): from the
-                    // start instead, with the iterations left.
-                    let rest = Problem {
-                        max_iter: problem.max_iter - it,
-                        ..problem.clone()
-                    };
-                    it += self.solve_tracking(&rest, &mut dm.track);
-                }
-                it
+                it += self.solve_tracking(&rest, &mut dm.track);
             }
-            None => self.solve_tracking(problem, &mut dm.track),
+            it
+        } else {
+            self.solve_tracking(problem, &mut dm.track)
         };
         dm.step.angles.clear();
         dm.step.angles.extend_from_slice(&dm.track.angles);
@@ -161,7 +155,6 @@ impl Robot {
             .resize(self.len(), crate::geometric::NO_CORRECTION);
         // Every iterate lies inside the ranges, and the solver's last walk is the FK of its
         // answer: without obstacles or bend cones to check there is nothing left to measure.
-        let r_n = self.links()[self.len() - 1].length();
         match dm.track.miss(problem, r_n) {
             Some(error) if problem.obstacles.is_empty() && !m.measure.bends => Ok(Outcome {
                 error,
@@ -174,49 +167,42 @@ impl Robot {
     }
 
     /// For a start whose end misses the goal by more than [`NEAR`] of the reach (a cold solve,
-    /// not a trajectory step), the tracking solver's start: the links turned onto the arc seed
-    /// of step I in closed form, inside the ranges ([`Robot::tracking_seed`]), when that lands
-    /// nearer the goal than the start does. From the straight chain the Newton iterations
-    /// would first have to bend it (the chain cannot shorten at first order); from the arc
-    /// they start in their quadratic range, and take about half as many steps.
+    /// not a trajectory step), the tracking solver's start into `dm.seed`: the links turned
+    /// onto the arc seed of step I in closed form, inside the ranges
+    /// ([`Robot::tracking_seed`]); whether it is to be used, that is whether it lands nearer
+    /// the goal than the start does. From the straight chain the Newton iterations would first
+    /// have to bend it (the chain cannot shorten at first order); from the arc they start in
+    /// their quadratic range, and take about half as many steps.
     fn seed_from_afar(
         &self,
         problem: &Problem<'_>,
         dm: &mut DefaultMethod,
         m: &mut Measurement,
-    ) -> Result<Option<Vec<[f64; 3]>>> {
+    ) -> Result<bool> {
         let n = self.len();
         if problem.max_iter == 0 {
-            return Ok(None);
+            return Ok(false);
         }
         self.load_start(problem, &mut dm.backbone.p, m, false)?;
-        let r_n = self.links()[n - 1].length();
-        let target = problem
-            .direction
-            .map_or(problem.goal, |d| problem.goal - d * r_n);
-        let end = dm.backbone.p[n];
-        let reach = self.total_length();
-        let far_end = (end - problem.goal).norm() > NEAR * reach;
-        if !far_end {
-            return Ok(None);
+        let start_miss = (dm.backbone.p[n] - problem.goal).norm();
+        if start_miss <= NEAR * self.total_length() {
+            return Ok(false);
         }
+        let r_n = self.links()[n - 1].length();
         let mut bending = Bending {
             buf: &mut dm.bending,
-            target,
+            target: problem
+                .direction
+                .map_or(problem.goal, |d| problem.goal - d * r_n),
             direction: problem.direction,
             tol: problem.tol,
             max_iter: problem.max_iter,
         };
         bending.arc_directions();
-        let mut seed = std::mem::take(&mut dm.seed);
-        let seed_end = self.tracking_seed(&dm.track, problem.start, &dm.bending.u, &mut seed);
-        if (seed_end - problem.goal).norm() >= (end - problem.goal).norm() {
-            // The ranges leave too little of the arc (a goal near the base, a chain folded
-            // onto itself): the start is the nearer.
-            dm.seed = seed;
-            return Ok(None);
-        }
-        Ok(Some(seed))
+        let seed_end = self.tracking_seed(&dm.track, problem.start, &dm.bending.u, &mut dm.seed);
+        // Where the ranges leave too little of the arc (a goal near the base, a chain folded
+        // onto itself), the start is the nearer.
+        Ok((seed_end - problem.goal).norm() < start_miss)
     }
 
     /// Step I (the backbone of least bending when `bending`, FABRIK where it fails or is not
