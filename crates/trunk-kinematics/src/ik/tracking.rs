@@ -344,6 +344,18 @@ struct Contact {
     floor: f64,
 }
 
+/// The activation matrix `A = R_c R_b R_a` of the order `[a, b, c]` (`xyz`: the x-y-z order,
+/// in closed form) from the sines `s` and cosines `co` of the angles `(tx, ty, tz)`.
+#[inline(always)]
+fn activation(xyz: bool, [a, b, c]: [Axis; 3], s: &[f64; 3], co: &[f64; 3]) -> Mat3 {
+    if xyz {
+        rpy_from(*s, *co)
+    } else {
+        let (ia, ib, ic) = (a.index(), b.index(), c.index());
+        elementary(c, s[ic], co[ic]) * elementary(b, s[ib], co[ib]) * elementary(a, s[ia], co[ia])
+    }
+}
+
 /// The elementary rotation about `axis` with sine `s` and cosine `c`.
 #[inline(always)]
 fn elementary(axis: Axis, s: f64, c: f64) -> Mat3 {
@@ -488,14 +500,7 @@ impl Robot {
                 (sn, cs) = trig(&t);
             }
             let turned_by = |s: &[f64; 3], co: &[f64; 3]| {
-                let activation = if xyz {
-                    rpy_from(*s, *co)
-                } else {
-                    elementary(c, s[ic], co[ic])
-                        * elementary(b, s[ib], co[ib])
-                        * elementary(a, s[ia], co[ia])
-                };
-                frame * link.action().orient(&activation)
+                frame * link.action().orient(&activation(xyz, [a, b, c], s, co))
             };
             let mut turned = turned_by(&sn, &cs);
             if !link.bend_fits(&prev, &(turned * link.line())) {
@@ -549,13 +554,8 @@ impl Robot {
         for (i, (link, t)) in self.links().iter().zip(angles).enumerate() {
             pivots[i] = p;
             let ([s], [co]) = simd.sin_cos4([[t[0], t[1], t[2], 0.0]]);
-            let activation = if xyz {
-                rpy_from([s[0], s[1], s[2]], [co[0], co[1], co[2]])
-            } else {
-                elementary(c, s[ic], co[ic])
-                    * elementary(b, s[ib], co[ib])
-                    * elementary(a, s[ia], co[ia])
-            };
+            let activation =
+                activation(xyz, [a, b, c], &[s[0], s[1], s[2]], &[co[0], co[1], co[2]]);
             let action = link.action();
             let turned = frame * action.orient(&activation);
             let w = &mut axes[i];
