@@ -100,3 +100,17 @@ pub fn arb_problem(
             (Just(robot), arb_angles(n), arb_angles(n))
         })
 }
+
+/// The numbers of an XML attribute (`"1 2 3"`), each parsed or the test fails naming it.
+pub fn numbers(s: &str) -> Vec<f64> {
+    s.split_whitespace()
+        .map(|v| v.parse::<f64>().unwrap_or_else(|e| panic!("{v:?}: {e}")))
+        .collect()
+}
+
+/// An XML attribute of three numbers as a vector.
+pub fn vector(s: &str) -> Vector3<f64> {
+    let v = numbers(s);
+    assert_eq!(v.len(), 3, "{s:?}");
+    Vector3::new(v[0], v[1], v[2])
+}

@@ -11,18 +11,6 @@ use proptest::prelude::*;
 use trunk_kinematics::io::joints::JointKind;
 use trunk_kinematics::{Action, Axis, Link, Mat3, Robot, Vec3};
 
-fn numbers(s: &str) -> Vec<f64> {
-    s.split_whitespace()
-        .map(|v| v.parse::<f64>().unwrap_or_else(|e| panic!("{v:?}: {e}")))
-        .collect()
-}
-
-fn vector(s: &str) -> Vector3<f64> {
-    let v = numbers(s);
-    assert_eq!(v.len(), 3, "{s:?}");
-    Vector3::new(v[0], v[1], v[2])
-}
-
 fn unit_quaternion(v: &[f64]) -> UnitQuaternion<f64> {
     assert_eq!(v.len(), 4, "{v:?}");
     UnitQuaternion::from_quaternion(Quaternion::new(v[0], v[1], v[2], v[3]))

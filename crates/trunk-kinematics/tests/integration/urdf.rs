@@ -8,18 +8,6 @@ use nalgebra::{Isometry3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3
 use proptest::prelude::*;
 use trunk_kinematics::{Link, Robot, Vec3};
 
-fn numbers(s: &str) -> Vec<f64> {
-    s.split_whitespace()
-        .map(|v| v.parse::<f64>().unwrap_or_else(|e| panic!("{v:?}: {e}")))
-        .collect()
-}
-
-fn vector(s: &str) -> Vector3<f64> {
-    let v = numbers(s);
-    assert_eq!(v.len(), 3, "{s:?}");
-    Vector3::new(v[0], v[1], v[2])
-}
-
 /// `<origin xyz rpy>` as an isometry; URDF's rpy is `Rz(yaw) Ry(pitch) Rx(roll)`, which is
 /// nalgebra's `from_euler_angles(roll, pitch, yaw)`.
 fn origin(node: Option<roxmltree::Node>) -> Isometry3<f64> {
