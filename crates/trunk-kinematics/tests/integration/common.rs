@@ -1,7 +1,7 @@
 //! Shared helpers of the integration tests: independent reference computations and strategies.
 #![allow(dead_code)]
 
-use nalgebra::{Matrix4, Vector3};
+use nalgebra::{Isometry3, Matrix4, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use trunk_kinematics::{Action, ActivationOrder, Link, Mat3, Robot};
 
@@ -113,4 +113,18 @@ pub fn vector(s: &str) -> Vector3<f64> {
     let v = numbers(s);
     assert_eq!(v.len(), 3, "{s:?}");
     Vector3::new(v[0], v[1], v[2])
+}
+
+/// `<origin xyz rpy>` as an isometry; URDF's rpy is `Rz(yaw) Ry(pitch) Rx(roll)`, which is
+/// nalgebra's `from_euler_angles(roll, pitch, yaw)`.
+pub fn origin(node: Option<roxmltree::Node>) -> Isometry3<f64> {
+    let Some(node) = node else {
+        return Isometry3::identity();
+    };
+    let xyz = node.attribute("xyz").map(vector).unwrap_or_default();
+    let rpy = node.attribute("rpy").map(vector).unwrap_or_default();
+    Isometry3::from_parts(
+        Translation3::from(xyz),
+        UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
+    )
 }

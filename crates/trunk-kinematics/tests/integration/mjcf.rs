@@ -448,18 +448,6 @@ fn names_and_units_are_well_formed() {
 
 // --- the spherical URDF ---------------------------------------------------------------------
 
-fn origin(node: Option<roxmltree::Node>) -> Isometry3<f64> {
-    let Some(node) = node else {
-        return Isometry3::identity();
-    };
-    let xyz = node.attribute("xyz").map(vector).unwrap_or_default();
-    let rpy = node.attribute("rpy").map(vector).unwrap_or_default();
-    Isometry3::from_parts(
-        Translation3::from(xyz),
-        UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
-    )
-}
-
 fn check_spherical_urdf(robot: &Robot, angles: &[[f64; 3]]) -> Result<(), TestCaseError> {
     let text = trunk_kinematics::io::urdf::to_urdf_spherical(robot, "trunk");
     let doc = roxmltree::Document::parse(&text).expect("well-formed XML");

@@ -4,23 +4,9 @@
 use std::collections::{HashMap, HashSet};
 
 use crate::common::*;
-use nalgebra::{Isometry3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Rotation3, Unit, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use trunk_kinematics::{Link, Robot, Vec3};
-
-/// `<origin xyz rpy>` as an isometry; URDF's rpy is `Rz(yaw) Ry(pitch) Rx(roll)`, which is
-/// nalgebra's `from_euler_angles(roll, pitch, yaw)`.
-fn origin(node: Option<roxmltree::Node>) -> Isometry3<f64> {
-    let Some(node) = node else {
-        return Isometry3::identity();
-    };
-    let xyz = node.attribute("xyz").map(vector).unwrap_or_default();
-    let rpy = node.attribute("rpy").map(vector).unwrap_or_default();
-    Isometry3::from_parts(
-        Translation3::from(xyz),
-        UnitQuaternion::from_euler_angles(rpy.x, rpy.y, rpy.z),
-    )
-}
 
 struct Joint {
     name: String,
