@@ -76,6 +76,10 @@ const STEP_TOL: f64 = 1e-4;
 /// for the rounding-sized rest of a step, not for moving the end.
 const CLOSE: f64 = 1e-3;
 
+/// The largest planar step (radians, any link) that gets its second-order correction: near
+/// the solution, where the step's own second order is the rest of the miss.
+const CORRECT_BELOW: f64 = 0.1;
+
 /// Iterations of one run before it counts as failed.
 const MAX_ITER: usize = 60;
 
@@ -321,13 +325,17 @@ impl Bending<'_> {
                 ok: far <= reach + self.tol && self.cones_hold(),
             };
         }
-        // From the start if it is near the goal (a trajectory), else from the arc.
+        // From the start if it is near the goal (a trajectory), else from the arc. The
+        // straight chain is the rest shape, with no bend to keep: from it too (a solve from
+        // the neutral start) the arc, whose planar iteration is the cheaper, and the
+        // tracking step could not shorten it at first order anyway.
         let (u, v) = (&mut self.buf.u, &self.buf.v);
         u.copy_from_slice(v);
+        let straight = v[..m].iter().all(|v| v.x == 0.0 && v.y == 0.0 && v.z > 0.0);
         let miss_vector = self.miss();
         let miss = miss_vector.norm();
         let mut iterations = 0;
-        if miss <= NEAR * self.buf.total && self.max_iter > 0 {
+        if miss <= NEAR * self.buf.total && self.max_iter > 0 && !straight {
             let descent = miss / (RELAX * self.buf.total);
             if self.track(descent, &miss_vector) {
                 return BendingRun {
@@ -798,14 +806,17 @@ impl Bending<'_> {
         }
         let turn = crate::math::atan2(t.dot(&e_r), t.z) - crate::math::atan2(ex, ez);
         let (st, ct) = crate::math::sin_cos(turn);
+        // The turned angles' sines and cosines by the addition theorem: they stay in `sine`
+        // and `cosine` for the planar iteration's first step.
         for (((u, phi), sin), cos) in b.u[..m]
             .iter_mut()
             .zip(&mut b.phi)
-            .zip(&b.sine)
-            .zip(&b.cosine)
+            .zip(&mut b.sine)
+            .zip(&mut b.cosine)
         {
             *phi += turn;
-            *u = e_r * (sin * ct + cos * st) + Vec3::z() * (cos * ct - sin * st);
+            (*sin, *cos) = (*sin * ct + *cos * st, *cos * ct - *sin * st);
+            *u = e_r * *sin + Vec3::z() * *cos;
         }
         if let Some(dir) = self.direction {
             self.buf.u[n - 1] = dir;
@@ -835,9 +846,8 @@ impl Bending<'_> {
         let mut iterations = 0;
         let mut small = false;
         let ok = loop {
-            // The sines and cosines of every angle, once an iteration (those of the bends
-            // from them); `sine` and `cosine` hold them.
-            crate::simd::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
+            // `sine` and `cosine` hold the sines and cosines of every angle (the arc's, then
+            // those of each step's angles); those of the bends come from them.
             let (sn, cs) = (&b.sine, &b.cosine);
             let (mut ex, mut ez) = (0.0, 0.0);
             for i in 0..m {
@@ -954,11 +964,18 @@ impl Bending<'_> {
                 (s0 * rhs[1] - s[2] * rhs[0]) / det,
             ];
             let mut largest = 0.0f64;
-            for cols in &mut b.columns[..m] {
+            // The end's second- and third-order motion under the step, `e` (the first order
+            // is the miss): the link's `r (sin, cos)` moves by `r ((cos x - 1) (sin, cos) +
+            // (sin x - x) (cos, -sin))`.
+            let mut e = [0.0; 2];
+            for (i, cols) in b.columns[..m].iter_mut().enumerate() {
                 let [y, z0, z1] = *cols;
                 let x = -y + z0 * lambda[0] + z1 * lambda[1];
                 cols[0] = x;
                 largest = largest.max(x.abs());
+                let (half, sixth) = (0.5 * x * x, x * x * x * (1.0 / 6.0));
+                e[0] -= b.lengths[i] * (half * sn[i] + sixth * cs[i]);
+                e[1] -= b.lengths[i] * (half * cs[i] - sixth * sn[i]);
             }
             if !largest.is_finite() {
                 break false;
@@ -968,9 +985,23 @@ impl Bending<'_> {
             } else {
                 1.0
             };
+            if largest <= CORRECT_BELOW {
+                // The second-order correction: the smallest change in the Hessian's metric
+                // that takes `e` back, `Z S^-1 (-e)` (the factored system's own columns),
+                // so that the step misses by the fourth order of its size, not the second;
+                // the last step then lands inside the tolerance instead of needing another.
+                let back = [
+                    -(s3 * e[0] - s[1] * e[1]) / det,
+                    -(s0 * e[1] - s[2] * e[0]) / det,
+                ];
+                for cols in &mut b.columns[..m] {
+                    cols[0] += cols[1] * back[0] + cols[2] * back[1];
+                }
+            }
             for (phi, cols) in b.phi[..m].iter_mut().zip(&b.columns) {
                 *phi += cols[0] * scale;
             }
+            crate::simd::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
             small = largest <= STEP_TOL;
         };
         // (The sines and cosines are those of the last angles: the loop ends before a step.)
@@ -1113,6 +1144,71 @@ mod tests {
                 residual <= 1e-14,
                 "case {case}: rho {rho}, x {x}, residual {residual:e}"
             );
+        }
+    }
+
+    /// The planar iteration from the arc, with its second-order correction, lands inside the
+    /// tolerance in 3.4 Newton steps on average for goals in open space, at most five (without
+    /// the correction: 4.0, and up to six; the last step's own second order misses by more
+    /// than the tolerance).
+    #[test]
+    fn the_planar_iteration_lands_sooner() {
+        let mut state = 23;
+        let mut u = |lo: f64, hi: f64| crate::math::tests::uniform(&mut state, lo, hi);
+        let (mut most, mut total) = (0, 0);
+        for case in 0..300 {
+            let n = 3 + case % 22;
+            let lengths: Vec<f64> = (0..n).map(|_| u(0.5, 1.5)).collect();
+            let robot = Robot::straight(&lengths, Action::Direct).unwrap();
+            let reach = robot.total_length();
+            let target = Vec3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(0.3, 1.0)).normalize()
+                * reach
+                * u(0.6, 0.95);
+            let mut buf = BendingBuffers::new(&robot);
+            let mut bending = Bending {
+                buf: &mut buf,
+                target,
+                direction: None,
+                tol: 1e-9 * reach,
+                max_iter: DEFAULT_CAP,
+            };
+            let plane = bending.arc(crate::simd::Baseline);
+            let run = bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP);
+            assert!(run.ok, "case {case}: {run:?}");
+            let end: Vec3 = buf.u.iter().zip(&lengths).map(|(u, r)| u * *r).sum();
+            assert!((end - target).norm() <= 1e-10 * reach, "case {case}");
+            most = most.max(run.iterations);
+            total += run.iterations;
+        }
+        assert!(most <= 5, "{most} iterations");
+        assert!(total as f64 <= 3.5 * 300.0, "{total} iterations in all");
+    }
+
+    /// From the straight chain, the rest shape, a goal near its tip gets the least bending, the
+    /// shape a solve from afar gives (the same link ends to rounding), not a tracking step.
+    #[test]
+    fn from_the_straight_chain_the_shape_is_the_least_bending() {
+        let mut state = 29;
+        let mut u = |lo: f64, hi: f64| crate::math::tests::uniform(&mut state, lo, hi);
+        for case in 0..200 {
+            let n = 3 + case % 10;
+            let lengths: Vec<f64> = (0..n).map(|_| u(0.5, 1.5)).collect();
+            let robot = Robot::straight(&lengths, Action::Direct).unwrap();
+            let reach = robot.total_length();
+            // Within a tenth of the reach of the straight tip, and folded starts far from it.
+            let tip = Vec3::new(0.0, 0.0, reach);
+            let goal = tip + Vec3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, -0.2)) * 0.06 * reach;
+            let folded: Vec<[f64; 3]> = (0..n).map(|_| [u(1.0, 1.4), u(-0.3, 0.3), 0.0]).collect();
+            let options = crate::SolveOptions::default();
+            let ends = |start: &[[f64; 3]]| {
+                let sol = robot.solve(&goal, start, &options).unwrap();
+                assert_eq!(sol.status, crate::Status::Converged, "case {case}");
+                robot.fk(&sol.angles).unwrap().positions
+            };
+            let (straight, afar) = (ends(&vec![[0.0; 3]; n]), ends(&folded));
+            for (a, b) in straight.iter().zip(&afar) {
+                assert!((a - b).norm() <= 1e-9 * reach, "case {case}: {a:?} {b:?}");
+            }
         }
     }
 

@@ -223,8 +223,9 @@ impl simd::Kernel for Place<'_> {
                 sc.decided[i] = Some(t);
             } else {
                 let args = order.near_arguments(&link.action().orient(&local), reference);
-                sc.y[ARGS * i..ARGS * i + 3].copy_from_slice(&args.y);
-                sc.x[ARGS * i..ARGS * i + 3].copy_from_slice(&args.x);
+                // (Rows of a fixed size: a copy of three numbers, not a call to `memcpy`.)
+                sc.y.as_chunks_mut::<ARGS>().0[i] = args.y;
+                sc.x.as_chunks_mut::<ARGS>().0[i] = args.x;
                 sc.locked[i] = args.locked();
             }
             // (The last link's frame has no child to serve.)
@@ -260,6 +261,11 @@ fn unit_line(link: &crate::Link) -> Vec3 {
 #[inline(always)]
 fn chosen_roll(l: &Vec3, d: &Vec3, old: &Mat3, along_z: bool) -> Mat3 {
     if along_z && d.z >= -0.5 {
+        if *old == Mat3::identity() {
+            // From the unturned link (the neutral start) the blend is symmetric about the
+            // swing's plane: `beta = 0` and `alpha = 3 + d.z > 0`, the rest roll itself.
+            return rest_roll_z(d);
+        }
         return chosen_roll_z(d, old);
     }
     let c = l.dot(d);
@@ -335,6 +341,16 @@ fn chosen_roll_z(d: &Vec3, old: &Mat3) -> Mat3 {
     let r0 = Vec3::new(1.0 - f * xx, -f * xy, -dx);
     let r1 = Vec3::new(-f * xy, 1.0 - f * yy, -dy);
     Mat3::from_columns(&[r0 * c + r1 * s, r1 * c - r0 * s, *d])
+}
+
+/// `swing(z, d)` of a `d` with `d.z >= -1/2`: the columns `r0`, `r1` and `d` of
+/// [`chosen_roll_z`], unturned.
+#[inline(always)]
+fn rest_roll_z(d: &Vec3) -> Mat3 {
+    let f = 1.0 / (1.0 + d.z);
+    let r0 = Vec3::new(1.0 - f * d.x * d.x, -f * d.x * d.y, -d.x);
+    let r1 = Vec3::new(-f * d.x * d.y, 1.0 - f * d.y * d.y, -d.y);
+    Mat3::from_columns(&[r0, r1, *d])
 }
 
 /// `(alpha, beta) / |(alpha, beta)|`, `(1, 0)` for a pair of length zero (to rounding).
@@ -567,6 +583,29 @@ mod tests {
             corrections[i] = c
         });
         (angles, corrections)
+    }
+
+    /// From the unturned link the chosen roll is the rest roll: [`rest_roll_z`] is
+    /// [`chosen_roll_z`] of the identity and [`swing`] from `z`, on random directions up to
+    /// 120 degrees from `z`.
+    #[test]
+    fn the_roll_from_the_unturned_link_is_the_rest_roll() {
+        let mut state = 41;
+        let mut u = |lo: f64, hi: f64| crate::math::tests::uniform(&mut state, lo, hi);
+        for case in 0..2000 {
+            let d = loop {
+                let d = Vec3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(-1.0, 1.0));
+                if d.norm() > 0.1 && d.normalize().z >= -0.5 {
+                    break d.normalize();
+                }
+            };
+            let rest = rest_roll_z(&d);
+            for other in [chosen_roll_z(&d, &Mat3::identity()), swing(&Vec3::z(), &d)] {
+                let apart = (rest - other).abs().max();
+                assert!(apart <= 1e-14, "case {case}: {d:?} {apart:e}");
+            }
+            assert!((rest * Vec3::z() - d).norm() <= 1e-15);
+        }
     }
 
     #[test]
