@@ -1,20 +1,36 @@
 //! Repeated solves on a reused [`Solver`] allocate nothing once the first has sized its
 //! buffers (the geometric methods; the baselines allocate their own), counted by a global
-//! allocator that counts.
+//! allocator that counts the allocations of the thread that makes them (the test harness's
+//! own threads may allocate meanwhile).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use trunk_kinematics::{Method, SolveOptions, Solver, Status, Vec3};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    /// This thread's allocations (a constant initialiser, no destructor: reading it allocates
+    /// nothing).
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
 
-// SAFETY: every call is forwarded to the system allocator unchanged; the counter is atomic.
+/// Count one allocation of this thread.
+fn count() {
+    ALLOCATIONS.with(|c| c.set(c.get() + 1));
+}
+
+/// This thread's allocations so far.
+fn allocations() -> usize {
+    ALLOCATIONS.with(Cell::get)
+}
+
+// SAFETY: every call is forwarded to the system allocator unchanged; the counter is the
+// calling thread's own.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller's contract for `alloc` is passed on.
         unsafe { System.alloc(layout) }
     }
@@ -23,7 +39,7 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         // SAFETY: the caller's contract for `realloc` is passed on.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -51,19 +67,19 @@ fn repeated_geometric_solves_allocate_nothing() {
             let sol = solver.solve(&goal(k), &angles, &options).unwrap();
             angles.copy_from_slice(&sol.angles);
         }
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         let mut converged = 0;
         for k in 3..200 {
             let sol = solver.solve(&goal(k), &angles, &options).unwrap();
             converged += usize::from(sol.status == Status::Converged);
             angles.copy_from_slice(&sol.angles);
         }
-        let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let count = allocations() - before;
         assert_eq!(converged, 197, "{method:?}");
         assert_eq!(count, 0, "{method:?}: {count} allocations in 197 solves");
         // The counter counts: a one-off solve builds its buffers.
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         robot.solve(&goal(0), &angles, &options).unwrap();
-        assert!(ALLOCATIONS.load(Ordering::Relaxed) > before);
+        assert!(allocations() > before);
     }
 }
