@@ -224,6 +224,7 @@ impl Robot {
             .direction
             .map_or(problem.goal, |d| problem.goal - d * r_n);
         let mut iterations = 0;
+        let mut plane = None;
         let bent = bending && {
             let mut bending = Bending {
                 buf: &mut dm.bending,
@@ -234,6 +235,7 @@ impl Robot {
             };
             let run = bending.solve(&dm.backbone.p);
             iterations += run.iterations;
+            plane = run.plane;
             run.ok
         };
         if !bent {
@@ -263,6 +265,7 @@ impl Robot {
             problem.start,
             locals,
             &dm.bending.u,
+            plane.filter(|_| bent),
             &mut dm.step.angles,
             &mut dm.place,
         );

@@ -246,6 +246,9 @@ pub(crate) struct BendingRun {
     pub iterations: usize,
     /// Whether the directions reach the target within the tolerance and keep every cone.
     pub ok: bool,
+    /// The unit normal of the vertical plane that every direction lies in, when the planar
+    /// iteration found them (`z x e_r`: each direction is `Rot(normal, phi_i) z`).
+    pub plane: Option<Vec3>,
 }
 
 /// One least-bending problem on the buffers.
@@ -323,6 +326,7 @@ impl Bending<'_> {
             return BendingRun {
                 iterations: 0,
                 ok: far <= reach + self.tol && self.cones_hold(),
+                plane: None,
             };
         }
         // From the start if it is near the goal (a trajectory), else from the arc. The
@@ -341,6 +345,7 @@ impl Bending<'_> {
                 return BendingRun {
                     iterations: 1,
                     ok: true,
+                    plane: None,
                 };
             }
             // A step too large for one joint-space step, or a cone broken: Newton's method
@@ -353,6 +358,7 @@ impl Bending<'_> {
                 return BendingRun {
                     iterations,
                     ok: true,
+                    plane: None,
                 };
             }
             self.buf.u.copy_from_slice(&self.buf.v);
@@ -368,7 +374,7 @@ impl Bending<'_> {
         };
         BendingRun {
             iterations: iterations + run.iterations,
-            ok: run.ok,
+            ..run
         }
     }
 
@@ -440,6 +446,7 @@ impl Bending<'_> {
                     return BendingRun {
                         iterations,
                         ok: true,
+                        plane: None,
                     };
                 }
                 rounds += 1;
@@ -447,6 +454,7 @@ impl Bending<'_> {
                     return BendingRun {
                         iterations,
                         ok: false,
+                        plane: None,
                     };
                 }
                 // Move the bending out of the stiffened joints.
@@ -456,6 +464,7 @@ impl Bending<'_> {
                 return BendingRun {
                     iterations,
                     ok: false,
+                    plane: None,
                 };
             }
             let step = self.step(&miss, descent);
@@ -467,6 +476,7 @@ impl Bending<'_> {
                 return BendingRun {
                     iterations,
                     ok: false,
+                    plane: None,
                 };
             }
             small = step <= STEP_TOL;
@@ -1008,7 +1018,11 @@ impl Bending<'_> {
         for i in 0..m {
             b.u[i] = e_r * b.sine[i] + Vec3::z() * b.cosine[i];
         }
-        BendingRun { iterations, ok }
+        BendingRun {
+            iterations,
+            ok,
+            plane: ok.then(|| Vec3::new(-e_r.y, e_r.x, 0.0)),
+        }
     }
 }
 

@@ -165,6 +165,8 @@ struct Place<'a> {
     start: &'a [[f64; 3]],
     start_locals: &'a [Mat3],
     directions: &'a [Vec3],
+    /// The normal of the vertical plane the directions lie in, if known.
+    plane: Option<Vec3>,
     /// The activation angles written, a row per link.
     out: &'a mut [[f64; 3]],
     scratch: &'a mut PlaceScratch,
@@ -179,11 +181,24 @@ impl simd::Kernel for Place<'_> {
             start,
             start_locals,
             directions,
+            plane,
             out,
             scratch: sc,
         } = self;
         let n = robot.len();
         let order = robot.order();
+        // A planar shape from the neutral start (every link straight along z, no end face,
+        // every start rotation the identity): each link's rest roll is the turn by its bend
+        // about the plane's normal, in every frame of the chain (they all turn about it), so
+        // the rotations are written link by link from consecutive directions, without the
+        // chain of frames.
+        let in_plane = plane.filter(|_| {
+            robot
+                .links()
+                .iter()
+                .all(|l| l.along_z() && l.end_face().is_none())
+                && start_locals.iter().all(|m| *m == Mat3::identity())
+        });
         for v in [&mut sc.y, &mut sc.x, &mut sc.atan] {
             v.resize(ARGS * n, 0.0);
         }
@@ -194,16 +209,30 @@ impl simd::Kernel for Place<'_> {
         let mut direction = directions.first().copied().unwrap_or_else(Vec3::z);
         for (i, link) in robot.links().iter().enumerate() {
             let l = unit_line(link);
-            let old = &start_locals[i];
-            // Renormalised (each rotation is orthonormal only to rounding, and the chain of
-            // them would carry the error on): `|d|^2 = 1 + e` with `e` of a few roundings, so
-            // one Newton step of `1 / sqrt` from 1 is exact to rounding.
-            debug_assert!(
-                (direction.norm_squared() - 1.0).abs() < 1e-9,
-                "{direction:?}"
-            );
-            let d = direction * (1.5 - 0.5 * direction.norm_squared());
-            let mut local = chosen_roll(&l, &d, old, link.along_z());
+            let (d, mut local) = match in_plane {
+                Some(normal) => {
+                    // The bend from the parent's direction: `cos = u_{i-1} . u_i`, `sin =
+                    // (u_{i-1} x u_i) . normal`; `R = Rot(normal, bend)`, `d = R z`.
+                    let (parent, u) = (
+                        if i == 0 { Vec3::z() } else { directions[i - 1] },
+                        directions[i],
+                    );
+                    let local = about(&normal, parent.dot(&u), parent.cross(&u).dot(&normal));
+                    (Vec3::from(local.column(2)), local)
+                }
+                None => {
+                    // Renormalised (each rotation is orthonormal only to rounding, and the
+                    // chain of them would carry the error on): `|d|^2 = 1 + e` with `e` of a
+                    // few roundings, so one Newton step of `1 / sqrt` from 1 is exact to
+                    // rounding.
+                    debug_assert!(
+                        (direction.norm_squared() - 1.0).abs() < 1e-9,
+                        "{direction:?}"
+                    );
+                    let d = direction * (1.5 - 0.5 * direction.norm_squared());
+                    (d, chosen_roll(&l, &d, &start_locals[i], link.along_z()))
+                }
+            };
             let reference = &start[i];
             sc.decided[i] = None;
             if let Some(lims) = link.angle_limits() {
@@ -229,7 +258,7 @@ impl simd::Kernel for Place<'_> {
                 sc.locked[i] = args.locked();
             }
             // (The last link's frame has no child to serve.)
-            if i + 1 < n {
+            if in_plane.is_none() && i + 1 < n {
                 frame = link.child_frame(&(frame * local));
                 direction = frame.tr_mul(&directions[i + 1]);
             }
@@ -402,12 +431,15 @@ impl Robot {
     /// Activation angles (into `out`) that point every link along `directions` (unit, base
     /// frame), the rolls chosen as in the [module docs](crate::ik::step_two), from the start's angles
     /// and local rotations (the measurement of the answer says whether they fit the limits). (The
-    /// correction table is [`Robot::tabulate`]'s, from the angles alone.)
+    /// correction table is [`Robot::tabulate`]'s, from the angles alone.) `plane`: the unit
+    /// normal of a vertical plane that every direction lies in, when the caller knows one (the
+    /// same angles to rounding, from the neutral start without the chain of frames).
     pub(crate) fn place_links(
         &self,
         start: &[[f64; 3]],
         start_locals: &[Mat3],
         directions: &[Vec3],
+        plane: Option<Vec3>,
         out: &mut [[f64; 3]],
         scratch: &mut PlaceScratch,
     ) {
@@ -416,6 +448,7 @@ impl Robot {
             start,
             start_locals,
             directions,
+            plane,
             out,
             scratch,
         })
@@ -576,6 +609,7 @@ mod tests {
             start,
             &locals,
             dirs,
+            None,
             &mut angles,
             &mut PlaceScratch::default(),
         );
@@ -605,6 +639,82 @@ mod tests {
                 assert!(apart <= 1e-14, "case {case}: {d:?} {apart:e}");
             }
             assert!((rest * Vec3::z() - d).norm() <= 1e-15);
+        }
+    }
+
+    /// A planar shape placed from the neutral start with its plane given is the shape placed
+    /// without it (the chain of frames), to rounding: random robots of straight links (every
+    /// order, mixed actions, with and without angle limits), random bends in a random vertical
+    /// plane.
+    #[test]
+    fn a_planar_shape_is_placed_alike_with_its_plane() {
+        let mut state = 43;
+        let mut u = |lo: f64, hi: f64| crate::math::tests::uniform(&mut state, lo, hi);
+        use crate::model::rotation::{ActivationOrder, Axis};
+        let (x, y, z) = (Axis::X, Axis::Y, Axis::Z);
+        let orders = [
+            [x, y, z],
+            [x, z, y],
+            [y, x, z],
+            [y, z, x],
+            [z, x, y],
+            [z, y, x],
+        ];
+        for case in 0..600 {
+            let n = 1 + case % 12;
+            let links: Vec<crate::Link> = (0..n)
+                .map(|k| {
+                    let action = if (case + k) % 3 == 0 {
+                        Action::Inverse
+                    } else {
+                        Action::Direct
+                    };
+                    let link = crate::Link::straight(u(0.3, 1.5)).with_action(action);
+                    if case % 4 == 0 {
+                        link.with_angle_limits([[-0.9, 0.9], [-0.9, 0.9], [-0.5, 0.5]])
+                    } else {
+                        link
+                    }
+                })
+                .collect();
+            let order = ActivationOrder::new(orders[case % orders.len()]).unwrap();
+            let robot = Robot::with_order(links, order).unwrap();
+            let azimuth = u(-PI, PI);
+            let e_r = Vec3::new(azimuth.cos(), azimuth.sin(), 0.0);
+            let normal = Vec3::new(-e_r.y, e_r.x, 0.0);
+            let mut phi = 0.0;
+            let dirs: Vec<Vec3> = (0..n)
+                .map(|_| {
+                    phi += u(-0.6, 0.6);
+                    e_r * phi.sin() + Vec3::z() * phi.cos()
+                })
+                .collect();
+            let start = vec![[0.0; 3]; n];
+            let locals: Vec<Mat3> = (0..n).map(|i| robot.local_rotation(i, &start[i])).collect();
+            let mut placed = Vec::new();
+            for plane in [None, Some(normal)] {
+                let mut angles = vec![[0.0; 3]; n];
+                robot.place_links(
+                    &start,
+                    &locals,
+                    &dirs,
+                    plane,
+                    &mut angles,
+                    &mut PlaceScratch::default(),
+                );
+                placed.push(angles);
+            }
+            for (a, b) in placed[0].iter().zip(&placed[1]) {
+                for (x, y) in a.iter().zip(b) {
+                    assert!((x - y).abs() <= 1e-12, "case {case}: {a:?} {b:?}");
+                }
+            }
+            let ends = robot.fk(&placed[1]).unwrap().positions;
+            let mut p = Vec3::zeros();
+            for ((end, d), link) in ends[1..].iter().zip(&dirs).zip(robot.links()) {
+                p += d * link.length();
+                assert!((end - p).norm() <= 1e-12, "case {case}");
+            }
         }
     }
 
