@@ -204,63 +204,37 @@ impl simd::Kernel for Place<'_> {
         }
         sc.locked.resize(n, None);
         sc.decided.resize(n, None);
-        // The parent's frame, and the link's direction in it.
-        let mut frame = Mat3::identity();
-        let mut direction = directions.first().copied().unwrap_or_else(Vec3::z);
-        for (i, link) in robot.links().iter().enumerate() {
-            let l = unit_line(link);
-            let (d, mut local) = match in_plane {
-                Some(normal) => {
-                    // The bend from the parent's direction: `cos = u_{i-1} . u_i`, `sin =
-                    // (u_{i-1} x u_i) . normal`; `R = Rot(normal, bend)`, `d = R z`.
-                    let (parent, u) = (
-                        if i == 0 { Vec3::z() } else { directions[i - 1] },
-                        directions[i],
-                    );
-                    let local = about(&normal, parent.dot(&u), parent.cross(&u).dot(&normal));
-                    (Vec3::from(local.column(2)), local)
-                }
-                None => {
-                    // Renormalised (each rotation is orthonormal only to rounding, and the
-                    // chain of them would carry the error on): `|d|^2 = 1 + e` with `e` of a
-                    // few roundings, so one Newton step of `1 / sqrt` from 1 is exact to
-                    // rounding.
-                    debug_assert!(
-                        (direction.norm_squared() - 1.0).abs() < 1e-9,
-                        "{direction:?}"
-                    );
-                    let d = direction * (1.5 - 0.5 * direction.norm_squared());
-                    (d, chosen_roll(&l, &d, &start_locals[i], link.along_z()))
-                }
-            };
-            let reference = &start[i];
-            sc.decided[i] = None;
-            if let Some(lims) = link.angle_limits() {
-                let t = order.decompose_near(&link.action().orient(&local), reference);
-                let mut t = into_limits(t, lims);
-                if excess(&t, lims) > 0.0 {
-                    let rest = swing(&l, &d);
-                    let psi = angle_about(&(rest.transpose() * local), &l);
-                    let angles_at = |psi: f64| {
-                        let (s, c) = math::sin_cos(psi);
-                        let r = rest * about(&l, c, s);
-                        let t = order.decompose_near(&link.action().orient(&r), reference);
-                        (r, into_limits(t, lims))
-                    };
-                    (local, t) = fit_roll(psi, angles_at, lims);
-                }
-                sc.decided[i] = Some(t);
-            } else {
-                let args = order.near_arguments(&link.action().orient(&local), reference);
-                // (Rows of a fixed size: a copy of three numbers, not a call to `memcpy`.)
-                sc.y.as_chunks_mut::<ARGS>().0[i] = args.y;
-                sc.x.as_chunks_mut::<ARGS>().0[i] = args.x;
-                sc.locked[i] = args.locked();
+        if let Some(normal) = in_plane {
+            for i in 0..n {
+                // The bend from the parent's direction: `cos = u_{i-1} . u_i`, `sin =
+                // (u_{i-1} x u_i) . normal`; `R = Rot(normal, bend)`, `d = R z`.
+                let parent = if i == 0 { Vec3::z() } else { directions[i - 1] };
+                let u = directions[i];
+                let local = about(&normal, parent.dot(&u), parent.cross(&u).dot(&normal));
+                let d = Vec3::from(local.column(2));
+                settle(sc, robot, i, &Vec3::z(), &d, local, &start[i]);
             }
-            // (The last link's frame has no child to serve.)
-            if in_plane.is_none() && i + 1 < n {
-                frame = link.child_frame(&(frame * local));
-                direction = frame.tr_mul(&directions[i + 1]);
+        } else {
+            // The parent's frame, and the link's direction in it.
+            let mut frame = Mat3::identity();
+            let mut direction = directions.first().copied().unwrap_or_else(Vec3::z);
+            for (i, link) in robot.links().iter().enumerate() {
+                let l = unit_line(link);
+                // Renormalised (each rotation is orthonormal only to rounding, and the chain of
+                // them would carry the error on): `|d|^2 = 1 + e` with `e` of a few roundings,
+                // so one Newton step of `1 / sqrt` from 1 is exact to rounding.
+                debug_assert!(
+                    (direction.norm_squared() - 1.0).abs() < 1e-9,
+                    "{direction:?}"
+                );
+                let d = direction * (1.5 - 0.5 * direction.norm_squared());
+                let local = chosen_roll(&l, &d, &start_locals[i], link.along_z());
+                let local = settle(sc, robot, i, &l, &d, local, &start[i]);
+                // (The last link's frame has no child to serve.)
+                if i + 1 < n {
+                    frame = link.child_frame(&(frame * local));
+                    direction = frame.tr_mul(&directions[i + 1]);
+                }
             }
         }
         crate::simd::atan2_into(simd, &sc.y, &sc.x, &mut sc.atan);
@@ -272,6 +246,48 @@ impl simd::Kernel for Place<'_> {
             };
         }
     }
+}
+
+/// Link `i`'s angles from its local rotation `local` (its unit line `l` along the unit
+/// direction `d` in its parent's frame), near `reference`: decided at once (into the
+/// scratch's `decided`) inside the link's angle limits, with the roll nearest the choice
+/// whose angles fit them; else their `atan2` arguments, for the vectorised pass. Returns the
+/// rotation the angles make.
+#[inline(always)]
+fn settle(
+    sc: &mut PlaceScratch,
+    robot: &Robot,
+    i: usize,
+    l: &Vec3,
+    d: &Vec3,
+    mut local: Mat3,
+    reference: &[f64; 3],
+) -> Mat3 {
+    let (link, order) = (&robot.links()[i], robot.order());
+    sc.decided[i] = None;
+    if let Some(lims) = link.angle_limits() {
+        let t = order.decompose_near(&link.action().orient(&local), reference);
+        let mut t = into_limits(t, lims);
+        if excess(&t, lims) > 0.0 {
+            let rest = swing(l, d);
+            let psi = angle_about(&(rest.transpose() * local), l);
+            let angles_at = |psi: f64| {
+                let (s, c) = math::sin_cos(psi);
+                let r = rest * about(l, c, s);
+                let t = order.decompose_near(&link.action().orient(&r), reference);
+                (r, into_limits(t, lims))
+            };
+            (local, t) = fit_roll(psi, angles_at, lims);
+        }
+        sc.decided[i] = Some(t);
+    } else {
+        let args = order.near_arguments(&link.action().orient(&local), reference);
+        // (Rows of a fixed size: a copy of three numbers, not a call to `memcpy`.)
+        sc.y.as_chunks_mut::<ARGS>().0[i] = args.y;
+        sc.x.as_chunks_mut::<ARGS>().0[i] = args.x;
+        sc.locked[i] = args.locked();
+    }
+    local
 }
 
 /// The unit kinematic line of a link (exactly `z` for a straight link).
