@@ -179,14 +179,7 @@ pub(crate) fn place_on(
     sc.locals.clear();
     sc.locals
         .extend((0..n).map(|i| robot.local_rotation(i, &start[i])));
-    robot.place_links(
-        start,
-        &sc.locals,
-        &sc.directions,
-        None,
-        angles,
-        &mut sc.place,
-    );
+    robot.place_links(start, &sc.locals, &sc.directions, angles, &mut sc.place);
     // The measurement.
     robot.positions_batch_unchecked(angles, &mut sc.positions);
     let mut worst = 0.0f64;

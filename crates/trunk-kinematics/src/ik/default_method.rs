@@ -235,7 +235,7 @@ impl Robot {
             };
             let run = bending.solve(&dm.backbone.p);
             iterations += run.iterations;
-            plane = run.plane;
+            plane = dm.bending.plane;
             run.ok
         };
         if !bent {
@@ -261,14 +261,23 @@ impl Robot {
         dm.step
             .corrections
             .resize(n, crate::geometric::NO_CORRECTION);
-        self.place_links(
-            problem.start,
-            locals,
-            &dm.bending.u,
-            plane.filter(|_| bent),
-            &mut dm.step.angles,
-            &mut dm.place,
-        );
+        match plane.filter(|_| bent) {
+            Some(normal) => self.place_planar(
+                problem.start,
+                locals,
+                &dm.bending.u,
+                normal,
+                &mut dm.step.angles,
+                &mut dm.place,
+            ),
+            None => self.place_links(
+                problem.start,
+                locals,
+                &dm.bending.u,
+                &mut dm.step.angles,
+                &mut dm.place,
+            ),
+        }
         let outcome = self.measure(problem, &dm.step.angles, &mut m.measure, iterations);
         if outcome.status == Status::Converged
             || !m.measure.angle_limits

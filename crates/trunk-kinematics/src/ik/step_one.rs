@@ -152,6 +152,10 @@ pub(crate) struct BendingBuffers {
     cosine: Vec<f64>,
     pivot: Vec<f64>,
     columns: Vec<[f64; 3]>,
+    /// The unit normal of the vertical plane that every direction of the last solve lies in,
+    /// when the planar iteration found them (`z x e_r`: each direction is `Rot(normal,
+    /// phi_i) z`).
+    pub(crate) plane: Option<Vec3>,
 }
 
 impl BendingBuffers {
@@ -195,6 +199,7 @@ impl BendingBuffers {
             cosine: vec![0.0; n],
             pivot: vec![0.0; n],
             columns: vec![[0.0; 3]; n],
+            plane: None,
         }
     }
 }
@@ -246,9 +251,6 @@ pub(crate) struct BendingRun {
     pub iterations: usize,
     /// Whether the directions reach the target within the tolerance and keep every cone.
     pub ok: bool,
-    /// The unit normal of the vertical plane that every direction lies in, when the planar
-    /// iteration found them (`z x e_r`: each direction is `Rot(normal, phi_i) z`).
-    pub plane: Option<Vec3>,
 }
 
 /// One least-bending problem on the buffers.
@@ -294,6 +296,7 @@ impl Bending<'_> {
 
     #[inline(always)]
     fn solve_here<S: crate::simd::Isa>(&mut self, simd: S, start: &[Vec3]) -> BendingRun {
+        self.buf.plane = None;
         let n = self.buf.lengths.len();
         let m = self.m();
         for i in 0..n {
@@ -326,7 +329,6 @@ impl Bending<'_> {
             return BendingRun {
                 iterations: 0,
                 ok: far <= reach + self.tol && self.cones_hold(),
-                plane: None,
             };
         }
         // From the start if it is near the goal (a trajectory), else from the arc. The
@@ -345,7 +347,6 @@ impl Bending<'_> {
                 return BendingRun {
                     iterations: 1,
                     ok: true,
-                    plane: None,
                 };
             }
             // A step too large for one joint-space step, or a cone broken: Newton's method
@@ -358,7 +359,6 @@ impl Bending<'_> {
                 return BendingRun {
                     iterations,
                     ok: true,
-                    plane: None,
                 };
             }
             self.buf.u.copy_from_slice(&self.buf.v);
@@ -374,7 +374,7 @@ impl Bending<'_> {
         };
         BendingRun {
             iterations: iterations + run.iterations,
-            ..run
+            ok: run.ok,
         }
     }
 
@@ -446,7 +446,6 @@ impl Bending<'_> {
                     return BendingRun {
                         iterations,
                         ok: true,
-                        plane: None,
                     };
                 }
                 rounds += 1;
@@ -454,7 +453,6 @@ impl Bending<'_> {
                     return BendingRun {
                         iterations,
                         ok: false,
-                        plane: None,
                     };
                 }
                 // Move the bending out of the stiffened joints.
@@ -464,7 +462,6 @@ impl Bending<'_> {
                 return BendingRun {
                     iterations,
                     ok: false,
-                    plane: None,
                 };
             }
             let step = self.step(&miss, descent);
@@ -476,7 +473,6 @@ impl Bending<'_> {
                 return BendingRun {
                     iterations,
                     ok: false,
-                    plane: None,
                 };
             }
             small = step <= STEP_TOL;
@@ -652,6 +648,12 @@ impl Bending<'_> {
                 // Second-order terms of the retraction `u -> (u + B x) / |u + B x|`.
                 let h = (h - normal - b.lengths[i] * nu.dot(&b.u[i])).max(0.2 * h);
                 b.dinv[i] = [h, 0.0, 0.0, h];
+                // The first right-hand side is the Lagrangian's gradient `g + C^T nu`, not `g`
+                // (as in the planar step: near the answer `H^-1 g` and `H^-1 C^T lambda` would
+                // be large and cancel; the same step, with lambda shifted by nu).
+                let r = b.lengths[i];
+                b.rhs[i][0][0] += r * b.a[i].dot(&nu);
+                b.rhs[i][0][1] += r * b.b[i].dot(&nu);
             }
         } else {
             for d in &mut b.dinv[..m] {
@@ -907,9 +909,15 @@ impl Bending<'_> {
             ];
             // The Hessian of the Lagrangian: diagonal w_i cos d_i + w_{i+1} cos d_{i+1} - r_i
             // nu . (sin phi_i, cos phi_i) (kept at least a fifth of w_i + w_{i+1}), upper
-            // -w_{i+1} cos d_{i+1}; eliminated forward on the three right-hand sides.
+            // -w_{i+1} cos d_{i+1}; eliminated forward on the three right-hand sides. The first
+            // is the Lagrangian's gradient g + C^T nu, not g: near the answer g is balanced by
+            // the reach's multiplier, and H^-1 g and H^-1 C^T lambda would be large and cancel,
+            // leaving the step rounding errors of their size (the same step in exact arithmetic,
+            // with lambda shifted by nu).
             let mut up_prev = 0.0;
             for i in 0..m {
+                let [g, c0, c1] = b.columns[i];
+                b.columns[i][0] = g + c0 * nu[0] + c1 * nu[1];
                 let mut h = w[i] * b.dinv[i][1];
                 let mut gauss = w[i];
                 let mut up = 0.0;
@@ -1018,11 +1026,8 @@ impl Bending<'_> {
         for i in 0..m {
             b.u[i] = e_r * b.sine[i] + Vec3::z() * b.cosine[i];
         }
-        BendingRun {
-            iterations,
-            ok,
-            plane: ok.then(|| Vec3::new(-e_r.y, e_r.x, 0.0)),
-        }
+        b.plane = ok.then(|| Vec3::new(-e_r.y, e_r.x, 0.0));
+        BendingRun { iterations, ok }
     }
 }
 
@@ -1196,6 +1201,54 @@ mod tests {
         }
         assert!(most <= 5, "{most} iterations");
         assert!(total as f64 <= 3.5 * 300.0, "{total} iterations in all");
+    }
+
+    /// Near full reach and well off the base axis the chain is under tension: the gradient of
+    /// the energy is large and balanced by the reach's multiplier. The planar and the
+    /// three-dimensional steps are still Newton's to the last digits there (formed from the
+    /// Lagrangian's gradient, not from the two large terms that cancel): on six unit links,
+    /// goals at 90 to 98 % of the reach and 30 to 75 degrees off the axis (one of them,
+    /// (-2.975, 2.965, 3.832), took the sixty iterations of the cap and FABRIK's fallback when
+    /// its miss stalled at 2e-9).
+    #[test]
+    fn the_planar_step_keeps_its_digits_under_tension() {
+        let robot = Robot::straight(&[1.0; 6], Action::Direct).unwrap();
+        let mut targets = vec![Vec3::new(-2.97538113, 2.96490182, 3.831501)];
+        for k in 0..400 {
+            let rho = 0.9 + 0.08 * (k % 20) as f64 / 19.0;
+            let off = (30.0 + 45.0 * (k / 20) as f64 / 19.0).to_radians();
+            let azimuth = 0.37 * k as f64;
+            targets.push(
+                Vec3::new(
+                    off.sin() * azimuth.cos(),
+                    off.sin() * azimuth.sin(),
+                    off.cos(),
+                ) * (6.0 * rho),
+            );
+        }
+        for (case, target) in targets.into_iter().enumerate() {
+            let mut buf = BendingBuffers::new(&robot);
+            let mut bending = Bending {
+                buf: &mut buf,
+                target,
+                direction: None,
+                tol: 6e-9,
+                max_iter: DEFAULT_CAP,
+            };
+            let plane = bending.arc(crate::simd::Baseline);
+            let run = bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP);
+            assert!(
+                run.ok && run.iterations <= 5,
+                "case {case}: {target:?} {run:?}"
+            );
+            // The three-dimensional step, from the same arc.
+            bending.arc(crate::simd::Baseline);
+            let run = bending.minimise(None, DEFAULT_CAP);
+            assert!(
+                run.ok && run.iterations <= 6,
+                "case {case}, 3-D: {target:?} {run:?}"
+            );
+        }
     }
 
     /// From the straight chain, the rest shape, a goal near its tip gets the least bending, the

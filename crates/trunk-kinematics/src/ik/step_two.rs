@@ -165,8 +165,6 @@ struct Place<'a> {
     start: &'a [[f64; 3]],
     start_locals: &'a [Mat3],
     directions: &'a [Vec3],
-    /// The normal of the vertical plane the directions lie in, if known.
-    plane: Option<Vec3>,
     /// The activation angles written, a row per link.
     out: &'a mut [[f64; 3]],
     scratch: &'a mut PlaceScratch,
@@ -181,60 +179,59 @@ impl simd::Kernel for Place<'_> {
             start,
             start_locals,
             directions,
-            plane,
             out,
             scratch: sc,
         } = self;
         let n = robot.len();
         let order = robot.order();
-        // A planar shape from the neutral start (every link straight along z, no end face,
-        // every start rotation the identity): each link's rest roll is the turn by its bend
-        // about the plane's normal, in every frame of the chain (they all turn about it), so
-        // the rotations are written link by link from consecutive directions, without the
-        // chain of frames.
-        let in_plane = plane.filter(|_| {
-            robot
-                .links()
-                .iter()
-                .all(|l| l.along_z() && l.end_face().is_none())
-                && start_locals.iter().all(|m| *m == Mat3::identity())
-        });
         for v in [&mut sc.y, &mut sc.x, &mut sc.atan] {
             v.resize(ARGS * n, 0.0);
         }
         sc.locked.resize(n, None);
         sc.decided.resize(n, None);
-        if let Some(normal) = in_plane {
-            for i in 0..n {
-                // The bend from the parent's direction: `cos = u_{i-1} . u_i`, `sin =
-                // (u_{i-1} x u_i) . normal`; `R = Rot(normal, bend)`, `d = R z`.
-                let parent = if i == 0 { Vec3::z() } else { directions[i - 1] };
-                let u = directions[i];
-                let local = about(&normal, parent.dot(&u), parent.cross(&u).dot(&normal));
-                let d = Vec3::from(local.column(2));
-                settle(sc, robot, i, &Vec3::z(), &d, local, &start[i]);
-            }
-        } else {
-            // The parent's frame, and the link's direction in it.
-            let mut frame = Mat3::identity();
-            let mut direction = directions.first().copied().unwrap_or_else(Vec3::z);
-            for (i, link) in robot.links().iter().enumerate() {
-                let l = unit_line(link);
-                // Renormalised (each rotation is orthonormal only to rounding, and the chain of
-                // them would carry the error on): `|d|^2 = 1 + e` with `e` of a few roundings,
-                // so one Newton step of `1 / sqrt` from 1 is exact to rounding.
-                debug_assert!(
-                    (direction.norm_squared() - 1.0).abs() < 1e-9,
-                    "{direction:?}"
-                );
-                let d = direction * (1.5 - 0.5 * direction.norm_squared());
-                let local = chosen_roll(&l, &d, &start_locals[i], link.along_z());
-                let local = settle(sc, robot, i, &l, &d, local, &start[i]);
-                // (The last link's frame has no child to serve.)
-                if i + 1 < n {
-                    frame = link.child_frame(&(frame * local));
-                    direction = frame.tr_mul(&directions[i + 1]);
+        // The parent's frame, and the link's direction in it.
+        let mut frame = Mat3::identity();
+        let mut direction = directions.first().copied().unwrap_or_else(Vec3::z);
+        for (i, link) in robot.links().iter().enumerate() {
+            let l = unit_line(link);
+            let old = &start_locals[i];
+            // Renormalised (each rotation is orthonormal only to rounding, and the chain of
+            // them would carry the error on): `|d|^2 = 1 + e` with `e` of a few roundings, so
+            // one Newton step of `1 / sqrt` from 1 is exact to rounding.
+            debug_assert!(
+                (direction.norm_squared() - 1.0).abs() < 1e-9,
+                "{direction:?}"
+            );
+            let d = direction * (1.5 - 0.5 * direction.norm_squared());
+            let mut local = chosen_roll(&l, &d, old, link.along_z());
+            let reference = &start[i];
+            sc.decided[i] = None;
+            if let Some(lims) = link.angle_limits() {
+                let t = order.decompose_near(&link.action().orient(&local), reference);
+                let mut t = into_limits(t, lims);
+                if excess(&t, lims) > 0.0 {
+                    let rest = swing(&l, &d);
+                    let psi = angle_about(&(rest.transpose() * local), &l);
+                    let angles_at = |psi: f64| {
+                        let (s, c) = math::sin_cos(psi);
+                        let r = rest * about(&l, c, s);
+                        let t = order.decompose_near(&link.action().orient(&r), reference);
+                        (r, into_limits(t, lims))
+                    };
+                    (local, t) = fit_roll(psi, angles_at, lims);
                 }
+                sc.decided[i] = Some(t);
+            } else {
+                let args = order.near_arguments(&link.action().orient(&local), reference);
+                // (Rows of a fixed size: a copy of three numbers, not a call to `memcpy`.)
+                sc.y.as_chunks_mut::<ARGS>().0[i] = args.y;
+                sc.x.as_chunks_mut::<ARGS>().0[i] = args.x;
+                sc.locked[i] = args.locked();
+            }
+            // (The last link's frame has no child to serve.)
+            if i + 1 < n {
+                frame = link.child_frame(&(frame * local));
+                direction = frame.tr_mul(&directions[i + 1]);
             }
         }
         crate::simd::atan2_into(simd, &sc.y, &sc.x, &mut sc.atan);
@@ -243,6 +240,73 @@ impl simd::Kernel for Place<'_> {
             out[i] = match sc.decided[i] {
                 Some(t) => t,
                 None => order.near_from(sc.locked[i], [a[0], a[1], a[2]], reference),
+            };
+        }
+    }
+}
+
+/// [`Robot::place_links`] of a planar shape from the neutral start (every link straight along
+/// `z` without an end face, every start rotation the identity), as work for
+/// [`simd::dispatch`]: each link's rest roll is the turn by its bend about the plane's normal,
+/// in every frame of the chain (they all turn about it), so the rotations are written link by
+/// link from consecutive directions, without the chain of frames.
+struct PlacePlanar<'a> {
+    robot: &'a Robot,
+    start: &'a [[f64; 3]],
+    directions: &'a [Vec3],
+    /// The unit normal of the vertical plane the directions lie in.
+    normal: Vec3,
+    out: &'a mut [[f64; 3]],
+    scratch: &'a mut PlaceScratch,
+}
+
+impl simd::Kernel for PlacePlanar<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Isa>(self, simd: S) {
+        let PlacePlanar {
+            robot,
+            start,
+            directions,
+            normal,
+            out,
+            scratch: sc,
+        } = self;
+        sc.size(robot.len());
+        for (i, u) in directions.iter().enumerate().take(robot.len()) {
+            // The bend from the parent's direction: `cos = u_{i-1} . u_i`, `sin = (u_{i-1} x
+            // u_i) . normal`; `R = Rot(normal, bend)`, `d = R z`.
+            let parent = if i == 0 { Vec3::z() } else { directions[i - 1] };
+            let local = about(&normal, parent.dot(u), parent.cross(u).dot(&normal));
+            let d = Vec3::from(local.column(2));
+            settle(sc, robot, i, &Vec3::z(), &d, local, &start[i]);
+        }
+        sc.finish(simd, robot, start, out);
+    }
+}
+
+impl PlaceScratch {
+    /// Rows for `n` links.
+    #[inline(always)]
+    fn size(&mut self, n: usize) {
+        for v in [&mut self.y, &mut self.x, &mut self.atan] {
+            v.resize(ARGS * n, 0.0);
+        }
+        self.locked.resize(n, None);
+        self.decided.resize(n, None);
+    }
+
+    /// The angles into `out`: those decided, and the others from the `atan2` of their
+    /// arguments (one vectorised pass), near the start's.
+    #[inline(always)]
+    fn finish<S: Isa>(&mut self, simd: S, robot: &Robot, start: &[[f64; 3]], out: &mut [[f64; 3]]) {
+        let order = robot.order();
+        crate::simd::atan2_into(simd, &self.y, &self.x, &mut self.atan);
+        for (i, reference) in start.iter().enumerate().take(robot.len()) {
+            let a = &self.atan[ARGS * i..ARGS * i + ARGS];
+            out[i] = match self.decided[i] {
+                Some(t) => t,
+                None => order.near_from(self.locked[i], [a[0], a[1], a[2]], reference),
             };
         }
     }
@@ -447,15 +511,12 @@ impl Robot {
     /// Activation angles (into `out`) that point every link along `directions` (unit, base
     /// frame), the rolls chosen as in the [module docs](crate::ik::step_two), from the start's angles
     /// and local rotations (the measurement of the answer says whether they fit the limits). (The
-    /// correction table is [`Robot::tabulate`]'s, from the angles alone.) `plane`: the unit
-    /// normal of a vertical plane that every direction lies in, when the caller knows one (the
-    /// same angles to rounding, from the neutral start without the chain of frames).
+    /// correction table is [`Robot::tabulate`]'s, from the angles alone.)
     pub(crate) fn place_links(
         &self,
         start: &[[f64; 3]],
         start_locals: &[Mat3],
         directions: &[Vec3],
-        plane: Option<Vec3>,
         out: &mut [[f64; 3]],
         scratch: &mut PlaceScratch,
     ) {
@@ -464,7 +525,37 @@ impl Robot {
             start,
             start_locals,
             directions,
-            plane,
+            out,
+            scratch,
+        })
+    }
+
+    /// [`place_links`](Self::place_links) of directions that lie in the vertical plane of unit
+    /// normal `normal`, from a start whose local rotations are `start_locals`: the same angles
+    /// to rounding, and from the neutral start (every link straight along `z` without an end
+    /// face, every start rotation the identity) without the chain of frames.
+    pub(crate) fn place_planar(
+        &self,
+        start: &[[f64; 3]],
+        start_locals: &[Mat3],
+        directions: &[Vec3],
+        normal: Vec3,
+        out: &mut [[f64; 3]],
+        scratch: &mut PlaceScratch,
+    ) {
+        let neutral = self
+            .links()
+            .iter()
+            .all(|l| l.along_z() && l.end_face().is_none())
+            && start_locals.iter().all(|m| *m == Mat3::identity());
+        if !neutral {
+            return self.place_links(start, start_locals, directions, out, scratch);
+        }
+        simd::dispatch(PlacePlanar {
+            robot: self,
+            start,
+            directions,
+            normal,
             out,
             scratch,
         })
@@ -625,7 +716,6 @@ mod tests {
             start,
             &locals,
             dirs,
-            None,
             &mut angles,
             &mut PlaceScratch::default(),
         );
@@ -710,14 +800,11 @@ mod tests {
             let mut placed = Vec::new();
             for plane in [None, Some(normal)] {
                 let mut angles = vec![[0.0; 3]; n];
-                robot.place_links(
-                    &start,
-                    &locals,
-                    &dirs,
-                    plane,
-                    &mut angles,
-                    &mut PlaceScratch::default(),
-                );
+                let sc = &mut PlaceScratch::default();
+                match plane {
+                    None => robot.place_links(&start, &locals, &dirs, &mut angles, sc),
+                    Some(p) => robot.place_planar(&start, &locals, &dirs, p, &mut angles, sc),
+                }
                 placed.push(angles);
             }
             for (a, b) in placed[0].iter().zip(&placed[1]) {
