@@ -80,6 +80,10 @@ const CLOSE: f64 = 1e-3;
 /// the solution, where the step's own second order is the rest of the miss.
 const CORRECT_BELOW: f64 = 0.1;
 
+/// The largest planar step (radians, any link) after which the next step takes the
+/// Lagrangian's Hessian as it is, without raising its diagonal.
+const EXACT_BELOW: f64 = 0.05;
+
 /// Iterations of one run before it counts as failed.
 const MAX_ITER: usize = 60;
 
@@ -857,6 +861,7 @@ impl Bending<'_> {
         let w = &b.stiffness;
         let mut iterations = 0;
         let mut small = false;
+        let mut exact = false;
         let ok = loop {
             // `sine` and `cosine` hold the sines and cosines of every angle (the arc's, then
             // those of each step's angles); those of the bends come from them.
@@ -908,7 +913,10 @@ impl Bending<'_> {
                 -(c00 * cg[1] - cc[1] * cg[0]) / det,
             ];
             // The Hessian of the Lagrangian: diagonal w_i cos d_i + w_{i+1} cos d_{i+1} - r_i
-            // nu . (sin phi_i, cos phi_i) (kept at least a fifth of w_i + w_{i+1}), upper
+            // nu . (sin phi_i, cos phi_i) (kept at least a fifth of w_i + w_{i+1} far from the
+            // answer; after a step below EXACT_BELOW as it is, unless it vanishes: Newton's own
+            // Hessian, indefinite or not, converges quadratically where the raised one would
+            // not), upper
             // -w_{i+1} cos d_{i+1}; eliminated forward on the three right-hand sides. The first
             // is the Lagrangian's gradient g + C^T nu, not g: near the answer g is balanced by
             // the reach's multiplier, and H^-1 g and H^-1 C^T lambda would be large and cancel,
@@ -928,7 +936,12 @@ impl Bending<'_> {
                     up = -w[i + 1] * c;
                 }
                 let r = b.lengths[i];
-                let mut h = (h - r * (nu[0] * sn[i] + nu[1] * cs[i])).max(0.2 * gauss);
+                let h = h - r * (nu[0] * sn[i] + nu[1] * cs[i]);
+                let mut h = if exact && h.abs() >= 1e-6 * gauss {
+                    h
+                } else {
+                    h.max(0.2 * gauss)
+                };
                 if i > 0 {
                     let k = up_prev * b.pivot[i - 1];
                     h -= k * up_prev;
@@ -1021,6 +1034,7 @@ impl Bending<'_> {
             }
             crate::simd::sin_cos_into(simd, &b.phi[..m], &mut b.sine[..m], &mut b.cosine[..m]);
             small = largest <= STEP_TOL;
+            exact = largest <= EXACT_BELOW;
         };
         // (The sines and cosines are those of the last angles: the loop ends before a step.)
         for i in 0..m {
@@ -1249,6 +1263,27 @@ mod tests {
                 "case {case}, 3-D: {target:?} {run:?}"
             );
         }
+    }
+
+    /// A curled chain under compression: near the answer the Lagrangian's Hessian is taken as
+    /// it is (its diagonal nearly vanishes at the base joint), so the last steps converge
+    /// quadratically, not at the rate the raised diagonal would leave (0.66 a step): a hundred
+    /// unit links, the goal (-2.96, 12.99, 8.58) at 16 % of the reach, 14 iterations from the
+    /// arc instead of 26.
+    #[test]
+    fn the_last_steps_take_the_hessian_as_it_is() {
+        let robot = Robot::straight(&[1.0; 100], Action::Direct).unwrap();
+        let mut buf = BendingBuffers::new(&robot);
+        let mut bending = Bending {
+            buf: &mut buf,
+            target: Vec3::new(-2.960165697801579, 12.992604142635338, 8.576578454020721),
+            direction: None,
+            tol: 1e-7,
+            max_iter: DEFAULT_CAP,
+        };
+        let plane = bending.arc(crate::simd::Baseline);
+        let run = bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP);
+        assert!(run.ok && run.iterations <= 16, "{run:?}");
     }
 
     /// From the straight chain, the rest shape, a goal near its tip gets the least bending, the
