@@ -35,6 +35,29 @@ def test_random_reachable_goals_converge(n: int) -> None:
         assert sol.sequences.dtype == np.uint8 and set(np.unique(sol.sequences)) <= {1, 2}
 
 
+def test_goals_under_tension_take_a_few_newton_steps() -> None:
+    """Near full reach and well off the base axis the least-bending chain is under tension;
+    its Newton steps still land (no stall at the last digits, no fallback after the cap of
+    sixty): a few iterations from the neutral start, on the goal by an independent FK. (A
+    sweep, not a sample: about one goal in three hundred stalled.)"""
+    rng = np.random.default_rng(1)
+    for n in (4, 6, 8, 12):
+        for k in range(300):
+            lengths = np.ones(n) if k % 2 == 0 else rng.uniform(0.5, 1.5, n)
+            robot = tk.Robot(lengths=lengths)
+            a, azimuth = np.radians(rng.uniform(20.0, 80.0)), rng.uniform(-np.pi, np.pi)
+            direction = np.array(
+                [np.sin(a) * np.cos(azimuth), np.sin(a) * np.sin(azimuth), np.cos(a)]
+            )
+            goal = direction * rng.uniform(0.85, 0.99) * robot.total_length
+            sol = robot.solve(goal)
+            assert sol.status == "converged" and sol.iterations <= 8, (n, k, goal, sol.iterations)
+            lines = np.zeros((n, 3))
+            lines[:, 2] = lengths
+            end = ref_fk(lines, robot.actions, robot.order, np.asarray(sol.angles))[0][-1]
+            assert np.linalg.norm(end - goal) <= 1e-9 * robot.total_length
+
+
 def test_bend_limits_hold() -> None:
     n = 8
     limit = 0.5
