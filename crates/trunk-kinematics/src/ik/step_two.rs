@@ -183,18 +183,12 @@ impl simd::Kernel for Place<'_> {
             scratch: sc,
         } = self;
         let n = robot.len();
-        let order = robot.order();
-        for v in [&mut sc.y, &mut sc.x, &mut sc.atan] {
-            v.resize(ARGS * n, 0.0);
-        }
-        sc.locked.resize(n, None);
-        sc.decided.resize(n, None);
+        sc.size(n);
         // The parent's frame, and the link's direction in it.
         let mut frame = Mat3::identity();
         let mut direction = directions.first().copied().unwrap_or_else(Vec3::z);
         for (i, link) in robot.links().iter().enumerate() {
             let l = unit_line(link);
-            let old = &start_locals[i];
             // Renormalised (each rotation is orthonormal only to rounding, and the chain of
             // them would carry the error on): `|d|^2 = 1 + e` with `e` of a few roundings, so
             // one Newton step of `1 / sqrt` from 1 is exact to rounding.
@@ -203,45 +197,15 @@ impl simd::Kernel for Place<'_> {
                 "{direction:?}"
             );
             let d = direction * (1.5 - 0.5 * direction.norm_squared());
-            let mut local = chosen_roll(&l, &d, old, link.along_z());
-            let reference = &start[i];
-            sc.decided[i] = None;
-            if let Some(lims) = link.angle_limits() {
-                let t = order.decompose_near(&link.action().orient(&local), reference);
-                let mut t = into_limits(t, lims);
-                if excess(&t, lims) > 0.0 {
-                    let rest = swing(&l, &d);
-                    let psi = angle_about(&(rest.transpose() * local), &l);
-                    let angles_at = |psi: f64| {
-                        let (s, c) = math::sin_cos(psi);
-                        let r = rest * about(&l, c, s);
-                        let t = order.decompose_near(&link.action().orient(&r), reference);
-                        (r, into_limits(t, lims))
-                    };
-                    (local, t) = fit_roll(psi, angles_at, lims);
-                }
-                sc.decided[i] = Some(t);
-            } else {
-                let args = order.near_arguments(&link.action().orient(&local), reference);
-                // (Rows of a fixed size: a copy of three numbers, not a call to `memcpy`.)
-                sc.y.as_chunks_mut::<ARGS>().0[i] = args.y;
-                sc.x.as_chunks_mut::<ARGS>().0[i] = args.x;
-                sc.locked[i] = args.locked();
-            }
+            let local = chosen_roll(&l, &d, &start_locals[i], link.along_z());
+            let local = settle(sc, robot, i, &l, &d, local, &start[i]);
             // (The last link's frame has no child to serve.)
             if i + 1 < n {
                 frame = link.child_frame(&(frame * local));
                 direction = frame.tr_mul(&directions[i + 1]);
             }
         }
-        crate::simd::atan2_into(simd, &sc.y, &sc.x, &mut sc.atan);
-        for (i, reference) in start.iter().enumerate().take(n) {
-            let a = &sc.atan[ARGS * i..ARGS * i + ARGS];
-            out[i] = match sc.decided[i] {
-                Some(t) => t,
-                None => order.near_from(sc.locked[i], [a[0], a[1], a[2]], reference),
-            };
-        }
+        sc.finish(simd, robot, start, out);
     }
 }
 
