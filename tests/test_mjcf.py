@@ -335,6 +335,45 @@ def joint_values(robot: tk.Robot, angles: npt.NDArray[np.float64]) -> dict[str, 
     return out
 
 
+def check_urdf_bodies(
+    robot: tk.Robot,
+    model: Any,
+    data: Any,
+    angles: npt.NDArray[np.float64],
+    depth: float | None = None,
+) -> Any:
+    """Run mj_kinematics on the spherical URDF's qpos already in ``data`` and compare every
+    body ``link{i}`` and the body ``tip`` with the robot's frames (at feed depth ``depth`` if
+    given); returns the tip body."""
+    mujoco.mj_kinematics(model, data)
+    pose = robot.fk(angles, depth=depth)
+    positions, rotations = expected_frames(robot, angles, depth)
+    reach = robot.total_length
+    for i in range(robot.n):
+        body = data.body(f"link{i + 1}")
+        assert np.abs(body.xpos - positions[i]).max() <= TOLERANCE * reach
+        assert np.abs(body.xmat.reshape(3, 3) - rotations[i]).max() <= TOLERANCE
+    tip = data.body("tip")
+    assert np.abs(tip.xpos - pose.end).max() <= TOLERANCE * reach
+    assert np.abs(tip.xmat.reshape(3, 3) - pose.rotations[-1]).max() <= TOLERANCE
+    return tip
+
+
+def pinocchio_q(
+    pin: Any, revolute: Any, angles: npt.NDArray[np.float64], feed: float | None = None
+) -> Any:
+    """Pinocchio's configuration of the revolute URDF: joint ``j{i}_{axis}`` takes ``t_axis``
+    of actuator ``i``, the prismatic joint ``feed`` (if any) the base's z, ``feed``."""
+    q = pin.neutral(revolute)
+    for joint_id, name in enumerate(revolute.names):
+        if name == "feed":
+            q[revolute.idx_qs[joint_id]] = feed
+        elif joint_id:
+            index, axis = name[1:].split("_")
+            q[revolute.idx_qs[joint_id]] = angles[int(index) - 1, "xyz".index(axis)]
+    return q
+
+
 @pytest.mark.parametrize(("label", "robot"), ROBOTS, ids=IDS)
 def test_spherical_urdf_in_mujoco_and_revolute_urdf_in_pinocchio(
     label: str, robot: tk.Robot, no_mujoco_warning: list[str]
@@ -349,23 +388,9 @@ def test_spherical_urdf_in_mujoco_and_revolute_urdf_in_pinocchio(
     reach = robot.total_length
     for angles in configurations(robot, 10, zlib.crc32(label.encode())):
         data.qpos[:] = qpos_by_name(model, joint_values(robot, angles))
-        mujoco.mj_kinematics(model, data)
-        pose = robot.fk(angles)
-        positions, rotations = expected_frames(robot, angles)
-        for i in range(robot.n):
-            body = data.body(f"link{i + 1}")
-            assert np.abs(body.xpos - positions[i]).max() <= TOLERANCE * reach
-            assert np.abs(body.xmat.reshape(3, 3) - rotations[i]).max() <= TOLERANCE
-        tip = data.body("tip")
-        assert np.abs(tip.xpos - pose.end).max() <= TOLERANCE * reach
-        assert np.abs(tip.xmat.reshape(3, 3) - pose.rotations[-1]).max() <= TOLERANCE
+        tip = check_urdf_bodies(robot, model, data, angles)
         # Pinocchio on the revolute URDF: joint j{i}_{axis} takes t_axis of actuator i.
-        q = pin.neutral(revolute)
-        for joint_id, name in enumerate(revolute.names):
-            if joint_id:
-                index, axis = name[1:].split("_")
-                q[revolute.idx_qs[joint_id]] = angles[int(index) - 1, "xyz".index(axis)]
-        pin.framesForwardKinematics(revolute, pdata, q)
+        pin.framesForwardKinematics(revolute, pdata, pinocchio_q(pin, revolute, angles))
         placement = pdata.oMf[tip_frame]
         assert np.abs(placement.translation - tip.xpos).max() <= TOLERANCE * reach
         assert np.abs(placement.rotation - tip.xmat.reshape(3, 3)).max() <= TOLERANCE
@@ -516,22 +541,9 @@ def test_feed_axis_in_the_spherical_urdf_and_in_pinocchio(
         values = joint_values(dict(ROBOTS)[label], angles)
         values["feed"] = np.array([depth - total])
         data.qpos[:] = qpos_by_name(model, values)
-        mujoco.mj_kinematics(model, data)
+        check_urdf_bodies(robot, model, data, angles, float(depth))
         pose = robot.fk(angles, depth=float(depth))
-        positions, rotations = expected_frames(robot, angles, float(depth))
-        for i in range(robot.n):
-            body = data.body(f"link{i + 1}")
-            assert np.abs(body.xpos - positions[i]).max() <= TOLERANCE * reach
-            assert np.abs(body.xmat.reshape(3, 3) - rotations[i]).max() <= TOLERANCE
-        tip = data.body("tip")
-        assert np.abs(tip.xpos - pose.end).max() <= TOLERANCE * reach
-        q = pin.neutral(revolute)
-        for joint_id, name in enumerate(revolute.names):
-            if name == "feed":
-                q[revolute.idx_qs[joint_id]] = depth - total
-            elif joint_id:
-                index, axis = name[1:].split("_")
-                q[revolute.idx_qs[joint_id]] = angles[int(index) - 1, "xyz".index(axis)]
+        q = pinocchio_q(pin, revolute, angles, feed=depth - total)
         pin.framesForwardKinematics(revolute, pdata, q)
         placement = pdata.oMf[tip_frame]
         assert np.abs(placement.translation - pose.end).max() <= TOLERANCE * reach
