@@ -1085,6 +1085,26 @@ mod tests {
     use super::*;
     use crate::Action;
 
+    /// Step I of a free chain without a goal direction from the arc through `target`: the
+    /// planar iteration (`planar`) or the three-dimensional one; the run and the directions.
+    fn from_arc(robot: &Robot, target: Vec3, tol: f64, planar: bool) -> (BendingRun, Vec<Vec3>) {
+        let mut buf = BendingBuffers::new(robot);
+        let mut bending = Bending {
+            buf: &mut buf,
+            target,
+            direction: None,
+            tol,
+            max_iter: DEFAULT_CAP,
+        };
+        let plane = bending.arc(crate::simd::Baseline);
+        let run = if planar {
+            bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP)
+        } else {
+            bending.minimise(None, DEFAULT_CAP)
+        };
+        (run, buf.u)
+    }
+
     /// The planar iteration finds the shape of the three-dimensional one from the same arc (the
     /// least bending of a free chain), on random chains and targets: the same directions to
     /// well inside the tolerance, each of unit length, reaching the target.
@@ -1103,25 +1123,12 @@ mod tests {
             let tol = 1e-9 * reach;
             let mut shapes = Vec::new();
             for planar in [true, false] {
-                let mut buf = BendingBuffers::new(&robot);
-                let mut bending = Bending {
-                    buf: &mut buf,
-                    target,
-                    direction: None,
-                    tol,
-                    max_iter: DEFAULT_CAP,
-                };
-                let plane = bending.arc(crate::simd::Baseline);
-                let run = if planar {
-                    bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP)
-                } else {
-                    bending.minimise(None, DEFAULT_CAP)
-                };
+                let (run, u) = from_arc(&robot, target, tol, planar);
                 assert!(run.ok, "case {case}, planar {planar}: {run:?}");
-                let end: Vec3 = buf.u.iter().zip(&lengths).map(|(u, r)| u * *r).sum();
+                let end: Vec3 = u.iter().zip(&lengths).map(|(u, r)| u * *r).sum();
                 assert!((end - target).norm() <= 0.2 * tol, "case {case}");
-                assert!(buf.u.iter().all(|u| (u.norm() - 1.0).abs() < 1e-12));
-                shapes.push(buf.u.clone());
+                assert!(u.iter().all(|u| (u.norm() - 1.0).abs() < 1e-12));
+                shapes.push(u);
             }
             let apart = shapes[0]
                 .iter()
@@ -1197,18 +1204,9 @@ mod tests {
             let target = Vec3::new(u(-1.0, 1.0), u(-1.0, 1.0), u(0.3, 1.0)).normalize()
                 * reach
                 * u(0.6, 0.95);
-            let mut buf = BendingBuffers::new(&robot);
-            let mut bending = Bending {
-                buf: &mut buf,
-                target,
-                direction: None,
-                tol: 1e-9 * reach,
-                max_iter: DEFAULT_CAP,
-            };
-            let plane = bending.arc(crate::simd::Baseline);
-            let run = bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP);
+            let (run, u) = from_arc(&robot, target, 1e-9 * reach, true);
             assert!(run.ok, "case {case}: {run:?}");
-            let end: Vec3 = buf.u.iter().zip(&lengths).map(|(u, r)| u * *r).sum();
+            let end: Vec3 = u.iter().zip(&lengths).map(|(u, r)| u * *r).sum();
             assert!((end - target).norm() <= 1e-10 * reach, "case {case}");
             most = most.max(run.iterations);
             total += run.iterations;
@@ -1241,23 +1239,13 @@ mod tests {
             );
         }
         for (case, target) in targets.into_iter().enumerate() {
-            let mut buf = BendingBuffers::new(&robot);
-            let mut bending = Bending {
-                buf: &mut buf,
-                target,
-                direction: None,
-                tol: 6e-9,
-                max_iter: DEFAULT_CAP,
-            };
-            let plane = bending.arc(crate::simd::Baseline);
-            let run = bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP);
+            let (run, _) = from_arc(&robot, target, 6e-9, true);
             assert!(
                 run.ok && run.iterations <= 5,
                 "case {case}: {target:?} {run:?}"
             );
             // The three-dimensional step, from the same arc.
-            bending.arc(crate::simd::Baseline);
-            let run = bending.minimise(None, DEFAULT_CAP);
+            let (run, _) = from_arc(&robot, target, 6e-9, false);
             assert!(
                 run.ok && run.iterations <= 6,
                 "case {case}, 3-D: {target:?} {run:?}"
@@ -1273,16 +1261,8 @@ mod tests {
     #[test]
     fn the_last_steps_take_the_hessian_as_it_is() {
         let robot = Robot::straight(&[1.0; 100], Action::Direct).unwrap();
-        let mut buf = BendingBuffers::new(&robot);
-        let mut bending = Bending {
-            buf: &mut buf,
-            target: Vec3::new(-2.960165697801579, 12.992604142635338, 8.576578454020721),
-            direction: None,
-            tol: 1e-7,
-            max_iter: DEFAULT_CAP,
-        };
-        let plane = bending.arc(crate::simd::Baseline);
-        let run = bending.minimise_planar(crate::simd::Baseline, plane, DEFAULT_CAP);
+        let target = Vec3::new(-2.960165697801579, 12.992604142635338, 8.576578454020721);
+        let (run, _) = from_arc(&robot, target, 1e-7, true);
         assert!(run.ok && run.iterations <= 16, "{run:?}");
     }
 
