@@ -224,7 +224,6 @@ impl Robot {
             .direction
             .map_or(problem.goal, |d| problem.goal - d * r_n);
         let mut iterations = 0;
-        let mut plane = None;
         let bent = bending && {
             let mut bending = Bending {
                 buf: &mut dm.bending,
@@ -235,7 +234,6 @@ impl Robot {
             };
             let run = bending.solve(&dm.backbone.p);
             iterations += run.iterations;
-            plane = dm.bending.plane;
             run.ok
         };
         if !bent {
@@ -261,7 +259,8 @@ impl Robot {
         dm.step
             .corrections
             .resize(n, crate::geometric::NO_CORRECTION);
-        match plane.filter(|_| bent) {
+        // (The plane is the last least-bending solve's: this one's when it bent the chain.)
+        match dm.bending.plane.filter(|_| bent) {
             Some(normal) => self.place_planar(
                 problem.start,
                 locals,
